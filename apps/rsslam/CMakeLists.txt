@@ -1,0 +1,12 @@
+file(GLOB RSSLAM_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(rsslam ${RSSLAM_CMD_SOURCES})
+target_include_directories(rsslam PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Every module the subcommands use; a module that is not there yet is simply not linked.
+set(RSSLAM_APP_MODULES util geometry camera image map io eval sim tracking depth rs optim loop system)
+foreach(m ${RSSLAM_APP_MODULES})
+  if(TARGET rsslam_${m})
+    target_link_libraries(rsslam PRIVATE rsslam_${m})
+  endif()
+endforeach()
+target_link_libraries(rsslam PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+install(TARGETS rsslam RUNTIME DESTINATION bin)

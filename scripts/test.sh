@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Sets up everything and runs every test: installs missing Debian packages, builds with warnings
+# as errors, runs the whole CTest suite.
+#   scripts/test.sh              the full suite (what CI runs first)
+#   scripts/test.sh --sanitize   also the AddressSanitizer + UBSan build of the unit tests
+set -euo pipefail
+cd "$(dirname "$0")/.."
+sanitize=0
+for a in "$@"; do
+  case "$a" in
+    --sanitize) sanitize=1 ;;
+    *) echo "test.sh: unknown option $a" >&2; exit 2 ;;
+  esac
+done
+
+if [[ $sanitize == 1 ]]; then export RSSLAM_WITH_CLANG=1; fi
+bash scripts/install-deps.sh
+bash scripts/build.sh -DRSSLAM_WERROR=ON
+(cd build && ctest --output-on-failure --timeout 900 -j "$(nproc)")
+
+if [[ $sanitize == 1 ]]; then
+  BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo bash scripts/build.sh \
+    -DRSSLAM_SANITIZE=ON -DRSSLAM_BUILD_BENCH=OFF
+  (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+     ctest --output-on-failure --timeout 1800 -j "$(nproc)" -L unit)
+fi

@@ -1,0 +1,1 @@
+rsslam_module(camera PUBLIC_DEPS rsslam_geometry)

@@ -1,0 +1,79 @@
+#include "rsslam/image/image.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "rsslam/image/image_io.h"
+#include "support/test_paths.h"
+
+namespace rsslam {
+namespace {
+
+ImageF Ramp(int w, int h, float ax, float ay) {
+  ImageF img(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) img(x, y) = ax * x + ay * y + 3.0f;
+  return img;
+}
+
+TEST(ImageF, RowsAreAlignedToEightFloats) {
+  ImageF img(13, 5);
+  EXPECT_EQ(img.stride() % 8, 0);
+  EXPECT_GE(img.stride(), 13);
+  EXPECT_EQ(img.row(1) - img.row(0), img.stride());
+}
+
+TEST(ImageF, BilinearIsExactOnLinearImages) {
+  const ImageF img = Ramp(20, 10, 2.0f, -0.5f);
+  EXPECT_NEAR(img.Bilinear(3.25f, 4.75f), 2.0f * 3.25f - 0.5f * 4.75f + 3.0f, 1e-5);
+  EXPECT_NEAR(img.Bilinear(19.0f, 9.0f), 2.0f * 19 - 0.5f * 9 + 3.0f, 1e-5);  // last pixel
+}
+
+TEST(ImageF, GradientsOfRampAreItsSlopes) {
+  const ImageF img = Ramp(16, 12, 1.5f, -2.0f);
+  ImageF gx, gy;
+  Gradients(img, &gx, &gy);
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 16; ++x) {
+      EXPECT_NEAR(gx(x, y), 1.5f, 1e-5);
+      EXPECT_NEAR(gy(x, y), -2.0f, 1e-5);
+    }
+}
+
+TEST(ImagePyramid, AveragesTwoByTwoBlocksAndHalvesSizes) {
+  const ImageF img = Ramp(17, 11, 1.0f, 10.0f);
+  const auto p = ImagePyramid::Build(img, 3);
+  ASSERT_EQ(p.levels.size(), 3u);
+  EXPECT_EQ(p.levels[1].width(), 8);
+  EXPECT_EQ(p.levels[1].height(), 5);
+  EXPECT_EQ(p.levels[2].width(), 4);
+  // Mean of the block at (2x..2x+1, 2y..2y+1) of a linear image is its value at (2x+.5, 2y+.5).
+  EXPECT_NEAR(p.levels[1](3, 2), 1.0f * 6.5f + 10.0f * 4.5f + 3.0f, 1e-4);
+}
+
+TEST(ImageIo, RoundTripsEightBitAndRejectsMissingAndCorruptFiles) {
+  const auto dir = rsslam::testing::ScratchDir("image_io");
+  ImageF img(31, 7);
+  for (int y = 0; y < 7; ++y)
+    for (int x = 0; x < 31; ++x) img(x, y) = static_cast<float>((x * 7 + y * 13) % 256);
+  const std::string path = (dir / "a.png").string();
+  SaveImagePng8(img, path);
+  const auto back = LoadImageGrey(path);
+  ASSERT_TRUE(back.grey.SameSize(img));
+  for (int y = 0; y < 7; ++y)
+    for (int x = 0; x < 31; ++x) EXPECT_EQ(back.grey(x, y), img(x, y));
+
+  EXPECT_THROW(LoadImageGrey((dir / "missing.png").string()), InputError);
+  const std::string corrupt = (dir / "corrupt.png").string();
+  { std::FILE* f = std::fopen(corrupt.c_str(), "wb"); std::fputs("\x89PNG\r\n", f); std::fclose(f); }
+  try {
+    LoadImageGrey(corrupt);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), corrupt);
+  }
+}
+
+}  // namespace
+}  // namespace rsslam

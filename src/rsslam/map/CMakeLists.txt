@@ -1,0 +1,1 @@
+rsslam_module(map PUBLIC_DEPS rsslam_camera rsslam_image rsslam_geometry)
