@@ -59,6 +59,8 @@ std::string CameraModelSpec::Problem() const {
   k.cy = cy;
   const std::string k_problem = k.Problem();
   if (!k_problem.empty()) return k_problem;
+  if (width < 2 || height < 2) return "image size must be at least 2 x 2";
+  if (static_cast<double>(width) * height > 1e8) return "image larger than 1e8 pixels";
   if (std::abs(cx) > 1e6 || std::abs(cy) > 1e6) return "principal point is absurdly far (>1e6 px)";
   const std::vector<int> counts = AllowedDistortionCounts(type);
   if (std::find(counts.begin(), counts.end(), static_cast<int>(distortion.size())) ==

@@ -44,8 +44,8 @@ struct CameraModelSpec {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels, pixel (0, 0)'s centre at (0, 0)
   std::vector<double> distortion;         // see AllowedDistortionCounts
 
-  // Empty if usable, else what is wrong (for InputError messages): sizes, focal lengths in
-  // (0, 1e6), finite values, the distortion count, ω in [0, π).
+  // Empty if usable, else what is wrong (for InputError messages): sizes (2 x 2 to 1e8 px), focal
+  // lengths in (0, 1e6), finite values, the distortion count, ω in [0, π).
   std::string Problem() const;
 };
 

@@ -17,8 +17,9 @@ bool SeesInput(const CameraModel& cam, double x, double y) {
   return px && cam.InImage(*px);
 }
 
-// Bounding box of the unprojected input border (pixel centres), i.e. of the whole input image.
-Rect UnprojectedBounds(const CameraModel& cam) {
+// Bounding box of the unprojected input border (pixel centres), i.e. of the whole input image;
+// std::nullopt when no border pixel unprojects.
+std::optional<Rect> UnprojectedBounds(const CameraModel& cam) {
   Rect b{1e300, -1e300, 1e300, -1e300};
   auto add = [&](double u, double v) {
     const std::optional<Vec3> ray = cam.Unproject(Vec2(u, v));
@@ -37,7 +38,7 @@ Rect UnprojectedBounds(const CameraModel& cam) {
     add(0, v);
     add(w - 1, v);
   }
-  RSSLAM_CHECK_MSG(b.x0 < b.x1 && b.y0 < b.y1, "no border pixel of the input camera unprojects");
+  if (!(b.x0 < b.x1 && b.y0 < b.y1)) return std::nullopt;
   return b;
 }
 
@@ -59,20 +60,23 @@ double& SideRef(Rect& r, int side) {
 
 // Largest valid rectangle, greedily: every side that sees outside the input moves inwards by a
 // small step until all four are valid, then each side is pushed back out by bisection.
-Rect CropRect(const CameraModel& cam) {
-  Rect r = UnprojectedBounds(cam);
+std::optional<Rect> CropRect(const CameraModel& cam) {
+  const std::optional<Rect> bounds = UnprojectedBounds(cam);
+  if (!bounds) return std::nullopt;
+  Rect r = *bounds;
   const double step_x = 1e-3 * (r.x1 - r.x0), step_y = 1e-3 * (r.y1 - r.y0);
-  for (int it = 0; it < 1000; ++it) {
-    bool all_valid = true;
+  bool all_valid = false;
+  for (int it = 0; it < 1000 && !all_valid; ++it) {
+    all_valid = true;
     for (int side = 0; side < 4; ++side) {
       if (SideValid(cam, r, side)) continue;
       all_valid = false;
       const double step = side < 2 ? step_x : step_y;
       SideRef(r, side) += (side % 2 == 0) ? step : -step;
     }
-    RSSLAM_CHECK_MSG(r.x0 < r.x1 && r.y0 < r.y1, "no valid crop rectangle for the input camera");
-    if (all_valid) break;
+    if (!(r.x0 < r.x1 && r.y0 < r.y1)) return std::nullopt;
   }
+  if (!all_valid) return std::nullopt;
   for (int side = 0; side < 4; ++side) {
     const double step = side < 2 ? step_x : step_y;
     const double inner = SideRef(r, side);
@@ -87,7 +91,9 @@ Rect CropRect(const CameraModel& cam) {
   return r;
 }
 
-PinholeCamera FitRect(const Rect& r, int w, int h) {
+std::optional<PinholeCamera> FitRect(const std::optional<Rect>& rect, int w, int h) {
+  if (!rect) return std::nullopt;
+  const Rect& r = *rect;
   PinholeCamera k;
   k.width = w;
   k.height = h;
@@ -95,12 +101,14 @@ PinholeCamera FitRect(const Rect& r, int w, int h) {
   k.fy = h / (r.y1 - r.y0);
   k.cx = -0.5 - r.x0 * k.fx;
   k.cy = -0.5 - r.y0 * k.fy;
+  if (!k.Problem().empty()) return std::nullopt;
   return k;
 }
 
 }  // namespace
 
-PinholeCamera ComputeOutputCamera(const CameraModel& input, const UndistortOutput& output) {
+std::optional<PinholeCamera> ComputeOutputCamera(const CameraModel& input,
+                                                 const UndistortOutput& output) {
   const int w = output.width > 0 ? output.width : input.width();
   const int h = output.height > 0 ? output.height : input.height();
   switch (output.mode) {
@@ -124,6 +132,7 @@ PinholeCamera ComputeOutputCamera(const CameraModel& input, const UndistortOutpu
       k.fy = output.fy;
       k.cx = output.cx;
       k.cy = output.cy;
+      if (!k.Problem().empty()) return std::nullopt;
       return k;
     }
     case UndistortOutput::Mode::kFull:
@@ -132,7 +141,7 @@ PinholeCamera ComputeOutputCamera(const CameraModel& input, const UndistortOutpu
       return FitRect(CropRect(input), w, h);
   }
   RSSLAM_CHECK(false);
-  return {};
+  return std::nullopt;
 }
 
 Undistorter::Undistorter(std::shared_ptr<const CameraModel> input, const PinholeCamera& output,

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,11 @@ struct UndistortOutput {
 // The pinhole output camera for `input` under `output` (see the file comment). Pixel edges
 // are what crop/full fit: output pixel u covers [u − 0.5, u + 0.5], so the output image
 // [−0.5, W − 0.5] spans the chosen rectangle of the normalised plane exactly.
-PinholeCamera ComputeOutputCamera(const CameraModel& input, const UndistortOutput& output);
+// std::nullopt when no usable pinhole camera exists (no border pixel of the input unprojects,
+// the crop rectangle collapses, or the resulting K is degenerate) — possible only for absurd
+// calibrations, which callers report as bad input.
+std::optional<PinholeCamera> ComputeOutputCamera(const CameraModel& input,
+                                                 const UndistortOutput& output);
 
 class Undistorter {
  public:

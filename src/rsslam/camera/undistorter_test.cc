@@ -134,7 +134,7 @@ TEST(Undistorter, DotGridLandsOnAnalyticPositions) {
                         Case{Fov(), crop}, Case{Fov(), expl}, Case{Fisheye(), crop}}) {
     SCOPED_TRACE(CameraModelTypeName(c.cam->type()) + " mode " +
                  std::to_string(static_cast<int>(c.out.mode)));
-    const PinholeCamera out = ComputeOutputCamera(*c.cam, c.out);
+    const PinholeCamera out = ComputeOutputCamera(*c.cam, c.out).value();
     const auto [err, n] = DotError(c.cam, out);
     EXPECT_GT(n, 40);
     EXPECT_LT(err, 0.05);  // measured max 0.026
@@ -146,7 +146,7 @@ TEST(Undistorter, CropIsValidEverywhereAndMaximal) {
     SCOPED_TRACE(CameraModelTypeName(cam->type()));
     UndistortOutput crop;
     crop.mode = UndistortOutput::Mode::kCrop;
-    const PinholeCamera out = ComputeOutputCamera(*cam, crop);
+    const PinholeCamera out = ComputeOutputCamera(*cam, crop).value();
     const Undistorter und(cam, out);
     EXPECT_EQ(und.valid_fraction(), 1.0);
     // Two output pixels beyond each side, some ray misses the input image.
@@ -174,7 +174,7 @@ TEST(Undistorter, FullShowsTheWholeInputAndMarksInvalidPixels) {
   const auto cam = Euroc();
   UndistortOutput full;
   full.mode = UndistortOutput::Mode::kFull;
-  const PinholeCamera out = ComputeOutputCamera(*cam, full);
+  const PinholeCamera out = ComputeOutputCamera(*cam, full).value();
   double min_x = 1e9, max_x = -1e9, min_y = 1e9, max_y = -1e9;
   auto add = [&](int x, int y) {
     const Vec2 o = out.Project(*cam->Unproject(Vec2(x, y)));
@@ -211,7 +211,7 @@ TEST(Undistorter, FullShowsTheWholeInputAndMarksInvalidPixels) {
 TEST(Undistorter, PinholeInputWithItsOwnKIsTheIdentity) {
   const std::shared_ptr<const CameraModel> cam =
       MakeCameraModel(Spec(CameraModelType::kPinhole, 64, 48, 50, 50, 31.5, 23.5, {}));
-  const PinholeCamera out = ComputeOutputCamera(*cam, UndistortOutput());
+  const PinholeCamera out = ComputeOutputCamera(*cam, UndistortOutput()).value();
   const Undistorter und(cam, out);
   EXPECT_TRUE(und.is_identity());
   ImageF in(64, 48);
@@ -228,7 +228,7 @@ TEST(Undistorter, KeepKRescalesWithPixelCentres) {
   UndistortOutput keep;
   keep.width = 376;
   keep.height = 240;
-  const PinholeCamera out = ComputeOutputCamera(*cam, keep);
+  const PinholeCamera out = ComputeOutputCamera(*cam, keep).value();
   EXPECT_DOUBLE_EQ(out.fx, 458.654 / 2);
   // Half size: output pixel x covers input pixels 2x and 2x + 1, centre 2x + 0.5.
   EXPECT_DOUBLE_EQ(out.cx, (367.215 - 0.5) / 2);

@@ -33,10 +33,13 @@ bool Calibration::undistortion_is_identity() const {
          k.fy == output.fy && k.cx == output.cx && k.cy == output.cy;
 }
 
-void Calibration::SetOutput(const UndistortOutput& choice) {
+bool Calibration::SetOutput(const UndistortOutput& choice) {
   RSSLAM_CHECK(input != nullptr);
+  const std::optional<PinholeCamera> k = ComputeOutputCamera(*input, choice);
+  if (!k) return false;
   output_choice = choice;
-  output = ComputeOutputCamera(*input, choice);
+  output = *k;
+  return true;
 }
 
 Undistorter Calibration::MakeUndistorter(const Undistorter::Options& options) const {
@@ -49,7 +52,8 @@ Calibration MakeCalibration(const CameraModelSpec& spec,
                             std::optional<double> frame_rate_hz) {
   Calibration c;
   c.input = MakeCameraModel(spec);
-  c.SetOutput(UndistortOutput());
+  // Keeping K always yields a valid camera for a valid spec.
+  RSSLAM_CHECK(c.SetOutput(UndistortOutput()));
   c.rolling_shutter = rolling_shutter;
   c.frame_rate_hz = frame_rate_hz;
   return c;

@@ -46,8 +46,9 @@ struct Calibration {
   std::optional<SE3> T_body_cam;  // EuRoC T_BS; Kalibr inverse(T_cam_imu) (body = IMU)
 
   bool undistortion_is_identity() const;
-  // Re-chooses the pinhole output (e.g. from a command-line flag).
-  void SetOutput(const UndistortOutput& choice);
+  // Re-chooses the pinhole output (e.g. from a command-line flag). False (and nothing changed)
+  // when the choice gives no usable camera for this input (see ComputeOutputCamera).
+  bool SetOutput(const UndistortOutput& choice);
   Undistorter MakeUndistorter(const Undistorter::Options& options = {}) const;
 };
 

@@ -59,6 +59,10 @@ std::pair<int, int> ParseSize(const std::string& line, const std::string& path, 
     throw InputError(
         path, n, "expected the " + what + " in [1, 100000] pixels, found " + f[0] + " x " + f[1]);
   }
+  if (static_cast<double>(w) * h > 1e8) {
+    throw InputError(path, n,
+                     "expected the " + what + " below 1e8 pixels, found " + f[0] + " x " + f[1]);
+  }
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
@@ -203,7 +207,11 @@ Calibration ParseCameraTxt(const std::string& path, const std::vector<std::strin
     throw InputError(
         path, 3, "expected crop, full, none or 'fx fy cx cy 0', found '" + Trim(lines[2]) + "'");
   }
-  c.SetOutput(out);
+  if (!c.SetOutput(out)) {
+    throw InputError(path, 3,
+                     "no usable pinhole output camera for this input camera and '" +
+                         Trim(lines[2]) + "' (is the distortion plausible?)");
+  }
   return c;
 }
 

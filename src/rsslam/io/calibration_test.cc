@@ -204,7 +204,7 @@ TEST(EurocYaml, RealMicroSequenceLoadsAndUndistorts) {
   Calibration crop = c;
   UndistortOutput choice;
   choice.mode = UndistortOutput::Mode::kCrop;
-  crop.SetOutput(choice);
+  ASSERT_TRUE(crop.SetOutput(choice));
   for (const Calibration* cal : {&c, static_cast<const Calibration*>(&crop)}) {
     const Undistorter und = cal->MakeUndistorter();
     const ImageF out = und.Undistort(in);
@@ -221,7 +221,7 @@ TEST(EurocYaml, RealMicroSequenceLoadsAndUndistorts) {
     EXPECT_NEAR(mean_out, mean_in, 0.25 * mean_in);
   }
   choice.mode = UndistortOutput::Mode::kFull;
-  crop.SetOutput(choice);
+  ASSERT_TRUE(crop.SetOutput(choice));
   const double full_valid = crop.MakeUndistorter().valid_fraction();
   EXPECT_GT(full_valid, 0.7);
   EXPECT_LT(full_valid, 1.0);
@@ -348,6 +348,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_explicit_nonzero.txt", 3, "expected 0 as the 5th value"},
         BadCase{"bad_extra_line.txt", 5, "unexpected line"},
         BadCase{"bad_empty.txt", 0, "empty calibration file"},
+        BadCase{"bad_crop_impossible.txt", 3, "no usable pinhole output camera"},
+        BadCase{"bad_huge_output.txt", 4, "below 1e8 pixels"},
         BadCase{"bad_kalibr_omni.yaml", 2, "unsupported camera_model 'omni'"},
         BadCase{"bad_kalibr_negative_line_delay.yaml", 7, "readout time must be in [0, 1] s"},
         BadCase{"bad_kalibr_missing_intrinsics.yaml", 1, "missing key 'intrinsics:'"},
