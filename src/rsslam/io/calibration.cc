@@ -85,6 +85,8 @@ int FirstSignificantLine(const std::vector<std::string>& lines) {
   return -1;
 }
 
+Calibration DispatchYaml(const calibration_internal::YamlReader& y, const YAML::Node& root);
+
 Calibration ParseYaml(const std::string& path, std::vector<std::string> lines) {
   using calibration_internal::YamlReader;
   // OpenCV's FileStorage writes "%YAML:1.0", which is not a valid YAML directive; it becomes a
@@ -100,6 +102,17 @@ Calibration ParseYaml(const std::string& path, std::vector<std::string> lines) {
                      "malformed YAML (" + e.msg + ")");
   }
   const YamlReader y(path);
+  try {
+    return DispatchYaml(y, root);
+  } catch (const YAML::Exception& e) {
+    // The parsers only use checked accessors; this is a last line of defence for odd documents.
+    throw InputError(path, e.mark.is_null() ? 0 : e.mark.line + 1,
+                     "unexpected YAML structure (" + e.msg + ")");
+  }
+}
+
+Calibration DispatchYaml(const calibration_internal::YamlReader& y, const YAML::Node& root) {
+  const std::string& path = y.path();
   if (!root.IsMap()) {
     throw InputError(path, y.Line(root), "expected a YAML mapping of calibration keys");
   }
@@ -111,7 +124,8 @@ Calibration ParseYaml(const std::string& path, std::vector<std::string> lines) {
       return calibration_internal::ParseKalibrYaml(y, root);
   }
   if (y.Has(root, "camera_matrix")) return calibration_internal::ParseOpenCvYaml(y, root);
-  if (y.Has(root, "intrinsics")) return calibration_internal::ParseEurocYaml(y, root);
+  if (y.Has(root, "intrinsics") || y.Has(root, "sensor_type") || y.Has(root, "T_BS"))
+    return calibration_internal::ParseEurocYaml(y, root);
   throw InputError(path, y.Line(root),
                    "unrecognised calibration: expected a camera.txt, a Kalibr camchain (cam0:), "
                    "an OpenCV YAML (camera_matrix:), a EuRoC sensor.yaml (intrinsics:) or an "

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "rsslam/image/image_io.h"
@@ -348,6 +349,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_explicit_nonzero.txt", 3, "expected 0 as the 5th value"},
         BadCase{"bad_extra_line.txt", 5, "unexpected line"},
         BadCase{"bad_empty.txt", 0, "empty calibration file"},
+        BadCase{"bad_inf.txt", 1, "expected a finite number for camera parameter 8"},
+        BadCase{"bad_project_inf.yaml", 7, "expected a finite number for distortion element 2"},
         BadCase{"bad_crop_impossible.txt", 3, "no usable pinhole output camera"},
         BadCase{"bad_huge_output.txt", 4, "below 1e8 pixels"},
         BadCase{"bad_kalibr_omni.yaml", 2, "unsupported camera_model 'omni'"},
@@ -381,6 +384,57 @@ INSTANTIATE_TEST_SUITE_P(
           n.begin(), n.end(), [](char ch) { return !std::isalnum(ch); }, '_');
       return n;
     });
+
+// Mutated fixtures (characters replaced, deleted or inserted, lines dropped, files cut short)
+// must be accepted or rejected with an InputError, never crash or fail an internal check.
+TEST(LoadCalibration, MutatedFilesNeverCrash) {
+  const std::filesystem::path dir = testing::ScratchDir("calib_mutations");
+  std::mt19937 rng(1234);
+  const std::string alphabet = "0123456789.-+e:[], \n#abcnfiz";
+  int rejected = 0, total = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(testing::SourceDir() / "tests" / "fixtures" / "calib")) {
+    const std::string original = ReadText(entry.path().string());
+    if (original.empty()) continue;
+    for (int m = 0; m < 12; ++m) {
+      std::string text = original;
+      const int edits = 1 + static_cast<int>(rng() % 3);
+      for (int e = 0; e < edits && !text.empty(); ++e) {
+        const size_t pos = rng() % text.size();
+        switch (rng() % 4) {
+          case 0:
+            text[pos] = alphabet[rng() % alphabet.size()];
+            break;
+          case 1:
+            text.erase(pos, 1 + rng() % 8);
+            break;
+          case 2:
+            text.insert(pos, 1, alphabet[rng() % alphabet.size()]);
+            break;
+          case 3:
+            text.resize(pos);
+            break;
+        }
+      }
+      const std::string path =
+          (dir / ("m" + std::to_string(total) + entry.path().extension().string())).string();
+      std::ofstream(path) << text;
+      ++total;
+      try {
+        const Calibration c = LoadCalibration(path);
+        EXPECT_EQ(c.input->spec().Problem(), "") << path;
+        EXPECT_EQ(c.output.Problem(), "") << path;
+      } catch (const InputError& e) {
+        EXPECT_EQ(e.file(), path);
+        ++rejected;
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << path << ": not an InputError: " << e.what() << "\n" << text;
+      }
+    }
+  }
+  EXPECT_GT(total, 500);
+  EXPECT_GT(rejected, total / 4);  // the mutations do break most files
+}
 
 TEST(LoadCalibration, MissingFileIsAnInputError) {
   EXPECT_THROW(LoadCalibration(Fixture("does_not_exist.yaml")), InputError);
