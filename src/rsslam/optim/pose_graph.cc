@@ -1,0 +1,108 @@
+#include "rsslam/optim/pose_graph.h"
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/loss_function.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+#include <Eigen/Cholesky>
+
+#include "rsslam/optim/sim3_manifold.h"
+#include "rsslam/util/error.h"
+
+namespace rsslam::optim {
+namespace {
+
+struct RelativeSim3Cost {
+  RelativeSim3Cost(const Sim3& S_i_j_meas, const Mat7& sqrt_information)
+      : S_j_i_meas_(S_i_j_meas.Inverse()), sqrt_information_(sqrt_information) {}
+
+  template <typename T>
+  bool operator()(const T* S_w_i_params, const T* S_w_j_params, T* residual) const {
+    const Sim3T<T> S_w_i = Sim3FromParams(S_w_i_params);
+    const Sim3T<T> S_w_j = Sim3FromParams(S_w_j_params);
+    const Vec7T<T> e = (S_j_i_meas_.cast<T>() * S_w_i.Inverse() * S_w_j).Log();
+    Eigen::Map<Vec7T<T>> r(residual);
+    r = sqrt_information_.cast<T>() * e;
+    return true;
+  }
+
+  Sim3 S_j_i_meas_;
+  Mat7 sqrt_information_;
+};
+
+}  // namespace
+
+void PoseGraphOptions::Check() const {
+  if (max_iterations < 1) throw InputError("", 0, "pose graph: max_iterations must be >= 1");
+  if (!(huber_delta > 0)) throw InputError("", 0, "pose graph: huber_delta must be > 0");
+  if (num_threads < 1) throw InputError("", 0, "pose graph: num_threads must be >= 1");
+}
+
+Vec7 EdgeError(const PoseGraphEdge& edge, const Sim3& S_w_i, const Sim3& S_w_j) {
+  return (edge.S_from_to.Inverse() * S_w_i.Inverse() * S_w_j).Log();
+}
+
+PoseGraphSummary OptimisePoseGraph(const std::vector<PoseGraphEdge>& edges,
+                                   const std::set<int>& fixed, const PoseGraphOptions& options,
+                                   std::map<int, Sim3>* S_w_kf) {
+  options.Check();
+  RSSLAM_CHECK(S_w_kf != nullptr);
+  PoseGraphSummary summary;
+  if (S_w_kf->empty() || edges.empty()) {
+    summary.usable = true;
+    return summary;
+  }
+
+  std::map<int, std::array<double, kSim3Ambient>> params;
+  for (const auto& [id, S] : *S_w_kf) params[id] = Sim3Params(S);
+
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  for (const PoseGraphEdge& e : edges) {
+    RSSLAM_CHECK_MSG(params.count(e.from) && params.count(e.to),
+                     "edge " << e.from << "->" << e.to << " names a missing vertex");
+    // sqrt-information: upper factor U with UᵀU = information.
+    const Eigen::LLT<Mat7> llt(e.information);
+    RSSLAM_CHECK_MSG(llt.info() == Eigen::Success, "information matrix not positive definite");
+    const Mat7 sqrt_info = llt.matrixU();
+    auto* cost = new ceres::AutoDiffCostFunction<RelativeSim3Cost, 7, kSim3Ambient, kSim3Ambient>(
+        new RelativeSim3Cost(e.S_from_to, sqrt_info));
+    problem.AddResidualBlock(cost, new ceres::HuberLoss(options.huber_delta),
+                             params[e.from].data(), params[e.to].data());
+  }
+  for (auto& [id, p] : params) {
+    if (!problem.HasParameterBlock(p.data())) continue;
+    problem.SetManifold(p.data(), new Sim3Manifold);
+  }
+  std::set<int> gauge = fixed;
+  if (gauge.empty()) gauge.insert(params.begin()->first);
+  for (int id : gauge) {
+    auto it = params.find(id);
+    if (it != params.end() && problem.HasParameterBlock(it->second.data())) {
+      problem.SetParameterBlockConstant(it->second.data());
+    }
+  }
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.num_threads = options.num_threads;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary ceres_summary;
+  ceres::Solve(solver_options, &problem, &ceres_summary);
+
+  summary.iterations = static_cast<int>(ceres_summary.iterations.size());
+  summary.initial_cost = ceres_summary.initial_cost;
+  summary.final_cost = ceres_summary.final_cost;
+  summary.usable = ceres_summary.IsSolutionUsable();
+  summary.report = ceres_summary.BriefReport();
+  if (summary.usable) {
+    for (auto& [id, p] : params) (*S_w_kf)[id] = Sim3FromParams(p.data());
+  }
+  return summary;
+}
+
+}  // namespace rsslam::optim
