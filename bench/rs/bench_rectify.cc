@@ -1,0 +1,43 @@
+// Cost of rolling-shutter rectification of one 640×480 frame (target: ≤ 2 ms on one core).
+//   ./build/bench/rs/bench_rectify
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "rsslam/rs/rectifier.h"
+
+namespace rsslam::rs {
+namespace {
+
+void BM_RectifyVga(benchmark::State& state) {
+  PinholeCamera cam;
+  cam.width = 640;
+  cam.height = 480;
+  cam.fx = cam.fy = 500;
+  cam.cx = 319.5;
+  cam.cy = 239.5;
+  RollingShutterTiming timing;
+  timing.readout_s = 0.03;
+  Vec6 xi;
+  xi << 0.8, 0.1, 0.2, 0.5, 2.0, -0.3;
+  const IntraFrameMotion motion(0.0, SE3(), 0.1, SE3::Exp(0.1 * xi));
+  RectifierOptions options;
+  options.model = state.range(0) ? RectifyModel::kRotationTranslation : RectifyModel::kRotation;
+  ImageF img(640, 480);
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) img(x, y) = 128 + 100 * std::sin(0.1 * x) * std::cos(0.07 * y);
+  ImageF out;
+  std::vector<uint8_t> valid;
+  for (auto _ : state) {
+    const RowWarp warp(cam, timing, motion, 0.1, options);  // per-frame setup included
+    RectifyImage(img, warp, &out, &valid);
+    benchmark::DoNotOptimize(out.row(240)[320]);
+  }
+  state.SetLabel(state.range(0) ? "rotation+translation (eq. 3.5)" : "rotation (eq. 3.2)");
+}
+BENCHMARK(BM_RectifyVga)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace rsslam::rs
+
+BENCHMARK_MAIN();
