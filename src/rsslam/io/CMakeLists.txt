@@ -5,7 +5,8 @@ file(GLOB IO_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 list(REMOVE_ITEM IO_SOURCES ${IO_TESTS})
 rsslam_module(io SOURCES ${IO_SOURCES}
   PUBLIC_DEPS rsslam_util rsslam_camera rsslam_geometry rsslam_image
-  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
 if(IO_TESTS)
-  rsslam_test(io_test SOURCES ${IO_TESTS} LIBS rsslam_io yaml-cpp)
+  rsslam_test(io_test SOURCES ${IO_TESTS} LIBS rsslam_io yaml-cpp opencv_core opencv_imgcodecs
+    opencv_videoio)
 endif()
