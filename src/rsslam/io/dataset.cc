@@ -1,0 +1,427 @@
+#include "rsslam/io/dataset.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+
+#include "rsslam/io/dataset_lists.h"
+#include "rsslam/util/error.h"
+#include "rsslam/util/text.h"
+
+namespace rsslam {
+namespace fs = std::filesystem;
+
+const char* DatasetLayoutName(DatasetLayout layout) {
+  switch (layout) {
+    case DatasetLayout::kAuto:
+      return "auto";
+    case DatasetLayout::kImageFolder:
+      return "image folder";
+    case DatasetLayout::kTumMonoVO:
+      return "TUM monoVO";
+    case DatasetLayout::kSimulator:
+      return "rsslam simulator";
+    case DatasetLayout::kTumRgbd:
+      return "TUM RGB-D";
+    case DatasetLayout::kAsl:
+      return "ASL (EuRoC / TUM RS-VI)";
+    case DatasetLayout::kVideo:
+      return "video";
+  }
+  return "unknown";
+}
+
+void DatasetOptions::Check() const {
+  selection.Check();
+  if (!std::isfinite(frame_rate_hz) || frame_rate_hz < 0) {
+    throw InputError(
+        "", 0, "expected a frame rate >= 0 Hz (0 = none), found " + std::to_string(frame_rate_hz));
+  }
+  if (asl_camera < 0) {
+    throw InputError("", 0,
+                     "expected an ASL camera number >= 0, found " + std::to_string(asl_camera));
+  }
+}
+
+namespace {
+
+bool IsFile(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+bool IsDir(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
+
+bool HasImageExtension(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  static const char* const kExtensions[] = {".png", ".jpg", ".jpeg", ".pgm", ".ppm",
+                                            ".pnm", ".bmp", ".tif",  ".tiff"};
+  for (const char* e : kExtensions) {
+    if (ext == e) return true;
+  }
+  return false;
+}
+
+// Image files directly in `dir`, sorted by file name.
+std::vector<fs::path> ListImages(const fs::path& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (IsFile(it->path()) && HasImageExtension(it->path())) out.push_back(it->path());
+  }
+  if (ec) throw InputError(dir.string(), 0, "cannot list the folder: " + ec.message());
+  std::sort(out.begin(), out.end(),
+            [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+  return out;
+}
+
+std::ifstream OpenListing(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw InputError(p.string(), 0, "cannot open file for reading");
+  return in;
+}
+
+// Every listed image must exist (checked now, so a run does not stop half-way). With
+// `allow_missing_tail`, a listing that runs past the images present is cut before its first
+// missing image, provided no later listed image exists.
+void CheckListedImagesExist(std::vector<ListedImage>* images, bool allow_missing_tail) {
+  size_t first_missing = 0;
+  while (first_missing < images->size() && IsFile((*images)[first_missing].path)) ++first_missing;
+  if (first_missing == images->size()) return;
+  const ListedImage& missing = (*images)[first_missing];
+  size_t later_present = first_missing + 1;
+  while (later_present < images->size() && !IsFile((*images)[later_present].path)) ++later_present;
+  const bool is_tail = later_present == images->size();
+  std::string what = "listed image " + missing.path + " does not exist";
+  if (is_tail && allow_missing_tail && first_missing > 0) {
+    images->resize(first_missing);
+    return;
+  }
+  if (is_tail && first_missing > 0) {
+    what += " (nor does any later listed image: set the allow_missing_tail option to use the " +
+            std::to_string(first_missing) + " frames before it)";
+  } else if (!is_tail) {
+    what += " (a gap: " + (*images)[later_present].path + " listed at line " +
+            std::to_string((*images)[later_present].listing_line) + " exists)";
+  }
+  throw InputError(missing.listing_file, missing.listing_line, what);
+}
+
+// Images of an image folder, matched to times.txt when there is one.
+std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
+                                            const std::optional<fs::path>& times_txt,
+                                            const DatasetOptions& options) {
+  const std::vector<fs::path> files = ListImages(image_dir);
+  std::vector<ListedImage> out;
+  if (files.empty()) throw InputError(image_dir.string(), 0, "expected image files, found none");
+  if (!times_txt) {
+    if (options.frame_rate_hz <= 0) {
+      throw InputError(image_dir.string(), 0,
+                       "no times.txt beside the images: give a frame rate to time the frames");
+    }
+    for (size_t i = 0; i < files.size(); ++i) {
+      ListedImage li;
+      li.path = files[i].string();
+      li.t_s = static_cast<double>(i) / options.frame_rate_hz;
+      out.push_back(std::move(li));
+    }
+    return out;
+  }
+
+  const std::string times_file = times_txt->string();
+  std::ifstream in = OpenListing(*times_txt);
+  std::vector<TimesTxtEntry> entries = ParseTimesTxt(in, times_file);
+  if (entries.empty())
+    throw InputError(times_file, 0, "expected at least one timestamp, found none");
+  const bool by_position = entries.front().id.empty();
+  if (by_position && entries.size() != files.size()) {
+    const std::string counts = std::to_string(entries.size()) + " timestamps for " +
+                               std::to_string(files.size()) + " images in " + image_dir.string();
+    if (entries.size() < files.size()) {
+      throw InputError(times_file, 0, "expected one timestamp per image, found " + counts);
+    }
+    if (!options.allow_missing_tail) {
+      throw InputError(times_file, entries[files.size()].line,
+                       "expected one timestamp per image, found " + counts +
+                           " (set the allow_missing_tail option to use the first " +
+                           std::to_string(files.size()) + ")");
+    }
+    entries.resize(files.size());
+  }
+
+  // Images by file stem, and by the integer value of a numeric stem ("7" finds 000007.png).
+  std::map<std::string, fs::path> by_stem;
+  std::map<long long, fs::path> by_number;
+  for (const fs::path& f : files) {
+    const std::string stem = f.stem().string();
+    by_stem.emplace(stem, f);
+    if (!stem.empty() && stem.size() < 18 &&
+        std::all_of(stem.begin(), stem.end(), [](unsigned char c) { return std::isdigit(c); })) {
+      by_number.emplace(std::stoll(stem), f);
+    }
+  }
+
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const TimesTxtEntry& e = entries[i];
+    ListedImage li;
+    li.t_s = e.t_s;
+    li.exposure_ms = e.exposure_ms;
+    li.listing_file = times_file;
+    li.listing_line = e.line;
+    if (by_position) {
+      li.path = files[i].string();
+    } else if (auto it = by_stem.find(e.id); it != by_stem.end()) {
+      li.path = it->second.string();
+    } else {
+      std::optional<fs::path> found;
+      if (!e.id.empty() && e.id.size() < 18 &&
+          std::all_of(e.id.begin(), e.id.end(), [](unsigned char c) { return std::isdigit(c); })) {
+        if (auto jt = by_number.find(std::stoll(e.id)); jt != by_number.end()) found = jt->second;
+      }
+      li.path = found ? found->string() : (image_dir / (e.id + ".<image>")).string();
+    }
+    out.push_back(std::move(li));
+  }
+  CheckListedImagesExist(&out, options.allow_missing_tail);
+  return out;
+}
+
+std::vector<ListedImage> TumRgbdListing(const fs::path& root, const DatasetOptions& options) {
+  const fs::path rgb_txt = root / "rgb.txt";
+  std::ifstream in = OpenListing(rgb_txt);
+  const std::vector<RgbTxtEntry> entries = ParseRgbTxt(in, rgb_txt.string());
+  if (entries.empty())
+    throw InputError(rgb_txt.string(), 0, "expected at least one image, found none");
+  std::vector<ListedImage> out;
+  for (const RgbTxtEntry& e : entries) {
+    ListedImage li;
+    li.path = (root / e.relative_path).string();
+    li.t_s = e.t_s;
+    li.listing_file = rgb_txt.string();
+    li.listing_line = e.line;
+    out.push_back(std::move(li));
+  }
+  CheckListedImagesExist(&out, options.allow_missing_tail);
+  return out;
+}
+
+std::vector<ListedImage> AslListing(const fs::path& cam_dir, const DatasetOptions& options) {
+  const fs::path csv = cam_dir / "data.csv";
+  std::ifstream in = OpenListing(csv);
+  const std::vector<AslCsvEntry> entries = ParseAslCameraCsv(in, csv.string());
+  if (entries.empty()) throw InputError(csv.string(), 0, "expected at least one image, found none");
+  std::vector<ListedImage> out;
+  for (const AslCsvEntry& e : entries) {
+    ListedImage li;
+    li.path = (cam_dir / "data" / e.filename).string();
+    li.t_s = e.t_s;
+    li.listing_file = csv.string();
+    li.listing_line = e.line;
+    out.push_back(std::move(li));
+  }
+  CheckListedImagesExist(&out, options.allow_missing_tail);
+  return out;
+}
+
+// Kalibr camchain files are named freely ("camchain.yaml", "camchain-imucam-....yaml").
+std::optional<fs::path> FindCamchain(const fs::path& dir) {
+  if (!IsDir(dir)) return std::nullopt;
+  std::vector<fs::path> found;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const std::string ext = it->path().extension().string();
+    if (IsFile(it->path()) && name.find("camchain") != std::string::npos &&
+        (ext == ".yaml" || ext == ".yml")) {
+      found.push_back(it->path());
+    }
+  }
+  if (found.empty()) return std::nullopt;
+  std::sort(found.begin(), found.end());
+  return found.front();
+}
+
+void SetCalibration(Dataset* d, const fs::path& p, CalibrationKind kind) {
+  d->calibration_path = p.string();
+  d->calibration_kind = kind;
+}
+
+// camera.yaml (project), camera.txt, camchain in the folder, in that order of preference.
+void FindFolderCalibration(const fs::path& root, Dataset* d) {
+  if (IsFile(root / "camera.yaml")) {
+    SetCalibration(d, root / "camera.yaml", CalibrationKind::kProjectYaml);
+  } else if (IsFile(root / "camera.txt")) {
+    SetCalibration(d, root / "camera.txt", CalibrationKind::kCameraTxt);
+  } else if (auto c = FindCamchain(root)) {
+    SetCalibration(d, *c, CalibrationKind::kKalibrCamchain);
+  }
+}
+
+void FindTumGroundTruth(const fs::path& root, Dataset* d) {
+  if (IsFile(root / "groundtruth.txt")) {
+    d->ground_truth_path = (root / "groundtruth.txt").string();
+    d->ground_truth_kind = GroundTruthKind::kTumCamera;
+  }
+}
+
+struct AslPaths {
+  fs::path root;  // the folder holding mav0/ (or the camera folder when given directly)
+  fs::path mav0;  // empty when a camera folder was given directly
+  fs::path cam;
+};
+
+std::optional<AslPaths> FindAsl(const fs::path& root, int camera) {
+  const std::string cam_name = "cam" + std::to_string(camera);
+  if (IsDir(root / "mav0")) return AslPaths{root, root / "mav0", root / "mav0" / cam_name};
+  if (IsDir(root / cam_name) && IsFile(root / cam_name / "data.csv")) {
+    return AslPaths{root.parent_path(), root, root / cam_name};
+  }
+  if (IsFile(root / "data.csv") && IsDir(root / "data")) return AslPaths{root, fs::path(), root};
+  return std::nullopt;
+}
+
+void OpenAsl(const AslPaths& asl, const DatasetOptions& options, Dataset* d) {
+  if (!IsFile(asl.cam / "data.csv")) {
+    throw InputError((asl.cam / "data.csv").string(), 0,
+                     "expected the ASL camera listing (mav0/camN/data.csv), it does not exist");
+  }
+  std::vector<ListedImage> images = AslListing(asl.cam, options);
+  d->listed_frames = static_cast<int64_t>(images.size());
+  d->frames = MakeListedFrameSource(std::move(images), options.selection);
+  if (IsFile(asl.cam / "sensor.yaml")) d->sensor_yaml_path = (asl.cam / "sensor.yaml").string();
+  // A Kalibr camchain (TUM RS-VI ships one, with the line delay) beats EuRoC's sensor.yaml.
+  if (auto c = FindCamchain(asl.root)) {
+    SetCalibration(d, *c, CalibrationKind::kKalibrCamchain);
+  } else if (auto c2 = FindCamchain(asl.root / "dso")) {
+    SetCalibration(d, *c2, CalibrationKind::kKalibrCamchain);
+  } else if (!d->sensor_yaml_path.empty()) {
+    SetCalibration(d, d->sensor_yaml_path, CalibrationKind::kAslSensorYaml);
+  }
+  if (!asl.mav0.empty()) {
+    for (const char* gt : {"state_groundtruth_estimate0", "mocap0"}) {
+      const fs::path p = asl.mav0 / gt / "data.csv";
+      if (IsFile(p)) {
+        d->ground_truth_path = p.string();
+        d->ground_truth_kind = GroundTruthKind::kAslBody;
+        break;
+      }
+    }
+  }
+}
+
+std::optional<fs::path> FindTimesTxt(const fs::path& root, const fs::path& image_dir) {
+  if (IsFile(root / "times.txt")) return root / "times.txt";
+  if (IsFile(image_dir / "times.txt")) return image_dir / "times.txt";
+  return std::nullopt;
+}
+
+void OpenImageFolder(const fs::path& root, const DatasetOptions& options, bool need_images_dir,
+                     Dataset* d) {
+  fs::path image_dir = IsDir(root / "images") ? root / "images" : root;
+  if (need_images_dir && image_dir == root) {
+    if (IsFile(root / "images.zip")) {
+      throw InputError((root / "images.zip").string(), 0,
+                       "zipped images are not supported: unzip images.zip into images/");
+    }
+    throw InputError(root.string(), 0, "expected an images/ folder beside times.txt");
+  }
+  const std::optional<fs::path> times = FindTimesTxt(root, image_dir);
+  std::vector<ListedImage> images = ImageFolderListing(image_dir, times, options);
+  d->listed_frames = static_cast<int64_t>(images.size());
+  d->frames = MakeListedFrameSource(std::move(images), options.selection);
+  FindFolderCalibration(root, d);
+  FindTumGroundTruth(root, d);
+}
+
+DatasetLayout DetectFolderLayout(const fs::path& root, int asl_camera) {
+  if (FindAsl(root, asl_camera)) return DatasetLayout::kAsl;
+  if (IsFile(root / "rgb.txt")) return DatasetLayout::kTumRgbd;
+  const bool times = IsFile(root / "times.txt");
+  if (times && IsFile(root / "camera.txt") &&
+      (IsDir(root / "images") || IsFile(root / "images.zip"))) {
+    return DatasetLayout::kTumMonoVO;
+  }
+  if (times && IsFile(root / "camera.yaml") && IsDir(root / "images"))
+    return DatasetLayout::kSimulator;
+  return DatasetLayout::kImageFolder;
+}
+
+}  // namespace
+
+Dataset OpenDataset(const std::string& path_in, const DatasetOptions& options) {
+  options.Check();
+  fs::path path(path_in);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path_in, 0, "dataset path does not exist");
+  // A listing file given directly stands for its folder.
+  if (IsFile(path)) {
+    const std::string name = path.filename().string();
+    if (name == "rgb.txt" || name == "times.txt" || name == "data.csv") {
+      path = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    }
+  }
+
+  Dataset d;
+  d.root = path.string();
+  if (IsFile(path)) {
+    if (options.layout != DatasetLayout::kAuto && options.layout != DatasetLayout::kVideo) {
+      throw InputError(path_in, 0,
+                       std::string("expected a folder for the ") +
+                           DatasetLayoutName(options.layout) + " layout, found a file");
+    }
+    d.layout = DatasetLayout::kVideo;
+    d.frames = MakeVideoFrameSource(path.string(), options.selection, options.frame_rate_hz);
+    d.listed_frames = -1;
+    FindFolderCalibration(path.parent_path().empty() ? fs::path(".") : path.parent_path(), &d);
+    return d;
+  }
+  if (!IsDir(path)) throw InputError(path_in, 0, "expected a folder or a video file");
+
+  d.layout = options.layout == DatasetLayout::kAuto ? DetectFolderLayout(path, options.asl_camera)
+                                                    : options.layout;
+  switch (d.layout) {
+    case DatasetLayout::kAsl: {
+      std::optional<AslPaths> asl = FindAsl(path, options.asl_camera);
+      if (!asl) {
+        throw InputError(path_in, 0, "expected an ASL folder (mav0/camN/data.csv and data/)");
+      }
+      OpenAsl(*asl, options, &d);
+      break;
+    }
+    case DatasetLayout::kTumRgbd: {
+      std::vector<ListedImage> images = TumRgbdListing(path, options);
+      d.listed_frames = static_cast<int64_t>(images.size());
+      d.frames = MakeListedFrameSource(std::move(images), options.selection);
+      FindFolderCalibration(path, &d);
+      FindTumGroundTruth(path, &d);
+      break;
+    }
+    case DatasetLayout::kTumMonoVO:
+    case DatasetLayout::kSimulator:
+      if (!IsFile(path / "times.txt")) {
+        throw InputError((path / "times.txt").string(), 0,
+                         std::string("expected times.txt for the ") + DatasetLayoutName(d.layout) +
+                             " layout, it does not exist");
+      }
+      OpenImageFolder(path, options, /*need_images_dir=*/true, &d);
+      break;
+    case DatasetLayout::kImageFolder:
+      OpenImageFolder(path, options, /*need_images_dir=*/false, &d);
+      break;
+    case DatasetLayout::kVideo:
+      throw InputError(path_in, 0, "expected a video file, found a folder");
+    case DatasetLayout::kAuto:
+      RSSLAM_CHECK(false);
+  }
+  return d;
+}
+
+}  // namespace rsslam

@@ -1,0 +1,75 @@
+// Opening a dataset: detects the layout of a folder (or a video file), returns a FrameSource over
+// its images and says where its calibration and ground-truth files are (as paths: parsing them is
+// the job of io/calibration and io/trajectory_io).
+//
+// Layouts, tried in this order on a folder `root`:
+//   kAsl         EuRoC / TUM RS-VI: root/mav0/camN/{data.csv,data/} (root may also be mav0/ or
+//                camN/ itself). data.csv "#timestamp [ns],filename", ns stamps -> seconds.
+//   kTumRgbd     root/rgb.txt "timestamp filename" ('#' comments), paths relative to root.
+//   kTumMonoVO   root/times.txt + root/camera.txt + root/images/ ("00000 1.234 10.0" lines;
+//                images.zip alone is not supported: an InputError says to unzip it).
+//   kSimulator   root/times.txt ("index timestamp") + root/camera.yaml + root/images/.
+//   kImageFolder root/images/ or root itself holding image files, sorted by file name (byte order,
+//                so names should be zero-padded); times from root/times.txt (or images/times.txt)
+//                when present, else t_i = i / frame_rate_hz.
+// A path to a regular file is opened as a video (kVideo), t_i = i / fps of the container.
+//
+// Errors at open: a missing path, a folder with no recognised layout or no images, listing files
+// that are malformed, non-increasing, list missing images (with the line) or disagree with the
+// folder, options that select nothing. Errors at read: see frame_source.h.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "rsslam/io/frame_source.h"
+
+namespace rsslam {
+
+enum class DatasetLayout { kAuto, kImageFolder, kTumMonoVO, kSimulator, kTumRgbd, kAsl, kVideo };
+const char* DatasetLayoutName(DatasetLayout layout);
+
+// What kind of file `calibration_path` is, so the caller can pick the parser.
+enum class CalibrationKind {
+  kNone,
+  kProjectYaml,     // camera.yaml written by `rsslam simulate` (project's own YAML)
+  kCameraTxt,       // LSD-SLAM / DSO camera.txt
+  kKalibrCamchain,  // Kalibr camchain*.yaml (TUM RS-VI has line_delay in it)
+  kAslSensorYaml,   // EuRoC mav0/camN/sensor.yaml (intrinsics, distortion, T_BS)
+};
+
+// What the ground-truth file holds.
+enum class GroundTruthKind {
+  kNone,
+  kTumCamera,  // TUM format "t tx ty tz qx qy qz qw", camera-to-world
+  kAslBody,    // ASL csv of the body (IMU / marker); camera = T_w_b * T_BS from `sensor_yaml_path`
+};
+
+struct DatasetOptions {
+  DatasetLayout layout = DatasetLayout::kAuto;  // force a layout instead of detecting it
+  FrameSelection selection;                     // start / max frames / stride
+  double frame_rate_hz = 0.0;  // image folder without times.txt (and videos without fps); 0 = none
+  int asl_camera = 0;          // which mav0/camN
+  // A listing that goes on past the last image present (a truncated download or a cut-down copy,
+  // e.g. the first 200 frames of a sequence with the full rgb.txt) is an error by default. When
+  // true, the sequence ends before the first missing image if every later listed image is missing
+  // too; a gap in the middle is still an error.
+  bool allow_missing_tail = false;
+  void Check() const;  // throws InputError
+};
+
+struct Dataset {
+  DatasetLayout layout = DatasetLayout::kAuto;
+  std::string root;  // the folder (or the video file)
+  std::unique_ptr<FrameSource> frames;
+  std::string calibration_path;  // empty when none was found
+  CalibrationKind calibration_kind = CalibrationKind::kNone;
+  std::string ground_truth_path;  // empty when none was found
+  GroundTruthKind ground_truth_kind = GroundTruthKind::kNone;
+  std::string sensor_yaml_path;  // ASL: mav0/camN/sensor.yaml (body-to-camera T_BS), else empty
+  int64_t listed_frames = -1;    // images in the listing before selection (-1 for video)
+};
+
+Dataset OpenDataset(const std::string& path, const DatasetOptions& options = {});
+
+}  // namespace rsslam

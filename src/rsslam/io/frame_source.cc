@@ -1,0 +1,91 @@
+#include "rsslam/io/frame_source.h"
+
+#include <utility>
+
+#include "rsslam/image/image_io.h"
+#include "rsslam/util/error.h"
+
+namespace rsslam {
+
+void FrameSelection::Check() const {
+  if (start_index < 0) {
+    throw InputError("", 0, "expected a start index >= 0, found " + std::to_string(start_index));
+  }
+  if (stride < 1)
+    throw InputError("", 0, "expected a stride >= 1, found " + std::to_string(stride));
+  if (max_frames < -1 || max_frames == 0) {
+    throw InputError(
+        "", 0, "expected max frames >= 1 (or -1 for all), found " + std::to_string(max_frames));
+  }
+}
+
+namespace {
+
+std::string SizeText(const ImageF& img) {
+  return std::to_string(img.width()) + "x" + std::to_string(img.height());
+}
+
+class ListedFrameSource : public FrameSource {
+ public:
+  ListedFrameSource(std::vector<ListedImage> images, const FrameSelection& sel)
+      : images_(std::move(images)), selection_(sel) {
+    selection_.Check();
+    const int64_t n = static_cast<int64_t>(images_.size());
+    if (selection_.start_index >= n) {
+      throw InputError(images_.empty() ? "" : images_.front().listing_file, 0,
+                       "the start index " + std::to_string(selection_.start_index) +
+                           " selects no frame: the sequence has " + std::to_string(n) + " frames");
+    }
+    count_ = (n - selection_.start_index + selection_.stride - 1) / selection_.stride;
+    if (selection_.max_frames > 0 && selection_.max_frames < count_) count_ = selection_.max_frames;
+  }
+
+  bool Next(Frame* frame) override {
+    if (yielded_ >= count_) return false;
+    const int64_t source_index = selection_.start_index + yielded_ * selection_.stride;
+    const ListedImage& li = images_[source_index];
+    LoadedImage loaded = LoadImageGrey(li.path);
+    if (first_path_.empty()) {
+      first_path_ = li.path;
+      first_width_ = loaded.grey.width();
+      first_height_ = loaded.grey.height();
+    } else if (loaded.grey.width() != first_width_ || loaded.grey.height() != first_height_) {
+      std::string where = li.listing_file.empty() ? std::string()
+                                                  : " (listed at " + li.listing_file + ":" +
+                                                        std::to_string(li.listing_line) + ")";
+      throw InputError(li.path, 0,
+                       "expected an image of " + std::to_string(first_width_) + "x" +
+                           std::to_string(first_height_) + " as the first frame " + first_path_ +
+                           ", found " + SizeText(loaded.grey) + where);
+    }
+    frame->index = yielded_;
+    frame->source_index = source_index;
+    frame->t_s = li.t_s;
+    frame->image = std::move(loaded.grey);
+    frame->path = li.path;
+    frame->exposure_ms = li.exposure_ms;
+    frame->channels = loaded.channels;
+    frame->bit_depth = loaded.bit_depth;
+    ++yielded_;
+    return true;
+  }
+
+  std::optional<int64_t> frame_count() const override { return count_; }
+
+ private:
+  std::vector<ListedImage> images_;
+  FrameSelection selection_;
+  int64_t count_ = 0;
+  int64_t yielded_ = 0;
+  std::string first_path_;
+  int first_width_ = 0, first_height_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> MakeListedFrameSource(std::vector<ListedImage> images,
+                                                   const FrameSelection& selection) {
+  return std::make_unique<ListedFrameSource>(std::move(images), selection);
+}
+
+}  // namespace rsslam

@@ -1,0 +1,75 @@
+// Frame sources: a dataset's images, one at a time, with the exposure time of their first row.
+//
+// A FrameSource never holds the whole sequence: listed sources keep only the list of files and
+// decode one image per Next(); the video source decodes from the container as it goes.
+// Errors are InputError "file:line: what":
+//   - at open (when the source is made): everything that can be known from the listing alone
+//     (malformed or non-increasing lines, listed images that do not exist, no images at all,
+//     options that select nothing);
+//   - at read (Next()): an image that cannot be decoded (truncated, zero bytes, not an image) and
+//     an image whose size differs from the first frame's (naming both files and both sizes).
+// Colour and 16-bit files are accepted and converted to grey in [0, 255] (Frame keeps what the
+// file held so a caller can count such frames).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rsslam/image/image.h"
+
+namespace rsslam {
+
+struct Frame {
+  int64_t index = 0;         // 0, 1, 2, ... in the order this source yields frames
+  int64_t source_index = 0;  // position in the full listing (before start / stride)
+  double t_s = 0.0;          // exposure time of the first row, seconds
+  ImageF image;              // grey, [0, 255]
+  std::string path;          // image file (or the video file)
+  double exposure_ms = -1;   // from TUM monoVO times.txt; -1 when unknown
+  int channels = 1;          // as stored in the file
+  int bit_depth = 8;         // as stored in the file
+};
+
+// Which part of a sequence to yield: listing positions start_index, start_index + stride, ...
+struct FrameSelection {
+  int64_t start_index = 0;  // first listing position to yield (0 = the first frame)
+  int64_t max_frames = -1;  // at most this many frames; -1 = no limit
+  int64_t stride = 1;       // yield every stride-th frame (1 = all)
+  void Check() const;       // throws InputError
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // Decodes the next frame into `frame`; false at the end of the sequence.
+  virtual bool Next(Frame* frame) = 0;
+  // How many frames Next() yields in total (after the selection): exact for listed sources; for
+  // video the container's count, which some codecs only estimate; nullopt when unknown.
+  virtual std::optional<int64_t> frame_count() const = 0;
+};
+
+// One image of a listed sequence; `listing_file`/`listing_line` name where it was listed (empty/0
+// for an image folder without times.txt) so errors at read time can point back at the listing.
+struct ListedImage {
+  std::string path;
+  double t_s = 0.0;
+  double exposure_ms = -1;
+  std::string listing_file;
+  int listing_line = 0;
+};
+
+// A source over an explicit list (already validated: existing files, increasing times). The
+// selection is applied here; InputError if it selects no frame.
+std::unique_ptr<FrameSource> MakeListedFrameSource(std::vector<ListedImage> images,
+                                                   const FrameSelection& selection);
+
+// A video file through OpenCV's videoio; t_i = i / fps with fps from the container, or
+// `fallback_fps` (> 0) when the container has none. InputError if it cannot be opened.
+std::unique_ptr<FrameSource> MakeVideoFrameSource(const std::string& path,
+                                                  const FrameSelection& selection,
+                                                  double fallback_fps);
+
+}  // namespace rsslam

@@ -1,0 +1,117 @@
+// Video files through OpenCV's videoio (the only place io/ touches cv::VideoCapture).
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "rsslam/io/frame_source.h"
+#include "rsslam/util/error.h"
+
+namespace rsslam {
+namespace {
+
+class VideoFrameSource : public FrameSource {
+ public:
+  VideoFrameSource(const std::string& path, const FrameSelection& sel, double fallback_fps)
+      : path_(path), selection_(sel) {
+    selection_.Check();
+    bool opened = false;
+    try {
+      opened = capture_.open(path);
+    } catch (const cv::Exception& e) {
+      throw InputError(path, 0, std::string("cannot open video: ") + e.what());
+    }
+    if (!opened || !capture_.isOpened()) {
+      throw InputError(path, 0, "cannot open as a video (unknown container or codec)");
+    }
+    fps_ = capture_.get(cv::CAP_PROP_FPS);
+    if (!std::isfinite(fps_) || fps_ <= 0 || fps_ > 10000) {
+      if (fallback_fps > 0) {
+        fps_ = fallback_fps;
+      } else {
+        throw InputError(path, 0, "the video has no frame rate: give one in the options");
+      }
+    }
+    const double n = capture_.get(cv::CAP_PROP_FRAME_COUNT);
+    if (std::isfinite(n) && n > 0) {
+      const int64_t total = static_cast<int64_t>(n);
+      if (selection_.start_index >= total) {
+        throw InputError(path, 0,
+                         "the start index " + std::to_string(selection_.start_index) +
+                             " selects no frame: the video has " + std::to_string(total) +
+                             " frames");
+      }
+      int64_t count = (total - selection_.start_index + selection_.stride - 1) / selection_.stride;
+      if (selection_.max_frames > 0 && selection_.max_frames < count) count = selection_.max_frames;
+      count_ = count;
+    }
+  }
+
+  bool Next(Frame* frame) override {
+    if (selection_.max_frames > 0 && yielded_ >= selection_.max_frames) return false;
+    const int64_t target = selection_.start_index + yielded_ * selection_.stride;
+    // Frames are decoded in order; skipping by grab() avoids relying on seeking, which is
+    // inexact for many codecs.
+    while (position_ < target) {
+      if (!capture_.grab()) return false;
+      ++position_;
+    }
+    cv::Mat m;
+    if (!capture_.read(m) || m.empty()) return false;
+    ++position_;
+    if (m.depth() != CV_8U) throw InputError(path_, 0, "expected 8-bit video frames");
+    frame->channels = m.channels();
+    if (m.channels() == 3) {
+      cv::cvtColor(m, m, cv::COLOR_BGR2GRAY);
+    } else if (m.channels() == 4) {
+      cv::cvtColor(m, m, cv::COLOR_BGRA2GRAY);
+    } else if (m.channels() != 1) {
+      throw InputError(path_, 0, "expected grey or colour video frames");
+    }
+    if (width_ == 0) {
+      width_ = m.cols;
+      height_ = m.rows;
+    } else if (m.cols != width_ || m.rows != height_) {
+      throw InputError(path_, 0,
+                       "expected frames of " + std::to_string(width_) + "x" +
+                           std::to_string(height_) + ", frame " + std::to_string(target) + " is " +
+                           std::to_string(m.cols) + "x" + std::to_string(m.rows));
+    }
+    frame->image.Reset(m.cols, m.rows);
+    for (int y = 0; y < m.rows; ++y) {
+      const uint8_t* src = m.ptr<uint8_t>(y);
+      float* dst = frame->image.row(y);
+      for (int x = 0; x < m.cols; ++x) dst[x] = src[x];
+    }
+    frame->index = yielded_;
+    frame->source_index = target;
+    frame->t_s = static_cast<double>(target) / fps_;
+    frame->path = path_;
+    frame->exposure_ms = -1;
+    frame->bit_depth = 8;
+    ++yielded_;
+    return true;
+  }
+
+  std::optional<int64_t> frame_count() const override { return count_; }
+
+ private:
+  std::string path_;
+  FrameSelection selection_;
+  cv::VideoCapture capture_;
+  double fps_ = 0;
+  std::optional<int64_t> count_;
+  int64_t position_ = 0;
+  int64_t yielded_ = 0;
+  int width_ = 0, height_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> MakeVideoFrameSource(const std::string& path,
+                                                  const FrameSelection& selection,
+                                                  double fallback_fps) {
+  return std::make_unique<VideoFrameSource>(path, selection, fallback_fps);
+}
+
+}  // namespace rsslam
