@@ -1,0 +1,54 @@
+// The keyframe side of direct image alignment: per pyramid level, the semi-dense points with a
+// usable inverse depth, stored as structure-of-arrays for the trackers' vectorised loops.
+//
+// A point's 3-D position is in keyframe coordinates and in the keyframe's scale (the DepthMap's):
+// p = K_l⁻¹ (x, y, 1)ᵀ / idepth. Levels follow ImagePyramid / PinholeCamera::AtLevel, and the
+// inverse depth of level l > 0 is the variance-weighted average of level l − 1 (DownsampleDepth).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "rsslam/camera/pinhole.h"
+#include "rsslam/image/image.h"
+#include "rsslam/map/depth_map.h"
+#include "rsslam/tracking/aligned.h"
+
+namespace rsslam {
+
+struct TrackingReferenceLevel {
+  PinholeCamera camera;  // this level's camera
+  int num_points = 0;    // arrays below hold num_points entries (+ padding to kTrackingLanes)
+  AlignedFloats x, y, z;         // point in keyframe coordinates (z = 1 / idepth)
+  AlignedFloats idepth;          // inverse depth
+  AlignedFloats idepth_var;      // its variance
+  AlignedFloats intensity;       // keyframe grey value at the point's pixel
+  AlignedFloats grad_x, grad_y;  // keyframe image gradient there (grey levels per pixel)
+};
+
+class TrackingReference {
+ public:
+  struct Options {
+    int num_levels = 5;  // pyramid levels (LSD-SLAM: PYRAMID_LEVELS = 5)
+    void Check() const;  // throws InputError
+  };
+
+  // `image` is the keyframe's grey image, `depth` its inverse-depth map of the same size and
+  // `camera` its (level-0) pinhole camera. Throws InputError on mismatched sizes or an
+  // invalid camera, or when the coarsest level would be smaller than 4×4 pixels.
+  static TrackingReference Build(const ImageF& image, const DepthMap& depth,
+                                 const PinholeCamera& camera, const Options& options);
+  static TrackingReference Build(const ImageF& image, const DepthMap& depth,
+                                 const PinholeCamera& camera);
+
+  int num_levels() const { return static_cast<int>(levels_.size()); }
+  const TrackingReferenceLevel& level(int l) const { return levels_.at(l); }
+  const PinholeCamera& camera() const { return levels_.at(0).camera; }
+  // Heap bytes held (all levels).
+  size_t MemoryBytes() const;
+
+ private:
+  std::vector<TrackingReferenceLevel> levels_;
+};
+
+}  // namespace rsslam
