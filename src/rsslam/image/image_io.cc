@@ -61,4 +61,23 @@ void SaveImagePng8(const ImageF& img, const std::string& path) {
   if (!ok) throw InputError(path, 0, "cannot write image (is the folder writable?)");
 }
 
+void SaveImagePng16(const ImageF& img, double scale, const std::string& path) {
+  cv::Mat m(img.height(), img.width(), CV_16UC1);
+  for (int y = 0; y < img.height(); ++y) {
+    const float* r = img.row(y);
+    uint16_t* o = m.ptr<uint16_t>(y);
+    for (int x = 0; x < img.width(); ++x) {
+      const double v = std::round(r[x] * scale);
+      o[x] = static_cast<uint16_t>(v < 0 ? 0 : (v > 65535 ? 65535 : v));
+    }
+  }
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, m);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw InputError(path, 0, "cannot write image (is the folder writable?)");
+}
+
 }  // namespace rsslam

@@ -20,4 +20,8 @@ LoadedImage LoadImageGrey(const std::string& path);
 // Writes an 8-bit grey PNG (values rounded and clamped to [0, 255]).
 void SaveImagePng8(const ImageF& img, const std::string& path);
 
+// Writes a 16-bit grey PNG of round(value · scale), clamped to [0, 65535] (e.g. depth in metres
+// with scale 5000, as TUM RGB-D depth images).
+void SaveImagePng16(const ImageF& img, double scale, const std::string& path);
+
 }  // namespace rsslam

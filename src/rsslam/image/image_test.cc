@@ -75,5 +75,24 @@ TEST(ImageIo, RoundTripsEightBitAndRejectsMissingAndCorruptFiles) {
   }
 }
 
+TEST(ImageIo, SixteenBitPngStoresScaledValues) {
+  const auto dir = rsslam::testing::ScratchDir("image_io16");
+  ImageF depth(5, 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 5; ++x) depth(x, y) = 0.37f * x + 1.1f * y;  // metres
+  depth(4, 2) = 20.0f;  // beyond 65535 / 5000: clamped
+  const std::string path = (dir / "d.png").string();
+  SaveImagePng16(depth, 5000.0, path);
+  const auto back = LoadImageGrey(path);  // 16-bit values come back scaled by 255 / 65535
+  ASSERT_EQ(back.bit_depth, 16);
+  for (int y = 0; y < 3; ++y) {
+    for (int x = 0; x < 5; ++x) {
+      const double stored = back.grey(x, y) * 65535.0 / 255.0;
+      const double expected = std::min(65535.0, std::round(depth(x, y) * 5000.0));
+      EXPECT_NEAR(stored, expected, 0.01) << x << "," << y;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rsslam
