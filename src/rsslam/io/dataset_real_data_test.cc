@@ -36,7 +36,7 @@ TEST(RealData, TumFr3TeddyFirst200) {
   EXPECT_EQ(fs::path(d.ground_truth_path), root / "groundtruth.txt");
   EXPECT_EQ(d.ground_truth_kind, GroundTruthKind::kTumCamera);
 
-  Frame f;
+  DatasetFrame f;
   ASSERT_TRUE(d.frames->Next(&f));
   EXPECT_DOUBLE_EQ(f.t_s, 1341841873.273798);
   EXPECT_EQ(fs::path(f.path), root / "rgb" / "1341841873.273798.png");
@@ -71,7 +71,7 @@ TEST(RealData, EurocV101Micro95) {
   EXPECT_EQ(fs::path(d.sensor_yaml_path), root / "mav0" / "cam0" / "sensor.yaml");
   EXPECT_EQ(d.calibration_kind, CalibrationKind::kAslSensorYaml);
 
-  Frame f0, f;
+  DatasetFrame f0, f;
   ASSERT_TRUE(d.frames->Next(&f0));
   EXPECT_NEAR(f0.t_s, 1403715273.262142976, 1e-6);
   EXPECT_EQ(fs::path(f0.path), root / "mav0" / "cam0" / "data" / "1403715273262142976.png");

@@ -39,9 +39,9 @@ void WritePattern(const fs::path& p, int base, int w = 16, int h = 12) {
   SaveImagePng8(Pattern(w, h, base), p.string());
 }
 
-std::vector<Frame> ReadAll(FrameSource& src) {
-  std::vector<Frame> frames;
-  Frame f;
+std::vector<DatasetFrame> ReadAll(FrameSource& src) {
+  std::vector<DatasetFrame> frames;
+  DatasetFrame f;
   while (src.Next(&f)) frames.push_back(f);
   return frames;
 }
@@ -284,7 +284,7 @@ TEST(FrameSource, SizeChangeMidSequenceIsAnErrorWhenThatFrameIsRead) {
   DatasetOptions opt;
   opt.frame_rate_hz = 10;
   Dataset d = OpenDataset(dir.string(), opt);
-  Frame f;
+  DatasetFrame f;
   ASSERT_TRUE(d.frames->Next(&f));
   ASSERT_TRUE(d.frames->Next(&f));
   ExpectInputError([&] { d.frames->Next(&f); },
@@ -301,7 +301,7 @@ TEST(FrameSource, TruncatedAndEmptyImagesAreErrorsAtRead) {
   DatasetOptions opt;
   opt.frame_rate_hz = 10;
   Dataset d = OpenDataset(dir.string(), opt);
-  Frame f;
+  DatasetFrame f;
   ASSERT_TRUE(d.frames->Next(&f));
   ExpectInputError([&] { d.frames->Next(&f); }, {(dir / "1.png").string(), "cannot decode"});
   opt.selection.start_index = 2;

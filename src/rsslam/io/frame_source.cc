@@ -40,7 +40,7 @@ class ListedFrameSource : public FrameSource {
     if (selection_.max_frames > 0 && selection_.max_frames < count_) count_ = selection_.max_frames;
   }
 
-  bool Next(Frame* frame) override {
+  bool Next(DatasetFrame* frame) override {
     if (yielded_ >= count_) return false;
     const int64_t source_index = selection_.start_index + yielded_ * selection_.stride;
     const ListedImage& li = images_[source_index];

@@ -8,7 +8,7 @@
 //     options that select nothing);
 //   - at read (Next()): an image that cannot be decoded (truncated, zero bytes, not an image) and
 //     an image whose size differs from the first frame's (naming both files and both sizes).
-// Colour and 16-bit files are accepted and converted to grey in [0, 255] (Frame keeps what the
+// Colour and 16-bit files are accepted and converted to grey in [0, 255] (DatasetFrame keeps what the
 // file held so a caller can count such frames).
 #pragma once
 
@@ -22,7 +22,7 @@
 
 namespace rsslam {
 
-struct Frame {
+struct DatasetFrame {
   int64_t index = 0;         // 0, 1, 2, ... in the order this source yields frames
   int64_t source_index = 0;  // position in the full listing (before start / stride)
   double t_s = 0.0;          // exposure time of the first row, seconds
@@ -45,7 +45,7 @@ class FrameSource {
  public:
   virtual ~FrameSource() = default;
   // Decodes the next frame into `frame`; false at the end of the sequence.
-  virtual bool Next(Frame* frame) = 0;
+  virtual bool Next(DatasetFrame* frame) = 0;
   // How many frames Next() yields in total (after the selection): exact for listed sources; for
   // video the container's count, which some codecs only estimate; nullopt when unknown.
   virtual std::optional<int64_t> frame_count() const = 0;

@@ -47,7 +47,7 @@ class VideoFrameSource : public FrameSource {
     }
   }
 
-  bool Next(Frame* frame) override {
+  bool Next(DatasetFrame* frame) override {
     if (selection_.max_frames > 0 && yielded_ >= selection_.max_frames) return false;
     const int64_t target = selection_.start_index + yielded_ * selection_.stride;
     // Frames are decoded in order; skipping by grab() avoids relying on seeking, which is
