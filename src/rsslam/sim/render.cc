@@ -1,0 +1,178 @@
+#include "rsslam/sim/render.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include "rsslam/camera/rolling_shutter.h"
+#include "rsslam/sim/random.h"
+#include "rsslam/sim/scene_impl.h"
+#include "rsslam/util/error.h"
+
+namespace rsslam::sim {
+
+void RenderOptions::Check() const {
+  if (supersample < 1 || supersample > 8)
+    throw InputError("", 0, "supersampling must be 1..8 samples per pixel side");
+  if (!(noise_sigma >= 0.0 && noise_sigma <= 100.0))
+    throw InputError("", 0, "noise sigma must be in [0, 100] grey levels");
+  if (num_threads < 0) throw InputError("", 0, "render threads must be >= 0");
+}
+
+namespace {
+
+// Runs fn(y) for every row y in [0, rows) on `threads` threads (chunks of rows taken in turn;
+// each row is written by exactly one thread, so results do not depend on the scheduling).
+template <typename Fn>
+void ParallelRows(int rows, int threads, const Fn& fn) {
+  constexpr int kChunk = 8;
+  std::atomic<int> next{0};
+  auto work = [&] {
+    for (int y0 = next.fetch_add(kChunk); y0 < rows; y0 = next.fetch_add(kChunk)) {
+      const int y1 = std::min(rows, y0 + kChunk);
+      for (int y = y0; y < y1; ++y) fn(y);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
+
+// Standard normal from a 64-bit hash (Box–Muller on its two halves).
+float GaussianFromBits(uint64_t bits) {
+  const double u1 = (static_cast<double>(bits >> 32) + 1.0) * 0x1.0p-32;  // (0, 1]
+  const double u2 = static_cast<double>(bits & 0xffffffffull) * 0x1.0p-32;
+  return static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2));
+}
+
+}  // namespace
+
+Renderer::Renderer(Scene scene, const PinholeCamera& camera, const RenderOptions& options)
+    : scene_(std::move(scene)), camera_(camera), options_(options) {
+  RSSLAM_CHECK(scene_.impl != nullptr);
+  const std::string problem = camera_.Problem();
+  if (!problem.empty()) throw InputError("", 0, "simulated camera: " + problem);
+  options_.Check();
+}
+
+RenderedFrame Renderer::RenderGlobalShutter(const SE3& T_w_c) const {
+  return RenderGlobalShutter(T_w_c, FrameEffects{});
+}
+
+RenderedFrame Renderer::RenderGlobalShutter(const SE3& T_w_c, const FrameEffects& effects) const {
+  return RenderRows(std::vector<SE3>(camera_.height, T_w_c), effects);
+}
+
+ImageF Renderer::RenderRollingShutter(const std::function<SE3(double)>& T_w_c_at,
+                                      double t_first_row_s, double readout_s) const {
+  return RenderRollingShutter(T_w_c_at, t_first_row_s, readout_s, FrameEffects{}).image;
+}
+
+RenderedFrame Renderer::RenderRollingShutter(const std::function<SE3(double)>& T_w_c_at,
+                                             double t_first_row_s, double readout_s,
+                                             const FrameEffects& effects) const {
+  RollingShutterTiming timing;
+  timing.readout_s = readout_s;
+  const std::string problem = timing.Problem();
+  if (!problem.empty()) throw InputError("", 0, problem);
+  std::vector<SE3> rows(camera_.height);
+  for (int r = 0; r < camera_.height; ++r) {
+    rows[r] = T_w_c_at(timing.RowTime(t_first_row_s, r, camera_.height));
+  }
+  return RenderRows(rows, effects);
+}
+
+RenderedFrame Renderer::RenderRows(const std::vector<SE3>& T_w_c_rows,
+                                   const FrameEffects& effects) const {
+  const int W = camera_.width, H = camera_.height;
+  RSSLAM_CHECK(static_cast<int>(T_w_c_rows.size()) == H);
+  const Scene::Impl& scene = *scene_.impl;
+  const int threads =
+      options_.num_threads > 0
+          ? options_.num_threads
+          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+
+  RenderedFrame out;
+  out.image.Reset(W, H);
+  out.depth.Reset(W, H);
+  std::vector<int> surface(static_cast<size_t>(W) * H);
+  std::vector<Mat3> R(H);
+  for (int y = 0; y < H; ++y) R[y] = T_w_c_rows[y].rotationMatrix();
+
+  const double inv_fx = 1.0 / camera_.fx, inv_fy = 1.0 / camera_.fy;
+  // Angular size of a pixel at the optical axis. With rays D = R (a, b, 1) the ray parameter t is
+  // the z-depth and the footprint perpendicular to the ray is pixel_angle · t at any pixel (the
+  // pixel's angular size cos α / f times the distance t / cos α).
+  const double pixel_angle = 2.0 / (camera_.fx + camera_.fy);
+  // The rays of image row y' (fractional for sub-samples): D(x) = D0 + x · Dx.
+  auto row_caster = [&](int y, double y_sub) {
+    const double b = (y_sub - camera_.cy) * inv_fy;
+    const Vec3 d0 = R[y].col(0) * (-camera_.cx * inv_fx) + R[y].col(1) * b + R[y].col(2);
+    return RowCaster(scene, T_w_c_rows[y].translation(), d0, R[y].col(0) * inv_fx);
+  };
+
+  // Pass 1: the centre ray of every pixel (intensity, z-depth, surface).
+  ParallelRows(H, threads, [&](int y) {
+    const RowCaster caster = row_caster(y, y);
+    float* img = out.image.row(y);
+    float* dep = out.depth.row(y);
+    int* ids = surface.data() + static_cast<size_t>(y) * W;
+    SceneHit hit;
+    for (int x = 0; x < W; ++x) {
+      if (caster.Cast(x, pixel_angle, &hit)) {
+        img[x] = hit.intensity;
+        dep[x] = static_cast<float>(hit.distance);
+        ids[x] = hit.surface;
+      } else {
+        img[x] = 0.0f;
+        dep[x] = 0.0f;
+        ids[x] = -1;
+      }
+    }
+  });
+
+  // Pass 2: supersample pixels on geometry edges; exposure and noise.
+  const int ss = options_.supersample;
+  const float gain = static_cast<float>(effects.gain);
+  const float offset = static_cast<float>(effects.offset);
+  const float sigma = static_cast<float>(options_.noise_sigma);
+  ParallelRows(H, threads, [&](int y) {
+    const int* ids = surface.data() + static_cast<size_t>(y) * W;
+    const int* up = y > 0 ? ids - W : ids;
+    const int* down = y < H - 1 ? ids + W : ids;
+    float* img = out.image.row(y);
+    std::vector<RowCaster> sub_rows;  // built on the row's first edge pixel
+    SceneHit hit;
+    for (int x = 0; x < W; ++x) {
+      if (ss > 1) {
+        const int id = ids[x];
+        const bool edge = options_.supersample_all || up[x] != id || down[x] != id ||
+                          (x > 0 && ids[x - 1] != id) || (x < W - 1 && ids[x + 1] != id);
+        if (edge) {
+          if (sub_rows.empty()) {
+            for (int j = 0; j < ss; ++j) sub_rows.push_back(row_caster(y, y + (j + 0.5) / ss - 0.5));
+          }
+          float sum = 0.0f;
+          for (int j = 0; j < ss; ++j) {
+            for (int i = 0; i < ss; ++i) {
+              if (sub_rows[j].Cast(x + (i + 0.5) / ss - 0.5, pixel_angle / ss, &hit))
+                sum += hit.intensity;
+            }
+          }
+          img[x] = sum / static_cast<float>(ss * ss);
+        }
+      }
+      float v = gain * img[x] + offset;
+      if (sigma > 0.0f) {
+        const uint64_t key = static_cast<uint64_t>(y) * static_cast<uint64_t>(W) + x;
+        v += sigma * GaussianFromBits(HashWords(options_.noise_seed, effects.noise_key, key));
+      }
+      img[x] = std::clamp(v, 0.0f, 255.0f);
+    }
+  });
+  return out;
+}
+
+}  // namespace rsslam::sim
