@@ -33,8 +33,8 @@ struct SimulateArgs {
   std::string out;
   std::string preset = "slow";
   std::string scene = "room";
-  int frames = 0;          // 0: from --duration (default 10 s)
-  double duration_s = 0.0;
+  int frames = -1;          // -1: from --duration
+  double duration_s = -1.0; // -1: 10 s
   double fps = 30.0;
   double readout_s = 0.030;
   int width = 640, height = 480;
@@ -136,7 +136,7 @@ class Progress {
     if (quiet_) return;
     if (tty_) {
       const int width = 30, filled = done * width / total_;
-      std::fprintf(stderr, "\rrendering [%s%s] %d/%d frames, %.1f frames/s", 
+      std::fprintf(stderr, "\rrendering [%s%s] %d/%d frames, %.1f frames/s",
                    std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
                    done, total_, done / std::max(1e-9, clock_.ElapsedSeconds()));
       if (done == total_) std::fputc('\n', stderr);
@@ -164,13 +164,15 @@ int RunSimulate(const SimulateArgs& a) {
     BadOption("--readout: " + Num(a.readout_s) + " s is longer than the frame interval " +
               Num(frame_interval) + " s (1 / --fps)");
   int frames = a.frames;
-  if (a.frames < 0) BadOption("--frames: expected a positive number of frames");
-  if (a.frames == 0) {
+  if (a.frames == -1) {
+    if (a.duration_s != -1.0 && !(a.duration_s > 0.0 && a.duration_s <= 36000.0))
+      BadOption("--duration: expected a time in (0, 36000] s, got " + Num(a.duration_s));
     const double duration = a.duration_s > 0.0 ? a.duration_s : 10.0;
-    if (!(a.duration_s >= 0.0)) BadOption("--duration: expected a positive time");
     frames = static_cast<int>(std::floor(duration * a.fps + 1e-9));
+    if (frames <= 0) BadOption("--duration: " + Num(duration) + " s at --fps gives no frame");
+  } else if (a.frames <= 0) {
+    BadOption("--frames: expected at least 1 frame, got " + std::to_string(a.frames));
   }
-  if (frames <= 0) BadOption("no frames to render: --frames or --duration × --fps gives 0");
   if (frames > 1000000) BadOption("--frames: at most 1000000 frames");
   PinholeCamera cam;
   cam.width = a.width;
@@ -184,6 +186,12 @@ int RunSimulate(const SimulateArgs& a) {
   if (!(a.exposure_change >= 0.0 && a.exposure_change < 1.0))
     BadOption("--exposure-change: expected a relative gain amplitude in [0, 1)");
   if (a.out.empty()) BadOption("--out: expected an output folder");
+  if (!(a.speed_scale > 0.0 && a.speed_scale <= 10.0))
+    BadOption("--speed-scale: expected a factor in (0, 10], got " + Num(a.speed_scale));
+  if (!(a.noise_sigma >= 0.0 && a.noise_sigma <= 100.0))
+    BadOption("--noise: expected a sigma in [0, 100] grey levels, got " + Num(a.noise_sigma));
+  if (a.supersample < 1 || a.supersample > 8)
+    BadOption("--supersample: expected 1..8 samples per pixel side");
 
   sim::SceneOptions so;
   so.layout = layout;

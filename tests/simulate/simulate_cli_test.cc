@@ -1,0 +1,61 @@
+// Bad `rsslam simulate` options give one clear error line and a non-zero exit, before any
+// rendering.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+
+#include "cli_run.h"
+
+namespace rsslam::testing {
+namespace {
+
+struct BadCase {
+  const char* args;
+  const char* must_mention;
+};
+
+TEST(SimulateCli, BadOptionsAreClearErrors) {
+  const auto dir = ScratchDir("simulate_bad");
+  const std::string out = "--out '" + (dir / "out").string() + "' --quiet ";
+  {
+    std::ofstream f(dir / "a_file");
+    f << "x";
+  }
+  const std::string under_file = "--quiet --frames 2 --out '" + (dir / "a_file" / "sub").string() + "'";
+  const BadCase cases[] = {
+      {"--readout -0.01", "--readout"},
+      {"--readout 0.05 --fps 30", "frame interval"},
+      {"--preset bumpy", "--preset"},
+      {"--scene forest", "--scene"},
+      {"--frames 0", "--frames"},
+      {"--duration 0", "--duration"},
+      {"--speed-scale -2", "--speed-scale"},
+      {"--noise -1", "--noise"},
+      {"--fx 0", "focal"},
+      {"--width 0", "size"},
+      {"--texture does_not_exist.png --frames 1", "does_not_exist.png"},
+  };
+  for (const BadCase& c : cases) {
+    const CliResult r = RunCli("simulate " + out + c.args, dir);
+    EXPECT_NE(r.exit_code, 0) << c.args;
+    EXPECT_NE(r.err.find(c.must_mention), std::string::npos) << c.args << " -> " << r.err;
+    EXPECT_NE(r.err.find("error"), std::string::npos) << c.args << " -> " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.args << " -> " << r.err;
+  }
+  const CliResult r = RunCli("simulate " + under_file, dir);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("cannot create output folder"), std::string::npos) << r.err;
+  // Nothing was written for the rejected runs.
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "gs" / "times.txt"));
+}
+
+TEST(SimulateCli, MissingOutIsAnError) {
+  const auto dir = ScratchDir("simulate_noout");
+  const CliResult r = RunCli("simulate --frames 1", dir);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace rsslam::testing
