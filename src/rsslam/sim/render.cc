@@ -22,21 +22,22 @@ void RenderOptions::Check() const {
 
 namespace {
 
-// Runs fn(y) for every row y in [0, rows) on `threads` threads (chunks of rows taken in turn;
-// each row is written by exactly one thread, so results do not depend on the scheduling).
+// Runs fn(y, worker) for every row y in [0, rows) on `threads` workers (chunks of rows taken in
+// turn; each row is written by exactly one worker, so results do not depend on the scheduling).
+// `worker` in [0, threads) indexes per-worker scratch.
 template <typename Fn>
 void ParallelRows(int rows, int threads, const Fn& fn) {
   constexpr int kChunk = 8;
   std::atomic<int> next{0};
-  auto work = [&] {
+  auto work = [&](int worker) {
     for (int y0 = next.fetch_add(kChunk); y0 < rows; y0 = next.fetch_add(kChunk)) {
       const int y1 = std::min(rows, y0 + kChunk);
-      for (int y = y0; y < y1; ++y) fn(y);
+      for (int y = y0; y < y1; ++y) fn(y, worker);
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+  work(0);
   for (std::thread& t : pool) t.join();
 }
 
@@ -106,16 +107,21 @@ RenderedFrame Renderer::RenderRows(const std::vector<SE3>& T_w_c_rows,
   // the z-depth and the footprint perpendicular to the ray is pixel_angle · t at any pixel (the
   // pixel's angular size cos α / f times the distance t / cos α).
   const double pixel_angle = 2.0 / (camera_.fx + camera_.fy);
-  // The rays of image row y' (fractional for sub-samples): D(x) = D0 + x · Dx.
-  auto row_caster = [&](int y, double y_sub) {
+  // The rays of image row y' (fractional for sub-samples) seen from row y's pose:
+  // D(x) = D0 + x · Dx.
+  auto aim = [&](int y, double y_sub, RowCaster* caster) {
     const double b = (y_sub - camera_.cy) * inv_fy;
     const Vec3 d0 = R[y].col(0) * (-camera_.cx * inv_fx) + R[y].col(1) * b + R[y].col(2);
-    return RowCaster(scene, T_w_c_rows[y].translation(), d0, R[y].col(0) * inv_fx);
+    caster->Reset(scene, T_w_c_rows[y].translation(), d0, R[y].col(0) * inv_fx);
   };
+  // Per-worker casters: the centre row and the sub-sample rows.
+  const int ss = options_.supersample;
+  std::vector<std::vector<RowCaster>> casters(threads, std::vector<RowCaster>(1 + ss));
 
   // Pass 1: the centre ray of every pixel (intensity, z-depth, surface).
-  ParallelRows(H, threads, [&](int y) {
-    const RowCaster caster = row_caster(y, y);
+  ParallelRows(H, threads, [&](int y, int worker) {
+    RowCaster& caster = casters[worker][0];
+    aim(y, y, &caster);
     float* img = out.image.row(y);
     float* dep = out.depth.row(y);
     int* ids = surface.data() + static_cast<size_t>(y) * W;
@@ -134,16 +140,16 @@ RenderedFrame Renderer::RenderRows(const std::vector<SE3>& T_w_c_rows,
   });
 
   // Pass 2: supersample pixels on geometry edges; exposure and noise.
-  const int ss = options_.supersample;
   const float gain = static_cast<float>(effects.gain);
   const float offset = static_cast<float>(effects.offset);
   const float sigma = static_cast<float>(options_.noise_sigma);
-  ParallelRows(H, threads, [&](int y) {
+  ParallelRows(H, threads, [&](int y, int worker) {
     const int* ids = surface.data() + static_cast<size_t>(y) * W;
     const int* up = y > 0 ? ids - W : ids;
     const int* down = y < H - 1 ? ids + W : ids;
     float* img = out.image.row(y);
-    std::vector<RowCaster> sub_rows;  // built on the row's first edge pixel
+    RowCaster* sub_rows = casters[worker].data() + 1;
+    bool aimed = false;  // sub-sample rows are aimed on the row's first edge pixel
     SceneHit hit;
     for (int x = 0; x < W; ++x) {
       if (ss > 1) {
@@ -151,8 +157,9 @@ RenderedFrame Renderer::RenderRows(const std::vector<SE3>& T_w_c_rows,
         const bool edge = options_.supersample_all || up[x] != id || down[x] != id ||
                           (x > 0 && ids[x - 1] != id) || (x < W - 1 && ids[x + 1] != id);
         if (edge) {
-          if (sub_rows.empty()) {
-            for (int j = 0; j < ss; ++j) sub_rows.push_back(row_caster(y, y + (j + 0.5) / ss - 0.5));
+          if (!aimed) {
+            for (int j = 0; j < ss; ++j) aim(y, y + (j + 0.5) / ss - 0.5, &sub_rows[j]);
+            aimed = true;
           }
           float sum = 0.0f;
           for (int j = 0; j < ss; ++j) {

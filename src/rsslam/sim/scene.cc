@@ -305,8 +305,11 @@ Scene Scene::Build(const SceneOptions& options) {
   return scene;
 }
 
-RowCaster::RowCaster(const Scene::Impl& scene, const Vec3& o, const Vec3& D0, const Vec3& Dx)
-    : s_(scene), o_(o), d0_(D0), dx_(Dx) {
+void RowCaster::Reset(const Scene::Impl& scene, const Vec3& o, const Vec3& D0, const Vec3& Dx) {
+  s_ = &scene;
+  o_ = o;
+  d0_ = D0;
+  dx_ = Dx;
   const Vec3& mn = scene.bounds.room_min_w;
   const Vec3& mx = scene.bounds.room_max_w;
   inside_ = o.x() > mn.x() && o.y() > mn.y() && o.z() > mn.z() && o.x() < mx.x() &&
@@ -337,8 +340,8 @@ bool RowCaster::Cast(double x, double footprint_per_t, SceneHit* hit) const {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const Vec3 d = d0_ + x * dx_;
   const double d2 = d.squaredNorm();
-  const Vec3& mn = s_.bounds.room_min_w;
-  const Vec3& mx = s_.bounds.room_max_w;
+  const Vec3& mn = s_->bounds.room_min_w;
+  const Vec3& mx = s_->bounds.room_max_w;
   double best = kInf;
   int surface = -1;
   // The room's inside: the ray leaves through the nearest of its exit planes.
@@ -359,7 +362,7 @@ bool RowCaster::Cast(double x, double footprint_per_t, SceneHit* hit) const {
     if (ocd < 0 && ocd * ocd > r2d2) continue;  // sphere behind the camera
     if ((r.ocxd0 + x * r.ocxdx).squaredNorm() > r2d2) continue;  // ray passes beside it
     const Vec3 db = r.db0 + x * r.dbx;
-    const Vec3& h = s_.boxes[i].half_extent_m;
+    const Vec3& h = s_->boxes[i].half_extent_m;
     double t_near = -kInf, t_far = kInf;
     int axis = -1;
     bool miss = false;
@@ -379,7 +382,7 @@ bool RowCaster::Cast(double x, double footprint_per_t, SceneHit* hit) const {
     }
     if (miss || axis < 0 || t_near > t_far || t_near <= 1e-9 || t_near >= best) continue;
     best = t_near;
-    surface = s_.boxes[i].first_surface + 2 * axis + (db[axis] > 0 ? 0 : 1);
+    surface = s_->boxes[i].first_surface + 2 * axis + (db[axis] > 0 ? 0 : 1);
   }
   // Panels: two-sided bounded rectangles.
   for (size_t i = 0; i < panels_.size(); ++i) {
@@ -387,23 +390,23 @@ bool RowCaster::Cast(double x, double footprint_per_t, SceneHit* hit) const {
     if (std::abs(denom) < 1e-12) continue;
     const double t = panels_[i].num / denom;
     if (t <= 1e-9 || t >= best) continue;
-    const SceneSurface& f = s_.surfaces[s_.panels[i]];
+    const SceneSurface& f = s_->surfaces[s_->panels[i]];
     const Vec3 rel = o_ + t * d - f.origin_w;
     const double a = rel.dot(f.u_w), c = rel.dot(f.v_w);
     if (a < 0 || a > f.size_u_m || c < 0 || c > f.size_v_m) continue;
     best = t;
-    surface = s_.panels[i];
+    surface = s_->panels[i];
   }
   if (surface < 0 || !(best < kInf)) return false;
-  const SceneSurface& f = s_.surfaces[surface];
+  const SceneSurface& f = s_->surfaces[surface];
   const Vec3 rel = o_ + best * d - f.origin_w;
   const double cos_incidence = std::max(std::abs(d.dot(f.normal_w)) / std::sqrt(d2), 0.2);
-  const double footprint_texels = footprint_per_t * best * s_.texels_per_m / cos_incidence;
+  const double footprint_texels = footprint_per_t * best * s_->texels_per_m / cos_incidence;
   hit->distance = best;
   hit->surface = surface;
-  hit->intensity = s_.textures[f.texture].Sample(
-      static_cast<float>(rel.dot(f.u_w) * s_.texels_per_m),
-      static_cast<float>(rel.dot(f.v_w) * s_.texels_per_m), static_cast<float>(footprint_texels));
+  hit->intensity = s_->textures[f.texture].Sample(
+      static_cast<float>(rel.dot(f.u_w) * s_->texels_per_m),
+      static_cast<float>(rel.dot(f.v_w) * s_->texels_per_m), static_cast<float>(footprint_texels));
   return true;
 }
 

@@ -25,7 +25,12 @@ struct Scene::Impl {
 // unit: for D = R_w_c (a, b, 1) the ray parameter t is the camera z-depth.
 class RowCaster {
  public:
-  RowCaster(const Scene::Impl& scene, const Vec3& o, const Vec3& D0, const Vec3& Dx);
+  RowCaster() = default;
+  RowCaster(const Scene::Impl& scene, const Vec3& o, const Vec3& D0, const Vec3& Dx) {
+    Reset(scene, o, D0, Dx);
+  }
+  // Re-targets the caster (reusing its buffers: no allocation once sized for the scene).
+  void Reset(const Scene::Impl& scene, const Vec3& o, const Vec3& D0, const Vec3& Dx);
   // Returns false on a miss (or when the origin is outside the room). On a hit, hit->distance is
   // the ray parameter t (metres only if |D| = 1); `footprint_per_t` is the pixel footprint in
   // metres at t = 1 (for the mip level), perpendicular to the ray.
@@ -41,7 +46,7 @@ class RowCaster {
     double num;                 // n · (p0 − o)
     double nd0, ndx;            // n · D, linear in x
   };
-  const Scene::Impl& s_;
+  const Scene::Impl* s_ = nullptr;
   Vec3 o_, d0_, dx_;
   bool inside_ = false;
   std::vector<BoxRow> boxes_;

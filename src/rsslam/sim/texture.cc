@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "rsslam/sim/random.h"
 
@@ -28,9 +30,25 @@ float MipTexture::SampleLevel(int l, float u, float v) const {
   return img.Bilinear(x, y);
 }
 
+namespace {
+
+// log2 for x >= 1, exact at powers of two and linear in between (exponent + mantissa − 1):
+// continuous and monotonic, which is all the level blend needs, and much cheaper than log2f.
+float FastLog2(float x) {
+  uint32_t bits;
+  std::memcpy(&bits, &x, sizeof(bits));
+  const int exponent = static_cast<int>((bits >> 23) & 0xff) - 127;
+  bits = (bits & 0x007fffffu) | 0x3f800000u;  // mantissa in [1, 2)
+  float mantissa;
+  std::memcpy(&mantissa, &bits, sizeof(bits));
+  return static_cast<float>(exponent) + (mantissa - 1.0f);
+}
+
+}  // namespace
+
 float MipTexture::Sample(float u, float v, float footprint_texels) const {
   if (!(footprint_texels > 1.0f)) return SampleLevel(0, u, v);
-  const float lod = std::log2(footprint_texels);
+  const float lod = footprint_texels < 1e30f ? FastLog2(footprint_texels) : 100.0f;
   const int last = num_levels() - 1;
   if (lod >= static_cast<float>(last)) return SampleLevel(last, u, v);
   const int l0 = static_cast<int>(lod);

@@ -184,7 +184,7 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
   switch (options.preset) {
     case MotionPreset::kSlow: target = {0.3, 30.0}; break;
     case MotionPreset::kMedium: target = {0.6, 60.0}; break;
-    case MotionPreset::kFast: target = {1.0, 50.0}; break;
+    case MotionPreset::kFast: target = {1.0, 35.0}; break;
     case MotionPreset::kShake: target = {0.2, 15.0}; break;
     case MotionPreset::kLoop: break;
   }
@@ -213,7 +213,7 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
     // Rotation bursts: a quick turn of 35–70° about the vertical with a nod, every 1.5–3 s.
     for (double t0 = rng.Uniform(0.6, 1.5); t0 < horizon; t0 += rng.Uniform(1.5, 3.0)) {
       const double angle = rng.Uniform(35, 70) * kDeg * rng.Sign();
-      const double peak = rng.Uniform(110, 170) * kDeg;
+      const double peak = rng.Uniform(100, 150) * kDeg;
       const double sigma = std::abs(angle) / (peak * std::sqrt(2 * kPi));
       impl->yaw.steps.push_back({t0, sigma, angle});
       impl->pitch.bumps.push_back({t0, sigma, rng.Uniform(-6, 6) * kDeg});
