@@ -123,5 +123,25 @@ TEST(SimulateOutput, WritesGlobalAndRollingShutterDatasetsOfTheSameMotion) {
   EXPECT_GT(rs_gs_last_row / 160, 2.0);  // the fast motion moved the last row
 }
 
+std::string FileBytes(const fs::path& p) { return ReadAll(p); }
+
+TEST(SimulateOutput, SameSeedSameBytesDifferentSeedDifferentImages) {
+  const auto dir = ScratchDir("simulate_seed");
+  auto run = [&](const std::string& name, int seed) {
+    const CliResult r =
+        RunCli("simulate --quiet --frames 2 --width 96 --height 72 --fx 75 --noise 2 --seed " +
+                   std::to_string(seed) + " --out '" + (dir / name).string() + "'",
+               dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+  };
+  run("a", 3);
+  run("b", 3);
+  run("c", 4);
+  for (const char* f : {"gs/images/000001.png", "rs/images/000001.png", "rs/groundtruth.txt"}) {
+    EXPECT_EQ(FileBytes(dir / "a" / f), FileBytes(dir / "b" / f)) << f;
+    EXPECT_NE(FileBytes(dir / "a" / f), FileBytes(dir / "c" / f)) << f;
+  }
+}
+
 }  // namespace
 }  // namespace rsslam::testing
