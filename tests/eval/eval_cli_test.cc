@@ -1,0 +1,155 @@
+// `rsslam eval` through the command line: files in, table / JSON / SVG out, errors with file:line.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "rsslam/geometry/sim3.h"
+#include "rsslam/io/trajectory_io.h"
+#include "support/test_paths.h"
+
+namespace rsslam {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliResult {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+CliResult RunCli(const fs::path& dir, const std::string& args) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = "'" + testing::CliPath().string() + "' eval " + args + " > '" +
+                          out.string() + "' 2> '" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(out);
+  r.err = Slurp(err);
+  return r;
+}
+
+SE3 Pose(double t) {
+  return SE3(SO3::Exp(Vec3(0.1 * std::sin(t), 0.2 * std::cos(0.5 * t), 0.3 * t)),
+             Vec3(3 * std::cos(0.4 * t), 2 * std::sin(0.4 * t), 0.5 * std::sin(1.3 * t)));
+}
+
+// Writes a reference and an estimate that is the reference seen through a Sim(3).
+void WriteSynthetic(const fs::path& dir, int n) {
+  const Sim3 S(SO3::Exp(Vec3(0.5, -0.2, 1.0)), 0.25, Vec3(1, 2, 3));
+  Trajectory gt, est;
+  for (int i = 0; i < n; ++i) {
+    const double t = 100.0 + 0.05 * i;
+    const SE3 T = Pose(t);
+    gt.push_back({t, T});
+    est.push_back({t + 0.004, SE3(S.so3() * T.so3(), S * T.translation())});
+  }
+  WriteTumTrajectory((dir / "gt.txt").string(), gt);
+  WriteTumTrajectory((dir / "est.txt").string(), est);
+}
+
+TEST(EvalCli, AlignsASim3TransformedEstimateAndWritesJsonAndSvg) {
+  const fs::path dir = testing::ScratchDir("eval_cli_sim3");
+  WriteSynthetic(dir, 200);
+  const std::string gt = (dir / "gt.txt").string(), est = (dir / "est.txt").string();
+  const CliResult r =
+      RunCli(dir, "--gt '" + gt + "' --est '" + est + "' '" + est + "' --json '" +
+                      (dir / "r.json").string() + "' --plot '" + (dir / "p.svg").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // One table row per estimate.
+  size_t rows = 0;
+  for (size_t p = r.out.find("est.txt"); p != std::string::npos; p = r.out.find("est.txt", p + 1)) {
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2u) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir / "r.json"));
+  ASSERT_EQ(j["results"].size(), 2u);
+  const auto& res = j["results"][0];
+  EXPECT_EQ(res["pairs"], 200);
+  EXPECT_EQ(res["alignment"]["kind"], "sim3");
+  EXPECT_NEAR(res["alignment"]["scale"].get<double>(), 4.0, 1e-9);
+  EXPECT_LT(res["ate_translation_m"]["max"].get<double>(), 1e-9);
+  EXPECT_LT(res["hedborg"]["per_length_m"].get<double>(), 1e-9);
+  EXPECT_EQ(res["rpe"]["translation_m"]["n"].get<int>(), res["rpe"]["pairs"].get<int>());
+  EXPECT_EQ(res["per_pair"]["error_m"].size(), 200u);
+  const std::string svg = Slurp(dir / "p.svg");
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  size_t lines = 0;
+  for (size_t p = svg.find("<polyline"); p != std::string::npos; p = svg.find("<polyline", p + 1)) {
+    ++lines;
+  }
+  EXPECT_EQ(lines, 1u + 2u * 2u);  // reference + (top view, error) per estimate
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+}
+
+TEST(EvalCli, WithoutAlignmentTheSameFilesDisagree) {
+  const fs::path dir = testing::ScratchDir("eval_cli_none");
+  WriteSynthetic(dir, 100);
+  const CliResult r =
+      RunCli(dir, "--gt '" + (dir / "gt.txt").string() + "' --est '" + (dir / "est.txt").string() +
+                      "' --align none --json '" + (dir / "r.json").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir / "r.json"));
+  EXPECT_GT(j["results"][0]["ate_translation_m"]["rmse"].get<double>(), 0.5);
+}
+
+TEST(EvalCli, BadFilesFailWithFileAndLine) {
+  const fs::path dir = testing::ScratchDir("eval_cli_bad");
+  WriteSynthetic(dir, 50);
+  const std::string gt = (dir / "gt.txt").string();
+  const std::string dup = (dir / "dup.txt").string();
+  std::ofstream(dup) << "# c\n1 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n";
+  CliResult r = RunCli(dir, "--gt '" + gt + "' --est '" + dup + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(dup + ":3:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("duplicated"), std::string::npos) << r.err;
+
+  const std::string nan = (dir / "nan.txt").string();
+  std::ofstream(nan) << "1 0 0 0 0 0 0 1\n2 nan 0 0 0 0 0 1\n";
+  r = RunCli(dir, "--gt '" + nan + "' --est '" + gt + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(nan + ":2:"), std::string::npos) << r.err;
+
+  // Two poses in common with the reference: not enough to compare.
+  const std::string few = (dir / "few.txt").string();
+  std::ofstream(few) << "100.0 0 0 0 0 0 0 1\n100.05 1 0 0 0 0 0 1\n500 1 1 0 0 0 0 1\n";
+  r = RunCli(dir, "--gt '" + gt + "' --est '" + few + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(few + ": expected at least 3 poses"), std::string::npos) << r.err;
+
+  r = RunCli(dir, "--gt '" + gt + "' --est '" + gt + "' --plot '" + (dir / "p.png").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(".svg"), std::string::npos) << r.err;
+
+  r = RunCli(dir, "--gt '" + gt + "' --est '" + gt + "' --align affine");
+  EXPECT_NE(r.code, 0);
+}
+
+TEST(EvalCli, Kitti00OrbMatchesEvoThroughTheCommandLine) {
+  RSSLAM_REQUIRE_DATA("trajectory-eval-data/evo-testdata");
+  const fs::path dir = testing::ScratchDir("eval_cli_kitti");
+  const fs::path data = testing::SharedDataDir() / "trajectory-eval-data" / "evo-testdata";
+  const CliResult r = RunCli(dir, "--gt '" + (data / "KITTI_00_gt.txt").string() + "' --est '" +
+                                      (data / "KITTI_00_ORB.txt").string() +
+                                      "' --align se3 --json '" + (dir / "r.json").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("association index"), std::string::npos) << r.out;  // no times: by index
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir / "r.json"));
+  const auto& ate = j["results"][0]["ate_translation_m"];
+  EXPECT_NEAR(ate["rmse"].get<double>(), 1.303450, 1e-5);
+  EXPECT_NEAR(ate["max"].get<double>(), 3.587949, 1e-5);
+}
+
+}  // namespace
+}  // namespace rsslam
