@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -134,6 +135,49 @@ TEST(EvalCli, BadFilesFailWithFileAndLine) {
 
   r = RunCli(dir, "--gt '" + gt + "' --est '" + gt + "' --align affine");
   EXPECT_NE(r.code, 0);
+}
+
+TEST(EvalCli, EurocGroundTruthWithBodyToCamera) {
+  // The reference is the body (IMU) in EuRoC csv; the estimate is of the camera, 10 cm ahead of
+  // the body and rotated: only with --body-to-cam do the two agree.
+  const fs::path dir = testing::ScratchDir("eval_cli_euroc");
+  const SE3 T_b_c(SO3::Exp(Vec3(0.0, 0.3, 1.2)), Vec3(0.1, 0.02, -0.03));
+  std::ofstream csv(dir / "gt.csv");
+  csv << "#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],q_RS_y [],"
+         "q_RS_z []\n";
+  csv << std::setprecision(17);
+  Trajectory est;
+  for (int i = 0; i < 300; ++i) {
+    const long long ns = 1403715524000000000LL + 5000000LL * i;
+    const SE3 T_w_b = Pose(0.005 * i * 10);
+    const Eigen::Quaterniond& q = T_w_b.so3().quaternion();
+    const Vec3& t = T_w_b.translation();
+    csv << ns << ',' << t.x() << ',' << t.y() << ',' << t.z() << ',' << q.w() << ',' << q.x() << ','
+        << q.y() << ',' << q.z() << "\n";
+    est.push_back(
+        {static_cast<double>(ns / 1000000000LL) + (ns % 1000000000LL) * 1e-9, T_w_b * T_b_c});
+  }
+  csv.close();
+  WriteTumTrajectory((dir / "est.txt").string(), est);
+  const std::string base = "--gt '" + (dir / "gt.csv").string() + "' --est '" +
+                           (dir / "est.txt").string() + "' --align se3 --json '" +
+                           (dir / "r.json").string() + "'";
+  CliResult r = RunCli(dir, base);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double without =
+      nlohmann::json::parse(Slurp(dir / "r.json"))["results"][0]["ate_translation_m"]["rmse"]
+          .get<double>();
+  EXPECT_GT(without, 0.01);
+  const Eigen::Quaterniond q = T_b_c.so3().quaternion();
+  std::ostringstream flag;
+  flag << std::setprecision(17) << " --body-to-cam '" << T_b_c.translation().x() << ' '
+       << T_b_c.translation().y() << ' ' << T_b_c.translation().z() << ' ' << q.x() << ' ' << q.y()
+       << ' ' << q.z() << ' ' << q.w() << "'";
+  r = RunCli(dir, base + flag.str());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto res = nlohmann::json::parse(Slurp(dir / "r.json"))["results"][0];
+  EXPECT_EQ(res["pairs"], 300);
+  EXPECT_LT(res["ate_translation_m"]["max"].get<double>(), 1e-9);
 }
 
 TEST(EvalCli, Kitti00OrbMatchesEvoThroughTheCommandLine) {

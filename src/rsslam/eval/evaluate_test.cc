@@ -94,6 +94,42 @@ TEST(Evaluate, PchipResamplesAtReferenceKeysAndCountsDropped) {
   EXPECT_GT(r.ate_m.max, 0.0);
 }
 
+TEST(Evaluate, PchipByKeyframeIndexAsTheThesisCompares) {
+  // Two runs with keyframes at different frames (thesis §3.2): the reference has keyframes at
+  // every 3rd frame, the estimate at frames 1, 5, 9, ...; poses follow the same curve in frame
+  // units, so the resampled estimate lies on the reference up to the interpolation error.
+  TrajectoryInput ref, est;
+  ref.name = "gs_keyframes.txt";
+  est.name = "rs_keyframes.txt";
+  for (int f = 0; f <= 300; ++f) {
+    StampedPose p;
+    p.t = 1000.0 + f;  // times are not used when comparing by index
+    p.T_w_c = Pose(0.05 * f);
+    if (f % 3 == 0) {
+      ref.poses.push_back(p);
+      ref.frame_index.push_back(f);
+    }
+    if (f % 4 == 1) {
+      est.poses.push_back(p);
+      est.frame_index.push_back(f);
+    }
+  }
+  EvalOptions o;
+  o.association = AssociationKind::kIndex;
+  o.resample = ResampleKind::kPchip;
+  o.rpe.unit = DeltaUnit::kFrames;
+  const EvalResult r = Evaluate(ref, est, o);
+  // Reference frames 0 and 300 lie outside the estimate's frames [1, 297].
+  EXPECT_EQ(r.dropped_outside_span, 2u);
+  EXPECT_EQ(r.pairs, 99u);
+  EXPECT_NEAR(r.S_ref_est.scale(), 1.0, 1e-3);
+  EXPECT_LT(r.ate_m.rmse, 5e-3);
+  EXPECT_LT(r.hedborg.per_length_m, 5e-3);
+  // Without interpolation only the common frames (f ≡ 9 mod 12) are compared.
+  o.resample = ResampleKind::kNone;
+  EXPECT_EQ(Evaluate(ref, est, o).pairs, 25u);
+}
+
 TEST(Evaluate, BadInputNamesTheFile) {
   const TrajectoryInput ref = Sampled("gt.txt", 0.0, 0.1, 50);
   const TrajectoryInput far = Sampled("est.txt", 100.0, 0.1, 50);
