@@ -17,11 +17,22 @@ std::vector<double> Keys(const TrajectoryInput& traj, AssociationKind kind) {
 }
 
 void CheckInput(const TrajectoryInput& traj, AssociationKind kind) {
-  RSSLAM_CHECK(traj.frame_index.size() == traj.poses.size());
+  if (traj.frame_index.size() != traj.poses.size()) {
+    throw InputError(traj.name, 0, "expected one frame index per pose");
+  }
   if (kind == AssociationKind::kTime && !traj.has_times) {
     throw InputError(traj.name, 0,
                      "has no timestamps (KITTI poses without a times file): associate by index "
                      "or give the times file");
+  }
+  // Readers guarantee this; callers building inputs in code may not.
+  for (size_t i = 1; i < traj.poses.size(); ++i) {
+    if (!(traj.poses[i].t > traj.poses[i - 1].t) ||
+        traj.frame_index[i] <= traj.frame_index[i - 1]) {
+      throw InputError(
+          traj.name, 0,
+          "expected strictly increasing times and frame indices, not at pose " + std::to_string(i));
+    }
   }
 }
 
