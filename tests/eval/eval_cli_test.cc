@@ -92,6 +92,9 @@ TEST(EvalCli, AlignsASim3TransformedEstimateAndWritesJsonAndSvg) {
   }
   EXPECT_EQ(lines, 1u + 2u * 2u);  // reference + (top view, error) per estimate
   EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  // Plain decimal coordinates only (a stream left in another format once wrote "5.6e+02").
+  EXPECT_EQ(svg.find("e+0"), std::string::npos);
+  EXPECT_NE(svg.find(">reference gt.txt<"), std::string::npos);
 }
 
 TEST(EvalCli, WithoutAlignmentTheSameFilesDisagree) {

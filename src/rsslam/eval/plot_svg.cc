@@ -45,6 +45,11 @@ std::string Escape(const std::string& s) {
   return o;
 }
 
+std::string BaseName(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
 std::string Num(double v) {
   std::ostringstream s;
   s << std::setprecision(4) << v;
@@ -55,8 +60,10 @@ void Polyline(std::ostream& out, const std::vector<std::pair<double, double>>& p
               const char* colour, double width) {
   out << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"" << width
       << "\" points=\"";
-  for (const auto& [x, y] : pts) out << std::fixed << std::setprecision(2) << x << ',' << y << ' ';
-  out << std::defaultfloat << "\"/>\n";
+  std::ostringstream coords;  // own stream: fixed 2-digit format must not leak into `out`
+  coords << std::fixed << std::setprecision(2);
+  for (const auto& [x, y] : pts) coords << x << ',' << y << ' ';
+  out << coords.str() << "\"/>\n";
 }
 
 void Frame(std::ostream& out, const Box& b, const std::string& title, const std::string& xlabel,
@@ -116,7 +123,7 @@ void WriteComparisonSvg(const std::string& path, const std::vector<EvalResult>& 
   kr.hi -= key0;
   kr.lo = 0.0;
 
-  const double W = 1100, H = 560 + 18.0 * static_cast<double>(results.size());
+  const double W = 1100, H = 578 + 18.0 * static_cast<double>(results.size());
   const Box top{70, 50, 440, 440}, err{620, 50, 440, 440};
   // Same metres per pixel on both axes of the top view.
   const double scale = std::min(top.w / xr.Span(), top.h / yr.Span());
@@ -157,14 +164,15 @@ void WriteComparisonSvg(const std::string& path, const std::vector<EvalResult>& 
     for (size_t k = 0; k < r.key.size(); ++k) pts.push_back(to_err(r.key[k], r.error_m[k]));
     Polyline(out, pts, colour, 1.2);
     // Legend line per estimate, with its ATE.
-    const double ly = 555 + 18 * static_cast<double>(i);
+    const double ly = 573 + 18 * static_cast<double>(i);
     out << "<line x1=\"70\" y1=\"" << ly << "\" x2=\"100\" y2=\"" << ly << "\" stroke=\"" << colour
         << "\" stroke-width=\"3\"/>\n<text x=\"106\" y=\"" << ly + 4 << "\" font-size=\"12\">"
-        << Escape(r.est_name) << " — ATE rmse " << Num(r.ate_m.rmse) << " m, align "
+        << Escape(BaseName(r.est_name)) << " — ATE rmse " << Num(r.ate_m.rmse) << " m, align "
         << AlignmentName(r.alignment) << ", scale " << Num(r.S_ref_est.scale()) << "</text>\n";
   }
-  out << "<text x=\"620\" y=\"555\" font-size=\"12\">black: reference "
-      << Escape(results.front().ref_name) << "</text>\n";
+  out << "<line x1=\"70\" y1=\"555\" x2=\"100\" y2=\"555\" stroke=\"black\" stroke-width=\"3\"/>\n"
+      << "<text x=\"106\" y=\"559\" font-size=\"12\">reference "
+      << Escape(BaseName(results.front().ref_name)) << "</text>\n";
   out << "</svg>\n";
 
   std::ofstream f(path);
