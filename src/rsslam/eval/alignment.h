@@ -4,14 +4,16 @@
 // in closed form by Horn's quaternion method (Horn 1987).
 //
 // Scale. The thesis prints eq. 3.13 as s = Σ x'_kᵀ R ȳ'_k / Σ ȳ'_kᵀ ȳ'_k. With R mapping the
-// estimate onto the reference (eq. 3.15 applies S to x_k) that expression has the roles of x and
-// ȳ exchanged: on noise-free data ȳ = s₀ R₀ x it returns 1/s₀, i.e. the scale of the inverse map.
+// estimate onto the reference (eq. 3.15 applies S to x_k) the matching inner product is ȳ'ᵀ R x',
+// and the denominator is the reference's spread instead of the estimate's: even read with the
+// rotation taken the right way round, on noise-free data ȳ' = s₀ R₀ x' the printed ratio is
+// s₀ Σ|x'|² / (s₀² Σ|x'|²) = 1/s₀, the scale of the inverse map.
 // We use the least-squares minimiser of eq. 3.8 for the fitted R,
 //   s = Σ ȳ'_kᵀ R x'_k / Σ x'_kᵀ x'_k,
-// which is Horn's asymmetric scale (his §2.C) and equals Umeyama's (1991) c = tr(D S) / σ_x² —
-// the scale of evo's `--correct_scale` / `-as` and of kitti-odom-eval's "7dof". Horn's rotation
-// (largest eigenvector of his 4×4 matrix N) maximises Σ ȳ'ᵀ R x' over proper rotations, which is
-// what Umeyama's SVD with the reflection fix computes, so the whole Sim(3) equals evo's.
+// which is Horn's asymmetric (estimate-to-reference) scale and equals Umeyama's (1991) c = tr(D S)
+// / σ_x² — the scale of evo's `--correct_scale` / `-as` and of kitti-odom-eval's "7dof". Horn's
+// rotation (largest eigenvector of his 4×4 matrix N) maximises Σ ȳ'ᵀ R x' over proper rotations,
+// which is what Umeyama's SVD with the reflection fix computes, so the whole Sim(3) equals evo's.
 #pragma once
 
 #include <string>
