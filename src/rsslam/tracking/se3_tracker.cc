@@ -18,6 +18,7 @@ const char* ToString(TrackingLoss loss) {
     case TrackingLoss::kTooFewGood: return "too few good residuals";
     case TrackingLoss::kLowGoodFraction: return "good fraction too small";
     case TrackingLoss::kHighCost: return "final cost too high";
+    case TrackingLoss::kBadBrightness: return "brightness gain out of range";
   }
   return "?";
 }
@@ -46,6 +47,9 @@ void SE3Tracker::Options::Check() const {
     fail("min_good_per_pixel >= 0 and min_good_fraction in [0, 1]");
   }
   if (!(max_final_cost > 0)) fail("max_final_cost must be > 0");
+  if (!(min_affine_gain > 0 && max_affine_gain > min_affine_gain)) {
+    fail("need 0 < min_affine_gain < max_affine_gain");
+  }
 }
 
 SE3Tracker::SE3Tracker() : SE3Tracker(Options()) {}
@@ -337,6 +341,9 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
   } else if (result.good_fraction < o.min_good_fraction) {
     result.lost = true;
     result.loss = TrackingLoss::kLowGoodFraction;
+  } else if (o.estimate_affine && !(ab.a >= o.min_affine_gain && ab.a <= o.max_affine_gain)) {
+    result.lost = true;
+    result.loss = TrackingLoss::kBadBrightness;
   } else if (!(result.final_cost <= o.max_final_cost)) {
     result.lost = true;
     result.loss = TrackingLoss::kHighCost;

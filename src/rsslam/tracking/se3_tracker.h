@@ -36,6 +36,7 @@ enum class TrackingLoss {
   kTooFewGood,       // good residuals < min_good_per_pixel × pixels of the finest level
   kLowGoodFraction,  // good / (good + bad) < min_good_fraction
   kHighCost,         // final mean Huber cost > max_final_cost (converged to a wrong minimum)
+  kBadBrightness,    // estimated gain a outside [min_affine_gain, max_affine_gain]
 };
 const char* ToString(TrackingLoss loss);
 
@@ -99,6 +100,10 @@ class SE3Tracker {
     // sequences sit well below 2.
     double max_final_cost = 4.0;
     bool estimate_affine = false;          // estimate (a, b) jointly with the pose
+    // With affine estimation a featureless frame is "explained" by a → 0, b = its grey value;
+    // a gain outside this range is reported lost.
+    double min_affine_gain = 1.0 / 3.0;
+    double max_affine_gain = 3.0;
     void Check() const;                    // throws InputError
   };
 

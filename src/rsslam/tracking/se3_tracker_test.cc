@@ -5,62 +5,20 @@
 #include <cmath>
 #include <random>
 
+#include "rsslam/tracking/se3_test_support.h"
 #include "rsslam/tracking/tracking_recovery.h"
-
-#include "rsslam/tracking/test_scene.h"
-#include "rsslam/tracking/tracking_frame.h"
-#include "rsslam/tracking/tracking_reference.h"
 
 namespace rsslam {
 namespace {
 
+using testing::Keyframe;
+using testing::kDeg;
+using testing::RandomMotion;
+using testing::RenderFrame;
+using testing::RotationErrorDeg;
+using testing::SharedKeyframe;
 using testing::TestRoom;
-
-constexpr double kDeg = M_PI / 180.0;
-
-struct Keyframe {
-  PinholeCamera cam = testing::TestCamera();
-  TestRoom room;
-  SE3 T_w_kf;
-  TestRoom::View view;
-  DepthMap depth;
-  TrackingReference ref;
-};
-
-const Keyframe& SharedKeyframe() {
-  static const Keyframe* kf = [] {
-    auto* k = new Keyframe;
-    k->T_w_kf = SE3(SO3::Exp(Vec3(0.02, -0.05, 0.01)), Vec3(0.1, -0.05, 0.2));
-    k->view = k->room.Render(k->cam, k->T_w_kf);
-    k->depth = testing::SemiDenseDepth(k->view.image, k->view.depth, 6.0f);
-    k->ref = TrackingReference::Build(k->view.image, k->depth, k->cam);
-    return k;
-  }();
-  return *kf;
-}
-
-// A random rigid motion with translation in [t_min, t_max] and rotation angle in [r_min, r_max].
-SE3 RandomMotion(std::mt19937* rng, double t_min, double t_max, double r_min, double r_max) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const Vec3 td = Vec3(n(*rng), n(*rng), n(*rng)).normalized();
-  const Vec3 rd = Vec3(n(*rng), n(*rng), n(*rng)).normalized();
-  const double tm = t_min + (t_max - t_min) * u(*rng);
-  const double rm = r_min + (r_max - r_min) * u(*rng);
-  return SE3(SO3::Exp(rm * rd), tm * td);
-}
-
-double TranslationError(const SE3& a, const SE3& b) {
-  return (a.translation() - b.translation()).norm();
-}
-double RotationErrorDeg(const SE3& a, const SE3& b) {
-  return (a.so3() * b.so3().Inverse()).Log().norm() / kDeg;
-}
-
-TrackingFrame RenderFrame(const Keyframe& kf, const SE3& T_kf_f, int supersample = 2) {
-  const TestRoom::View v = kf.room.Render(kf.cam, kf.T_w_kf * T_kf_f, supersample);
-  return TrackingFrame::Build(v.image, kf.cam, 5);
-}
+using testing::TranslationError;
 
 void PrintLevels(const SE3TrackingResult& r) {
   for (const auto& s : r.levels) {
@@ -112,29 +70,79 @@ TEST(SE3TrackerTest, RecoveryHelperFindsLargeMotionFromZeroGuess) {
   std::printf("%d of 6 needed an alternative guess\n", recovered_by_alternatives);
 }
 
-int BasinRun(int num_perturbations) {
-  const Keyframe& kf = SharedKeyframe();
-  const SE3 T_kf_f_true(SO3::Exp(Vec3(0.02, -0.04, 0.03)), Vec3(0.04, -0.02, 0.03));
-  const TrackingFrame frame = RenderFrame(kf, T_kf_f_true);
-  std::mt19937 rng(5);
-  SE3Tracker tracker;
-  int converged = 0;
-  for (int i = 0; i < num_perturbations; ++i) {
-    const SE3 guess = T_kf_f_true * RandomMotion(&rng, 0.0, 0.05, 0.0, 5 * kDeg);
-    const SE3TrackingResult r = tracker.Track(kf.ref, frame, guess);
-    const bool ok = TranslationError(r.T_kf_f, T_kf_f_true) < 2e-3 &&
-                    RotationErrorDeg(r.T_kf_f, T_kf_f_true) < 0.1;
-    converged += ok ? 1 : 0;
-    // A wrong pose must not be reported as tracked.
-    if (!ok) {
-      EXPECT_TRUE(r.lost) << "perturbation " << i;
-    }
-  }
-  std::printf("basin: %d of %d perturbations converged\n", converged, num_perturbations);
-  return converged;
+// A sample of the convergence basin (all 200 in se3_tracker_basin_test, label e2e).
+TEST(SE3TrackerTest, ConvergenceBasinSample) {
+  int wrong_but_tracked = 0;
+  EXPECT_GE(testing::BasinRun(60, &wrong_but_tracked), 57);
+  EXPECT_EQ(wrong_but_tracked, 0);
 }
 
-TEST(SE3TrackerTest, ConvergenceBasinSample) { EXPECT_GE(BasinRun(60), 57); }
+// Gain 1.3 and offset 10: with the affine option the pose comes back as accurately as without
+// a brightness change, and (a, b) are recovered.
+TEST(SE3TrackerTest, AffineBrightnessChangeTracksWithOption) {
+  const Keyframe& kf = SharedKeyframe();
+  const SE3 T_kf_f_true(SO3::Exp(Vec3(-0.03, 0.05, 0.02)), Vec3(-0.05, 0.02, 0.04));
+  TestRoom::View v = kf.room.Render(kf.cam, kf.T_w_kf * T_kf_f_true, 2);
+  for (int y = 0; y < v.image.height(); ++y) {
+    for (int x = 0; x < v.image.width(); ++x) v.image(x, y) = 1.3f * v.image(x, y) + 10.0f;
+  }
+  const TrackingFrame frame = TrackingFrame::Build(v.image, kf.cam, 5);
+  const SE3 guess = T_kf_f_true * SE3(SO3::Exp(Vec3(0.02, 0.0, -0.01)), Vec3(0.01, 0.01, 0.0));
+  SE3Tracker::Options o;
+  o.estimate_affine = true;
+  SE3Tracker tracker(o);
+  const SE3TrackingResult r = tracker.Track(kf.ref, frame, guess);
+  EXPECT_FALSE(r.lost) << ToString(r.loss);
+  EXPECT_LT(TranslationError(r.T_kf_f, T_kf_f_true), 1e-3);
+  EXPECT_LT(RotationErrorDeg(r.T_kf_f, T_kf_f_true), 0.05);
+  // Resampling blur biases the gain by a few percent (bright and dark texture extremes are
+  // flattened by bilinear interpolation); the brightness at the mean grey value is exact.
+  EXPECT_NEAR(r.affine.a, 1.3, 0.065);
+  EXPECT_NEAR(r.affine.a * 128.0 + r.affine.b, 1.3 * 128.0 + 10.0, 1.0);
+  const SE3TrackingResult plain = SE3Tracker().Track(kf.ref, frame, guess);
+  std::printf("affine on: %.3f mm %.4f deg (a %.4f b %.3f); off: %.3f mm %.4f deg lost %d (%s)\n",
+              TranslationError(r.T_kf_f, T_kf_f_true) * 1e3, RotationErrorDeg(r.T_kf_f, T_kf_f_true),
+              r.affine.a, r.affine.b, TranslationError(plain.T_kf_f, T_kf_f_true) * 1e3,
+              RotationErrorDeg(plain.T_kf_f, T_kf_f_true), plain.lost, ToString(plain.loss));
+}
+
+void ExpectLostCleanly(const SE3TrackingResult& r, const char* what) {
+  EXPECT_TRUE(r.lost) << what;
+  EXPECT_NE(r.loss, TrackingLoss::kNone) << what;
+  EXPECT_TRUE(r.T_kf_f.translation().allFinite()) << what;
+  EXPECT_TRUE(r.T_kf_f.so3().quaternion().coeffs().allFinite()) << what;
+  EXPECT_FALSE(std::isnan(r.good_fraction)) << what;
+  EXPECT_FALSE(std::isnan(r.final_cost)) << what;
+  std::printf("%s: lost (%s), good %d bad %d\n", what, ToString(r.loss), r.good, r.bad);
+}
+
+TEST(SE3TrackerTest, BlackConstantAndUnrelatedFramesAreLost) {
+  const Keyframe& kf = SharedKeyframe();
+  for (const bool affine : {false, true}) {
+    SE3Tracker::Options o;
+    o.estimate_affine = affine;
+    SE3Tracker tracker(o);
+    const ImageF black(kf.cam.width, kf.cam.height, 0.0f);
+    ExpectLostCleanly(tracker.Track(kf.ref, TrackingFrame::Build(black, kf.cam, 5), SE3()),
+                      "black");
+    const ImageF grey(kf.cam.width, kf.cam.height, 128.0f);
+    ExpectLostCleanly(tracker.Track(kf.ref, TrackingFrame::Build(grey, kf.cam, 5), SE3()),
+                      "constant");
+    // Another room texture seen from the keyframe's own pose.
+    const TestRoom other(1);
+    const ImageF unrelated = other.Render(kf.cam, kf.T_w_kf, 1).image;
+    ExpectLostCleanly(tracker.Track(kf.ref, TrackingFrame::Build(unrelated, kf.cam, 5), SE3()),
+                      "unrelated texture");
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> u(0.0f, 255.0f);
+    ImageF noise(kf.cam.width, kf.cam.height);
+    for (int y = 0; y < noise.height(); ++y) {
+      for (int x = 0; x < noise.width(); ++x) noise(x, y) = u(rng);
+    }
+    ExpectLostCleanly(tracker.Track(kf.ref, TrackingFrame::Build(noise, kf.cam, 5), SE3()),
+                      "noise");
+  }
+}
 
 }  // namespace
 }  // namespace rsslam
