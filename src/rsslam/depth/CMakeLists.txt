@@ -1,0 +1,14 @@
+rsslam_module(depth
+  SOURCES options.cc stereo.cc depth_update.cc regularize.cc propagate.cc init.cc
+          keyframe_selection.cc
+  PUBLIC_DEPS rsslam_map rsslam_image rsslam_camera rsslam_geometry rsslam_util
+  PRIVATE_DEPS Threads::Threads)
+
+# Test-only scene with analytic depth (also used by the benchmark).
+add_library(rsslam_depth_test_scene STATIC test_scene.cc)
+target_link_libraries(rsslam_depth_test_scene PUBLIC rsslam_camera rsslam_image rsslam_geometry)
+
+rsslam_test(depth_test SOURCES depth_test.cc
+  LIBS rsslam_depth rsslam_depth_test_scene)
+rsslam_test(depth_e2e_test SOURCES depth_e2e_test.cc
+  LIBS rsslam_depth rsslam_depth_test_scene LABELS e2e)

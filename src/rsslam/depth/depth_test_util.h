@@ -1,0 +1,128 @@
+// Helpers shared by the depth tests and benchmark: a rendered sequence over the test scene in
+// normalised units (mean ground-truth inverse depth of the first frame = 1) and accuracy stats.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "rsslam/depth/depth_update.h"
+#include "rsslam/depth/test_scene.h"
+#include "rsslam/map/keyframe.h"
+
+namespace rsslam::depth::testing {
+
+struct RenderedView {
+  Frame frame;
+  ImageF z_depth;  // metres
+};
+
+class TestSequence {
+ public:
+  TestSequence(int width, int height, int supersample = 2)
+      : camera_(TestCamera(width, height)), scene_(RectScene::Default()), ss_(supersample) {
+    const RenderedView v0 = View(0);
+    double sum = 0;
+    int n = 0;
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x)
+        if (v0.z_depth(x, y) > 0) {
+          sum += 1.0 / v0.z_depth(x, y);
+          ++n;
+        }
+    unit_m_ = n / sum;
+  }
+
+  const PinholeCamera& camera() const { return camera_; }
+  double unit_m() const { return unit_m_; }  // metres per normalised unit
+
+  RenderedView View(int k) const {
+    RenderedView v;
+    ImageF image;
+    scene_.Render(camera_, SlowMotionPose(k), ss_, &image, &v.z_depth);
+    v.frame = Frame::Build(k, 0.05 * k, image, camera_, 3);
+    v.frame.T_w_c = SlowMotionPose(k);
+    return v;
+  }
+
+  // Pose of view b relative to view a (a → b), translation in normalised units.
+  SE3 T_b_a(int b, int a) const {
+    SE3 T = SlowMotionPose(b).Inverse() * SlowMotionPose(a);
+    T.translation() /= unit_m_;
+    return T;
+  }
+
+ private:
+  PinholeCamera camera_;
+  RectScene scene_;
+  int ss_;
+  double unit_m_ = 1.0;
+};
+
+struct Accuracy {
+  int candidates = 0;       // pixels with |∇I| ≥ min_gradient and known depth
+  int estimated = 0;        // ... of which carry an estimate
+  double coverage = 0;      // estimated / candidates
+  int valid = 0;            // all valid pixels with known depth
+  double median_rel = 0, p95_rel = 0;  // relative inverse-depth error over valid pixels
+  double std_normalised = 0;           // std of (error / predicted σ)
+  double robust_std_normalised = 0;    // 1.4826 × median absolute deviation of the same
+  double frac_beyond_5_sigma = 0;      // fraction of valid pixels with |error| > 5 σ
+  int bad = 0;                         // valid pixels with relative error > bad_rel
+};
+
+inline double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * v.size()));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+inline Accuracy Evaluate(const Keyframe& kf, const ImageF& z_depth, double unit_m,
+                         float min_gradient, double bad_rel = 0.15, bool smoothed = false) {
+  Accuracy a;
+  const DepthMap& dm = kf.depth;
+  std::vector<double> rel, norm;
+  for (int y = 0; y < dm.height; ++y) {
+    for (int x = 0; x < dm.width; ++x) {
+      const float z = z_depth(x, y);
+      if (!(z > 0)) continue;
+      const int i = dm.index(x, y);
+      const float gx = kf.frame.gx[0](x, y), gy = kf.frame.gy[0](x, y);
+      const bool candidate = gx * gx + gy * gy >= min_gradient * min_gradient;
+      if (candidate) {
+        ++a.candidates;
+        if (dm.valid[i]) ++a.estimated;
+      }
+      if (!dm.valid[i]) continue;
+      const double gt = unit_m / z;
+      const double est = smoothed ? dm.idepth_smoothed[i] : dm.idepth[i];
+      rel.push_back(std::abs(est - gt) / gt);
+      norm.push_back((est - gt) / std::sqrt(dm.idepth_var[i]));
+      if (rel.back() > bad_rel) ++a.bad;
+    }
+  }
+  a.valid = static_cast<int>(rel.size());
+  a.coverage = a.candidates > 0 ? static_cast<double>(a.estimated) / a.candidates : 0;
+  a.median_rel = Percentile(rel, 0.5);
+  a.p95_rel = Percentile(rel, 0.95);
+  double m = 0, s = 0;
+  for (double v : norm) m += v;
+  m /= std::max<size_t>(1, norm.size());
+  for (double v : norm) s += (v - m) * (v - m);
+  a.std_normalised = std::sqrt(s / std::max<size_t>(1, norm.size()));
+  {
+    const double med = Percentile(norm, 0.5);
+    std::vector<double> dev;
+    int beyond = 0;
+    for (double v : norm) {
+      dev.push_back(std::abs(v - med));
+      if (std::abs(v) > 5) ++beyond;
+    }
+    a.robust_std_normalised = 1.4826 * Percentile(dev, 0.5);
+    a.frac_beyond_5_sigma = static_cast<double>(beyond) / std::max<size_t>(1, norm.size());
+  }
+  return a;
+}
+
+}  // namespace rsslam::depth::testing

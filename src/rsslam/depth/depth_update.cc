@@ -1,0 +1,172 @@
+#include "rsslam/depth/depth_update.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "rsslam/depth/parallel_rows.h"
+#include "rsslam/depth/regularize.h"
+#include "rsslam/depth/stereo.h"
+
+namespace rsslam::depth {
+
+float MeanIdepth(const DepthMap& depth) {
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < depth.size(); ++i) {
+    if (depth.valid[i]) {
+      sum += depth.idepth[i];
+      ++n;
+    }
+  }
+  return n > 0 && sum > 0 ? static_cast<float>(sum / n) : 1.0f;
+}
+
+bool HasEnoughBaseline(const SE3& T_f_kf, float mean_idepth, const PinholeCamera& camera,
+                       const DepthOptions& options) {
+  const double parallax_px = camera.fx * T_f_kf.translation().norm() * mean_idepth;
+  return parallax_px >= options.min_mean_parallax_px && parallax_px > 0;
+}
+
+int ChooseStereoReference(const std::vector<SE3>& T_f_kf, float mean_idepth,
+                          const PinholeCamera& camera, const DepthOptions& options) {
+  for (int i = static_cast<int>(T_f_kf.size()) - 1; i >= 0; --i) {
+    if (HasEnoughBaseline(T_f_kf[i], mean_idepth, camera, options)) return i;
+  }
+  return -1;
+}
+
+namespace {
+
+// Fuses one search result into pixel i (LSD-SLAM's observeDepthCreate / observeDepthUpdate).
+void ApplyObservation(StereoStatus status, const StereoObservation& obs, const FusionOptions& o,
+                      int i, DepthMap* dm, UpdateStats* st) {
+  if (!dm->valid[i]) {
+    if (status == StereoStatus::kOk) {
+      dm->valid[i] = 1;
+      dm->idepth[i] = dm->idepth_smoothed[i] = obs.idepth;
+      dm->idepth_var[i] = obs.var;
+      dm->validity[i] = o.validity_initial;
+      ++st->created;
+    } else if (status == StereoStatus::kNoMatch || status == StereoStatus::kAmbiguous) {
+      // Repeated failures on a pixel without an estimate stop further attempts to create one.
+      if (dm->blacklist[i] > -100) --dm->blacklist[i];
+      status == StereoStatus::kNoMatch ? ++st->no_match : ++st->not_usable;
+    } else {
+      ++st->not_usable;
+    }
+    return;
+  }
+  float& d = dm->idepth[i];
+  float& var = dm->idepth_var[i];
+  auto inflate_on_failure = [&] {
+    var *= o.fail_var_inflation;
+    if (var > o.max_var) {
+      dm->valid[i] = 0;
+      if (dm->blacklist[i] > -100) --dm->blacklist[i];
+      ++st->invalidated;
+    }
+  };
+  switch (status) {
+    case StereoStatus::kOk: {
+      const float diff = obs.idepth - d;
+      if (diff * diff > o.diff_sigmas2 * (var + obs.var)) {
+        ++st->outliers;
+        inflate_on_failure();
+        return;
+      }
+      // Kalman update of the prior (inflated by the prediction noise) with the observation.
+      const float prior_var = var * o.success_var_inflation;
+      const float w = prior_var / (prior_var + obs.var);
+      d = d + w * diff;
+      var = prior_var * obs.var / (prior_var + obs.var);
+      dm->idepth_smoothed[i] = d;
+      dm->validity[i] = static_cast<uint8_t>(
+          std::min<int>(o.validity_max, dm->validity[i] + o.validity_increment));
+      ++st->fused;
+      return;
+    }
+    case StereoStatus::kNoMatch:
+      ++st->no_match;
+      inflate_on_failure();
+      return;
+    default:
+      ++st->not_usable;
+      return;
+  }
+}
+
+}  // namespace
+
+UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
+                         Keyframe* kf) {
+  DepthMap& dm = kf->depth;
+  const ImageF& kf_image = kf->frame.image(0);
+  const ImageF& f_image = frame.image(0);
+  RSSLAM_CHECK(f_image.SameSize(kf_image) && dm.width == kf_image.width() &&
+               dm.height == kf_image.height() && !kf->frame.gx.empty());
+  UpdateStats total;
+  const float mean_idepth = MeanIdepth(dm);
+  if (!HasEnoughBaseline(T_f_kf, mean_idepth, kf->frame.camera, options)) {
+    total.skipped_no_baseline = true;
+    return total;
+  }
+  const StereoGeometry geo = StereoGeometry::Make(kf->frame.camera, T_f_kf);
+  const StereoOptions& so = options.stereo;
+  const float min_g2 = so.min_gradient * so.min_gradient;
+  const float new_max = so.new_max_idepth * mean_idepth;
+  const int w = dm.width, h = dm.height;
+  std::vector<UpdateStats> per_thread(std::max(1, options.num_threads));
+  ParallelRows(h, options.num_threads, [&](int t, int y0, int y1) {
+    UpdateStats& st = per_thread[t];
+    for (int y = std::max(y0, 2); y < std::min(y1, h - 2); ++y) {
+      const float* gxr = kf->frame.gx[0].row(y);
+      const float* gyr = kf->frame.gy[0].row(y);
+      for (int x = 2; x < w - 2; ++x) {
+        const float g2 = gxr[x] * gxr[x] + gyr[x] * gyr[x];
+        if (g2 < min_g2) continue;
+        const int i = dm.index(x, y);
+        float d_min, d_max, d_ref;
+        if (dm.valid[i]) {
+          const float sd = std::sqrt(dm.idepth_var[i]);
+          d_ref = dm.idepth[i];
+          d_min = d_ref - so.prior_sigmas * sd;
+          d_max = d_ref + so.prior_sigmas * sd;
+        } else {
+          if (dm.blacklist[i] < options.fusion.blacklist_min) continue;
+          d_min = 0.0f;
+          d_max = new_max;
+          d_ref = mean_idepth;
+        }
+        ++st.candidates;
+        StereoObservation obs;
+        const StereoStatus status = SearchEpipolar(kf_image, gxr[x], gyr[x], f_image, geo, x, y,
+                                                   d_min, d_max, d_ref, so, &obs);
+        ApplyObservation(status, obs, options.fusion, i, &dm, &st);
+      }
+    }
+  });
+  for (const UpdateStats& s : per_thread) {
+    total.candidates += s.candidates;
+    total.created += s.created;
+    total.fused += s.fused;
+    total.outliers += s.outliers;
+    total.no_match += s.no_match;
+    total.not_usable += s.not_usable;
+    total.invalidated += s.invalidated;
+  }
+  return total;
+}
+
+UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
+                        Keyframe* kf) {
+  UpdateStats st = ObserveDepth(frame, T_f_kf, options, kf);
+  if (st.skipped_no_baseline) return st;
+  if (options.regularize.fill_holes) {
+    FillHoles(kf->frame, options.regularize, options.stereo.min_gradient,
+              options.fusion.blacklist_min, options.num_threads, &kf->depth);
+  }
+  Regularize(options.regularize, /*remove_occlusions=*/false, options.num_threads, &kf->depth);
+  return st;
+}
+
+}  // namespace rsslam::depth

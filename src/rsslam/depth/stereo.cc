@@ -1,0 +1,186 @@
+#include "rsslam/depth/stereo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace rsslam::depth {
+
+StereoGeometry StereoGeometry::Make(const PinholeCamera& camera, const SE3& T_f_kf) {
+  StereoGeometry g;
+  const Mat3 K = camera.K();
+  g.KRKinv = (K * T_f_kf.rotationMatrix() * camera.Kinv()).cast<float>();
+  g.Kt = (K * T_f_kf.translation()).cast<float>();
+  g.c_kf = (T_f_kf.Inverse().translation()).cast<float>();
+  g.fx = static_cast<float>(camera.fx);
+  g.fy = static_cast<float>(camera.fy);
+  g.cx = static_cast<float>(camera.cx);
+  g.cy = static_cast<float>(camera.cy);
+  g.width = camera.width;
+  g.height = camera.height;
+  return g;
+}
+
+namespace {
+
+constexpr int kMaxPositions = 256;  // > max_search_px + 1 (Check() caps it at 200)
+
+// Clips the parameter range [s_lo, s_hi] of p + s l to lo ≤ coordinate ≤ hi.
+bool ClipSlab(float p, float l, float lo, float hi, float* s_lo, float* s_hi) {
+  if (std::abs(l) < 1e-9f) return p >= lo && p <= hi;
+  float a = (lo - p) / l, b = (hi - p) / l;
+  if (a > b) std::swap(a, b);
+  *s_lo = std::max(*s_lo, a);
+  *s_hi = std::min(*s_hi, b);
+  return *s_lo <= *s_hi;
+}
+
+}  // namespace
+
+StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const ImageF& frame_image,
+                            const StereoGeometry& geo, int x, int y, float d_min, float d_max,
+                            float d_ref, const StereoOptions& o, StereoObservation* obs) {
+  // Epipolar direction in the keyframe: from the epipole through p (sign fixed below).
+  float ex = (x - geo.cx) * geo.c_kf.z() - geo.fx * geo.c_kf.x();
+  float ey = (y - geo.cy) * geo.c_kf.z() - geo.fy * geo.c_kf.y();
+  const float en = std::sqrt(ex * ex + ey * ey);
+  if (!(en > 1e-9f)) return StereoStatus::kNotUsable;
+  ex /= en;
+  ey /= en;
+  const float g_line = gx * ex + gy * ey;
+  const float g2 = gx * gx + gy * gy;
+  if (std::abs(g_line) < o.min_grad_along_line ||
+      g_line * g_line < o.min_grad_line_cos * o.min_grad_line_cos * g2) {
+    return StereoStatus::kNotUsable;
+  }
+
+  const Eigen::Vector3f A = geo.KRKinv * Eigen::Vector3f(x, y, 1.0f);
+  const Eigen::Vector3f& b = geo.Kt;
+  if (!(A.z() > 0)) return StereoStatus::kNotUsable;
+  // Keep the whole interval in front of the frame camera: A_z + d b_z > 0.
+  if (b.z() < 0) d_max = std::min(d_max, -0.9f * A.z() / b.z());
+  d_min = std::max(d_min, 0.0f);
+  if (!(d_max > d_min)) return StereoStatus::kNotUsable;
+  d_ref = std::clamp(d_ref, d_min, d_max);
+  auto project = [&b](const Eigen::Vector3f& a, float d, float* u, float* v) {
+    const float iz = 1.0f / (a.z() + d * b.z());
+    *u = (a.x() + d * b.x()) * iz;
+    *v = (a.y() + d * b.y()) * iz;
+  };
+
+  float u_inf, v_inf, u_ref, v_ref;
+  project(A, 0.0f, &u_inf, &v_inf);
+  project(A, d_ref, &u_ref, &v_ref);
+  // Epipolar-line length from infinity to the expected depth: the parallax this pair offers.
+  if (std::hypot(u_ref - u_inf, v_ref - v_inf) < o.min_parallax_px) {
+    return StereoStatus::kNotUsable;
+  }
+
+  float uf, vf, uc, vc;
+  project(A, d_min, &uf, &vf);
+  project(A, d_max, &uc, &vc);
+  float len = std::hypot(uc - uf, vc - vf);
+  if (!(len > 1e-6f)) return StereoStatus::kNotUsable;
+  const float lx = (uc - uf) / len, ly = (vc - vf) / len;
+  float s_begin = 0.0f, s_end = std::min(len, o.max_search_px);  // crop, keeping the far end
+  if (s_end - s_begin < o.min_search_px) {
+    const float pad = 0.5f * (o.min_search_px - (s_end - s_begin));
+    s_begin -= pad;
+    s_end += pad;
+  }
+  // Centres must keep ±2 samples and their bilinear neighbours inside the frame.
+  const float margin = 3.0f;
+  if (!ClipSlab(uf, lx, margin, geo.width - 1 - margin, &s_begin, &s_end) ||
+      !ClipSlab(vf, ly, margin, geo.height - 1 - margin, &s_begin, &s_end)) {
+    return StereoStatus::kOutOfImage;
+  }
+  const int n_pos = std::min(static_cast<int>(std::floor(s_end - s_begin)) + 1, kMaxPositions);
+
+  // Keyframe sample spacing: one frame pixel along the line, mapped back to the keyframe at d_ref.
+  const Eigen::Vector3f A1 = A + geo.KRKinv.col(0) * ex + geo.KRKinv.col(1) * ey;
+  float u1, v1;
+  project(A1, d_ref, &u1, &v1);
+  float du = u1 - u_ref, dv = v1 - v_ref;
+  if (du * lx + dv * ly < 0) {
+    ex = -ex;
+    ey = -ey;
+  }
+  const float magnification = std::hypot(du, dv);
+  if (magnification < o.min_magnification || magnification > o.max_magnification) {
+    return StereoStatus::kNotUsable;
+  }
+  const float step_kf = 1.0f / magnification;
+  const float sx = ex * step_kf, sy = ey * step_kf;
+  if (!kf_image.InBounds(x - 2 * std::abs(sx), y - 2 * std::abs(sy)) ||
+      !kf_image.InBounds(x + 2 * std::abs(sx), y + 2 * std::abs(sy))) {
+    return StereoStatus::kOutOfImage;
+  }
+  float kv[5];
+  for (int k = 0; k < 5; ++k) kv[k] = kf_image.Bilinear(x + (k - 2) * sx, y + (k - 2) * sy);
+  float grad_line2 = 0;  // eq. 2.20's g_p², intensity per frame pixel along the line
+  for (int k = 0; k < 4; ++k) grad_line2 += (kv[k + 1] - kv[k]) * (kv[k + 1] - kv[k]);
+  grad_line2 *= 0.25f;
+
+  // Frame samples at unit steps; SSD of the 5-sample window centred on each position.
+  float fv[kMaxPositions + 4];
+  const float u0 = uf + s_begin * lx, v0 = vf + s_begin * ly;
+  for (int i = 0; i < n_pos + 4; ++i) {
+    fv[i] = frame_image.Bilinear(u0 + (i - 2) * lx, v0 + (i - 2) * ly);
+  }
+  float err[kMaxPositions];
+  int best = 0;
+  for (int j = 0; j < n_pos; ++j) {
+    float e = 0;
+    for (int k = 0; k < 5; ++k) {
+      const float r = fv[j + k] - kv[k];
+      e += r * r;
+    }
+    err[j] = e;
+    if (e < err[best]) best = j;
+  }
+  float second = std::numeric_limits<float>::infinity();
+  for (int j = 0; j < n_pos; ++j) {
+    if (std::abs(j - best) > 1) second = std::min(second, err[j]);
+  }
+
+  float offset = 0, e_min = err[best];
+  const bool subpixel = best > 0 && best < n_pos - 1;
+  if (subpixel) {
+    const float em = err[best - 1], ep = err[best + 1];
+    const float curv = em - 2 * err[best] + ep;
+    if (curv > 1e-9f) {
+      offset = std::clamp(0.5f * (em - ep) / curv, -0.5f, 0.5f);
+      e_min = std::max(0.0f, err[best] - 0.25f * (em - ep) * offset);
+    }
+  }
+  if (e_min > o.max_ssd) return StereoStatus::kNoMatch;
+  if (second < o.best_ratio * err[best]) return StereoStatus::kAmbiguous;
+
+  // Inverse depth of the matched position, from the better conditioned coordinate.
+  const float s = s_begin + best + offset;
+  const float qu = uf + s * lx, qv = vf + s * ly;
+  float d;
+  if (std::abs(lx) >= std::abs(ly)) {
+    d = (A.x() - qu * A.z()) / (qu * b.z() - b.x());
+  } else {
+    d = (A.y() - qv * A.z()) / (qv * b.z() - b.y());
+  }
+  if (!std::isfinite(d) || !(d > 0) || !(A.z() + d * b.z() > 0)) return StereoStatus::kNoMatch;
+
+  // α = δd/δλ (eq. 2.21): inverse of the pixel speed along the line at d.
+  const float iz = 1.0f / (A.z() + d * b.z());
+  const float ju = (b.x() * A.z() - A.x() * b.z()) * iz * iz;
+  const float jv = (b.y() * A.z() - A.y() * b.z()) * iz * iz;
+  const float alpha2 = 1.0f / (ju * ju + jv * jv);
+  const float cos2 = g_line * g_line / g2;                      // ⟨g, l⟩² of unit vectors
+  const float var_geo = o.sigma_line_px * o.sigma_line_px / cos2;  // eq. 2.19
+  const float var_photo =
+      2.0f * o.sigma_intensity * o.sigma_intensity / (grad_line2 + 1e-6f);  // eq. 2.20
+  const float var_disc = subpixel ? o.var_subpixel_px2 : o.var_no_subpixel_px2;
+  obs->idepth = d;
+  obs->var = alpha2 * (var_geo + var_photo + var_disc);  // eq. 2.18
+  obs->ssd = e_min;
+  return StereoStatus::kOk;
+}
+
+}  // namespace rsslam::depth
