@@ -1,7 +1,9 @@
 // Depth estimation against the analytic test scene (320×240, exact poses).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "rsslam/depth/depth_test_util.h"
 #include "rsslam/depth/depth_update.h"
@@ -27,21 +29,6 @@ void Print(const char* what, const Accuracy& a) {
       a.std_normalised, a.robust_std_normalised, a.frac_beyond_5_sigma, a.bad);
 }
 
-Keyframe MakeKeyframe(const TestSequence& seq, const testing::RenderedView& v0) {
-  Keyframe kf;
-  kf.frame = v0.frame;
-  kf.depth.Reset(seq.camera().width, seq.camera().height);
-  return kf;
-}
-
-// Maps frames 1..n into keyframe 0 (empty prior); returns the keyframe.
-Keyframe MapFrames(const TestSequence& seq, const testing::RenderedView& v0, int n,
-                   const DepthOptions& o) {
-  Keyframe kf = MakeKeyframe(seq, v0);
-  for (int k = 1; k <= n; ++k) UpdateDepth(seq.View(k).frame, seq.T_b_a(k, 0), o, &kf);
-  return kf;
-}
-
 // The noise model of this test data: exact poses (no epipolar-line error beyond rounding) and
 // noise-free rendering (only interpolation error, about 1 grey level).
 DepthOptions ExactPoseOptions() {
@@ -53,30 +40,49 @@ DepthOptions ExactPoseOptions() {
 
 class DepthMapping : public ::testing::Test {
  protected:
+  static constexpr int kFrames = 60;
   static void SetUpTestSuite() {
     seq_ = new TestSequence(kW, kH);
-    v0_ = new testing::RenderedView(seq_->View(0));
-    kf30_ = new Keyframe(MapFrames(*seq_, *v0_, 30, ExactPoseOptions()));
+    views_ = new std::vector<testing::RenderedView>();
+    for (int k = 0; k <= kFrames; ++k) views_->push_back(seq_->View(k));
+    kf15_ = new Keyframe(MapFrames(15, ExactPoseOptions()));
+    kf30_ = new Keyframe(MapFrames(30, ExactPoseOptions()));
   }
   static void TearDownTestSuite() {
     delete kf30_;
-    delete v0_;
+    delete kf15_;
+    delete views_;
     delete seq_;
   }
+  static Keyframe EmptyKeyframe() {
+    Keyframe kf;
+    kf.frame = views_->at(0).frame;
+    kf.depth.Reset(kW, kH);
+    return kf;
+  }
+  // Maps frames 1..n into keyframe 0 (empty prior: every pixel starts with a full-range search).
+  static Keyframe MapFrames(int n, const DepthOptions& o) {
+    Keyframe kf = EmptyKeyframe();
+    for (int k = 1; k <= n; ++k) UpdateDepth(views_->at(k).frame, seq_->T_b_a(k, 0), o, &kf);
+    return kf;
+  }
+  static Accuracy Eval(const Keyframe& kf, int view = 0, double scale = 1.0) {
+    return Evaluate(kf, views_->at(view).z_depth, scale * seq_->unit_m(),
+                    DepthOptions().stereo.min_gradient);
+  }
   static TestSequence* seq_;
-  static testing::RenderedView* v0_;
+  static std::vector<testing::RenderedView>* views_;
+  static Keyframe* kf15_;
   static Keyframe* kf30_;
 };
 TestSequence* DepthMapping::seq_ = nullptr;
-testing::RenderedView* DepthMapping::v0_ = nullptr;
+std::vector<testing::RenderedView>* DepthMapping::views_ = nullptr;
+Keyframe* DepthMapping::kf15_ = nullptr;
 Keyframe* DepthMapping::kf30_ = nullptr;
 
 TEST_F(DepthMapping, ThirtyFramesWithExactPosesAreAccurate) {
-  const DepthOptions o;
-  const Accuracy a = Evaluate(*kf30_, v0_->z_depth, seq_->unit_m(), o.stereo.min_gradient);
+  const Accuracy a = Eval(*kf30_);
   Print("30 frames", a);
-  Print("30 frames (smoothed)",
-        Evaluate(*kf30_, v0_->z_depth, seq_->unit_m(), o.stereo.min_gradient, 0.15, true));
   EXPECT_GE(a.coverage, 0.60);
   EXPECT_LT(a.median_rel, 0.03);
   EXPECT_LT(a.p95_rel, 0.15);
@@ -85,10 +91,209 @@ TEST_F(DepthMapping, ThirtyFramesWithExactPosesAreAccurate) {
 // The spread of error / σ is measured robustly (MAD): the few gross outliers (occlusion edges)
 // would otherwise dominate a plain standard deviation; they are bounded separately.
 TEST_F(DepthMapping, VarianceIsHonest) {
-  const Accuracy a = Evaluate(*kf30_, v0_->z_depth, seq_->unit_m(), 5.0f);
+  const Accuracy a = Eval(*kf30_);
   EXPECT_GE(a.robust_std_normalised, 0.5);
   EXPECT_LE(a.robust_std_normalised, 2.0);
   EXPECT_LT(a.frac_beyond_5_sigma, 0.05);
+}
+
+TEST_F(DepthMapping, PropagationToANewKeyframeKeepsAccuracy) {
+  const Accuracy old_acc = Eval(*kf30_);
+  Keyframe next;
+  next.frame = views_->at(30).frame;
+  PropagateStats st;
+  const float s = MakeKeyframeDepth(*kf30_, seq_->T_b_a(30, 0), ExactPoseOptions(), &next, &st);
+  // The new map is in its own normalised units: ground truth scales by s as well.
+  const Accuracy new_acc = Eval(next, 30, s);
+  Print("propagated", new_acc);
+  EXPECT_GT(st.propagated, old_acc.valid / 2);
+  EXPECT_GT(new_acc.valid, old_acc.valid / 2);
+  EXPECT_LT(new_acc.median_rel, 1.5 * old_acc.median_rel);
+  EXPECT_NEAR(MeanIdepth(next.depth), 1.0f, 0.02f);
+  // Normalisation: the keyframe's points stay where they were in the world.
+  const Sim3 S_w_old(seq_->T_b_a(30, 0).Inverse());
+  const Sim3 S_w_new = ApplyIdepthScale(S_w_old, s);
+  int i = next.depth.index(160, 120);
+  while (!next.depth.valid[i]) ++i;
+  const Vec3 ray = next.frame.camera.Unproject({i % kW, i / kW});
+  const Vec3 p_unscaled = S_w_old * (ray / (next.depth.idepth[i] / s));
+  const Vec3 p_scaled = S_w_new * (ray / next.depth.idepth[i]);
+  EXPECT_LT((p_unscaled - p_scaled).norm(), 1e-6 * p_unscaled.norm());
+}
+
+TEST_F(DepthMapping, RandomInitialisationConvergesWithExactPoses) {
+  Keyframe kf = EmptyKeyframe();
+  const DepthOptions o = ExactPoseOptions();
+  // The normalised truth has mean 1, like LSD-SLAM's random start in [0.5, 1.5].
+  InitRandomDepth(42, o.init, o.stereo.min_gradient, &kf);
+  const Accuracy start = Eval(kf);
+  for (int k = 1; k <= kFrames; ++k) UpdateDepth(views_->at(k).frame, seq_->T_b_a(k, 0), o, &kf);
+  const Accuracy a = Eval(kf);
+  Print("random init, start", start);
+  Print("random init, 60 frames", a);
+  EXPECT_GT(start.median_rel, 0.15);
+  EXPECT_LT(a.median_rel, 0.05);
+  EXPECT_GT(a.coverage, 0.5);
+}
+
+// Pixels that a frame turned bad: valid after with relative error > 15 %, and before either
+// without an estimate or with a good one.
+int NewlyBad(const Keyframe& before, const Keyframe& after, const ImageF& z, double unit_m) {
+  int n = 0;
+  for (int i = 0; i < static_cast<int>(after.depth.size()); ++i) {
+    const float zz = z(i % kW, i / kW);
+    if (!(zz > 0) || !after.depth.valid[i]) continue;
+    const double gt = unit_m / zz;
+    auto bad = [gt](float d) { return std::abs(d - gt) > 0.15 * gt; };
+    if (bad(after.depth.idepth[i]) && (!before.depth.valid[i] || !bad(before.depth.idepth[i]))) ++n;
+  }
+  return n;
+}
+
+TEST_F(DepthMapping, DegenerateFramesAddNoBadEstimates) {
+  const DepthOptions o = ExactPoseOptions();
+  const ImageF& z0 = views_->at(0).z_depth;
+  const SE3 T16 = seq_->T_b_a(16, 0);
+  {  // textureless
+    Keyframe kf = *kf15_;
+    const Frame flat = Frame::Build(100, 0.0, ImageF(kW, kH, 128.0f), seq_->camera(), 3);
+    const UpdateStats st = ObserveDepth(flat, T16, o, &kf);
+    EXPECT_EQ(st.created, 0);
+    EXPECT_EQ(st.fused, 0);
+    EXPECT_EQ(NewlyBad(*kf15_, kf, z0, seq_->unit_m()), 0);
+  }
+  {  // identical to the keyframe: no baseline, nothing changes
+    Keyframe kf = *kf15_;
+    const UpdateStats st = UpdateDepth(kf.frame, SE3(), o, &kf);
+    EXPECT_TRUE(st.skipped_no_baseline);
+    EXPECT_EQ(kf.depth.idepth, kf15_->depth.idepth);
+    EXPECT_EQ(kf.depth.idepth_var, kf15_->depth.idepth_var);
+    EXPECT_EQ(kf.depth.valid, kf15_->depth.valid);
+  }
+  {  // right half black
+    Keyframe kf = *kf15_;
+    ImageF im = views_->at(16).frame.image(0);
+    for (int y = 0; y < kH; ++y)
+      for (int x = kW / 2; x < kW; ++x) im(x, y) = 0.0f;
+    const Frame half = Frame::Build(101, 0.0, im, seq_->camera(), 3);
+    const UpdateStats st = ObserveDepth(half, T16, o, &kf);
+    EXPECT_GT(st.fused, 0);  // the textured half still works
+    // The same frame intact: the black half must not add bad estimates beyond what it gives.
+    Keyframe intact = *kf15_;
+    ObserveDepth(views_->at(16).frame, T16, o, &intact);
+    const int newly_bad = NewlyBad(*kf15_, kf, z0, seq_->unit_m());
+    const int newly_bad_intact = NewlyBad(*kf15_, intact, z0, seq_->unit_m());
+    std::printf("black half: fused %d created %d newly bad %d (intact frame: %d)\n", st.fused,
+                st.created, newly_bad, newly_bad_intact);
+    EXPECT_LE(newly_bad, newly_bad_intact);
+  }
+}
+
+TEST_F(DepthMapping, ThreadCountDoesNotChangeTheResult) {
+  DepthOptions one = ExactPoseOptions(), two = ExactPoseOptions();
+  one.num_threads = 1;
+  two.num_threads = 2;
+  const Keyframe a = MapFrames(6, one), b = MapFrames(6, two);
+  EXPECT_EQ(a.depth.idepth, b.depth.idepth);
+  EXPECT_EQ(a.depth.idepth_var, b.depth.idepth_var);
+  EXPECT_EQ(a.depth.idepth_smoothed, b.depth.idepth_smoothed);
+  EXPECT_EQ(a.depth.valid, b.depth.valid);
+  EXPECT_EQ(a.depth.validity, b.depth.validity);
+  EXPECT_EQ(a.depth.blacklist, b.depth.blacklist);
+}
+
+TEST_F(DepthMapping, ChoosesTheNewestFrameWithBaseline) {
+  const std::vector<SE3> poses = {seq_->T_b_a(3, 0), SE3(), seq_->T_b_a(5, 0), SE3()};
+  const DepthOptions o;
+  EXPECT_EQ(ChooseStereoReference(poses, 1.0f, seq_->camera(), o), 2);
+  EXPECT_EQ(ChooseStereoReference({SE3(), SE3()}, 1.0f, seq_->camera(), o), -1);
+}
+
+PinholeCamera SmallCamera() { return testing::TestCamera(40, 30); }
+
+Keyframe SmallKeyframe() {
+  ImageF im(40, 30);
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 40; ++x) im(x, y) = (x < 20 ? 0.0f : 200.0f) + 3.0f * y;
+  Keyframe kf;
+  kf.frame = Frame::Build(0, 0.0, im, SmallCamera(), 1);
+  return kf;
+}
+
+TEST(DepthInit, RandomIsReproducibleInRangeAndOnlyOnCandidates) {
+  InitOptions o;
+  Keyframe a = SmallKeyframe(), b = SmallKeyframe(), c = SmallKeyframe();
+  InitRandomDepth(7, o, 5.0f, &a);
+  InitRandomDepth(7, o, 5.0f, &b);
+  InitRandomDepth(8, o, 5.0f, &c);
+  EXPECT_EQ(a.depth.idepth, b.depth.idepth);
+  EXPECT_NE(a.depth.idepth, c.depth.idepth);
+  int n = 0;
+  for (int y = 0; y < 30; ++y) {
+    for (int x = 0; x < 40; ++x) {
+      const int i = a.depth.index(x, y);
+      const bool edge = x == 19 || x == 20;  // the only pixels with |∇I| ≥ 5
+      EXPECT_EQ(a.depth.valid[i] != 0, edge) << x << "," << y;
+      if (!a.depth.valid[i]) continue;
+      ++n;
+      EXPECT_GE(a.depth.idepth[i], o.random_min);
+      EXPECT_LE(a.depth.idepth[i], o.random_max);
+      EXPECT_EQ(a.depth.idepth_var[i], o.random_var);
+    }
+  }
+  EXPECT_EQ(n, 60);
+}
+
+TEST(DepthInit, FromGroundTruthInvertsZ) {
+  Keyframe kf = SmallKeyframe();
+  ImageF z(40, 30, 4.0f);
+  InitDepthFromGroundTruth(z, 2.0, InitOptions(), 5.0f, &kf);
+  const int i = kf.depth.index(20, 10);
+  ASSERT_TRUE(kf.depth.valid[i]);
+  EXPECT_FLOAT_EQ(kf.depth.idepth[i], 0.5f);
+  EXPECT_FALSE(kf.depth.valid[kf.depth.index(5, 10)]);
+}
+
+TEST(KeyframeSelection, DistanceAndUsage) {
+  const KeyframeSelectionOptions o;
+  Keyframe kf = SmallKeyframe();
+  kf.depth.Reset(40, 30);
+  for (size_t i = 0; i < kf.depth.size(); ++i) {
+    kf.depth.valid[i] = 1;
+    kf.depth.idepth[i] = 1.0f;
+  }
+  EXPECT_FLOAT_EQ(PointUsage(kf.depth, SmallCamera(), SE3()), 1.0f);
+  EXPECT_FLOAT_EQ(KeyframeScore(SE3(), 1.0f, 1.0f, o), 0.0f);
+  EXPECT_FALSE(NeedNewKeyframe(SE3(), 1.0f, 1.0f, o));
+  const SE3 moved(SO3(), Vec3(0.3, 0, 0));
+  EXPECT_NEAR(KeyframeScore(moved, 1.0f, 1.0f, o), 1.44f, 1e-5f);  // (4 · 0.3 · 1)²
+  EXPECT_TRUE(NeedNewKeyframe(moved, 1.0f, 1.0f, o));
+  EXPECT_FALSE(NeedNewKeyframe(moved, 0.5f, 1.0f, o));  // twice as far away: half the parallax
+  // Looking sideways (90°): nothing of the keyframe is in view.
+  const SE3 turned(SO3::Exp(Vec3(0, M_PI / 2, 0)), Vec3::Zero());
+  EXPECT_FLOAT_EQ(PointUsage(kf.depth, SmallCamera(), turned), 0.0f);
+  EXPECT_TRUE(NeedNewKeyframe(turned, 1.0f, 0.0f, o));
+  // Half a frame sideways at idepth 1: the left part of the points leaves the image.
+  const float u = PointUsage(kf.depth, SmallCamera(), SE3(SO3(), Vec3(0.4, 0, 0)));
+  EXPECT_GT(u, 0.3f);
+  EXPECT_LT(u, 0.8f);
+}
+
+TEST(DepthOptions, DefaultsPassAndBadValuesAreRejected) {
+  DepthOptions o;
+  EXPECT_NO_THROW(o.Check());
+  o.stereo.max_search_px = 1000;
+  EXPECT_THROW(o.Check(), InputError);
+  o = DepthOptions();
+  o.fusion.max_var = -1;
+  EXPECT_THROW(o.Check(), InputError);
+  o = DepthOptions();
+  o.num_threads = 0;
+  EXPECT_THROW(o.Check(), InputError);
+  KeyframeSelectionOptions k;
+  EXPECT_NO_THROW(k.Check());
+  k.threshold = 0;
+  EXPECT_THROW(k.Check(), InputError);
 }
 
 }  // namespace

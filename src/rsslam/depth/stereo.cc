@@ -94,7 +94,10 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
       !ClipSlab(vf, ly, margin, geo.height - 1 - margin, &s_begin, &s_end)) {
     return StereoStatus::kOutOfImage;
   }
-  const int n_pos = std::min(static_cast<int>(std::floor(s_end - s_begin)) + 1, kMaxPositions);
+  const int n_pos =
+      std::min(static_cast<int>(std::floor(s_end - s_begin + 1e-3f)) + 1, kMaxPositions);
+  // At least one position must be non-adjacent to any best one, or uniqueness is untestable.
+  if (n_pos < 4) return StereoStatus::kOutOfImage;
 
   // Keyframe sample spacing: one frame pixel along the line, mapped back to the keyframe at d_ref.
   const Eigen::Vector3f A1 = A + geo.KRKinv.col(0) * ex + geo.KRKinv.col(1) * ey;
