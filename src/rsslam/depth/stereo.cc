@@ -120,9 +120,10 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
   }
   float kv[5];
   for (int k = 0; k < 5; ++k) kv[k] = kf_image.Bilinear(x + (k - 2) * sx, y + (k - 2) * sy);
-  float grad_line2 = 0;  // eq. 2.20's g_p², intensity per frame pixel along the line
+  // eq. 2.20's g_p² (intensity per frame pixel along the line), summed over the window: the
+  // 5-sample SSD averages the intensity noise of its samples.
+  float grad_line2 = 0;
   for (int k = 0; k < 4; ++k) grad_line2 += (kv[k + 1] - kv[k]) * (kv[k + 1] - kv[k]);
-  grad_line2 *= 0.25f;
 
   // Frame samples at unit steps; SSD of the 5-sample window centred on each position.
   float fv[kMaxPositions + 4];

@@ -1,0 +1,102 @@
+// Depth estimation speed on a 640×480 keyframe of the analytic test scene, and keyframe memory.
+//   build/bench/depth/bench_depth
+// "Steady" = the keyframe already mapped from 10 frames (searches over the prior's ±2σ);
+// "FirstFrame" = an empty map (every candidate searches the whole inverse-depth range).
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "rsslam/depth/depth_test_util.h"
+#include "rsslam/depth/depth_update.h"
+#include "rsslam/depth/propagate.h"
+#include "rsslam/depth/regularize.h"
+
+namespace rsslam::depth {
+namespace {
+
+struct Data {
+  testing::TestSequence seq{640, 480};
+  Keyframe empty, mapped;
+  Frame next;
+  SE3 T_next_kf;
+  Data() {
+    empty.frame = seq.View(0).frame;
+    empty.depth.Reset(640, 480);
+    mapped = empty;
+    for (int k = 1; k <= 10; ++k) UpdateDepth(seq.View(k).frame, seq.T_b_a(k, 0), {}, &mapped);
+    next = seq.View(11).frame;
+    T_next_kf = seq.T_b_a(11, 0);
+  }
+};
+
+const Data& GetData() {
+  static const std::unique_ptr<Data> data = std::make_unique<Data>();
+  return *data;
+}
+
+void Observe(benchmark::State& state, bool steady) {
+  const Data& d = GetData();
+  DepthOptions o;
+  o.num_threads = static_cast<int>(state.range(0));
+  UpdateStats st;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Keyframe kf = steady ? d.mapped : d.empty;
+    state.ResumeTiming();
+    st = ObserveDepth(d.next, d.T_next_kf, o, &kf);
+    benchmark::DoNotOptimize(kf.depth.idepth.data());
+  }
+  state.counters["candidates"] = st.candidates;
+  state.counters["fused"] = st.fused;
+  state.counters["created"] = st.created;
+}
+
+void BM_ObserveDepthSteady(benchmark::State& state) { Observe(state, true); }
+void BM_ObserveDepthFirstFrame(benchmark::State& state) { Observe(state, false); }
+BENCHMARK(BM_ObserveDepthSteady)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ObserveDepthFirstFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_FillHolesAndRegularize(benchmark::State& state) {
+  const Data& d = GetData();
+  const DepthOptions o;
+  const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    state.PauseTiming();
+    Keyframe kf = d.mapped;
+    state.ResumeTiming();
+    FillHoles(kf.frame, o.regularize, o.stereo.min_gradient, o.fusion.blacklist_min, threads,
+              &kf.depth);
+    Regularize(o.regularize, false, threads, &kf.depth);
+    benchmark::DoNotOptimize(kf.depth.idepth_smoothed.data());
+  }
+}
+BENCHMARK(BM_FillHolesAndRegularize)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_MakeKeyframeDepth(benchmark::State& state) {
+  const Data& d = GetData();
+  const DepthOptions o;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Keyframe next;
+    next.frame = d.next;
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(MakeKeyframeDepth(d.mapped, d.T_next_kf, o, &next));
+  }
+}
+BENCHMARK(BM_MakeKeyframeDepth)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_KeyframeMemory(benchmark::State& state) {
+  const Data& d = GetData();
+  Keyframe kf = d.mapped;
+  for (auto _ : state) benchmark::DoNotOptimize(kf.MemoryBytes());
+  state.counters["keyframe_MB"] = kf.MemoryBytes() / 1e6;
+  state.counters["depth_map_MB"] = kf.depth.MemoryBytes() / 1e6;
+  kf.frame.ReleaseGradients();
+  state.counters["keyframe_no_gradients_MB"] = kf.MemoryBytes() / 1e6;
+}
+BENCHMARK(BM_KeyframeMemory)->Iterations(1);
+
+}  // namespace
+}  // namespace rsslam::depth
+
+BENCHMARK_MAIN();
