@@ -72,14 +72,14 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
   project(A, 0.0f, &u_inf, &v_inf);
   project(A, d_ref, &u_ref, &v_ref);
   // Epipolar-line length from infinity to the expected depth: the parallax this pair offers.
-  if (std::hypot(u_ref - u_inf, v_ref - v_inf) < o.min_parallax_px) {
+  if (std::sqrt((u_ref - u_inf) * (u_ref - u_inf) + (v_ref - v_inf) * (v_ref - v_inf)) < o.min_parallax_px) {
     return StereoStatus::kNotUsable;
   }
 
   float uf, vf, uc, vc;
   project(A, d_min, &uf, &vf);
   project(A, d_max, &uc, &vc);
-  float len = std::hypot(uc - uf, vc - vf);
+  float len = std::sqrt((uc - uf) * (uc - uf) + (vc - vf) * (vc - vf));
   if (!(len > 1e-6f)) return StereoStatus::kNotUsable;
   const float lx = (uc - uf) / len, ly = (vc - vf) / len;
   float s_begin = 0.0f, s_end = std::min(len, o.max_search_px);  // crop, keeping the far end
@@ -108,7 +108,7 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
     ex = -ex;
     ey = -ey;
   }
-  const float magnification = std::hypot(du, dv);
+  const float magnification = std::sqrt(du * du + dv * dv);
   if (magnification < o.min_magnification || magnification > o.max_magnification) {
     return StereoStatus::kNotUsable;
   }
