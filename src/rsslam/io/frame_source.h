@@ -66,8 +66,9 @@ struct ListedImage {
 std::unique_ptr<FrameSource> MakeListedFrameSource(std::vector<ListedImage> images,
                                                    const FrameSelection& selection);
 
-// A video file through OpenCV's videoio; t_i = i / fps with fps from the container, or
-// `fallback_fps` (> 0) when the container has none. InputError if it cannot be opened.
+// A video file through OpenCV's videoio (FFmpeg backend, else OpenCV's MJPEG reader); t_i = i / fps
+// with fps from the container, or `fallback_fps` (> 0) when the container has none. InputError if
+// it cannot be opened.
 std::unique_ptr<FrameSource> MakeVideoFrameSource(const std::string& path,
                                                   const FrameSelection& selection,
                                                   double fallback_fps);

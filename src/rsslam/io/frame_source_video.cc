@@ -15,13 +15,19 @@ class VideoFrameSource : public FrameSource {
   VideoFrameSource(const std::string& path, const FrameSelection& sel, double fallback_fps)
       : path_(path), selection_(sel) {
     selection_.Check();
+    // FFmpeg reads every common container; OpenCV's own MJPEG reader is the fallback for builds
+    // without it. GStreamer is not tried: its plugins vary between machines (so would decoding)
+    // and they leak on every probe of a file they cannot play.
     bool opened = false;
-    try {
-      opened = capture_.open(path);
-    } catch (const cv::Exception& e) {
-      throw InputError(path, 0, std::string("cannot open video: ") + e.what());
+    for (int api : {cv::CAP_FFMPEG, cv::CAP_OPENCV_MJPEG}) {
+      try {
+        opened = capture_.open(path, api) && capture_.isOpened();
+      } catch (const cv::Exception&) {
+        opened = false;
+      }
+      if (opened) break;
     }
-    if (!opened || !capture_.isOpened()) {
+    if (!opened) {
       throw InputError(path, 0, "cannot open as a video (unknown container or codec)");
     }
     fps_ = capture_.get(cv::CAP_PROP_FPS);
