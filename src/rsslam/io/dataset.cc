@@ -75,7 +75,12 @@ std::vector<fs::path> ListImages(const fs::path& dir) {
   std::vector<fs::path> out;
   std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    if (IsFile(it->path()) && HasImageExtension(it->path())) out.push_back(it->path());
+    // Names starting with '.' are hidden files, e.g. the "._name.png" resource forks macOS
+    // leaves beside every image it copies: never frames.
+    const std::string name = it->path().filename().string();
+    if (!name.empty() && name[0] != '.' && IsFile(it->path()) && HasImageExtension(it->path())) {
+      out.push_back(it->path());
+    }
   }
   if (ec) throw InputError(dir.string(), 0, "cannot list the folder: " + ec.message());
   std::sort(out.begin(), out.end(),
@@ -158,11 +163,13 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
   }
 
   // Images by file stem, and by the integer value of a numeric stem ("7" finds 000007.png).
+  // Two files with one stem (a.png, a.jpg) make a name in times.txt ambiguous.
   std::map<std::string, fs::path> by_stem;
+  std::map<std::string, fs::path> ambiguous;
   std::map<long long, fs::path> by_number;
   for (const fs::path& f : files) {
     const std::string stem = f.stem().string();
-    by_stem.emplace(stem, f);
+    if (!by_stem.emplace(stem, f).second) ambiguous.emplace(stem, f);
     if (!stem.empty() && stem.size() < 18 &&
         std::all_of(stem.begin(), stem.end(), [](unsigned char c) { return std::isdigit(c); })) {
       by_number.emplace(std::stoll(stem), f);
@@ -179,6 +186,11 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
     if (by_position) {
       li.path = files[i].string();
     } else if (auto it = by_stem.find(e.id); it != by_stem.end()) {
+      if (auto a = ambiguous.find(e.id); a != ambiguous.end()) {
+        throw InputError(times_file, e.line,
+                         "image name '" + e.id + "' is ambiguous: both " + it->second.string() +
+                             " and " + a->second.string() + " exist");
+      }
       li.path = it->second.string();
     } else {
       std::optional<fs::path> found;
@@ -358,7 +370,8 @@ DatasetLayout DetectFolderLayout(const fs::path& root, int asl_camera) {
 
 Dataset OpenDataset(const std::string& path_in, const DatasetOptions& options) {
   options.Check();
-  fs::path path(path_in);
+  fs::path path = fs::path(path_in).lexically_normal();
+  if (!path.has_filename() && path.has_parent_path()) path = path.parent_path();  // "seq/"
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path_in, 0, "dataset path does not exist");
   // A listing file given directly stands for its folder.

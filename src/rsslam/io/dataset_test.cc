@@ -66,6 +66,7 @@ TEST(OpenDataset, ImageFolderSortedByNameTimedByFrameRate) {
   WritePattern(dir / "frame_000.png", 0);
   WritePattern(dir / "frame_001.png", 10);
   WriteText(dir / "notes.md", "not an image");
+  WriteText(dir / "._frame_000.png", "a macOS resource fork, not an image");
   DatasetOptions opt;
   opt.frame_rate_hz = 25.0;
   Dataset d = OpenDataset(dir.string(), opt);
@@ -181,6 +182,10 @@ TEST(OpenDataset, TumMonoVoErrors) {
   EXPECT_EQ(e.line(), 2);
   WriteText(dir / "times.txt", "00000 1.0 10.0\n00001 1.1 nan\n");
   ExpectInputError([&] { OpenDataset(dir.string()); }, {"times.txt:2: ", "finite"});
+  WritePattern(dir / "images" / "00001.jpg", 1);
+  WriteText(dir / "times.txt", "00000 1.0 10.0\n00001 1.1 10.0\n");
+  ExpectInputError([&] { OpenDataset(dir.string()); },
+                   {"times.txt:2: ", "'00001' is ambiguous", "00001.jpg", "00001.png"});
 }
 
 TEST(OpenDataset, TumRgbdFolderConvertsColourToGrey) {
@@ -261,7 +266,7 @@ TEST(OpenDataset, AslFolder) {
   EXPECT_EQ(frames[2].image(0, 0), 14.0f);
   // mav0/ and cam0/ given directly; a Kalibr camchain beats sensor.yaml.
   WriteText(dir / "camchain-imucam.yaml", "cam0: {}\n");
-  Dataset d2 = OpenDataset((dir / "mav0").string());
+  Dataset d2 = OpenDataset((dir / "mav0").string() + "/");
   EXPECT_EQ(d2.layout, DatasetLayout::kAsl);
   EXPECT_EQ(d2.calibration_kind, CalibrationKind::kKalibrCamchain);
   EXPECT_EQ(fs::path(d2.calibration_path), dir / "camchain-imucam.yaml");
@@ -307,6 +312,13 @@ TEST(FrameSource, TruncatedAndEmptyImagesAreErrorsAtRead) {
   opt.selection.start_index = 2;
   Dataset d2 = OpenDataset(dir.string(), opt);
   ExpectInputError([&] { d2.frames->Next(&f); }, {(dir / "2.png").string(), "cannot decode"});
+  // Listed images: the error names the listing line too.
+  WriteText(dir / "rgb.txt", "0.0 0.png\n0.1 1.png\n");
+  Dataset d3 = OpenDataset(dir.string());
+  ASSERT_TRUE(d3.frames->Next(&f));
+  ExpectInputError([&] { d3.frames->Next(&f); },
+                   {(dir / "1.png").string() + ": cannot decode",
+                    "(listed at " + (dir / "rgb.txt").string() + ":2)"});
 }
 
 TEST(FrameSource, SixteenBitImageAmongEightBitIsScaled) {

@@ -44,7 +44,19 @@ class ListedFrameSource : public FrameSource {
     if (yielded_ >= count_) return false;
     const int64_t source_index = selection_.start_index + yielded_ * selection_.stride;
     const ListedImage& li = images_[source_index];
-    LoadedImage loaded = LoadImageGrey(li.path);
+    LoadedImage loaded;
+    try {
+      loaded = LoadImageGrey(li.path);
+    } catch (const InputError& e) {
+      if (li.listing_file.empty()) throw;
+      // Say where the image was listed too: the listing is what the user edits.
+      std::string what = e.what();
+      const std::string prefix = e.file() + ": ";
+      if (what.compare(0, prefix.size(), prefix) == 0) what = what.substr(prefix.size());
+      throw InputError(
+          e.file(), e.line(),
+          what + " (listed at " + li.listing_file + ":" + std::to_string(li.listing_line) + ")");
+    }
     if (first_path_.empty()) {
       first_path_ = li.path;
       first_width_ = loaded.grey.width();

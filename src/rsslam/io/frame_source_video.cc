@@ -59,11 +59,11 @@ class VideoFrameSource : public FrameSource {
     // Frames are decoded in order; skipping by grab() avoids relying on seeking, which is
     // inexact for many codecs.
     while (position_ < target) {
-      if (!capture_.grab()) return false;
+      if (!capture_.grab()) return NoMoreFrames(target);
       ++position_;
     }
     cv::Mat m;
-    if (!capture_.read(m) || m.empty()) return false;
+    if (!capture_.read(m) || m.empty()) return NoMoreFrames(target);
     ++position_;
     if (m.depth() != CV_8U) throw InputError(path_, 0, "expected 8-bit video frames");
     frame->channels = m.channels();
@@ -102,6 +102,15 @@ class VideoFrameSource : public FrameSource {
   std::optional<int64_t> frame_count() const override { return count_; }
 
  private:
+  // The end of the stream; before any frame was decoded it means there was nothing to read.
+  bool NoMoreFrames(int64_t target) const {
+    if (yielded_ == 0) {
+      throw InputError(
+          path_, 0, "no video frame could be decoded at or after index " + std::to_string(target));
+    }
+    return false;
+  }
+
   std::string path_;
   FrameSelection selection_;
   cv::VideoCapture capture_;
