@@ -167,7 +167,10 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
   std::map<std::string, fs::path> by_stem;
   std::map<std::string, fs::path> ambiguous;
   std::map<long long, fs::path> by_number;
+  std::map<std::string, fs::path> by_name;
+  std::map<std::string, int> used_by_line;
   for (const fs::path& f : files) {
+    by_name.emplace(f.filename().string(), f);
     const std::string stem = f.stem().string();
     if (!by_stem.emplace(stem, f).second) ambiguous.emplace(stem, f);
     if (!stem.empty() && stem.size() < 18 &&
@@ -185,6 +188,8 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
     li.listing_line = e.line;
     if (by_position) {
       li.path = files[i].string();
+    } else if (auto n = by_name.find(e.id); n != by_name.end()) {
+      li.path = n->second.string();  // the name with its extension ("000000.png")
     } else if (auto it = by_stem.find(e.id); it != by_stem.end()) {
       if (auto a = ambiguous.find(e.id); a != ambiguous.end()) {
         throw InputError(times_file, e.line,
@@ -199,6 +204,12 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
         if (auto jt = by_number.find(std::stoll(e.id)); jt != by_number.end()) found = jt->second;
       }
       li.path = found ? found->string() : (image_dir / (e.id + ".<image>")).string();
+    }
+    // Different names can reach one file ("7" and "007"): it would be two frames at two times.
+    if (auto [u, inserted] = used_by_line.emplace(li.path, e.line); !inserted) {
+      throw InputError(
+          times_file, e.line,
+          "image " + li.path + " is already listed at line " + std::to_string(u->second));
     }
     out.push_back(std::move(li));
   }

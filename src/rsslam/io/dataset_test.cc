@@ -186,6 +186,16 @@ TEST(OpenDataset, TumMonoVoErrors) {
   WriteText(dir / "times.txt", "00000 1.0 10.0\n00001 1.1 10.0\n");
   ExpectInputError([&] { OpenDataset(dir.string()); },
                    {"times.txt:2: ", "'00001' is ambiguous", "00001.jpg", "00001.png"});
+  // A full file name also names an image; two names reaching one file are rejected.
+  WriteText(dir / "times.txt", "00000.png 1.0\n00001.jpg 1.1\n");
+  Dataset d = OpenDataset(dir.string());
+  Frame f;
+  ASSERT_TRUE(d.frames->Next(&f));
+  ASSERT_TRUE(d.frames->Next(&f));
+  EXPECT_EQ(fs::path(f.path).filename(), "00001.jpg");
+  WriteText(dir / "times.txt", "00000 1.0\n0 1.1\n");
+  ExpectInputError([&] { OpenDataset(dir.string()); },
+                   {"times.txt:2: ", "already listed at line 1"});
 }
 
 TEST(OpenDataset, TumRgbdFolderConvertsColourToGrey) {
