@@ -3,17 +3,21 @@
 # as errors, runs the whole CTest suite.
 #   scripts/test.sh              the full suite (what CI runs first)
 #   scripts/test.sh --sanitize   also the AddressSanitizer + UBSan build of the unit tests
+#   scripts/test.sh --fuzz       also a fuzz smoke run (scripts/fuzz.sh, RSSLAM_FUZZ_SECONDS per
+#                                target, default 60)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitize=0
+fuzz=0
 for a in "$@"; do
   case "$a" in
     --sanitize) sanitize=1 ;;
+    --fuzz) fuzz=1 ;;
     *) echo "test.sh: unknown option $a" >&2; exit 2 ;;
   esac
 done
 
-if [[ $sanitize == 1 ]]; then export RSSLAM_WITH_CLANG=1; fi
+if [[ $sanitize == 1 || $fuzz == 1 ]]; then export RSSLAM_WITH_CLANG=1; fi
 bash scripts/install-deps.sh
 bash scripts/build.sh -DRSSLAM_WERROR=ON
 (cd build && ctest --output-on-failure --timeout 900 -j "$(nproc)")
@@ -23,4 +27,8 @@ if [[ $sanitize == 1 ]]; then
     -DRSSLAM_SANITIZE=ON -DRSSLAM_BUILD_BENCH=OFF
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
      ctest --output-on-failure --timeout 1800 -j "$(nproc)" -L unit)
+fi
+
+if [[ $fuzz == 1 ]]; then
+  bash scripts/fuzz.sh "${RSSLAM_FUZZ_SECONDS:-60}"
 fi
