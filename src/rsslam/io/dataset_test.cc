@@ -189,7 +189,7 @@ TEST(OpenDataset, TumMonoVoErrors) {
   // A full file name also names an image; two names reaching one file are rejected.
   WriteText(dir / "times.txt", "00000.png 1.0\n00001.jpg 1.1\n");
   Dataset d = OpenDataset(dir.string());
-  Frame f;
+  DatasetFrame f;
   ASSERT_TRUE(d.frames->Next(&f));
   ASSERT_TRUE(d.frames->Next(&f));
   EXPECT_EQ(fs::path(f.path).filename(), "00001.jpg");
