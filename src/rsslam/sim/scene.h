@@ -26,7 +26,9 @@ struct SceneOptions {
   SceneLayout layout = SceneLayout::kRoom;
   uint64_t seed = 0;                       // geometry jitter and textures are generated from it
   std::vector<std::string> texture_files;  // optional user photos for the walls (cycled)
-  double texels_per_m = 200.0;             // texture resolution (≈ 2.5 px per texel at 1 m, f=500)
+  // Texture resolution (≈ 2.5 px per texel at 1 m with f = 500). Building the default scene costs
+  // ~0.3 s of CPU; unit tests with small images should use 60–80 (about 10× cheaper).
+  double texels_per_m = 200.0;
   int num_threads = 0;                     // texture generation threads; 0 = all cores
   void Check() const;                      // throws InputError
 };

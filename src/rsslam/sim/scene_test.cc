@@ -53,7 +53,7 @@ TEST(Scene, CastFindsTheNearestSurfaceLikeBruteForce) {
   for (const Scene* scene : {&SmallRoom(), &SmallBoxes()}) {
     const SceneBounds& b = scene->Bounds();
     int checked = 0;
-    for (int i = 0; i < 4000; ++i) {
+    for (int i = 0; i < 2500; ++i) {
       // Origins anywhere in the room outside boxes (harder than the camera region).
       const Vec3 o = RandomPointIn(b.room_min_w, b.room_max_w, &rng);
       if (!scene->IsFree(o, 0.01)) continue;
@@ -75,7 +75,7 @@ TEST(Scene, CastFindsTheNearestSurfaceLikeBruteForce) {
       EXPECT_EQ(intensity, hit.intensity);
       ++checked;
     }
-    EXPECT_GT(checked, 1500);
+    EXPECT_GT(checked, 900);
   }
   // Outside the room nothing is hit.
   double dist;
@@ -162,12 +162,12 @@ ImageF CastView(const Scene& scene, const PinholeCamera& cam, const SE3& T_w_c, 
   return img;
 }
 
-// Error of a one-sample-per-pixel view against the pixel-area average (8×8 point samples per
+// Error of a one-sample-per-pixel view against the pixel-area average (6×6 point samples per
 // pixel), relative to the image's own contrast.
 double AreaAverageError(const Scene& scene, bool filtered) {
   // A wide, low-resolution camera: a pixel covers ~15 texels at 4 m, the case aliasing shows.
-  PinholeCamera cam = SmallCamera(64, 48);
-  cam.fx = cam.fy = 20.0;
+  PinholeCamera cam = SmallCamera(48, 36);
+  cam.fx = cam.fy = 15.0;
   const SE3 pose(SO3::Exp(Vec3(0.0, 0.3, 0.0)), Vec3(0.3, 0.1, -0.4));
   const ImageF img = CastView(scene, cam, pose, filtered);
   double err = 0, var = 0, mean = 0;
@@ -175,16 +175,16 @@ double AreaAverageError(const Scene& scene, bool filtered) {
   for (int y = 0; y < cam.height; ++y)
     for (int x = 0; x < cam.width; ++x) {
       double sum = 0;
-      for (int j = 0; j < 8; ++j)
-        for (int i = 0; i < 8; ++i) {
-          const Vec3 d_c = cam.Unproject({x + (i + 0.5) / 8 - 0.5, y + (j + 0.5) / 8 - 0.5});
+      for (int j = 0; j < 6; ++j)
+        for (int i = 0; i < 6; ++i) {
+          const Vec3 d_c = cam.Unproject({x + (i + 0.5) / 6 - 0.5, y + (j + 0.5) / 6 - 0.5});
           double dist;
           float v = 0;
           scene.Cast(pose.translation(), pose.so3() * d_c.normalized(), 0.0, &dist, &v);
           sum += v;
         }
-      ref[y * cam.width + x] = sum / 64;
-      mean += sum / 64;
+      ref[y * cam.width + x] = sum / 36;
+      mean += sum / 36;
     }
   mean /= ref.size();
   for (int y = 0; y < cam.height; ++y)

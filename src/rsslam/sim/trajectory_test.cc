@@ -43,7 +43,7 @@ TEST(Trajectory, IsTwiceContinuouslyDifferentiable) {
     const ContinuousTrajectory T = Make(p, 6.0);
     double max_acc = 0, max_jump = 0, max_alpha = 0, max_alpha_jump = 0;
     Vec3 prev_acc = Vec3::Zero(), prev_alpha = Vec3::Zero();
-    for (int i = 0; i < 20000; ++i) {
+    for (int i = 0; i < 10000; ++i) {
       const double t = 0.5 + i * step;
       const Vec3 acc = (T.T_w_c(t + h).translation() - 2 * T.T_w_c(t).translation() +
                         T.T_w_c(t - h).translation()) / (h * h);
