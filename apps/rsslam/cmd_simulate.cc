@@ -33,8 +33,8 @@ struct SimulateArgs {
   std::string out;
   std::string preset = "slow";
   std::string scene = "room";
-  int frames = -1;          // -1: from --duration
-  double duration_s = -1.0; // -1: 10 s
+  int frames = -1;           // -1: from --duration
+  double duration_s = -1.0;  // -1: 10 s
   double fps = 30.0;
   double readout_s = 0.030;
   int width = 640, height = 480;
@@ -94,8 +94,8 @@ std::ofstream OpenText(const fs::path& path) {
   return f;
 }
 
-void WriteCameraYaml(const fs::path& path, const PinholeCamera& cam, bool rolling,
-                     double readout_s, double inter_frame_delay_s) {
+void WriteCameraYaml(const fs::path& path, const PinholeCamera& cam, bool rolling, double readout_s,
+                     double inter_frame_delay_s) {
   std::ofstream f = OpenText(path);
   f << "# rsslam camera calibration\n"
     << "camera:\n"
@@ -121,8 +121,8 @@ void WriteTum(const fs::path& path, const Trajectory& poses, const std::string& 
   for (const StampedPose& p : poses) {
     const Vec3& t = p.T_w_c.translation();
     const Eigen::Quaterniond& q = p.T_w_c.so3().quaternion();
-    std::snprintf(buf, sizeof(buf), "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", p.t, t.x(),
-                  t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    std::snprintf(buf, sizeof(buf), "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", p.t, t.x(), t.y(),
+                  t.z(), q.x(), q.y(), q.z(), q.w());
     f << buf;
   }
   if (!f) throw InputError(path.string(), 0, "cannot write file");
@@ -137,8 +137,8 @@ class Progress {
     if (tty_) {
       const int width = 30, filled = done * width / total_;
       std::fprintf(stderr, "\rrendering [%s%s] %d/%d frames, %.1f frames/s",
-                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(),
-                   done, total_, done / std::max(1e-9, clock_.ElapsedSeconds()));
+                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), done,
+                   total_, done / std::max(1e-9, clock_.ElapsedSeconds()));
       if (done == total_) std::fputc('\n', stderr);
       std::fflush(stderr);
     } else if (done == total_ || done * 10 / total_ != (done - 1) * 10 / total_) {
@@ -159,7 +159,8 @@ int RunSimulate(const SimulateArgs& a) {
   const sim::SceneLayout layout = ParseScene(a.scene);
   if (!(a.fps > 0.0 && a.fps <= 10000.0)) BadOption("--fps: expected a rate in (0, 10000] Hz");
   const double frame_interval = 1.0 / a.fps;
-  if (!(a.readout_s >= 0.0)) BadOption("--readout: expected a time >= 0 s, got " + Num(a.readout_s));
+  if (!(a.readout_s >= 0.0))
+    BadOption("--readout: expected a time >= 0 s, got " + Num(a.readout_s));
   if (a.readout_s > frame_interval * (1.0 + 1e-9))
     BadOption("--readout: " + Num(a.readout_s) + " s is longer than the frame interval " +
               Num(frame_interval) + " s (1 / --fps)");
@@ -255,7 +256,8 @@ int RunSimulate(const SimulateArgs& a) {
     if (!times) throw InputError((d / "times.txt").string(), 0, "cannot write file");
     const bool rolling = d == rs;
     WriteCameraYaml(d / "camera.yaml", cam, rolling, a.readout_s, frame_interval - a.readout_s);
-    WriteTum(d / "groundtruth.txt", frame_poses, "rsslam simulate: pose at each frame's first-row time");
+    WriteTum(d / "groundtruth.txt", frame_poses,
+             "rsslam simulate: pose at each frame's first-row time");
     WriteTum(d / "groundtruth_dense.txt", dense, "rsslam simulate: pose every 1 ms");
   }
 
@@ -306,9 +308,7 @@ void AddSimulateCommand(CLI::App& app, Action* action) {
   sub->add_flag("--write-depth", a->write_depth,
                 "Also write depth/ (16-bit PNG, 5000 = 1 m, 0 = no depth)");
   sub->add_flag("--quiet", a->quiet, "No progress output");
-  sub->callback([a, action] {
-    *action = [a] { return RunSimulate(*a); };
-  });
+  sub->callback([a, action] { *action = [a] { return RunSimulate(*a); }; });
 }
 
 }  // namespace rsslam::app

@@ -22,7 +22,8 @@ TEST(SimulateCli, BadOptionsAreClearErrors) {
     std::ofstream f(dir / "a_file");
     f << "x";
   }
-  const std::string under_file = "--quiet --frames 2 --out '" + (dir / "a_file" / "sub").string() + "'";
+  const std::string under_file =
+      "--quiet --frames 2 --out '" + (dir / "a_file" / "sub").string() + "'";
   const BadCase cases[] = {
       {"--readout -0.01", "--readout"},
       {"--readout 0.05 --fps 30", "frame interval"},

@@ -89,9 +89,10 @@ TEST(SimulateOutput, WritesGlobalAndRollingShutterDatasetsOfTheSameMotion) {
                         "  height: 120\n  intrinsics: [125, 125, 79.5, 59.5]"),
               std::string::npos)
         << yaml;
-    const bool has_rs = yaml.find("rolling_shutter:\n  readout_time_s: 0.04\n"
-                                  "  inter_frame_delay_s: 0.01\n  row_order: top_to_bottom\n") !=
-                        std::string::npos;
+    const bool has_rs =
+        yaml.find(
+            "rolling_shutter:\n  readout_time_s: 0.04\n"
+            "  inter_frame_delay_s: 0.01\n  row_order: top_to_bottom\n") != std::string::npos;
     EXPECT_EQ(has_rs, std::string(kind) == "rs") << yaml;
   }
 

@@ -90,10 +90,9 @@ RenderedFrame Renderer::RenderRows(const std::vector<SE3>& T_w_c_rows,
   const int W = camera_.width, H = camera_.height;
   RSSLAM_CHECK(static_cast<int>(T_w_c_rows.size()) == H);
   const Scene::Impl& scene = *scene_.impl;
-  const int threads =
-      options_.num_threads > 0
-          ? options_.num_threads
-          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = options_.num_threads > 0
+                          ? options_.num_threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 
   RenderedFrame out;
   out.image.Reset(W, H);

@@ -19,11 +19,11 @@
 namespace rsslam::sim {
 
 struct RenderOptions {
-  int supersample = 2;              // samples per pixel side (anti-aliasing)
-  bool supersample_all = false;     // supersample every pixel, not only geometry edges (slow)
-  double noise_sigma = 0.0;         // additive Gaussian sensor noise, grey levels
+  int supersample = 2;           // samples per pixel side (anti-aliasing)
+  bool supersample_all = false;  // supersample every pixel, not only geometry edges (slow)
+  double noise_sigma = 0.0;      // additive Gaussian sensor noise, grey levels
   uint64_t noise_seed = 0;
-  int num_threads = 0;              // rendering threads; 0 = all cores
+  int num_threads = 0;  // rendering threads; 0 = all cores
   void Check() const;
 };
 

@@ -107,7 +107,8 @@ TEST(Renderer, ZeroMotionRollingShutterEqualsGlobalShutter) {
       renderer.RenderRollingShutter([&](double) { return T; }, 2.0, 0.03, FrameEffects{});
   EXPECT_TRUE(SameImage(gs.image, rs.image));
   EXPECT_TRUE(SameImage(gs.depth, rs.depth));
-  EXPECT_TRUE(SameImage(gs.image, renderer.RenderRollingShutter([&](double) { return T; }, 0, 0.03)));
+  EXPECT_TRUE(
+      SameImage(gs.image, renderer.RenderRollingShutter([&](double) { return T; }, 0, 0.03)));
 }
 
 // Horizontal shift s (sub-pixel, 0.02 px steps) that best maps row `ref_row` of `ref` onto row
@@ -142,8 +143,8 @@ TEST(Renderer, RollingShutterUnderPureRotationShiftsRowsByOmegaTimesRowTime) {
   const double omega = 1.5, readout = 0.03;  // rad/s, s
   const int last = cam.height - 1;
   const double theta_last = omega * readout * last / cam.height;
-  for (const RotationCase& rc : {RotationCase{Vec3::UnitY(), "vertical"},
-                                  RotationCase{Vec3::UnitZ(), "optical"}}) {
+  for (const RotationCase& rc :
+       {RotationCase{Vec3::UnitY(), "vertical"}, RotationCase{Vec3::UnitZ(), "optical"}}) {
     RenderOptions ro;
     ro.supersample = 1;  // exact first-row comparison (edge supersampling looks at row 1)
     const Renderer renderer(SmallRoom(), cam, ro);

@@ -359,7 +359,7 @@ bool RowCaster::Cast(double x, double footprint_per_t, SceneHit* hit) const {
     const BoxRow& r = boxes_[i];
     const double ocd = r.ocd0 + x * r.ocdx;
     const double r2d2 = r.r2 * d2;
-    if (ocd < 0 && ocd * ocd > r2d2) continue;  // sphere behind the camera
+    if (ocd < 0 && ocd * ocd > r2d2) continue;                   // sphere behind the camera
     if ((r.ocxd0 + x * r.ocxdx).squaredNorm() > r2d2) continue;  // ray passes beside it
     const Vec3 db = r.db0 + x * r.dbx;
     const Vec3& h = s_->boxes[i].half_extent_m;
@@ -416,8 +416,8 @@ bool Scene::CastHit(const Vec3& origin_w, const Vec3& dir_w_unit, double footpri
   return RowCaster(*impl, origin_w, dir_w_unit, Vec3::Zero()).Cast(0.0, footprint_m, hit);
 }
 
-bool Scene::Cast(const Vec3& origin_w, const Vec3& dir_w_unit, double footprint_m,
-                 double* distance, float* intensity) const {
+bool Scene::Cast(const Vec3& origin_w, const Vec3& dir_w_unit, double footprint_m, double* distance,
+                 float* intensity) const {
   SceneHit hit;
   if (!CastHit(origin_w, dir_w_unit, footprint_m, &hit)) return false;
   *distance = hit.distance;

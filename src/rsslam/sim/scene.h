@@ -29,8 +29,8 @@ struct SceneOptions {
   // Texture resolution (≈ 2.5 px per texel at 1 m with f = 500). Building the default scene costs
   // ~0.3 s of CPU; unit tests with small images should use 60–80 (about 10× cheaper).
   double texels_per_m = 200.0;
-  int num_threads = 0;                     // texture generation threads; 0 = all cores
-  void Check() const;                      // throws InputError
+  int num_threads = 0;  // texture generation threads; 0 = all cores
+  void Check() const;   // throws InputError
 };
 
 // A textured rectangle: points origin + a·u + b·v, a ∈ [0, size_u], b ∈ [0, size_v].
@@ -38,8 +38,8 @@ struct SceneSurface {
   Vec3 origin_w, u_w, v_w;  // u_w, v_w unit and orthogonal
   Vec3 normal_w;            // = u × v; rooms' faces point inwards, boxes' outwards
   double size_u_m = 0, size_v_m = 0;
-  bool two_sided = false;   // panels
-  int texture = 0;          // index into the scene's textures
+  bool two_sided = false;  // panels
+  int texture = 0;         // index into the scene's textures
   // Signed distance of a world point from the surface's plane.
   double PlaneDistance(const Vec3& p_w) const { return normal_w.dot(p_w - origin_w); }
 };
@@ -58,9 +58,9 @@ struct SceneBounds {
 };
 
 struct SceneHit {
-  double distance = 0;   // along the unit ray, metres
-  float intensity = 0;   // grey level [0, 255], mip-filtered to the footprint
-  int surface = -1;      // index into Surfaces()
+  double distance = 0;  // along the unit ray, metres
+  float intensity = 0;  // grey level [0, 255], mip-filtered to the footprint
+  int surface = -1;     // index into Surfaces()
 };
 
 class Scene {

@@ -12,9 +12,9 @@ struct Scene::Impl {
   SceneBounds bounds;
   std::vector<SceneSurface> surfaces;
   std::vector<SceneBox> boxes;
-  std::vector<Mat3> R_b_w;        // per box, the inverse rotation (for the slab test)
-  std::vector<double> box_radius; // per box, its bounding-sphere radius (cheap rejection)
-  std::vector<int> panels;        // surface indices of the free-standing panels
+  std::vector<Mat3> R_b_w;         // per box, the inverse rotation (for the slab test)
+  std::vector<double> box_radius;  // per box, its bounding-sphere radius (cheap rejection)
+  std::vector<int> panels;         // surface indices of the free-standing panels
   std::vector<MipTexture> textures;
   double texels_per_m = 200.0;
 };
@@ -38,13 +38,13 @@ class RowCaster {
 
  private:
   struct BoxRow {
-    Vec3 ob, db0, dbx;          // origin and direction in the box frame
-    Vec3 ocxd0, ocxdx;          // (c − o) × D, linear in x (bounding-sphere test)
-    double ocd0, ocdx, r2;      // (c − o) · D, radius²
+    Vec3 ob, db0, dbx;      // origin and direction in the box frame
+    Vec3 ocxd0, ocxdx;      // (c − o) × D, linear in x (bounding-sphere test)
+    double ocd0, ocdx, r2;  // (c − o) · D, radius²
   };
   struct PanelRow {
-    double num;                 // n · (p0 − o)
-    double nd0, ndx;            // n · D, linear in x
+    double num;       // n · (p0 − o)
+    double nd0, ndx;  // n · D, linear in x
   };
   const Scene::Impl* s_ = nullptr;
   Vec3 o_, d0_, dx_;

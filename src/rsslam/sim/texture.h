@@ -33,10 +33,10 @@ class MipTexture {
 
 // How a generated texture looks.
 struct TextureStyle {
-  double mean = 128.0;      // grey level the texture is centred on
-  double contrast = 1.0;    // 1 = full natural contrast; ~0.3 = dull (ceilings)
-  bool low_texture = false; // almost uniform (painted wall, whiteboard): tests weak gradients
-  int plain_patches = 0;    // near-uniform framed rectangles (posters, boards) painted on top
+  double mean = 128.0;       // grey level the texture is centred on
+  double contrast = 1.0;     // 1 = full natural contrast; ~0.3 = dull (ceilings)
+  bool low_texture = false;  // almost uniform (painted wall, whiteboard): tests weak gradients
+  int plain_patches = 0;     // near-uniform framed rectangles (posters, boards) painted on top
 };
 
 // A `width`×`height` texture at `texels_per_m` (sets the physical scale of features: from ~1 cm

@@ -37,7 +37,8 @@ struct Channel {
   double At(double t) const {
     double v = offset + rate * t;
     for (const Wave& w : waves) v += w.amplitude * std::sin(w.omega * t + w.phase);
-    for (const Step& s : steps) v += s.amplitude * 0.5 * std::erfc(-(t - s.t0) / (s.sigma * 1.4142135623730951));
+    for (const Step& s : steps)
+      v += s.amplitude * 0.5 * std::erfc(-(t - s.t0) / (s.sigma * 1.4142135623730951));
     for (const Bump& b : bumps) {
       const double z = (t - b.t0) / b.sigma;
       v += b.amplitude * std::exp(-0.5 * z * z);
@@ -182,11 +183,20 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
 
   PresetSpeeds target{0.3, 30.0};
   switch (options.preset) {
-    case MotionPreset::kSlow: target = {0.3, 30.0}; break;
-    case MotionPreset::kMedium: target = {0.6, 60.0}; break;
-    case MotionPreset::kFast: target = {1.0, 35.0}; break;
-    case MotionPreset::kShake: target = {0.2, 15.0}; break;
-    case MotionPreset::kLoop: break;
+    case MotionPreset::kSlow:
+      target = {0.3, 30.0};
+      break;
+    case MotionPreset::kMedium:
+      target = {0.6, 60.0};
+      break;
+    case MotionPreset::kFast:
+      target = {1.0, 35.0};
+      break;
+    case MotionPreset::kShake:
+      target = {0.2, 15.0};
+      break;
+    case MotionPreset::kLoop:
+      break;
   }
   // A smooth random path bounded by the free region (amplitudes sum below its half size).
   for (int a = 0; a < 3; ++a) AddWaves(4, 0.96 * half[a], 0.4, 1.6, &rng, &impl->position[a]);
@@ -229,8 +239,8 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
     }
     for (Channel& c : impl->position) {
       for (int i = 0; i < 2; ++i) {
-        c.waves.push_back({rng.Uniform(0.4, 1.2) * 1e-3, 2 * kPi * rng.Uniform(4, 9),
-                           rng.Uniform(0, 2 * kPi)});
+        c.waves.push_back(
+            {rng.Uniform(0.4, 1.2) * 1e-3, 2 * kPi * rng.Uniform(4, 9), rng.Uniform(0, 2 * kPi)});
       }
     }
   }

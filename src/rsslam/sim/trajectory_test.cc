@@ -46,7 +46,8 @@ TEST(Trajectory, IsTwiceContinuouslyDifferentiable) {
     for (int i = 0; i < 10000; ++i) {
       const double t = 0.5 + i * step;
       const Vec3 acc = (T.T_w_c(t + h).translation() - 2 * T.T_w_c(t).translation() +
-                        T.T_w_c(t - h).translation()) / (h * h);
+                        T.T_w_c(t - h).translation()) /
+                       (h * h);
       const Vec3 alpha = (AngularVelocity(T, t + h, h) - AngularVelocity(T, t - h, h)) / (2 * h);
       if (i > 0) {
         max_jump = std::max(max_jump, (acc - prev_acc).norm());
@@ -132,14 +133,15 @@ TEST(Trajectory, StaysInTheRoomLookingAtGeometryAtSensibleDistances) {
         for (const Vec3& ray : {Vec3(0, 0, 1), Vec3(0.64, 0.48, 1), Vec3(-0.64, -0.48, 1)}) {
           double dist;
           float v;
-          ASSERT_TRUE(scene->Cast(pose.translation(), pose.so3() * ray.normalized(), 1e-3, &dist, &v));
+          ASSERT_TRUE(
+              scene->Cast(pose.translation(), pose.so3() * ray.normalized(), 1e-3, &dist, &v));
           if (ray.x() == 0) depths.push_back(dist);
           EXPECT_GT(dist, 0.8);
         }
       }
       std::sort(depths.begin(), depths.end());
       EXPECT_GT(depths.front(), 0.8);
-      EXPECT_LT(depths[depths.size() / 2], 4.0);          // median
+      EXPECT_LT(depths[depths.size() / 2], 4.0);         // median
       EXPECT_LT(depths[depths.size() * 95 / 100], 5.5);  // 95th percentile
     }
   }
