@@ -160,10 +160,14 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
   Rng rng(HashWords(options.seed, 0x77a7, static_cast<uint64_t>(options.preset)));
 
   if (options.preset == MotionPreset::kLoop) {
-    // Whole laps of an ellipse, all terms harmonics of the lap frequency: exactly periodic.
+    // Whole laps of an ellipse, all terms harmonics of the lap frequency: exactly periodic. The
+    // nominal lap takes 20 s / speed_scale; the lap is stretched or shrunk (by at most 1.5× / 2×)
+    // so that a whole number of laps ends at `duration`. Sequences shorter than half a lap keep
+    // the nominal lap (sane speeds) and do not return.
     const double nominal_lap_s = 20.0 / options.speed_scale;
-    const double laps = std::max(1.0, std::floor(options.duration_s / nominal_lap_s + 1e-9));
-    const double w = 2.0 * kPi * laps / options.duration_s;
+    const double laps = std::round(options.duration_s / nominal_lap_s);
+    const double w =
+        laps >= 1.0 ? 2.0 * kPi * laps / options.duration_s : 2.0 * kPi / nominal_lap_s;
     impl->position[0].waves.push_back({0.95 * half.x(), w, kPi / 2});  // x = r cos φ
     impl->position[2].waves.push_back({0.95 * half.z(), w, 0.0});      // z = r sin φ
     impl->position[1].waves.push_back({0.5 * half.y(), 2 * w, rng.Uniform(0, 2 * kPi)});

@@ -24,7 +24,8 @@ enum class MotionPreset {
   kMedium,  // ≈0.6 m/s, ≈60°/s
   kFast,    // ≈1 m/s, ≈70°/s with rotation bursts peaking at 120–200°/s every 1.5–3 s
   kShake,   // slow path (≈0.2 m/s) with 5–12 Hz hand shake of a few tenths of a degree
-  kLoop,    // laps of an ellipse looking outwards; T_w_c(duration) == T_w_c(0)
+  kLoop,    // laps (~20 s) of an ellipse looking outwards; T_w_c(duration) == T_w_c(0) for
+            // durations of at least 10 s / speed_scale
 };
 
 struct MotionOptions {

@@ -105,7 +105,7 @@ TEST(Trajectory, SpeedScaleScalesSpeeds) {
 }
 
 TEST(Trajectory, LoopReturnsToItsStart) {
-  for (double d : {5.0, 30.0, 47.0}) {
+  for (double d : {10.0, 30.0, 47.0}) {
     const ContinuousTrajectory T = Make(MotionPreset::kLoop, d);
     const SE3 rel = T.T_w_c(0).Inverse() * T.T_w_c(d);
     EXPECT_LT(rel.translation().norm(), 1e-9) << d;
@@ -116,6 +116,13 @@ TEST(Trajectory, LoopReturnsToItsStart) {
       farthest = std::max(farthest, (T.T_w_c(t).translation() - T.T_w_c(0).translation()).norm());
     EXPECT_GT(farthest, 1.0) << d;
   }
+}
+
+TEST(Trajectory, ShortLoopKeepsSaneSpeeds) {
+  // Shorter than half a lap: the nominal lap, not a lap squeezed into the clip.
+  const MotionStats s = MeasureMotion(Make(MotionPreset::kLoop, 0.5), 1e-3);
+  EXPECT_LT(s.max_linear_mps, 0.6);
+  EXPECT_LT(s.max_angular_dps, 60.0);
 }
 
 TEST(Trajectory, StaysInTheRoomLookingAtGeometryAtSensibleDistances) {
