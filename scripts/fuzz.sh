@@ -23,6 +23,7 @@ else
   done
 fi
 
+RSSLAM_WITH_CLANG=1 bash scripts/install-deps.sh
 san="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DRSSLAM_BUILD_FUZZ=ON -DRSSLAM_BUILD_TESTS=OFF -DRSSLAM_BUILD_BENCH=OFF \

@@ -95,8 +95,12 @@ double DecodeBinary(const unsigned char* bytes, const PropertyType& t, bool big_
 }
 
 // double -> float is undefined outside float's range: a file with such a value is rejected.
+// The limit is FLT_MAX plus half its ulp (2^103), not FLT_MAX: decimal text of FLT_MAX with
+// float's 9 significant digits (3.40282347e+38, what the ASCII writer prints) lies just above
+// FLT_MAX yet rounds to it, and must read back.
 float ToFloat(double v, const std::string& file, int line, const std::string& name) {
-  if (std::isfinite(v) && std::fabs(v) > FLT_MAX) {
+  static const double kLimit = static_cast<double>(FLT_MAX) + std::ldexp(1.0, 103);
+  if (std::isfinite(v) && std::fabs(v) >= kLimit) {
     throw InputError(file, line, "value of '" + name + "' is out of float range");
   }
   return static_cast<float>(v);

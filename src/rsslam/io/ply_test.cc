@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "rsslam/util/error.h"
@@ -96,6 +97,31 @@ TEST(Ply, AsciiRoundTripAndText) {
   EXPECT_EQ(cloud.vertex_properties,
             (std::vector<std::string>{"x", "y", "z", "red", "green", "blue", "intensity"}));
   ExpectSameFinitePoints(cloud.points);
+}
+
+// Regression (found by fuzz_ply): FLT_MAX printed with 9 digits is 3.40282347e+38, above
+// FLT_MAX as a double; the reader rejected the writer's own ASCII file as "out of float range".
+TEST(Ply, AsciiRoundTripOfExtremeFloats) {
+  const float kMax = std::numeric_limits<float>::max();
+  const float kDenormal = std::numeric_limits<float>::denorm_min();
+  const std::vector<PlyPoint> points = {{kMax, -kMax, kDenormal, kMax},
+                                        {std::numeric_limits<float>::min(), -0.0f, 1e-30f, 0}};
+  std::stringstream out;
+  ASSERT_EQ(WritePly(out, points, PlyFormat::kAscii), 2);
+  EXPECT_THAT(out.str(), HasSubstr("3.40282347e+38 -3.40282347e+38 "));
+  const PlyCloud cloud = ParsePly(out, "extreme.ply");
+  ASSERT_EQ(cloud.points.size(), 2u);
+  for (size_t i = 0; i < points.size(); ++i) {
+    EXPECT_EQ(cloud.points[i].x, points[i].x);
+    EXPECT_EQ(cloud.points[i].y, points[i].y);
+    EXPECT_EQ(cloud.points[i].z, points[i].z);
+    EXPECT_EQ(cloud.points[i].intensity, points[i].intensity);
+  }
+  // Beyond the rounding limit is still rejected.
+  std::istringstream too_big(
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+      "property double z\nend_header\n3.4028236e38 0 0\n");
+  EXPECT_THROW(ParsePly(too_big, "big.ply"), InputError);
 }
 
 TEST(Ply, ReadsOtherToolsLayouts) {
