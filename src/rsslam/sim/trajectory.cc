@@ -37,7 +37,8 @@ struct Channel {
   double At(double t) const {
     double v = offset + rate * t;
     for (const Wave& w : waves) v += w.amplitude * std::sin(w.omega * t + w.phase);
-    for (const Step& s : steps) v += s.amplitude * 0.5 * std::erfc(-(t - s.t0) / (s.sigma * 1.4142135623730951));
+    for (const Step& s : steps)
+      v += s.amplitude * 0.5 * std::erfc(-(t - s.t0) / (s.sigma * 1.4142135623730951));
     for (const Bump& b : bumps) {
       const double z = (t - b.t0) / b.sigma;
       v += b.amplitude * std::exp(-0.5 * z * z);
@@ -159,10 +160,14 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
   Rng rng(HashWords(options.seed, 0x77a7, static_cast<uint64_t>(options.preset)));
 
   if (options.preset == MotionPreset::kLoop) {
-    // Whole laps of an ellipse, all terms harmonics of the lap frequency: exactly periodic.
+    // Whole laps of an ellipse, all terms harmonics of the lap frequency: exactly periodic. The
+    // nominal lap takes 20 s / speed_scale; the lap is stretched or shrunk (by at most 1.5× / 2×)
+    // so that a whole number of laps ends at `duration`. Sequences shorter than half a lap keep
+    // the nominal lap (sane speeds) and do not return.
     const double nominal_lap_s = 20.0 / options.speed_scale;
-    const double laps = std::max(1.0, std::floor(options.duration_s / nominal_lap_s + 1e-9));
-    const double w = 2.0 * kPi * laps / options.duration_s;
+    const double laps = std::round(options.duration_s / nominal_lap_s);
+    const double w =
+        laps >= 1.0 ? 2.0 * kPi * laps / options.duration_s : 2.0 * kPi / nominal_lap_s;
     impl->position[0].waves.push_back({0.95 * half.x(), w, kPi / 2});  // x = r cos φ
     impl->position[2].waves.push_back({0.95 * half.z(), w, 0.0});      // z = r sin φ
     impl->position[1].waves.push_back({0.5 * half.y(), 2 * w, rng.Uniform(0, 2 * kPi)});
@@ -182,11 +187,20 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
 
   PresetSpeeds target{0.3, 30.0};
   switch (options.preset) {
-    case MotionPreset::kSlow: target = {0.3, 30.0}; break;
-    case MotionPreset::kMedium: target = {0.6, 60.0}; break;
-    case MotionPreset::kFast: target = {1.0, 35.0}; break;
-    case MotionPreset::kShake: target = {0.2, 15.0}; break;
-    case MotionPreset::kLoop: break;
+    case MotionPreset::kSlow:
+      target = {0.3, 30.0};
+      break;
+    case MotionPreset::kMedium:
+      target = {0.6, 60.0};
+      break;
+    case MotionPreset::kFast:
+      target = {1.0, 35.0};
+      break;
+    case MotionPreset::kShake:
+      target = {0.2, 15.0};
+      break;
+    case MotionPreset::kLoop:
+      break;
   }
   // A smooth random path bounded by the free region (amplitudes sum below its half size).
   for (int a = 0; a < 3; ++a) AddWaves(4, 0.96 * half[a], 0.4, 1.6, &rng, &impl->position[a]);
@@ -229,8 +243,8 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
     }
     for (Channel& c : impl->position) {
       for (int i = 0; i < 2; ++i) {
-        c.waves.push_back({rng.Uniform(0.4, 1.2) * 1e-3, 2 * kPi * rng.Uniform(4, 9),
-                           rng.Uniform(0, 2 * kPi)});
+        c.waves.push_back(
+            {rng.Uniform(0.4, 1.2) * 1e-3, 2 * kPi * rng.Uniform(4, 9), rng.Uniform(0, 2 * kPi)});
       }
     }
   }

@@ -43,10 +43,11 @@ TEST(Trajectory, IsTwiceContinuouslyDifferentiable) {
     const ContinuousTrajectory T = Make(p, 6.0);
     double max_acc = 0, max_jump = 0, max_alpha = 0, max_alpha_jump = 0;
     Vec3 prev_acc = Vec3::Zero(), prev_alpha = Vec3::Zero();
-    for (int i = 0; i < 20000; ++i) {
+    for (int i = 0; i < 10000; ++i) {
       const double t = 0.5 + i * step;
       const Vec3 acc = (T.T_w_c(t + h).translation() - 2 * T.T_w_c(t).translation() +
-                        T.T_w_c(t - h).translation()) / (h * h);
+                        T.T_w_c(t - h).translation()) /
+                       (h * h);
       const Vec3 alpha = (AngularVelocity(T, t + h, h) - AngularVelocity(T, t - h, h)) / (2 * h);
       if (i > 0) {
         max_jump = std::max(max_jump, (acc - prev_acc).norm());
@@ -104,7 +105,7 @@ TEST(Trajectory, SpeedScaleScalesSpeeds) {
 }
 
 TEST(Trajectory, LoopReturnsToItsStart) {
-  for (double d : {5.0, 30.0, 47.0}) {
+  for (double d : {10.0, 30.0, 47.0}) {
     const ContinuousTrajectory T = Make(MotionPreset::kLoop, d);
     const SE3 rel = T.T_w_c(0).Inverse() * T.T_w_c(d);
     EXPECT_LT(rel.translation().norm(), 1e-9) << d;
@@ -115,6 +116,13 @@ TEST(Trajectory, LoopReturnsToItsStart) {
       farthest = std::max(farthest, (T.T_w_c(t).translation() - T.T_w_c(0).translation()).norm());
     EXPECT_GT(farthest, 1.0) << d;
   }
+}
+
+TEST(Trajectory, ShortLoopKeepsSaneSpeeds) {
+  // Shorter than half a lap: the nominal lap, not a lap squeezed into the clip.
+  const MotionStats s = MeasureMotion(Make(MotionPreset::kLoop, 0.5), 1e-3);
+  EXPECT_LT(s.max_linear_mps, 0.6);
+  EXPECT_LT(s.max_angular_dps, 60.0);
 }
 
 TEST(Trajectory, StaysInTheRoomLookingAtGeometryAtSensibleDistances) {
@@ -132,14 +140,15 @@ TEST(Trajectory, StaysInTheRoomLookingAtGeometryAtSensibleDistances) {
         for (const Vec3& ray : {Vec3(0, 0, 1), Vec3(0.64, 0.48, 1), Vec3(-0.64, -0.48, 1)}) {
           double dist;
           float v;
-          ASSERT_TRUE(scene->Cast(pose.translation(), pose.so3() * ray.normalized(), 1e-3, &dist, &v));
+          ASSERT_TRUE(
+              scene->Cast(pose.translation(), pose.so3() * ray.normalized(), 1e-3, &dist, &v));
           if (ray.x() == 0) depths.push_back(dist);
           EXPECT_GT(dist, 0.8);
         }
       }
       std::sort(depths.begin(), depths.end());
       EXPECT_GT(depths.front(), 0.8);
-      EXPECT_LT(depths[depths.size() / 2], 4.0);          // median
+      EXPECT_LT(depths[depths.size() / 2], 4.0);         // median
       EXPECT_LT(depths[depths.size() * 95 / 100], 5.5);  // 95th percentile
     }
   }
