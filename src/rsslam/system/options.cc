@@ -1,0 +1,79 @@
+#include "rsslam/system/options.h"
+
+#include "rsslam/system/observer.h"
+
+#include "rsslam/util/error.h"
+
+namespace rsslam::system {
+
+const char* ToString(RollingShutterMode mode) {
+  switch (mode) {
+    case RollingShutterMode::kOff: return "off";
+    case RollingShutterMode::kRectifyRotation: return "rectify-rotation";
+    case RollingShutterMode::kRectify: return "rectify";
+  }
+  return "?";
+}
+
+RollingShutterMode ParseRollingShutterMode(const std::string& s) {
+  if (s == "off") return RollingShutterMode::kOff;
+  if (s == "rectify-rotation") return RollingShutterMode::kRectifyRotation;
+  if (s == "rectify") return RollingShutterMode::kRectify;
+  throw InputError("", 0,
+                   "--rolling-shutter: expected off, rectify-rotation or rectify, found '" + s + "'");
+}
+
+const char* ToString(RsMotionSource source) {
+  return source == RsMotionSource::kKeyframe ? "keyframe" : "velocity";
+}
+
+RsMotionSource ParseRsMotionSource(const std::string& s) {
+  if (s == "keyframe") return RsMotionSource::kKeyframe;
+  if (s == "velocity") return RsMotionSource::kVelocity;
+  throw InputError("", 0, "--rs-motion: expected keyframe or velocity, found '" + s + "'");
+}
+
+
+
+void RollingShutterOptions::Check() const {
+  if (extra_iterations < 0 || extra_iterations > 10)
+    throw InputError("", 0, "rolling shutter: extra iterations must be in [0, 10]");
+  rectifier.Check();
+}
+
+void RelocalisationOptions::Check() const {
+  if (max_candidates < 1) throw InputError("", 0, "relocalisation: max_candidates must be >= 1");
+}
+
+void SystemOptions::Check() const {
+  const std::string cam = camera.Problem();
+  if (!cam.empty()) throw InputError("", 0, "camera: " + cam);
+  const std::string rs = timing.Problem();
+  if (!rs.empty()) throw InputError("", 0, "rolling shutter timing: " + rs);
+  if (bootstrap_frames < 0) throw InputError("", 0, "bootstrap_frames must be >= 0");
+  reference.Check();
+  tracking.Check();
+  recovery.Check();
+  depth.Check();
+  keyframes.Check();
+  pose_graph.Check();
+  rolling_shutter.Check();
+  relocalisation.Check();
+  if (tracking.coarsest_level >= reference.num_levels)
+    throw InputError("", 0, "tracking: coarsest level must be below the number of pyramid levels");
+  if ((camera.width >> (reference.num_levels - 1)) < 8 ||
+      (camera.height >> (reference.num_levels - 1)) < 8)
+    throw InputError("", 0, "image too small for the pyramid (coarsest level below 8 px)");
+}
+
+const char* ToString(FrameState state) {
+  switch (state) {
+    case FrameState::kTracked: return "tracked";
+    case FrameState::kLost: return "lost";
+    case FrameState::kRelocalised: return "relocalised";
+    case FrameState::kInitialised: return "initialised";
+  }
+  return "?";
+}
+
+}  // namespace rsslam::system
