@@ -1,0 +1,90 @@
+#include "run_pipeline.h"
+
+#include <iostream>
+
+#include "rsslam/system/run_outputs.h"
+#include "rsslam/util/error.h"
+#include "rsslam/util/progress.h"
+#include "rsslam/util/timer.h"
+
+namespace rsslam::app {
+
+Calibration LoadRunCalibration(const RunRequest& request, const Dataset& dataset) {
+  if (!request.calibration.empty()) return LoadCalibration(request.calibration);
+  if (dataset.calibration_path.empty()) {
+    throw InputError(request.dataset, 0,
+                     "no calibration file found in the dataset; pass one with --calib");
+  }
+  return LoadCalibration(dataset.calibration_path);
+}
+
+RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options,
+                        const std::atomic<bool>* stop) {
+  Dataset dataset = OpenDataset(request.dataset, request.dataset_options);
+  const Calibration calib = LoadRunCalibration(request, dataset);
+  options.camera = calib.output;
+  options.timing = calib.rolling_shutter;
+  if (request.readout_s) {
+    if (!(*request.readout_s >= 0.0) || *request.readout_s > 1.0)
+      throw InputError("", 0, "--readout must be in [0, 1] seconds");
+    options.timing.readout_s = *request.readout_s;
+  }
+  if (calib.frame_rate_hz && *calib.frame_rate_hz > 0) {
+    const std::string problem = options.timing.Problem(1.0 / *calib.frame_rate_hz);
+    if (!problem.empty()) throw InputError(calib.path, 0, problem);
+  }
+  const Undistorter undistorter = calib.MakeUndistorter();
+
+  system::System slam(options);
+  system::RunOutputWriter writer(request.out_dir);
+  slam.AddObserver(&writer);
+
+  RunOutcome outcome;
+  Stopwatch clock;
+  const auto total = dataset.frames->frame_count();
+  Progress progress("frames", total ? static_cast<long>(*total) : 0,
+                    request.quiet ? Progress::Mode::kQuiet : Progress::Mode::kAuto);
+  DatasetFrame frame;
+  ImageF undistorted;
+  int64_t done = 0;
+  while (true) {
+    if (stop && stop->load()) {
+      outcome.interrupted = true;
+      break;
+    }
+    try {
+      if (!dataset.frames->Next(&frame)) break;
+    } catch (const InputError& e) {
+      // A frame that cannot be read ends the run; everything before it is kept and written.
+      outcome.error = e.what();
+      break;
+    }
+    const ImageF* image = &frame.image;
+    if (!undistorter.is_identity()) {
+      undistorter.Undistort(frame.image, &undistorted);
+      image = &undistorted;
+    }
+    const system::FrameResult r = slam.Feed(frame.index, frame.t_s, *image);
+    ++done;
+    progress.Update(done, r.tracked() ? std::string("kf ") + std::to_string(r.keyframe_id)
+                                      : std::string("LOST ") + r.loss_reason);
+  }
+  slam.Finish();
+  outcome.stats = slam.stats();
+  outcome.wall_s = clock.ElapsedSeconds();
+  outcome.frames_per_s = outcome.wall_s > 0 ? done / outcome.wall_s : 0.0;
+  progress.Finish(outcome.interrupted ? "interrupted" : "done");
+
+  nlohmann::json extra;
+  extra["dataset"] = request.dataset;
+  extra["dataset_layout"] = DatasetLayoutName(dataset.layout);
+  extra["calibration"] = calib.path;
+  extra["interrupted"] = outcome.interrupted;
+  extra["read_error"] = outcome.error;
+  extra["wall_s"] = outcome.wall_s;
+  extra["frames_per_s"] = outcome.frames_per_s;
+  writer.WriteFinal(slam, extra);
+  return outcome;
+}
+
+}  // namespace rsslam::app

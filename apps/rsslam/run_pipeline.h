@@ -1,0 +1,42 @@
+// Running the system over a dataset: shared by `run`, `stability` and `demo`. Opens the dataset
+// and its calibration, undistorts, feeds every frame, writes the run's files as it goes.
+#pragma once
+
+#include <atomic>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "rsslam/io/calibration.h"
+#include "rsslam/io/dataset.h"
+#include "rsslam/system/options.h"
+#include "rsslam/system/system.h"
+
+namespace rsslam::app {
+
+struct RunRequest {
+  std::string dataset;               // path (any layout OpenDataset knows)
+  std::string calibration;           // empty: the one the dataset carries
+  std::string out_dir;               // where the run's files go
+  DatasetOptions dataset_options;
+  std::optional<double> readout_s;   // overrides the calibration's rolling-shutter readout
+  bool quiet = false;
+};
+
+struct RunOutcome {
+  system::SystemStats stats;
+  bool interrupted = false;
+  double wall_s = 0.0;
+  double frames_per_s = 0.0;
+  std::string error;  // a read error that ended the run early (outputs still written)
+};
+
+// Calibration of a request: --calib, else the dataset's own file (InputError if none).
+Calibration LoadRunCalibration(const RunRequest& request, const Dataset& dataset);
+
+// Runs; `options` gets the camera and timing from the calibration. `stop` is polled between
+// frames (Ctrl-C): the current frame finishes, outputs are written and `interrupted` is set.
+RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options,
+                        const std::atomic<bool>* stop);
+
+}  // namespace rsslam::app

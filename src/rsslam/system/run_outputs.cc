@@ -1,0 +1,123 @@
+#include "rsslam/system/run_outputs.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "rsslam/io/trajectory_io.h"
+#include "rsslam/util/error.h"
+
+namespace rsslam::system {
+
+RunOutputWriter::RunOutputWriter(const std::string& out_dir) : dir_(out_dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  const std::string path = (std::filesystem::path(out_dir) / "trajectory.txt").string();
+  trajectory_ = std::fopen(path.c_str(), "w");
+  if (!trajectory_) {
+    throw InputError(out_dir, 0, "cannot write the output folder (create it or check permissions)");
+  }
+  std::fprintf(trajectory_, "# rsslam trajectory: timestamp tx ty tz qx qy qz qw (camera-to-world)\n");
+  std::fflush(trajectory_);
+}
+
+RunOutputWriter::~RunOutputWriter() {
+  if (trajectory_) std::fclose(trajectory_);
+}
+
+void RunOutputWriter::OnFrame(const FrameResult& r) {
+  if (!r.tracked()) {
+    lost_frames_.push_back(r.index);
+    return;
+  }
+  const auto& q = r.T_w_c.so3().quaternion();
+  const Vec3& t = r.T_w_c.translation();
+  std::fprintf(trajectory_, "%.9f %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", r.t_s, t.x(), t.y(), t.z(),
+               q.x(), q.y(), q.z(), q.w());
+  std::fflush(trajectory_);  // written as it goes: nothing finished is lost on a crash or Ctrl-C
+  ++written_;
+}
+
+void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& extra) {
+  const std::filesystem::path dir(dir_);
+  WriteTumTrajectory((dir / "keyframes.txt").string(), system.KeyframeTrajectory());
+  const auto cloud = system.PointCloud();
+  const int64_t points = WritePly((dir / "pointcloud.ply").string(), cloud,
+                                  PlyFormat::kBinaryLittleEndian);
+  const SystemStats& s = system.stats();
+  nlohmann::json j;
+  j["version"] = "0.1.0";
+  j["frames"] = s.frames;
+  j["tracked"] = s.tracked;
+  j["lost"] = s.lost;
+  j["relocalised"] = s.relocalised;
+  j["recovery_guesses"] = s.recovery_guesses;
+  j["rejected_frames"] = s.rejected_frames;
+  j["keyframes"] = s.keyframes;
+  j["depth_updates"] = s.depth_updates;
+  j["depth_skipped_no_baseline"] = s.depth_skipped;
+  j["graph_edges"] = s.graph_edges;
+  j["loop_constraints"] = 0;
+  j["trajectory_lines"] = written_;
+  j["pointcloud_points"] = points;
+  j["lost_frame_indices"] = lost_frames_;
+  j["timing_s"] = {{"rectify", s.times.rectify_s},
+                   {"track", s.times.track_s},
+                   {"depth", s.times.depth_s},
+                   {"keyframe", s.times.keyframe_s},
+                   {"graph", s.times.graph_s}};
+  j["options"] = OptionsToJson(system.options());
+  for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
+  std::ofstream out(dir / "summary.json");
+  out << j.dump(2) << "\n";
+  if (!out) throw InputError((dir / "summary.json").string(), 0, "cannot write file");
+}
+
+nlohmann::json OptionsToJson(const SystemOptions& o) {
+  nlohmann::json j;
+  j["seed"] = o.seed;
+  j["camera"] = {{"width", o.camera.width}, {"height", o.camera.height}, {"fx", o.camera.fx},
+                 {"fy", o.camera.fy},       {"cx", o.camera.cx},         {"cy", o.camera.cy}};
+  j["timing"] = {{"readout_s", o.timing.readout_s},
+                 {"inter_frame_delay_s", o.timing.inter_frame_delay_s},
+                 {"row_order", o.timing.row_order == RowOrder::kTopToBottom ? "top_to_bottom"
+                                                                            : "bottom_to_top"}};
+  j["rolling_shutter"] = {{"mode", ToString(o.rolling_shutter.mode)},
+                          {"motion", ToString(o.rolling_shutter.motion)},
+                          {"extra_iterations", o.rolling_shutter.extra_iterations},
+                          {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
+                          {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px}};
+  const auto& t = o.tracking;
+  j["tracking"] = {{"pyramid_levels", o.reference.num_levels},
+                   {"coarsest_level", t.coarsest_level},
+                   {"finest_level", t.finest_level},
+                   {"max_iterations", t.max_iterations},
+                   {"convergence_eps", t.convergence_eps},
+                   {"two_sigma_i_sq", t.two_sigma_i_sq},
+                   {"huber_k", t.huber_k},
+                   {"min_good_per_pixel", t.min_good_per_pixel},
+                   {"min_good_fraction", t.min_good_fraction},
+                   {"max_final_cost", t.max_final_cost},
+                   {"estimate_affine", t.estimate_affine}};
+  const auto& d = o.depth;
+  j["depth"] = {{"min_gradient", d.stereo.min_gradient},
+                {"max_ssd", d.stereo.max_ssd},
+                {"best_ratio", d.stereo.best_ratio},
+                {"sigma_line_px", d.stereo.sigma_line_px},
+                {"sigma_intensity", d.stereo.sigma_intensity},
+                {"max_var", d.fusion.max_var},
+                {"regularize_radius", d.regularize.radius},
+                {"fill_holes", d.regularize.fill_holes},
+                {"random_init", {d.init.random_min, d.init.random_max, d.init.random_var}},
+                {"min_mean_parallax_px", d.min_mean_parallax_px},
+                {"num_threads", d.num_threads}};
+  j["keyframes"] = {{"dist_weight", o.keyframes.dist_weight},
+                    {"usage_weight", o.keyframes.usage_weight},
+                    {"threshold", o.keyframes.threshold}};
+  j["bootstrap_frames"] = o.bootstrap_frames;
+  j["relocalisation_candidates"] = o.relocalisation.max_candidates;
+  j["pose_graph"] = {{"max_iterations", o.pose_graph.max_iterations},
+                     {"huber_delta", o.pose_graph.huber_delta}};
+  return j;
+}
+
+}  // namespace rsslam::system
