@@ -33,10 +33,13 @@ bool Calibration::undistortion_is_identity() const {
          k.fy == output.fy && k.cx == output.cx && k.cy == output.cy;
 }
 
-void Calibration::SetOutput(const UndistortOutput& choice) {
+bool Calibration::SetOutput(const UndistortOutput& choice) {
   RSSLAM_CHECK(input != nullptr);
+  const std::optional<PinholeCamera> k = ComputeOutputCamera(*input, choice);
+  if (!k) return false;
   output_choice = choice;
-  output = ComputeOutputCamera(*input, choice);
+  output = *k;
+  return true;
 }
 
 Undistorter Calibration::MakeUndistorter(const Undistorter::Options& options) const {
@@ -49,7 +52,8 @@ Calibration MakeCalibration(const CameraModelSpec& spec,
                             std::optional<double> frame_rate_hz) {
   Calibration c;
   c.input = MakeCameraModel(spec);
-  c.SetOutput(UndistortOutput());
+  // Keeping K always yields a valid camera for a valid spec.
+  RSSLAM_CHECK(c.SetOutput(UndistortOutput()));
   c.rolling_shutter = rolling_shutter;
   c.frame_rate_hz = frame_rate_hz;
   return c;
@@ -81,6 +85,8 @@ int FirstSignificantLine(const std::vector<std::string>& lines) {
   return -1;
 }
 
+Calibration DispatchYaml(const calibration_internal::YamlReader& y, const YAML::Node& root);
+
 Calibration ParseYaml(const std::string& path, std::vector<std::string> lines) {
   using calibration_internal::YamlReader;
   // OpenCV's FileStorage writes "%YAML:1.0", which is not a valid YAML directive; it becomes a
@@ -96,6 +102,17 @@ Calibration ParseYaml(const std::string& path, std::vector<std::string> lines) {
                      "malformed YAML (" + e.msg + ")");
   }
   const YamlReader y(path);
+  try {
+    return DispatchYaml(y, root);
+  } catch (const YAML::Exception& e) {
+    // The parsers only use checked accessors; this is a last line of defence for odd documents.
+    throw InputError(path, e.mark.is_null() ? 0 : e.mark.line + 1,
+                     "unexpected YAML structure (" + e.msg + ")");
+  }
+}
+
+Calibration DispatchYaml(const calibration_internal::YamlReader& y, const YAML::Node& root) {
+  const std::string& path = y.path();
   if (!root.IsMap()) {
     throw InputError(path, y.Line(root), "expected a YAML mapping of calibration keys");
   }
@@ -107,7 +124,8 @@ Calibration ParseYaml(const std::string& path, std::vector<std::string> lines) {
       return calibration_internal::ParseKalibrYaml(y, root);
   }
   if (y.Has(root, "camera_matrix")) return calibration_internal::ParseOpenCvYaml(y, root);
-  if (y.Has(root, "intrinsics")) return calibration_internal::ParseEurocYaml(y, root);
+  if (y.Has(root, "intrinsics") || y.Has(root, "sensor_type") || y.Has(root, "T_BS"))
+    return calibration_internal::ParseEurocYaml(y, root);
   throw InputError(path, y.Line(root),
                    "unrecognised calibration: expected a camera.txt, a Kalibr camchain (cam0:), "
                    "an OpenCV YAML (camera_matrix:), a EuRoC sensor.yaml (intrinsics:) or an "

@@ -75,7 +75,12 @@ std::vector<fs::path> ListImages(const fs::path& dir) {
   std::vector<fs::path> out;
   std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    if (IsFile(it->path()) && HasImageExtension(it->path())) out.push_back(it->path());
+    // Names starting with '.' are hidden files, e.g. the "._name.png" resource forks macOS
+    // leaves beside every image it copies: never frames.
+    const std::string name = it->path().filename().string();
+    if (!name.empty() && name[0] != '.' && IsFile(it->path()) && HasImageExtension(it->path())) {
+      out.push_back(it->path());
+    }
   }
   if (ec) throw InputError(dir.string(), 0, "cannot list the folder: " + ec.message());
   std::sort(out.begin(), out.end(),
@@ -158,11 +163,16 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
   }
 
   // Images by file stem, and by the integer value of a numeric stem ("7" finds 000007.png).
+  // Two files with one stem (a.png, a.jpg) make a name in times.txt ambiguous.
   std::map<std::string, fs::path> by_stem;
+  std::map<std::string, fs::path> ambiguous;
   std::map<long long, fs::path> by_number;
+  std::map<std::string, fs::path> by_name;
+  std::map<std::string, int> used_by_line;
   for (const fs::path& f : files) {
+    by_name.emplace(f.filename().string(), f);
     const std::string stem = f.stem().string();
-    by_stem.emplace(stem, f);
+    if (!by_stem.emplace(stem, f).second) ambiguous.emplace(stem, f);
     if (!stem.empty() && stem.size() < 18 &&
         std::all_of(stem.begin(), stem.end(), [](unsigned char c) { return std::isdigit(c); })) {
       by_number.emplace(std::stoll(stem), f);
@@ -178,7 +188,14 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
     li.listing_line = e.line;
     if (by_position) {
       li.path = files[i].string();
+    } else if (auto n = by_name.find(e.id); n != by_name.end()) {
+      li.path = n->second.string();  // the name with its extension ("000000.png")
     } else if (auto it = by_stem.find(e.id); it != by_stem.end()) {
+      if (auto a = ambiguous.find(e.id); a != ambiguous.end()) {
+        throw InputError(times_file, e.line,
+                         "image name '" + e.id + "' is ambiguous: both " + it->second.string() +
+                             " and " + a->second.string() + " exist");
+      }
       li.path = it->second.string();
     } else {
       std::optional<fs::path> found;
@@ -187,6 +204,12 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
         if (auto jt = by_number.find(std::stoll(e.id)); jt != by_number.end()) found = jt->second;
       }
       li.path = found ? found->string() : (image_dir / (e.id + ".<image>")).string();
+    }
+    // Different names can reach one file ("7" and "007"): it would be two frames at two times.
+    if (auto [u, inserted] = used_by_line.emplace(li.path, e.line); !inserted) {
+      throw InputError(
+          times_file, e.line,
+          "image " + li.path + " is already listed at line " + std::to_string(u->second));
     }
     out.push_back(std::move(li));
   }
@@ -358,7 +381,8 @@ DatasetLayout DetectFolderLayout(const fs::path& root, int asl_camera) {
 
 Dataset OpenDataset(const std::string& path_in, const DatasetOptions& options) {
   options.Check();
-  fs::path path(path_in);
+  fs::path path = fs::path(path_in).lexically_normal();
+  if (!path.has_filename() && path.has_parent_path()) path = path.parent_path();  // "seq/"
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path_in, 0, "dataset path does not exist");
   // A listing file given directly stands for its folder.
