@@ -1,0 +1,114 @@
+// The system end to end through the CLI on simulated sequences with exact ground truth.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "rsslam/eval/evaluate.h"
+#include "rsslam/io/trajectory_io.h"
+#include "support/test_paths.h"
+
+namespace rsslam {
+namespace {
+
+namespace fs = std::filesystem;
+
+int Run(const std::string& args, std::string* output = nullptr) {
+  const std::string log = (fs::path(RSSLAM_TEST_TMP) / "last_cli_output.txt").string();
+  const std::string cmd = testing::CliPath().string() + " " + args + " > " + log + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  if (output) {
+    std::ifstream in(log);
+    std::stringstream s;
+    s << in.rdbuf();
+    *output = s.str();
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+nlohmann::json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+double PathLength(const Trajectory& t) {
+  double l = 0;
+  for (size_t i = 1; i < t.size(); ++i) l += (t[i].T_w_c.translation() - t[i - 1].T_w_c.translation()).norm();
+  return l;
+}
+
+struct RunMetrics {
+  double ate_rmse_m = 0, path_m = 0;
+  int64_t lost = 0, frames = 0;
+  std::string traj_bytes;
+};
+
+RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::string& extra) {
+  std::string log;
+  const int rc = Run("run --dataset " + seq.string() + " --out " + out.string() + " --quiet " + extra, &log);
+  EXPECT_EQ(rc, 0) << log;
+  RunMetrics m;
+  const auto summary = ReadJson(out / "summary.json");
+  m.lost = summary["lost"];
+  m.frames = summary["frames"];
+  const auto gt = ReadTumTrajectory((seq / "groundtruth.txt").string());
+  const auto est = ReadTumTrajectory((out / "trajectory.txt").string());
+  eval::TrajectoryInput ref{"gt", gt.poses, {}, true}, e{"est", est.poses, {}, true};
+  for (size_t i = 0; i < ref.poses.size(); ++i) ref.frame_index.push_back(i);
+  for (size_t i = 0; i < e.poses.size(); ++i) e.frame_index.push_back(i);
+  eval::EvalOptions opt;
+  opt.compute_rpe = false;
+  const eval::EvalResult r = eval::Evaluate(ref, e, opt);
+  m.ate_rmse_m = r.ate_m.rmse;
+  m.path_m = PathLength(gt.poses);
+  std::ifstream in(out / "trajectory.txt");
+  std::stringstream s;
+  s << in.rdbuf();
+  m.traj_bytes = s.str();
+  return m;
+}
+
+class RunE2E : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(testing::ScratchDir("run_e2e"));
+    std::string log;
+    ASSERT_EQ(Run("simulate --preset slow --frames 150 --seed 3 --quiet --out " +
+                      (*dir_ / "slow").string(), &log), 0) << log;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path* dir_;
+};
+fs::path* RunE2E::dir_ = nullptr;
+
+TEST_F(RunE2E, SlowGlobalShutterTracksEveryFrameWithSmallAte) {
+  const RunMetrics m = RunAndEvaluate(*dir_ / "slow" / "gs", *dir_ / "out_slow", "--seed 1");
+  EXPECT_EQ(m.frames, 150);
+  EXPECT_EQ(m.lost, 0);
+  const double ate_percent = 100.0 * m.ate_rmse_m / m.path_m;
+  std::printf("slow GS: ATE %.4f m over %.3f m path = %.3f %%\n", m.ate_rmse_m, m.path_m, ate_percent);
+  EXPECT_LT(ate_percent, 0.5);
+}
+
+TEST_F(RunE2E, SameSeedGivesIdenticalTrajectoryBytes) {
+  const RunMetrics a = RunAndEvaluate(*dir_ / "slow" / "gs", *dir_ / "det_a", "--seed 7 --max-frames 60");
+  const RunMetrics b = RunAndEvaluate(*dir_ / "slow" / "gs", *dir_ / "det_b", "--seed 7 --max-frames 60");
+  EXPECT_FALSE(a.traj_bytes.empty());
+  EXPECT_EQ(a.traj_bytes, b.traj_bytes);
+}
+
+TEST_F(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
+  std::string log;
+  EXPECT_NE(Run("run --dataset " + (*dir_ / "does_not_exist").string() + " --out " +
+                (*dir_ / "x").string(), &log), 0);
+  EXPECT_NE(log.find("does_not_exist"), std::string::npos) << log;
+  EXPECT_NE(Run("run --dataset " + (*dir_ / "slow" / "gs").string() + " --out " +
+                (*dir_ / "y").string() + " --rolling-shutter sideways", &log), 0);
+  EXPECT_NE(log.find("rolling-shutter"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace rsslam
