@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 
 #include "rsslam/util/error.h"
+#include "rsslam/util/timer.h"
 
 namespace rsslam {
 
@@ -74,7 +75,7 @@ struct Accumulator {
   static constexpr int kNumH = N * (N + 1) / 2;
   static constexpr int kFlushBlocks = 64;
 
-  static void Run(const AccumulatorInputs& in, Eigen::Matrix<double, 8, 8>* H, Eigen::Matrix<double, 8, 1>* g,
+  __attribute__((noinline)) static void Run(const AccumulatorInputs& in, Eigen::Matrix<double, 8, 8>* H, Eigen::Matrix<double, 8, 1>* g,
                   double* cost_sum) {
     double h_d[kNumH] = {}, g_d[N] = {}, cost_d = 0;
     V8 h[kNumH], gg[N], cost;
@@ -156,67 +157,107 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
                                                  const AffineBrightness& affine) {
   RSSLAM_CHECK(!frame.empty());
   const int n = ref.num_points;
-  const size_t cap = PadToLanes(n);
-  AlignedFloats* bufs[] = {&xn_, &yn_, &iz_, &res_, &gx_, &gy_, &idepth_, &var_, &ikf_};
-  for (AlignedFloats* b : bufs) {
-    if (b->size() < cap + kTrackingLanes) b->resize(cap + kTrackingLanes);
+  const int n_padded = PadToLanes(n);
+  const size_t cap = n_padded + kTrackingLanes;
+  for (AlignedFloats* b : {&xn_, &yn_, &iz_, &res_, &gx_, &gy_, &idepth_, &var_, &ikf_, &mask_,
+                           &u_all_, &v_all_, &xn_all_, &yn_all_, &iz_all_}) {
+    if (b->size() < cap) b->resize(cap);
   }
+  if (offset_all_.size() < cap) offset_all_.resize(cap);
 
   const Eigen::Matrix3f R = T_f_kf.rotationMatrix().cast<float>();
   const Eigen::Vector3f t = T_f_kf.translation().cast<float>();
   const float fx = static_cast<float>(frame.camera.fx), fy = static_cast<float>(frame.camera.fy);
   const float cx = static_cast<float>(frame.camera.cx), cy = static_cast<float>(frame.camera.cy);
   const float u_max = frame.width - 2.0f, v_max = frame.height - 2.0f;
+
+  // Pass 1a (vectorised): warp and project every point; points outside the frame (or behind
+  // the camera) get offset −1.
+  {
+    using V8i = Eigen::Array<int, kTrackingLanes, 1>;
+    const float *X = ref.x.data(), *Y = ref.y.data(), *Z = ref.z.data();
+    for (int i = 0; i < n_padded; i += kTrackingLanes) {
+      const V8 x = MapV8(X + i), y = MapV8(Y + i), z = MapV8(Z + i);
+      const V8 qx = R(0, 0) * x + R(0, 1) * y + R(0, 2) * z + t.x();
+      const V8 qy = R(1, 0) * x + R(1, 1) * y + R(1, 2) * z + t.y();
+      const V8 qz = R(2, 0) * x + R(2, 1) * y + R(2, 2) * z + t.z();
+      const V8 iz = qz.max(1e-6f).inverse();
+      const V8 xn = qx * iz, yn = qy * iz;
+      const V8 u = fx * xn + cx, v = fy * yn + cy;
+      const auto inside = (qz > 1e-6f) && (u > 1.0f) && (v > 1.0f) && (u < u_max) && (v < v_max);
+      Eigen::Map<V8>(u_all_.data() + i) = u;
+      Eigen::Map<V8>(v_all_.data() + i) = v;
+      Eigen::Map<V8>(xn_all_.data() + i) = xn;
+      Eigen::Map<V8>(yn_all_.data() + i) = yn;
+      Eigen::Map<V8>(iz_all_.data() + i) = iz;
+      // u, v are clamped before the conversion so every lane converts safely.
+      const V8i off = v.max(0.0f).min(v_max).cast<int>() * frame.width +
+                      u.max(0.0f).min(u_max).cast<int>();
+      Eigen::Map<V8i>(offset_all_.data() + i) = inside.select(off, V8i::Constant(-1));
+    }
+  }
+
+  // Pass 1b: bilinear samples of (I, gx, gy) and compaction. The frame pyramid is larger than
+  // the caches, so the corner rows of a point a few iterations ahead are prefetched.
   const float a = static_cast<float>(affine.a), b = static_cast<float>(affine.b);
   const float diff_c = static_cast<float>(options_.max_diff_constant);
   const float diff_g = static_cast<float>(options_.max_diff_grad_mult);
-  const float *X = ref.x.data(), *Y = ref.y.data(), *Z = ref.z.data();
+  const float* igg = frame.igg.data();
+  const size_t row4 = 4 * static_cast<size_t>(frame.width);
   float *o_xn = xn_.data(), *o_yn = yn_.data(), *o_iz = iz_.data(), *o_r = res_.data();
   float *o_gx = gx_.data(), *o_gy = gy_.data(), *o_d = idepth_.data(), *o_v = var_.data();
   float* o_i = ikf_.data();
-
-  NormalEquations ne;
-  ne.dim = options_.estimate_affine ? 8 : 6;
+  const int* offsets = offset_all_.data();
+  constexpr int kPrefetchAhead = 32;
   int m = 0, good = 0;
-  // Pass 1: warp, project, sample and compact the points that land inside the frame.
   for (int i = 0; i < n; ++i) {
-    const float qz = R(2, 0) * X[i] + R(2, 1) * Y[i] + R(2, 2) * Z[i] + t.z();
-    if (!(qz > 1e-6f)) continue;
-    const float qx = R(0, 0) * X[i] + R(0, 1) * Y[i] + R(0, 2) * Z[i] + t.x();
-    const float qy = R(1, 0) * X[i] + R(1, 1) * Y[i] + R(1, 2) * Z[i] + t.y();
-    const float iz = 1.0f / qz;
-    const float xn = qx * iz, yn = qy * iz;
-    const float u = fx * xn + cx, v = fy * yn + cy;
-    if (!(u > 1.0f && v > 1.0f && u < u_max && v < v_max)) continue;
-    float s[3];
-    frame.Sample(u, v, s);
-    const float r = a * ref.intensity[i] + b - s[0];  // eq. 2.17
+    if (i + kPrefetchAhead < n && offsets[i + kPrefetchAhead] >= 0) {
+      const float* pf = igg + 4 * static_cast<size_t>(offsets[i + kPrefetchAhead]);
+      __builtin_prefetch(pf);
+      __builtin_prefetch(pf + row4);
+    }
+    const int off = offsets[i];
+    if (off < 0) continue;
+    const float u = u_all_[i], v = v_all_[i];
+    const float wx = u - static_cast<float>(static_cast<int>(u));
+    const float wy = v - static_cast<float>(static_cast<int>(v));
+    using A4 = Eigen::Array4f;
+    const float* p0 = igg + 4 * static_cast<size_t>(off);
+    const float* p1 = p0 + row4;
+    const A4 s = (1.0f - wy) * ((1.0f - wx) * Eigen::Map<const A4>(p0) +
+                                wx * Eigen::Map<const A4>(p0 + 4)) +
+                 wy * ((1.0f - wx) * Eigen::Map<const A4>(p1) + wx * Eigen::Map<const A4>(p1 + 4));
+    const float intensity = ref.intensity[i];
+    const float r = a * intensity + b - s[0];  // eq. 2.17
     good += (r * r < diff_c + diff_g * (s[1] * s[1] + s[2] * s[2])) ? 1 : 0;
-    o_xn[m] = xn;
-    o_yn[m] = yn;
-    o_iz[m] = iz;
+    o_xn[m] = xn_all_[i];
+    o_yn[m] = yn_all_[i];
+    o_iz[m] = iz_all_[i];
     o_r[m] = r;
     o_gx[m] = fx * s[1];
     o_gy[m] = fy * s[2];
     o_d[m] = ref.idepth[i];
     o_v[m] = ref.idepth_var[i];
-    o_i[m] = ref.intensity[i];
+    o_i[m] = intensity;
     ++m;
   }
+  NormalEquations ne;
+  ne.dim = options_.estimate_affine ? 8 : 6;
   ne.num_residuals = m;
   ne.good = good;
   ne.bad = m - good;
   const int m_padded = PadToLanes(m);
-  mask_.assign(m_padded, 1.0f);
+  float* mask = mask_.data();
+  for (int i = 0; i < m; i += kTrackingLanes) Eigen::Map<V8>(mask + i).setOnes();
   for (int i = m; i < m_padded; ++i) {
     o_xn[i] = o_yn[i] = o_r[i] = o_gx[i] = o_gy[i] = o_v[i] = o_i[i] = 0.0f;
     o_iz[i] = o_d[i] = 1.0f;
-    mask_[i] = 0.0f;
+    mask[i] = 0.0f;
   }
 
   // Pass 2: weights and normal equations (vectorised).
   const AccumulatorInputs in{o_xn, o_yn, o_iz, o_r, o_gx, o_gy, o_d, o_v, o_i,
-                                     mask_.data(), m_padded, t.x(), t.y(), t.z(),
+                                     mask, m_padded, t.x(), t.y(), t.z(),
                                      static_cast<float>(options_.two_sigma_i_sq),
                                      static_cast<float>(options_.var_weight),
                                      static_cast<float>(options_.huber_k)};
@@ -267,6 +308,7 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
   for (int lvl = o.coarsest_level; lvl >= o.finest_level; --lvl) {
     const TrackingReferenceLevel& rl = reference.level(lvl);
     const TrackingFrameLevel& fl = frame.level(lvl);
+    const Stopwatch level_time;
     SE3TrackingLevelStats st;
     st.level = lvl;
     ne = Evaluate(rl, fl, T_f_kf, ab);
@@ -321,6 +363,7 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
     st.num_residuals = ne.num_residuals;
     st.good = ne.good;
     st.bad = ne.bad;
+    st.time_s = level_time.ElapsedSeconds();
     result.levels.push_back(st);
   }
 

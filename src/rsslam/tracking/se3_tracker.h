@@ -48,6 +48,7 @@ struct SE3TrackingLevelStats {
   double initial_cost = 0;   // mean Huber cost of the normalised residuals, at level start
   double final_cost = 0;     // … at level end
   int good = 0, bad = 0;     // at the final pose of this level
+  double time_s = 0;         // wall time spent on this level
 };
 
 struct SE3TrackingResult {
@@ -134,6 +135,9 @@ class SE3Tracker {
   Options options_;
   // Compacted per-residual buffers of the last evaluation (structure of arrays).
   AlignedFloats xn_, yn_, iz_, res_, gx_, gy_, idepth_, var_, ikf_, mask_;
+  // Projections of all reference points of the last evaluation (before compaction).
+  AlignedFloats u_all_, v_all_, xn_all_, yn_all_, iz_all_;
+  std::vector<int, Eigen::aligned_allocator<int>> offset_all_;
 };
 
 }  // namespace rsslam

@@ -1,0 +1,157 @@
+// Speed of direct alignment at 640×480 with a ~50 000-point semi-dense keyframe (the target:
+// ≤ 4 ms per tracked frame on one core). Run on one core:
+//   taskset -c 0 build/bench/tracking/bench_tracking
+// Counters: per-level milliseconds and LM iterations of a tracked frame (l0_ms … l4_ms),
+// reference and frame-pyramid memory.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "rsslam/tracking/se3_tracker.h"
+#include "rsslam/tracking/sim3_tracker.h"
+#include "rsslam/tracking/test_scene.h"
+#include "rsslam/tracking/tracking_frame.h"
+#include "rsslam/tracking/tracking_reference.h"
+
+namespace rsslam {
+namespace {
+
+constexpr int kTargetPoints = 50000;
+
+struct Scene {
+  PinholeCamera cam = testing::TestCamera(640, 480);
+  testing::TestRoom room;
+  SE3 T_w_kf = SE3(SO3::Exp(Vec3(0.02, -0.05, 0.01)), Vec3(0.1, -0.05, 0.2));
+  SE3 T_kf_f = SE3(SO3::Exp(Vec3(0.01, 0.03, -0.02)), Vec3(0.04, -0.01, 0.03));
+  ImageF kf_image, frame_image;
+  DepthMap depth;
+  TrackingReference ref;
+  TrackingFrame frame;
+
+  Scene() {
+    const testing::TestRoom::View kv = room.Render(cam, T_w_kf, 2);
+    kf_image = kv.image;
+    // Gradient threshold chosen so the semi-dense map has ~kTargetPoints pixels.
+    const ImageF mag = GradientMagnitude(kv.image);
+    std::vector<float> m;
+    for (int y = 1; y < mag.height() - 1; ++y) {
+      for (int x = 1; x < mag.width() - 1; ++x) m.push_back(mag(x, y));
+    }
+    std::nth_element(m.begin(), m.end() - kTargetPoints, m.end());
+    depth = testing::SemiDenseDepth(kv.image, kv.depth, *(m.end() - kTargetPoints));
+    ref = TrackingReference::Build(kf_image, depth, cam);
+    frame_image = room.Render(cam, T_w_kf * T_kf_f, 2).image;
+    frame = TrackingFrame::Build(frame_image, cam, 5);
+  }
+  // A constant-velocity prediction's typical error: 1 cm and 1°.
+  SE3 Guess() const {
+    return T_kf_f * SE3(SO3::Exp(Vec3(0.01, -0.01, 0.01)), Vec3(0.006, -0.006, 0.006));
+  }
+};
+
+const Scene& GetScene() {
+  static const Scene* s = new Scene;
+  return *s;
+}
+
+void BM_TrackFrame(benchmark::State& state) {
+  const Scene& s = GetScene();
+  SE3Tracker::Options o;
+  o.estimate_affine = state.range(0) != 0;
+  SE3Tracker tracker(o);
+  std::vector<double> level_ms(5, 0.0), level_its(5, 0.0);
+  int64_t frames = 0;
+  bool lost = false;
+  for (auto _ : state) {
+    const SE3TrackingResult r = tracker.Track(s.ref, s.frame, s.Guess());
+    benchmark::DoNotOptimize(r.T_kf_f);
+    for (const auto& l : r.levels) {
+      level_ms[l.level] += l.time_s * 1e3;
+      level_its[l.level] += l.iterations;
+    }
+    lost = lost || r.lost;
+    ++frames;
+  }
+  for (int l = 0; l < 5; ++l) {
+    state.counters["l" + std::to_string(l) + "_ms"] = level_ms[l] / frames;
+    state.counters["l" + std::to_string(l) + "_its"] = level_its[l] / frames;
+  }
+  state.counters["points_l0"] = s.ref.level(0).num_points;
+  state.counters["lost"] = lost ? 1 : 0;
+}
+BENCHMARK(BM_TrackFrame)->Arg(0)->Arg(1)->ArgName("affine")->Unit(benchmark::kMillisecond);
+
+// Tracking down to level 1 only (LSD-SLAM's default finest level).
+void BM_TrackFrameToLevel1(benchmark::State& state) {
+  const Scene& s = GetScene();
+  SE3Tracker::Options o;
+  o.finest_level = 1;
+  SE3Tracker tracker(o);
+  for (auto _ : state) benchmark::DoNotOptimize(tracker.Track(s.ref, s.frame, s.Guess()).T_kf_f);
+}
+BENCHMARK(BM_TrackFrameToLevel1)->Unit(benchmark::kMillisecond);
+
+// One residual + normal-equation evaluation per level (one LM iteration's cost).
+void BM_EvaluateLevel(benchmark::State& state) {
+  const Scene& s = GetScene();
+  const int lvl = static_cast<int>(state.range(0));
+  SE3Tracker tracker;
+  const SE3 T_f_kf = s.T_kf_f.Inverse();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(tracker.Evaluate(s.ref.level(lvl), s.frame.level(lvl), T_f_kf, {}).H);
+  }
+  state.counters["points"] = s.ref.level(lvl).num_points;
+  state.counters["ns_per_point"] = benchmark::Counter(
+      s.ref.level(lvl).num_points, benchmark::Counter::kIsIterationInvariantRate |
+                                       benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_EvaluateLevel)->DenseRange(0, 4)->ArgName("level")->Unit(benchmark::kMicrosecond);
+
+// Preparing a new frame's pyramid (grey + gradients interleaved), part of each tracked frame.
+void BM_BuildTrackingFrame(benchmark::State& state) {
+  const Scene& s = GetScene();
+  size_t bytes = 0;
+  for (auto _ : state) {
+    const TrackingFrame f = TrackingFrame::Build(s.frame_image, s.cam, 5);
+    bytes = f.MemoryBytes();
+    benchmark::DoNotOptimize(f.level(0).igg.data());
+  }
+  state.counters["MiB"] = bytes / (1024.0 * 1024.0);
+}
+BENCHMARK(BM_BuildTrackingFrame)->Unit(benchmark::kMillisecond);
+
+// Once per keyframe (and after each depth update the tracker should see).
+void BM_BuildTrackingReference(benchmark::State& state) {
+  const Scene& s = GetScene();
+  size_t bytes = 0;
+  for (auto _ : state) {
+    const TrackingReference r = TrackingReference::Build(s.kf_image, s.depth, s.cam);
+    bytes = r.MemoryBytes();
+    benchmark::DoNotOptimize(r.level(0).x.data());
+  }
+  state.counters["MiB"] = bytes / (1024.0 * 1024.0);
+  for (int l = 0; l < 5; ++l) {
+    state.counters["points_l" + std::to_string(l)] = s.ref.level(l).num_points;
+  }
+}
+BENCHMARK(BM_BuildTrackingReference)->Unit(benchmark::kMillisecond);
+
+// Keyframe-to-keyframe Sim(3) alignment (per new keyframe / loop candidate, not per frame).
+void BM_Sim3Track(benchmark::State& state) {
+  const Scene& s = GetScene();
+  static const DepthPyramid* cur_depth = [&] {
+    const testing::TestRoom::View v = s.room.Render(s.cam, s.T_w_kf * s.T_kf_f, 1);
+    return new DepthPyramid(DepthPyramid::Build(testing::SemiDenseDepth(v.image, v.depth, 6.0f), 5));
+  }();
+  Sim3Tracker tracker;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(tracker.Track(s.ref, s.frame, *cur_depth, Sim3(s.Guess())).S_ref_cur);
+  }
+}
+BENCHMARK(BM_Sim3Track)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace rsslam
+
+BENCHMARK_MAIN();
