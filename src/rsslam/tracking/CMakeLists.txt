@@ -6,3 +6,4 @@ rsslam_test(se3_tracker_basin_test SOURCES se3_tracker_basin_test.cc se3_test_su
   LIBS rsslam_tracking LABELS e2e)
 rsslam_test(tracking_jacobian_test SOURCES tracking_jacobian_test.cc LIBS rsslam_tracking)
 rsslam_test(sim3_tracker_test SOURCES sim3_tracker_test.cc se3_test_support.cc LIBS rsslam_tracking)
+rsslam_test(tracking_reference_test SOURCES tracking_reference_test.cc LIBS rsslam_tracking)

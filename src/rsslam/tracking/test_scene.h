@@ -113,6 +113,7 @@ inline DepthMap SemiDenseDepth(const ImageF& image, const ImageF& z_depth, float
       if (!(z > 0.0f) || mag(x, y) < min_gradient) continue;
       const int i = dm.index(x, y);
       dm.idepth[i] = 1.0f / z;
+      dm.idepth_smoothed[i] = dm.idepth[i];
       dm.idepth_var[i] = (rel_sigma / z) * (rel_sigma / z);
       dm.valid[i] = 1;
     }

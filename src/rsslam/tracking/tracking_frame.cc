@@ -34,7 +34,47 @@ void Interleave(const ImageF& img, TrackingFrameLevel* lv) {
   }
 }
 
+void InterleaveWith(const ImageF& img, const ImageF& gx, const ImageF& gy, TrackingFrameLevel* lv) {
+  const int w = img.width(), h = img.height();
+  lv->width = w;
+  lv->height = h;
+  lv->igg.assign(4 * static_cast<size_t>(w) * h, 0.0f);
+  for (int y = 0; y < h; ++y) {
+    float* o = lv->igg.data() + 4 * static_cast<size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      o[4 * x] = img(x, y);
+      o[4 * x + 1] = gx(x, y);
+      o[4 * x + 2] = gy(x, y);
+    }
+  }
+}
+
 }  // namespace
+
+TrackingFrame TrackingFrame::Build(const Frame& frame, int first_level) {
+  const int num_levels = frame.num_levels();
+  if (num_levels < 1 || first_level < 0 || first_level >= num_levels) {
+    throw InputError("", 0, "tracking frame: need 0 <= first_level < the frame's pyramid levels");
+  }
+  const bool have_gradients = static_cast<int>(frame.gx.size()) == num_levels &&
+                              static_cast<int>(frame.gy.size()) == num_levels;
+  TrackingFrame f;
+  f.levels_.resize(num_levels);
+  for (int l = 0; l < num_levels; ++l) {
+    TrackingFrameLevel& lv = f.levels_[l];
+    lv.camera = frame.camera.AtLevel(l);
+    const ImageF& img = frame.image(l);
+    if (l < first_level) {
+      lv.width = img.width();
+      lv.height = img.height();
+    } else if (have_gradients && frame.gx[l].SameSize(img) && frame.gy[l].SameSize(img)) {
+      InterleaveWith(img, frame.gx[l], frame.gy[l], &lv);
+    } else {
+      Interleave(img, &lv);
+    }
+  }
+  return f;
+}
 
 TrackingFrame TrackingFrame::Build(const ImageF& image, const PinholeCamera& camera,
                                    int num_levels, int first_level) {

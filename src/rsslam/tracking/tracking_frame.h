@@ -8,6 +8,7 @@
 
 #include "rsslam/camera/pinhole.h"
 #include "rsslam/image/image.h"
+#include "rsslam/map/frame.h"
 #include "rsslam/tracking/aligned.h"
 
 namespace rsslam {
@@ -36,6 +37,10 @@ class TrackingFrame {
   // `image` must match `camera`'s size (InputError otherwise).
   static TrackingFrame Build(const ImageF& image, const PinholeCamera& camera, int num_levels,
                              int first_level = 0);
+
+  // From a map Frame's pyramid and gradients (no recomputation); levels beyond the frame's
+  // pyramid are not created.
+  static TrackingFrame Build(const Frame& frame, int first_level = 0);
 
   int num_levels() const { return static_cast<int>(levels_.size()); }
   const TrackingFrameLevel& level(int l) const { return levels_.at(l); }

@@ -28,7 +28,22 @@ void Pad(TrackingReferenceLevel* lv) {
   lv->idepth.resize(n, 1.0f);
 }
 
+// The map with idepth replaced by idepth_smoothed where that is positive and finite.
+DepthMap WithSmoothedIdepth(const DepthMap& in) {
+  DepthMap out = in;
+  if (in.idepth_smoothed.size() != in.idepth.size()) return out;
+  for (size_t i = 0; i < in.idepth.size(); ++i) {
+    const float d = in.idepth_smoothed[i];
+    if (d > 0.0f && d < 1e30f) out.idepth[i] = d;
+  }
+  return out;
+}
+
 }  // namespace
+
+TrackingReference TrackingReference::Build(const Keyframe& keyframe, const Options& options) {
+  return Build(keyframe.frame.image(0), keyframe.depth, keyframe.frame.camera, options);
+}
 
 TrackingReference TrackingReference::Build(const ImageF& image, const DepthMap& depth,
                                            const PinholeCamera& camera, const Options& options) {
@@ -55,7 +70,9 @@ TrackingReference TrackingReference::Build(const ImageF& image, const DepthMap& 
   }
 
   const ImagePyramid images = ImagePyramid::Build(image, options.num_levels);
-  const DepthPyramid depths = DepthPyramid::Build(depth, options.num_levels);
+  const DepthPyramid depths =
+      DepthPyramid::Build(options.use_smoothed_idepth ? WithSmoothedIdepth(depth) : depth,
+                          options.num_levels);
   TrackingReference ref;
   ref.levels_.resize(options.num_levels);
   for (int l = 0; l < options.num_levels; ++l) {

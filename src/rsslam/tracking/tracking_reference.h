@@ -12,6 +12,7 @@
 #include "rsslam/camera/pinhole.h"
 #include "rsslam/image/image.h"
 #include "rsslam/map/depth_map.h"
+#include "rsslam/map/keyframe.h"
 #include "rsslam/tracking/aligned.h"
 
 namespace rsslam {
@@ -30,6 +31,9 @@ class TrackingReference {
  public:
   struct Options {
     int num_levels = 5;  // pyramid levels (LSD-SLAM: PYRAMID_LEVELS = 5)
+    // Track on the regularised inverse depth (DepthMap::idepth_smoothed), as LSD-SLAM does;
+    // pixels whose smoothed value is not positive (or a map without one) fall back to idepth.
+    bool use_smoothed_idepth = true;
     void Check() const;  // throws InputError
   };
 
@@ -40,6 +44,9 @@ class TrackingReference {
                                  const PinholeCamera& camera, const Options& options);
   static TrackingReference Build(const ImageF& image, const DepthMap& depth,
                                  const PinholeCamera& camera);
+
+  // The keyframe's level-0 image, depth map and camera.
+  static TrackingReference Build(const Keyframe& keyframe, const Options& options);
 
   int num_levels() const { return static_cast<int>(levels_.size()); }
   const TrackingReferenceLevel& level(int l) const { return levels_.at(l); }
