@@ -1,7 +1,8 @@
 // Speed of direct alignment at 640×480 with a ~50 000-point semi-dense keyframe (the target:
 // ≤ 4 ms per tracked frame on one core). Run on one core:
 //   taskset -c 0 build/bench/tracking/bench_tracking
-// Counters: per-level milliseconds and LM iterations of a tracked frame (l0_ms … l4_ms),
+// Counters: per-level wall-clock milliseconds and LM iterations of a tracked frame (l0_ms …
+// l4_ms; wall time, so inflated on a loaded machine — compare with the CPU column),
 // reference and frame-pyramid memory.
 #include <benchmark/benchmark.h>
 
