@@ -36,8 +36,8 @@ TEST(DepthMappingFullSize, ThirtyFramesThenPropagation) {
   const float s = MakeKeyframeDepth(kf, seq.T_b_a(30, 0), o, &next);
   const testing::Accuracy b =
       testing::Evaluate(next, v30.z_depth, s * seq.unit_m(), o.stereo.min_gradient);
-  std::printf("640x480, propagated: coverage %.3f median %.4f p95 %.4f\n", b.coverage,
-              b.median_rel, b.p95_rel);
+  std::printf("640x480, propagated: coverage %.3f median %.4f p95 %.4f\n", b.coverage, b.median_rel,
+              b.p95_rel);
   EXPECT_LT(b.median_rel, 1.5 * a.median_rel);
 }
 

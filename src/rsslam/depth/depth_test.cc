@@ -156,7 +156,8 @@ TEST_F(DepthMapping, DegenerateFramesAddNoBadEstimates) {
   const SE3 T16 = seq_->T_b_a(16, 0);
   {  // textureless
     Keyframe kf = *kf15_;
-    const Frame flat = Frame::Build(100, 0.0, ImageF(kW, kH, 128.0f), seq_->camera(), 3);
+    const CameraFrame flat =
+        CameraFrame::Build(100, 0.0, ImageF(kW, kH, 128.0f), seq_->camera(), 3);
     const UpdateStats st = ObserveDepth(flat, T16, o, &kf);
     EXPECT_EQ(st.created, 0);
     EXPECT_EQ(st.fused, 0);
@@ -175,7 +176,7 @@ TEST_F(DepthMapping, DegenerateFramesAddNoBadEstimates) {
     ImageF im = views_->at(16).frame.image(0);
     for (int y = 0; y < kH; ++y)
       for (int x = kW / 2; x < kW; ++x) im(x, y) = 0.0f;
-    const Frame half = Frame::Build(101, 0.0, im, seq_->camera(), 3);
+    const CameraFrame half = CameraFrame::Build(101, 0.0, im, seq_->camera(), 3);
     const UpdateStats st = ObserveDepth(half, T16, o, &kf);
     EXPECT_GT(st.fused, 0);  // the textured half still works
     // The same frame intact: the black half must not add bad estimates beyond what it gives.
@@ -216,7 +217,7 @@ Keyframe SmallKeyframe() {
   for (int y = 0; y < 30; ++y)
     for (int x = 0; x < 40; ++x) im(x, y) = (x < 20 ? 0.0f : 200.0f) + 3.0f * y;
   Keyframe kf;
-  kf.frame = Frame::Build(0, 0.0, im, SmallCamera(), 1);
+  kf.frame = CameraFrame::Build(0, 0.0, im, SmallCamera(), 1);
   return kf;
 }
 

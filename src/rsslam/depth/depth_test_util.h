@@ -13,7 +13,7 @@
 namespace rsslam::depth::testing {
 
 struct RenderedView {
-  Frame frame;
+  CameraFrame frame;
   ImageF z_depth;  // metres
 };
 
@@ -40,7 +40,7 @@ class TestSequence {
     RenderedView v;
     ImageF image;
     scene_.Render(camera_, SlowMotionPose(k), ss_, &image, &v.z_depth);
-    v.frame = Frame::Build(k, 0.05 * k, image, camera_, 3);
+    v.frame = CameraFrame::Build(k, 0.05 * k, image, camera_, 3);
     v.frame.T_w_c = SlowMotionPose(k);
     return v;
   }
@@ -60,10 +60,10 @@ class TestSequence {
 };
 
 struct Accuracy {
-  int candidates = 0;       // pixels with |∇I| ≥ min_gradient and known depth
-  int estimated = 0;        // ... of which carry an estimate
-  double coverage = 0;      // estimated / candidates
-  int valid = 0;            // all valid pixels with known depth
+  int candidates = 0;                  // pixels with |∇I| ≥ min_gradient and known depth
+  int estimated = 0;                   // ... of which carry an estimate
+  double coverage = 0;                 // estimated / candidates
+  int valid = 0;                       // all valid pixels with known depth
   double median_rel = 0, p95_rel = 0;  // relative inverse-depth error over valid pixels
   double std_normalised = 0;           // std of (error / predicted σ)
   double robust_std_normalised = 0;    // 1.4826 × median absolute deviation of the same

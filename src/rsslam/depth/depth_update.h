@@ -13,13 +13,13 @@ namespace rsslam::depth {
 
 struct UpdateStats {
   bool skipped_no_baseline = false;  // the frame offered too little parallax; nothing changed
-  int candidates = 0;     // pixels with |∇I_kf| ≥ min_gradient that were tried
-  int created = 0;        // new estimates
-  int fused = 0;          // observations fused into a prior
-  int outliers = 0;       // observations inconsistent with the prior (variance inflated)
-  int no_match = 0;       // searches without an acceptable match
-  int not_usable = 0;     // geometry gave no information (incl. ambiguous, out of image)
-  int invalidated = 0;    // estimates dropped because their variance grew past max_var
+  int candidates = 0;                // pixels with |∇I_kf| ≥ min_gradient that were tried
+  int created = 0;                   // new estimates
+  int fused = 0;                     // observations fused into a prior
+  int outliers = 0;                  // observations inconsistent with the prior (variance inflated)
+  int no_match = 0;                  // searches without an acceptable match
+  int not_usable = 0;                // geometry gave no information (incl. ambiguous, out of image)
+  int invalidated = 0;               // estimates dropped because their variance grew past max_var
 };
 
 // Mean inverse depth over valid pixels (1 for an empty map).
@@ -37,11 +37,11 @@ int ChooseStereoReference(const std::vector<SE3>& T_f_kf, float mean_idepth,
 // One stereo update of kf->depth from `frame` (T_f_kf: keyframe → frame, in keyframe units),
 // followed by hole filling and regularisation when options.regularize says so. Deterministic for
 // any options.num_threads.
-UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
+UpdateStats UpdateDepth(const CameraFrame& frame, const SE3& T_f_kf, const DepthOptions& options,
                         Keyframe* kf);
 
 // The stereo and fusion step alone (what the benchmark times).
-UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
+UpdateStats ObserveDepth(const CameraFrame& frame, const SE3& T_f_kf, const DepthOptions& options,
                          Keyframe* kf);
 
 }  // namespace rsslam::depth

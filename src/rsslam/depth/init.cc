@@ -7,9 +7,11 @@ namespace rsslam::depth {
 namespace {
 // Uniform in [0, 1) from the top 24 bits: same numbers on every platform (the std distributions
 // are implementation-defined).
-float Uniform01(std::mt19937_64& rng) { return static_cast<float>(rng() >> 40) * (1.0f / 16777216.0f); }
+float Uniform01(std::mt19937_64& rng) {
+  return static_cast<float>(rng() >> 40) * (1.0f / 16777216.0f);
+}
 
-bool IsCandidate(const Frame& f, int x, int y, float min_g2) {
+bool IsCandidate(const CameraFrame& f, int x, int y, float min_g2) {
   const float gx = f.gx[0](x, y), gy = f.gy[0](x, y);
   return gx * gx + gy * gy >= min_g2;
 }

@@ -13,8 +13,8 @@ float PointUsage(const DepthMap& depth, const PinholeCamera& camera, const SE3& 
       if (!depth.valid[i]) continue;
       ++total;
       // Scaled by the inverse depth: q = R ray + d t has the direction of the frame point.
-      const Eigen::Vector3f q = R * Eigen::Vector3f((x - cx) / fx, (y - cy) / fy, 1.0f) +
-                                depth.idepth[i] * t;
+      const Eigen::Vector3f q =
+          R * Eigen::Vector3f((x - cx) / fx, (y - cy) / fy, 1.0f) + depth.idepth[i] * t;
       if (!(q.z() > 0)) continue;
       const float u = fx * q.x() / q.z() + cx, v = fy * q.y() / q.z() + cy;
       if (u >= 0 && v >= 0 && u <= camera.width - 1 && v <= camera.height - 1) ++visible;

@@ -8,28 +8,28 @@
 namespace rsslam::depth {
 
 struct StereoOptions {
-  float min_gradient = 5.0f;          // candidate pixels: |∇I_kf| at least this (grey/px)
-  float min_grad_along_line = 2.0f;   // |∇I_kf · l| at least this (grey/px)
-  float min_grad_line_cos = 0.3f;     // |cos| of the angle between gradient and epipolar line
-  float min_parallax_px = 1.0f;       // epipolar-line length from infinity to the current idepth
-  float prior_sigmas = 2.0f;          // search the prior's ±k σ interval
-  float new_max_idepth = 10.0f;       // search [0, this × mean idepth] for pixels without prior
-  float max_search_px = 30.0f;        // crop longer lines (keeping the far end), as LSD-SLAM
-  float min_search_px = 3.0f;         // pad shorter ones symmetrically
-  float min_magnification = 0.7f;     // accepted range of the keyframe-to-frame pixel scale
+  float min_gradient = 5.0f;         // candidate pixels: |∇I_kf| at least this (grey/px)
+  float min_grad_along_line = 2.0f;  // |∇I_kf · l| at least this (grey/px)
+  float min_grad_line_cos = 0.3f;    // |cos| of the angle between gradient and epipolar line
+  float min_parallax_px = 1.0f;      // epipolar-line length from infinity to the current idepth
+  float prior_sigmas = 2.0f;         // search the prior's ±k σ interval
+  float new_max_idepth = 10.0f;      // search [0, this × mean idepth] for pixels without prior
+  float max_search_px = 30.0f;       // crop longer lines (keeping the far end), as LSD-SLAM
+  float min_search_px = 3.0f;        // pad shorter ones symmetrically
+  float min_magnification = 0.7f;    // accepted range of the keyframe-to-frame pixel scale
   float max_magnification = 1.4f;
-  float max_ssd = 1000.0f;            // 5-sample SSD at the sub-pixel minimum must be below
-  float best_ratio = 1.5f;            // a non-adjacent second best must be this much worse
+  float max_ssd = 1000.0f;  // 5-sample SSD at the sub-pixel minimum must be below
+  float best_ratio = 1.5f;  // a non-adjacent second best must be this much worse
   // Observation variance (eqs. 2.18–2.21).
-  float sigma_line_px = 0.25f;        // σ_l: epipolar-line positioning error from the pose (2.19)
-  float sigma_intensity = 2.0f;       // σ_i: image noise (2.20)
-  float var_subpixel_px2 = 0.05f;     // discretisation error after sub-pixel refinement
-  float var_no_subpixel_px2 = 0.5f;   // ... and without it (match at the end of the line)
-  void Check() const;                 // throws InputError
+  float sigma_line_px = 0.25f;       // σ_l: epipolar-line positioning error from the pose (2.19)
+  float sigma_intensity = 2.0f;      // σ_i: image noise (2.20)
+  float var_subpixel_px2 = 0.05f;    // discretisation error after sub-pixel refinement
+  float var_no_subpixel_px2 = 0.5f;  // ... and without it (match at the end of the line)
+  void Check() const;                // throws InputError
 };
 
 struct FusionOptions {
-  float diff_sigmas2 = 1.0f;       // observation ≠ prior when diff² > this × (var + obs var)
+  float diff_sigmas2 = 1.0f;  // observation ≠ prior when diff² > this × (var + obs var)
   float success_var_inflation = 1.01f;  // prior variance × this before fusing (prediction noise)
   float fail_var_inflation = 1.1f;      // prior variance × this on a failed match / outlier
   float max_var = 0.25f;                // estimates with a larger variance are dropped
@@ -41,19 +41,19 @@ struct FusionOptions {
 };
 
 struct RegularizeOptions {
-  int radius = 2;                     // window (2r+1)²
-  float compatible_sigmas2 = 1.0f;    // neighbour used when diff² < this × (var + var_n)
-  int keep_min_validity_sum = 24;     // drop estimates whose window validity sum is lower
+  int radius = 2;                   // window (2r+1)²
+  float compatible_sigmas2 = 1.0f;  // neighbour used when diff² < this × (var + var_n)
+  int keep_min_validity_sum = 24;   // drop estimates whose window validity sum is lower
   bool fill_holes = true;
-  int fill_min_validity_sum = 30;     // fill a candidate hole when its window sum reaches this
-  float fill_var = 0.125f;            // variance of a filled hole (LSD's VAR_RANDOM_INIT_INITIAL)
+  int fill_min_validity_sum = 30;  // fill a candidate hole when its window sum reaches this
+  float fill_var = 0.125f;         // variance of a filled hole (LSD's VAR_RANDOM_INIT_INITIAL)
   void Check() const;
 };
 
 struct PropagateOptions {
-  float var_prediction = 0.0001f;     // σ_p² added to (d1/d0)⁴ σ0² (pose/prediction uncertainty)
-  float occlusion_sigmas2 = 1.0f;     // two estimates collide when diff² > this × (var1 + var2)
-  float max_color_diff2 = 1600.0f;    // |I_old − I_new|² must stay below this + k |∇I_new|²
+  float var_prediction = 0.0001f;  // σ_p² added to (d1/d0)⁴ σ0² (pose/prediction uncertainty)
+  float occlusion_sigmas2 = 1.0f;  // two estimates collide when diff² > this × (var1 + var2)
+  float max_color_diff2 = 1600.0f;     // |I_old − I_new|² must stay below this + k |∇I_new|²
   float max_color_diff2_grad = 0.25f;  // k
   void Check() const;
 };

@@ -72,7 +72,8 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
   project(A, 0.0f, &u_inf, &v_inf);
   project(A, d_ref, &u_ref, &v_ref);
   // Epipolar-line length from infinity to the expected depth: the parallax this pair offers.
-  if (std::sqrt((u_ref - u_inf) * (u_ref - u_inf) + (v_ref - v_inf) * (v_ref - v_inf)) < o.min_parallax_px) {
+  if (std::sqrt((u_ref - u_inf) * (u_ref - u_inf) + (v_ref - v_inf) * (v_ref - v_inf)) <
+      o.min_parallax_px) {
     return StereoStatus::kNotUsable;
   }
 
@@ -176,7 +177,7 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
   const float ju = (b.x() * A.z() - A.x() * b.z()) * iz * iz;
   const float jv = (b.y() * A.z() - A.y() * b.z()) * iz * iz;
   const float alpha2 = 1.0f / (ju * ju + jv * jv);
-  const float cos2 = g_line * g_line / g2;                      // ⟨g, l⟩² of unit vectors
+  const float cos2 = g_line * g_line / g2;                         // ⟨g, l⟩² of unit vectors
   const float var_geo = o.sigma_line_px * o.sigma_line_px / cos2;  // eq. 2.19
   const float var_photo =
       2.0f * o.sigma_intensity * o.sigma_intensity / (grad_line2 + 1e-6f);  // eq. 2.20

@@ -49,8 +49,8 @@ float Texture(double u, double v, uint32_t seed) {
 RectScene RectScene::Default() {
   RectScene s;
   const Vec3 ex(1, 0, 0), ey(0, 1, 0), ez(0, 0, 1);
-  s.rects.push_back({Vec3(-5, -4, 5.0), ex, ey, 10, 8, 1});   // back wall
-  s.rects.push_back({Vec3(-5, 1.2, 0.5), ex, ez, 10, 4.5, 2});  // floor
+  s.rects.push_back({Vec3(-5, -4, 5.0), ex, ey, 10, 8, 1});                             // back wall
+  s.rects.push_back({Vec3(-5, 1.2, 0.5), ex, ez, 10, 4.5, 2});                          // floor
   s.rects.push_back({Vec3(-2.2, -4, 0.8), Vec3(0.3, 0, 1).normalized(), ey, 5, 8, 3});  // side
   s.rects.push_back({Vec3(0.2, -0.5, 2.6), ex, ey, 0.9, 0.9, 4});  // box face (occluder)
   return s;

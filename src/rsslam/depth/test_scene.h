@@ -12,8 +12,8 @@
 namespace rsslam::depth::testing {
 
 struct TexturedRect {
-  Vec3 origin_w;      // a corner
-  Vec3 u_w, v_w;      // unit in-plane axes
+  Vec3 origin_w;  // a corner
+  Vec3 u_w, v_w;  // unit in-plane axes
   double u_len, v_len;
   unsigned seed;
 };

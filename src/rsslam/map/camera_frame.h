@@ -1,6 +1,7 @@
 // A camera frame as the algorithms see it: id, time of the first row's exposure, the pinhole
 // camera, the image pyramid with per-level gradients, and the current pose estimate T_w_c.
-// Data only: tracking/ and depth/ read it; Build() just fills the pyramid.
+// Data only: tracking/ and depth/ read it; Build() just fills the pyramid. (io/'s Frame is the
+// decoded input image a dataset yields; this is what the algorithms make of it.)
 #pragma once
 
 #include <cstddef>
@@ -12,17 +13,17 @@
 
 namespace rsslam {
 
-struct Frame {
+struct CameraFrame {
   int id = -1;
-  double timestamp_s = 0.0;  // first-row exposure time (DESIGN.md §4)
-  PinholeCamera camera;      // of level 0; level l is camera.AtLevel(l)
-  ImagePyramid pyramid;      // level 0 = the (rectified) input image
+  double timestamp_s = 0.0;    // first-row exposure time (DESIGN.md §4)
+  PinholeCamera camera;        // of level 0; level l is camera.AtLevel(l)
+  ImagePyramid pyramid;        // level 0 = the (rectified) input image
   std::vector<ImageF> gx, gy;  // central-difference gradients of each pyramid level
   SE3 T_w_c;                   // pose estimate (camera to world)
 
   // Builds the pyramid (num_levels ≥ 1) and its gradients. The image must match the camera's size.
-  static Frame Build(int id, double timestamp_s, const ImageF& image, const PinholeCamera& camera,
-                     int num_levels);
+  static CameraFrame Build(int id, double timestamp_s, const ImageF& image,
+                           const PinholeCamera& camera, int num_levels);
 
   int num_levels() const { return static_cast<int>(pyramid.levels.size()); }
   const ImageF& image(int level = 0) const { return pyramid.levels[level]; }

@@ -1,11 +1,11 @@
-#include "rsslam/map/frame.h"
+#include "rsslam/map/camera_frame.h"
 
 namespace rsslam {
 
-Frame Frame::Build(int id, double timestamp_s, const ImageF& image, const PinholeCamera& camera,
-                   int num_levels) {
+CameraFrame CameraFrame::Build(int id, double timestamp_s, const ImageF& image,
+                               const PinholeCamera& camera, int num_levels) {
   RSSLAM_CHECK(image.width() == camera.width && image.height() == camera.height);
-  Frame f;
+  CameraFrame f;
   f.id = id;
   f.timestamp_s = timestamp_s;
   f.camera = camera;
@@ -16,7 +16,7 @@ Frame Frame::Build(int id, double timestamp_s, const ImageF& image, const Pinhol
   return f;
 }
 
-size_t Frame::MemoryBytes() const {
+size_t CameraFrame::MemoryBytes() const {
   size_t bytes = 0;
   auto add = [&bytes](const ImageF& im) {
     bytes += static_cast<size_t>(im.stride()) * im.height() * sizeof(float);
