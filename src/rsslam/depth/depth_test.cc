@@ -30,11 +30,13 @@ void Print(const char* what, const Accuracy& a) {
 }
 
 // The noise model of this test data: exact poses (no epipolar-line error beyond rounding) and
-// noise-free rendering (only interpolation error, about 1 grey level).
+// noise-free rendering (only interpolation error, about 1 grey level). The defaults are
+// LSD-SLAM's, meant for tracked poses and real sensors.
 DepthOptions ExactPoseOptions() {
   DepthOptions o;
   o.stereo.sigma_line_px = 0.05f;
   o.stereo.sigma_intensity = 1.0f;
+  o.stereo.var_subpixel_px2 = 0.01f;  // sub-pixel matching on band-limited, noise-free images
   return o;
 }
 

@@ -126,6 +126,11 @@ UpdateStats ObserveDepth(const CameraFrame& frame, const SE3& T_f_kf, const Dept
         if (g2 < min_g2) continue;
         const int i = dm.index(x, y);
         float d_min, d_max, d_ref;
+        if (dm.valid[i] && dm.stereo_skip[i] > 0) {
+          --dm.stereo_skip[i];
+          ++st.waiting;
+          continue;
+        }
         if (dm.valid[i]) {
           const float sd = std::sqrt(dm.idepth_var[i]);
           d_ref = dm.idepth[i];
@@ -141,7 +146,11 @@ UpdateStats ObserveDepth(const CameraFrame& frame, const SE3& T_f_kf, const Dept
         StereoObservation obs;
         const StereoStatus status = SearchEpipolar(kf_image, gxr[x], gyr[x], f_image, geo, x, y,
                                                    d_min, d_max, d_ref, so, &obs);
+        const int fused_before = st.fused;
         ApplyObservation(status, obs, options.fusion, i, &dm, &st);
+        if (st.fused > fused_before && obs.line_length_px < so.min_search_px) {
+          dm.stereo_skip[i] = static_cast<uint8_t>(so.short_line_skip_frames);
+        }
       }
     }
   });
@@ -153,6 +162,7 @@ UpdateStats ObserveDepth(const CameraFrame& frame, const SE3& T_f_kf, const Dept
     total.no_match += s.no_match;
     total.not_usable += s.not_usable;
     total.invalidated += s.invalidated;
+    total.waiting += s.waiting;
   }
   return total;
 }

@@ -20,6 +20,7 @@ struct UpdateStats {
   int no_match = 0;                  // searches without an acceptable match
   int not_usable = 0;                // geometry gave no information (incl. ambiguous, out of image)
   int invalidated = 0;               // estimates dropped because their variance grew past max_var
+  int waiting = 0;                   // converged pixels skipping this frame (stereo_skip)
 };
 
 // Mean inverse depth over valid pixels (1 for an empty map).

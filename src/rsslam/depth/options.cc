@@ -25,6 +25,8 @@ void StereoOptions::Check() const {
   Require(Pos(min_magnification) && max_magnification > min_magnification,
           "stereo: need 0 < min_magnification < max_magnification");
   Require(Pos(max_ssd), "stereo.max_ssd must be > 0");
+  Require(short_line_skip_frames >= 0 && short_line_skip_frames <= 255,
+          "stereo.short_line_skip_frames must be in [0, 255]");
   Require(best_ratio >= 1, "stereo.best_ratio must be >= 1");
   Require(sigma_line_px >= 0 && Pos(sigma_intensity), "stereo: sigmas must be positive");
   Require(var_subpixel_px2 >= 0 && var_no_subpixel_px2 >= 0, "stereo: variances must be >= 0");

@@ -18,6 +18,9 @@ struct StereoOptions {
   float min_search_px = 3.0f;        // pad shorter ones symmetrically
   float min_magnification = 0.7f;    // accepted range of the keyframe-to-frame pixel scale
   float max_magnification = 1.4f;
+  // A converged pixel (search line shorter than min_search_px) skips this many following frames
+  // before its next search, so its next observation has more baseline (LSD-SLAM).
+  int short_line_skip_frames = 3;
   float max_ssd = 1000.0f;  // 5-sample SSD at the sub-pixel minimum must be below
   float best_ratio = 1.5f;  // a non-adjacent second best must be this much worse
   // Observation variance (eqs. 2.18–2.21).

@@ -83,6 +83,7 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
   float len = std::sqrt((uc - uf) * (uc - uf) + (vc - vf) * (vc - vf));
   if (!(len > 1e-6f)) return StereoStatus::kNotUsable;
   const float lx = (uc - uf) / len, ly = (vc - vf) / len;
+  obs->line_length_px = len;
   float s_begin = 0.0f, s_end = std::min(len, o.max_search_px);  // crop, keeping the far end
   if (s_end - s_begin < o.min_search_px) {
     const float pad = 0.5f * (o.min_search_px - (s_end - s_begin));

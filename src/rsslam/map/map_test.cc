@@ -23,8 +23,8 @@ TEST(DepthMap, ResetSizesEveryPerPixelArray) {
   EXPECT_EQ(d.validity.size(), 84u);
   EXPECT_EQ(d.blacklist.size(), 84u);
   EXPECT_EQ(d.index(3, 2), 27);
-  // 3 floats + 3 bytes per pixel.
-  EXPECT_EQ(d.MemoryBytes(), 84u * 15u);
+  // 3 floats + 4 bytes per pixel.
+  EXPECT_EQ(d.MemoryBytes(), 84u * 16u);
 }
 
 TEST(CameraFrame, BuildFillsPyramidAndGradients) {
