@@ -15,7 +15,7 @@ TEST(DepthMappingFullSize, ThirtyFramesThenPropagation) {
   DepthOptions o;  // the noise model of exact poses and noise-free rendering
   o.stereo.sigma_line_px = 0.05f;
   o.stereo.sigma_intensity = 1.0f;
-  o.stereo.var_subpixel_px2 = 0.01f;
+  o.stereo.var_subpixel_px2 = 0.005f;  // smoother per pixel than at 320x240: finer matches
   const testing::RenderedView v0 = seq.View(0);
   Keyframe kf;
   kf.frame = v0.frame;

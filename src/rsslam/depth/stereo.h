@@ -34,7 +34,7 @@ enum class StereoStatus : int8_t {
 
 struct StereoObservation {
   float idepth = 0, var = 0;
-  float ssd = 0;            // at the sub-pixel minimum
+  float ssd = 0;             // at the sub-pixel minimum
   float line_length_px = 0;  // of the searched interval, before cropping or padding
 };
 
