@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "rsslam/depth/depth.h"
 #include "rsslam/depth/depth_test_util.h"
 #include "rsslam/depth/depth_update.h"
 #include "rsslam/depth/init.h"
