@@ -17,7 +17,7 @@ namespace {
 struct Data {
   testing::TestSequence seq{640, 480};
   Keyframe empty, mapped;
-  CameraFrame next;
+  Frame next;
   SE3 T_next_kf;
   Data() {
     empty.frame = seq.View(0).frame;

@@ -1,11 +1,12 @@
 // Depth estimation against the analytic test scene (320×240, exact poses).
+#include "rsslam/depth/depth.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
-#include "rsslam/depth/depth.h"
 #include "rsslam/depth/depth_test_util.h"
 #include "rsslam/depth/depth_update.h"
 #include "rsslam/depth/init.h"
@@ -159,8 +160,7 @@ TEST_F(DepthMapping, DegenerateFramesAddNoBadEstimates) {
   const SE3 T16 = seq_->T_b_a(16, 0);
   {  // textureless
     Keyframe kf = *kf15_;
-    const CameraFrame flat =
-        CameraFrame::Build(100, 0.0, ImageF(kW, kH, 128.0f), seq_->camera(), 3);
+    const Frame flat = Frame::Build(100, 0.0, ImageF(kW, kH, 128.0f), seq_->camera(), 3);
     const UpdateStats st = ObserveDepth(flat, T16, o, &kf);
     EXPECT_EQ(st.created, 0);
     EXPECT_EQ(st.fused, 0);
@@ -179,7 +179,7 @@ TEST_F(DepthMapping, DegenerateFramesAddNoBadEstimates) {
     ImageF im = views_->at(16).frame.image(0);
     for (int y = 0; y < kH; ++y)
       for (int x = kW / 2; x < kW; ++x) im(x, y) = 0.0f;
-    const CameraFrame half = CameraFrame::Build(101, 0.0, im, seq_->camera(), 3);
+    const Frame half = Frame::Build(101, 0.0, im, seq_->camera(), 3);
     const UpdateStats st = ObserveDepth(half, T16, o, &kf);
     EXPECT_GT(st.fused, 0);  // the textured half still works
     // The same frame intact: the black half must not add bad estimates beyond what it gives.
@@ -220,7 +220,7 @@ Keyframe SmallKeyframe() {
   for (int y = 0; y < 30; ++y)
     for (int x = 0; x < 40; ++x) im(x, y) = (x < 20 ? 0.0f : 200.0f) + 3.0f * y;
   Keyframe kf;
-  kf.frame = CameraFrame::Build(0, 0.0, im, SmallCamera(), 1);
+  kf.frame = Frame::Build(0, 0.0, im, SmallCamera(), 1);
   return kf;
 }
 

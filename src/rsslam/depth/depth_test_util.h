@@ -13,7 +13,7 @@
 namespace rsslam::depth::testing {
 
 struct RenderedView {
-  CameraFrame frame;
+  Frame frame;
   ImageF z_depth;  // metres
 };
 
@@ -40,7 +40,7 @@ class TestSequence {
     RenderedView v;
     ImageF image;
     scene_.Render(camera_, SlowMotionPose(k), ss_, &image, &v.z_depth);
-    v.frame = CameraFrame::Build(k, 0.05 * k, image, camera_, 3);
+    v.frame = Frame::Build(k, 0.05 * k, image, camera_, 3);
     v.frame.T_w_c = SlowMotionPose(k);
     return v;
   }

@@ -97,7 +97,7 @@ void ApplyObservation(StereoStatus status, const StereoObservation& obs, const F
 
 }  // namespace
 
-UpdateStats ObserveDepth(const CameraFrame& frame, const SE3& T_f_kf, const DepthOptions& options,
+UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
                          Keyframe* kf) {
   DepthMap& dm = kf->depth;
   const ImageF& kf_image = kf->frame.image(0);
@@ -167,7 +167,7 @@ UpdateStats ObserveDepth(const CameraFrame& frame, const SE3& T_f_kf, const Dept
   return total;
 }
 
-UpdateStats UpdateDepth(const CameraFrame& frame, const SE3& T_f_kf, const DepthOptions& options,
+UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
                         Keyframe* kf) {
   UpdateStats st = ObserveDepth(frame, T_f_kf, options, kf);
   if (st.skipped_no_baseline) return st;

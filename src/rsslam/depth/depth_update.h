@@ -38,11 +38,11 @@ int ChooseStereoReference(const std::vector<SE3>& T_f_kf, float mean_idepth,
 // One stereo update of kf->depth from `frame` (T_f_kf: keyframe → frame, in keyframe units),
 // followed by hole filling and regularisation when options.regularize says so. Deterministic for
 // any options.num_threads.
-UpdateStats UpdateDepth(const CameraFrame& frame, const SE3& T_f_kf, const DepthOptions& options,
+UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
                         Keyframe* kf);
 
 // The stereo and fusion step alone (what the benchmark times).
-UpdateStats ObserveDepth(const CameraFrame& frame, const SE3& T_f_kf, const DepthOptions& options,
+UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
                          Keyframe* kf);
 
 }  // namespace rsslam::depth

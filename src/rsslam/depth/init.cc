@@ -11,7 +11,7 @@ float Uniform01(std::mt19937_64& rng) {
   return static_cast<float>(rng() >> 40) * (1.0f / 16777216.0f);
 }
 
-bool IsCandidate(const CameraFrame& f, int x, int y, float min_g2) {
+bool IsCandidate(const Frame& f, int x, int y, float min_g2) {
   const float gx = f.gx[0](x, y), gy = f.gy[0](x, y);
   return gx * gx + gy * gy >= min_g2;
 }

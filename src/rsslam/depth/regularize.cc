@@ -59,7 +59,7 @@ int Regularize(const RegularizeOptions& o, bool remove_occlusions, int num_threa
   return SumCounts(dropped);
 }
 
-int FillHoles(const CameraFrame& kf_frame, const RegularizeOptions& o, float min_gradient,
+int FillHoles(const Frame& kf_frame, const RegularizeOptions& o, float min_gradient,
               int blacklist_min, int num_threads, DepthMap* depth) {
   DepthMap& dm = *depth;
   const std::vector<uint8_t> valid_in = dm.valid;

@@ -3,8 +3,8 @@
 #pragma once
 
 #include "rsslam/depth/options.h"
-#include "rsslam/map/camera_frame.h"
 #include "rsslam/map/depth_map.h"
+#include "rsslam/map/frame.h"
 
 namespace rsslam::depth {
 
@@ -19,7 +19,7 @@ int Regularize(const RegularizeOptions& options, bool remove_occlusions, int num
 // Fills invalid candidate pixels (|∇I| ≥ min_gradient, blacklist ≥ blacklist_min) whose window
 // validity sum reaches fill_min_validity_sum with the inverse-variance weighted mean of their
 // neighbours, variance fill_var and validity 0. Returns how many were filled.
-int FillHoles(const CameraFrame& kf_frame, const RegularizeOptions& options, float min_gradient,
+int FillHoles(const Frame& kf_frame, const RegularizeOptions& options, float min_gradient,
               int blacklist_min, int num_threads, DepthMap* depth);
 
 }  // namespace rsslam::depth

@@ -5,13 +5,13 @@
 #include <cstddef>
 
 #include "rsslam/geometry/sim3.h"
-#include "rsslam/map/camera_frame.h"
 #include "rsslam/map/depth_map.h"
+#include "rsslam/map/frame.h"
 
 namespace rsslam {
 
 struct Keyframe {
-  CameraFrame frame;
+  Frame frame;
   DepthMap depth;  // same size as frame.image(0)
   Sim3 S_w_kf;
 

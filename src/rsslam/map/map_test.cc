@@ -27,11 +27,11 @@ TEST(DepthMap, ResetSizesEveryPerPixelArray) {
   EXPECT_EQ(d.MemoryBytes(), 84u * 16u);
 }
 
-TEST(CameraFrame, BuildFillsPyramidAndGradients) {
+TEST(Frame, BuildFillsPyramidAndGradients) {
   ImageF im(64, 48);
   for (int y = 0; y < 48; ++y)
     for (int x = 0; x < 64; ++x) im(x, y) = 2.0f * x + 3.0f * y;
-  const CameraFrame f = CameraFrame::Build(4, 1.5, im, Camera(64, 48), 3);
+  const Frame f = Frame::Build(4, 1.5, im, Camera(64, 48), 3);
   EXPECT_EQ(f.id, 4);
   ASSERT_EQ(f.num_levels(), 3);
   EXPECT_EQ(f.image(2).width(), 16);
@@ -41,13 +41,13 @@ TEST(CameraFrame, BuildFillsPyramidAndGradients) {
   EXPECT_FLOAT_EQ(f.gx[1](5, 5), 4.0f);
   const size_t level0 = 64 * 48 * sizeof(float);
   EXPECT_GT(f.MemoryBytes(), 3 * level0);
-  CameraFrame g = f;
+  Frame g = f;
   g.ReleaseGradients();
   EXPECT_LT(g.MemoryBytes(), 2 * level0);
 }
 
-TEST(CameraFrame, BuildRejectsImageOfWrongSize) {
-  EXPECT_THROW(CameraFrame::Build(0, 0.0, ImageF(10, 10), Camera(12, 10), 1), InternalError);
+TEST(Frame, BuildRejectsImageOfWrongSize) {
+  EXPECT_THROW(Frame::Build(0, 0.0, ImageF(10, 10), Camera(12, 10), 1), InternalError);
 }
 
 }  // namespace

@@ -1,11 +1,11 @@
-#include "rsslam/map/camera_frame.h"
+#include "rsslam/map/frame.h"
 
 namespace rsslam {
 
-CameraFrame CameraFrame::Build(int id, double timestamp_s, const ImageF& image,
-                               const PinholeCamera& camera, int num_levels) {
+Frame Frame::Build(int id, double timestamp_s, const ImageF& image, const PinholeCamera& camera,
+                   int num_levels) {
   RSSLAM_CHECK(image.width() == camera.width && image.height() == camera.height);
-  CameraFrame f;
+  Frame f;
   f.id = id;
   f.timestamp_s = timestamp_s;
   f.camera = camera;
@@ -16,7 +16,7 @@ CameraFrame CameraFrame::Build(int id, double timestamp_s, const ImageF& image,
   return f;
 }
 
-size_t CameraFrame::MemoryBytes() const {
+size_t Frame::MemoryBytes() const {
   size_t bytes = 0;
   auto add = [&bytes](const ImageF& im) {
     bytes += static_cast<size_t>(im.stride()) * im.height() * sizeof(float);

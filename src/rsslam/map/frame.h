@@ -1,7 +1,7 @@
 // A camera frame as the algorithms see it: id, time of the first row's exposure, the pinhole
 // camera, the image pyramid with per-level gradients, and the current pose estimate T_w_c.
-// Data only: tracking/ and depth/ read it; Build() just fills the pyramid. (io/'s Frame is the
-// decoded input image a dataset yields; this is what the algorithms make of it.)
+// Data only: tracking/ and depth/ read it; Build() just fills the pyramid. (io/'s DatasetFrame is
+// the decoded input image a dataset yields; this is what the algorithms make of it.)
 #pragma once
 
 #include <cstddef>
@@ -13,7 +13,7 @@
 
 namespace rsslam {
 
-struct CameraFrame {
+struct Frame {
   int id = -1;
   double timestamp_s = 0.0;    // first-row exposure time (DESIGN.md §4)
   PinholeCamera camera;        // of level 0; level l is camera.AtLevel(l)
@@ -22,8 +22,8 @@ struct CameraFrame {
   SE3 T_w_c;                   // pose estimate (camera to world)
 
   // Builds the pyramid (num_levels ≥ 1) and its gradients. The image must match the camera's size.
-  static CameraFrame Build(int id, double timestamp_s, const ImageF& image,
-                           const PinholeCamera& camera, int num_levels);
+  static Frame Build(int id, double timestamp_s, const ImageF& image, const PinholeCamera& camera,
+                     int num_levels);
 
   int num_levels() const { return static_cast<int>(pyramid.levels.size()); }
   const ImageF& image(int level = 0) const { return pyramid.levels[level]; }
