@@ -15,13 +15,19 @@ class VideoFrameSource : public FrameSource {
   VideoFrameSource(const std::string& path, const FrameSelection& sel, double fallback_fps)
       : path_(path), selection_(sel) {
     selection_.Check();
+    // FFmpeg reads every common container; OpenCV's own MJPEG reader is the fallback for builds
+    // without it. GStreamer is not tried: its plugins vary between machines (so would decoding)
+    // and they leak on every probe of a file they cannot play.
     bool opened = false;
-    try {
-      opened = capture_.open(path);
-    } catch (const cv::Exception& e) {
-      throw InputError(path, 0, std::string("cannot open video: ") + e.what());
+    for (int api : {cv::CAP_FFMPEG, cv::CAP_OPENCV_MJPEG}) {
+      try {
+        opened = capture_.open(path, api) && capture_.isOpened();
+      } catch (const cv::Exception&) {
+        opened = false;
+      }
+      if (opened) break;
     }
-    if (!opened || !capture_.isOpened()) {
+    if (!opened) {
       throw InputError(path, 0, "cannot open as a video (unknown container or codec)");
     }
     fps_ = capture_.get(cv::CAP_PROP_FPS);
@@ -47,17 +53,17 @@ class VideoFrameSource : public FrameSource {
     }
   }
 
-  bool Next(Frame* frame) override {
+  bool Next(DatasetFrame* frame) override {
     if (selection_.max_frames > 0 && yielded_ >= selection_.max_frames) return false;
     const int64_t target = selection_.start_index + yielded_ * selection_.stride;
     // Frames are decoded in order; skipping by grab() avoids relying on seeking, which is
     // inexact for many codecs.
     while (position_ < target) {
-      if (!capture_.grab()) return false;
+      if (!capture_.grab()) return NoMoreFrames(target);
       ++position_;
     }
     cv::Mat m;
-    if (!capture_.read(m) || m.empty()) return false;
+    if (!capture_.read(m) || m.empty()) return NoMoreFrames(target);
     ++position_;
     if (m.depth() != CV_8U) throw InputError(path_, 0, "expected 8-bit video frames");
     frame->channels = m.channels();
@@ -96,6 +102,15 @@ class VideoFrameSource : public FrameSource {
   std::optional<int64_t> frame_count() const override { return count_; }
 
  private:
+  // The end of the stream; before any frame was decoded it means there was nothing to read.
+  bool NoMoreFrames(int64_t target) const {
+    if (yielded_ == 0) {
+      throw InputError(
+          path_, 0, "no video frame could be decoded at or after index " + std::to_string(target));
+    }
+    return false;
+  }
+
   std::string path_;
   FrameSelection selection_;
   cv::VideoCapture capture_;
