@@ -15,6 +15,7 @@ TEST(DepthMappingFullSize, ThirtyFramesThenPropagation) {
   DepthOptions o;  // the noise model of exact poses and noise-free rendering
   o.stereo.sigma_line_px = 0.05f;
   o.stereo.sigma_intensity = 1.0f;
+  o.stereo.var_subpixel_px2 = 0.005f;  // smoother per pixel than at 320x240: finer matches
   const testing::RenderedView v0 = seq.View(0);
   Keyframe kf;
   kf.frame = v0.frame;
@@ -36,8 +37,8 @@ TEST(DepthMappingFullSize, ThirtyFramesThenPropagation) {
   const float s = MakeKeyframeDepth(kf, seq.T_b_a(30, 0), o, &next);
   const testing::Accuracy b =
       testing::Evaluate(next, v30.z_depth, s * seq.unit_m(), o.stereo.min_gradient);
-  std::printf("640x480, propagated: coverage %.3f median %.4f p95 %.4f\n", b.coverage,
-              b.median_rel, b.p95_rel);
+  std::printf("640x480, propagated: coverage %.3f median %.4f p95 %.4f\n", b.coverage, b.median_rel,
+              b.p95_rel);
   EXPECT_LT(b.median_rel, 1.5 * a.median_rel);
 }
 

@@ -13,13 +13,14 @@ namespace rsslam::depth {
 
 struct UpdateStats {
   bool skipped_no_baseline = false;  // the frame offered too little parallax; nothing changed
-  int candidates = 0;     // pixels with |∇I_kf| ≥ min_gradient that were tried
-  int created = 0;        // new estimates
-  int fused = 0;          // observations fused into a prior
-  int outliers = 0;       // observations inconsistent with the prior (variance inflated)
-  int no_match = 0;       // searches without an acceptable match
-  int not_usable = 0;     // geometry gave no information (incl. ambiguous, out of image)
-  int invalidated = 0;    // estimates dropped because their variance grew past max_var
+  int candidates = 0;                // pixels with |∇I_kf| ≥ min_gradient that were tried
+  int created = 0;                   // new estimates
+  int fused = 0;                     // observations fused into a prior
+  int outliers = 0;                  // observations inconsistent with the prior (variance inflated)
+  int no_match = 0;                  // searches without an acceptable match
+  int not_usable = 0;                // geometry gave no information (incl. ambiguous, out of image)
+  int invalidated = 0;               // estimates dropped because their variance grew past max_var
+  int waiting = 0;                   // converged pixels skipping this frame (stereo_skip)
 };
 
 // Mean inverse depth over valid pixels (1 for an empty map).
