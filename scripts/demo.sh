@@ -11,7 +11,7 @@
 #   scripts/demo.sh [--preset slow|medium|fast|shake|loop] [--frames N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-preset=medium
+preset=slow
 frames=240
 while [[ $# -gt 0 ]]; do
   case "$1" in
