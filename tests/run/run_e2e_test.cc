@@ -1,6 +1,8 @@
 // The system end to end through the CLI on simulated sequences with exact ground truth.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -17,7 +19,8 @@ namespace {
 namespace fs = std::filesystem;
 
 int RunCli(const std::string& args, std::string* output = nullptr) {
-  const std::string log = (fs::path(RSSLAM_TEST_TMP) / "last_cli_output.txt").string();
+  const std::string log =
+      (fs::path(RSSLAM_TEST_TMP) / ("cli_output_" + std::to_string(getpid()) + ".txt")).string();
   const std::string cmd = testing::CliPath().string() + " " + args + " > " + log + " 2>&1";
   const int status = std::system(cmd.c_str());
   if (output) {
@@ -71,44 +74,44 @@ RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::s
   return m;
 }
 
-class RunE2E : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(testing::ScratchDir("run_e2e"));
-    std::string log;
-    ASSERT_EQ(RunCli("simulate --preset slow --frames 150 --seed 3 --quiet --out " +
-                      (*dir_ / "slow").string(), &log), 0) << log;
-  }
-  static void TearDownTestSuite() { delete dir_; }
-  static fs::path* dir_;
-};
-fs::path* RunE2E::dir_ = nullptr;
+// ctest runs every TEST in its own process, possibly in parallel: each test simulates into a
+// scratch folder of its own.
+fs::path Simulate(const std::string& name, int frames) {
+  const fs::path dir = testing::ScratchDir("run_e2e_" + name);
+  std::string log;
+  EXPECT_EQ(RunCli("simulate --preset slow --frames " + std::to_string(frames) +
+                       " --seed 3 --quiet --out " + (dir / "slow").string(), &log), 0) << log;
+  return dir;
+}
 
-TEST_F(RunE2E, SlowGlobalShutterTracksEveryFrameWithSmallAte) {
-  const RunMetrics m = RunAndEvaluate(*dir_ / "slow" / "gs", *dir_ / "out_slow", "--seed 1");
+TEST(RunE2E, SlowGlobalShutterTracksEveryFrameWithSmallAte) {
+  const fs::path dir = Simulate("slow_gs", 150);
+  const RunMetrics m = RunAndEvaluate(dir / "slow" / "gs", dir / "out_slow", "--seed 1");
   EXPECT_EQ(m.frames, 150);
   EXPECT_EQ(m.lost, 0);
   const double ate_percent = 100.0 * m.ate_rmse_m / m.path_m;
   std::printf("slow GS: ATE %.4f m over %.3f m path = %.3f %%\n", m.ate_rmse_m, m.path_m, ate_percent);
-  // The target is 0.5 % of the path (and 0.1 % where we want to be); the system reaches about
-  // 0.8 % today. This bound catches regressions; it is not the goal.
-  EXPECT_LT(ate_percent, 1.2);
+  // The target is under 0.5 % of the path (0.1 % is where we want to be); the system reaches
+  // 0.50 % on this sequence today. This bound catches regressions; it is not the goal.
+  EXPECT_LT(ate_percent, 0.8);
 }
 
-TEST_F(RunE2E, SameSeedGivesIdenticalTrajectoryBytes) {
-  const RunMetrics a = RunAndEvaluate(*dir_ / "slow" / "gs", *dir_ / "det_a", "--seed 7 --max-frames 60");
-  const RunMetrics b = RunAndEvaluate(*dir_ / "slow" / "gs", *dir_ / "det_b", "--seed 7 --max-frames 60");
+TEST(RunE2E, SameSeedGivesIdenticalTrajectoryBytes) {
+  const fs::path dir = Simulate("determinism", 60);
+  const RunMetrics a = RunAndEvaluate(dir / "slow" / "gs", dir / "det_a", "--seed 7");
+  const RunMetrics b = RunAndEvaluate(dir / "slow" / "gs", dir / "det_b", "--seed 7");
   EXPECT_FALSE(a.traj_bytes.empty());
   EXPECT_EQ(a.traj_bytes, b.traj_bytes);
 }
 
-TEST_F(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
+TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
+  const fs::path dir = testing::ScratchDir("run_e2e_bad_input");
   std::string log;
-  EXPECT_NE(RunCli("run --dataset " + (*dir_ / "does_not_exist").string() + " --out " +
-                (*dir_ / "x").string(), &log), 0);
+  EXPECT_NE(RunCli("run --dataset " + (dir / "does_not_exist").string() + " --out " +
+                (dir / "x").string(), &log), 0);
   EXPECT_NE(log.find("does_not_exist"), std::string::npos) << log;
-  EXPECT_NE(RunCli("run --dataset " + (*dir_ / "slow" / "gs").string() + " --out " +
-                (*dir_ / "y").string() + " --rolling-shutter sideways", &log), 0);
+  EXPECT_NE(RunCli("run --dataset " + dir.string() + " --out " +
+                (dir / "y").string() + " --rolling-shutter sideways", &log), 0);
   EXPECT_NE(log.find("rolling-shutter"), std::string::npos) << log;
 }
 
