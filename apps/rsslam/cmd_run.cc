@@ -59,6 +59,9 @@ void AddRunCommand(CLI::App& app, Action* action) {
   sub->add_option("--max-frames", flags->max_frames, "At most this many frames (-1: all)")
       ->capture_default_str();
   sub->add_flag("--quiet", flags->request.quiet, "No progress output");
+  sub->add_flag("--allow-missing-tail", flags->request.dataset_options.allow_missing_tail,
+                "End the sequence at the first missing listed image when all later ones are "
+                "missing too (a cut-down copy of a longer sequence)");
   sub->callback([flags, action] {
     *action = [flags] {
       system::SystemOptions options;
