@@ -27,6 +27,7 @@ RunOutputWriter::~RunOutputWriter() {
 void RunOutputWriter::OnFrame(const FrameResult& r) {
   if (!r.tracked()) {
     lost_frames_.push_back(r.index);
+    ++loss_reasons_[r.loss_reason.empty() ? "unknown" : r.loss_reason];
     return;
   }
   const auto& q = r.T_w_c.so3().quaternion();
@@ -60,6 +61,7 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
   j["trajectory_lines"] = written_;
   j["pointcloud_points"] = points;
   j["lost_frame_indices"] = lost_frames_;
+  j["loss_reasons"] = loss_reasons_;
   j["timing_s"] = {{"rectify", s.times.rectify_s},
                    {"track", s.times.track_s},
                    {"depth", s.times.depth_s},

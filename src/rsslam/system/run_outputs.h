@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdio>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -38,6 +39,7 @@ class RunOutputWriter : public Observer {
   std::string dir_;
   std::FILE* trajectory_ = nullptr;
   std::vector<int64_t> lost_frames_;
+  std::map<std::string, int64_t> loss_reasons_;  // why frames were lost, with counts
   int64_t written_ = 0;
 };
 
