@@ -53,6 +53,7 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
   j["relocalised"] = s.relocalised;
   j["recovery_guesses"] = s.recovery_guesses;
   j["rejected_frames"] = s.rejected_frames;
+  j["reinitialisations"] = s.reinitialisations;
   j["keyframes"] = s.keyframes;
   j["depth_updates"] = s.depth_updates;
   j["depth_skipped_no_baseline"] = s.depth_skipped;

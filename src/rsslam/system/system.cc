@@ -302,6 +302,19 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   r.good_fraction = tracking.good_fraction;
   r.final_cost = tracking.final_cost;
   r.keyframe_id = slot.id;
+  if (lost && bootstrap && keyframes_.size() == 1) {
+    // The random initial depth has not converged and tracking diverged: start again from this
+    // frame (a new random map at the last written pose) instead of staying lost for good.
+    keyframes_.clear();
+    edges_.clear();
+    stats_.keyframes = 0;
+    ++stats_.reinitialisations;
+    last_image_ = image;
+    r = Initialise(index, t_s, image);
+    last_T_w_c_ = r.T_w_c;
+    Notify(r);
+    return r;
+  }
   if (lost) {
     ++stats_.lost;
     ++consecutive_lost_;

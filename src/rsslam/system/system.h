@@ -41,6 +41,7 @@ struct SystemStats {
   int64_t depth_skipped = 0;   // frames that gave too little baseline for stereo
   int64_t graph_edges = 0;
   int64_t rejected_frames = 0;  // frames of the wrong size (counted, not processed)
+  int64_t reinitialisations = 0;  // restarts after tracking diverged during the bootstrap
   StageTimes times;
 };
 
