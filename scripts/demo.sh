@@ -43,8 +43,9 @@ echo "== RS / rectify (eq. 3.5)"
 "$rsslam" run --dataset "$seq/rs" --out "$out/rs-rectify" --seed 0 --rolling-shutter rectify
 
 echo "== comparison against ground truth (Sim(3) alignment)"
+# Copies named after the setup, so the table and the plot say which run is which.
+for d in gs-off rs-off rs-rectify-rotation rs-rectify; do cp "$out/$d/trajectory.txt" "$out/$d.txt"; done
 "$rsslam" eval --gt "$seq/gs/groundtruth.txt" \
-  --est "$out/gs-off/trajectory.txt" "$out/rs-off/trajectory.txt" \
-        "$out/rs-rectify-rotation/trajectory.txt" "$out/rs-rectify/trajectory.txt" \
+  --est "$out/gs-off.txt" "$out/rs-off.txt" "$out/rs-rectify-rotation.txt" "$out/rs-rectify.txt" \
   --align sim3 --json "$out/comparison.json" --plot "$out/comparison.svg"
 echo "table: $out/comparison.json   plot: $out/comparison.svg"
