@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/sim/sim.h"
@@ -17,10 +18,9 @@ struct Rms {
 
 // Photometric RMS of raw RS and rectified RS against GS, over pixels that are valid after
 // rectification, hit geometry in the GS frame and lie away from the border.
-Rms CompareToGlobalShutter(const sim::ContinuousTrajectory& traj, double t_f, double readout,
+Rms CompareToGlobalShutter(const std::function<SE3(double)>& T_w_c, double t_f, double readout,
                            RectifyModel model, const sim::Renderer& renderer) {
   const PinholeCamera& cam = renderer.camera();
-  const auto T_w_c = [&](double t) { return traj.T_w_c(t); };
   const sim::RenderedFrame gs = renderer.RenderGlobalShutter(T_w_c(t_f));
   const ImageF rs = renderer.RenderRollingShutter(T_w_c, t_f, readout);
   // The true motion during the frame, as two anchors at the first and last row times.
@@ -76,8 +76,8 @@ TEST(RectifySim, TrueMotionBringsRollingShutterSeventyPercentCloserToGlobalShutt
   const sim::ContinuousTrajectory traj = sim::MakeTrajectory(mo, renderer.scene());
   int frames = 0;
   for (double t_f : {1.0, 2.3, 3.7, 5.2}) {
-    const Rms r = CompareToGlobalShutter(traj, t_f, 0.03, RectifyModel::kRotationTranslation,
-                                         renderer);
+    const Rms r = CompareToGlobalShutter([&](double t) { return traj.T_w_c(t); }, t_f, 0.03,
+                                         RectifyModel::kRotationTranslation, renderer);
     std::printf("t=%.1f  RMS raw %.2f  rectified %.2f grey levels\n", t_f, r.raw, r.rectified);
     if (r.raw < 2.0) continue;  // hardly any motion at this instant: nothing to show
     ++frames;
@@ -94,36 +94,11 @@ TEST(RectifySim, RotationModelOnPureRotationLeavesOnlyTheResamplingError) {
   const sim::ContinuousTrajectory moving = sim::MakeTrajectory(mo, renderer.scene());
   // Same orientations, camera centre frozen: a pure rotation.
   const Vec3 centre = moving.T_w_c(1.0).translation();
-  struct PureRotation {
-    const sim::ContinuousTrajectory* base;
-    Vec3 c;
-  };
-  const PureRotation pr{&moving, centre};
   int frames = 0;
   for (double t_f : {1.0, 2.0, 3.0, 4.0}) {
-    const auto T_w_c = [&](double t) { return SE3(pr.base->T_w_c(t).so3(), pr.c); };
-    const PinholeCamera& cam = renderer.camera();
-    const sim::RenderedFrame gs = renderer.RenderGlobalShutter(T_w_c(t_f));
-    const ImageF rs = renderer.RenderRollingShutter(T_w_c, t_f, 0.03);
-    const IntraFrameMotion motion(t_f, T_w_c(t_f), t_f + 0.03, T_w_c(t_f + 0.03));
-    RollingShutterTiming timing;
-    timing.readout_s = 0.03;
-    RectifierOptions options;
-    options.model = RectifyModel::kRotation;
-    const RowWarp warp(cam, timing, motion, t_f, options);
-    ImageF rect;
-    std::vector<uint8_t> valid;
-    RectifyImage(rs, warp, &rect, &valid);
-    double sr = 0, sc = 0;
-    long n = 0;
-    for (int y = 8; y < cam.height - 8; ++y)
-      for (int x = 8; x < cam.width - 8; ++x) {
-        if (!valid[static_cast<size_t>(y) * cam.width + x] || !(gs.depth(x, y) > 0)) continue;
-        sr += std::pow(rs(x, y) - gs.image(x, y), 2);
-        sc += std::pow(rect(x, y) - gs.image(x, y), 2);
-        ++n;
-      }
-    const double raw = std::sqrt(sr / n), rectified = std::sqrt(sc / n);
+    const auto T_w_c = [&](double t) { return SE3(moving.T_w_c(t).so3(), centre); };
+    const Rms r = CompareToGlobalShutter(T_w_c, t_f, 0.03, RectifyModel::kRotation, renderer);
+    const double raw = r.raw, rectified = r.rectified;
     std::printf("t=%.1f  RMS raw %.2f  rectified %.2f grey levels\n", t_f, raw, rectified);
     if (raw < 2.0) continue;
     ++frames;
