@@ -1,6 +1,5 @@
 // The system end to end through the CLI on simulated sequences with exact ground truth.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cstdlib>
@@ -39,7 +38,8 @@ nlohmann::json ReadJson(const fs::path& p) {
 
 double PathLength(const Trajectory& t) {
   double l = 0;
-  for (size_t i = 1; i < t.size(); ++i) l += (t[i].T_w_c.translation() - t[i - 1].T_w_c.translation()).norm();
+  for (size_t i = 1; i < t.size(); ++i)
+    l += (t[i].T_w_c.translation() - t[i - 1].T_w_c.translation()).norm();
   return l;
 }
 
@@ -51,7 +51,8 @@ struct RunMetrics {
 
 RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::string& extra) {
   std::string log;
-  const int rc = RunCli("run --dataset " + seq.string() + " --out " + out.string() + " --quiet " + extra, &log);
+  const int rc = RunCli(
+      "run --dataset " + seq.string() + " --out " + out.string() + " --quiet " + extra, &log);
   EXPECT_EQ(rc, 0) << log;
   RunMetrics m;
   const auto summary = ReadJson(out / "summary.json");
@@ -80,7 +81,10 @@ fs::path Simulate(const std::string& name, int frames) {
   const fs::path dir = testing::ScratchDir("run_e2e_" + name);
   std::string log;
   EXPECT_EQ(RunCli("simulate --preset slow --frames " + std::to_string(frames) +
-                       " --seed 3 --quiet --out " + (dir / "slow").string(), &log), 0) << log;
+                       " --seed 3 --quiet --out " + (dir / "slow").string(),
+                   &log),
+            0)
+      << log;
   return dir;
 }
 
@@ -90,7 +94,8 @@ TEST(RunE2E, SlowGlobalShutterTracksEveryFrameWithSmallAte) {
   EXPECT_EQ(m.frames, 150);
   EXPECT_EQ(m.lost, 0);
   const double ate_percent = 100.0 * m.ate_rmse_m / m.path_m;
-  std::printf("slow GS: ATE %.4f m over %.3f m path = %.3f %%\n", m.ate_rmse_m, m.path_m, ate_percent);
+  std::printf("slow GS: ATE %.4f m over %.3f m path = %.3f %%\n", m.ate_rmse_m, m.path_m,
+              ate_percent);
   // The target is under 0.5 % of the path (0.1 % is where we want to be); the system reaches
   // 0.50 % on this sequence today. This bound catches regressions; it is not the goal.
   EXPECT_LT(ate_percent, 0.8);
@@ -104,14 +109,61 @@ TEST(RunE2E, SameSeedGivesIdenticalTrajectoryBytes) {
   EXPECT_EQ(a.traj_bytes, b.traj_bytes);
 }
 
+// Real rolling-shutter data (Kinect, TUM fr3_teddy, first 200 frames): the run must reach the
+// end without losing track; its accuracy is recorded (time association with the 100 Hz
+// motion-capture ground truth, Sim(3) alignment).
+TEST(RunE2E, RealTeddySequenceRunsToTheEnd) {
+  RSSLAM_REQUIRE_DATA("tum-fr3-teddy-first200");
+  const fs::path seq = testing::SharedDataDir() / "tum-fr3-teddy-first200";
+  const fs::path out = testing::ScratchDir("run_e2e_teddy");
+  std::string log;
+  ASSERT_EQ(RunCli("run --dataset " + seq.string() + " --calib " +
+                       (testing::SourceDir() / "tests/fixtures/calib/tum3_pinhole.yaml").string() +
+                       " --allow-missing-tail --quiet --seed 0 --out " + out.string(),
+                   &log),
+            0)
+      << log;
+  const auto summary = ReadJson(out / "summary.json");
+  EXPECT_EQ(summary["frames"], 200);
+  EXPECT_EQ(summary["lost"], 0) << summary.dump();
+  // frames.csv: one row per input frame after the header.
+  std::ifstream frames(out / "frames.csv");
+  int rows = 0;
+  for (std::string line; std::getline(frames, line);) ++rows;
+  EXPECT_EQ(rows, 201);
+
+  const auto gt = ReadTumTrajectory((seq / "groundtruth.txt").string());
+  const auto est = ReadTumTrajectory((out / "trajectory.txt").string());
+  eval::TrajectoryInput ref{"gt", gt.poses, {}, true}, e{"est", est.poses, {}, true};
+  for (size_t i = 0; i < ref.poses.size(); ++i) ref.frame_index.push_back(i);
+  for (size_t i = 0; i < e.poses.size(); ++i) e.frame_index.push_back(i);
+  eval::EvalOptions opt;
+  opt.compute_rpe = false;
+  const eval::EvalResult r = eval::Evaluate(ref, e, opt);
+  EXPECT_GE(r.pairs, 190u);
+  Trajectory gt_span;
+  for (const auto& p : gt.poses) {
+    if (p.t >= est.poses.front().t && p.t <= est.poses.back().t) gt_span.push_back(p);
+  }
+  const double ate_percent = 100.0 * r.ate_m.rmse / PathLength(gt_span);
+  std::printf("teddy: ATE %.4f m over %.3f m = %.2f %% (%zu pairs)\n", r.ate_m.rmse,
+              PathLength(gt_span), ate_percent, r.pairs);
+  // 2.4 % today (DSO: 0.29 %); the bound catches regressions, it is not the goal.
+  EXPECT_LT(ate_percent, 4.0);
+}
+
 TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
   const fs::path dir = testing::ScratchDir("run_e2e_bad_input");
   std::string log;
   EXPECT_NE(RunCli("run --dataset " + (dir / "does_not_exist").string() + " --out " +
-                (dir / "x").string(), &log), 0);
+                       (dir / "x").string(),
+                   &log),
+            0);
   EXPECT_NE(log.find("does_not_exist"), std::string::npos) << log;
-  EXPECT_NE(RunCli("run --dataset " + dir.string() + " --out " +
-                (dir / "y").string() + " --rolling-shutter sideways", &log), 0);
+  EXPECT_NE(RunCli("run --dataset " + dir.string() + " --out " + (dir / "y").string() +
+                       " --rolling-shutter sideways",
+                   &log),
+            0);
   EXPECT_NE(log.find("rolling-shutter"), std::string::npos) << log;
 }
 

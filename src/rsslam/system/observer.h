@@ -15,15 +15,15 @@ enum class FrameState { kTracked, kLost, kRelocalised, kInitialised };
 const char* ToString(FrameState state);
 
 struct FrameResult {
-  int64_t index = 0;       // input frame index
-  double t_s = 0.0;        // first-row time
+  int64_t index = 0;  // input frame index
+  double t_s = 0.0;   // first-row time
   FrameState state = FrameState::kLost;
-  SE3 T_w_c;               // meaningful unless state == kLost
-  int keyframe_id = -1;    // keyframe tracked against
+  SE3 T_w_c;                  // meaningful unless state == kLost
+  int keyframe_id = -1;       // keyframe tracked against
   bool new_keyframe = false;  // this frame became a keyframe
   double good_fraction = 0.0;
   double final_cost = 0.0;
-  std::string loss_reason;    // why it was lost (empty otherwise)
+  std::string loss_reason;  // why it was lost (empty otherwise)
   bool tracked() const { return state != FrameState::kLost; }
 };
 

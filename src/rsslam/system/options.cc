@@ -1,16 +1,18 @@
 #include "rsslam/system/options.h"
 
 #include "rsslam/system/observer.h"
-
 #include "rsslam/util/error.h"
 
 namespace rsslam::system {
 
 const char* ToString(RollingShutterMode mode) {
   switch (mode) {
-    case RollingShutterMode::kOff: return "off";
-    case RollingShutterMode::kRectifyRotation: return "rectify-rotation";
-    case RollingShutterMode::kRectify: return "rectify";
+    case RollingShutterMode::kOff:
+      return "off";
+    case RollingShutterMode::kRectifyRotation:
+      return "rectify-rotation";
+    case RollingShutterMode::kRectify:
+      return "rectify";
   }
   return "?";
 }
@@ -19,8 +21,8 @@ RollingShutterMode ParseRollingShutterMode(const std::string& s) {
   if (s == "off") return RollingShutterMode::kOff;
   if (s == "rectify-rotation") return RollingShutterMode::kRectifyRotation;
   if (s == "rectify") return RollingShutterMode::kRectify;
-  throw InputError("", 0,
-                   "--rolling-shutter: expected off, rectify-rotation or rectify, found '" + s + "'");
+  throw InputError(
+      "", 0, "--rolling-shutter: expected off, rectify-rotation or rectify, found '" + s + "'");
 }
 
 const char* ToString(RsMotionSource source) {
@@ -33,8 +35,6 @@ RsMotionSource ParseRsMotionSource(const std::string& s) {
   throw InputError("", 0, "--rs-motion: expected keyframe or velocity, found '" + s + "'");
 }
 
-
-
 void RollingShutterOptions::Check() const {
   if (extra_iterations < 0 || extra_iterations > 10)
     throw InputError("", 0, "rolling shutter: extra iterations must be in [0, 10]");
@@ -43,6 +43,12 @@ void RollingShutterOptions::Check() const {
 
 void RelocalisationOptions::Check() const {
   if (max_candidates < 1) throw InputError("", 0, "relocalisation: max_candidates must be >= 1");
+}
+
+void LossOptions::Check() const {
+  if (!(max_cost_over_median >= 1))
+    throw InputError("", 0, "loss.max_cost_over_median must be >= 1");
+  if (cost_history_frames < 1) throw InputError("", 0, "loss.cost_history_frames must be >= 1");
 }
 
 void SystemOptions::Check() const {
@@ -59,6 +65,7 @@ void SystemOptions::Check() const {
   pose_graph.Check();
   rolling_shutter.Check();
   relocalisation.Check();
+  loss.Check();
   if (tracking.coarsest_level >= reference.num_levels)
     throw InputError("", 0, "tracking: coarsest level must be below the number of pyramid levels");
   if ((camera.width >> (reference.num_levels - 1)) < 8 ||
@@ -68,10 +75,14 @@ void SystemOptions::Check() const {
 
 const char* ToString(FrameState state) {
   switch (state) {
-    case FrameState::kTracked: return "tracked";
-    case FrameState::kLost: return "lost";
-    case FrameState::kRelocalised: return "relocalised";
-    case FrameState::kInitialised: return "initialised";
+    case FrameState::kTracked:
+      return "tracked";
+    case FrameState::kLost:
+      return "lost";
+    case FrameState::kRelocalised:
+      return "relocalised";
+    case FrameState::kInitialised:
+      return "initialised";
   }
   return "?";
 }

@@ -17,9 +17,9 @@
 namespace rsslam::system {
 
 enum class RollingShutterMode {
-  kOff,               // treat every frame as global shutter (plain LSD-SLAM)
-  kRectifyRotation,   // rectify rows with the rotation-only model (eq. 3.2)
-  kRectify,           // rectify rows with rotation + plane-induced translation (eq. 3.5)
+  kOff,              // treat every frame as global shutter (plain LSD-SLAM)
+  kRectifyRotation,  // rectify rows with the rotation-only model (eq. 3.2)
+  kRectify,          // rectify rows with rotation + plane-induced translation (eq. 3.5)
 };
 const char* ToString(RollingShutterMode mode);
 RollingShutterMode ParseRollingShutterMode(const std::string& s);  // InputError if unknown
@@ -42,14 +42,26 @@ struct RollingShutterOptions {
 };
 
 struct RelocalisationOptions {
-  int max_candidates = 5;   // keyframes tried per lost frame, nearest to the last good pose first
+  int max_candidates = 5;  // keyframes tried per lost frame, nearest to the last good pose first
+  void Check() const;
+};
+
+// When a tracked frame counts as lost beyond the tracker's own criteria. Real cameras (noise,
+// blur, compression, unmodelled rolling shutter) converge to mean costs of 3–6 where synthetic
+// frames sit near 1, so one absolute cost limit is either too strict for the first or too loose
+// for the second: the limit is the tracker's max_final_cost or this factor times the median cost
+// of the last good frames, whichever is larger. A wrong minimum costs several times more than
+// its neighbours.
+struct LossOptions {
+  double max_cost_over_median = 2.0;  // lost above this × the median of recent final costs
+  int cost_history_frames = 15;       // recent tracked frames whose costs form the median
   void Check() const;
 };
 
 struct SystemOptions {
-  PinholeCamera camera;           // pinhole camera of the (undistorted) input images
-  RollingShutterTiming timing;    // from the calibration (t_r = 0: global shutter)
-  uint64_t seed = 0;              // random initial depth of the first keyframe (LSD-SLAM)
+  PinholeCamera camera;         // pinhole camera of the (undistorted) input images
+  RollingShutterTiming timing;  // from the calibration (t_r = 0: global shutter)
+  uint64_t seed = 0;            // random initial depth of the first keyframe (LSD-SLAM)
   TrackingReference::Options reference;
   SE3Tracker::Options tracking;
   RecoveryOptions recovery;
@@ -58,6 +70,7 @@ struct SystemOptions {
   optim::PoseGraphOptions pose_graph;
   RollingShutterOptions rolling_shutter;
   RelocalisationOptions relocalisation;
+  LossOptions loss;
   // Frames after (re)initialisation during which low tracking quality is not reported as loss:
   // the random initial depth has to converge first (LSD-SLAM's bootstrap).
   int bootstrap_frames = 20;

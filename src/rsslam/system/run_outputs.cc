@@ -16,15 +16,27 @@ RunOutputWriter::RunOutputWriter(const std::string& out_dir) : dir_(out_dir) {
   if (!trajectory_) {
     throw InputError(out_dir, 0, "cannot write the output folder (create it or check permissions)");
   }
-  std::fprintf(trajectory_, "# rsslam trajectory: timestamp tx ty tz qx qy qz qw (camera-to-world)\n");
+  std::fprintf(trajectory_,
+               "# rsslam trajectory: timestamp tx ty tz qx qy qz qw (camera-to-world)\n");
   std::fflush(trajectory_);
+  const std::string frames_path = (std::filesystem::path(out_dir) / "frames.csv").string();
+  frames_ = std::fopen(frames_path.c_str(), "w");
+  if (!frames_) throw InputError(frames_path, 0, "cannot write the output folder");
+  std::fprintf(frames_,
+               "index,t_s,state,keyframe_id,new_keyframe,good_fraction,final_cost,loss_reason\n");
+  std::fflush(frames_);
 }
 
 RunOutputWriter::~RunOutputWriter() {
   if (trajectory_) std::fclose(trajectory_);
+  if (frames_) std::fclose(frames_);
 }
 
 void RunOutputWriter::OnFrame(const FrameResult& r) {
+  std::fprintf(frames_, "%lld,%.9f,%s,%d,%d,%.4f,%.4f,%s\n", static_cast<long long>(r.index), r.t_s,
+               ToString(r.state), r.keyframe_id, r.new_keyframe ? 1 : 0, r.good_fraction,
+               r.final_cost, r.loss_reason.c_str());
+  std::fflush(frames_);
   if (!r.tracked()) {
     lost_frames_.push_back(r.index);
     ++loss_reasons_[r.loss_reason.empty() ? "unknown" : r.loss_reason];
@@ -42,8 +54,8 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
   const std::filesystem::path dir(dir_);
   WriteTumTrajectory((dir / "keyframes.txt").string(), system.KeyframeTrajectory());
   const auto cloud = system.PointCloud();
-  const int64_t points = WritePly((dir / "pointcloud.ply").string(), cloud,
-                                  PlyFormat::kBinaryLittleEndian);
+  const int64_t points =
+      WritePly((dir / "pointcloud.ply").string(), cloud, PlyFormat::kBinaryLittleEndian);
   const SystemStats& s = system.stats();
   nlohmann::json j;
   j["version"] = "0.1.0";
@@ -118,6 +130,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                     {"threshold", o.keyframes.threshold}};
   j["bootstrap_frames"] = o.bootstrap_frames;
   j["relocalisation_candidates"] = o.relocalisation.max_candidates;
+  j["loss"] = {{"max_cost_over_median", o.loss.max_cost_over_median},
+               {"cost_history_frames", o.loss.cost_history_frames}};
   j["pose_graph"] = {{"max_iterations", o.pose_graph.max_iterations},
                      {"huber_delta", o.pose_graph.huber_delta}};
   return j;

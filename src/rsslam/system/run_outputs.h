@@ -1,6 +1,8 @@
 // The files of a run (DESIGN.md §6), written so that no finished work is lost:
 //   trajectory.txt  TUM, every tracked frame, real timestamps, one line flushed per frame as it
 //                   is computed (a crash or Ctrl-C leaves every finished frame on disk);
+//   frames.csv      one row per input frame: index, time, state, keyframe, tracking quality,
+//                   why it was lost — flushed per frame like the trajectory;
 //   keyframes.txt   TUM, keyframe poses after the final optimisation;
 //   pointcloud.ply  binary PLY of the keyframes' semi-dense points (x y z, grey as r g b and
 //                   intensity), readable by Open3D, PCL, MeshLab and CloudCompare;
@@ -38,6 +40,7 @@ class RunOutputWriter : public Observer {
  private:
   std::string dir_;
   std::FILE* trajectory_ = nullptr;
+  std::FILE* frames_ = nullptr;
   std::vector<int64_t> lost_frames_;
   std::map<std::string, int64_t> loss_reasons_;  // why frames were lost, with counts
   int64_t written_ = 0;

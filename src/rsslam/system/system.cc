@@ -73,6 +73,7 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image) {
   last_T_kf_f_ = SE3();
   last_t_s_ = t_s;
   frames_since_init_ = 0;
+  recent_costs_.clear();
   affine_ = AffineBrightness{};
 
   FrameResult r;
@@ -105,8 +106,9 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
           ? rs::IntraFrameMotion::FromVelocity(last_t_s_, last_T_kf_f_, t_s, T_kf_f)
           : rs::IntraFrameMotion::FromKeyframe(slot.t_s, t_s, T_kf_f);
   rs::RectifierOptions ro = rso.rectifier;
-  ro.model = rso.mode == RollingShutterMode::kRectifyRotation ? rs::RectifyModel::kRotation
-                                                              : rs::RectifyModel::kRotationTranslation;
+  ro.model = rso.mode == RollingShutterMode::kRectifyRotation
+                 ? rs::RectifyModel::kRotation
+                 : rs::RectifyModel::kRotationTranslation;
   // The translation model's plane at the keyframe's mean depth (1 after normalisation).
   const float mean_idepth = depth::MeanIdepth(slot.kf.depth);
   ro.plane_depth = ro.plane_depth / std::max(1e-3f, mean_idepth);
@@ -114,6 +116,22 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   ImageF out;
   rs::RectifyImage(raw, warp, &out);
   return out;
+}
+
+double System::CostLimit() const {
+  double limit = options_.tracking.max_final_cost;
+  if (recent_costs_.empty()) return limit;
+  std::vector<double> sorted(recent_costs_.begin(), recent_costs_.end());
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  return std::max(limit, options_.loss.max_cost_over_median * sorted[sorted.size() / 2]);
+}
+
+void System::RememberCost(double final_cost) {
+  if (!std::isfinite(final_cost)) return;
+  recent_costs_.push_back(final_cost);
+  while (static_cast<int>(recent_costs_.size()) > options_.loss.cost_history_frames) {
+    recent_costs_.pop_front();
+  }
 }
 
 void System::AcceptPose(double t_s, const SE3& T_kf_f) {
@@ -134,8 +152,8 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   auto slot = std::make_unique<KeyframeSlot>();
   slot->id = static_cast<int>(keyframes_.size());
   slot->t_s = t_s;
-  slot->kf.frame = Frame::Build(slot->id, t_s, image, options_.camera,
-                                options_.reference.num_levels);
+  slot->kf.frame =
+      Frame::Build(slot->id, t_s, image, options_.camera, options_.reference.num_levels);
   const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), options_.depth, &slot->kf);
   slot->kf.S_w_kf = depth::ApplyIdepthScale(old.kf.S_w_kf * Sim3(T_kf_f), s);
 
@@ -186,15 +204,21 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
   }
   std::sort(order.begin(), order.end());
   const int n = std::min<int>(order.size(), options_.relocalisation.max_candidates);
-  const TrackingFrame frame = TrackingFrame::Build(image, options_.camera,
-                                                   options_.reference.num_levels,
-                                                   options_.tracking.finest_level);
+  tracker_.SetMaxFinalCost(CostLimit());
+  const TrackingFrame frame = TrackingFrame::Build(
+      image, options_.camera, options_.reference.num_levels, options_.tracking.finest_level);
   for (int c = 0; c < n; ++c) {
     const int i = order[c].second;
     KeyframeSlot& slot = *keyframes_[i];
     const Sim3 S_kf_f = slot.kf.S_w_kf.Inverse() * Sim3(last_T_w_c_);
-    const SE3 guess(S_kf_f.so3(), S_kf_f.translation());
-    const RecoveryOutcome out = TrackWithRecovery(tracker_, Reference(slot), frame, guess, guess,
+    SE3 guess(S_kf_f.so3(), S_kf_f.translation());
+    SE3 previous = guess;
+    if (i == current_ && have_last_) {
+      // The keyframe lost against: the motion model still knows where the camera was heading.
+      guess = PredictPose(t_s);
+      previous = last_T_kf_f_;
+    }
+    const RecoveryOutcome out = TrackWithRecovery(tracker_, Reference(slot), frame, guess, previous,
                                                   AffineBrightness{}, options_.recovery);
     if (out.result.lost) continue;
     current_ = i;
@@ -264,17 +288,17 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   }
 
   const SE3 T_kf_pred = PredictPose(t_s);
+  tracker_.SetMaxFinalCost(CostLimit());
   Stopwatch watch;
   ImageF processed = rectify ? Rectify(image, t_s, T_kf_pred) : image;
   stats_.times.rectify_s += watch.ElapsedSeconds();
 
   watch.Restart();
   const TrackingReference& reference = Reference(slot);
-  TrackingFrame tframe = TrackingFrame::Build(processed, options_.camera,
-                                              options_.reference.num_levels,
-                                              options_.tracking.finest_level);
-  RecoveryOutcome outcome = TrackWithRecovery(tracker_, reference, tframe, T_kf_pred,
-                                              last_T_kf_f_, affine_, options_.recovery);
+  TrackingFrame tframe = TrackingFrame::Build(
+      processed, options_.camera, options_.reference.num_levels, options_.tracking.finest_level);
+  RecoveryOutcome outcome = TrackWithRecovery(tracker_, reference, tframe, T_kf_pred, last_T_kf_f_,
+                                              affine_, options_.recovery);
   if (outcome.guess_index != 0) ++stats_.recovery_guesses;
   SE3TrackingResult tracking = outcome.result;
   stats_.times.track_s += watch.ElapsedSeconds();
@@ -325,6 +349,7 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   }
 
   const SE3 T_kf_f = tracking.T_kf_f;
+  RememberCost(tracking.final_cost);
   if (options_.tracking.estimate_affine) affine_ = tracking.affine;
   AcceptPose(t_s, T_kf_f);
   r.state = FrameState::kTracked;

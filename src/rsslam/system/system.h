@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <vector>
 
@@ -32,15 +33,15 @@ struct StageTimes {
 
 struct SystemStats {
   int64_t frames = 0;
-  int64_t tracked = 0;         // written with a pose (includes relocalised and the first frame)
-  int64_t lost = 0;            // reported lost
-  int64_t relocalised = 0;     // frames that recovered against a keyframe after a loss
+  int64_t tracked = 0;           // written with a pose (includes relocalised and the first frame)
+  int64_t lost = 0;              // reported lost
+  int64_t relocalised = 0;       // frames that recovered against a keyframe after a loss
   int64_t recovery_guesses = 0;  // frames that needed an alternative initial guess
   int64_t keyframes = 0;
   int64_t depth_updates = 0;
-  int64_t depth_skipped = 0;   // frames that gave too little baseline for stereo
+  int64_t depth_skipped = 0;  // frames that gave too little baseline for stereo
   int64_t graph_edges = 0;
-  int64_t rejected_frames = 0;  // frames of the wrong size (counted, not processed)
+  int64_t rejected_frames = 0;    // frames of the wrong size (counted, not processed)
   int64_t reinitialisations = 0;  // restarts after tracking diverged during the bootstrap
   StageTimes times;
 };
@@ -87,6 +88,9 @@ class System {
                     const SE3TrackingResult& tracking);
   void AcceptPose(double t_s, const SE3& T_kf_f);
   SE3 WorldPose(const KeyframeSlot& slot, const SE3& T_kf_f) const;
+  // The tracker's cost limit for the next frame (LossOptions), from recent_costs_.
+  double CostLimit() const;
+  void RememberCost(double final_cost);
   void Notify(const FrameResult& r);
 
   SystemOptions options_;
@@ -101,10 +105,11 @@ class System {
   bool have_last_ = false, have_prev_ = false;
   SE3 last_T_kf_f_, prev_T_kf_f_;
   double last_t_s_ = 0, prev_t_s_ = 0;
-  SE3 last_T_w_c_;          // last pose written (for relocalisation)
+  SE3 last_T_w_c_;  // last pose written (for relocalisation)
   AffineBrightness affine_;
   int frames_since_init_ = 0;
   int consecutive_lost_ = 0;
+  std::deque<double> recent_costs_;  // final costs of the last good frames (LossOptions)
   double last_fed_t_s_ = -1e300;
   ImageF last_image_;
 };

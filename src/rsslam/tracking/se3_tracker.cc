@@ -1,11 +1,10 @@
 #include "rsslam/tracking/se3_tracker.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
-
-#include <Eigen/Cholesky>
 
 #include "rsslam/util/error.h"
 #include "rsslam/util/timer.h"
@@ -14,12 +13,18 @@ namespace rsslam {
 
 const char* ToString(TrackingLoss loss) {
   switch (loss) {
-    case TrackingLoss::kNone: return "none";
-    case TrackingLoss::kDiverged: return "diverged";
-    case TrackingLoss::kTooFewGood: return "too few good residuals";
-    case TrackingLoss::kLowGoodFraction: return "good fraction too small";
-    case TrackingLoss::kHighCost: return "final cost too high";
-    case TrackingLoss::kBadBrightness: return "brightness gain out of range";
+    case TrackingLoss::kNone:
+      return "none";
+    case TrackingLoss::kDiverged:
+      return "diverged";
+    case TrackingLoss::kTooFewGood:
+      return "too few good residuals";
+    case TrackingLoss::kLowGoodFraction:
+      return "good fraction too small";
+    case TrackingLoss::kHighCost:
+      return "final cost too high";
+    case TrackingLoss::kBadBrightness:
+      return "brightness gain out of range";
   }
   return "?";
 }
@@ -34,8 +39,10 @@ void SE3Tracker::Options::Check() const {
     if (!(convergence_eps[l] > 0 && convergence_eps[l] <= 1)) fail("convergence_eps in (0, 1]");
   }
   if (!(step_size_min_sq >= 0)) fail("step_size_min_sq must be >= 0");
-  if (!(lambda_initial >= 0) || !(lambda_restart > 0)) fail("lambda_initial >= 0, lambda_restart > 0");
-  if (!(lambda_success_factor > 0 && lambda_success_factor <= 1)) fail("lambda_success_factor in (0, 1]");
+  if (!(lambda_initial >= 0) || !(lambda_restart > 0))
+    fail("lambda_initial >= 0, lambda_restart > 0");
+  if (!(lambda_success_factor > 0 && lambda_success_factor <= 1))
+    fail("lambda_success_factor in (0, 1]");
   if (!(lambda_fail_factor > 1)) fail("lambda_fail_factor must be > 1");
   if (!(two_sigma_i_sq > 0)) fail("two_sigma_i_sq must be > 0");
   if (!(var_weight >= 0)) fail("var_weight must be >= 0");
@@ -56,6 +63,11 @@ void SE3Tracker::Options::Check() const {
 SE3Tracker::SE3Tracker() : SE3Tracker(Options()) {}
 SE3Tracker::SE3Tracker(const Options& options) : options_(options) { options_.Check(); }
 
+void SE3Tracker::SetMaxFinalCost(double max_final_cost) {
+  if (!(max_final_cost > 0)) throw InputError("", 0, "max_final_cost must be > 0");
+  options_.max_final_cost = max_final_cost;
+}
+
 namespace {
 
 using V8 = Eigen::Array<float, kTrackingLanes, 1>;
@@ -75,8 +87,9 @@ struct Accumulator {
   static constexpr int kNumH = N * (N + 1) / 2;
   static constexpr int kFlushBlocks = 64;
 
-  __attribute__((noinline)) static void Run(const AccumulatorInputs& in, Eigen::Matrix<double, 8, 8>* H, Eigen::Matrix<double, 8, 1>* g,
-                  double* cost_sum) {
+  __attribute__((noinline)) static void Run(const AccumulatorInputs& in,
+                                            Eigen::Matrix<double, 8, 8>* H,
+                                            Eigen::Matrix<double, 8, 1>* g, double* cost_sum) {
     double h_d[kNumH] = {}, g_d[N] = {}, cost_d = 0;
     V8 h[kNumH], gg[N], cost;
     auto clear = [&] {
@@ -97,11 +110,11 @@ struct Accumulator {
       const V8 xn = MapV8(in.xn + i), yn = MapV8(in.yn + i), iz = MapV8(in.iz + i);
       const V8 r = MapV8(in.res + i), gx = MapV8(in.gx + i), gy = MapV8(in.gy + i);
       // ∂r/∂D (sign dropped, it is squared): G · ∂pixel/∂D, see DPixelDIdepth.
-      const V8 drdd = (gx * (in.tx - in.tz * xn) + gy * (in.ty - in.tz * yn)) * iz /
-                      MapV8(in.idepth + i);
+      const V8 drdd =
+          (gx * (in.tx - in.tz * xn) + gy * (in.ty - in.tz * yn)) * iz / MapV8(in.idepth + i);
       const V8 inv_var = (in.two_sigma_i_sq + in.var_weight * MapV8(in.var + i) * drdd.square())
-                             .inverse();                        // eq. 2.16
-      const V8 e = r.abs() * inv_var.sqrt();                    // normalised residual, eq. 2.15
+                             .inverse();      // eq. 2.16
+      const V8 e = r.abs() * inv_var.sqrt();  // normalised residual, eq. 2.15
       const auto inlier = e < k;
       const V8 w = inlier.select(V8::Ones(), k / e.max(1e-20f)) * inv_var * MapV8(in.mask + i);
       cost += MapV8(in.mask + i) * inlier.select(0.5f * e.square(), k * (e - 0.5f * k));
@@ -152,8 +165,7 @@ bool Finite(const SE3& T) {
 }  // namespace
 
 SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& ref,
-                                                 const TrackingFrameLevel& frame,
-                                                 const SE3& T_f_kf,
+                                                 const TrackingFrameLevel& frame, const SE3& T_f_kf,
                                                  const AffineBrightness& affine) {
   RSSLAM_CHECK(!frame.empty());
   const int n = ref.num_points;
@@ -191,8 +203,8 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
       Eigen::Map<V8>(yn_all_.data() + i) = yn;
       Eigen::Map<V8>(iz_all_.data() + i) = iz;
       // u, v are clamped before the conversion so every lane converts safely.
-      const V8i off = v.max(0.0f).min(v_max).cast<int>() * frame.width +
-                      u.max(0.0f).min(u_max).cast<int>();
+      const V8i off =
+          v.max(0.0f).min(v_max).cast<int>() * frame.width + u.max(0.0f).min(u_max).cast<int>();
       Eigen::Map<V8i>(offset_all_.data() + i) = inside.select(off, V8i::Constant(-1));
     }
   }
@@ -224,9 +236,9 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
     using A4 = Eigen::Array4f;
     const float* p0 = igg + 4 * static_cast<size_t>(off);
     const float* p1 = p0 + row4;
-    const A4 s = (1.0f - wy) * ((1.0f - wx) * Eigen::Map<const A4>(p0) +
-                                wx * Eigen::Map<const A4>(p0 + 4)) +
-                 wy * ((1.0f - wx) * Eigen::Map<const A4>(p1) + wx * Eigen::Map<const A4>(p1 + 4));
+    const A4 s =
+        (1.0f - wy) * ((1.0f - wx) * Eigen::Map<const A4>(p0) + wx * Eigen::Map<const A4>(p0 + 4)) +
+        wy * ((1.0f - wx) * Eigen::Map<const A4>(p1) + wx * Eigen::Map<const A4>(p1 + 4));
     const float intensity = ref.intensity[i];
     const float r = a * intensity + b - s[0];  // eq. 2.17
     good += (r * r < diff_c + diff_g * (s[1] * s[1] + s[2] * s[2])) ? 1 : 0;
@@ -256,11 +268,23 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
   }
 
   // Pass 2: weights and normal equations (vectorised).
-  const AccumulatorInputs in{o_xn, o_yn, o_iz, o_r, o_gx, o_gy, o_d, o_v, o_i,
-                                     mask, m_padded, t.x(), t.y(), t.z(),
-                                     static_cast<float>(options_.two_sigma_i_sq),
-                                     static_cast<float>(options_.var_weight),
-                                     static_cast<float>(options_.huber_k)};
+  const AccumulatorInputs in{o_xn,
+                             o_yn,
+                             o_iz,
+                             o_r,
+                             o_gx,
+                             o_gy,
+                             o_d,
+                             o_v,
+                             o_i,
+                             mask,
+                             m_padded,
+                             t.x(),
+                             t.y(),
+                             t.z(),
+                             static_cast<float>(options_.two_sigma_i_sq),
+                             static_cast<float>(options_.var_weight),
+                             static_cast<float>(options_.huber_k)};
   if (options_.estimate_affine) {
     Accumulator<8>::Run(in, &ne.H, &ne.g, &ne.cost_sum);
   } else {
@@ -299,8 +323,8 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
   };
   auto too_few = [&](const NormalEquations& ne, int lvl) {
     const TrackingFrameLevel& fl = frame.level(lvl);
-    const double need = std::max<double>(o.min_in_image_absolute,
-                                          o.min_in_image_per_pixel * fl.width * fl.height);
+    const double need =
+        std::max<double>(o.min_in_image_absolute, o.min_in_image_per_pixel * fl.width * fl.height);
     return ne.num_residuals < need || !std::isfinite(ne.cost_sum);
   };
 
@@ -355,8 +379,7 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
           converged = true;
           break;
         }
-        lambda = lambda == 0.0 ? o.lambda_restart
-                               : lambda * std::pow(o.lambda_fail_factor, tries);
+        lambda = lambda == 0.0 ? o.lambda_restart : lambda * std::pow(o.lambda_fail_factor, tries);
       }
     }
     st.final_cost = last_cost;

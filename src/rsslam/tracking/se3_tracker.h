@@ -10,11 +10,10 @@
 // A tracker owns scratch buffers: use one per thread.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "rsslam/geometry/se3.h"
 #include "rsslam/tracking/aligned.h"
@@ -42,23 +41,23 @@ const char* ToString(TrackingLoss loss);
 
 struct SE3TrackingLevelStats {
   int level = 0;
-  int iterations = 0;        // accepted + rejected LM steps
-  int evaluations = 0;       // residual evaluations
-  int num_residuals = 0;     // points inside the frame at the final pose
-  double initial_cost = 0;   // mean Huber cost of the normalised residuals, at level start
-  double final_cost = 0;     // … at level end
-  int good = 0, bad = 0;     // at the final pose of this level
-  double time_s = 0;         // wall time spent on this level
+  int iterations = 0;       // accepted + rejected LM steps
+  int evaluations = 0;      // residual evaluations
+  int num_residuals = 0;    // points inside the frame at the final pose
+  double initial_cost = 0;  // mean Huber cost of the normalised residuals, at level start
+  double final_cost = 0;    // … at level end
+  int good = 0, bad = 0;    // at the final pose of this level
+  double time_s = 0;        // wall time spent on this level
 };
 
 struct SE3TrackingResult {
-  SE3 T_kf_f;                   // pose of the frame in the keyframe (frame → keyframe points)
-  AffineBrightness affine;      // estimated (or the guess, when not estimated)
+  SE3 T_kf_f;               // pose of the frame in the keyframe (frame → keyframe points)
+  AffineBrightness affine;  // estimated (or the guess, when not estimated)
   std::vector<SE3TrackingLevelStats> levels;  // coarse to fine
-  int good = 0, bad = 0;        // finest level, final pose (LSD-SLAM's lastGoodCount/BadCount)
-  double good_fraction = 0;     // good / (good + bad)
-  double point_usage = 0;       // (good + bad) / reference points of the finest level
-  double final_cost = 0;        // mean Huber cost at the finest level
+  int good = 0, bad = 0;     // finest level, final pose (LSD-SLAM's lastGoodCount/BadCount)
+  double good_fraction = 0;  // good / (good + bad)
+  double point_usage = 0;    // (good + bad) / reference points of the finest level
+  double final_cost = 0;     // mean Huber cost at the finest level
   // Gauss–Newton Hessian Σ w JᵀJ of the finest level at the final pose, for the left
   // perturbation of T_f_kf (6×6; the affine block is dropped).
   Mat6 hessian = Mat6::Zero();
@@ -75,17 +74,17 @@ class SE3Tracker {
     std::array<int, kMaxTrackingLevels> max_iterations = {5, 20, 50, 100, 100, 100, 100, 100};
     // Stop a level when cost_new / cost_old > this after an accepted step (LSD-SLAM's
     // convergenceEps).
-    std::array<double, kMaxTrackingLevels> convergence_eps = {
-        0.999, 0.9999, 0.99999, 0.99999, 0.99999, 0.99999, 0.99999, 0.99999};
-    double step_size_min_sq = 1e-8;   // stop when a rejected step has |δ|² below this
-    double lambda_initial = 0.0;      // LM damping at each level start (0 = Gauss–Newton)
-    double lambda_restart = 0.2;      // damping after the first rejection from λ = 0
+    std::array<double, kMaxTrackingLevels> convergence_eps = {0.999,   0.9999,  0.99999, 0.99999,
+                                                              0.99999, 0.99999, 0.99999, 0.99999};
+    double step_size_min_sq = 1e-8;      // stop when a rejected step has |δ|² below this
+    double lambda_initial = 0.0;         // LM damping at each level start (0 = Gauss–Newton)
+    double lambda_restart = 0.2;         // damping after the first rejection from λ = 0
     double lambda_success_factor = 0.5;  // λ ← λ · this after an accepted step (→ 0 below 0.2)
     double lambda_fail_factor = 2.0;     // λ ← λ · this^tries after a rejected one
     // Photometric noise, eq. 2.16: 2σ_I² = two_sigma_i_sq (LSD-SLAM: cameraPixelNoise2 = 4²).
     double two_sigma_i_sq = 16.0;
-    double var_weight = 1.0;          // weight of the depth-variance term of eq. 2.16
-    double huber_k = 1.5;             // Huber threshold on r/σ (LSD-SLAM: huber_d / 2, huber_d 3)
+    double var_weight = 1.0;  // weight of the depth-variance term of eq. 2.16
+    double huber_k = 1.5;     // Huber threshold on r/σ (LSD-SLAM: huber_d / 2, huber_d 3)
     // A residual is "good" when r² < max_diff_constant + max_diff_grad_mult |∇I|²
     // (LSD-SLAM: MAX_DIFF_CONSTANT = 40², MAX_DIFF_GRAD_MULT = 0.5²).
     double max_diff_constant = 1600.0;
@@ -100,12 +99,12 @@ class SE3Tracker {
     // Huber cost above this (|r|/σ ≈ 3.4 on average) is reported lost; converged tracks of real
     // sequences sit well below 2.
     double max_final_cost = 4.0;
-    bool estimate_affine = false;          // estimate (a, b) jointly with the pose
+    bool estimate_affine = false;  // estimate (a, b) jointly with the pose
     // With affine estimation a featureless frame is "explained" by a → 0, b = its grey value;
     // a gain outside this range is reported lost.
     double min_affine_gain = 1.0 / 3.0;
     double max_affine_gain = 3.0;
-    void Check() const;                    // throws InputError
+    void Check() const;  // throws InputError
   };
 
   SE3Tracker();
@@ -122,7 +121,7 @@ class SE3Tracker {
     int dim = 6;
     Eigen::Matrix<double, 8, 8> H = Eigen::Matrix<double, 8, 8>::Zero();
     Eigen::Matrix<double, 8, 1> g = Eigen::Matrix<double, 8, 1>::Zero();
-    double cost_sum = 0;   // Σ Huber(r/σ)
+    double cost_sum = 0;  // Σ Huber(r/σ)
     int num_residuals = 0;
     int good = 0, bad = 0;
   };
@@ -130,6 +129,9 @@ class SE3Tracker {
                            const SE3& T_f_kf, const AffineBrightness& affine);
 
   const Options& options() const { return options_; }
+  // The loss limit on the final cost adapts to a sequence's noise level (the system raises it
+  // from the costs of recent good frames); > 0, InputError otherwise.
+  void SetMaxFinalCost(double max_final_cost);
 
  private:
   Options options_;
