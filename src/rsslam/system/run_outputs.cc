@@ -52,6 +52,17 @@ void RunOutputWriter::OnFrame(const FrameResult& r) {
 
 void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& extra) {
   const std::filesystem::path dir(dir_);
+  // trajectory.txt was streamed with the keyframe poses of each moment; now every frame is
+  // re-expressed through its keyframe's optimised pose. Written beside and renamed, so an
+  // interruption here leaves the streamed file intact.
+  if (trajectory_) {
+    std::fclose(trajectory_);
+    trajectory_ = nullptr;
+  }
+  const Trajectory final_trajectory = system.FrameTrajectory();
+  const std::filesystem::path tmp = dir / "trajectory.txt.partial";
+  WriteTumTrajectory(tmp.string(), final_trajectory);
+  std::filesystem::rename(tmp, dir / "trajectory.txt");
   WriteTumTrajectory((dir / "keyframes.txt").string(), system.KeyframeTrajectory());
   const auto cloud = system.PointCloud();
   const int64_t points =

@@ -1,6 +1,8 @@
 // The files of a run (DESIGN.md §6), written so that no finished work is lost:
 //   trajectory.txt  TUM, every tracked frame, real timestamps, one line flushed per frame as it
-//                   is computed (a crash or Ctrl-C leaves every finished frame on disk);
+//                   is computed (a crash or Ctrl-C leaves every finished frame on disk); at the
+//                   end rewritten with every frame re-expressed through its keyframe's pose after
+//                   the final pose-graph optimisation;
 //   frames.csv      one row per input frame: index, time, state, keyframe, tracking quality,
 //                   why it was lost — flushed per frame like the trajectory;
 //   keyframes.txt   TUM, keyframe poses after the final optimisation;

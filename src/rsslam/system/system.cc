@@ -36,7 +36,26 @@ void System::AddObserver(Observer* observer) {
 }
 
 void System::Notify(const FrameResult& r) {
+  RecordFrame(r);
   for (Observer* o : observers_) o->OnFrame(r);
+}
+
+void System::RecordFrame(const FrameResult& r) {
+  if (!r.tracked()) return;
+  FrameRecord rec;
+  rec.t_s = r.t_s;
+  rec.keyframe = -1;
+  rec.T = r.T_w_c;
+  for (int i = 0; i < static_cast<int>(keyframes_.size()); ++i) {
+    if (keyframes_[i]->id == r.keyframe_id) {
+      rec.keyframe = i;
+      // T_kf_f = S_w_kf⁻¹ T_w_c, in the keyframe's units (its scale applied to the translation).
+      const Sim3 S_kf_f = keyframes_[i]->kf.S_w_kf.Inverse() * Sim3(r.T_w_c);
+      rec.T = SE3(S_kf_f.so3(), S_kf_f.translation());
+      break;
+    }
+  }
+  frame_records_.push_back(rec);
 }
 
 SE3 System::WorldPose(const KeyframeSlot& slot, const SE3& T_kf_f) const {
@@ -329,6 +348,13 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   if (lost && bootstrap && keyframes_.size() == 1) {
     // The random initial depth has not converged and tracking diverged: start again from this
     // frame (a new random map at the last written pose) instead of staying lost for good.
+    // Frames written so far keep their poses; the new map starts at the last written pose.
+    for (FrameRecord& rec : frame_records_) {
+      if (rec.keyframe >= 0) {
+        rec.T = WorldPose(*keyframes_[rec.keyframe], rec.T);
+        rec.keyframe = -1;
+      }
+    }
     keyframes_.clear();
     edges_.clear();
     stats_.keyframes = 0;
@@ -394,6 +420,15 @@ void System::Finish() {
     for (auto& slot : keyframes_) slot->kf.S_w_kf = poses[slot->id];
   }
   stats_.times.graph_s += watch.ElapsedSeconds();
+}
+
+Trajectory System::FrameTrajectory() const {
+  Trajectory out;
+  out.reserve(frame_records_.size());
+  for (const FrameRecord& rec : frame_records_) {
+    out.push_back({rec.t_s, rec.keyframe >= 0 ? WorldPose(*keyframes_[rec.keyframe], rec.T) : rec.T});
+  }
+  return out;
 }
 
 Trajectory System::KeyframeTrajectory() const {

@@ -68,6 +68,10 @@ class System {
 
   // Keyframe poses (camera-to-world; the Sim(3) scale dropped) at their times.
   Trajectory KeyframeTrajectory() const;
+  // Every written frame's pose, re-expressed through its keyframe's current pose: after the
+  // final pose-graph optimisation this is the corrected trajectory (the poses streamed while
+  // running used the keyframe poses of that moment).
+  Trajectory FrameTrajectory() const;
   // Semi-dense points of every keyframe in world coordinates, with their grey value; estimates
   // with a variance above `max_idepth_var` or validity below `min_validity` are left out.
   std::vector<PlyPoint> PointCloud(float max_idepth_var = 0.01f, int min_validity = 10) const;
@@ -92,12 +96,21 @@ class System {
   double CostLimit() const;
   void RememberCost(double final_cost);
   void Notify(const FrameResult& r);
+  // Remembers a written frame relative to its keyframe (for FrameTrajectory).
+  void RecordFrame(const FrameResult& r);
+
+  struct FrameRecord {
+    double t_s = 0;
+    int keyframe = -1;  // index into keyframes_, or −1: T is a fixed world pose (before a re-init)
+    SE3 T;              // T_kf_f, or T_w_c when keyframe == −1
+  };
 
   SystemOptions options_;
   SE3Tracker tracker_;
   std::vector<std::unique_ptr<KeyframeSlot>> keyframes_;
   int current_ = -1;  // index into keyframes_
   std::vector<optim::PoseGraphEdge> edges_;
+  std::vector<FrameRecord> frame_records_;
   std::vector<Observer*> observers_;
   SystemStats stats_;
 
