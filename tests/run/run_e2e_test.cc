@@ -43,6 +43,16 @@ double PathLength(const Trajectory& t) {
   return l;
 }
 
+// ATE after Sim(3) alignment, pairs associated by time (as `rsslam eval` does by default).
+eval::EvalResult AteByTime(const Trajectory& gt, const Trajectory& est) {
+  eval::TrajectoryInput ref{"gt", gt, {}, true}, e{"est", est, {}, true};
+  for (size_t i = 0; i < ref.poses.size(); ++i) ref.frame_index.push_back(i);
+  for (size_t i = 0; i < e.poses.size(); ++i) e.frame_index.push_back(i);
+  eval::EvalOptions opt;
+  opt.compute_rpe = false;
+  return eval::Evaluate(ref, e, opt);
+}
+
 struct RunMetrics {
   double ate_rmse_m = 0, path_m = 0;
   int64_t lost = 0, frames = 0;
@@ -60,12 +70,7 @@ RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::s
   m.frames = summary["frames"];
   const auto gt = ReadTumTrajectory((seq / "groundtruth.txt").string());
   const auto est = ReadTumTrajectory((out / "trajectory.txt").string());
-  eval::TrajectoryInput ref{"gt", gt.poses, {}, true}, e{"est", est.poses, {}, true};
-  for (size_t i = 0; i < ref.poses.size(); ++i) ref.frame_index.push_back(i);
-  for (size_t i = 0; i < e.poses.size(); ++i) e.frame_index.push_back(i);
-  eval::EvalOptions opt;
-  opt.compute_rpe = false;
-  const eval::EvalResult r = eval::Evaluate(ref, e, opt);
+  const eval::EvalResult r = AteByTime(gt.poses, est.poses);
   m.ate_rmse_m = r.ate_m.rmse;
   m.path_m = PathLength(gt.poses);
   std::ifstream in(out / "trajectory.txt");
@@ -134,12 +139,7 @@ TEST(RunE2E, RealTeddySequenceRunsToTheEnd) {
 
   const auto gt = ReadTumTrajectory((seq / "groundtruth.txt").string());
   const auto est = ReadTumTrajectory((out / "trajectory.txt").string());
-  eval::TrajectoryInput ref{"gt", gt.poses, {}, true}, e{"est", est.poses, {}, true};
-  for (size_t i = 0; i < ref.poses.size(); ++i) ref.frame_index.push_back(i);
-  for (size_t i = 0; i < e.poses.size(); ++i) e.frame_index.push_back(i);
-  eval::EvalOptions opt;
-  opt.compute_rpe = false;
-  const eval::EvalResult r = eval::Evaluate(ref, e, opt);
+  const eval::EvalResult r = AteByTime(gt.poses, est.poses);
   EXPECT_GE(r.pairs, 190u);
   Trajectory gt_span;
   for (const auto& p : gt.poses) {
