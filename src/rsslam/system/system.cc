@@ -314,8 +314,10 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
 
   watch.Restart();
   const TrackingReference& reference = Reference(slot);
-  TrackingFrame tframe = TrackingFrame::Build(
-      processed, options_.camera, options_.reference.num_levels, options_.tracking.finest_level);
+  // One pyramid and gradients per frame, shared by tracking and the depth update.
+  Frame frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
+                             options_.reference.num_levels);
+  TrackingFrame tframe = TrackingFrame::Build(frame, options_.tracking.finest_level);
   RecoveryOutcome outcome = TrackWithRecovery(tracker_, reference, tframe, T_kf_pred, last_T_kf_f_,
                                               affine_, options_.recovery);
   if (outcome.guess_index != 0) ++stats_.recovery_guesses;
@@ -329,8 +331,9 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
       processed = Rectify(image, t_s, tracking.T_kf_f);
       stats_.times.rectify_s += watch.ElapsedSeconds();
       watch.Restart();
-      tframe = TrackingFrame::Build(processed, options_.camera, options_.reference.num_levels,
-                                    options_.tracking.finest_level);
+      frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
+                           options_.reference.num_levels);
+      tframe = TrackingFrame::Build(frame, options_.tracking.finest_level);
       SE3TrackingResult again = tracker_.Track(reference, tframe, tracking.T_kf_f, tracking.affine);
       stats_.times.track_s += watch.ElapsedSeconds();
       if (again.lost) break;
@@ -394,8 +397,6 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
     r.keyframe_id = keyframes_[current_]->id;
   } else {
     watch.Restart();
-    const Frame frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
-                                     options_.reference.num_levels);
     const depth::UpdateStats us = depth::UpdateDepth(frame, T_f_kf, options_.depth, &slot.kf);
     if (us.skipped_no_baseline) {
       ++stats_.depth_skipped;
