@@ -23,7 +23,8 @@ struct FrameResult {
   bool new_keyframe = false;  // this frame became a keyframe
   double good_fraction = 0.0;
   double final_cost = 0.0;
-  std::string loss_reason;  // why it was lost (empty otherwise)
+  double residual_to_contrast = 0.0;  // SE3TrackingResult::residual_to_contrast
+  std::string loss_reason;            // why it was lost (empty otherwise)
   bool tracked() const { return state != FrameState::kLost; }
 };
 

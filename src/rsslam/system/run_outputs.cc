@@ -23,7 +23,8 @@ RunOutputWriter::RunOutputWriter(const std::string& out_dir) : dir_(out_dir) {
   frames_ = std::fopen(frames_path.c_str(), "w");
   if (!frames_) throw InputError(frames_path, 0, "cannot write the output folder");
   std::fprintf(frames_,
-               "index,t_s,state,keyframe_id,new_keyframe,good_fraction,final_cost,loss_reason\n");
+               "index,t_s,state,keyframe_id,new_keyframe,good_fraction,final_cost,residual_to_"
+               "contrast,loss_reason\n");
   std::fflush(frames_);
 }
 
@@ -33,9 +34,9 @@ RunOutputWriter::~RunOutputWriter() {
 }
 
 void RunOutputWriter::OnFrame(const FrameResult& r) {
-  std::fprintf(frames_, "%lld,%.9f,%s,%d,%d,%.4f,%.4f,%s\n", static_cast<long long>(r.index), r.t_s,
-               ToString(r.state), r.keyframe_id, r.new_keyframe ? 1 : 0, r.good_fraction,
-               r.final_cost, r.loss_reason.c_str());
+  std::fprintf(frames_, "%lld,%.9f,%s,%d,%d,%.4f,%.4f,%.4f,%s\n", static_cast<long long>(r.index),
+               r.t_s, ToString(r.state), r.keyframe_id, r.new_keyframe ? 1 : 0, r.good_fraction,
+               r.final_cost, r.residual_to_contrast, r.loss_reason.c_str());
   std::fflush(frames_);
   if (!r.tracked()) {
     lost_frames_.push_back(r.index);

@@ -249,6 +249,7 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
     result->keyframe_id = slot.id;
     result->good_fraction = out.result.good_fraction;
     result->final_cost = out.result.final_cost;
+    result->residual_to_contrast = out.result.residual_to_contrast;
     result->loss_reason.clear();
     last_T_w_c_ = result->T_w_c;
     ++stats_.relocalised;
@@ -347,6 +348,7 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   const bool lost = tracking.lost && (!bootstrap || tracking.loss == TrackingLoss::kDiverged);
   r.good_fraction = tracking.good_fraction;
   r.final_cost = tracking.final_cost;
+  r.residual_to_contrast = tracking.residual_to_contrast;
   r.keyframe_id = slot.id;
   if (lost && bootstrap && keyframes_.size() == 1) {
     // The random initial depth has not converged and tracking diverged: start again from this

@@ -25,6 +25,8 @@ const char* ToString(TrackingLoss loss) {
       return "final cost too high";
     case TrackingLoss::kBadBrightness:
       return "brightness gain out of range";
+    case TrackingLoss::kUnexplained:
+      return "residual as large as the texture contrast";
   }
   return "?";
 }
@@ -55,6 +57,7 @@ void SE3Tracker::Options::Check() const {
     fail("min_good_per_pixel >= 0 and min_good_fraction in [0, 1]");
   }
   if (!(max_final_cost > 0)) fail("max_final_cost must be > 0");
+  if (!(max_residual_to_contrast > 0)) fail("max_residual_to_contrast must be > 0");
   if (!(min_affine_gain > 0 && max_affine_gain > min_affine_gain)) {
     fail("need 0 < min_affine_gain < max_affine_gain");
   }
@@ -222,6 +225,7 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
   const int* offsets = offset_all_.data();
   constexpr int kPrefetchAhead = 32;
   int m = 0, good = 0;
+  double r2_sum = 0, i_sum = 0, i2_sum = 0;  // for the residual-to-contrast ratio
   for (int i = 0; i < n; ++i) {
     if (i + kPrefetchAhead < n && offsets[i + kPrefetchAhead] >= 0) {
       const float* pf = igg + 4 * static_cast<size_t>(offsets[i + kPrefetchAhead]);
@@ -242,6 +246,9 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
     const float intensity = ref.intensity[i];
     const float r = a * intensity + b - s[0];  // eq. 2.17
     good += (r * r < diff_c + diff_g * (s[1] * s[1] + s[2] * s[2])) ? 1 : 0;
+    r2_sum += r * r;
+    i_sum += intensity;
+    i2_sum += static_cast<double>(intensity) * intensity;
     o_xn[m] = xn_all_[i];
     o_yn[m] = yn_all_[i];
     o_iz[m] = iz_all_[i];
@@ -258,6 +265,12 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
   ne.num_residuals = m;
   ne.good = good;
   ne.bad = m - good;
+  if (m > 1) {
+    const double mean_i = i_sum / m;
+    const double contrast_var = std::max(0.0, i2_sum / m - mean_i * mean_i) * affine.a * affine.a;
+    ne.residual_to_contrast = contrast_var > 0 ? (r2_sum / m) / (2.0 * contrast_var)
+                                               : std::numeric_limits<double>::infinity();
+  }
   const int m_padded = PadToLanes(m);
   float* mask = mask_.data();
   for (int i = 0; i < m; i += kTrackingLanes) Eigen::Map<V8>(mask + i).setOnes();
@@ -400,6 +413,7 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
   const int ref_points = reference.level(o.finest_level).num_points;
   result.point_usage = ref_points > 0 ? double(ne.num_residuals) / ref_points : 0.0;
   result.final_cost = result.levels.back().final_cost;
+  result.residual_to_contrast = ne.residual_to_contrast;
   result.hessian = ne.H.topLeftCorner<6, 6>();
   if (ne.good < o.min_good_per_pixel * fine.width * fine.height) {
     result.lost = true;
@@ -413,6 +427,9 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
   } else if (!(result.final_cost <= o.max_final_cost)) {
     result.lost = true;
     result.loss = TrackingLoss::kHighCost;
+  } else if (!(result.residual_to_contrast <= o.max_residual_to_contrast)) {
+    result.lost = true;
+    result.loss = TrackingLoss::kUnexplained;
   } else {
     result.lost = false;
     result.loss = TrackingLoss::kNone;

@@ -36,6 +36,7 @@ enum class TrackingLoss {
   kLowGoodFraction,  // good / (good + bad) < min_good_fraction
   kHighCost,         // final mean Huber cost > max_final_cost (converged to a wrong minimum)
   kBadBrightness,    // estimated gain a outside [min_affine_gain, max_affine_gain]
+  kUnexplained,      // residual_to_contrast > max_residual_to_contrast (an unrelated image)
 };
 const char* ToString(TrackingLoss loss);
 
@@ -58,6 +59,11 @@ struct SE3TrackingResult {
   double good_fraction = 0;  // good / (good + bad)
   double point_usage = 0;    // (good + bad) / reference points of the finest level
   double final_cost = 0;     // mean Huber cost at the finest level
+  // Mean squared residual over twice the variance of the reference intensities at the finest
+  // level: ≈ 1 for an image unrelated to the keyframe (two independent samples of the same
+  // texture statistics), ≈ noise / contrast for a correct alignment. Unlike the cost, it does
+  // not depend on how much contrast the scene has.
+  double residual_to_contrast = 0;
   // Gauss–Newton Hessian Σ w JᵀJ of the finest level at the final pose, for the left
   // perturbation of T_f_kf (6×6; the affine block is dropped).
   Mat6 hessian = Mat6::Zero();
@@ -99,6 +105,10 @@ class SE3Tracker {
     // Huber cost above this (|r|/σ ≈ 3.4 on average) is reported lost; converged tracks of real
     // sequences sit well below 2.
     double max_final_cost = 4.0;
+    // Not in LSD-SLAM: lost when residual_to_contrast exceeds this. Low-contrast textures keep
+    // the cost and LSD-SLAM's good fraction low even for an unrelated image; this ratio does
+    // not (see SE3TrackingResult::residual_to_contrast).
+    double max_residual_to_contrast = 0.6;
     bool estimate_affine = false;  // estimate (a, b) jointly with the pose
     // With affine estimation a featureless frame is "explained" by a → 0, b = its grey value;
     // a gain outside this range is reported lost.
@@ -124,6 +134,7 @@ class SE3Tracker {
     double cost_sum = 0;  // Σ Huber(r/σ)
     int num_residuals = 0;
     int good = 0, bad = 0;
+    double residual_to_contrast = 0;  // as SE3TrackingResult::residual_to_contrast
   };
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
                            const SE3& T_f_kf, const AffineBrightness& affine);

@@ -113,7 +113,8 @@ void ExpectLostCleanly(const SE3TrackingResult& r, const char* what) {
   EXPECT_TRUE(r.T_kf_f.so3().quaternion().coeffs().allFinite()) << what;
   EXPECT_FALSE(std::isnan(r.good_fraction)) << what;
   EXPECT_FALSE(std::isnan(r.final_cost)) << what;
-  std::printf("%s: lost (%s), good %d bad %d\n", what, ToString(r.loss), r.good, r.bad);
+  std::printf("%s: lost (%s), good %d bad %d, residual/contrast %.3f\n", what, ToString(r.loss),
+              r.good, r.bad, r.residual_to_contrast);
 }
 
 TEST(SE3TrackerTest, BlackConstantAndUnrelatedFramesAreLost) {
