@@ -1,0 +1,99 @@
+// Sim(3) constraints between keyframes for the pose graph (DESIGN.md §5 "Keyframes and graph";
+// LSD-SLAM's constraint search without its threads).
+//
+// A finished keyframe (its depth no longer refined) is aligned with its parent and with
+// candidate keyframes near it in pose and view direction. Each pair is aligned in both
+// directions with direct Sim(3) alignment (tracking/sim3_tracker.h); the pair becomes a
+// pose-graph edge only when the two results agree (reciprocal check): a wrong pairing or a
+// converged-to-the-wrong-minimum alignment rarely gives the same relative pose both ways.
+//
+// Distances are in the new keyframe's units (its depth is normalised to mean inverse depth 1,
+// so one unit ≈ the mean scene depth it sees): scale-free, like every other threshold here.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "rsslam/geometry/sim3.h"
+#include "rsslam/map/keyframe.h"
+#include "rsslam/optim/pose_graph.h"
+#include "rsslam/tracking/depth_pyramid.h"
+#include "rsslam/tracking/sim3_tracker.h"
+#include "rsslam/tracking/tracking_frame.h"
+#include "rsslam/tracking/tracking_reference.h"
+
+namespace rsslam::loop {
+
+// What Sim(3) alignment needs of one keyframe, in both roles (reference and current).
+struct KeyframeAlignmentData {
+  TrackingReference reference;  // its semi-dense points
+  TrackingFrame image;          // its image pyramid with gradients
+  DepthPyramid depth;           // its inverse-depth pyramid
+};
+
+// `num_levels` pyramid levels; image levels below `first_level` are left empty (unused by the
+// tracker when its finest level is above).
+KeyframeAlignmentData BuildAlignmentData(const Keyframe& keyframe, const PinholeCamera& camera,
+                                         const TrackingReference::Options& reference_options,
+                                         int first_level);
+
+struct CandidateOptions {
+  // A keyframe is a candidate when its camera centre lies within this distance of the new
+  // keyframe's (in the new keyframe's units, ≈ its mean scene depth) ...
+  double max_distance = 0.6;
+  // ... and the angle between the two optical axes is at most this (views must overlap).
+  double max_view_angle_deg = 30.0;
+  // Keyframes this close in id to the new one are not candidates (the parent has its own
+  // constraint; 1 excludes only the parent).
+  int num_recent_excluded = 1;
+  // The nearest candidates (distance + angle score) are kept; each costs two alignments.
+  int max_candidates = 3;
+  void Check() const;  // throws InputError
+};
+
+struct KeyframePose {
+  int id = 0;
+  Sim3 S_w_kf;
+};
+
+// Candidate ids for `new_kf` among `keyframes` (the new one may be among them; it is skipped),
+// best first: score = distance / max_distance + angle / max_view_angle.
+std::vector<int> SelectCandidates(const std::vector<KeyframePose>& keyframes,
+                                  const KeyframePose& new_kf, const CandidateOptions& options);
+
+struct ReciprocalOptions {
+  // Forward ∘ backward must be within these of the identity (translation in the first
+  // keyframe's units, rotation in degrees, scale as |log s|).
+  double max_translation = 0.01;
+  double max_rotation_deg = 0.5;
+  double max_log_scale = 0.01;
+  // The tracker's Gauss–Newton Hessian treats every pixel as independent and is far too
+  // confident; the edge information is this fraction of it (the pose graph's robust loss works
+  // on whitened residuals, so this sets where it starts to down-weight).
+  double information_scale = 1e-3;
+  void Check() const;  // throws InputError
+};
+
+struct ConstraintOptions {
+  CandidateOptions candidates;
+  ReciprocalOptions reciprocal;
+  Sim3Tracker::Options tracker;
+  void Check() const;  // throws InputError
+};
+
+struct Sim3Constraint {
+  bool accepted = false;
+  std::string rejection;        // why not accepted (empty when accepted)
+  optim::PoseGraphEdge edge;    // from a to b: S_a_b, with information (valid when accepted)
+  Sim3TrackingResult forward;   // reference a, current b: S_a_b
+  Sim3TrackingResult backward;  // reference b, current a: S_b_a
+  Vec7 reciprocal_error = Vec7::Zero();  // Log(S_a_b · S_b_a)
+};
+
+// Aligns keyframes a (id_a) and b (id_b) both ways from the guess S_a_b (b in a's frame and
+// units) and applies the reciprocal check.
+Sim3Constraint ComputeConstraint(int id_a, const KeyframeAlignmentData& a, int id_b,
+                                 const KeyframeAlignmentData& b, const Sim3& S_a_b_guess,
+                                 const ConstraintOptions& options);
+
+}  // namespace rsslam::loop
