@@ -25,6 +25,7 @@ struct RunFlags {
   uint64_t seed = 0;
   bool deterministic = false;
   bool affine = false;
+  bool no_loop_closure = false;
   int64_t start = 0;
   int64_t max_frames = -1;
 };
@@ -55,6 +56,9 @@ void AddRunCommand(CLI::App& app, Action* action) {
   sub->add_option("--readout", flags->readout_s,
                   "Readout time of the whole frame in seconds (overrides the calibration)");
   sub->add_flag("--affine", flags->affine, "Estimate affine brightness changes while tracking");
+  sub->add_flag(
+      "--no-loop-closure", flags->no_loop_closure,
+      "No Sim(3) constraint search: odometry edges only, one pose-graph solve at the end");
   sub->add_option("--start", flags->start, "First frame (listing position)")->capture_default_str();
   sub->add_option("--max-frames", flags->max_frames, "At most this many frames (-1: all)")
       ->capture_default_str();
@@ -70,6 +74,7 @@ void AddRunCommand(CLI::App& app, Action* action) {
       options.rolling_shutter.motion = system::ParseRsMotionSource(flags->rs_motion);
       options.rolling_shutter.extra_iterations = flags->rs_iterations;
       options.tracking.estimate_affine = flags->affine;
+      options.loop.enabled = !flags->no_loop_closure;
       RunRequest request = flags->request;
       request.dataset_options.selection.start_index = flags->start;
       request.dataset_options.selection.max_frames = flags->max_frames;

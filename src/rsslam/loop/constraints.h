@@ -18,8 +18,10 @@
 #include "rsslam/map/keyframe.h"
 #include "rsslam/optim/pose_graph.h"
 #include "rsslam/tracking/depth_pyramid.h"
+#include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/sim3_tracker.h"
 #include "rsslam/tracking/tracking_frame.h"
+#include "rsslam/tracking/tracking_recovery.h"
 #include "rsslam/tracking/tracking_reference.h"
 
 namespace rsslam::loop {
@@ -67,6 +69,12 @@ struct ReciprocalOptions {
   double max_translation = 0.01;
   double max_rotation_deg = 0.5;
   double max_log_scale = 0.01;
+  // Far pairs measured by the scale-free initialisation alone (ComputeConstraint) agree less
+  // well (SE(3) alignment without the depth residual, scale from a median ratio); a wrong
+  // pairing disagrees by several degrees.
+  double loop_max_translation = 0.03;
+  double loop_max_rotation_deg = 1.0;
+  double loop_max_log_scale = 0.02;
   // The tracker's Gauss–Newton Hessian treats every pixel as independent and is far too
   // confident; the edge information is this fraction of it (the pose graph's robust loss works
   // on whitened residuals, so this sets where it starts to down-weight).
@@ -74,10 +82,33 @@ struct ReciprocalOptions {
   void Check() const;  // throws InputError
 };
 
+// For pairs far apart in the graph (loops) the graph's relative pose has drifted, in scale most
+// of all (tens of percent over a lap), beyond the Sim(3) alignment's basin. Their guess is
+// made scale-free first: SE(3) alignment of b's image to a's points from the graph's rotation and
+// translation (with the recovery guesses), then the relative scale of the two maps from the
+// depths that pose pairs up.
+struct ScaleFreeInitOptions {
+  SE3Tracker::Options tracker = [] {
+    SE3Tracker::Options o;
+    o.finest_level = 1;  // the alignment data has no level-0 image
+    return o;
+  }();
+  // Rotational drift over a loop reaches ten degrees and more: guesses out to 4 × 4°.
+  RecoveryOptions recovery = [] {
+    RecoveryOptions o;
+    o.rotation_step_deg = 4.0;
+    o.rotation_rings = 4;
+    return o;
+  }();
+  int min_depth_pairs = 100;  // fewer points seen with depth in both maps: no guess
+  void Check() const;         // throws InputError
+};
+
 struct ConstraintOptions {
   CandidateOptions candidates;
   ReciprocalOptions reciprocal;
   Sim3Tracker::Options tracker;
+  ScaleFreeInitOptions scale_free_init;
   void Check() const;  // throws InputError
 };
 
@@ -88,12 +119,23 @@ struct Sim3Constraint {
   Sim3TrackingResult forward;   // reference a, current b: S_a_b
   Sim3TrackingResult backward;  // reference b, current a: S_b_a
   Vec7 reciprocal_error = Vec7::Zero();  // Log(S_a_b · S_b_a)
+  // The edge is the scale-free initialisation's (SE(3) alignments + depth-ratio scale), the
+  // Sim(3) alignments having failed the check (far pairs only).
+  bool scale_free_measurement = false;
 };
 
 // Aligns keyframes a (id_a) and b (id_b) both ways from the guess S_a_b (b in a's frame and
-// units) and applies the reciprocal check.
+// units) and applies the reciprocal check. With `scale_free_init` the guess's scale is not used
+// and its rotation and translation only start the SE(3) initialisation (ScaleFreeInitOptions),
+// run in both directions independently; when the Sim(3) alignments from there disagree, the
+// initialisation's own estimates are the edge if they pass the (looser) loop thresholds.
 Sim3Constraint ComputeConstraint(int id_a, const KeyframeAlignmentData& a, int id_b,
                                  const KeyframeAlignmentData& b, const Sim3& S_a_b_guess,
-                                 const ConstraintOptions& options);
+                                 const ConstraintOptions& options, bool scale_free_init = false);
+
+// The scale-free initialisation alone: false when the SE(3) alignment is lost or too few
+// points have depth in both maps.
+bool ScaleFreeGuess(const KeyframeAlignmentData& a, const KeyframeAlignmentData& b,
+                    const Sim3& S_a_b_guess, const ScaleFreeInitOptions& options, Sim3* S_a_b);
 
 }  // namespace rsslam::loop

@@ -109,6 +109,31 @@ TEST(LoopConstraintTest, OverlappingKeyframesGiveTheTrueRelativeSim3) {
   EXPECT_EQ(Eigen::LLT<Mat7>(I).info(), Eigen::Success);
 }
 
+// A pair whose graph guess has drifted as over a loop (30% in scale, 8° and a tenth of the
+// scene depth): the scale-free initialisation (both directions on their own) recovers the true
+// relative pose. (On these exact depth maps the Sim(3) alignment from the guess converges too;
+// on a real loop's inconsistent maps it is the initialisation that makes the difference.)
+TEST(LoopConstraintTest, ScaleFreeInitialisationRecoversADriftedGuess) {
+  const sim::Scene& scene = sim::testing::SmallRoom();
+  const SE3 T_w_a = CentrePose(scene, 30.0);
+  const SE3 T_w_b = T_w_a * SE3(SO3::Exp(Vec3(0.01, 0.03, -0.01)), Vec3(0.05, 0.02, -0.04));
+  const RenderedKeyframe a = Render(scene, T_w_a);
+  const RenderedKeyframe b = Render(scene, T_w_b);
+  const Sim3 S_a_b_true = a.kf.S_w_kf.Inverse() * b.kf.S_w_kf;
+  const Sim3 guess =
+      Sim3::Exp((Vec7() << 0.08, -0.05, 0.03, 0.05, 0.12, -0.04, std::log(1.3)).finished()) *
+      S_a_b_true;
+  const ConstraintOptions options;
+  const Sim3Constraint c = ComputeConstraint(0, a.data, 20, b.data, guess, options, true);
+  ASSERT_TRUE(c.accepted) << c.rejection;
+  const PoseError e = Error(c.edge.S_from_to, S_a_b_true);
+  std::printf("edge error: %.5f units, %.4f deg, log scale %.5f\n", e.translation, e.rotation_deg,
+              e.log_scale);
+  EXPECT_LT(e.translation, 0.01);
+  EXPECT_LT(e.rotation_deg, 0.3);
+  EXPECT_LT(e.log_scale, 0.01);
+}
+
 // Unrelated views (the camera turned round, and another scene at the same pose) claimed to be
 // the same place by the graph are not accepted.
 TEST(LoopConstraintTest, UnrelatedViewsAreRejected) {
@@ -129,6 +154,13 @@ TEST(LoopConstraintTest, UnrelatedViewsAreRejected) {
     std::printf("other scene: '%s'\n", c.rejection.c_str());
     EXPECT_FALSE(c.accepted);
     EXPECT_FALSE(c.rejection.empty());
+  }
+  // Also with the scale-free initialisation (its recovery guesses try harder to fit).
+  for (const double yaw : {190.0, 60.0}) {
+    const RenderedKeyframe b = Render(scene, CentrePose(scene, yaw));
+    const Sim3Constraint c = ComputeConstraint(0, a.data, 30, b.data, Sim3(), options, true);
+    std::printf("yaw %.0f, scale-free: '%s'\n", yaw, c.rejection.c_str());
+    EXPECT_FALSE(c.accepted);
   }
 }
 

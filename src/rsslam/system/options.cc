@@ -45,6 +45,13 @@ void RelocalisationOptions::Check() const {
   if (max_candidates < 1) throw InputError("", 0, "relocalisation: max_candidates must be >= 1");
 }
 
+void LoopOptions::Check() const {
+  if (optimise_every_keyframes < 1)
+    throw InputError("", 0, "loop: optimise_every_keyframes must be >= 1");
+  if (min_loop_id_gap < 1) throw InputError("", 0, "loop: min_loop_id_gap must be >= 1");
+  constraints.Check();
+}
+
 void SystemOptions::Check() const {
   const std::string cam = camera.Problem();
   if (!cam.empty()) throw InputError("", 0, "camera: " + cam);
@@ -59,6 +66,7 @@ void SystemOptions::Check() const {
   pose_graph.Check();
   rolling_shutter.Check();
   relocalisation.Check();
+  loop.Check();
   if (tracking.coarsest_level >= reference.num_levels)
     throw InputError("", 0, "tracking: coarsest level must be below the number of pyramid levels");
   if ((camera.width >> (reference.num_levels - 1)) < 8 ||

@@ -8,6 +8,7 @@
 #include "rsslam/camera/pinhole.h"
 #include "rsslam/camera/rolling_shutter.h"
 #include "rsslam/depth/options.h"
+#include "rsslam/loop/constraints.h"
 #include "rsslam/optim/pose_graph.h"
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/tracking/se3_tracker.h"
@@ -46,6 +47,27 @@ struct RelocalisationOptions {
   void Check() const;
 };
 
+// Sim(3) constraints between keyframes and loop closure (DESIGN.md §5 "Keyframes and graph").
+// When a keyframe is finished (a newer one was made, so its depth is final) it is aligned with
+// its parent and with keyframes near it in pose and view direction (loop/constraints.h), and the
+// pose graph is optimised so that the following frames are written with corrected keyframe poses.
+struct LoopOptions {
+  // false: only the odometry edges of keyframe creation, optimised once at the end (LSD-SLAM's
+  // graph without constraint search).
+  bool enabled = true;
+  // The Sim(3) alignment with the parent replaces the odometry edge (built from the SE(3)
+  // tracking and the depth normalisation) when it passes the reciprocal check; true keeps both.
+  bool keep_odometry_edge = false;
+  // Optimise the pose graph after every this many finished keyframes (and whenever a loop
+  // constraint is added).
+  int optimise_every_keyframes = 1;
+  // A constraint closes a loop when the keyframes' ids differ by more than this (nearer ones
+  // are counted as neighbour constraints).
+  int min_loop_id_gap = 10;
+  loop::ConstraintOptions constraints;
+  void Check() const;  // throws InputError
+};
+
 struct SystemOptions {
   PinholeCamera camera;           // pinhole camera of the (undistorted) input images
   RollingShutterTiming timing;    // from the calibration (t_r = 0: global shutter)
@@ -58,6 +80,7 @@ struct SystemOptions {
   optim::PoseGraphOptions pose_graph;
   RollingShutterOptions rolling_shutter;
   RelocalisationOptions relocalisation;
+  LoopOptions loop;
   // Frames after (re)initialisation during which low tracking quality is not reported as loss:
   // the random initial depth has to converge first (LSD-SLAM's bootstrap).
   int bootstrap_frames = 20;

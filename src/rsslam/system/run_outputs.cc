@@ -58,7 +58,10 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
   j["depth_updates"] = s.depth_updates;
   j["depth_skipped_no_baseline"] = s.depth_skipped;
   j["graph_edges"] = s.graph_edges;
-  j["loop_constraints"] = 0;
+  j["sim3_constraints"] = s.sim3_constraints;
+  j["loop_constraints"] = s.loop_constraints;
+  j["rejected_constraints"] = s.rejected_constraints;
+  j["graph_optimisations"] = s.graph_optimisations;
   j["trajectory_lines"] = written_;
   j["pointcloud_points"] = points;
   j["lost_frame_indices"] = lost_frames_;
@@ -67,7 +70,8 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
                    {"track", s.times.track_s},
                    {"depth", s.times.depth_s},
                    {"keyframe", s.times.keyframe_s},
-                   {"graph", s.times.graph_s}};
+                   {"graph", s.times.graph_s},
+                   {"constraints", s.times.constraints_s}};
   j["options"] = OptionsToJson(system.options());
   for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   std::ofstream out(dir / "summary.json");
@@ -120,6 +124,21 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
   j["relocalisation_candidates"] = o.relocalisation.max_candidates;
   j["pose_graph"] = {{"max_iterations", o.pose_graph.max_iterations},
                      {"huber_delta", o.pose_graph.huber_delta}};
+  const auto& lc = o.loop.constraints;
+  j["loop"] = {{"enabled", o.loop.enabled},
+               {"keep_odometry_edge", o.loop.keep_odometry_edge},
+               {"optimise_every_keyframes", o.loop.optimise_every_keyframes},
+               {"min_loop_id_gap", o.loop.min_loop_id_gap},
+               {"max_distance", lc.candidates.max_distance},
+               {"max_view_angle_deg", lc.candidates.max_view_angle_deg},
+               {"num_recent_excluded", lc.candidates.num_recent_excluded},
+               {"max_candidates", lc.candidates.max_candidates},
+               {"reciprocal_max_translation", lc.reciprocal.max_translation},
+               {"reciprocal_max_rotation_deg", lc.reciprocal.max_rotation_deg},
+               {"reciprocal_max_log_scale", lc.reciprocal.max_log_scale},
+               {"information_scale", lc.reciprocal.information_scale},
+               {"sim3_finest_level", lc.tracker.finest_level},
+               {"sim3_coarsest_level", lc.tracker.coarsest_level}};
   return j;
 }
 

@@ -7,6 +7,7 @@
 #include "rsslam/depth/init.h"
 #include "rsslam/depth/keyframe_selection.h"
 #include "rsslam/depth/propagate.h"
+#include "rsslam/loop/constraints.h"
 #include "rsslam/rs/motion.h"
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/tracking/tracking_frame.h"
@@ -22,6 +23,9 @@ struct System::KeyframeSlot {
   Keyframe kf;
   std::unique_ptr<TrackingReference> reference;  // rebuilt lazily after depth changes
   bool reference_dirty = true;
+  int parent = -1;         // id of the keyframe it was made from (-1: the first)
+  int odometry_edge = -1;  // index into edges_ of the edge parent → this (-1: none)
+  bool finished = false;   // its Sim(3) constraints were searched (depth final)
 };
 
 System::System(const SystemOptions& options) : options_(options), tracker_(options.tracking) {
@@ -152,15 +156,24 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
     info(6, 6) = info.block<3, 3>(0, 0).trace() / 3.0;
   }
   edge.information = info;
+  slot->parent = old.id;
+  slot->odometry_edge = static_cast<int>(edges_.size());
   edges_.push_back(edge);
   ++stats_.graph_edges;
 
   // Release the old keyframe's gradients: it is no longer refined (memory stays bounded by the
   // keyframe images and depth maps).
   keyframes_[current_]->kf.frame.ReleaseGradients();
+  KeyframeSlot& finished = *keyframes_[current_];
   keyframes_.push_back(std::move(slot));
   current_ = static_cast<int>(keyframes_.size()) - 1;
   ++stats_.keyframes;
+  stats_.times.keyframe_s += watch.ElapsedSeconds();
+  // The old keyframe's depth is final now: its constraints, then (maybe) a graph solve that
+  // moves keyframe world poses, the new one's with them. Poses relative to the current keyframe
+  // (T_kf_f, the motion model) stay valid.
+  FinishKeyframe(finished);
+  watch.Restart();
 
   // The motion model moves into the new keyframe's frame and units (lengths / s).
   const SE3 T_new_old = T_kf_f.Inverse();
@@ -358,7 +371,7 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   return r;
 }
 
-void System::Finish() {
+void System::OptimiseGraph() {
   if (edges_.empty()) return;
   Stopwatch watch;
   std::map<int, Sim3> poses;
@@ -368,7 +381,68 @@ void System::Finish() {
   if (summary.usable) {
     for (auto& slot : keyframes_) slot->kf.S_w_kf = poses[slot->id];
   }
+  ++stats_.graph_optimisations;
+  finished_since_optimisation_ = 0;
   stats_.times.graph_s += watch.ElapsedSeconds();
+}
+
+void System::AddConstraint(KeyframeSlot& a, KeyframeSlot& b, bool to_parent, bool* loop_closed) {
+  const loop::ConstraintOptions& co = options_.loop.constraints;
+  const int first_level = co.tracker.finest_level;
+  const loop::KeyframeAlignmentData da =
+      loop::BuildAlignmentData(a.kf, options_.camera, options_.reference, first_level);
+  const loop::KeyframeAlignmentData db =
+      loop::BuildAlignmentData(b.kf, options_.camera, options_.reference, first_level);
+  const Sim3 guess = a.kf.S_w_kf.Inverse() * b.kf.S_w_kf;  // from the current graph
+  // Far apart in the graph: its relative scale may have drifted beyond the alignment's basin.
+  const bool far = std::abs(a.id - b.id) > options_.loop.min_loop_id_gap;
+  const loop::Sim3Constraint c = loop::ComputeConstraint(a.id, da, b.id, db, guess, co, far);
+  if (!c.accepted) {
+    ++stats_.rejected_constraints;
+    return;
+  }
+  ++stats_.sim3_constraints;
+  if (to_parent && b.odometry_edge >= 0 && !options_.loop.keep_odometry_edge) {
+    edges_[b.odometry_edge] = c.edge;  // replaces the odometry edge parent → b
+  } else {
+    edges_.push_back(c.edge);
+    ++stats_.graph_edges;
+  }
+  if (far) {
+    ++stats_.loop_constraints;
+    *loop_closed = true;
+  }
+}
+
+void System::FinishKeyframe(KeyframeSlot& slot) {
+  if (!options_.loop.enabled || slot.finished) return;
+  slot.finished = true;
+  Stopwatch watch;
+  bool loop_closed = false;
+  const int parent_index = slot.parent;  // ids are indices into keyframes_
+  if (parent_index >= 0) AddConstraint(*keyframes_[parent_index], slot, true, &loop_closed);
+  // Candidates among the other finished keyframes, by the graph's current poses.
+  std::vector<loop::KeyframePose> poses;
+  for (const auto& k : keyframes_) {
+    if (k->finished && k->id != slot.id && k->id != slot.parent) {
+      poses.push_back({k->id, k->kf.S_w_kf});
+    }
+  }
+  const std::vector<int> candidates = loop::SelectCandidates(poses, {slot.id, slot.kf.S_w_kf},
+                                                             options_.loop.constraints.candidates);
+  for (const int id : candidates) AddConstraint(*keyframes_[id], slot, false, &loop_closed);
+  stats_.times.constraints_s += watch.ElapsedSeconds();
+  ++finished_since_optimisation_;
+  if (loop_closed || finished_since_optimisation_ >= options_.loop.optimise_every_keyframes) {
+    OptimiseGraph();
+  }
+}
+
+void System::Finish() {
+  // The last keyframe's depth is final too: its constraints (a return to the start is found
+  // here at the latest), then the final solve.
+  if (current_ >= 0) FinishKeyframe(*keyframes_[current_]);
+  OptimiseGraph();
 }
 
 Trajectory System::KeyframeTrajectory() const {

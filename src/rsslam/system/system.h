@@ -6,8 +6,11 @@
 // Per frame: [rectify rows with the predicted motion] → track against the current keyframe
 // (SE(3) direct alignment, with recovery guesses) → either refine the keyframe's depth with the
 // frame (small-baseline stereo) or make the frame the new keyframe (propagate depth, normalise its
-// scale, add a Sim(3) edge to the pose graph). A frame whose tracking is lost is reported lost,
-// never written as tracked; the following frames try to relocalise against nearby keyframes.
+// scale, add an odometry edge to the pose graph). The keyframe it replaces is then finished: its
+// Sim(3) constraints to its parent and to nearby keyframes (loop closures) are added and the pose
+// graph is optimised, moving keyframe world poses only (LoopOptions). A frame whose tracking is
+// lost is reported lost, never written as tracked; the following frames try to relocalise
+// against nearby keyframes.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +31,7 @@ namespace rsslam::system {
 
 struct StageTimes {
   double rectify_s = 0, track_s = 0, depth_s = 0, keyframe_s = 0, graph_s = 0;
+  double constraints_s = 0;  // Sim(3) constraint search (candidates, alignments, checks)
 };
 
 struct SystemStats {
@@ -40,6 +44,10 @@ struct SystemStats {
   int64_t depth_updates = 0;
   int64_t depth_skipped = 0;   // frames that gave too little baseline for stereo
   int64_t graph_edges = 0;
+  int64_t sim3_constraints = 0;      // accepted Sim(3) constraints (parent, neighbours, loops)
+  int64_t loop_constraints = 0;      // of those, between keyframes far apart in id (loops)
+  int64_t rejected_constraints = 0;  // pairs whose alignment was lost or failed the check
+  int64_t graph_optimisations = 0;   // pose-graph solves (incremental and final)
   int64_t rejected_frames = 0;  // frames of the wrong size (counted, not processed)
   int64_t reinitialisations = 0;  // restarts after tracking diverged during the bootstrap
   StageTimes times;
@@ -87,6 +95,9 @@ class System {
                     const SE3TrackingResult& tracking);
   void AcceptPose(double t_s, const SE3& T_kf_f);
   SE3 WorldPose(const KeyframeSlot& slot, const SE3& T_kf_f) const;
+  void FinishKeyframe(KeyframeSlot& slot);
+  void AddConstraint(KeyframeSlot& a, KeyframeSlot& b, bool to_parent, bool* loop_closed);
+  void OptimiseGraph();
   void Notify(const FrameResult& r);
 
   SystemOptions options_;
@@ -94,6 +105,7 @@ class System {
   std::vector<std::unique_ptr<KeyframeSlot>> keyframes_;
   int current_ = -1;  // index into keyframes_
   std::vector<optim::PoseGraphEdge> edges_;
+  int finished_since_optimisation_ = 0;
   std::vector<Observer*> observers_;
   SystemStats stats_;
 

@@ -1,0 +1,4 @@
+# End-to-end: loop closure on the simulator's loop preset, through the CLI.
+rsslam_test(loop_closure_e2e_test SOURCES loop_closure_e2e_test.cc
+  LIBS rsslam_io rsslam_eval nlohmann_json::nlohmann_json LABELS e2e)
+add_dependencies(loop_closure_e2e_test rsslam)

@@ -1,0 +1,110 @@
+// Loop closure end to end: one lap of the simulator's loop preset (the camera returns to its
+// start pose), run with and without the Sim(3) constraint search.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "rsslam/eval/evaluate.h"
+#include "rsslam/io/trajectory_io.h"
+#include "support/test_paths.h"
+
+namespace rsslam {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunCli(const std::string& args, std::string* output) {
+  const std::string log =
+      (fs::path(RSSLAM_TEST_TMP) / ("loop_cli_output_" + std::to_string(getpid()) + ".txt"))
+          .string();
+  const std::string cmd = testing::CliPath().string() + " " + args + " > " + log + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  *output = s.str();
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+nlohmann::json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+eval::TrajectoryInput Input(const std::string& name, const Trajectory& poses) {
+  eval::TrajectoryInput in{name, poses, {}, true};
+  for (size_t i = 0; i < poses.size(); ++i) in.frame_index.push_back(static_cast<long long>(i));
+  return in;
+}
+
+struct LoopRun {
+  nlohmann::json summary;
+  // The end point relative to the start: the last keyframe's position minus the first's (after
+  // the final optimisation, rotated and scaled by the Sim(3) alignment to the ground truth),
+  // against the same difference of the true positions. Without loop closure this is the drift
+  // accumulated over the lap; alignment alone cannot hide it (it does not depend on the
+  // alignment's translation).
+  double end_error_m = 0;
+  double keyframe_ate_m = 0;  // keyframes.txt, after the final optimisation
+  double ate_rmse_m = 0;      // every written frame (as tracked, before later corrections)
+};
+
+LoopRun RunSlam(const fs::path& seq, const fs::path& out, const std::string& extra) {
+  std::string log;
+  const int rc = RunCli(
+      "run --dataset " + seq.string() + " --out " + out.string() + " --quiet --seed 1 " + extra,
+      &log);
+  EXPECT_EQ(rc, 0) << log;
+  LoopRun r;
+  r.summary = ReadJson(out / "summary.json");
+  const auto gt = ReadTumTrajectory((seq / "groundtruth.txt").string());
+  eval::EvalOptions opt;
+  opt.compute_rpe = false;
+  const auto kfs = ReadTumTrajectory((out / "keyframes.txt").string());
+  const eval::EvalResult k = eval::Evaluate(Input("gt", gt.poses), Input("kf", kfs.poses), opt);
+  EXPECT_GE(k.pairs, 10u);
+  // Aligned positions: differences of est_position are the estimate's, rotated and scaled.
+  const Vec3 est_gap = k.est_position.back() - k.est_position.front();
+  const Vec3 ref_gap = k.ref_position.back() - k.ref_position.front();
+  r.end_error_m = (est_gap - ref_gap).norm();
+  r.keyframe_ate_m = k.ate_m.rmse;
+  const auto est = ReadTumTrajectory((out / "trajectory.txt").string());
+  r.ate_rmse_m = eval::Evaluate(Input("gt", gt.poses), Input("est", est.poses), opt).ate_m.rmse;
+  return r;
+}
+
+TEST(LoopClosureE2E, LoopPresetClosesTheLoopAndHalvesTheEndPointError) {
+  const fs::path dir = testing::ScratchDir("loop_closure_e2e");
+  std::string log;
+  // One lap in 10 s at a small image size (keeps the test well under a minute and a half).
+  ASSERT_EQ(RunCli("simulate --preset loop --duration 10 --speed-scale 2 --width 320 --height 240 "
+                   "--fx 250 --seed 3 --quiet --out " +
+                       (dir / "loop").string(),
+                   &log),
+            0)
+      << log;
+  const fs::path seq = dir / "loop" / "gs";
+  const LoopRun with = RunSlam(seq, dir / "with", "");
+  const LoopRun without = RunSlam(seq, dir / "without", "--no-loop-closure");
+  for (const auto* r : {&with, &without}) {
+    std::printf(
+        "%s: %d loop constraints, end error %.4f m, keyframe ATE %.4f m, frame ATE %.4f m\n",
+        r == &with ? "with loop closure" : "without          ",
+        r->summary["loop_constraints"].get<int>(), r->end_error_m, r->keyframe_ate_m,
+        r->ate_rmse_m);
+  }
+  EXPECT_EQ(with.summary["lost"].get<int>(), 0);
+  EXPECT_GE(with.summary["loop_constraints"].get<int>(), 1);
+  EXPECT_EQ(without.summary["loop_constraints"].get<int>(), 0);
+  EXPECT_FALSE(without.summary["options"]["loop"]["enabled"].get<bool>());
+  EXPECT_LE(with.end_error_m, 0.5 * without.end_error_m);
+}
+
+}  // namespace
+}  // namespace rsslam
