@@ -386,13 +386,12 @@ void System::OptimiseGraph() {
   stats_.times.graph_s += watch.ElapsedSeconds();
 }
 
-void System::AddConstraint(KeyframeSlot& a, KeyframeSlot& b, bool to_parent, bool* loop_closed) {
+void System::AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::KeyframeAlignmentData& db,
+                           bool to_parent, bool* loop_closed) {
   const loop::ConstraintOptions& co = options_.loop.constraints;
-  const int first_level = co.tracker.finest_level;
+  // Built on demand: keeping these for every keyframe would double the map's memory.
   const loop::KeyframeAlignmentData da =
-      loop::BuildAlignmentData(a.kf, options_.camera, options_.reference, first_level);
-  const loop::KeyframeAlignmentData db =
-      loop::BuildAlignmentData(b.kf, options_.camera, options_.reference, first_level);
+      loop::BuildAlignmentData(a.kf, options_.camera, options_.reference, co.tracker.finest_level);
   const Sim3 guess = a.kf.S_w_kf.Inverse() * b.kf.S_w_kf;  // from the current graph
   // Far apart in the graph: its relative scale may have drifted beyond the alignment's basin.
   const bool far = std::abs(a.id - b.id) > options_.loop.min_loop_id_gap;
@@ -419,8 +418,10 @@ void System::FinishKeyframe(KeyframeSlot& slot) {
   slot.finished = true;
   Stopwatch watch;
   bool loop_closed = false;
+  const loop::KeyframeAlignmentData data = loop::BuildAlignmentData(
+      slot.kf, options_.camera, options_.reference, options_.loop.constraints.tracker.finest_level);
   const int parent_index = slot.parent;  // ids are indices into keyframes_
-  if (parent_index >= 0) AddConstraint(*keyframes_[parent_index], slot, true, &loop_closed);
+  if (parent_index >= 0) AddConstraint(*keyframes_[parent_index], slot, data, true, &loop_closed);
   // Candidates among the other finished keyframes, by the graph's current poses.
   std::vector<loop::KeyframePose> poses;
   for (const auto& k : keyframes_) {
@@ -430,7 +431,7 @@ void System::FinishKeyframe(KeyframeSlot& slot) {
   }
   const std::vector<int> candidates = loop::SelectCandidates(poses, {slot.id, slot.kf.S_w_kf},
                                                              options_.loop.constraints.candidates);
-  for (const int id : candidates) AddConstraint(*keyframes_[id], slot, false, &loop_closed);
+  for (const int id : candidates) AddConstraint(*keyframes_[id], slot, data, false, &loop_closed);
   stats_.times.constraints_s += watch.ElapsedSeconds();
   ++finished_since_optimisation_;
   if (loop_closed || finished_since_optimisation_ >= options_.loop.optimise_every_keyframes) {

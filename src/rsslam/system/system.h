@@ -20,6 +20,7 @@
 #include "rsslam/geometry/trajectory.h"
 #include "rsslam/image/image.h"
 #include "rsslam/io/ply.h"
+#include "rsslam/loop/constraints.h"
 #include "rsslam/map/keyframe.h"
 #include "rsslam/optim/pose_graph.h"
 #include "rsslam/system/observer.h"
@@ -96,7 +97,8 @@ class System {
   void AcceptPose(double t_s, const SE3& T_kf_f);
   SE3 WorldPose(const KeyframeSlot& slot, const SE3& T_kf_f) const;
   void FinishKeyframe(KeyframeSlot& slot);
-  void AddConstraint(KeyframeSlot& a, KeyframeSlot& b, bool to_parent, bool* loop_closed);
+  void AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::KeyframeAlignmentData& db,
+                     bool to_parent, bool* loop_closed);
   void OptimiseGraph();
   void Notify(const FrameResult& r);
 
