@@ -6,8 +6,11 @@
 // Per frame: [rectify rows with the predicted motion] → track against the current keyframe
 // (SE(3) direct alignment, with recovery guesses) → either refine the keyframe's depth with the
 // frame (small-baseline stereo) or make the frame the new keyframe (propagate depth, normalise its
-// scale, add a Sim(3) edge to the pose graph). A frame whose tracking is lost is reported lost,
-// never written as tracked; the following frames try to relocalise against nearby keyframes.
+// scale, add an odometry edge to the pose graph). The keyframe it replaces is then finished: its
+// Sim(3) constraints to its parent and to nearby keyframes (loop closures) are added and the pose
+// graph is optimised, moving keyframe world poses only (LoopOptions). A frame whose tracking is
+// lost is reported lost, never written as tracked; the following frames try to relocalise
+// against nearby keyframes.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +21,7 @@
 #include "rsslam/geometry/trajectory.h"
 #include "rsslam/image/image.h"
 #include "rsslam/io/ply.h"
+#include "rsslam/loop/constraints.h"
 #include "rsslam/map/keyframe.h"
 #include "rsslam/optim/pose_graph.h"
 #include "rsslam/system/observer.h"
@@ -29,6 +33,7 @@ namespace rsslam::system {
 
 struct StageTimes {
   double rectify_s = 0, track_s = 0, depth_s = 0, keyframe_s = 0, graph_s = 0;
+  double constraints_s = 0;  // Sim(3) constraint search (candidates, alignments, checks)
 };
 
 struct SystemStats {
@@ -41,7 +46,11 @@ struct SystemStats {
   int64_t depth_updates = 0;
   int64_t depth_skipped = 0;  // frames that gave too little baseline for stereo
   int64_t graph_edges = 0;
-  int64_t rejected_frames = 0;    // frames of the wrong size (counted, not processed)
+  int64_t sim3_constraints = 0;      // accepted Sim(3) constraints (parent, neighbours, loops)
+  int64_t loop_constraints = 0;      // of those, between keyframes far apart in id (loops)
+  int64_t rejected_constraints = 0;  // pairs whose alignment was lost or failed the check
+  int64_t graph_optimisations = 0;   // pose-graph solves (incremental and final)
+  int64_t rejected_frames = 0;  // frames of the wrong size (counted, not processed)
   int64_t reinitialisations = 0;  // restarts after tracking diverged during the bootstrap
   StageTimes times;
 };
@@ -95,6 +104,10 @@ class System {
   // The tracker's cost limit for the next frame (LossOptions), from recent_costs_.
   double CostLimit() const;
   void RememberCost(double final_cost);
+  void FinishKeyframe(KeyframeSlot& slot);
+  void AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::KeyframeAlignmentData& db,
+                     bool to_parent, bool* loop_closed);
+  void OptimiseGraph();
   void Notify(const FrameResult& r);
   // Remembers a written frame relative to its keyframe (for FrameTrajectory).
   void RecordFrame(const FrameResult& r);
@@ -111,6 +124,7 @@ class System {
   int current_ = -1;  // index into keyframes_
   std::vector<optim::PoseGraphEdge> edges_;
   std::vector<FrameRecord> frame_records_;
+  int finished_since_optimisation_ = 0;
   std::vector<Observer*> observers_;
   SystemStats stats_;
 
