@@ -5,28 +5,20 @@
 #include <iostream>
 
 #include "commands.h"
+#include "interrupt.h"
 #include "run_pipeline.h"
+#include "system_flags.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam::app {
 namespace {
 
-// Ctrl-C: the only process-wide state, because a signal handler can reach nothing else. The run
-// loop polls it between frames, finishes the frame, writes every output and exits 130.
-std::atomic<bool> g_interrupt{false};
-extern "C" void OnSigint(int) { g_interrupt.store(true); }
-
 struct RunFlags {
   RunRequest request;
-  std::string rolling_shutter = "off";
-  std::string rs_motion = "keyframe";
-  int rs_iterations = 1;
-  double readout_s = -1.0;
+  SystemFlags system;
+  DatasetFlags data;
   uint64_t seed = 0;
   bool deterministic = false;
-  bool affine = false;
-  int64_t start = 0;
-  int64_t max_frames = -1;
 };
 
 }  // namespace
@@ -45,39 +37,16 @@ void AddRunCommand(CLI::App& app, Action* action) {
   sub->add_option("--seed", flags->seed, "Seed of the random initial depth")->capture_default_str();
   sub->add_flag("--deterministic", flags->deterministic,
                 "Synchronous run, bit-reproducible for a seed (the default runner)");
-  sub->add_option("--rolling-shutter", flags->rolling_shutter,
-                  "off | rectify-rotation | rectify")
-      ->capture_default_str();
-  sub->add_option("--rs-motion", flags->rs_motion, "keyframe | velocity")->capture_default_str();
-  sub->add_option("--rs-iterations", flags->rs_iterations,
-                  "Extra rectify-and-track passes with the tracked pose")
-      ->capture_default_str();
-  sub->add_option("--readout", flags->readout_s,
-                  "Readout time of the whole frame in seconds (overrides the calibration)");
-  sub->add_flag("--affine", flags->affine, "Estimate affine brightness changes while tracking");
-  sub->add_option("--start", flags->start, "First frame (listing position)")->capture_default_str();
-  sub->add_option("--max-frames", flags->max_frames, "At most this many frames (-1: all)")
-      ->capture_default_str();
+  AddSystemFlags(sub, &flags->system);
+  AddDatasetFlags(sub, &flags->data, &flags->request);
   sub->add_flag("--quiet", flags->request.quiet, "No progress output");
-  sub->add_flag("--allow-missing-tail", flags->request.dataset_options.allow_missing_tail,
-                "End the sequence at the first missing listed image when all later ones are "
-                "missing too (a cut-down copy of a longer sequence)");
   sub->callback([flags, action] {
     *action = [flags] {
-      system::SystemOptions options;
-      options.seed = flags->seed;
-      options.rolling_shutter.mode = system::ParseRollingShutterMode(flags->rolling_shutter);
-      options.rolling_shutter.motion = system::ParseRsMotionSource(flags->rs_motion);
-      options.rolling_shutter.extra_iterations = flags->rs_iterations;
-      options.tracking.estimate_affine = flags->affine;
+      const system::SystemOptions options = ToSystemOptions(flags->system, flags->seed);
       RunRequest request = flags->request;
-      request.dataset_options.selection.start_index = flags->start;
-      request.dataset_options.selection.max_frames = flags->max_frames;
-      if (flags->readout_s >= 0.0) request.readout_s = flags->readout_s;
-      else if (flags->readout_s != -1.0)
-        throw InputError("", 0, "--readout must be >= 0 seconds");
-      std::signal(SIGINT, OnSigint);
-      const RunOutcome out = RunOnDataset(request, options, &g_interrupt);
+      ApplyDatasetFlags(flags->data, &request);
+      std::atomic<bool>* interrupt = InterruptFlag();
+      const RunOutcome out = RunOnDataset(request, options, interrupt);
       const auto& s = out.stats;
       std::cout << "frames " << s.frames << "  tracked " << s.tracked << "  lost " << s.lost
                 << "  relocalised " << s.relocalised << "  keyframes " << s.keyframes << "  "

@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "simulate.h"
 #include "rsslam/image/image_io.h"
 #include "rsslam/sim/sim.h"
 #include "rsslam/util/error.h"
@@ -29,26 +30,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct SimulateArgs {
-  std::string out;
-  std::string preset = "slow";
-  std::string scene = "room";
-  int frames = -1;           // -1: from --duration
-  double duration_s = -1.0;  // -1: 10 s
-  double fps = 30.0;
-  double readout_s = 0.030;
-  int width = 640, height = 480;
-  double fx = 500.0, fy = 0.0;  // fy 0: = fx
-  double cx = NAN, cy = NAN;    // NaN: image centre
-  uint64_t seed = 0;
-  double speed_scale = 1.0;
-  double noise_sigma = 0.0;
-  double exposure_change = 0.0;
-  int supersample = 2;
-  std::vector<std::string> textures;
-  bool write_depth = false;
-  bool quiet = false;
-};
 
 [[noreturn]] void BadOption(const std::string& what) { throw InputError("", 0, what); }
 
@@ -152,6 +133,8 @@ class Progress {
   bool quiet_, tty_;
   Stopwatch clock_;
 };
+
+}  // namespace
 
 int RunSimulate(const SimulateArgs& a) {
   // Validate everything before touching the disk.
@@ -272,8 +255,6 @@ int RunSimulate(const SimulateArgs& a) {
   }
   return 0;
 }
-
-}  // namespace
 
 void AddSimulateCommand(CLI::App& app, Action* action) {
   auto a = std::make_shared<SimulateArgs>();

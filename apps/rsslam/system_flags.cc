@@ -1,0 +1,48 @@
+#include "system_flags.h"
+
+#include "rsslam/util/error.h"
+
+namespace rsslam::app {
+
+void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
+  sub->add_option("--rolling-shutter", flags->rolling_shutter, "off | rectify-rotation | rectify")
+      ->capture_default_str();
+  sub->add_option("--rs-motion", flags->rs_motion, "keyframe | velocity")->capture_default_str();
+  sub->add_option("--rs-iterations", flags->rs_iterations,
+                  "Extra rectify-and-track passes with the tracked pose")
+      ->capture_default_str();
+  sub->add_flag("--affine", flags->affine, "Estimate affine brightness changes while tracking");
+}
+
+void AddDatasetFlags(CLI::App* sub, DatasetFlags* flags, RunRequest* request) {
+  sub->add_option("--readout", flags->readout_s,
+                  "Readout time of the whole frame in seconds (overrides the calibration)");
+  sub->add_option("--start", flags->start, "First frame (listing position)")->capture_default_str();
+  sub->add_option("--max-frames", flags->max_frames, "At most this many frames (-1: all)")
+      ->capture_default_str();
+  sub->add_flag("--allow-missing-tail", request->dataset_options.allow_missing_tail,
+                "End the sequence at the first missing listed image when all later ones are "
+                "missing too (a cut-down copy of a longer sequence)");
+}
+
+system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
+  system::SystemOptions options;
+  options.seed = seed;
+  options.rolling_shutter.mode = system::ParseRollingShutterMode(flags.rolling_shutter);
+  options.rolling_shutter.motion = system::ParseRsMotionSource(flags.rs_motion);
+  options.rolling_shutter.extra_iterations = flags.rs_iterations;
+  options.tracking.estimate_affine = flags.affine;
+  return options;
+}
+
+void ApplyDatasetFlags(const DatasetFlags& flags, RunRequest* request) {
+  request->dataset_options.selection.start_index = flags.start;
+  request->dataset_options.selection.max_frames = flags.max_frames;
+  if (flags.readout_s >= 0.0) {
+    request->readout_s = flags.readout_s;
+  } else if (flags.readout_s != -1.0) {
+    throw InputError("", 0, "--readout must be >= 0 seconds");
+  }
+}
+
+}  // namespace rsslam::app

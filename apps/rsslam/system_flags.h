@@ -1,0 +1,39 @@
+// The flags that choose how the system runs, shared by `run`, `stability` and `demo` so the three
+// turn the same flag into the same SystemOptions field.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+#include "run_pipeline.h"
+#include "rsslam/system/options.h"
+
+namespace rsslam::app {
+
+struct SystemFlags {
+  std::string rolling_shutter = "off";  // off | rectify-rotation | rectify
+  std::string rs_motion = "keyframe";   // keyframe | velocity
+  int rs_iterations = 1;                // extra rectify-and-track passes
+  bool affine = false;                  // affine brightness in tracking
+};
+
+// Flags that choose which frames of a dataset are read and how (all optional).
+struct DatasetFlags {
+  double readout_s = -1.0;  // -1: the calibration's readout time
+  int64_t start = 0;        // first frame (listing position)
+  int64_t max_frames = -1;  // -1: all
+};
+
+// --rolling-shutter, --rs-motion, --rs-iterations, --affine.
+void AddSystemFlags(CLI::App* sub, SystemFlags* flags);
+// --readout, --start, --max-frames, --allow-missing-tail (into `request`).
+void AddDatasetFlags(CLI::App* sub, DatasetFlags* flags, RunRequest* request);
+
+// SystemOptions from the flags (camera and timing are filled later from the calibration by
+// RunOnDataset). InputError on an unknown mode.
+system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed);
+// Copies the dataset flags into `request`; InputError on a bad --readout.
+void ApplyDatasetFlags(const DatasetFlags& flags, RunRequest* request);
+
+}  // namespace rsslam::app
