@@ -10,6 +10,7 @@
 //   report/example_frame.png   one frame raw (rolling shutter) | rectified | global shutter
 // With --dataset the same comparison runs on a user's sequence (rolling-shutter setups only; with
 // --gt the errors too).
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -71,6 +72,7 @@ SimulateArgs SequenceArgs(const DemoFlags& f, const fs::path& dir) {
   a.frames = f.frames;
   a.seed = f.sequence_seed;
   a.readout_s = f.readout_s;
+  a.quiet = true;
   return a;
 }
 
@@ -254,12 +256,12 @@ int RunDemo(DemoFlags f) {
   std::atomic<bool>* interrupt = InterruptFlag();
   const std::vector<StabilityResult> results = RunStabilityExperiments(
       experiments, f.jobs, interrupt, [](const StabilityExperiment& ex, const StabilityRun& r) {
+        char ate[32] = "-";
+        if (r.ate_rmse_m) std::snprintf(ate, sizeof(ate), "%.4f", *r.ate_rmse_m);
         std::printf("   %-20s seed %llu: %-4s lost %3lld/%lld, ATE %s m, %.1f frames/s\n",
                     ex.name.c_str(), static_cast<unsigned long long>(r.seed),
                     r.success ? "ok" : "LOST", static_cast<long long>(r.lost),
-                    static_cast<long long>(r.frames),
-                    r.ate_rmse_m ? std::to_string(*r.ate_rmse_m).substr(0, 6).c_str() : "-",
-                    r.frames_per_s);
+                    static_cast<long long>(r.frames), ate, r.frames_per_s);
         std::fflush(stdout);
       });
 
@@ -291,7 +293,9 @@ int RunDemo(DemoFlags f) {
         eval::EvalResult ev = eval::Evaluate(
             *gt, eval::TrajectoryInput{setups[i].name, est.poses, est.frame_index, true},
             RunEvalOptions());
+        // The plot labels estimates by file base name: no '/' in the label.
         ev.est_name = setups[i].name;
+        std::replace(ev.est_name.begin(), ev.est_name.end(), '/', ' ');
         plotted.push_back(std::move(ev));
       }
     }

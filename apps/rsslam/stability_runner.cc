@@ -134,6 +134,16 @@ struct ExperimentState {
     }
     return std::nullopt;
   }
+  // True when `seed` must run even if every running run succeeds; false when it only might be
+  // needed (speculation, worth a free job but not before certain work elsewhere).
+  bool CertainlyNeeded(uint64_t seed) const {
+    int successes = 0;
+    for (uint64_t s = first(); s < seed; ++s) {
+      const auto it = done.find(s);
+      if (running.count(s) || (it != done.end() && it->second.success)) ++successes;
+    }
+    return successes < experiment->options.successes;
+  }
   bool Complete() const {
     for (uint64_t s = first(); s < needed_end(); ++s) {
       if (!done.count(s)) return false;
@@ -270,12 +280,22 @@ std::vector<StabilityResult> RunStabilityExperiments(
       {
         std::lock_guard<std::mutex> lock(mutex);
         if (stop->load()) return;
-        bool found = false;
-        for (e = 0; e < states.size(); ++e) {
-          if (const auto s = states[e].NextSeed()) {
-            seed = *s;
+        // Certainly needed runs first, then speculative ones; within each, the lowest seed
+        // offset, then list order (so J jobs spread over the experiments).
+        bool found = false, found_certain = false;
+        uint64_t best_offset = 0;
+        for (size_t i = 0; i < states.size(); ++i) {
+          const auto s = states[i].NextSeed();
+          if (!s) continue;
+          const bool certain = states[i].CertainlyNeeded(*s);
+          const uint64_t offset = *s - states[i].first();
+          if (!found || (certain && !found_certain) ||
+              (certain == found_certain && offset < best_offset)) {
             found = true;
-            break;
+            found_certain = certain;
+            best_offset = offset;
+            e = i;
+            seed = *s;
           }
         }
         if (!found) return;

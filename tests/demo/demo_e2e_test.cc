@@ -1,0 +1,125 @@
+// `rsslam demo` end to end on a short simulated sequence: the table with every setup, the report
+// files, the cached sequence, and the point of the project — rectification beats plain
+// LSD-SLAM on a rolling-shutter sequence.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "support/test_paths.h"
+
+namespace rsslam {
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunCli(const std::string& args, const fs::path& scratch, std::string* output) {
+  const fs::path log = scratch / "cli_output.txt";
+  const std::string cmd = "'" + testing::CliPath().string() + "' " + args + " > '" +
+                          log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  *output = s.str();
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+// 60 frames (2 s) of the slow hand-held motion: enough for a map, a few seconds per run.
+constexpr const char* kShort = " --frames 60 --jobs 2";
+
+TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
+  const fs::path dir = testing::ScratchDir("demo_table");
+  std::string log;
+  ASSERT_EQ(RunCli("demo --out " + dir.string() + kShort + " --successes 1 --max-runs 2", dir, &log),
+            0)
+      << log;
+  const fs::path report = dir / "report";
+  const nlohmann::json j = ReadJson(report / "table.json");
+  const std::string md = ReadText(report / "table.md");
+  const std::string svg = ReadText(report / "trajectories.svg");
+  std::map<std::string, nlohmann::json> rows;
+  for (const auto& row : j["setups"]) rows[row["setup"]] = row;
+  // The thesis' three setups and both rectification models; RS/aware joins when it exists.
+  for (const std::string name : {"GS/off", "RS/off", "RS/rectify-rotation", "RS/rectify"}) {
+    ASSERT_TRUE(rows.count(name)) << name << "\n" << log;
+    const auto& row = rows[name];
+    EXPECT_NE(log.find(name), std::string::npos) << name;               // printed
+    EXPECT_NE(md.find("| " + name + " |"), std::string::npos) << name;  // in the Markdown
+    EXPECT_EQ(row["frames"], 60);
+    ASSERT_FALSE(row["ate_rmse_m"].is_null()) << name;
+    ASSERT_FALSE(row["hedborg_m2"].is_null()) << name;
+    EXPECT_GT(row["ate_rmse_m"].get<double>(), 0.0);
+    EXPECT_GT(row["frames_per_s"].get<double>(), 0.0);
+    const auto& st = row["stability"];
+    EXPECT_LE(st["runs"].get<int>(), 2);
+    EXPECT_EQ(st["successes"].get<int>() == 1, !st["mean_runs"].is_null());
+    std::string label = name;
+    label[2] = ' ';  // the plot's label has no '/'
+    EXPECT_NE(svg.find(label), std::string::npos) << label;
+  }
+  // Global shutter, slow motion, 2 s: the reference setup must track within a few centimetres.
+  EXPECT_LT(rows["GS/off"]["ate_rmse_m"].get<double>(), 0.05);
+  EXPECT_EQ(rows["GS/off"]["lost"], 0);
+
+  // The example frame: rectifying the RS frame with the true motion brings it closer to the GS
+  // frame of the same time than the raw RS frame is.
+  EXPECT_TRUE(fs::exists(report / "example_frame.png"));
+  const auto& ex = j["example_frame"];
+  EXPECT_GT(ex["rotation_during_readout_deg"].get<double>(), 0.1);
+  EXPECT_LT(ex["mean_abs_grey_difference_rectified_vs_gs"].get<double>(),
+            0.5 * ex["mean_abs_grey_difference_raw_vs_gs"].get<double>());
+
+  // A second demo reuses the simulated sequence.
+  ASSERT_EQ(RunCli("demo --out " + dir.string() + kShort +
+                       " --successes 1 --max-runs 1 --setups GS/off",
+                   dir, &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("cached"), std::string::npos) << log;
+}
+
+TEST(DemoTest, RectifyBeatsOffOnAte) {
+  const fs::path dir = testing::ScratchDir("demo_rectify_vs_off");
+  std::string log;
+  ASSERT_EQ(RunCli("demo --out " + dir.string() + kShort +
+                       " --successes 1 --max-runs 1 --setups RS/off,RS/rectify",
+                   dir, &log),
+            0)
+      << log;
+  std::map<std::string, double> ate;
+  for (const auto& row : ReadJson(dir / "report" / "table.json")["setups"]) {
+    ASSERT_FALSE(row["ate_rmse_m"].is_null()) << row.dump();
+    ate[row["setup"]] = row["ate_rmse_m"];
+  }
+  ASSERT_EQ(ate.size(), 2u);
+  EXPECT_LT(ate["RS/rectify"], ate["RS/off"]) << log;
+}
+
+TEST(DemoTest, BadSetupNameIsAnInputError) {
+  const fs::path dir = testing::ScratchDir("demo_bad_setup");
+  std::string log;
+  EXPECT_EQ(RunCli("demo --out " + dir.string() + " --setups RS/sideways", dir, &log), 2);
+  EXPECT_NE(log.find("RS/sideways"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(dir / "cache"));  // refused before simulating anything
+}
+
+}  // namespace
+}  // namespace rsslam
