@@ -23,11 +23,8 @@
 #include <sstream>
 
 #include "commands.h"
-#include "interrupt.h"
 #include "demo_report.h"
-#include "simulate.h"
-#include "stability_runner.h"
-#include "system_flags.h"
+#include "interrupt.h"
 #include "rsslam/eval/plot_svg.h"
 #include "rsslam/image/image_io.h"
 #include "rsslam/io/calibration.h"
@@ -36,6 +33,9 @@
 #include "rsslam/util/error.h"
 #include "rsslam/util/text.h"
 #include "rsslam/util/timer.h"
+#include "simulate.h"
+#include "stability_runner.h"
+#include "system_flags.h"
 
 namespace rsslam::app {
 namespace {
@@ -46,18 +46,18 @@ struct DemoFlags {
   std::string out = "demo-output";
   // The simulated sequence.
   std::string preset = "slow";
-  int frames = 150;        // 5 s at 30 fps: long enough to build a map, short enough for 5 min
+  int frames = 150;  // 5 s at 30 fps: long enough to build a map, short enough for 5 min
   uint64_t sequence_seed = 1;
   double readout_s = 0.030;  // a typical phone / webcam CMOS at 30 fps
   // The stability experiment per setup.
-  int successes = 2;  // short; --full: 10
-  int max_runs = 4;
+  int successes = 3;  // short (--full: 10); with max_runs 5 the default demo stays under 5 min
+  int max_runs = 5;
   bool full = false;
   int jobs = 2;
   // A user's sequence instead.
   std::string dataset, calib, gt;
   DatasetFlags data;
-  RunRequest request;  // only its dataset options are used (--allow-missing-tail)
+  RunRequest request;               // only its dataset options are used (--allow-missing-tail)
   std::vector<std::string> setups;  // subset by name
   bool resume = false;
 };
@@ -77,8 +77,9 @@ SimulateArgs SequenceArgs(const DemoFlags& f, const fs::path& dir) {
 }
 
 nlohmann::json SequenceJson(const SimulateArgs& a) {
-  return {{"preset", a.preset}, {"frames", a.frames}, {"seed", a.seed}, {"readout_s", a.readout_s},
-          {"fps", a.fps},       {"width", a.width},   {"height", a.height}, {"fx", a.fx}};
+  return {{"preset", a.preset},       {"frames", a.frames}, {"seed", a.seed},
+          {"readout_s", a.readout_s}, {"fps", a.fps},       {"width", a.width},
+          {"height", a.height},       {"fx", a.fx}};
 }
 
 // The simulated pair: rendered once per parameter set; sequence.json is written last, so a
@@ -100,9 +101,10 @@ fs::path EnsureSequence(const DemoFlags& f, const fs::path& out) {
   }
   std::error_code ec;
   fs::remove_all(dir, ec);
-  std::printf("== sequence: simulating '%s', %d frames, global and rolling shutter (%.0f ms "
-              "readout), into %s\n",
-              f.preset.c_str(), f.frames, 1000.0 * f.readout_s, dir.string().c_str());
+  std::printf(
+      "== sequence: simulating '%s', %d frames, global and rolling shutter (%.0f ms "
+      "readout), into %s\n",
+      f.preset.c_str(), f.frames, 1000.0 * f.readout_s, dir.string().c_str());
   std::fflush(stdout);
   Stopwatch clock;
   RunSimulate(args);
@@ -155,7 +157,8 @@ ExampleFrame WriteExampleFrame(const fs::path& seq, const fs::path& png) {
   const double t_f = frames[ex.index].t;
   const SE3 T_w_f = frames[ex.index].T_w_c;
   // Poses relative to the first-row camera: identity at t_f.
-  const rs::IntraFrameMotion motion(t_f, SE3(), t_f + t_r, T_w_f.Inverse() * PoseAt(dense, t_f + t_r));
+  const rs::IntraFrameMotion motion(t_f, SE3(), t_f + t_r,
+                                    T_w_f.Inverse() * PoseAt(dense, t_f + t_r));
   rs::RectifierOptions ro;
   ro.model = rs::RectifyModel::kRotation;
   const rs::RowWarp warp(calib.output, calib.rolling_shutter, motion, t_f, ro);
@@ -187,7 +190,8 @@ std::vector<DemoSetup> ChooseSetups(const DemoFlags& f, bool simulated) {
     if (!found) {
       std::string known;
       for (const DemoSetup& s : setups) known += (known.empty() ? "" : ", ") + s.name;
-      throw InputError("", 0, "--setups: no setup '" + want + "' here (expected one of " + known + ")");
+      throw InputError("", 0,
+                       "--setups: no setup '" + want + "' here (expected one of " + known + ")");
     }
   }
   return chosen;
@@ -315,11 +319,12 @@ int RunDemo(DemoFlags f) {
   {
     std::ofstream md((report / "table.md").string());
     md << "# rsslam demo\n\n"
-       << (simulated ? "Sequence: simulated '" + f.preset + "' motion, " + std::to_string(f.frames) +
-                           " frames, global shutter and rolling shutter (" +
-                           std::to_string(static_cast<int>(std::lround(1000 * f.readout_s))) +
-                           " ms readout).\n\n"
-                     : "Sequence: " + f.dataset + "\n\n")
+       << (simulated
+               ? "Sequence: simulated '" + f.preset + "' motion, " + std::to_string(f.frames) +
+                     " frames, global shutter and rolling shutter (" +
+                     std::to_string(static_cast<int>(std::lround(1000 * f.readout_s))) +
+                     " ms readout).\n\n"
+               : "Sequence: " + f.dataset + "\n\n")
        << DemoTableMarkdown(rows) << "\n"
        << notes.str() << "\n";
     if (!plotted.empty()) md << "\n![trajectories](trajectories.svg)\n";
@@ -343,9 +348,10 @@ int RunDemo(DemoFlags f) {
                           {"rotation_during_readout_deg", ex.rotation_during_readout_deg},
                           {"mean_abs_grey_difference_raw_vs_gs", ex.raw_vs_gs},
                           {"mean_abs_grey_difference_rectified_vs_gs", ex.rectified_vs_gs}};
-    std::printf("== example frame %d (%.2f deg rotation during readout): mean |grey - GS| raw "
-                "%.2f, rectified with the true motion %.2f\n",
-                ex.index, ex.rotation_during_readout_deg, ex.raw_vs_gs, ex.rectified_vs_gs);
+    std::printf(
+        "== example frame %d (%.2f deg rotation during readout): mean |grey - GS| raw "
+        "%.2f, rectified with the true motion %.2f\n",
+        ex.index, ex.rotation_during_readout_deg, ex.raw_vs_gs, ex.rectified_vs_gs);
   }
   const double wall_s = clock.ElapsedSeconds();
   j["wall_s"] = wall_s;

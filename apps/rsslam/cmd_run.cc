@@ -6,9 +6,9 @@
 
 #include "commands.h"
 #include "interrupt.h"
+#include "rsslam/util/error.h"
 #include "run_pipeline.h"
 #include "system_flags.h"
-#include "rsslam/util/error.h"
 
 namespace rsslam::app {
 namespace {
@@ -53,7 +53,8 @@ void AddRunCommand(CLI::App& app, Action* action) {
                 << out.frames_per_s << " frames/s\n"
                 << "outputs in " << request.out_dir << "\n";
       if (!out.error.empty()) {
-        std::cerr << "rsslam: error: " << out.error << " (outputs of the frames before it were written)\n";
+        std::cerr << "rsslam: error: " << out.error
+                  << " (outputs of the frames before it were written)\n";
         return 2;
       }
       return out.interrupted ? 130 : 0;

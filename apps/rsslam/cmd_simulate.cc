@@ -19,17 +19,16 @@
 #include <sstream>
 
 #include "commands.h"
-#include "simulate.h"
 #include "rsslam/image/image_io.h"
 #include "rsslam/sim/sim.h"
 #include "rsslam/util/error.h"
 #include "rsslam/util/timer.h"
+#include "simulate.h"
 
 namespace rsslam::app {
 namespace {
 
 namespace fs = std::filesystem;
-
 
 [[noreturn]] void BadOption(const std::string& what) { throw InputError("", 0, what); }
 

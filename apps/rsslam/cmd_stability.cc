@@ -17,9 +17,9 @@
 
 #include "commands.h"
 #include "interrupt.h"
+#include "rsslam/util/error.h"
 #include "stability_runner.h"
 #include "system_flags.h"
-#include "rsslam/util/error.h"
 
 namespace rsslam::app {
 namespace {
@@ -81,13 +81,13 @@ void CheckOrWriteSetup(const fs::path& out, const nlohmann::json& setup) {
 }
 
 void PrintRun(const StabilityRun& r) {
-  std::printf("  seed %4llu: %-5s %5lld frames, lost %4lld, reinit %lld, ATE %s m, Hedborg %s m2 "
-              "(%s /m), %.1f frames/s\n",
-              static_cast<unsigned long long>(r.seed), r.success ? "ok" : "LOST",
-              static_cast<long long>(r.frames), static_cast<long long>(r.lost),
-              static_cast<long long>(r.reinitialisations), Fixed(r.ate_rmse_m, "%.4f").c_str(),
-              Fixed(r.hedborg_m2, "%.5f").c_str(), Fixed(r.hedborg_per_m, "%.5f").c_str(),
-              r.frames_per_s);
+  std::printf(
+      "  seed %4llu: %-5s %5lld frames, lost %4lld, reinit %lld, ATE %s m, Hedborg %s m2 "
+      "(%s /m), %.1f frames/s\n",
+      static_cast<unsigned long long>(r.seed), r.success ? "ok" : "LOST",
+      static_cast<long long>(r.frames), static_cast<long long>(r.lost),
+      static_cast<long long>(r.reinitialisations), Fixed(r.ate_rmse_m, "%.4f").c_str(),
+      Fixed(r.hedborg_m2, "%.5f").c_str(), Fixed(r.hedborg_per_m, "%.5f").c_str(), r.frames_per_s);
   std::fflush(stdout);
 }
 
@@ -114,14 +114,17 @@ int RunStability(const StabilityFlags& f) {
   ex.name = f.request.dataset;
   ex.csv_path = (out / "stability.csv").string();
   ex.options = f.stability;
-  ex.run = [spec](uint64_t seed, const std::atomic<bool>* stop) { return RunSeed(spec, seed, stop); };
+  ex.run = [spec](uint64_t seed, const std::atomic<bool>* stop) {
+    return RunSeed(spec, seed, stop);
+  };
 
   const auto previous = ReadStabilityCsv(ex.csv_path);
-  std::printf("stability of %s, rolling shutter %s: %d successes wanted, at most %d runs from "
-              "seed %llu, %d job%s\n",
-              f.request.dataset.c_str(), f.system.rolling_shutter.c_str(), f.stability.successes,
-              f.stability.max_runs, static_cast<unsigned long long>(f.stability.first_seed), f.jobs,
-              f.jobs == 1 ? "" : "s");
+  std::printf(
+      "stability of %s, rolling shutter %s: %d successes wanted, at most %d runs from "
+      "seed %llu, %d job%s\n",
+      f.request.dataset.c_str(), f.system.rolling_shutter.c_str(), f.stability.successes,
+      f.stability.max_runs, static_cast<unsigned long long>(f.stability.first_seed), f.jobs,
+      f.jobs == 1 ? "" : "s");
   if (!previous.empty()) {
     std::printf("resuming: %zu finished runs read from %s\n", previous.size(), ex.csv_path.c_str());
     for (const StabilityRun& r : previous) PrintRun(r);
@@ -151,10 +154,11 @@ int RunStability(const StabilityFlags& f) {
     const auto& ate = summary["ate_rmse_m"];
     const auto& hed = summary["hedborg_per_m"];
     if (ate["n"].get<int>() > 0) {
-      std::printf("  successful runs: ATE rmse mean %.4f m (min %.4f, max %.4f); Hedborg per "
-                  "length mean %.5f m\n",
-                  ate["mean"].get<double>(), ate["min"].get<double>(), ate["max"].get<double>(),
-                  hed["n"].get<int>() > 0 ? hed["mean"].get<double>() : NAN);
+      std::printf(
+          "  successful runs: ATE rmse mean %.4f m (min %.4f, max %.4f); Hedborg per "
+          "length mean %.5f m\n",
+          ate["mean"].get<double>(), ate["min"].get<double>(), ate["max"].get<double>(),
+          hed["n"].get<int>() > 0 ? hed["mean"].get<double>() : NAN);
     }
   }
   if (!res.ignored.empty()) {
@@ -177,9 +181,11 @@ void AddStabilityCommand(CLI::App& app, Action* action) {
       "stability", "Repeat runs with seeds 0, 1, … and measure tracking stability (eqs. 3.6-3.7)");
   sub->add_option("--dataset", f->request.dataset, "Dataset folder or video (as for run)")
       ->required();
-  sub->add_option("--calib", f->request.calibration, "Calibration file; default: the dataset's own");
-  sub->add_option("--gt", f->gt, "Ground-truth trajectory (TUM, KITTI or EuRoC csv): per-run ATE "
-                                 "and Hedborg error");
+  sub->add_option("--calib", f->request.calibration,
+                  "Calibration file; default: the dataset's own");
+  sub->add_option("--gt", f->gt,
+                  "Ground-truth trajectory (TUM, KITTI or EuRoC csv): per-run ATE "
+                  "and Hedborg error");
   sub->add_option("--out", f->request.out_dir,
                   "Output folder (stability.csv, stability.json, runs/); an unfinished "
                   "experiment in it is resumed")

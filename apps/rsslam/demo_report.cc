@@ -33,16 +33,16 @@ struct Cells {
 
 const std::vector<std::string>& Header() {
   static const std::vector<std::string> h = {
-      "setup", "ATE rmse [m]", "Hedborg [m2]", "eps/L [m]", "lost/frames", "frames/s",
-      "mu_runs +- sigma_runs", "successes/runs"};
+      "setup",       "ATE rmse [m]", "Hedborg [m2]",          "eps/L [m]",
+      "lost/frames", "frames/s",     "mu_runs +- sigma_runs", "successes/runs"};
   return h;
 }
 
 std::vector<std::string> RowCells(const DemoRow& r) {
   const auto& s = r.stability;
-  std::string stability = s.mean_runs ? Format(s.mean_runs, "%.2f") + " +- " +
-                                            Format(s.std_runs, "%.2f")
-                                      : std::string("- (no success)");
+  std::string stability = s.mean_runs
+                              ? Format(s.mean_runs, "%.2f") + " +- " + Format(s.std_runs, "%.2f")
+                              : std::string("- (no success)");
   if (!r.complete) stability += " (interrupted)";
   char fps[32];
   std::snprintf(fps, sizeof(fps), "%.1f", r.frames_per_s);
@@ -91,8 +91,10 @@ std::vector<DemoSetup> DemoSetups(bool with_gs, std::vector<std::string>* skippe
 std::string SetupSlug(const std::string& name) {
   std::string slug;
   for (char c : name) {
-    if (std::isalnum(static_cast<unsigned char>(c))) slug += static_cast<char>(std::tolower(c));
-    else if (!slug.empty() && slug.back() != '-') slug += '-';
+    if (std::isalnum(static_cast<unsigned char>(c)))
+      slug += static_cast<char>(std::tolower(c));
+    else if (!slug.empty() && slug.back() != '-')
+      slug += '-';
   }
   while (!slug.empty() && slug.back() == '-') slug.pop_back();
   return slug;

@@ -26,10 +26,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kColumns[] = {"seed",       "success",      "frames",      "tracked",
-                                    "lost",       "relocalised",  "reinitialisations",
-                                    "keyframes",  "wall_s",       "frames_per_s", "ate_rmse_m",
-                                    "hedborg_m2", "hedborg_per_m"};
+constexpr const char* kColumns[] = {
+    "seed",        "success",           "frames",       "tracked", "lost",
+    "relocalised", "reinitialisations", "keyframes",    "wall_s",  "frames_per_s",
+    "ate_rmse_m",  "hedborg_m2",        "hedborg_per_m"};
 constexpr size_t kColumnCount = sizeof(kColumns) / sizeof(kColumns[0]);
 
 std::string Num(double v) {
@@ -42,8 +42,10 @@ std::string Num(const std::optional<double>& v) { return v ? Num(*v) : std::stri
 std::vector<std::string> SplitCsv(const std::string& line) {
   std::vector<std::string> out(1);
   for (char c : line) {
-    if (c == ',') out.emplace_back();
-    else if (c != '\r') out.back() += c;
+    if (c == ',')
+      out.emplace_back();
+    else if (c != '\r')
+      out.back() += c;
   }
   return out;
 }
@@ -83,7 +85,8 @@ class CsvAppender {
       if (ec) throw InputError(path, 0, "cannot truncate a torn last line: " + ec.message());
     }
     fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw InputError(path, 0, std::string("cannot open for writing: ") + std::strerror(errno));
+    if (fd_ < 0)
+      throw InputError(path, 0, std::string("cannot open for writing: ") + std::strerror(errno));
     if (bytes == 0) Append(StabilityCsvHeader());
   }
   ~CsvAppender() {
@@ -183,8 +186,9 @@ void StabilityOptions::Check() const {
   if (max_runs < 1) throw InputError("", 0, "--max-runs must be >= 1");
   if (successes > max_runs) {
     throw InputError("", 0,
-                     "--successes " + std::to_string(successes) + " can never be reached in --max-runs " +
-                         std::to_string(max_runs) + " runs");
+                     "--successes " + std::to_string(successes) +
+                         " can never be reached in --max-runs " + std::to_string(max_runs) +
+                         " runs");
   }
 }
 
@@ -196,8 +200,8 @@ std::string StabilityCsvHeader() {
 
 std::string StabilityCsvRow(const StabilityRun& r) {
   std::ostringstream s;
-  s << r.seed << ',' << (r.success ? 1 : 0) << ',' << r.frames << ',' << r.tracked << ','
-    << r.lost << ',' << r.relocalised << ',' << r.reinitialisations << ',' << r.keyframes << ','
+  s << r.seed << ',' << (r.success ? 1 : 0) << ',' << r.frames << ',' << r.tracked << ',' << r.lost
+    << ',' << r.relocalised << ',' << r.reinitialisations << ',' << r.keyframes << ','
     << Num(r.wall_s) << ',' << Num(r.frames_per_s) << ',' << Num(r.ate_rmse_m) << ','
     << Num(r.hedborg_m2) << ',' << Num(r.hedborg_per_m);
   return s.str();
@@ -219,8 +223,8 @@ std::vector<StabilityRun> ReadStabilityCsv(const std::string& path) {
     const std::vector<std::string> f = SplitCsv(lines[i].second);
     if (f.size() != kColumnCount) {
       throw InputError(path, ln,
-                       "expected " + std::to_string(kColumnCount) + " comma-separated fields, found " +
-                           std::to_string(f.size()));
+                       "expected " + std::to_string(kColumnCount) +
+                           " comma-separated fields, found " + std::to_string(f.size()));
     }
     StabilityRun r;
     auto integer = [&](size_t c) { return ParseInteger(Trim(f[c]), path, ln, kColumns[c]); };
@@ -350,7 +354,8 @@ nlohmann::json StabilitySummaryJson(const StabilityResult& result, const Stabili
   j["runs_per_success"] = s.runs_per_success;
   j["mean_runs"] = Optional(s.mean_runs);
   j["std_runs"] = Optional(s.std_runs);
-  j["success_rate"] = s.runs > 0 ? nlohmann::json(double(s.successes) / s.runs) : nlohmann::json(nullptr);
+  j["success_rate"] =
+      s.runs > 0 ? nlohmann::json(double(s.successes) / s.runs) : nlohmann::json(nullptr);
   j["runs_resumed_from_csv"] = result.resumed;
   j["runs_not_counted"] = result.ignored.size();
   // Trajectory errors over the counted successful runs (a lost run's trajectory has holes).

@@ -31,8 +31,7 @@ namespace rsslam::app {
 struct StabilityRun {
   uint64_t seed = 0;
   bool success = false;  // no frame lost
-  int64_t frames = 0, tracked = 0, lost = 0, relocalised = 0, reinitialisations = 0,
-          keyframes = 0;
+  int64_t frames = 0, tracked = 0, lost = 0, relocalised = 0, reinitialisations = 0, keyframes = 0;
   double wall_s = 0.0, frames_per_s = 0.0;
   // Against the ground truth when there is one (absent otherwise or when the run's trajectory
   // cannot be compared, e.g. fewer than 3 tracked frames): ATE RMSE after Sim(3) alignment and
@@ -41,16 +40,16 @@ struct StabilityRun {
 };
 
 struct StabilityOptions {
-  int successes = 10;       // N: successful runs wanted
-  int max_runs = 50;        // give up after this many runs (seeds first_seed … first_seed+max_runs−1)
+  int successes = 10;  // N: successful runs wanted
+  int max_runs = 50;  // give up after this many runs (seeds first_seed … first_seed+max_runs−1)
   uint64_t first_seed = 0;  // seed of the first run
   void Check() const;       // InputError
 };
 
 // Runs the system once with a seed; std::nullopt when it was interrupted through `stop` (such a
 // run is not recorded). May throw InputError.
-using SeedRunner = std::function<std::optional<StabilityRun>(uint64_t seed,
-                                                             const std::atomic<bool>* stop)>;
+using SeedRunner =
+    std::function<std::optional<StabilityRun>(uint64_t seed, const std::atomic<bool>* stop)>;
 
 struct StabilityExperiment {
   std::string name;      // for progress lines
@@ -95,7 +94,7 @@ void WriteJsonFile(const std::string& path, const nlohmann::json& j);
 struct SeededRunSpec {
   RunRequest request;  // dataset, calibration, selection; out_dir is replaced per seed
   SystemFlags system;
-  std::string runs_dir;                    // each seed writes <runs_dir>/seed_<s>/
+  std::string runs_dir;                     // each seed writes <runs_dir>/seed_<s>/
   std::optional<eval::TrajectoryInput> gt;  // ground truth for ATE / Hedborg
   int depth_threads = 0;                    // > 0: overrides the depth update's thread count
 };

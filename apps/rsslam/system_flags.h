@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string>
 
-#include "run_pipeline.h"
 #include "rsslam/system/options.h"
+#include "run_pipeline.h"
 
 namespace rsslam::app {
 

@@ -20,8 +20,8 @@ namespace fs = std::filesystem;
 
 int RunCli(const std::string& args, const fs::path& scratch, std::string* output) {
   const fs::path log = scratch / "cli_output.txt";
-  const std::string cmd = "'" + testing::CliPath().string() + "' " + args + " > '" +
-                          log.string() + "' 2>&1";
+  const std::string cmd =
+      "'" + testing::CliPath().string() + "' " + args + " > '" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   std::ifstream in(log);
   std::stringstream s;
@@ -48,15 +48,15 @@ constexpr const char* kShort = " --frames 60 --jobs 2";
 TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
   const fs::path dir = testing::ScratchDir("demo_table");
   std::string log;
-  ASSERT_EQ(RunCli("demo --out " + dir.string() + kShort + " --successes 1 --max-runs 2", dir, &log),
-            0)
+  ASSERT_EQ(
+      RunCli("demo --out " + dir.string() + kShort + " --successes 1 --max-runs 1", dir, &log), 0)
       << log;
   const fs::path report = dir / "report";
   const nlohmann::json j = ReadJson(report / "table.json");
   const std::string md = ReadText(report / "table.md");
   const std::string svg = ReadText(report / "trajectories.svg");
   std::map<std::string, nlohmann::json> rows;
-  for (const auto& row : j["setups"]) rows[row["setup"]] = row;
+  for (const auto& row : j["setups"]) rows[row["setup"].get<std::string>()] = row;
   // The thesis' three setups and both rectification models; RS/aware joins when it exists.
   for (const std::string name : {"GS/off", "RS/off", "RS/rectify-rotation", "RS/rectify"}) {
     ASSERT_TRUE(rows.count(name)) << name << "\n" << log;
@@ -69,7 +69,7 @@ TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
     EXPECT_GT(row["ate_rmse_m"].get<double>(), 0.0);
     EXPECT_GT(row["frames_per_s"].get<double>(), 0.0);
     const auto& st = row["stability"];
-    EXPECT_LE(st["runs"].get<int>(), 2);
+    EXPECT_EQ(st["runs"].get<int>(), 1);
     EXPECT_EQ(st["successes"].get<int>() == 1, !st["mean_runs"].is_null());
     std::string label = name;
     label[2] = ' ';  // the plot's label has no '/'
@@ -88,10 +88,10 @@ TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
             0.5 * ex["mean_abs_grey_difference_raw_vs_gs"].get<double>());
 
   // A second demo reuses the simulated sequence.
-  ASSERT_EQ(RunCli("demo --out " + dir.string() + kShort +
-                       " --successes 1 --max-runs 1 --setups GS/off",
-                   dir, &log),
-            0)
+  ASSERT_EQ(
+      RunCli("demo --out " + dir.string() + kShort + " --successes 1 --max-runs 1 --setups GS/off",
+             dir, &log),
+      0)
       << log;
   EXPECT_NE(log.find("cached"), std::string::npos) << log;
 }
@@ -105,9 +105,10 @@ TEST(DemoTest, RectifyBeatsOffOnAte) {
             0)
       << log;
   std::map<std::string, double> ate;
-  for (const auto& row : ReadJson(dir / "report" / "table.json")["setups"]) {
+  const nlohmann::json table = ReadJson(dir / "report" / "table.json");
+  for (const auto& row : table["setups"]) {
     ASSERT_FALSE(row["ate_rmse_m"].is_null()) << row.dump();
-    ate[row["setup"]] = row["ate_rmse_m"];
+    ate[row["setup"].get<std::string>()] = row["ate_rmse_m"].get<double>();
   }
   ASSERT_EQ(ate.size(), 2u);
   EXPECT_LT(ate["RS/rectify"], ate["RS/off"]) << log;

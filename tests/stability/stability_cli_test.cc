@@ -18,8 +18,8 @@ namespace fs = std::filesystem;
 
 int RunCli(const std::string& args, const fs::path& scratch, std::string* output) {
   const fs::path log = scratch / "cli_output.txt";
-  const std::string cmd = "'" + testing::CliPath().string() + "' " + args + " > '" +
-                          log.string() + "' 2>&1";
+  const std::string cmd =
+      "'" + testing::CliPath().string() + "' " + args + " > '" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   std::ifstream in(log);
   std::stringstream s;
@@ -39,10 +39,10 @@ int CountRows(const fs::path& csv) {
 TEST(StabilityCli, RunsUntilNSuccessesWritesCsvJsonAndResumes) {
   const fs::path dir = testing::ScratchDir("stability_cli");
   std::string log;
-  ASSERT_EQ(RunCli("simulate --preset slow --frames 30 --seed 2 --quiet --out " +
-                       (dir / "seq").string(),
-                   dir, &log),
-            0)
+  ASSERT_EQ(
+      RunCli("simulate --preset slow --frames 30 --seed 2 --quiet --out " + (dir / "seq").string(),
+             dir, &log),
+      0)
       << log;
   const std::string common = "stability --dataset " + (dir / "seq" / "gs").string() + " --gt " +
                              (dir / "seq" / "gs" / "groundtruth.txt").string() + " --out " +
@@ -70,7 +70,8 @@ TEST(StabilityCli, RunsUntilNSuccessesWritesCsvJsonAndResumes) {
     ASSERT_FALSE(run["ate_rmse_m"].is_null());
     // 30 frames of slow motion on global shutter: centimetres at most, if the run is right.
     EXPECT_LT(run["ate_rmse_m"].get<double>(), 0.05);
-    EXPECT_TRUE(fs::exists(dir / "out" / "runs" / ("seed_000" + std::to_string(i)) / "trajectory.txt"));
+    EXPECT_TRUE(
+        fs::exists(dir / "out" / "runs" / ("seed_000" + std::to_string(i)) / "trajectory.txt"));
   }
   const int rows = CountRows(dir / "out" / "stability.csv");
   EXPECT_GE(rows, runs);
@@ -93,10 +94,10 @@ TEST(StabilityCli, BadFlagsGiveOneLineAndNonZeroExit) {
                    dir, &log),
             2);
   EXPECT_NE(log.find("max-runs"), std::string::npos) << log;
-  EXPECT_EQ(RunCli("stability --dataset " + (dir / "nope").string() + " --out " +
-                       (dir / "out2").string(),
-                   dir, &log),
-            2);
+  EXPECT_EQ(
+      RunCli("stability --dataset " + (dir / "nope").string() + " --out " + (dir / "out2").string(),
+             dir, &log),
+      2);
   EXPECT_NE(log.find("nope"), std::string::npos) << log;
 }
 

@@ -1,5 +1,7 @@
 // The stability bookkeeping of `rsslam stability` / `rsslam demo` with scripted run outcomes
 // (no SLAM): eqs. 3.6–3.7, the CSV, the JSON summary, resuming, parallel jobs, interruption.
+#include "stability_runner.h"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -13,7 +15,6 @@
 
 #include "demo_report.h"
 #include "rsslam/util/error.h"
-#include "stability_runner.h"
 #include "support/test_paths.h"
 
 namespace rsslam::app {
@@ -97,8 +98,8 @@ TEST(StabilityRunner, ScriptedOutcomesGiveEquations36And37) {
   EXPECT_EQ(r.stats.runs, 6);
   EXPECT_EQ(r.stats.runs_per_success, (std::vector<int>{2, 3, 1}));
   ASSERT_TRUE(r.stats.mean_runs && r.stats.std_runs);
-  EXPECT_DOUBLE_EQ(*r.stats.mean_runs, 2.0);                      // (2+3+1)/3, eq. 3.6
-  EXPECT_DOUBLE_EQ(*r.stats.std_runs, std::sqrt(2.0 / 3.0));      // √((0+1+1)/3), eq. 3.7
+  EXPECT_DOUBLE_EQ(*r.stats.mean_runs, 2.0);                         // (2+3+1)/3, eq. 3.6
+  EXPECT_DOUBLE_EQ(*r.stats.std_runs, std::sqrt(2.0 / 3.0));         // √((0+1+1)/3), eq. 3.7
   EXPECT_EQ(script.ran, (std::vector<uint64_t>{0, 1, 2, 3, 4, 5}));  // stops at the N-th success
 
   // The CSV: header and one row per run, read back identically.
