@@ -141,8 +141,8 @@ int RunStability(const StabilityFlags& f) {
   summary["ground_truth"] = f.gt;
   WriteJsonFile((out / "stability.json").string(), summary);
 
-  std::printf("%s: %d successes in %d runs", res.complete ? "done" : "interrupted", s.successes,
-              s.runs);
+  std::printf("%s: %d successes in %d runs", res.complete ? "done" : "interrupted, so far",
+              s.successes, s.runs);
   if (s.runs > 0) std::printf(" (success rate %.1f %%)", 100.0 * s.successes / s.runs);
   std::printf("\n  r_i:");
   for (int r : s.runs_per_success) std::printf(" %d", r);
