@@ -6,7 +6,8 @@
 # New inputs that reach new code go to build-fuzz/corpus/<target>/ (the committed seeds in
 # fuzz/corpus/<target>/ are only read). A crash leaves its input in build-fuzz/artifacts/<target>/
 # and makes this script exit non-zero; reproduce with build-fuzz/fuzz/fuzz_<target> <file>, then
-# add the input as a regression test beside the parser's tests.
+# add the input as a regression test beside the parser's tests (and to fuzz/corpus/<target>/ as
+# regression_<what>.<ext>, so every later run replays it first). See fuzz/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -31,6 +32,10 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILE
 build_targets=()
 for t in "${targets[@]}"; do build_targets+=("fuzz_$t"); done
 cmake --build "$BUILD_DIR" --parallel "$(nproc)" --target "${build_targets[@]}"
+
+# The calibration and trajectory targets hand their input to the readers through a scratch file;
+# a memory-backed temporary folder keeps that off the disk.
+if [[ -z ${TMPDIR:-} && -d /dev/shm && -w /dev/shm ]]; then export TMPDIR=/dev/shm; fi
 
 failed=()
 for t in "${targets[@]}"; do

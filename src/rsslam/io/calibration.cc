@@ -65,6 +65,14 @@ Calibration Finish(const std::string& path, CalibrationFormat format, const Came
                    int line) {
   const std::string problem = spec.Problem();
   if (!problem.empty()) throw InputError(path, line, "invalid camera: " + problem);
+  // Problem() accepts any positive focal length. Below a pixel no lens and sensor make sense
+  // (it is a relative value read as pixels, or a typo), and 1/fx would blow up every ray.
+  if (spec.fx < 1.0 || spec.fy < 1.0) {
+    std::ostringstream s;
+    s << "invalid camera: focal lengths must be at least 1 pixel, found fx " << spec.fx << ", fy "
+      << spec.fy;
+    throw InputError(path, line, s.str());
+  }
   Calibration c = MakeCalibration(spec);
   c.path = path;
   c.format = format;

@@ -95,7 +95,17 @@ Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
     c.rolling_shutter.inter_frame_delay_s = t_d ? *t_d : std::max(0.0, 1.0 / f - t_r);
   } else if (t_d) {
     c.rolling_shutter.inter_frame_delay_s = *t_d;
-    if (t_r + *t_d > 0.0) c.frame_rate_hz = 1.0 / (t_r + *t_d);
+    if (t_r + *t_d > 0.0) {
+      // The rate this implies must be one frame_rate_hz: would accept, or the file written back
+      // by WriteProjectCalibration (which states the rate) would not load (found by fuzzing).
+      const double f = 1.0 / (t_r + *t_d);
+      if (!(f < 1e5)) {
+        y.Fail(y.Line(tr_node),
+               "readout_time_s + inter_frame_delay_s must be at least 10 us (a frame rate below "
+               "1e5 Hz)");
+      }
+      c.frame_rate_hz = f;
+    }
   }
   if (y.Has(rs, "row_order")) {
     const YAML::Node n = y.Get(rs, "row_order", rs_line);

@@ -377,6 +377,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_project_malformed.yaml", 7, "malformed YAML"},  // where yaml-cpp notices
         BadCase{"bad_project_width_float.yaml", 4, "expected an integer for width"},
         BadCase{"bad_project_td_and_rate.yaml", 10, "disagrees"},
+        BadCase{"bad_project_delay_too_short.yaml", 10, "at least 10 us"},
+        BadCase{"bad_project_tiny_focal.yaml", 6, "at least 1 pixel"},
         BadCase{"bad_unrecognised.yaml", 1, "unrecognised calibration"}),
     [](const ::testing::TestParamInfo<BadCase>& info) {
       std::string n = info.param.file;

@@ -16,10 +16,17 @@ bool IsBlankOrComment(const std::string& line) {
   return t.empty() || t[0] == '#';
 }
 
-// Quaternion from file values; normalised, zero rejected.
+// Quaternion from file values; normalised, zero rejected. Components near 1e154 or larger
+// overflow the norm (found by fuzzing: it made the normalised quaternion NaN), so such a
+// quaternion is rejected rather than silently turned into garbage.
 SO3 ParseQuaternion(double w, double x, double y, double z, const std::string& file, int line) {
   const Eigen::Quaterniond q(w, x, y, z);
-  if (!(q.norm() > 1e-6)) {
+  const double norm = q.norm();
+  if (!std::isfinite(norm)) {
+    throw InputError(file, line,
+                     "expected a rotation quaternion, found components too large to normalise");
+  }
+  if (!(norm > 1e-6)) {
     throw InputError(file, line, "expected a rotation quaternion, found a zero quaternion");
   }
   return SO3(q);
@@ -129,7 +136,9 @@ TrajectoryFile ReadKittiPoses(const std::string& poses_path, const std::string& 
     if (off == 1) {
       // Index written as "12" or "12.0" by different tools.
       const double d = ParseFiniteDouble(f[0], poses_path, line_no, "frame index");
-      if (d < 0 || d != std::floor(d)) {
+      // Above 2^53 a double no longer holds every integer (and above ~9.2e18 the cast to
+      // long long is undefined, found by fuzzing).
+      if (d < 0 || d != std::floor(d) || d > 9007199254740992.0) {
         throw InputError(poses_path, line_no,
                          "expected a non-negative integer frame index, found '" + f[0] + "'");
       }

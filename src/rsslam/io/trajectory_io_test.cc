@@ -135,6 +135,9 @@ TEST(KittiPoses, RejectsBadLines) {
       {"-1 0 0 0 0 1 0 0 0 0 1 0\n", 1, "rotation matrix"},
       {"3 1 0 0 0 0 1 0 0 0 0 1 0\n3 1 0 0 0 0 1 0 0 0 0 1 0\n", 2, "frame indices"},
       {"1.5 1 0 0 0 0 1 0 0 0 0 1 0\n", 1, "frame index"},
+      // Found by fuzzing: an index beyond long long made the cast undefined.
+      {"1e300 1 0 0 0 0 1 0 0 0 0 1 0\n", 1, "frame index"},
+      {"9.3e18 1 0 0 0 0 1 0 0 0 0 1 0\n", 1, "frame index"},
   };
   for (const Case& c : cases) {
     const std::string path = WriteFile("kitti_bad", "bad.txt", c.text);
@@ -167,6 +170,21 @@ TEST(EurocGroundTruth, RejectsDuplicatedStampsAndShortLines) {
   ExpectInputError([&] { ReadEurocGroundTruth(dup); }, dup, 3, "duplicated");
   const std::string shrt = WriteFile("euroc_bad2", "short.csv", "100,0,0,0,1,0,0\n");
   ExpectInputError([&] { ReadEurocGroundTruth(shrt); }, shrt, 1, "at least 8 fields");
+}
+
+// Found by fuzzing: components of ~1e154 and above overflow the quaternion's norm, which made
+// the normalised rotation NaN; TUM and EuRoC readers must reject them with the line.
+TEST(TrajectoryQuaternions, OverflowingComponentsAreRejectedNotNaN) {
+  const std::string tum =
+      WriteFile("quat_overflow_tum", "t.txt", "0 0 0 0 0 0 0 1\n1 0 0 0 1e200 0 0 1\n");
+  ExpectInputError([&] { ReadTumTrajectory(tum); }, tum, 2, "too large");
+  const std::string csv =
+      WriteFile("quat_overflow_euroc", "gt.csv", "100,0,0,0,1,0,0,0\n200,0,0,0,1,0,-1e300,0\n");
+  ExpectInputError([&] { ReadEurocGroundTruth(csv); }, csv, 2, "too large");
+  // Large but representable components are a valid (unnormalised) quaternion.
+  const std::string big = WriteFile("quat_big_tum", "t.txt", "0 0 0 0 0 0 1e150 1e150\n");
+  const TrajectoryFile f = ReadTumTrajectory(big);
+  EXPECT_NEAR(f.poses[0].T_w_c.so3().quaternion().norm(), 1.0, 1e-12);
 }
 
 TEST(TrajectoryFormat, GuessesFromExtensionAndColumns) {
