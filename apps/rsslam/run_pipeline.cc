@@ -35,6 +35,20 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
   }
   const Undistorter undistorter = calib.MakeUndistorter();
 
+  // The first frame is read before any output is written: an unreadable first image, or images
+  // of another size than the calibration's (every later frame is checked against the first by
+  // the frame source), fail like a bad calibration, with no output folder.
+  DatasetFrame frame;
+  bool have_frame = dataset.frames->Next(&frame);
+  if (have_frame && (frame.image.width() != calib.input->width() ||
+                     frame.image.height() != calib.input->height())) {
+    throw InputError(frame.path, 0,
+                     "expected an image of " + std::to_string(calib.input->width()) + "x" +
+                         std::to_string(calib.input->height()) + " as calibrated in " + calib.path +
+                         ", found " + std::to_string(frame.image.width()) + "x" +
+                         std::to_string(frame.image.height()));
+  }
+
   system::System slam(options);
   system::RunOutputWriter writer(request.out_dir);
   slam.AddObserver(&writer);
@@ -44,21 +58,16 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
   const auto total = dataset.frames->frame_count();
   Progress progress("frames", total ? static_cast<long>(*total) : 0,
                     request.quiet ? Progress::Mode::kQuiet : Progress::Mode::kAuto);
-  DatasetFrame frame;
   ImageF undistorted;
   int64_t done = 0;
-  while (true) {
+  int64_t colour_frames = 0, wide_frames = 0;  // converted to 8-bit grey on reading
+  while (have_frame) {
     if (stop && stop->load()) {
       outcome.interrupted = true;
       break;
     }
-    try {
-      if (!dataset.frames->Next(&frame)) break;
-    } catch (const InputError& e) {
-      // A frame that cannot be read ends the run; everything before it is kept and written.
-      outcome.error = e.what();
-      break;
-    }
+    colour_frames += frame.channels > 1;
+    wide_frames += frame.bit_depth > 8;
     const ImageF* image = &frame.image;
     if (!undistorter.is_identity()) {
       undistorter.Undistort(frame.image, &undistorted);
@@ -68,6 +77,13 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
     ++done;
     progress.Update(done, r.tracked() ? std::string("kf ") + std::to_string(r.keyframe_id)
                                       : std::string("LOST ") + r.loss_reason);
+    try {
+      have_frame = dataset.frames->Next(&frame);
+    } catch (const InputError& e) {
+      // A frame that cannot be read ends the run; everything before it is kept and written.
+      outcome.error = e.what();
+      break;
+    }
   }
   slam.Finish();
   outcome.stats = slam.stats();
@@ -81,6 +97,7 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
   extra["calibration"] = calib.path;
   extra["interrupted"] = outcome.interrupted;
   extra["read_error"] = outcome.error;
+  extra["input_frames"] = {{"colour", colour_frames}, {"bit_depth_16", wide_frames}};
   extra["wall_s"] = outcome.wall_s;
   extra["frames_per_s"] = outcome.frames_per_s;
   writer.WriteFinal(slam, extra);
