@@ -61,6 +61,11 @@ struct SystemOptions {
   // Frames after (re)initialisation during which low tracking quality is not reported as loss:
   // the random initial depth has to converge first (LSD-SLAM's bootstrap).
   int bootstrap_frames = 20;
+  // A frame where fewer than this fraction of pixels have |∇I| ≥ depth.stereo.min_gradient (all
+  // black, all white, lens cap on, badly out of focus) is reported lost ("no texture") without
+  // tracking, and no map is (re)initialised from it: direct tracking has nothing to align there
+  // and would otherwise write the last pose again or an arbitrary one.
+  double min_textured_fraction = 0.002;
   void Check() const;  // throws InputError
 };
 

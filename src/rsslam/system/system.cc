@@ -15,6 +15,29 @@
 #include "rsslam/util/timer.h"
 
 namespace rsslam::system {
+namespace {
+
+// Fraction of pixels (on every second row and column) whose central-difference gradient
+// magnitude reaches `min_gradient` grey levels per pixel: the pixels direct tracking and depth
+// estimation can use.
+double TexturedFraction(const ImageF& image, float min_gradient) {
+  const int w = image.width(), h = image.height();
+  int64_t textured = 0, total = 0;
+  const float min_sq = 4.0f * min_gradient * min_gradient;  // (2 · g)², central differences
+  for (int y = 1; y + 1 < h; y += 2) {
+    const float* up = image.row(y - 1);
+    const float* row = image.row(y);
+    const float* down = image.row(y + 1);
+    for (int x = 1; x + 1 < w; x += 2) {
+      const float gx = row[x + 1] - row[x - 1], gy = down[x] - up[x];
+      textured += gx * gx + gy * gy >= min_sq;
+      ++total;
+    }
+  }
+  return total > 0 ? static_cast<double>(textured) / total : 0.0;
+}
+
+}  // namespace
 
 struct System::KeyframeSlot {
   int id = 0;
@@ -230,6 +253,17 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
     return r;
   }
   last_fed_t_s_ = t_s;
+
+  if (TexturedFraction(image, options_.depth.stereo.min_gradient) <
+      options_.min_textured_fraction) {
+    ++stats_.lost;
+    // Only a frame after a map exists makes the next one relocalise.
+    if (!keyframes_.empty()) ++consecutive_lost_;
+    r.state = FrameState::kLost;
+    r.loss_reason = "no texture";
+    Notify(r);
+    return r;
+  }
 
   if (keyframes_.empty()) {
     last_image_ = image;
