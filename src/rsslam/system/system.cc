@@ -181,6 +181,9 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   // Release the old keyframe's gradients: it is no longer refined (memory stays bounded by the
   // keyframe images and depth maps).
   keyframes_[current_]->kf.frame.ReleaseGradients();
+  // ... and its tracking reference (8 floats per semi-dense point and level): only the current
+  // keyframe is tracked against, and relocalisation rebuilds a candidate's reference on demand.
+  keyframes_[current_]->reference.reset();
   keyframes_.push_back(std::move(slot));
   current_ = static_cast<int>(keyframes_.size()) - 1;
   ++stats_.keyframes;
@@ -232,6 +235,11 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
     result->loss_reason.clear();
     last_T_w_c_ = result->T_w_c;
     ++stats_.relocalised;
+    // The other candidates' references were built for this search only (they are kept while
+    // the search goes on, frame after frame, but not once it has succeeded).
+    for (int k = 0; k < n; ++k) {
+      if (order[k].second != i) keyframes_[order[k].second]->reference.reset();
+    }
     (void)index;
     return true;
   }
