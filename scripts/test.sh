@@ -2,7 +2,8 @@
 # Sets up everything and runs every test: installs missing Debian packages, builds with warnings
 # as errors, runs the whole CTest suite.
 #   scripts/test.sh              the full suite (what CI runs first)
-#   scripts/test.sh --sanitize   also the AddressSanitizer + UBSan build of the unit tests
+#   scripts/test.sh --sanitize   also the AddressSanitizer + UBSan build of the unit tests and of
+#                                a few corrupted-input cases through the CLI
 #   scripts/test.sh --fuzz       also a fuzz smoke run (scripts/fuzz.sh, RSSLAM_FUZZ_SECONDS per
 #                                target, default 60)
 set -euo pipefail
@@ -27,6 +28,12 @@ if [[ $sanitize == 1 ]]; then
     -DRSSLAM_SANITIZE=ON -DRSSLAM_BUILD_BENCH=OFF
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
      ctest --output-on-failure --timeout 1800 -j "$(nproc)" -L unit)
+  # One short end-to-end pass under the sanitizers: a few corrupted-input cases run the
+  # sanitized CLI on broken files (a sanitizer report there fails the case). Leak checking is
+  # left to the unit tests.
+  (cd build-asan && ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
+     ctest --output-on-failure --timeout 1800 -j "$(nproc)" -L e2e \
+       -R 'CorruptedInput\.(TruncatedPng|ImageOfAnotherSize|CalibrationOfAnotherImageSize|FlatFramesMidSequence|NanAndInfInCalibration)')
 fi
 
 if [[ $fuzz == 1 ]]; then

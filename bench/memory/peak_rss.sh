@@ -9,7 +9,8 @@
 # process from /proc every second together with the number of poses written so far
 # (trajectory.txt is flushed per frame). Prints the peak RSS reached by frame 1000, 2000, ...
 # and the overall peak (time -v's "Maximum resident set size"). Samples go to
-# work_dir/rss_samples.tsv: seconds, poses written, VmRSS kB, VmHWM kB.
+# work_dir/rss_samples.tsv: seconds, poses written, VmRSS kB, VmHWM kB. RSSLAM_RUN_ARGS adds
+# options to the run (e.g. "--max-frames 1000" for a shorter run on the same sequence).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 frames=${1:-3000}
@@ -30,7 +31,7 @@ samples="$work/rss_samples.tsv"
 
 echo "== rsslam run on $seq/gs"
 /usr/bin/time -v -o "$work/time_v.txt" "$cli" run --dataset "$seq/gs" --out "$out" --quiet \
-  --seed 1 >"$work/run_log.txt" 2>&1 &
+  --seed 1 ${RSSLAM_RUN_ARGS:-} >"$work/run_log.txt" 2>&1 &
 timer_pid=$!
 start=$(date +%s)
 run_pid=""
