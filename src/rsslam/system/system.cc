@@ -16,6 +16,29 @@
 #include "rsslam/util/timer.h"
 
 namespace rsslam::system {
+namespace {
+
+// Fraction of pixels (on every second row and column) whose central-difference gradient
+// magnitude reaches `min_gradient` grey levels per pixel: the pixels direct tracking and depth
+// estimation can use.
+double TexturedFraction(const ImageF& image, float min_gradient) {
+  const int w = image.width(), h = image.height();
+  int64_t textured = 0, total = 0;
+  const float min_sq = 4.0f * min_gradient * min_gradient;  // (2 · g)², central differences
+  for (int y = 1; y + 1 < h; y += 2) {
+    const float* up = image.row(y - 1);
+    const float* row = image.row(y);
+    const float* down = image.row(y + 1);
+    for (int x = 1; x + 1 < w; x += 2) {
+      const float gx = row[x + 1] - row[x - 1], gy = down[x] - up[x];
+      textured += gx * gx + gy * gy >= min_sq;
+      ++total;
+    }
+  }
+  return total > 0 ? static_cast<double>(textured) / total : 0.0;
+}
+
+}  // namespace
 
 struct System::KeyframeSlot {
   int id = 0;
@@ -202,6 +225,9 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   // keyframe images and depth maps).
   keyframes_[current_]->kf.frame.ReleaseGradients();
   KeyframeSlot& finished = *keyframes_[current_];
+  // ... and its tracking reference (8 floats per semi-dense point and level): only the current
+  // keyframe is tracked against, and relocalisation rebuilds a candidate's reference on demand.
+  finished.reference.reset();
   keyframes_.push_back(std::move(slot));
   current_ = static_cast<int>(keyframes_.size()) - 1;
   ++stats_.keyframes;
@@ -266,6 +292,11 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
     result->loss_reason.clear();
     last_T_w_c_ = result->T_w_c;
     ++stats_.relocalised;
+    // The other candidates' references were built for this search only (they are kept while
+    // the search goes on, frame after frame, but not once it has succeeded).
+    for (int k = 0; k < n; ++k) {
+      if (order[k].second != i) keyframes_[order[k].second]->reference.reset();
+    }
     (void)index;
     return true;
   }
@@ -287,6 +318,17 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
     return r;
   }
   last_fed_t_s_ = t_s;
+
+  if (TexturedFraction(image, options_.depth.stereo.min_gradient) <
+      options_.min_textured_fraction) {
+    ++stats_.lost;
+    // Only a frame after a map exists makes the next one relocalise.
+    if (!keyframes_.empty()) ++consecutive_lost_;
+    r.state = FrameState::kLost;
+    r.loss_reason = "no texture";
+    Notify(r);
+    return r;
+  }
 
   if (keyframes_.empty()) {
     last_image_ = image;
