@@ -54,6 +54,13 @@ void AddRunCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   sub->add_option("--readout", flags->readout_s,
                   "Readout time of the whole frame in seconds (overrides the calibration)");
+  sub->add_option("--rs-known-motion", flags->request.known_motion,
+                  "Experiments: rectify with the motion of this TUM trajectory (e.g. the "
+                  "simulator's groundtruth_dense.txt) instead of the prediction");
+  sub->add_option("--rs-plane-depth", flags->request.known_motion_plane_depth,
+                  "Plane depth of the translation model with --rs-known-motion, in that "
+                  "trajectory's units")
+      ->capture_default_str();
   sub->add_flag("--affine", flags->affine, "Estimate affine brightness changes while tracking");
   sub->add_option("--start", flags->start, "First frame (listing position)")->capture_default_str();
   sub->add_option("--max-frames", flags->max_frames, "At most this many frames (-1: all)")

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   AddEvalCommand(app, &action);
   AddStabilityCommand(app, &action);
   AddDemoCommand(app, &action);
+  AddRectifyCommand(app, &action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

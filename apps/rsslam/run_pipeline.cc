@@ -2,6 +2,8 @@
 
 #include <iostream>
 
+#include "rsslam/io/trajectory_io.h"
+#include "rsslam/rs/trajectory_motion.h"
 #include "rsslam/system/run_outputs.h"
 #include "rsslam/util/error.h"
 #include "rsslam/util/progress.h"
@@ -38,6 +40,14 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
   system::System slam(options);
   system::RunOutputWriter writer(request.out_dir);
   slam.AddObserver(&writer);
+  if (!request.known_motion.empty()) {
+    if (!(request.known_motion_plane_depth > 0))
+      throw InputError("", 0, "--rs-plane-depth must be a positive depth");
+    Trajectory known = ReadTumTrajectory(request.known_motion).poses;
+    if (known.empty()) throw InputError(request.known_motion, 0, "expected at least one pose");
+    slam.SetKnownMotion([known](double t_s) { return rs::PoseAt(known, t_s); },
+                        request.known_motion_plane_depth);
+  }
 
   RunOutcome outcome;
   Stopwatch clock;

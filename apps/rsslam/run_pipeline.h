@@ -20,6 +20,11 @@ struct RunRequest {
   std::string out_dir;               // where the run's files go
   DatasetOptions dataset_options;
   std::optional<double> readout_s;   // overrides the calibration's rolling-shutter readout
+  // Experiments: rectify with this trajectory's motion (TUM file, camera-to-world, e.g. the
+  // simulator's groundtruth_dense.txt) instead of the system's prediction; the translation
+  // model's plane depth is then `known_motion_plane_depth` in that trajectory's units.
+  std::string known_motion;
+  double known_motion_plane_depth = 2.0;
   bool quiet = false;
 };
 

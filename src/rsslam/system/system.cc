@@ -97,19 +97,36 @@ SE3 System::PredictPose(double t_s) const {
   return last_T_kf_f_ * SE3::Exp(std::clamp(ratio, 0.0, 4.0) * xi);
 }
 
+void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_depth) {
+  RSSLAM_CHECK(plane_depth > 0);
+  known_T_w_c_at_ = std::move(T_w_c_at);
+  known_plane_depth_ = plane_depth;
+}
+
 ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   const KeyframeSlot& slot = *keyframes_[current_];
   const RollingShutterOptions& rso = options_.rolling_shutter;
-  const rs::IntraFrameMotion motion =
+  rs::RectifierOptions ro = rso.rectifier;
+  // During the bootstrap the map is the random initial depth: the tracked translation has neither
+  // a meaningful direction nor scale (measured on the simulator: cosine to the true velocity
+  // ≈ 0), while the rotation is already roughly right. Rectify with the rotation only until then.
+  const bool bootstrap = frames_since_init_ < options_.bootstrap_frames;
+  ro.model = (rso.mode == RollingShutterMode::kRectifyRotation || (bootstrap && !known_T_w_c_at_))
+                 ? rs::RectifyModel::kRotation
+                 : rs::RectifyModel::kRotationTranslation;
+  const rs::IntraFrameMotion predicted =
       (rso.motion == RsMotionSource::kVelocity && have_last_)
           ? rs::IntraFrameMotion::FromVelocity(last_t_s_, last_T_kf_f_, t_s, T_kf_f)
           : rs::IntraFrameMotion::FromKeyframe(slot.t_s, t_s, T_kf_f);
-  rs::RectifierOptions ro = rso.rectifier;
-  ro.model = rso.mode == RollingShutterMode::kRectifyRotation ? rs::RectifyModel::kRotation
-                                                              : rs::RectifyModel::kRotationTranslation;
+  const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
+  rs::IntraFrameMotion motion = predicted;
+  if (known_T_w_c_at_) {
+    motion = rs::IntraFrameMotion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
+  }
   // The translation model's plane at the keyframe's mean depth (1 after normalisation).
   const float mean_idepth = depth::MeanIdepth(slot.kf.depth);
-  ro.plane_depth = ro.plane_depth / std::max(1e-3f, mean_idepth);
+  ro.plane_depth = known_T_w_c_at_ ? known_plane_depth_
+                                    : ro.plane_depth / std::max(1e-3f, mean_idepth);
   const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
   ImageF out;
   rs::RectifyImage(raw, warp, &out);

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -71,6 +72,11 @@ class System {
   // with a variance above `max_idepth_var` or validity below `min_validity` are left out.
   std::vector<PlyPoint> PointCloud(float max_idepth_var = 0.01f, int min_validity = 10) const;
 
+  // Experiments and tests: rectify with a known camera motion T_w_c(t) (e.g. the simulator's
+  // ground truth, metres) instead of the predicted one; `plane_depth` is the translation model's
+  // plane depth in the same units. An empty function goes back to the prediction.
+  void SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_depth);
+
   // The image that tracking and depth used for the last frame (rectified in RS modes).
   const ImageF& last_processed_image() const { return last_image_; }
   int num_keyframes() const { return static_cast<int>(keyframes_.size()); }
@@ -107,6 +113,8 @@ class System {
   int consecutive_lost_ = 0;
   double last_fed_t_s_ = -1e300;
   ImageF last_image_;
+  std::function<SE3(double)> known_T_w_c_at_;  // SetKnownMotion
+  double known_plane_depth_ = 1.0;
 };
 
 }  // namespace rsslam::system

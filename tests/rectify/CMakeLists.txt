@@ -1,0 +1,5 @@
+# End-to-end: rolling-shutter rectification in the running system and `rsslam rectify`, on
+# simulated sequences (and TUM fr3_teddy when the shared data is present).
+rsslam_test(rectify_e2e_test SOURCES rectify_e2e_test.cc
+  LIBS rsslam_io rsslam_eval rsslam_image nlohmann_json::nlohmann_json LABELS e2e)
+add_dependencies(rectify_e2e_test rsslam)
