@@ -37,6 +37,10 @@ struct RollingShutterOptions {
   // Rectify → track, then rectify again with the tracked pose and re-track this many extra times
   // (0 = rectify once with the prediction, the thesis' scheme).
   int extra_iterations = 1;
+  // Velocity source: the velocity is taken from the oldest tracked frame at most this long
+  // before the current one (4 frames at 30 Hz; one frame interval makes rectification and
+  // tracking feed back into each other, see System::Rectify).
+  double velocity_window_s = 0.134;
   rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };

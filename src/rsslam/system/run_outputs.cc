@@ -87,6 +87,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
   j["rolling_shutter"] = {{"mode", ToString(o.rolling_shutter.mode)},
                           {"motion", ToString(o.rolling_shutter.motion)},
                           {"extra_iterations", o.rolling_shutter.extra_iterations},
+                          {"velocity_window_s", o.rolling_shutter.velocity_window_s},
                           {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
                           {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px}};
   const auto& t = o.tracking;

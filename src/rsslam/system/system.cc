@@ -73,6 +73,8 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image) {
   last_T_kf_f_ = SE3();
   last_t_s_ = t_s;
   frames_since_init_ = 0;
+  recent_T_w_c_.clear();
+  RememberPose(t_s, last_T_w_c_);
   affine_ = AffineBrightness{};
 
   FrameResult r;
@@ -114,9 +116,25 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   ro.model = (rso.mode == RollingShutterMode::kRectifyRotation || (bootstrap && !known_T_w_c_at_))
                  ? rs::RectifyModel::kRotation
                  : rs::RectifyModel::kRotationTranslation;
+  // The velocity source anchors at the oldest tracked frame of the last velocity_window_s, not
+  // at the previous frame: the poses of rectified frames depend on the rectification, and a
+  // velocity over one frame interval closes that loop with a gain of about t_r / (2 Δt) ≈ 0.5,
+  // which the tracker's pose noise turned into a divergence on the simulator (the rate grew ~2.6×
+  // per frame within ten frames). Over a few frames the gain drops proportionally.
+  const StampedPose* anchor = nullptr;
+  for (const StampedPose& p : recent_T_w_c_) {
+    if (p.t < t_s && t_s - p.t <= rso.velocity_window_s) {
+      anchor = &p;
+      break;
+    }
+  }
+  if (anchor == nullptr && !recent_T_w_c_.empty() && recent_T_w_c_.back().t < t_s) {
+    anchor = &recent_T_w_c_.back();
+  }
   const rs::IntraFrameMotion predicted =
-      (rso.motion == RsMotionSource::kVelocity && have_last_)
-          ? rs::IntraFrameMotion::FromVelocity(last_t_s_, last_T_kf_f_, t_s, T_kf_f)
+      (rso.motion == RsMotionSource::kVelocity && anchor != nullptr)
+          ? rs::IntraFrameMotion::FromVelocity(
+                anchor->t, (slot.kf.S_w_kf.Inverse() * Sim3(anchor->T_w_c)).ToSE3(), t_s, T_kf_f)
           : rs::IntraFrameMotion::FromKeyframe(slot.t_s, t_s, T_kf_f);
   const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
   rs::IntraFrameMotion motion = predicted;
@@ -125,12 +143,17 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   }
   // The translation model's plane at the keyframe's mean depth (1 after normalisation).
   const float mean_idepth = depth::MeanIdepth(slot.kf.depth);
-  ro.plane_depth = known_T_w_c_at_ ? known_plane_depth_
-                                    : ro.plane_depth / std::max(1e-3f, mean_idepth);
+  ro.plane_depth =
+      known_T_w_c_at_ ? known_plane_depth_ : ro.plane_depth / std::max(1e-3f, mean_idepth);
   const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
   ImageF out;
   rs::RectifyImage(raw, warp, &out);
   return out;
+}
+
+void System::RememberPose(double t_s, const SE3& T_w_c) {
+  recent_T_w_c_.push_back({t_s, T_w_c});
+  while (recent_T_w_c_.size() > 16) recent_T_w_c_.pop_front();
 }
 
 void System::AcceptPose(double t_s, const SE3& T_kf_f) {
@@ -225,6 +248,7 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
     result->final_cost = out.result.final_cost;
     result->loss_reason.clear();
     last_T_w_c_ = result->T_w_c;
+    RememberPose(t_s, result->T_w_c);
     ++stats_.relocalised;
     (void)index;
     return true;
@@ -349,6 +373,7 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   last_T_w_c_ = r.T_w_c;
   last_image_ = processed;
   ++stats_.tracked;
+  RememberPose(t_s, r.T_w_c);
 
   // Keyframe choice (weighted distance and usage) or a depth refinement.
   const SE3 T_f_kf = T_kf_f.Inverse();

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -87,6 +88,7 @@ class System {
   FrameResult Initialise(int64_t index, double t_s, const ImageF& image);
   SE3 PredictPose(double t_s) const;
   ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const;
+  void RememberPose(double t_s, const SE3& T_w_c);
   const TrackingReference& Reference(KeyframeSlot& slot);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
   void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
@@ -115,6 +117,7 @@ class System {
   ImageF last_image_;
   std::function<SE3(double)> known_T_w_c_at_;  // SetKnownMotion
   double known_plane_depth_ = 1.0;
+  std::deque<StampedPose> recent_T_w_c_;  // last tracked poses, oldest first (velocity source)
 };
 
 }  // namespace rsslam::system

@@ -1,0 +1,119 @@
+// The system's rolling-shutter path on a simulated medium-speed sequence: the image tracking and
+// depth use (System::last_processed_image) must be closer to the global-shutter frame of the same
+// first-row time than the raw rolling-shutter frame — with the true motion (SetKnownMotion), and
+// with the motion the system predicts from its own tracking (which checks the time direction,
+// the frames and the units of the prediction against the simulator's ground truth).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "rsslam/sim/sim.h"
+#include "rsslam/system/system.h"
+
+namespace rsslam::system {
+namespace {
+
+sim::Renderer MakeRenderer() {
+  sim::SceneOptions so;
+  so.seed = 2;
+  so.texels_per_m = 80;  // a cheap scene
+  PinholeCamera cam;
+  cam.width = 320;
+  cam.height = 240;
+  cam.fx = cam.fy = 250;
+  cam.cx = 159.5;
+  cam.cy = 119.5;
+  sim::RenderOptions ro;
+  ro.supersample = 2;
+  ro.supersample_all = true;
+  return sim::Renderer(sim::Scene::Build(so), cam, ro);
+}
+
+double Rms(const ImageF& a, const ImageF& b, const ImageF& gs_depth) {
+  double s = 0;
+  long n = 0;
+  for (int y = 12; y < a.height() - 12; ++y) {
+    for (int x = 12; x < a.width() - 12; ++x) {
+      if (!(gs_depth(x, y) > 0)) continue;
+      s += std::pow(a(x, y) - b(x, y), 2);
+      ++n;
+    }
+  }
+  return std::sqrt(s / n);
+}
+
+struct Closeness {
+  double raw = 0, processed = 0;  // mean RMS to GS over the compared frames
+  int tracked = 0;
+};
+
+// Feeds `frames` RS frames of the medium preset; compares the processed image of each tracked
+// frame from `first_compared` on with the GS frame.
+Closeness RunSequence(RollingShutterMode mode, RsMotionSource source, bool known_motion, int frames,
+                      int first_compared) {
+  const sim::Renderer renderer = MakeRenderer();
+  sim::MotionOptions mo;
+  mo.preset = sim::MotionPreset::kMedium;
+  mo.seed = 3;
+  const sim::ContinuousTrajectory traj = sim::MakeTrajectory(mo, renderer.scene());
+  const auto T_w_c = [&traj](double t) { return traj.T_w_c(t); };
+  SystemOptions options;
+  options.camera = renderer.camera();
+  options.timing.readout_s = 0.03;
+  options.rolling_shutter.mode = mode;
+  options.rolling_shutter.motion = source;
+  System slam(options);
+  if (known_motion) slam.SetKnownMotion(T_w_c, 2.5);
+  Closeness c;
+  int compared = 0;
+  for (int k = 0; k < frames; ++k) {
+    const double t = 1.0 + k / 30.0;
+    const ImageF rs = renderer.RenderRollingShutter(T_w_c, t, options.timing.readout_s);
+    const FrameResult r = slam.Feed(k, t, rs);
+    if (!r.tracked()) continue;
+    ++c.tracked;
+    if (k < first_compared) continue;
+    const sim::RenderedFrame gs = renderer.RenderGlobalShutter(traj.T_w_c(t));
+    c.raw += Rms(rs, gs.image, gs.depth);
+    c.processed += Rms(slam.last_processed_image(), gs.image, gs.depth);
+    ++compared;
+  }
+  EXPECT_GT(compared, 0);
+  c.raw /= std::max(1, compared);
+  c.processed /= std::max(1, compared);
+  return c;
+}
+
+TEST(SystemRectify, KnownMotionMakesTheProcessedFrameSeventyPercentCloserToGlobalShutter) {
+  const Closeness c =
+      RunSequence(RollingShutterMode::kRectify, RsMotionSource::kVelocity, true, 8, 1);
+  std::printf("known motion: RMS to GS raw %.2f  processed %.2f\n", c.raw, c.processed);
+  EXPECT_GT(c.raw, 3.0);  // the sequence moves enough to show the effect
+  EXPECT_LT(c.processed, 0.3 * c.raw);
+}
+
+TEST(SystemRectify, PredictedMotionMakesTheProcessedFrameCloserToGlobalShutter) {
+  // The prediction comes from tracking against the random initial depth at first: compare the
+  // frames after the bootstrap has settled a little.
+  for (RsMotionSource source : {RsMotionSource::kVelocity, RsMotionSource::kKeyframe}) {
+    const Closeness c = RunSequence(RollingShutterMode::kRectifyRotation, source, false, 30, 10);
+    std::printf("%s: tracked %d  RMS to GS raw %.2f  processed %.2f\n", ToString(source), c.tracked,
+                c.raw, c.processed);
+    EXPECT_EQ(c.tracked, 30) << ToString(source);
+    EXPECT_GT(c.raw, 3.0);
+    // Measured: velocity 0.40, keyframe 0.61 of the raw distance (the keyframe source averages the
+    // motion since the keyframe, 0.7 s during the bootstrap here).
+    EXPECT_LT(c.processed, (source == RsMotionSource::kVelocity ? 0.5 : 0.7) * c.raw)
+        << ToString(source);
+  }
+}
+
+TEST(SystemRectify, OffModeProcessesTheRawFrame) {
+  const Closeness c = RunSequence(RollingShutterMode::kOff, RsMotionSource::kVelocity, false, 4, 1);
+  EXPECT_DOUBLE_EQ(c.processed, c.raw);
+}
+
+}  // namespace
+}  // namespace rsslam::system
