@@ -179,5 +179,31 @@ TEST(RectifyCli, FramesOutsideTheTrajectoryAreLeftOutAndBadInputIsOneLine) {
   EXPECT_NE(log.find("--readout"), std::string::npos) << log;
 }
 
+// TUM fr3_teddy: a Kinect (rolling shutter, readout unknown). Every mode must run to the end and
+// account for every frame; the ATE per mode and readout is recorded by the experiment, not here.
+TEST(RectifyTeddy, EveryModeRunsToTheEnd) {
+  RSSLAM_REQUIRE_DATA("tum-fr3-teddy-first200");
+  const fs::path data = testing::SharedDataDir() / "tum-fr3-teddy-first200";
+  const fs::path calib =
+      testing::SourceDir() / "tests" / "fixtures" / "calib" / "tum3_pinhole.yaml";
+  const fs::path dir = testing::ScratchDir("rectify_e2e_teddy");
+  for (const std::string mode : {"off", "rectify-rotation", "rectify"}) {
+    const fs::path out = dir / mode;
+    std::string log;
+    ASSERT_EQ(RunCli("run --dataset " + data.string() + " --calib " + calib.string() +
+                         " --allow-missing-tail --max-frames 30 --readout 0.022 --quiet "
+                         "--rolling-shutter " +
+                         mode + " --rs-motion velocity --out " + out.string(),
+                     &log),
+              0)
+        << mode << ": " << log;
+    std::ifstream in(out / "summary.json");
+    const nlohmann::json summary = nlohmann::json::parse(in);
+    EXPECT_EQ(summary["frames"].get<int>(), 30) << mode;
+    EXPECT_EQ(summary["tracked"].get<int>() + summary["lost"].get<int>(), 30) << mode;
+    EXPECT_EQ(summary["options"]["rolling_shutter"]["mode"].get<std::string>(), mode);
+  }
+}
+
 }  // namespace
 }  // namespace rsslam
