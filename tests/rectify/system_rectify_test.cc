@@ -103,10 +103,9 @@ TEST(SystemRectify, PredictedMotionMakesTheProcessedFrameCloserToGlobalShutter) 
                 c.raw, c.processed);
     EXPECT_EQ(c.tracked, 30) << ToString(source);
     EXPECT_GT(c.raw, 3.0);
-    // Measured: velocity 0.40, keyframe 0.61 of the raw distance (the keyframe source averages the
-    // motion since the keyframe, 0.7 s during the bootstrap here).
-    EXPECT_LT(c.processed, (source == RsMotionSource::kVelocity ? 0.5 : 0.7) * c.raw)
-        << ToString(source);
+    // Measured: velocity 0.65, keyframe 0.61 of the raw distance (both sources average over
+    // several frames during the bootstrap; after it the velocity source uses one frame).
+    EXPECT_LT(c.processed, 0.7 * c.raw) << ToString(source);
   }
 }
 

@@ -38,9 +38,12 @@ struct RollingShutterOptions {
   // (0 = rectify once with the prediction, the thesis' scheme).
   int extra_iterations = 1;
   // Velocity source: the velocity is taken from the oldest tracked frame at most this long
-  // before the current one (4 frames at 30 Hz; one frame interval makes rectification and
-  // tracking feed back into each other, see System::Rectify).
-  double velocity_window_s = 0.134;
+  // before the current one. After the bootstrap one frame (at 30 Hz) follows rotation bursts;
+  // during the bootstrap the poses tracked against the random depth are noisy and a one-frame
+  // velocity makes rectification and tracking feed back into each other (System::Rectify), so
+  // four frames are used there.
+  double velocity_window_s = 0.04;
+  double bootstrap_velocity_window_s = 0.134;
   rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };

@@ -88,6 +88,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                           {"motion", ToString(o.rolling_shutter.motion)},
                           {"extra_iterations", o.rolling_shutter.extra_iterations},
                           {"velocity_window_s", o.rolling_shutter.velocity_window_s},
+                          {"bootstrap_velocity_window_s",
+                           o.rolling_shutter.bootstrap_velocity_window_s},
                           {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
                           {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px}};
   const auto& t = o.tracking;

@@ -116,14 +116,17 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   ro.model = (rso.mode == RollingShutterMode::kRectifyRotation || (bootstrap && !known_T_w_c_at_))
                  ? rs::RectifyModel::kRotation
                  : rs::RectifyModel::kRotationTranslation;
-  // The velocity source anchors at the oldest tracked frame of the last velocity_window_s, not
-  // at the previous frame: the poses of rectified frames depend on the rectification, and a
-  // velocity over one frame interval closes that loop with a gain of about t_r / (2 Δt) ≈ 0.5,
-  // which the tracker's pose noise turned into a divergence on the simulator (the rate grew ~2.6×
-  // per frame within ten frames). Over a few frames the gain drops proportionally.
+  // The velocity source anchors at the oldest tracked frame within a window. The poses of
+  // rectified frames depend on the rectification, and a velocity over one frame interval closes
+  // that loop with a gain of about t_r / (2 Δt) ≈ 0.5; during the bootstrap, when the poses come
+  // from the random depth, that diverged on the simulator (the rate grew ~2.6× per frame within
+  // ten frames), so the bootstrap uses a window of a few frames, which divides the gain. After
+  // it a one-frame window follows the rotation bursts of hand-held motion (a four-frame window
+  // lost the fast sequence in its first burst).
+  const double window_s = bootstrap ? rso.bootstrap_velocity_window_s : rso.velocity_window_s;
   const StampedPose* anchor = nullptr;
   for (const StampedPose& p : recent_T_w_c_) {
-    if (p.t < t_s && t_s - p.t <= rso.velocity_window_s) {
+    if (p.t < t_s && t_s - p.t <= window_s) {
       anchor = &p;
       break;
     }
