@@ -39,6 +39,13 @@ void AddRunCommand(CLI::App& app, Action* action) {
                 "Synchronous run, bit-reproducible for a seed (the default runner)");
   AddSystemFlags(sub, &flags->system);
   AddDatasetFlags(sub, &flags->data, &flags->request);
+  sub->add_option("--rs-known-motion", flags->request.known_motion,
+                  "Experiments: rectify with the motion of this TUM trajectory (e.g. the "
+                  "simulator's groundtruth_dense.txt) instead of the prediction");
+  sub->add_option("--rs-plane-depth", flags->request.known_motion_plane_depth,
+                  "Plane depth of the translation model with --rs-known-motion, in that "
+                  "trajectory's units")
+      ->capture_default_str();
   sub->add_flag("--quiet", flags->request.quiet, "No progress output");
   sub->callback([flags, action] {
     *action = [flags] {

@@ -120,6 +120,8 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image) {
   last_t_s_ = t_s;
   frames_since_init_ = 0;
   recent_costs_.clear();
+  recent_T_w_c_.clear();
+  RememberPose(t_s, last_T_w_c_);
   affine_ = AffineBrightness{};
 
   FrameResult r;
@@ -144,20 +146,55 @@ SE3 System::PredictPose(double t_s) const {
   return last_T_kf_f_ * SE3::Exp(std::clamp(ratio, 0.0, 4.0) * xi);
 }
 
+void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_depth) {
+  RSSLAM_CHECK(plane_depth > 0);
+  known_T_w_c_at_ = std::move(T_w_c_at);
+  known_plane_depth_ = plane_depth;
+}
+
 ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   const KeyframeSlot& slot = *keyframes_[current_];
   const RollingShutterOptions& rso = options_.rolling_shutter;
-  const rs::IntraFrameMotion motion =
-      (rso.motion == RsMotionSource::kVelocity && have_last_)
-          ? rs::IntraFrameMotion::FromVelocity(last_t_s_, last_T_kf_f_, t_s, T_kf_f)
-          : rs::IntraFrameMotion::FromKeyframe(slot.t_s, t_s, T_kf_f);
   rs::RectifierOptions ro = rso.rectifier;
-  ro.model = rso.mode == RollingShutterMode::kRectifyRotation
+  // During the bootstrap the map is the random initial depth: the tracked translation has neither
+  // a meaningful direction nor scale (measured on the simulator: cosine to the true velocity
+  // ≈ 0), while the rotation is already roughly right. Rectify with the rotation only until then.
+  const bool bootstrap = frames_since_init_ < options_.bootstrap_frames;
+  ro.model = (rso.mode == RollingShutterMode::kRectifyRotation || (bootstrap && !known_T_w_c_at_))
                  ? rs::RectifyModel::kRotation
                  : rs::RectifyModel::kRotationTranslation;
+  // The velocity source anchors at the oldest tracked frame within a window. The poses of
+  // rectified frames depend on the rectification, and a velocity over one frame interval closes
+  // that loop with a gain of about t_r / (2 Δt) ≈ 0.5; during the bootstrap, when the poses come
+  // from the random depth, that diverged on the simulator (the rate grew ~2.6× per frame within
+  // ten frames), so the bootstrap uses a window of a few frames, which divides the gain. After
+  // it a one-frame window follows the rotation bursts of hand-held motion (a four-frame window
+  // lost the fast sequence in its first burst).
+  const double window_s = bootstrap ? rso.bootstrap_velocity_window_s : rso.velocity_window_s;
+  const StampedPose* anchor = nullptr;
+  for (const StampedPose& p : recent_T_w_c_) {
+    if (p.t < t_s && t_s - p.t <= window_s) {
+      anchor = &p;
+      break;
+    }
+  }
+  if (anchor == nullptr && !recent_T_w_c_.empty() && recent_T_w_c_.back().t < t_s) {
+    anchor = &recent_T_w_c_.back();
+  }
+  const rs::IntraFrameMotion predicted =
+      (rso.motion == RsMotionSource::kVelocity && anchor != nullptr)
+          ? rs::IntraFrameMotion::FromVelocity(
+                anchor->t, (slot.kf.S_w_kf.Inverse() * Sim3(anchor->T_w_c)).ToSE3(), t_s, T_kf_f)
+          : rs::IntraFrameMotion::FromKeyframe(slot.t_s, t_s, T_kf_f);
+  const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
+  rs::IntraFrameMotion motion = predicted;
+  if (known_T_w_c_at_) {
+    motion = rs::IntraFrameMotion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
+  }
   // The translation model's plane at the keyframe's mean depth (1 after normalisation).
   const float mean_idepth = depth::MeanIdepth(slot.kf.depth);
-  ro.plane_depth = ro.plane_depth / std::max(1e-3f, mean_idepth);
+  ro.plane_depth =
+      known_T_w_c_at_ ? known_plane_depth_ : ro.plane_depth / std::max(1e-3f, mean_idepth);
   const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
   ImageF out;
   rs::RectifyImage(raw, warp, &out);
@@ -178,6 +215,11 @@ void System::RememberCost(double final_cost) {
   while (static_cast<int>(recent_costs_.size()) > options_.loss.cost_history_frames) {
     recent_costs_.pop_front();
   }
+}
+
+void System::RememberPose(double t_s, const SE3& T_w_c) {
+  recent_T_w_c_.push_back({t_s, T_w_c});
+  while (recent_T_w_c_.size() > 16) recent_T_w_c_.pop_front();
 }
 
 void System::AcceptPose(double t_s, const SE3& T_kf_f) {
@@ -291,6 +333,7 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
     result->residual_to_contrast = out.result.residual_to_contrast;
     result->loss_reason.clear();
     last_T_w_c_ = result->T_w_c;
+    RememberPose(t_s, result->T_w_c);
     ++stats_.relocalised;
     // The other candidates' references were built for this search only (they are kept while
     // the search goes on, frame after frame, but not once it has succeeded).
@@ -443,6 +486,7 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   last_T_w_c_ = r.T_w_c;
   last_image_ = processed;
   ++stats_.tracked;
+  RememberPose(t_s, r.T_w_c);
 
   // Keyframe choice (weighted distance and usage) or a depth refinement.
   const SE3 T_f_kf = T_kf_f.Inverse();

@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -85,6 +86,11 @@ class System {
   // with a variance above `max_idepth_var` or validity below `min_validity` are left out.
   std::vector<PlyPoint> PointCloud(float max_idepth_var = 0.01f, int min_validity = 10) const;
 
+  // Experiments and tests: rectify with a known camera motion T_w_c(t) (e.g. the simulator's
+  // ground truth, metres) instead of the predicted one; `plane_depth` is the translation model's
+  // plane depth in the same units. An empty function goes back to the prediction.
+  void SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_depth);
+
   // The image that tracking and depth used for the last frame (rectified in RS modes).
   const ImageF& last_processed_image() const { return last_image_; }
   int num_keyframes() const { return static_cast<int>(keyframes_.size()); }
@@ -95,6 +101,7 @@ class System {
   FrameResult Initialise(int64_t index, double t_s, const ImageF& image);
   SE3 PredictPose(double t_s) const;
   ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const;
+  void RememberPose(double t_s, const SE3& T_w_c);
   const TrackingReference& Reference(KeyframeSlot& slot);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
   void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
@@ -139,6 +146,9 @@ class System {
   std::deque<double> recent_costs_;  // final costs of the last good frames (LossOptions)
   double last_fed_t_s_ = -1e300;
   ImageF last_image_;
+  std::function<SE3(double)> known_T_w_c_at_;  // SetKnownMotion
+  double known_plane_depth_ = 1.0;
+  std::deque<StampedPose> recent_T_w_c_;  // last tracked poses, oldest first (velocity source)
 };
 
 }  // namespace rsslam::system
