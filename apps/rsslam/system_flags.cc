@@ -7,7 +7,10 @@ namespace rsslam::app {
 void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
   sub->add_option("--rolling-shutter", flags->rolling_shutter, "off | rectify-rotation | rectify")
       ->capture_default_str();
-  sub->add_option("--rs-motion", flags->rs_motion, "keyframe | velocity")->capture_default_str();
+  sub->add_option("--rs-motion", flags->rs_motion,
+                  "keyframe (the thesis: constant velocity since the keyframe) | velocity "
+                  "(local velocity of the last tracked frames)")
+      ->capture_default_str();
   sub->add_option("--rs-iterations", flags->rs_iterations,
                   "Extra rectify-and-track passes with the tracked pose")
       ->capture_default_str();

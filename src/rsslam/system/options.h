@@ -34,10 +34,20 @@ RsMotionSource ParseRsMotionSource(const std::string& s);
 
 struct RollingShutterOptions {
   RollingShutterMode mode = RollingShutterMode::kOff;
+  // The thesis' keyframe source by default. Measured (single runs, no rectification during the
+  // bootstrap): on whole-run ATE the velocity source did better with the full model (slow preset,
+  // 240 frames, run seed 0: 0.040 m vs 0.267 m, off 0.068 m; fast preset: 0 vs 119 of 150
+  // frames lost), but its one-frame window rectifies worse than the keyframe source on the
+  // medium preset's images (80 % vs 45 % of the raw distance to global shutter). Not settled.
   RsMotionSource motion = RsMotionSource::kKeyframe;
   // Rectify → track, then rectify again with the tracked pose and re-track this many extra times
   // (0 = rectify once with the prediction, the thesis' scheme).
   int extra_iterations = 1;
+  // Rectify while the random initial depth is still converging (the first bootstrap_frames)?
+  // Then the predicted intra-frame motion comes from poses tracked against random depth, and
+  // bending the images with it hurts more than the rolling shutter (slow preset, velocity
+  // source: ATE 0.099 vs 0.027 m on 60 frames, 0.228 vs 0.040 m on 240 frames).
+  bool rectify_during_bootstrap = false;
   // Velocity source: the velocity is taken from the oldest tracked frame at most this long
   // before the current one. After the bootstrap one frame (at 30 Hz) follows rotation bursts;
   // during the bootstrap the poses tracked against the random depth are noisy and a one-frame

@@ -115,6 +115,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
   j["rolling_shutter"] = {{"mode", ToString(o.rolling_shutter.mode)},
                           {"motion", ToString(o.rolling_shutter.motion)},
                           {"extra_iterations", o.rolling_shutter.extra_iterations},
+                          {"rectify_during_bootstrap", o.rolling_shutter.rectify_during_bootstrap},
                           {"velocity_window_s", o.rolling_shutter.velocity_window_s},
                           {"bootstrap_velocity_window_s",
                            o.rolling_shutter.bootstrap_velocity_window_s},

@@ -383,7 +383,9 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
 
   KeyframeSlot& slot = *keyframes_[current_];
   const bool rectify = options_.rolling_shutter.mode != RollingShutterMode::kOff &&
-                       !options_.timing.is_global_shutter();
+                       !options_.timing.is_global_shutter() &&
+                       (options_.rolling_shutter.rectify_during_bootstrap || known_T_w_c_at_ ||
+                        frames_since_init_ >= options_.bootstrap_frames);
 
   // Lost before: relocalise first (against nearby keyframes).
   if (consecutive_lost_ > 0) {
