@@ -102,8 +102,8 @@ TEST(RunE2E, SlowGlobalShutterTracksEveryFrameWithSmallAte) {
   std::printf("slow GS: ATE %.4f m over %.3f m path = %.3f %%\n", m.ate_rmse_m, m.path_m,
               ate_percent);
   // The target is under 0.5 % of the path (0.1 % is where we want to be); the system reaches
-  // 0.50 % on this sequence today. This bound catches regressions; it is not the goal.
-  EXPECT_LT(ate_percent, 0.8);
+  // 0.42 % on this sequence today (the run is deterministic). The bound catches regressions.
+  EXPECT_LT(ate_percent, 0.5);
 }
 
 TEST(RunE2E, SameSeedGivesIdenticalTrajectoryBytes) {
