@@ -11,8 +11,6 @@
 //     every written pose finite.
 // The sequences are tiny (kFrames frames of kWidth x kHeight) to keep the suite fast.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -30,6 +28,7 @@
 #include "rsslam/io/ply.h"
 #include "rsslam/io/trajectory_io.h"
 #include "rsslam/util/error.h"
+#include "support/cli.h"
 #include "support/test_paths.h"
 
 namespace rsslam {
@@ -37,30 +36,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using testing::CliResult;
+using testing::RunCli;
+
 constexpr int kFrames = 30;
 constexpr int kWidth = 320;
 constexpr int kHeight = 240;
 constexpr int kFocal = 250;  // about the field of view of the simulator's 640 x 480 default
-
-struct CliResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-CliResult RunCli(const std::string& args) {
-  const std::string log =
-      (fs::path(RSSLAM_TEST_TMP) / ("corrupted_cli_output_" + std::to_string(getpid()) + ".txt"))
-          .string();
-  const std::string cmd = testing::CliPath().string() + " " + args + " > " + log + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.output = s.str();
-  return r;
-}
 
 // The lines of the output that are errors; the CLI promises exactly one.
 std::vector<std::string> ErrorLines(const std::string& output) {
@@ -77,9 +59,9 @@ std::vector<std::string> ErrorLines(const std::string& output) {
 
 // Exit 2 and one error line holding every one of `needles` (file names, "file:line").
 void ExpectOneLineError(const CliResult& r, const std::vector<std::string>& needles) {
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  const std::vector<std::string> errors = ErrorLines(r.output);
-  ASSERT_EQ(errors.size(), 1u) << r.output;
+  EXPECT_EQ(r.exit_code, 2) << r.all();
+  const std::vector<std::string> errors = ErrorLines(r.all());
+  ASSERT_EQ(errors.size(), 1u) << r.all();
   for (const std::string& n : needles) EXPECT_NE(errors[0].find(n), std::string::npos) << errors[0];
 }
 
@@ -95,7 +77,7 @@ Case MakeCase(const std::string& name, int frames = kFrames) {
       RunCli("simulate --preset slow --frames " + std::to_string(frames) + " --width " +
              std::to_string(kWidth) + " --height " + std::to_string(kHeight) + " --fx " +
              std::to_string(kFocal) + " --seed 5 --quiet --out " + (c.dir / "sim").string());
-  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.exit_code, 0) << r.all();
   c.seq = c.dir / "sim" / "gs";
   c.out = c.dir / "out";
   return c;
@@ -303,7 +285,7 @@ std::vector<std::string> CleanTrajectory(const Case& c) {
   const fs::path out = c.dir / "out_clean";
   const CliResult r =
       RunCli("run --dataset " + c.seq.string() + " --out " + out.string() + " --quiet --seed 1");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.exit_code, 0) << r.all();
   return ReadAllLines(out / "trajectory.txt");
 }
 
@@ -376,7 +358,7 @@ std::string TrajectoryBytes(const fs::path& out) {
 TEST(CorruptedInput, ColourAnd16BitFramesAmongGreyOnesAreConvertedAndCounted) {
   const Case c = MakeCase("colour_16bit");
   const CliResult clean = RunCli(RunArgs(c));
-  ASSERT_EQ(clean.exit_code, 0) << clean.output;
+  ASSERT_EQ(clean.exit_code, 0) << clean.all();
   const std::string clean_trajectory = TrajectoryBytes(c.out);
 
   // Frame 8 as BGR with equal channels, frame 19 as 16-bit (v * 257): the same grey image after
@@ -394,7 +376,7 @@ TEST(CorruptedInput, ColourAnd16BitFramesAmongGreyOnesAreConvertedAndCounted) {
   const fs::path out2 = c.dir / "out_converted";
   const CliResult r =
       RunCli("run --dataset " + c.seq.string() + " --out " + out2.string() + " --quiet --seed 1");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.all();
   ExpectOutputsIntact(out2, kFrames);
   const nlohmann::json s = ReadSummary(out2);
   EXPECT_EQ(s["input_frames"]["colour"].get<int64_t>(), 1);
@@ -412,8 +394,8 @@ void ReplaceFrames(const Case& c, int first, int last, Make make) {
 // and the poses written are finite.
 nlohmann::json ExpectCountedRun(const Case& c) {
   const CliResult r = RunCli(RunArgs(c));
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(ErrorLines(r.output).empty()) << r.output;
+  EXPECT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_TRUE(ErrorLines(r.all()).empty()) << r.all();
   ExpectOutputsIntact(c.out, kFrames);
   return ReadSummary(c.out);
 }

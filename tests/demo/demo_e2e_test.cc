@@ -2,7 +2,6 @@
 // files, the cached sequence, and the point of the project — rectification beats plain
 // LSD-SLAM on a rolling-shutter sequence.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -11,36 +10,16 @@
 #include <sstream>
 #include <string>
 
+#include "support/cli.h"
 #include "support/test_paths.h"
 
 namespace rsslam {
 namespace {
 
 namespace fs = std::filesystem;
-
-int RunCli(const std::string& args, const fs::path& scratch, std::string* output) {
-  const fs::path log = scratch / "cli_output.txt";
-  const std::string cmd =
-      "'" + testing::CliPath().string() + "' " + args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  *output = s.str();
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-nlohmann::json ReadJson(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
+using testing::ReadJson;
+using testing::ReadText;
+using testing::RunCli;
 
 // 60 frames (2 s) of the slow hand-held motion: enough for a map, a few seconds per run.
 constexpr const char* kShort = " --frames 60 --jobs 2";
@@ -48,8 +27,7 @@ constexpr const char* kShort = " --frames 60 --jobs 2";
 TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
   const fs::path dir = testing::ScratchDir("demo_table");
   std::string log;
-  ASSERT_EQ(
-      RunCli("demo --out " + dir.string() + kShort + " --successes 1 --max-runs 1", dir, &log), 0)
+  ASSERT_EQ(RunCli("demo --out " + dir.string() + kShort + " --successes 1 --max-runs 1", &log), 0)
       << log;
   const fs::path report = dir / "report";
   const nlohmann::json j = ReadJson(report / "table.json");
@@ -90,7 +68,7 @@ TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
   // A second demo reuses the simulated sequence.
   ASSERT_EQ(
       RunCli("demo --out " + dir.string() + kShort + " --successes 1 --max-runs 1 --setups GS/off",
-             dir, &log),
+             &log),
       0)
       << log;
   EXPECT_NE(log.find("cached"), std::string::npos) << log;
@@ -106,7 +84,7 @@ TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
 TEST(DemoTest, BadSetupNameIsAnInputError) {
   const fs::path dir = testing::ScratchDir("demo_bad_setup");
   std::string log;
-  EXPECT_EQ(RunCli("demo --out " + dir.string() + " --setups RS/sideways", dir, &log), 2);
+  EXPECT_EQ(RunCli("demo --out " + dir.string() + " --setups RS/sideways", &log), 2);
   EXPECT_NE(log.find("RS/sideways"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(dir / "cache"));  // refused before simulating anything
 }

@@ -1,6 +1,5 @@
 // `rsslam eval` through the command line: files in, table / JSON / SVG out, errors with file:line.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cmath>
 #include <fstream>
@@ -10,36 +9,17 @@
 
 #include "rsslam/geometry/sim3.h"
 #include "rsslam/io/trajectory_io.h"
+#include "support/cli.h"
 #include "support/test_paths.h"
 
 namespace rsslam {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::CliResult;
+using testing::ReadText;
 
-struct CliResult {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-CliResult RunCli(const fs::path& dir, const std::string& args) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = "'" + testing::CliPath().string() + "' eval " + args + " > '" +
-                          out.string() + "' 2> '" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
-}
+CliResult RunEval(const std::string& args) { return testing::RunCli("eval " + args); }
 
 SE3 Pose(double t) {
   return SE3(SO3::Exp(Vec3(0.1 * std::sin(t), 0.2 * std::cos(0.5 * t), 0.3 * t)),
@@ -65,16 +45,16 @@ TEST(EvalCli, AlignsASim3TransformedEstimateAndWritesJsonAndSvg) {
   WriteSynthetic(dir, 200);
   const std::string gt = (dir / "gt.txt").string(), est = (dir / "est.txt").string();
   const CliResult r =
-      RunCli(dir, "--gt '" + gt + "' --est '" + est + "' '" + est + "' --json '" +
-                      (dir / "r.json").string() + "' --plot '" + (dir / "p.svg").string() + "'");
-  ASSERT_EQ(r.code, 0) << r.err;
+      RunEval("--gt '" + gt + "' --est '" + est + "' '" + est + "' --json '" +
+              (dir / "r.json").string() + "' --plot '" + (dir / "p.svg").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   // One table row per estimate.
   size_t rows = 0;
   for (size_t p = r.out.find("est.txt"); p != std::string::npos; p = r.out.find("est.txt", p + 1)) {
     ++rows;
   }
   EXPECT_EQ(rows, 2u) << r.out;
-  const nlohmann::json j = nlohmann::json::parse(Slurp(dir / "r.json"));
+  const nlohmann::json j = nlohmann::json::parse(ReadText(dir / "r.json"));
   ASSERT_EQ(j["results"].size(), 2u);
   const auto& res = j["results"][0];
   EXPECT_EQ(res["pairs"], 200);
@@ -84,7 +64,7 @@ TEST(EvalCli, AlignsASim3TransformedEstimateAndWritesJsonAndSvg) {
   EXPECT_LT(res["hedborg"]["per_length_m"].get<double>(), 1e-9);
   EXPECT_EQ(res["rpe"]["translation_m"]["n"].get<int>(), res["rpe"]["pairs"].get<int>());
   EXPECT_EQ(res["per_pair"]["error_m"].size(), 200u);
-  const std::string svg = Slurp(dir / "p.svg");
+  const std::string svg = ReadText(dir / "p.svg");
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   size_t lines = 0;
   for (size_t p = svg.find("<polyline"); p != std::string::npos; p = svg.find("<polyline", p + 1)) {
@@ -101,10 +81,10 @@ TEST(EvalCli, WithoutAlignmentTheSameFilesDisagree) {
   const fs::path dir = testing::ScratchDir("eval_cli_none");
   WriteSynthetic(dir, 100);
   const CliResult r =
-      RunCli(dir, "--gt '" + (dir / "gt.txt").string() + "' --est '" + (dir / "est.txt").string() +
-                      "' --align none --json '" + (dir / "r.json").string() + "'");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const nlohmann::json j = nlohmann::json::parse(Slurp(dir / "r.json"));
+      RunEval("--gt '" + (dir / "gt.txt").string() + "' --est '" + (dir / "est.txt").string() +
+              "' --align none --json '" + (dir / "r.json").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadText(dir / "r.json"));
   EXPECT_GT(j["results"][0]["ate_translation_m"]["rmse"].get<double>(), 0.5);
 }
 
@@ -114,30 +94,30 @@ TEST(EvalCli, BadFilesFailWithFileAndLine) {
   const std::string gt = (dir / "gt.txt").string();
   const std::string dup = (dir / "dup.txt").string();
   std::ofstream(dup) << "# c\n1 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n";
-  CliResult r = RunCli(dir, "--gt '" + gt + "' --est '" + dup + "'");
-  EXPECT_EQ(r.code, 2);
+  CliResult r = RunEval("--gt '" + gt + "' --est '" + dup + "'");
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(dup + ":3:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("duplicated"), std::string::npos) << r.err;
 
   const std::string nan = (dir / "nan.txt").string();
   std::ofstream(nan) << "1 0 0 0 0 0 0 1\n2 nan 0 0 0 0 0 1\n";
-  r = RunCli(dir, "--gt '" + nan + "' --est '" + gt + "'");
-  EXPECT_EQ(r.code, 2);
+  r = RunEval("--gt '" + nan + "' --est '" + gt + "'");
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(nan + ":2:"), std::string::npos) << r.err;
 
   // Two poses in common with the reference: not enough to compare.
   const std::string few = (dir / "few.txt").string();
   std::ofstream(few) << "100.0 0 0 0 0 0 0 1\n100.05 1 0 0 0 0 0 1\n500 1 1 0 0 0 0 1\n";
-  r = RunCli(dir, "--gt '" + gt + "' --est '" + few + "'");
-  EXPECT_EQ(r.code, 2);
+  r = RunEval("--gt '" + gt + "' --est '" + few + "'");
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(few + ": expected at least 3 poses"), std::string::npos) << r.err;
 
-  r = RunCli(dir, "--gt '" + gt + "' --est '" + gt + "' --plot '" + (dir / "p.png").string() + "'");
-  EXPECT_EQ(r.code, 2);
+  r = RunEval("--gt '" + gt + "' --est '" + gt + "' --plot '" + (dir / "p.png").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(".svg"), std::string::npos) << r.err;
 
-  r = RunCli(dir, "--gt '" + gt + "' --est '" + gt + "' --align affine");
-  EXPECT_NE(r.code, 0);
+  r = RunEval("--gt '" + gt + "' --est '" + gt + "' --align affine");
+  EXPECT_NE(r.exit_code, 0);
 }
 
 TEST(EvalCli, EurocGroundTruthWithBodyToCamera) {
@@ -165,10 +145,10 @@ TEST(EvalCli, EurocGroundTruthWithBodyToCamera) {
   const std::string base = "--gt '" + (dir / "gt.csv").string() + "' --est '" +
                            (dir / "est.txt").string() + "' --align se3 --json '" +
                            (dir / "r.json").string() + "'";
-  CliResult r = RunCli(dir, base);
-  ASSERT_EQ(r.code, 0) << r.err;
+  CliResult r = RunEval(base);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   const double without =
-      nlohmann::json::parse(Slurp(dir / "r.json"))["results"][0]["ate_translation_m"]["rmse"]
+      nlohmann::json::parse(ReadText(dir / "r.json"))["results"][0]["ate_translation_m"]["rmse"]
           .get<double>();
   EXPECT_GT(without, 0.01);
   const Eigen::Quaterniond q = T_b_c.so3().quaternion();
@@ -176,9 +156,9 @@ TEST(EvalCli, EurocGroundTruthWithBodyToCamera) {
   flag << std::setprecision(17) << " --body-to-cam '" << T_b_c.translation().x() << ' '
        << T_b_c.translation().y() << ' ' << T_b_c.translation().z() << ' ' << q.x() << ' ' << q.y()
        << ' ' << q.z() << ' ' << q.w() << "'";
-  r = RunCli(dir, base + flag.str());
-  ASSERT_EQ(r.code, 0) << r.err;
-  const auto res = nlohmann::json::parse(Slurp(dir / "r.json"))["results"][0];
+  r = RunEval(base + flag.str());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto res = nlohmann::json::parse(ReadText(dir / "r.json"))["results"][0];
   EXPECT_EQ(res["pairs"], 300);
   EXPECT_LT(res["ate_translation_m"]["max"].get<double>(), 1e-9);
 }
@@ -187,12 +167,12 @@ TEST(EvalCli, Kitti00OrbMatchesEvoThroughTheCommandLine) {
   RSSLAM_REQUIRE_DATA("trajectory-eval-data/evo-testdata");
   const fs::path dir = testing::ScratchDir("eval_cli_kitti");
   const fs::path data = testing::SharedDataDir() / "trajectory-eval-data" / "evo-testdata";
-  const CliResult r = RunCli(dir, "--gt '" + (data / "KITTI_00_gt.txt").string() + "' --est '" +
-                                      (data / "KITTI_00_ORB.txt").string() +
-                                      "' --align se3 --json '" + (dir / "r.json").string() + "'");
-  ASSERT_EQ(r.code, 0) << r.err;
+  const CliResult r = RunEval("--gt '" + (data / "KITTI_00_gt.txt").string() + "' --est '" +
+                              (data / "KITTI_00_ORB.txt").string() + "' --align se3 --json '" +
+                              (dir / "r.json").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("association index"), std::string::npos) << r.out;  // no times: by index
-  const nlohmann::json j = nlohmann::json::parse(Slurp(dir / "r.json"));
+  const nlohmann::json j = nlohmann::json::parse(ReadText(dir / "r.json"));
   const auto& ate = j["results"][0]["ate_translation_m"];
   EXPECT_NEAR(ate["rmse"].get<double>(), 1.303450, 1e-5);
   EXPECT_NEAR(ate["max"].get<double>(), 3.587949, 1e-5);

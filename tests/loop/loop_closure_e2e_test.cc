@@ -1,47 +1,24 @@
 // Loop closure end to end: one lap of the simulator's loop preset (the camera returns to its
 // start pose), run with and without the Sim(3) constraint search.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/io/trajectory_io.h"
+#include "support/cli.h"
 #include "support/test_paths.h"
+#include "support/trajectory_eval.h"
 
 namespace rsslam {
 namespace {
 
 namespace fs = std::filesystem;
 
-int RunCli(const std::string& args, std::string* output) {
-  const std::string log =
-      (fs::path(RSSLAM_TEST_TMP) / ("loop_cli_output_" + std::to_string(getpid()) + ".txt"))
-          .string();
-  const std::string cmd = testing::CliPath().string() + " " + args + " > " + log + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  *output = s.str();
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-nlohmann::json ReadJson(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
-eval::TrajectoryInput Input(const std::string& name, const Trajectory& poses) {
-  eval::TrajectoryInput in{name, poses, {}, true};
-  for (size_t i = 0; i < poses.size(); ++i) in.frame_index.push_back(static_cast<long long>(i));
-  return in;
-}
+using testing::CliResult;
+using testing::ReadJson;
+using testing::RunCli;
 
 struct LoopRun {
   nlohmann::json summary;
@@ -56,18 +33,14 @@ struct LoopRun {
 };
 
 LoopRun RunSlam(const fs::path& seq, const fs::path& out, const std::string& extra) {
-  std::string log;
-  const int rc = RunCli(
-      "run --dataset " + seq.string() + " --out " + out.string() + " --quiet --seed 1 " + extra,
-      &log);
-  EXPECT_EQ(rc, 0) << log;
+  const CliResult run = RunCli("run --dataset " + seq.string() + " --out " + out.string() +
+                               " --quiet --seed 1 " + extra);
+  EXPECT_EQ(run.exit_code, 0) << run.all();
   LoopRun r;
   r.summary = ReadJson(out / "summary.json");
   const auto gt = ReadTumTrajectory((seq / "groundtruth.txt").string());
-  eval::EvalOptions opt;
-  opt.compute_rpe = false;
   const auto kfs = ReadTumTrajectory((out / "keyframes.txt").string());
-  const eval::EvalResult k = eval::Evaluate(Input("gt", gt.poses), Input("kf", kfs.poses), opt);
+  const eval::EvalResult k = testing::AteByTime(gt.poses, kfs.poses);
   EXPECT_GE(k.pairs, 10u);
   // Aligned positions: differences of est_position are the estimate's, rotated and scaled.
   const Vec3 est_gap = k.est_position.back() - k.est_position.front();
@@ -75,20 +48,18 @@ LoopRun RunSlam(const fs::path& seq, const fs::path& out, const std::string& ext
   r.end_error_m = (est_gap - ref_gap).norm();
   r.keyframe_ate_m = k.ate_m.rmse;
   const auto est = ReadTumTrajectory((out / "trajectory.txt").string());
-  r.ate_rmse_m = eval::Evaluate(Input("gt", gt.poses), Input("est", est.poses), opt).ate_m.rmse;
+  r.ate_rmse_m = testing::AteByTime(gt.poses, est.poses).ate_m.rmse;
   return r;
 }
 
 TEST(LoopClosureE2E, LoopPresetClosesTheLoopAndHalvesTheEndPointError) {
   const fs::path dir = testing::ScratchDir("loop_closure_e2e");
-  std::string log;
   // One lap in 10 s at a small image size (keeps the test well under a minute and a half).
-  ASSERT_EQ(RunCli("simulate --preset loop --duration 10 --speed-scale 2 --width 320 --height 240 "
-                   "--fx 250 --seed 3 --quiet --out " +
-                       (dir / "loop").string(),
-                   &log),
-            0)
-      << log;
+  const CliResult sim = RunCli(
+      "simulate --preset loop --duration 10 --speed-scale 2 --width 320 --height 240 "
+      "--fx 250 --seed 3 --quiet --out " +
+      (dir / "loop").string());
+  ASSERT_EQ(sim.exit_code, 0) << sim.all();
   const fs::path seq = dir / "loop" / "gs";
   const LoopRun with = RunSlam(seq, dir / "with", "");
   const LoopRun without = RunSlam(seq, dir / "without", "--no-loop-closure");

@@ -2,8 +2,6 @@
 // sequence against the simulator's global-shutter frames, and the system in every
 // --rolling-shutter mode on the simulator and on TUM fr3_teddy.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -17,26 +15,14 @@
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/image/image_io.h"
 #include "rsslam/io/trajectory_io.h"
+#include "support/cli.h"
 #include "support/test_paths.h"
 
 namespace rsslam {
 namespace {
 
 namespace fs = std::filesystem;
-
-int RunCli(const std::string& args, std::string* output = nullptr) {
-  const std::string log =
-      (fs::path(RSSLAM_TEST_TMP) / ("rectify_cli_" + std::to_string(getpid()) + ".txt")).string();
-  const std::string cmd = "'" + testing::CliPath().string() + "' " + args + " > '" + log + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  if (output) {
-    std::ifstream in(log);
-    std::stringstream s;
-    s << in.rdbuf();
-    *output = s.str();
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using testing::RunCli;
 
 std::string FrameName(int k) {
   char name[32];

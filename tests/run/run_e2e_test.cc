@@ -1,57 +1,24 @@
 // The system end to end through the CLI on simulated sequences with exact ground truth.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <cstdlib>
 #include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
-#include "rsslam/eval/evaluate.h"
 #include "rsslam/io/trajectory_io.h"
+#include "support/cli.h"
 #include "support/test_paths.h"
+#include "support/trajectory_eval.h"
 
 namespace rsslam {
 namespace {
 
 namespace fs = std::filesystem;
 
-int RunCli(const std::string& args, std::string* output = nullptr) {
-  const std::string log =
-      (fs::path(RSSLAM_TEST_TMP) / ("cli_output_" + std::to_string(getpid()) + ".txt")).string();
-  const std::string cmd = testing::CliPath().string() + " " + args + " > " + log + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  if (output) {
-    std::ifstream in(log);
-    std::stringstream s;
-    s << in.rdbuf();
-    *output = s.str();
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-nlohmann::json ReadJson(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-
-double PathLength(const Trajectory& t) {
-  double l = 0;
-  for (size_t i = 1; i < t.size(); ++i)
-    l += (t[i].T_w_c.translation() - t[i - 1].T_w_c.translation()).norm();
-  return l;
-}
-
-// ATE after Sim(3) alignment, pairs associated by time (as `rsslam eval` does by default).
-eval::EvalResult AteByTime(const Trajectory& gt, const Trajectory& est) {
-  eval::TrajectoryInput ref{"gt", gt, {}, true}, e{"est", est, {}, true};
-  for (size_t i = 0; i < ref.poses.size(); ++i) ref.frame_index.push_back(i);
-  for (size_t i = 0; i < e.poses.size(); ++i) e.frame_index.push_back(i);
-  eval::EvalOptions opt;
-  opt.compute_rpe = false;
-  return eval::Evaluate(ref, e, opt);
-}
+using testing::AteByTime;
+using testing::CliResult;
+using testing::PathLengthM;
+using testing::ReadJson;
+using testing::RunCli;
 
 struct RunMetrics {
   double ate_rmse_m = 0, path_m = 0;
@@ -60,10 +27,9 @@ struct RunMetrics {
 };
 
 RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::string& extra) {
-  std::string log;
-  const int rc = RunCli(
-      "run --dataset " + seq.string() + " --out " + out.string() + " --quiet " + extra, &log);
-  EXPECT_EQ(rc, 0) << log;
+  const CliResult run =
+      RunCli("run --dataset " + seq.string() + " --out " + out.string() + " --quiet " + extra);
+  EXPECT_EQ(run.exit_code, 0) << run.all();
   RunMetrics m;
   const auto summary = ReadJson(out / "summary.json");
   m.lost = summary["lost"];
@@ -72,11 +38,8 @@ RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::s
   const auto est = ReadTumTrajectory((out / "trajectory.txt").string());
   const eval::EvalResult r = AteByTime(gt.poses, est.poses);
   m.ate_rmse_m = r.ate_m.rmse;
-  m.path_m = PathLength(gt.poses);
-  std::ifstream in(out / "trajectory.txt");
-  std::stringstream s;
-  s << in.rdbuf();
-  m.traj_bytes = s.str();
+  m.path_m = PathLengthM(gt.poses);
+  m.traj_bytes = testing::ReadText(out / "trajectory.txt");
   return m;
 }
 
@@ -84,12 +47,9 @@ RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::s
 // scratch folder of its own.
 fs::path Simulate(const std::string& name, int frames) {
   const fs::path dir = testing::ScratchDir("run_e2e_" + name);
-  std::string log;
-  EXPECT_EQ(RunCli("simulate --preset slow --frames " + std::to_string(frames) +
-                       " --seed 3 --quiet --out " + (dir / "slow").string(),
-                   &log),
-            0)
-      << log;
+  const CliResult r = RunCli("simulate --preset slow --frames " + std::to_string(frames) +
+                             " --seed 3 --quiet --out " + (dir / "slow").string());
+  EXPECT_EQ(r.exit_code, 0) << r.all();
   return dir;
 }
 
@@ -121,13 +81,11 @@ TEST(RunE2E, RealTeddySequenceRunsToTheEnd) {
   RSSLAM_REQUIRE_DATA("tum-fr3-teddy-first200");
   const fs::path seq = testing::SharedDataDir() / "tum-fr3-teddy-first200";
   const fs::path out = testing::ScratchDir("run_e2e_teddy");
-  std::string log;
-  ASSERT_EQ(RunCli("run --dataset " + seq.string() + " --calib " +
-                       (testing::SourceDir() / "tests/fixtures/calib/tum3_pinhole.yaml").string() +
-                       " --allow-missing-tail --quiet --seed 0 --out " + out.string(),
-                   &log),
-            0)
-      << log;
+  const CliResult run =
+      RunCli("run --dataset " + seq.string() + " --calib " +
+             (testing::SourceDir() / "tests/fixtures/calib/tum3_pinhole.yaml").string() +
+             " --allow-missing-tail --quiet --seed 0 --out " + out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.all();
   const auto summary = ReadJson(out / "summary.json");
   EXPECT_EQ(summary["frames"], 200);
   EXPECT_EQ(summary["lost"], 0) << summary.dump();
@@ -145,26 +103,23 @@ TEST(RunE2E, RealTeddySequenceRunsToTheEnd) {
   for (const auto& p : gt.poses) {
     if (p.t >= est.poses.front().t && p.t <= est.poses.back().t) gt_span.push_back(p);
   }
-  const double ate_percent = 100.0 * r.ate_m.rmse / PathLength(gt_span);
+  const double ate_percent = 100.0 * r.ate_m.rmse / PathLengthM(gt_span);
   std::printf("teddy: ATE %.4f m over %.3f m = %.2f %% (%zu pairs)\n", r.ate_m.rmse,
-              PathLength(gt_span), ate_percent, r.pairs);
+              PathLengthM(gt_span), ate_percent, r.pairs);
   // 2.4 % today (DSO: 0.29 %); the bound catches regressions, it is not the goal.
   EXPECT_LT(ate_percent, 4.0);
 }
 
 TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
   const fs::path dir = testing::ScratchDir("run_e2e_bad_input");
-  std::string log;
-  EXPECT_NE(RunCli("run --dataset " + (dir / "does_not_exist").string() + " --out " +
-                       (dir / "x").string(),
-                   &log),
-            0);
-  EXPECT_NE(log.find("does_not_exist"), std::string::npos) << log;
-  EXPECT_NE(RunCli("run --dataset " + dir.string() + " --out " + (dir / "y").string() +
-                       " --rolling-shutter sideways",
-                   &log),
-            0);
-  EXPECT_NE(log.find("rolling-shutter"), std::string::npos) << log;
+  const CliResult missing = RunCli("run --dataset " + (dir / "does_not_exist").string() +
+                                   " --out " + (dir / "x").string());
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("does_not_exist"), std::string::npos) << missing.all();
+  const CliResult bad_mode = RunCli("run --dataset " + dir.string() + " --out " +
+                                    (dir / "y").string() + " --rolling-shutter sideways");
+  EXPECT_NE(bad_mode.exit_code, 0);
+  EXPECT_NE(bad_mode.err.find("rolling-shutter"), std::string::npos) << bad_mode.all();
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <fstream>
 
-#include "cli_run.h"
+#include "support/cli.h"
 
 namespace rsslam::testing {
 namespace {
@@ -38,13 +38,13 @@ TEST(SimulateCli, BadOptionsAreClearErrors) {
       {"--texture does_not_exist.png --frames 1", "does_not_exist.png"},
   };
   for (const BadCase& c : cases) {
-    const CliResult r = RunCli("simulate " + out + c.args, dir);
+    const CliResult r = RunCli("simulate " + out + c.args);
     EXPECT_NE(r.exit_code, 0) << c.args;
     EXPECT_NE(r.err.find(c.must_mention), std::string::npos) << c.args << " -> " << r.err;
     EXPECT_NE(r.err.find("error"), std::string::npos) << c.args << " -> " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.args << " -> " << r.err;
   }
-  const CliResult r = RunCli("simulate " + under_file, dir);
+  const CliResult r = RunCli("simulate " + under_file);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("cannot create output folder"), std::string::npos) << r.err;
   // Nothing was written for the rejected runs.
@@ -53,7 +53,7 @@ TEST(SimulateCli, BadOptionsAreClearErrors) {
 
 TEST(SimulateCli, MissingOutIsAnError) {
   const auto dir = ScratchDir("simulate_noout");
-  const CliResult r = RunCli("simulate --frames 1", dir);
+  const CliResult r = RunCli("simulate --frames 1");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
 }

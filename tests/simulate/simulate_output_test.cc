@@ -5,10 +5,10 @@
 #include <cmath>
 #include <fstream>
 
-#include "cli_run.h"
 #include "rsslam/image/image_io.h"
 #include "rsslam/sim/sim.h"
 #include "rsslam/util/text.h"
+#include "support/cli.h"
 
 namespace rsslam::testing {
 namespace {
@@ -35,9 +35,8 @@ TEST(SimulateOutput, WritesGlobalAndRollingShutterDatasetsOfTheSameMotion) {
   const auto dir = ScratchDir("simulate_out");
   const fs::path out = dir / "seq";
   const CliResult r = RunCli("simulate --out '" + out.string() +
-                                 "' --frames 4 --fps 20 --readout 0.04 --width 160 --height 120 "
-                                 "--fx 125 --preset fast --seed 5 --write-depth",
-                             dir);
+                             "' --frames 4 --fps 20 --readout 0.04 --width 160 --height 120 "
+                             "--fx 125 --preset fast --seed 5 --write-depth");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("rendered 4/4"), std::string::npos) << r.err;  // plain progress, no tty
 
@@ -131,8 +130,7 @@ TEST(SimulateOutput, SameSeedSameBytesDifferentSeedDifferentImages) {
   auto run = [&](const std::string& name, int seed) {
     const CliResult r =
         RunCli("simulate --quiet --frames 2 --width 96 --height 72 --fx 75 --noise 2 --seed " +
-                   std::to_string(seed) + " --out '" + (dir / name).string() + "'",
-               dir);
+               std::to_string(seed) + " --out '" + (dir / name).string() + "'");
     EXPECT_EQ(r.exit_code, 0) << r.err;
   };
   run("a", 3);

@@ -1,7 +1,6 @@
 // `rsslam stability` end to end on a short simulated sequence: CSV and JSON, per-run ATE against
 // the ground truth, resuming, and refusing to mix settings.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -9,24 +8,14 @@
 #include <sstream>
 #include <string>
 
+#include "support/cli.h"
 #include "support/test_paths.h"
 
 namespace rsslam {
 namespace {
 
 namespace fs = std::filesystem;
-
-int RunCli(const std::string& args, const fs::path& scratch, std::string* output) {
-  const fs::path log = scratch / "cli_output.txt";
-  const std::string cmd =
-      "'" + testing::CliPath().string() + "' " + args + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  *output = s.str();
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using testing::RunCli;
 
 int CountRows(const fs::path& csv) {
   std::ifstream in(csv);
@@ -41,13 +30,13 @@ TEST(StabilityCli, RunsUntilNSuccessesWritesCsvJsonAndResumes) {
   std::string log;
   ASSERT_EQ(
       RunCli("simulate --preset slow --frames 30 --seed 2 --quiet --out " + (dir / "seq").string(),
-             dir, &log),
+             &log),
       0)
       << log;
   const std::string common = "stability --dataset " + (dir / "seq" / "gs").string() + " --gt " +
                              (dir / "seq" / "gs" / "groundtruth.txt").string() + " --out " +
                              (dir / "out").string() + " --max-runs 3 --jobs 2";
-  ASSERT_EQ(RunCli(common + " --successes 2", dir, &log), 0) << log;
+  ASSERT_EQ(RunCli(common + " --successes 2", &log), 0) << log;
   EXPECT_NE(log.find("mu_runs"), std::string::npos) << log;
 
   std::ifstream in(dir / "out" / "stability.json");
@@ -77,12 +66,12 @@ TEST(StabilityCli, RunsUntilNSuccessesWritesCsvJsonAndResumes) {
   EXPECT_GE(rows, runs);
 
   // Resuming the finished experiment makes no new run; asking for more successes continues it.
-  ASSERT_EQ(RunCli(common + " --successes 2", dir, &log), 0) << log;
+  ASSERT_EQ(RunCli(common + " --successes 2", &log), 0) << log;
   EXPECT_NE(log.find("resuming"), std::string::npos) << log;
   EXPECT_EQ(CountRows(dir / "out" / "stability.csv"), rows);
 
   // Other settings in the same folder are refused, naming what differs.
-  EXPECT_EQ(RunCli(common + " --successes 2 --rolling-shutter rectify", dir, &log), 2);
+  EXPECT_EQ(RunCli(common + " --successes 2 --rolling-shutter rectify", &log), 2);
   EXPECT_NE(log.find("rolling_shutter"), std::string::npos) << log;
 }
 
@@ -91,12 +80,12 @@ TEST(StabilityCli, BadFlagsGiveOneLineAndNonZeroExit) {
   std::string log;
   EXPECT_EQ(RunCli("stability --dataset " + (dir / "nope").string() + " --out " +
                        (dir / "out").string() + " --successes 5 --max-runs 2",
-                   dir, &log),
+                   &log),
             2);
   EXPECT_NE(log.find("max-runs"), std::string::npos) << log;
   EXPECT_EQ(
       RunCli("stability --dataset " + (dir / "nope").string() + " --out " + (dir / "out2").string(),
-             dir, &log),
+             &log),
       2);
   EXPECT_NE(log.find("nope"), std::string::npos) << log;
 }
