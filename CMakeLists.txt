@@ -52,6 +52,10 @@ if(RSSLAM_BUILD_TESTS)
   add_library(rsslam_test_main STATIC tests/support/test_main.cc)
   target_link_libraries(rsslam_test_main PUBLIC GTest::gtest GTest::gmock)
   target_include_directories(rsslam_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  # Every test executable labelled `unit` (rsslam_test adds them), so a build that runs only the
+  # unit tests — the sanitizer build — need not compile the end-to-end tests:
+  #   cmake --build build-asan --target rsslam_unit_tests
+  add_custom_target(rsslam_unit_tests)
 endif()
 
 # Every module under src/rsslam/ has its own CMakeLists.txt defining one library target

@@ -28,6 +28,9 @@ function(rsslam_test name)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
+  if("unit" IN_LIST T_LABELS)
+    add_dependencies(rsslam_unit_tests ${name})
+  endif()
   include(GoogleTest)
   # Paths the tests need: the source tree (fixtures), the CLI (end-to-end tests) and the shared
   # real-data folder beside the checkout (tests skip with a reason where it is absent).

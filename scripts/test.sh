@@ -24,8 +24,12 @@ bash scripts/build.sh -DRSSLAM_WERROR=ON
 (cd build && ctest --output-on-failure --timeout 900 -j "$(nproc)")
 
 if [[ $sanitize == 1 ]]; then
-  BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo bash scripts/build.sh \
-    -DRSSLAM_SANITIZE=ON -DRSSLAM_BUILD_BENCH=OFF
+  # Only what runs under the sanitizers is built: the unit tests, the CLI and the
+  # corrupted-input test. -O1 with line tables (-g1) keeps reports readable and builds faster
+  # than -O2 -g.
+  BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo \
+    BUILD_TARGETS="rsslam_unit_tests rsslam corrupted_input_test" bash scripts/build.sh \
+    -DRSSLAM_SANITIZE=ON -DRSSLAM_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
      ctest --output-on-failure --timeout 1800 -j "$(nproc)" -L unit)
   # One short end-to-end pass under the sanitizers: a few corrupted-input cases run the

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <vector>
 
 #include "rsslam/depth/depth_test_util.h"
@@ -42,50 +43,63 @@ DepthOptions ExactPoseOptions() {
   return o;
 }
 
+// Every TEST runs in a process of its own (CTest), so the fixture renders views and maps
+// keyframes only when a test asks for them.
 class DepthMapping : public ::testing::Test {
  protected:
   static constexpr int kFrames = 60;
   static void SetUpTestSuite() {
     seq_ = new TestSequence(kW, kH);
-    views_ = new std::vector<testing::RenderedView>();
-    for (int k = 0; k <= kFrames; ++k) views_->push_back(seq_->View(k));
-    kf15_ = new Keyframe(MapFrames(15, ExactPoseOptions()));
-    kf30_ = new Keyframe(MapFrames(30, ExactPoseOptions()));
+    views_ = new std::map<int, testing::RenderedView>();
   }
   static void TearDownTestSuite() {
     delete kf30_;
     delete kf15_;
     delete views_;
     delete seq_;
+    kf30_ = kf15_ = nullptr;
+  }
+  static const testing::RenderedView& View(int k) {
+    auto it = views_->find(k);
+    if (it == views_->end()) it = views_->emplace(k, seq_->View(k)).first;
+    return it->second;
+  }
+  static const Keyframe& Kf15() {
+    if (!kf15_) kf15_ = new Keyframe(MapFrames(15, ExactPoseOptions()));
+    return *kf15_;
+  }
+  static const Keyframe& Kf30() {
+    if (!kf30_) kf30_ = new Keyframe(MapFrames(30, ExactPoseOptions()));
+    return *kf30_;
   }
   static Keyframe EmptyKeyframe() {
     Keyframe kf;
-    kf.frame = views_->at(0).frame;
+    kf.frame = View(0).frame;
     kf.depth.Reset(kW, kH);
     return kf;
   }
   // Maps frames 1..n into keyframe 0 (empty prior: every pixel starts with a full-range search).
   static Keyframe MapFrames(int n, const DepthOptions& o) {
     Keyframe kf = EmptyKeyframe();
-    for (int k = 1; k <= n; ++k) UpdateDepth(views_->at(k).frame, seq_->T_b_a(k, 0), o, &kf);
+    for (int k = 1; k <= n; ++k) UpdateDepth(View(k).frame, seq_->T_b_a(k, 0), o, &kf);
     return kf;
   }
   static Accuracy Eval(const Keyframe& kf, int view = 0, double scale = 1.0) {
-    return Evaluate(kf, views_->at(view).z_depth, scale * seq_->unit_m(),
+    return Evaluate(kf, View(view).z_depth, scale * seq_->unit_m(),
                     DepthOptions().stereo.min_gradient);
   }
   static TestSequence* seq_;
-  static std::vector<testing::RenderedView>* views_;
+  static std::map<int, testing::RenderedView>* views_;
   static Keyframe* kf15_;
   static Keyframe* kf30_;
 };
 TestSequence* DepthMapping::seq_ = nullptr;
-std::vector<testing::RenderedView>* DepthMapping::views_ = nullptr;
+std::map<int, testing::RenderedView>* DepthMapping::views_ = nullptr;
 Keyframe* DepthMapping::kf15_ = nullptr;
 Keyframe* DepthMapping::kf30_ = nullptr;
 
 TEST_F(DepthMapping, ThirtyFramesWithExactPosesAreAccurate) {
-  const Accuracy a = Eval(*kf30_);
+  const Accuracy a = Eval(Kf30());
   Print("30 frames", a);
   EXPECT_GE(a.coverage, 0.60);
   EXPECT_LT(a.median_rel, 0.03);
@@ -95,18 +109,18 @@ TEST_F(DepthMapping, ThirtyFramesWithExactPosesAreAccurate) {
 // The spread of error / σ is measured robustly (MAD): the few gross outliers (occlusion edges)
 // would otherwise dominate a plain standard deviation; they are bounded separately.
 TEST_F(DepthMapping, VarianceIsHonest) {
-  const Accuracy a = Eval(*kf30_);
+  const Accuracy a = Eval(Kf30());
   EXPECT_GE(a.robust_std_normalised, 0.5);
   EXPECT_LE(a.robust_std_normalised, 2.0);
   EXPECT_LT(a.frac_beyond_5_sigma, 0.05);
 }
 
 TEST_F(DepthMapping, PropagationToANewKeyframeKeepsAccuracy) {
-  const Accuracy old_acc = Eval(*kf30_);
+  const Accuracy old_acc = Eval(Kf30());
   Keyframe next;
-  next.frame = views_->at(30).frame;
+  next.frame = View(30).frame;
   PropagateStats st;
-  const float s = MakeKeyframeDepth(*kf30_, seq_->T_b_a(30, 0), ExactPoseOptions(), &next, &st);
+  const float s = MakeKeyframeDepth(Kf30(), seq_->T_b_a(30, 0), ExactPoseOptions(), &next, &st);
   // The new map is in its own normalised units: ground truth scales by s as well.
   const Accuracy new_acc = Eval(next, 30, s);
   Print("propagated", new_acc);
@@ -131,7 +145,7 @@ TEST_F(DepthMapping, RandomInitialisationConvergesWithExactPoses) {
   // The normalised truth has mean 1, like LSD-SLAM's random start in [0.5, 1.5].
   InitRandomDepth(42, o.init, o.stereo.min_gradient, &kf);
   const Accuracy start = Eval(kf);
-  for (int k = 1; k <= kFrames; ++k) UpdateDepth(views_->at(k).frame, seq_->T_b_a(k, 0), o, &kf);
+  for (int k = 1; k <= kFrames; ++k) UpdateDepth(View(k).frame, seq_->T_b_a(k, 0), o, &kf);
   const Accuracy a = Eval(kf);
   Print("random init, start", start);
   Print("random init, 60 frames", a);
@@ -156,37 +170,37 @@ int NewlyBad(const Keyframe& before, const Keyframe& after, const ImageF& z, dou
 
 TEST_F(DepthMapping, DegenerateFramesAddNoBadEstimates) {
   const DepthOptions o = ExactPoseOptions();
-  const ImageF& z0 = views_->at(0).z_depth;
+  const ImageF& z0 = View(0).z_depth;
   const SE3 T16 = seq_->T_b_a(16, 0);
   {  // textureless
-    Keyframe kf = *kf15_;
+    Keyframe kf = Kf15();
     const Frame flat = Frame::Build(100, 0.0, ImageF(kW, kH, 128.0f), seq_->camera(), 3);
     const UpdateStats st = ObserveDepth(flat, T16, o, &kf);
     EXPECT_EQ(st.created, 0);
     EXPECT_EQ(st.fused, 0);
-    EXPECT_EQ(NewlyBad(*kf15_, kf, z0, seq_->unit_m()), 0);
+    EXPECT_EQ(NewlyBad(Kf15(), kf, z0, seq_->unit_m()), 0);
   }
   {  // identical to the keyframe: no baseline, nothing changes
-    Keyframe kf = *kf15_;
+    Keyframe kf = Kf15();
     const UpdateStats st = UpdateDepth(kf.frame, SE3(), o, &kf);
     EXPECT_TRUE(st.skipped_no_baseline);
-    EXPECT_EQ(kf.depth.idepth, kf15_->depth.idepth);
-    EXPECT_EQ(kf.depth.idepth_var, kf15_->depth.idepth_var);
-    EXPECT_EQ(kf.depth.valid, kf15_->depth.valid);
+    EXPECT_EQ(kf.depth.idepth, Kf15().depth.idepth);
+    EXPECT_EQ(kf.depth.idepth_var, Kf15().depth.idepth_var);
+    EXPECT_EQ(kf.depth.valid, Kf15().depth.valid);
   }
   {  // right half black
-    Keyframe kf = *kf15_;
-    ImageF im = views_->at(16).frame.image(0);
+    Keyframe kf = Kf15();
+    ImageF im = View(16).frame.image(0);
     for (int y = 0; y < kH; ++y)
       for (int x = kW / 2; x < kW; ++x) im(x, y) = 0.0f;
     const Frame half = Frame::Build(101, 0.0, im, seq_->camera(), 3);
     const UpdateStats st = ObserveDepth(half, T16, o, &kf);
     EXPECT_GT(st.fused, 0);  // the textured half still works
     // The same frame intact: the black half must not add bad estimates beyond what it gives.
-    Keyframe intact = *kf15_;
-    ObserveDepth(views_->at(16).frame, T16, o, &intact);
-    const int newly_bad = NewlyBad(*kf15_, kf, z0, seq_->unit_m());
-    const int newly_bad_intact = NewlyBad(*kf15_, intact, z0, seq_->unit_m());
+    Keyframe intact = Kf15();
+    ObserveDepth(View(16).frame, T16, o, &intact);
+    const int newly_bad = NewlyBad(Kf15(), kf, z0, seq_->unit_m());
+    const int newly_bad_intact = NewlyBad(Kf15(), intact, z0, seq_->unit_m());
     std::printf("black half: fused %d created %d newly bad %d (intact frame: %d)\n", st.fused,
                 st.created, newly_bad, newly_bad_intact);
     EXPECT_LE(newly_bad, newly_bad_intact);
