@@ -4,9 +4,9 @@ rsslam_module(depth
   PUBLIC_DEPS rsslam_map rsslam_image rsslam_camera rsslam_geometry rsslam_util
   PRIVATE_DEPS Threads::Threads)
 
-# Test-only scene with analytic depth (also used by the benchmark).
-add_library(rsslam_depth_test_scene STATIC test_scene.cc)
-target_link_libraries(rsslam_depth_test_scene PUBLIC rsslam_camera rsslam_image rsslam_geometry)
+# Test-only: the simulator's scenes and paths (depth_test_util.h; also used by the benchmark).
+add_library(rsslam_depth_test_scene INTERFACE)
+target_link_libraries(rsslam_depth_test_scene INTERFACE rsslam_sim rsslam_depth)
 
 rsslam_test(depth_test SOURCES depth_test.cc
   LIBS rsslam_depth rsslam_depth_test_scene)

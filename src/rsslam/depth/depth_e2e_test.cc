@@ -1,4 +1,4 @@
-// Full-size (640×480) mapping with exact poses on the analytic test scene (LABELS e2e).
+// Full-size (640×480) mapping with exact poses on the simulator's slow preset (LABELS e2e).
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -1,5 +1,6 @@
-// Helpers shared by the depth tests and benchmark: a rendered sequence over the test scene in
-// normalised units (mean ground-truth inverse depth of the first frame = 1) and accuracy stats.
+// Helpers shared by the depth tests and benchmark: a sequence of the simulator's `slow` preset
+// (sim/: a textured room, a hand-held path, exact z-depth) in normalised units (mean
+// ground-truth inverse depth of the first frame = 1), and accuracy statistics.
 #pragma once
 
 #include <algorithm>
@@ -7,8 +8,8 @@
 #include <vector>
 
 #include "rsslam/depth/depth_update.h"
-#include "rsslam/depth/test_scene.h"
 #include "rsslam/map/keyframe.h"
+#include "rsslam/sim/sim.h"
 
 namespace rsslam::depth::testing {
 
@@ -17,10 +18,36 @@ struct RenderedView {
   ImageF z_depth;  // metres
 };
 
+// A pinhole camera of about the simulator's 640 × 480 field of view (f = 0.78 · width).
+inline PinholeCamera TestCamera(int width, int height) {
+  PinholeCamera c;
+  c.width = width;
+  c.height = height;
+  c.fx = c.fy = 0.78 * width;
+  c.cx = (width - 1) / 2.0;
+  c.cy = (height - 1) / 2.0;
+  return c;
+}
+
 class TestSequence {
  public:
-  TestSequence(int width, int height, int supersample = 2)
-      : camera_(TestCamera(width, height)), scene_(RectScene::Default()), ss_(supersample) {
+  static constexpr double kFrameRateHz = 30.0;  // as `rsslam simulate`
+
+  // Global-shutter, noise-free views of the `slow` preset (what `rsslam simulate --preset slow`
+  // renders before its sensor noise). `texels_per_m` below the simulator's 200 keeps scene
+  // building cheap for small images.
+  TestSequence(int width, int height, double texels_per_m = 120.0, uint64_t seed = 3)
+      : camera_(TestCamera(width, height)) {
+    sim::SceneOptions so;
+    so.seed = seed;
+    so.texels_per_m = texels_per_m;
+    so.num_threads = 1;
+    scene_ = sim::Scene::Build(so);
+    sim::MotionOptions mo;
+    mo.preset = sim::MotionPreset::kSlow;
+    mo.seed = seed;
+    mo.duration_s = 4.0;
+    trajectory_ = sim::MakeTrajectory(mo, scene_);
     const RenderedView v0 = View(0);
     double sum = 0;
     int n = 0;
@@ -36,26 +63,31 @@ class TestSequence {
   const PinholeCamera& camera() const { return camera_; }
   double unit_m() const { return unit_m_; }  // metres per normalised unit
 
+  SE3 T_w_c(int k) const { return trajectory_.T_w_c(k / kFrameRateHz); }
+
   RenderedView View(int k) const {
+    sim::RenderOptions ro;
+    ro.num_threads = 1;
+    const sim::Renderer renderer(scene_, camera_, ro);
+    sim::RenderedFrame f = renderer.RenderGlobalShutter(T_w_c(k));
     RenderedView v;
-    ImageF image;
-    scene_.Render(camera_, SlowMotionPose(k), ss_, &image, &v.z_depth);
-    v.frame = Frame::Build(k, 0.05 * k, image, camera_, 3);
-    v.frame.T_w_c = SlowMotionPose(k);
+    v.z_depth = std::move(f.depth);
+    v.frame = Frame::Build(k, k / kFrameRateHz, f.image, camera_, 3);
+    v.frame.T_w_c = T_w_c(k);
     return v;
   }
 
   // Pose of view b relative to view a (a → b), translation in normalised units.
   SE3 T_b_a(int b, int a) const {
-    SE3 T = SlowMotionPose(b).Inverse() * SlowMotionPose(a);
+    SE3 T = T_w_c(b).Inverse() * T_w_c(a);
     T.translation() /= unit_m_;
     return T;
   }
 
  private:
   PinholeCamera camera_;
-  RectScene scene_;
-  int ss_;
+  sim::Scene scene_;
+  sim::ContinuousTrajectory trajectory_;
   double unit_m_ = 1.0;
 };
 
@@ -69,6 +101,8 @@ struct Accuracy {
   double robust_std_normalised = 0;    // 1.4826 × median absolute deviation of the same
   double frac_beyond_5_sigma = 0;      // fraction of valid pixels with |error| > 5 σ
   int bad = 0;                         // valid pixels with relative error > bad_rel
+  int bad_edge = 0;                    // ... of which within 2 px of a depth discontinuity
+  int bad_gross = 0;                   // ... of which with relative error > 50 %
 };
 
 inline double Percentile(std::vector<double> v, double q) {
@@ -99,7 +133,20 @@ inline Accuracy Evaluate(const Keyframe& kf, const ImageF& z_depth, double unit_
       const double est = smoothed ? dm.idepth_smoothed[i] : dm.idepth[i];
       rel.push_back(std::abs(est - gt) / gt);
       norm.push_back((est - gt) / std::sqrt(dm.idepth_var[i]));
-      if (rel.back() > bad_rel) ++a.bad;
+      if (rel.back() > bad_rel) {
+        ++a.bad;
+        // Where the bad estimates are: next to a depth discontinuity (within 2 px), and gross.
+        bool edge = false;
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx) {
+            const int xx = std::clamp(x + dx, 0, dm.width - 1);
+            const int yy = std::clamp(y + dy, 0, dm.height - 1);
+            const float zn = z_depth(xx, yy);
+            if (!(zn > 0) || std::abs(zn - z) > 0.05f * z) edge = true;
+          }
+        if (edge) ++a.bad_edge;
+        if (std::abs(est - gt) / gt > 0.5) ++a.bad_gross;
+      }
     }
   }
   a.valid = static_cast<int>(rel.size());
