@@ -30,8 +30,12 @@ if [[ $sanitize == 1 ]]; then
   BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo \
     BUILD_TARGETS="rsslam_unit_tests rsslam corrupted_input_test" bash scripts/build.sh \
     -DRSSLAM_SANITIZE=ON -DRSSLAM_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+  # The three slowest accuracy tests (30–40 s each under the sanitizers) run in the Release
+  # suite above only; the code they exercise runs here through the other tests of the same
+  # fixtures.
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-     ctest --output-on-failure --timeout 1800 -j "$(nproc)" -L unit)
+     ctest --output-on-failure --timeout 1800 -j "$(nproc)" -L unit \
+       -E 'SE3TrackerTest\.ConvergenceBasinSample|DepthMapping\.RandomInitialisationConverges|LoopConstraintTest\.UnrelatedViewsAreRejected')
   # One short end-to-end pass under the sanitizers: a few corrupted-input cases run the
   # sanitized CLI on broken files (a sanitizer report there fails the case). Leak checking is
   # left to the unit tests.
