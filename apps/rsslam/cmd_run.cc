@@ -19,6 +19,7 @@ struct RunFlags {
   DatasetFlags data;
   uint64_t seed = 0;
   bool deterministic = false;
+  std::string runner = "sync";  // sync | threaded
 };
 
 }  // namespace
@@ -36,7 +37,11 @@ void AddRunCommand(CLI::App& app, Action* action) {
   sub->add_option("--out", flags->request.out_dir, "Output folder")->required();
   sub->add_option("--seed", flags->seed, "Seed of the random initial depth")->capture_default_str();
   sub->add_flag("--deterministic", flags->deterministic,
-                "Synchronous run, bit-reproducible for a seed (the default runner)");
+                "Synchronous run, bit-reproducible for a seed (overrides --runner)");
+  sub->add_option("--runner", flags->runner,
+                  "sync (every stage in order in one thread, bit-reproducible) | threaded "
+                  "(tracking, mapping and graph optimisation in three threads)")
+      ->capture_default_str();
   AddSystemFlags(sub, &flags->system);
   AddDatasetFlags(sub, &flags->data, &flags->request);
   sub->add_option("--rs-known-motion", flags->request.known_motion,
@@ -49,7 +54,9 @@ void AddRunCommand(CLI::App& app, Action* action) {
   sub->add_flag("--quiet", flags->request.quiet, "No progress output");
   sub->callback([flags, action] {
     *action = [flags] {
-      const system::SystemOptions options = ToSystemOptions(flags->system, flags->seed);
+      system::SystemOptions options = ToSystemOptions(flags->system, flags->seed);
+      options.runner.mode = flags->deterministic ? system::RunnerMode::kSynchronous
+                                                 : system::ParseRunnerMode(flags->runner);
       RunRequest request = flags->request;
       ApplyDatasetFlags(flags->data, &request);
       std::atomic<bool>* interrupt = InterruptFlag();

@@ -61,6 +61,21 @@ void LoopOptions::Check() const {
   constraints.Check();
 }
 
+const char* ToString(RunnerMode mode) {
+  return mode == RunnerMode::kThreaded ? "threaded" : "sync";
+}
+
+RunnerMode ParseRunnerMode(const std::string& s) {
+  if (s == "sync") return RunnerMode::kSynchronous;
+  if (s == "threaded") return RunnerMode::kThreaded;
+  throw InputError("", 0, "unknown runner '" + s + "' (expected sync or threaded)");
+}
+
+void RunnerOptions::Check() const {
+  if (mapping_queue_frames < 1)
+    throw InputError("", 0, "runner: mapping_queue_frames must be >= 1");
+}
+
 void SystemOptions::Check() const {
   const std::string cam = camera.Problem();
   if (!cam.empty()) throw InputError("", 0, "camera: " + cam);
@@ -79,6 +94,7 @@ void SystemOptions::Check() const {
   relocalisation.Check();
   loss.Check();
   loop.Check();
+  runner.Check();
   if (tracking.coarsest_level >= reference.num_levels)
     throw InputError("", 0, "tracking: coarsest level must be below the number of pyramid levels");
   if ((camera.width >> (reference.num_levels - 1)) < 8 ||

@@ -59,6 +59,23 @@ struct RollingShutterOptions {
   void Check() const;
 };
 
+// How System runs its stages (system.h). Both runners use the same algorithms and options.
+enum class RunnerMode {
+  kSynchronous,  // every stage in the caller's thread, in order: bit-reproducible for a seed
+  kThreaded,     // tracking in the caller's thread, mapping and graph optimisation in two more
+};
+const char* ToString(RunnerMode mode);
+RunnerMode ParseRunnerMode(const std::string& s);  // "sync" | "threaded"; InputError otherwise
+
+struct RunnerOptions {
+  RunnerMode mode = RunnerMode::kSynchronous;
+  // Threaded: tracked frames waiting for the mapping thread. When it is full a frame's depth
+  // update is dropped (tracking never waits for it); a new-keyframe request waits for a place.
+  // Two frames absorb one slow update (a keyframe's propagation) without dropping.
+  int mapping_queue_frames = 2;
+  void Check() const;
+};
+
 struct RelocalisationOptions {
   int max_candidates = 5;  // keyframes tried per lost frame, nearest to the last good pose first
   void Check() const;
@@ -111,6 +128,7 @@ struct SystemOptions {
   RelocalisationOptions relocalisation;
   LossOptions loss;
   LoopOptions loop;
+  RunnerOptions runner;
   // Frames after (re)initialisation during which low tracking quality is not reported as loss:
   // the random initial depth has to converge first (LSD-SLAM's bootstrap).
   int bootstrap_frames = 20;

@@ -81,6 +81,9 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
   j["keyframes"] = s.keyframes;
   j["depth_updates"] = s.depth_updates;
   j["depth_skipped_no_baseline"] = s.depth_skipped;
+  j["depth_dropped_queue_full"] = s.depth_dropped_queue_full;
+  j["depth_dropped_stale"] = s.depth_dropped_stale;
+  j["runner"] = ToString(system.options().runner.mode);
   j["graph_edges"] = s.graph_edges;
   j["sim3_constraints"] = s.sim3_constraints;
   j["loop_constraints"] = s.loop_constraints;
@@ -90,12 +93,9 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
   j["pointcloud_points"] = points;
   j["lost_frame_indices"] = lost_frames_;
   j["loss_reasons"] = loss_reasons_;
-  j["timing_s"] = {{"rectify", s.times.rectify_s},
-                   {"track", s.times.track_s},
-                   {"depth", s.times.depth_s},
-                   {"keyframe", s.times.keyframe_s},
-                   {"graph", s.times.graph_s},
-                   {"constraints", s.times.constraints_s}};
+  j["timing_s"] = {{"rectify", s.times.rectify_s}, {"track", s.times.track_s},
+                   {"depth", s.times.depth_s},     {"keyframe", s.times.keyframe_s},
+                   {"graph", s.times.graph_s},     {"constraints", s.times.constraints_s}};
   j["options"] = OptionsToJson(system.options());
   for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   std::ofstream out(dir / "summary.json");
@@ -112,15 +112,15 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                  {"inter_frame_delay_s", o.timing.inter_frame_delay_s},
                  {"row_order", o.timing.row_order == RowOrder::kTopToBottom ? "top_to_bottom"
                                                                             : "bottom_to_top"}};
-  j["rolling_shutter"] = {{"mode", ToString(o.rolling_shutter.mode)},
-                          {"motion", ToString(o.rolling_shutter.motion)},
-                          {"extra_iterations", o.rolling_shutter.extra_iterations},
-                          {"rectify_during_bootstrap", o.rolling_shutter.rectify_during_bootstrap},
-                          {"velocity_window_s", o.rolling_shutter.velocity_window_s},
-                          {"bootstrap_velocity_window_s",
-                           o.rolling_shutter.bootstrap_velocity_window_s},
-                          {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
-                          {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px}};
+  j["rolling_shutter"] = {
+      {"mode", ToString(o.rolling_shutter.mode)},
+      {"motion", ToString(o.rolling_shutter.motion)},
+      {"extra_iterations", o.rolling_shutter.extra_iterations},
+      {"rectify_during_bootstrap", o.rolling_shutter.rectify_during_bootstrap},
+      {"velocity_window_s", o.rolling_shutter.velocity_window_s},
+      {"bootstrap_velocity_window_s", o.rolling_shutter.bootstrap_velocity_window_s},
+      {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
+      {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px}};
   const auto& t = o.tracking;
   j["tracking"] = {{"pyramid_levels", o.reference.num_levels},
                    {"coarsest_level", t.coarsest_level},
@@ -149,6 +149,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                     {"usage_weight", o.keyframes.usage_weight},
                     {"threshold", o.keyframes.threshold}};
   j["bootstrap_frames"] = o.bootstrap_frames;
+  j["runner"] = {{"mode", ToString(o.runner.mode)},
+                 {"mapping_queue_frames", o.runner.mapping_queue_frames}};
   j["relocalisation_candidates"] = o.relocalisation.max_candidates;
   j["loss"] = {{"max_cost_over_median", o.loss.max_cost_over_median},
                {"cost_history_frames", o.loss.cost_history_frames}};

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <optional>
 
 #include "rsslam/depth/depth_update.h"
 #include "rsslam/depth/init.h"
@@ -43,19 +45,73 @@ double TexturedFraction(const ImageF& image, float min_gradient) {
 struct System::KeyframeSlot {
   int id = 0;
   double t_s = 0;
-  Keyframe kf;
-  std::unique_ptr<TrackingReference> reference;  // rebuilt lazily after depth changes
+  Keyframe kf;                                         // kf.S_w_kf under graph_mutex_
+  std::shared_ptr<const TrackingReference> reference;  // rebuilt lazily after depth changes
   bool reference_dirty = true;
   int parent = -1;         // id of the keyframe it was made from (-1: the first)
-  int odometry_edge = -1;  // index into edges_ of the edge parent → this (-1: none)
-  bool finished = false;   // its Sim(3) constraints were searched (depth final)
+  SE3 T_parent_kf;         // the pose it was tracked at in its parent, parent units
+  float idepth_scale = 1;  // its depth normalisation (lengths in parent units / this scale)
+  bool retired = false;    // mapping: replaced as the current keyframe once (its depth is final)
+  int odometry_edge = -1;  // optimisation: index into edges_ of the edge parent → this (-1: none)
+  bool finished = false;   // optimisation: its Sim(3) constraints were searched
+};
+
+// What tracking needs of the current keyframe, immutable once made: the threaded runner's
+// mapping thread publishes a new one after every depth update, so tracking never waits for one.
+struct System::KeyframeView {
+  int id = -1;
+  double t_s = 0;
+  std::shared_ptr<const TrackingReference> reference;
+  std::shared_ptr<const DepthMap> depth;  // idepth and valid (point usage)
+  float mean_idepth = 0;
+  int parent = -1;  // as in KeyframeSlot: moves the motion model into this keyframe
+  SE3 T_parent_kf;
+  float idepth_scale = 1;
+};
+
+// A tracked frame for the mapping stage.
+struct System::MappingJob {
+  bool valid = false;
+  bool new_keyframe = false;  // make it a keyframe (else refine the keyframe's depth with it)
+  int64_t index = 0;
+  double t_s = 0;
+  int keyframe_id = -1;  // T_kf_f is relative to this keyframe
+  SE3 T_kf_f;
+  SE3TrackingResult tracking;
+  Frame frame;   // pyramid and gradients (the depth update)
+  ImageF image;  // the processed image (a new keyframe)
+};
+
+// A new keyframe for the optimisation stage: its odometry edge and the keyframe it finished.
+struct System::GraphJob {
+  optim::PoseGraphEdge odometry;
+  int new_id = -1;
+  int finished_id = -1;
 };
 
 System::System(const SystemOptions& options) : options_(options), tracker_(options.tracking) {
   options_.Check();
+  if (threaded()) {
+    mapping_queue_ =
+        std::make_unique<BoundedQueue<MappingJob>>(options_.runner.mapping_queue_frames);
+    // Keyframes come a few per second: the optimisation queue never needs to push back.
+    graph_queue_ = std::make_unique<BoundedQueue<GraphJob>>(1024);
+    mapping_thread_ = std::thread([this] { MappingLoop(); });
+    graph_thread_ = std::thread([this] { GraphLoop(); });
+  }
 }
 
-System::~System() = default;
+System::~System() {
+  if (mapping_queue_) mapping_queue_->Close();
+  if (mapping_thread_.joinable()) mapping_thread_.join();
+  if (graph_queue_) graph_queue_->Close();
+  if (graph_thread_.joinable()) graph_thread_.join();
+}
+
+int System::num_keyframes() const {
+  std::lock_guard<std::mutex> lock(graph_mutex_);
+  return static_cast<int>(keyframes_.size());
+}
 
 void System::AddObserver(Observer* observer) {
   RSSLAM_CHECK(observer != nullptr);
@@ -73,6 +129,7 @@ void System::RecordFrame(const FrameResult& r) {
   rec.t_s = r.t_s;
   rec.keyframe = -1;
   rec.T = r.T_w_c;
+  std::lock_guard<std::mutex> lock(graph_mutex_);
   for (int i = 0; i < static_cast<int>(keyframes_.size()); ++i) {
     if (keyframes_[i]->id == r.keyframe_id) {
       rec.keyframe = i;
@@ -89,18 +146,126 @@ SE3 System::WorldPose(const KeyframeSlot& slot, const SE3& T_kf_f) const {
   return (slot.kf.S_w_kf * Sim3(T_kf_f)).ToSE3();
 }
 
+Sim3 System::PoseOf(int keyframe_index) const {
+  std::lock_guard<std::mutex> lock(graph_mutex_);
+  return keyframes_.at(keyframe_index)->kf.S_w_kf;
+}
+
+System::KeyframeSlot* System::Slot(int keyframe_index) const {
+  std::lock_guard<std::mutex> lock(graph_mutex_);
+  return keyframes_.at(keyframe_index).get();
+}
+
 const TrackingReference& System::Reference(KeyframeSlot& slot) {
   if (slot.reference_dirty || !slot.reference) {
-    slot.reference = std::make_unique<TrackingReference>(TrackingReference::Build(
+    slot.reference = std::make_shared<const TrackingReference>(TrackingReference::Build(
         slot.kf.frame.image(0), slot.kf.depth, options_.camera, options_.reference));
     slot.reference_dirty = false;
   }
   return *slot.reference;
 }
 
+std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot, bool copy_depth) {
+  auto view = std::make_shared<KeyframeView>();
+  view->id = slot.id;
+  view->t_s = slot.t_s;
+  Reference(slot);
+  view->reference = slot.reference;
+  view->mean_idepth = depth::MeanIdepth(slot.kf.depth);
+  if (copy_depth) {
+    auto depth = std::make_shared<DepthMap>();
+    depth->width = slot.kf.depth.width;
+    depth->height = slot.kf.depth.height;
+    depth->idepth = slot.kf.depth.idepth;
+    depth->valid = slot.kf.depth.valid;
+    view->depth = std::move(depth);
+  } else {
+    // Synchronous: the slot outlives the view's use within the frame (no ownership).
+    view->depth =
+        std::shared_ptr<const DepthMap>(std::shared_ptr<const DepthMap>(), &slot.kf.depth);
+  }
+  view->parent = slot.parent;
+  view->T_parent_kf = slot.T_parent_kf;
+  view->idepth_scale = slot.idepth_scale;
+  return view;
+}
+
+void System::PublishView(KeyframeSlot& slot) {
+  std::shared_ptr<const KeyframeView> view = MakeView(slot, /*copy_depth=*/true);
+  std::lock_guard<std::mutex> lock(view_mutex_);
+  published_view_ = std::move(view);
+}
+
+void System::SyncView() {
+  std::shared_ptr<const KeyframeView> next;
+  if (threaded()) {
+    std::lock_guard<std::mutex> lock(view_mutex_);
+    next = published_view_;
+  } else {
+    KeyframeSlot& slot = *keyframes_[current_];
+    if (view_ && view_->id == slot.id && !slot.reference_dirty) return;
+    next = MakeView(slot, /*copy_depth=*/false);
+  }
+  if (next == view_) return;
+  if (view_ && next->id != view_->id) {
+    if (requested_from_ == view_->id && next->parent == view_->id) {
+      // The keyframe asked for was made: the motion model moves into its frame and units
+      // (lengths / s). The frame it was made from is identity in it; in the threaded runner
+      // later frames may have been tracked against the parent meanwhile.
+      const SE3 T_new_old = next->T_parent_kf.Inverse();
+      auto to_new = [&](const SE3& T_old_x) {
+        SE3 T = T_new_old * T_old_x;
+        T.translation() /= next->idepth_scale;
+        return T;
+      };
+      prev_T_kf_f_ = to_new(prev_T_kf_f_);
+      last_T_kf_f_ = last_t_s_ == next->t_s ? SE3() : to_new(last_T_kf_f_);
+    }
+    requested_from_ = -1;
+  }
+  view_ = std::move(next);
+}
+
+void System::WaitIdle() {
+  if (!threaded()) return;
+  std::unique_lock<std::mutex> lock(idle_mutex_);
+  idle_cv_.wait(lock, [&] { return jobs_in_flight_ == 0; });
+}
+
+void System::JobDone() {
+  std::lock_guard<std::mutex> lock(idle_mutex_);
+  --jobs_in_flight_;
+  idle_cv_.notify_all();
+}
+
+void System::MappingLoop() {
+  while (std::optional<MappingJob> job = mapping_queue_->Pop()) {
+    try {
+      MapStage(*job);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(idle_mutex_);
+      if (!worker_error_) worker_error_ = std::current_exception();
+    }
+    JobDone();
+  }
+  graph_queue_->Close();  // end of stream travels on
+}
+
+void System::GraphLoop() {
+  while (std::optional<GraphJob> job = graph_queue_->Pop()) {
+    try {
+      GraphStage(*job);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(idle_mutex_);
+      if (!worker_error_) worker_error_ = std::current_exception();
+    }
+    JobDone();
+  }
+}
+
 FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image) {
   auto slot = std::make_unique<KeyframeSlot>();
-  slot->id = static_cast<int>(keyframes_.size());
+  slot->id = num_keyframes();
   slot->t_s = t_s;
   slot->kf.frame = Frame::Build(static_cast<int>(index), t_s, image, options_.camera,
                                 options_.reference.num_levels);
@@ -111,9 +276,20 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image) {
                          &slot->kf);
   // The first keyframe defines the world frame (at the last written pose after a re-init).
   slot->kf.S_w_kf = Sim3(last_T_w_c_);
-  keyframes_.push_back(std::move(slot));
-  current_ = static_cast<int>(keyframes_.size()) - 1;
+  {
+    std::lock_guard<std::mutex> lock(graph_mutex_);
+    keyframes_.push_back(std::move(slot));
+    current_ = static_cast<int>(keyframes_.size()) - 1;
+  }
+  newest_in_graph_ = std::max(newest_in_graph_, current_);  // the gauge
   ++stats_.keyframes;
+  view_.reset();
+  requested_from_ = -1;
+  if (threaded()) {
+    // The other threads are idle (first frame, or WaitIdle before a re-initialisation).
+    PublishView(*keyframes_[current_]);
+    SyncView();
+  }
   have_last_ = true;
   have_prev_ = false;
   last_T_kf_f_ = SE3();
@@ -153,7 +329,8 @@ void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_de
 }
 
 ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
-  const KeyframeSlot& slot = *keyframes_[current_];
+  const KeyframeView& view = *view_;
+  const Sim3 S_w_kf = PoseOf(view.id);
   const RollingShutterOptions& rso = options_.rolling_shutter;
   rs::RectifierOptions ro = rso.rectifier;
   // During the bootstrap the map is the random initial depth: the tracked translation has neither
@@ -184,15 +361,15 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   const rs::IntraFrameMotion predicted =
       (rso.motion == RsMotionSource::kVelocity && anchor != nullptr)
           ? rs::IntraFrameMotion::FromVelocity(
-                anchor->t, (slot.kf.S_w_kf.Inverse() * Sim3(anchor->T_w_c)).ToSE3(), t_s, T_kf_f)
-          : rs::IntraFrameMotion::FromKeyframe(slot.t_s, t_s, T_kf_f);
+                anchor->t, (S_w_kf.Inverse() * Sim3(anchor->T_w_c)).ToSE3(), t_s, T_kf_f)
+          : rs::IntraFrameMotion::FromKeyframe(view.t_s, t_s, T_kf_f);
   const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
   rs::IntraFrameMotion motion = predicted;
   if (known_T_w_c_at_) {
     motion = rs::IntraFrameMotion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
   }
   // The translation model's plane at the keyframe's mean depth (1 after normalisation).
-  const float mean_idepth = depth::MeanIdepth(slot.kf.depth);
+  const float mean_idepth = view.mean_idepth;
   ro.plane_depth =
       known_T_w_c_at_ ? known_plane_depth_ : ro.plane_depth / std::max(1e-3f, mean_idepth);
   const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
@@ -236,21 +413,26 @@ void System::AcceptPose(double t_s, const SE3& T_kf_f) {
 void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
                           const SE3TrackingResult& tracking) {
   Stopwatch watch;
-  const KeyframeSlot& old = *keyframes_[current_];
+  KeyframeSlot& old = *keyframes_[current_];
+  const Sim3 S_w_old = PoseOf(current_);
   auto slot = std::make_unique<KeyframeSlot>();
-  slot->id = static_cast<int>(keyframes_.size());
+  slot->id = static_cast<int>(keyframes_.size());  // only this stage adds keyframes
   slot->t_s = t_s;
   slot->kf.frame =
       Frame::Build(slot->id, t_s, image, options_.camera, options_.reference.num_levels);
   const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), options_.depth, &slot->kf);
-  slot->kf.S_w_kf = depth::ApplyIdepthScale(old.kf.S_w_kf * Sim3(T_kf_f), s);
+  slot->kf.S_w_kf = depth::ApplyIdepthScale(S_w_old * Sim3(T_kf_f), s);
+  slot->parent = old.id;
+  slot->T_parent_kf = T_kf_f;
+  slot->idepth_scale = s;
 
   // Odometry edge old → new for the pose graph, weighted by the tracking Hessian (translation and
   // rotation) and a scale weight of the same order as the translation's.
-  optim::PoseGraphEdge edge;
+  GraphJob job;
+  optim::PoseGraphEdge& edge = job.odometry;
   edge.from = old.id;
   edge.to = slot->id;
-  edge.S_from_to = old.kf.S_w_kf.Inverse() * slot->kf.S_w_kf;
+  edge.S_from_to = S_w_old.Inverse() * slot->kf.S_w_kf;
   Mat7 info = Mat7::Identity();
   const Mat6 H = tracking.hessian;
   if (H.allFinite() && H.trace() > 0) {
@@ -258,41 +440,41 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
     info(6, 6) = info.block<3, 3>(0, 0).trace() / 3.0;
   }
   edge.information = info;
-  slot->parent = old.id;
-  slot->odometry_edge = static_cast<int>(edges_.size());
-  edges_.push_back(edge);
-  ++stats_.graph_edges;
+  job.new_id = slot->id;
+  job.finished_id = old.id;
 
   // Release the old keyframe's gradients: it is no longer refined (memory stays bounded by the
-  // keyframe images and depth maps).
-  keyframes_[current_]->kf.frame.ReleaseGradients();
-  KeyframeSlot& finished = *keyframes_[current_];
+  // keyframe images and depth maps). Once only: a keyframe tracked again after a relocalisation
+  // may be read by the optimisation thread meanwhile.
+  if (!old.retired) old.kf.frame.ReleaseGradients();
+  old.retired = true;
   // ... and its tracking reference (8 floats per semi-dense point and level): only the current
   // keyframe is tracked against, and relocalisation rebuilds a candidate's reference on demand.
-  finished.reference.reset();
-  keyframes_.push_back(std::move(slot));
-  current_ = static_cast<int>(keyframes_.size()) - 1;
+  old.reference.reset();
+  KeyframeSlot* made = slot.get();
+  {
+    std::lock_guard<std::mutex> lock(graph_mutex_);
+    keyframes_.push_back(std::move(slot));
+    current_ = static_cast<int>(keyframes_.size()) - 1;
+  }
   ++stats_.keyframes;
   stats_.times.keyframe_s += watch.ElapsedSeconds();
   // The old keyframe's depth is final now: its constraints, then (maybe) a graph solve that
   // moves keyframe world poses, the new one's with them. Poses relative to the current keyframe
-  // (T_kf_f, the motion model) stay valid.
-  FinishKeyframe(finished);
-  watch.Restart();
-
-  // The motion model moves into the new keyframe's frame and units (lengths / s).
-  const SE3 T_new_old = T_kf_f.Inverse();
-  auto to_new = [&](const SE3& T_old_x) {
-    SE3 T = T_new_old * T_old_x;
-    T.translation() /= s;
-    return T;
-  };
-  prev_T_kf_f_ = to_new(prev_T_kf_f_);
-  last_T_kf_f_ = SE3();  // this frame is the keyframe
-  stats_.times.keyframe_s += watch.ElapsedSeconds();
-  for (Observer* o : observers_) {
-    o->OnKeyframe(keyframes_[current_]->id, t_s, keyframes_[current_]->kf.S_w_kf);
+  // (T_kf_f, the motion model) stay valid; the tracking stage moves its motion model into the
+  // new keyframe when it sees it (SyncView).
+  if (threaded()) {
+    PublishView(*made);
+    {
+      std::lock_guard<std::mutex> lock(idle_mutex_);
+      ++jobs_in_flight_;
+    }
+    graph_queue_->Push(job);
+  } else {
+    GraphStage(job);
   }
+  const Sim3 S_w_made = PoseOf(made->id);
+  for (Observer* o : observers_) o->OnKeyframe(made->id, t_s, S_w_made);
 }
 
 bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result) {
@@ -313,7 +495,7 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
     const Sim3 S_kf_f = slot.kf.S_w_kf.Inverse() * Sim3(last_T_w_c_);
     SE3 guess(S_kf_f.so3(), S_kf_f.translation());
     SE3 previous = guess;
-    if (i == current_ && have_last_) {
+    if (view_ && slot.id == view_->id && have_last_) {
       // The keyframe lost against: the motion model still knows where the camera was heading.
       guess = PredictPose(t_s);
       previous = last_T_kf_f_;
@@ -321,7 +503,13 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
     const RecoveryOutcome out = TrackWithRecovery(tracker_, Reference(slot), frame, guess, previous,
                                                   AffineBrightness{}, options_.recovery);
     if (out.result.lost) continue;
-    current_ = i;
+    current_ = i;  // the other stages are idle here (WaitIdle)
+    if (threaded()) {
+      PublishView(slot);
+    }
+    view_.reset();
+    requested_from_ = -1;
+    SyncView();
     have_last_ = false;
     have_prev_ = false;
     AcceptPose(t_s, out.result.T_kf_f);
@@ -347,6 +535,32 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
 }
 
 FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
+  RSSLAM_CHECK(!finished_);
+  MappingJob job;
+  FrameResult r = TrackStage(index, t_s, image, &job);
+  if (job.valid && !threaded()) {
+    const int keyframe_id = MapStage(job);
+    if (job.new_keyframe) r.keyframe_id = keyframe_id;
+  } else if (job.valid) {
+    const bool request = job.new_keyframe;
+    {
+      std::lock_guard<std::mutex> lock(idle_mutex_);
+      ++jobs_in_flight_;
+    }
+    // A depth update may be dropped when mapping falls behind (the next frame brings a similar
+    // one); a new-keyframe request waits for a place: tracking needs the keyframe.
+    const bool queued =
+        request ? mapping_queue_->Push(std::move(job)) : mapping_queue_->TryPush(std::move(job));
+    if (!queued) {
+      JobDone();
+      ++stats_.depth_dropped_queue_full;
+    }
+  }
+  Notify(r);
+  return r;
+}
+
+FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, MappingJob* job) {
   ++stats_.frames;
   FrameResult r;
   r.index = index;
@@ -357,38 +571,37 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
     ++stats_.lost;
     r.state = FrameState::kLost;
     r.loss_reason = !(t_s > last_fed_t_s_) ? "timestamp not increasing" : "wrong image size";
-    Notify(r);
     return r;
   }
   last_fed_t_s_ = t_s;
 
+  const bool have_map = view_ != nullptr || num_keyframes() > 0;
   if (TexturedFraction(image, options_.depth.stereo.min_gradient) <
       options_.min_textured_fraction) {
     ++stats_.lost;
     // Only a frame after a map exists makes the next one relocalise.
-    if (!keyframes_.empty()) ++consecutive_lost_;
+    if (have_map) ++consecutive_lost_;
     r.state = FrameState::kLost;
     r.loss_reason = "no texture";
-    Notify(r);
     return r;
   }
 
-  if (keyframes_.empty()) {
+  if (!have_map) {
     last_image_ = image;
     r = Initialise(index, t_s, image);
     last_T_w_c_ = r.T_w_c;
-    Notify(r);
     return r;
   }
 
-  KeyframeSlot& slot = *keyframes_[current_];
   const bool rectify = options_.rolling_shutter.mode != RollingShutterMode::kOff &&
                        !options_.timing.is_global_shutter() &&
                        (options_.rolling_shutter.rectify_during_bootstrap || known_T_w_c_at_ ||
                         frames_since_init_ >= options_.bootstrap_frames);
 
-  // Lost before: relocalise first (against nearby keyframes).
+  // Lost before: relocalise first (against nearby keyframes), with the other stages idle.
   if (consecutive_lost_ > 0) {
+    WaitIdle();
+    SyncView();
     Stopwatch watch;
     const bool ok = TryRelocalise(index, t_s, image, &r);
     stats_.times.track_s += watch.ElapsedSeconds();
@@ -397,16 +610,16 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
       ++stats_.lost;
       r.state = FrameState::kLost;
       r.loss_reason = "relocalisation failed";
-      Notify(r);
       return r;
     }
     consecutive_lost_ = 0;
     ++stats_.tracked;
     last_image_ = image;
-    Notify(r);
     return r;
   }
 
+  SyncView();
+  const KeyframeView& view = *view_;
   const SE3 T_kf_pred = PredictPose(t_s);
   tracker_.SetMaxFinalCost(CostLimit());
   Stopwatch watch;
@@ -414,7 +627,7 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   stats_.times.rectify_s += watch.ElapsedSeconds();
 
   watch.Restart();
-  const TrackingReference& reference = Reference(slot);
+  const TrackingReference& reference = *view.reference;
   // One pyramid and gradients per frame, shared by tracking and the depth update.
   Frame frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
                              options_.reference.num_levels);
@@ -449,25 +662,29 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   r.good_fraction = tracking.good_fraction;
   r.final_cost = tracking.final_cost;
   r.residual_to_contrast = tracking.residual_to_contrast;
-  r.keyframe_id = slot.id;
-  if (lost && bootstrap && keyframes_.size() == 1) {
+  r.keyframe_id = view.id;
+  if (lost && bootstrap && num_keyframes() == 1) {
     // The random initial depth has not converged and tracking diverged: start again from this
     // frame (a new random map at the last written pose) instead of staying lost for good.
     // Frames written so far keep their poses; the new map starts at the last written pose.
+    WaitIdle();
     for (FrameRecord& rec : frame_records_) {
       if (rec.keyframe >= 0) {
         rec.T = WorldPose(*keyframes_[rec.keyframe], rec.T);
         rec.keyframe = -1;
       }
     }
-    keyframes_.clear();
+    {
+      std::lock_guard<std::mutex> lock(graph_mutex_);
+      keyframes_.clear();
+    }
     edges_.clear();
+    newest_in_graph_ = -1;
     stats_.keyframes = 0;
     ++stats_.reinitialisations;
     last_image_ = image;
     r = Initialise(index, t_s, image);
     last_T_w_c_ = r.T_w_c;
-    Notify(r);
     return r;
   }
   if (lost) {
@@ -475,7 +692,6 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
     ++consecutive_lost_;
     r.state = FrameState::kLost;
     r.loss_reason = ToString(tracking.loss);
-    Notify(r);
     return r;
   }
 
@@ -484,44 +700,105 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   if (options_.tracking.estimate_affine) affine_ = tracking.affine;
   AcceptPose(t_s, T_kf_f);
   r.state = FrameState::kTracked;
-  r.T_w_c = WorldPose(slot, T_kf_f);
+  r.T_w_c = (PoseOf(view.id) * Sim3(T_kf_f)).ToSE3();
   last_T_w_c_ = r.T_w_c;
   last_image_ = processed;
   ++stats_.tracked;
   RememberPose(t_s, r.T_w_c);
 
-  // Keyframe choice (weighted distance and usage) or a depth refinement.
+  // Keyframe choice (weighted distance and usage) or a depth refinement. While a requested
+  // keyframe is being made (threaded), frames refine it instead (MapStage re-expresses them).
   const SE3 T_f_kf = T_kf_f.Inverse();
-  const float mean_idepth = depth::MeanIdepth(slot.kf.depth);
-  const float usage = depth::PointUsage(slot.kf.depth, options_.camera, T_f_kf);
-  if (!bootstrap && depth::NeedNewKeyframe(T_f_kf, mean_idepth, usage, options_.keyframes)) {
-    MakeKeyframe(processed, t_s, T_kf_f, tracking);
+  const float usage = depth::PointUsage(*view.depth, options_.camera, T_f_kf);
+  job->valid = true;
+  job->new_keyframe = !bootstrap && requested_from_ < 0 &&
+                      depth::NeedNewKeyframe(T_f_kf, view.mean_idepth, usage, options_.keyframes);
+  job->index = index;
+  job->t_s = t_s;
+  job->keyframe_id = view.id;
+  job->T_kf_f = T_kf_f;
+  job->frame = std::move(frame);
+  if (job->new_keyframe) {
+    job->tracking = tracking;
+    job->image = std::move(processed);
+    requested_from_ = view.id;
     r.new_keyframe = true;
-    r.keyframe_id = keyframes_[current_]->id;
-  } else {
-    watch.Restart();
-    const depth::UpdateStats us = depth::UpdateDepth(frame, T_f_kf, options_.depth, &slot.kf);
-    if (us.skipped_no_baseline) {
-      ++stats_.depth_skipped;
-    } else {
-      ++stats_.depth_updates;
-      slot.reference_dirty = true;
-    }
-    stats_.times.depth_s += watch.ElapsedSeconds();
   }
-  Notify(r);
   return r;
+}
+
+int System::MapStage(MappingJob& job) {
+  KeyframeSlot& slot = *keyframes_[current_];
+  SE3 T_kf_f = job.T_kf_f;
+  if (job.keyframe_id != slot.id) {
+    // Threaded: tracked against the keyframe this one was made from, before tracking saw it.
+    if (job.keyframe_id != slot.parent) {
+      ++stats_.depth_dropped_stale;
+      return slot.id;
+    }
+    T_kf_f = slot.T_parent_kf.Inverse() * T_kf_f;
+    T_kf_f.translation() /= slot.idepth_scale;
+  }
+  if (job.new_keyframe) {
+    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking);
+    return keyframes_[current_]->id;
+  }
+  if (threaded() && slot.retired) {
+    // Tracked again after a relocalisation: the optimisation thread may be reading its depth.
+    ++stats_.depth_dropped_stale;
+    return slot.id;
+  }
+  Stopwatch watch;
+  const depth::UpdateStats us =
+      depth::UpdateDepth(job.frame, T_kf_f.Inverse(), options_.depth, &slot.kf);
+  if (us.skipped_no_baseline) {
+    ++stats_.depth_skipped;
+  } else {
+    ++stats_.depth_updates;
+    slot.reference_dirty = true;
+    if (threaded()) PublishView(slot);
+  }
+  stats_.times.depth_s += watch.ElapsedSeconds();
+  return slot.id;
+}
+
+void System::GraphStage(const GraphJob& job) {
+  KeyframeSlot* made = Slot(job.new_id);
+  made->odometry_edge = static_cast<int>(edges_.size());
+  edges_.push_back(job.odometry);
+  ++stats_.graph_edges;
+  newest_in_graph_ = std::max(newest_in_graph_, job.new_id);
+  FinishKeyframe(*Slot(job.finished_id));
 }
 
 void System::OptimiseGraph() {
   if (edges_.empty()) return;
   Stopwatch watch;
+  // The keyframes the graph knows; the threaded mapping stage may add newer ones meanwhile.
   std::map<int, Sim3> poses;
-  for (const auto& slot : keyframes_) poses[slot->id] = slot->kf.S_w_kf;
+  int gauge = 0;
+  {
+    std::lock_guard<std::mutex> lock(graph_mutex_);
+    for (const auto& slot : keyframes_) {
+      if (slot->id <= newest_in_graph_) poses[slot->id] = slot->kf.S_w_kf;
+    }
+    gauge = keyframes_.front()->id;
+  }
   const optim::PoseGraphSummary summary =
-      optim::OptimisePoseGraph(edges_, {keyframes_.front()->id}, options_.pose_graph, &poses);
+      optim::OptimisePoseGraph(edges_, {gauge}, options_.pose_graph, &poses);
   if (summary.usable) {
-    for (auto& slot : keyframes_) slot->kf.S_w_kf = poses[slot->id];
+    std::lock_guard<std::mutex> lock(graph_mutex_);
+    std::map<int, Sim3> before;  // poses before this update
+    for (auto& slot : keyframes_) {
+      before[slot->id] = slot->kf.S_w_kf;
+      if (slot->id <= newest_in_graph_) {
+        slot->kf.S_w_kf = poses[slot->id];
+      } else if (before.count(slot->parent)) {
+        // Made during the solve: keeps its pose relative to its parent.
+        slot->kf.S_w_kf = keyframes_[slot->parent]->kf.S_w_kf *
+                          (before[slot->parent].Inverse() * slot->kf.S_w_kf);
+      }
+    }
   }
   ++stats_.graph_optimisations;
   finished_since_optimisation_ = 0;
@@ -531,8 +808,10 @@ void System::OptimiseGraph() {
 Trajectory System::FrameTrajectory() const {
   Trajectory out;
   out.reserve(frame_records_.size());
+  std::lock_guard<std::mutex> lock(graph_mutex_);
   for (const FrameRecord& rec : frame_records_) {
-    out.push_back({rec.t_s, rec.keyframe >= 0 ? WorldPose(*keyframes_[rec.keyframe], rec.T) : rec.T});
+    out.push_back(
+        {rec.t_s, rec.keyframe >= 0 ? WorldPose(*keyframes_[rec.keyframe], rec.T) : rec.T});
   }
   return out;
 }
@@ -543,7 +822,7 @@ void System::AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::Keyfram
   // Built on demand: keeping these for every keyframe would double the map's memory.
   const loop::KeyframeAlignmentData da =
       loop::BuildAlignmentData(a.kf, options_.camera, options_.reference, co.tracker.finest_level);
-  const Sim3 guess = a.kf.S_w_kf.Inverse() * b.kf.S_w_kf;  // from the current graph
+  const Sim3 guess = PoseOf(a.id).Inverse() * PoseOf(b.id);  // from the current graph
   // Far apart in the graph: its relative scale may have drifted beyond the alignment's basin.
   const bool far = std::abs(a.id - b.id) > options_.loop.min_loop_id_gap;
   const loop::Sim3Constraint c = loop::ComputeConstraint(a.id, da, b.id, db, guess, co, far);
@@ -572,17 +851,22 @@ void System::FinishKeyframe(KeyframeSlot& slot) {
   const loop::KeyframeAlignmentData data = loop::BuildAlignmentData(
       slot.kf, options_.camera, options_.reference, options_.loop.constraints.tracker.finest_level);
   const int parent_index = slot.parent;  // ids are indices into keyframes_
-  if (parent_index >= 0) AddConstraint(*keyframes_[parent_index], slot, data, true, &loop_closed);
+  if (parent_index >= 0) AddConstraint(*Slot(parent_index), slot, data, true, &loop_closed);
   // Candidates among the other finished keyframes, by the graph's current poses.
   std::vector<loop::KeyframePose> poses;
-  for (const auto& k : keyframes_) {
-    if (k->finished && k->id != slot.id && k->id != slot.parent) {
-      poses.push_back({k->id, k->kf.S_w_kf});
+  Sim3 S_w_slot;
+  {
+    std::lock_guard<std::mutex> lock(graph_mutex_);
+    for (const auto& k : keyframes_) {
+      if (k->finished && k->id != slot.id && k->id != slot.parent) {
+        poses.push_back({k->id, k->kf.S_w_kf});
+      }
     }
+    S_w_slot = slot.kf.S_w_kf;
   }
-  const std::vector<int> candidates = loop::SelectCandidates(poses, {slot.id, slot.kf.S_w_kf},
-                                                             options_.loop.constraints.candidates);
-  for (const int id : candidates) AddConstraint(*keyframes_[id], slot, data, false, &loop_closed);
+  const std::vector<int> candidates =
+      loop::SelectCandidates(poses, {slot.id, S_w_slot}, options_.loop.constraints.candidates);
+  for (const int id : candidates) AddConstraint(*Slot(id), slot, data, false, &loop_closed);
   stats_.times.constraints_s += watch.ElapsedSeconds();
   ++finished_since_optimisation_;
   if (loop_closed || finished_since_optimisation_ >= options_.loop.optimise_every_keyframes) {
@@ -591,6 +875,15 @@ void System::FinishKeyframe(KeyframeSlot& slot) {
 }
 
 void System::Finish() {
+  RSSLAM_CHECK(!finished_);
+  finished_ = true;
+  if (threaded()) {
+    // End of stream: mapping drains its queue and closes the optimisation queue, which drains.
+    mapping_queue_->Close();
+    mapping_thread_.join();
+    graph_thread_.join();
+    if (worker_error_) std::rethrow_exception(worker_error_);
+  }
   // The last keyframe's depth is final too: its constraints (a return to the start is found
   // here at the latest), then the final solve.
   if (current_ >= 0) FinishKeyframe(*keyframes_[current_]);

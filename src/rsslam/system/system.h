@@ -1,7 +1,5 @@
 // The SLAM system facade: feed frames, get poses (DESIGN.md §2; LSD-SLAM's SlamSystem without its
-// threads and globals). Synchronous: everything runs in the caller's thread, in order, so a run
-// is bit-reproducible for a given seed. The threaded runner (threaded_runner.h) drives the same
-// stages from three threads.
+// globals and with its three threads made explicit stages).
 //
 // Per frame: [rectify rows with the predicted motion] → track against the current keyframe
 // (SE(3) direct alignment, with recovery guesses) → either refine the keyframe's depth with the
@@ -11,12 +9,45 @@
 // graph is optimised, moving keyframe world poses only (LoopOptions). A frame whose tracking is
 // lost is reported lost, never written as tracked; the following frames try to relocalise
 // against nearby keyframes.
+//
+// That work is three stages (RunnerOptions chooses how they run):
+//   tracking      TrackStage: prediction, rectification, tracking, the keyframe decision; it
+//                 tracks against a KeyframeView (the current keyframe's tracking reference and
+//                 depth, immutable once made) and hands a MappingJob on;
+//   mapping       MapStage: the depth update of the current keyframe, or a new keyframe
+//                 (propagation), then a new KeyframeView; hands a GraphJob on per new keyframe;
+//   optimisation  GraphStage: the odometry edge, the finished keyframe's Sim(3) constraints and
+//                 the pose-graph solve, which moves keyframe world poses.
+// Synchronous: Feed runs the three in order in the caller's thread: bit-reproducible for a seed.
+// Threaded: tracking runs in the caller's thread (Feed returns the frame's result), mapping and
+// optimisation in a thread each, joined by bounded queues closed at the end of the stream
+// (Finish). Tracking never waits for a depth update: it tracks against the last view the mapping
+// thread published, and a depth update that finds the queue full is dropped (a new-keyframe
+// request waits for a place instead). Frames tracked against a keyframe that the mapping thread
+// has meanwhile replaced are re-expressed in the new one. Relocalisation and re-initialisation
+// (rare) first wait until mapping and optimisation are idle and then run as in the synchronous
+// runner.
+//
+// Ownership in the threaded runner (the synchronous one runs all of it in one thread):
+//   tracking thread   the motion model, tracker, cost history, frame records, last image,
+//                     SystemStats' tracking fields;
+//   mapping thread    the current keyframe's depth and frame (current_), keyframe creation,
+//                     SystemStats' mapping fields; publishes views under view_mutex_;
+//   optimisation      edges_, the finished flags, SystemStats' graph fields;
+//   graph_mutex_      the keyframes_ vector itself and every keyframe's world pose S_w_kf
+//                     (written by mapping when a keyframe is made and by the solve);
+//   immutable         a finished keyframe's depth and image (read by the optimisation thread
+//                     and relocalisation), a published KeyframeView.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <exception>
 #include <functional>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include "rsslam/geometry/trajectory.h"
@@ -29,6 +60,7 @@
 #include "rsslam/system/options.h"
 #include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/tracking_reference.h"
+#include "rsslam/util/bounded_queue.h"
 
 namespace rsslam::system {
 
@@ -37,40 +69,54 @@ struct StageTimes {
   double constraints_s = 0;  // Sim(3) constraint search (candidates, alignments, checks)
 };
 
+// Each field is written by one stage only (the threaded runner reads them after Finish()).
 struct SystemStats {
+  // Tracking stage.
   int64_t frames = 0;
-  int64_t tracked = 0;           // written with a pose (includes relocalised and the first frame)
-  int64_t lost = 0;              // reported lost
-  int64_t relocalised = 0;       // frames that recovered against a keyframe after a loss
-  int64_t recovery_guesses = 0;  // frames that needed an alternative initial guess
+  int64_t tracked = 0;            // written with a pose (includes relocalised and the first frame)
+  int64_t lost = 0;               // reported lost
+  int64_t relocalised = 0;        // frames that recovered against a keyframe after a loss
+  int64_t recovery_guesses = 0;   // frames that needed an alternative initial guess
+  int64_t rejected_frames = 0;    // frames of the wrong size (counted, not processed)
+  int64_t reinitialisations = 0;  // restarts after tracking diverged during the bootstrap
+  // Threaded: depth updates dropped because the mapping queue was full.
+  int64_t depth_dropped_queue_full = 0;
+  // Mapping stage.
   int64_t keyframes = 0;
   int64_t depth_updates = 0;
   int64_t depth_skipped = 0;  // frames that gave too little baseline for stereo
+  // Threaded: depth updates dropped because their keyframe was no longer refined (finished, or
+  // two keyframes behind).
+  int64_t depth_dropped_stale = 0;
+  // Optimisation stage.
   int64_t graph_edges = 0;
   int64_t sim3_constraints = 0;      // accepted Sim(3) constraints (parent, neighbours, loops)
   int64_t loop_constraints = 0;      // of those, between keyframes far apart in id (loops)
   int64_t rejected_constraints = 0;  // pairs whose alignment was lost or failed the check
   int64_t graph_optimisations = 0;   // pose-graph solves (incremental and final)
-  int64_t rejected_frames = 0;  // frames of the wrong size (counted, not processed)
-  int64_t reinitialisations = 0;  // restarts after tracking diverged during the bootstrap
-  StageTimes times;
+  StageTimes times;  // rectify_s, track_s: tracking; depth_s, keyframe_s: mapping; the rest: graph
 };
 
 class System {
  public:
-  explicit System(const SystemOptions& options);  // options.Check() is called
-  ~System();
+  // options.Check() is called; the threaded runner starts its two threads here.
+  explicit System(const SystemOptions& options);
+  ~System();  // joins the threads if Finish() was not called (results then incomplete)
   System(const System&) = delete;
   System& operator=(const System&) = delete;
 
-  // Observers are not owned and must outlive the system.
+  // Observers are not owned and must outlive the system; add them before the first frame.
+  // OnFrame comes from the caller's thread; OnKeyframe from the mapping stage's thread.
   void AddObserver(Observer* observer);
 
   // Processes one frame: `image` is grey, undistorted, of the options' camera size (another size
   // is rejected: counted and reported lost). `t_s` is the first-row time; times must increase.
+  // Threaded: `new_keyframe` in the result means a new keyframe was requested from this frame.
   FrameResult Feed(int64_t index, double t_s, const ImageF& image);
 
-  // Final pose-graph optimisation. Call once after the last frame.
+  // End of stream: the threaded runner drains its queues and joins its threads; then the last
+  // keyframe's constraints and the final pose-graph optimisation. Call once after the last
+  // frame; the accessors below are meant for after it (or for the synchronous runner).
   void Finish();
 
   const SystemStats& stats() const { return stats_; }
@@ -93,31 +139,61 @@ class System {
 
   // The image that tracking and depth used for the last frame (rectified in RS modes).
   const ImageF& last_processed_image() const { return last_image_; }
-  int num_keyframes() const { return static_cast<int>(keyframes_.size()); }
+  int num_keyframes() const;
 
  private:
   struct KeyframeSlot;
+  struct KeyframeView;
+  struct MappingJob;
+  struct GraphJob;
 
+  bool threaded() const { return options_.runner.mode == RunnerMode::kThreaded; }
+
+  // --- Tracking stage (caller's thread) ---
+  // Fills `job` (job->valid) with the mapping work the frame gives.
+  FrameResult TrackStage(int64_t index, double t_s, const ImageF& image, MappingJob* job);
   FrameResult Initialise(int64_t index, double t_s, const ImageF& image);
+  // The view to track against now; moves the motion model into a newly made keyframe.
+  void SyncView();
   SE3 PredictPose(double t_s) const;
   ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const;
   void RememberPose(double t_s, const SE3& T_w_c);
-  const TrackingReference& Reference(KeyframeSlot& slot);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
-  void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                    const SE3TrackingResult& tracking);
   void AcceptPose(double t_s, const SE3& T_kf_f);
-  SE3 WorldPose(const KeyframeSlot& slot, const SE3& T_kf_f) const;
   // The tracker's cost limit for the next frame (LossOptions), from recent_costs_.
   double CostLimit() const;
   void RememberCost(double final_cost);
+  void Notify(const FrameResult& r);
+  // Remembers a written frame relative to its keyframe (for FrameTrajectory).
+  void RecordFrame(const FrameResult& r);
+  // Threaded: waits until the mapping and optimisation threads have nothing left to do (they
+  // then wait on their empty queues and touch nothing until the next job).
+  void WaitIdle();
+  void JobDone();  // a worker finished a job (WaitIdle)
+
+  // --- Mapping stage ---
+  // Returns the id of the keyframe the frame is now expressed in (a new one if made).
+  int MapStage(MappingJob& job);
+  void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
+                    const SE3TrackingResult& tracking);
+  // A view of the slot (its tracking reference built if stale); `copy_depth`: the view owns a
+  // copy of the depth it needs (threaded) instead of pointing into the slot.
+  std::shared_ptr<const KeyframeView> MakeView(KeyframeSlot& slot, bool copy_depth);
+  void PublishView(KeyframeSlot& slot);  // threaded: a new view for tracking
+  const TrackingReference& Reference(KeyframeSlot& slot);
+  void MappingLoop();
+
+  // --- Optimisation stage ---
+  void GraphStage(const GraphJob& job);
   void FinishKeyframe(KeyframeSlot& slot);
   void AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::KeyframeAlignmentData& db,
                      bool to_parent, bool* loop_closed);
   void OptimiseGraph();
-  void Notify(const FrameResult& r);
-  // Remembers a written frame relative to its keyframe (for FrameTrajectory).
-  void RecordFrame(const FrameResult& r);
+  void GraphLoop();
+
+  SE3 WorldPose(const KeyframeSlot& slot, const SE3& T_kf_f) const;  // caller holds graph_mutex_
+  Sim3 PoseOf(int keyframe_index) const;                             // locks graph_mutex_
+  KeyframeSlot* Slot(int keyframe_index) const;                      // locks graph_mutex_
 
   struct FrameRecord {
     double t_s = 0;
@@ -127,13 +203,31 @@ class System {
 
   SystemOptions options_;
   SE3Tracker tracker_;
-  std::vector<std::unique_ptr<KeyframeSlot>> keyframes_;
-  int current_ = -1;  // index into keyframes_
-  std::vector<optim::PoseGraphEdge> edges_;
+  std::vector<std::unique_ptr<KeyframeSlot>> keyframes_;  // index == id (graph_mutex_)
+  mutable std::mutex graph_mutex_;
+  int current_ = -1;  // index into keyframes_ of the keyframe being refined (mapping)
+  std::vector<optim::PoseGraphEdge> edges_;  // optimisation
+  int newest_in_graph_ = -1;  // newest keyframe id the graph has an edge or the gauge for
   std::vector<FrameRecord> frame_records_;
   int finished_since_optimisation_ = 0;
   std::vector<Observer*> observers_;
   SystemStats stats_;
+
+  // Tracking: the view tracked against; and the keyframe it asked for, until that one is seen.
+  std::shared_ptr<const KeyframeView> view_;
+  int requested_from_ = -1;  // id of the keyframe a pending new-keyframe request came from
+  // Threaded: the last view the mapping thread made.
+  std::shared_ptr<const KeyframeView> published_view_;
+  std::mutex view_mutex_;
+  // Threaded: queues and threads; jobs pushed and not yet done (WaitIdle).
+  std::unique_ptr<BoundedQueue<MappingJob>> mapping_queue_;
+  std::unique_ptr<BoundedQueue<GraphJob>> graph_queue_;
+  std::thread mapping_thread_, graph_thread_;
+  std::mutex idle_mutex_;
+  std::condition_variable idle_cv_;
+  int jobs_in_flight_ = 0;
+  std::exception_ptr worker_error_;  // the first exception of a worker, rethrown by Finish
+  bool finished_ = false;
 
   // Motion model, in the current keyframe's frame and units.
   bool have_last_ = false, have_prev_ = false;
