@@ -73,6 +73,14 @@ struct RunnerOptions {
   // update is dropped (tracking never waits for it); a new-keyframe request waits for a place.
   // Two frames absorb one slow update (a keyframe's propagation) without dropping.
   int mapping_queue_frames = 2;
+  // Threaded: tracking waits while more than this many tracked frames are not mapped yet, so
+  // it tracks against a map at most this many depth updates old. 1 overlaps tracking of one
+  // frame with mapping of the previous one (the speed of two cores). Measured on the medium
+  // preset, 640×480, 150 frames, no loop closure: ATE 0.058 m with 1, 0.054–0.097 m with no
+  // bound (frames tracked against ever older depth), 0.036–0.039 m synchronous over seeds 2–4.
+  // 0: lockstep (tracking waits for each update; as the synchronous runner, for tests);
+  // −1: never waits, the mapping queue drops the oldest depth update when full.
+  int max_mapping_lag_frames = 1;
   void Check() const;
 };
 

@@ -150,7 +150,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                     {"threshold", o.keyframes.threshold}};
   j["bootstrap_frames"] = o.bootstrap_frames;
   j["runner"] = {{"mode", ToString(o.runner.mode)},
-                 {"mapping_queue_frames", o.runner.mapping_queue_frames}};
+                 {"mapping_queue_frames", o.runner.mapping_queue_frames},
+                 {"max_mapping_lag_frames", o.runner.max_mapping_lag_frames}};
   j["relocalisation_candidates"] = o.relocalisation.max_candidates;
   j["loss"] = {{"max_cost_over_median", o.loss.max_cost_over_median},
                {"cost_history_frames", o.loss.cost_history_frames}};

@@ -73,6 +73,7 @@ struct System::KeyframeView {
 struct System::MappingJob {
   bool valid = false;
   bool new_keyframe = false;  // make it a keyframe (else refine the keyframe's depth with it)
+  bool droppable = false;     // threaded: may make room for a newer frame in the mapping queue
   int64_t index = 0;
   double t_s = 0;
   int keyframe_id = -1;  // T_kf_f is relative to this keyframe
@@ -194,6 +195,7 @@ void System::PublishView(KeyframeSlot& slot) {
   std::shared_ptr<const KeyframeView> view = MakeView(slot, /*copy_depth=*/true);
   std::lock_guard<std::mutex> lock(view_mutex_);
   published_view_ = std::move(view);
+  view_cv_.notify_all();
 }
 
 void System::SyncView() {
@@ -226,15 +228,23 @@ void System::SyncView() {
   view_ = std::move(next);
 }
 
+int System::WaitForKeyframe(int from_id) {
+  std::unique_lock<std::mutex> lock(view_mutex_);
+  view_cv_.wait(
+      lock, [&] { return published_view_->id != from_id && published_view_->parent == from_id; });
+  return published_view_->id;
+}
+
 void System::WaitIdle() {
   if (!threaded()) return;
   std::unique_lock<std::mutex> lock(idle_mutex_);
   idle_cv_.wait(lock, [&] { return jobs_in_flight_ == 0; });
 }
 
-void System::JobDone() {
+void System::JobDone(bool mapping) {
   std::lock_guard<std::mutex> lock(idle_mutex_);
   --jobs_in_flight_;
+  if (mapping) --mapping_jobs_in_flight_;
   idle_cv_.notify_all();
 }
 
@@ -246,7 +256,7 @@ void System::MappingLoop() {
       std::lock_guard<std::mutex> lock(idle_mutex_);
       if (!worker_error_) worker_error_ = std::current_exception();
     }
-    JobDone();
+    JobDone(/*mapping=*/true);
   }
   graph_queue_->Close();  // end of stream travels on
 }
@@ -259,7 +269,7 @@ void System::GraphLoop() {
       std::lock_guard<std::mutex> lock(idle_mutex_);
       if (!worker_error_) worker_error_ = std::current_exception();
     }
-    JobDone();
+    JobDone(/*mapping=*/false);
   }
 }
 
@@ -542,18 +552,31 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
     const int keyframe_id = MapStage(job);
     if (job.new_keyframe) r.keyframe_id = keyframe_id;
   } else if (job.valid) {
-    const bool request = job.new_keyframe;
     {
       std::lock_guard<std::mutex> lock(idle_mutex_);
       ++jobs_in_flight_;
+      ++mapping_jobs_in_flight_;
     }
-    // A depth update may be dropped when mapping falls behind (the next frame brings a similar
-    // one); a new-keyframe request waits for a place: tracking needs the keyframe.
-    const bool queued =
-        request ? mapping_queue_->Push(std::move(job)) : mapping_queue_->TryPush(std::move(job));
-    if (!queued) {
-      JobDone();
-      ++stats_.depth_dropped_queue_full;
+    // When mapping falls behind, the oldest queued depth update makes room (the newer frame
+    // replaces it: similar views, a longer baseline). A new-keyframe request is never dropped,
+    // and neither are the bootstrap's updates: the random initial depth needs every frame to
+    // converge, so there tracking waits for mapping.
+    const bool request = job.new_keyframe;
+    int evicted = 0;
+    const bool queued = mapping_queue_->PushEvicting(
+        std::move(job), [](const MappingJob& j) { return j.droppable; }, &evicted);
+    for (int i = 0; i < evicted + (queued ? 0 : 1); ++i) JobDone(/*mapping=*/true);
+    stats_.depth_dropped_queue_full += evicted;
+    // Tracking waits for a keyframe it asked for (the queued updates and the propagation, tens of
+    // milliseconds every few dozen frames): frames tracked on against the old keyframe, already
+    // at the edge of its usable view, lost track on the medium preset.
+    if (request) r.keyframe_id = WaitForKeyframe(view_->id);  // as the synchronous runner
+    // Bounded staleness: the next frame is tracked against a map at most this many depth
+    // updates old (RunnerOptions::max_mapping_lag_frames).
+    const int max_lag = options_.runner.max_mapping_lag_frames;
+    if (max_lag >= 0) {
+      std::unique_lock<std::mutex> lock(idle_mutex_);
+      idle_cv_.wait(lock, [&] { return mapping_jobs_in_flight_ <= max_lag; });
     }
   }
   Notify(r);
@@ -718,6 +741,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   job->keyframe_id = view.id;
   job->T_kf_f = T_kf_f;
   job->frame = std::move(frame);
+  job->droppable = !bootstrap && !job->new_keyframe;
   if (job->new_keyframe) {
     job->tracking = tracking;
     job->image = std::move(processed);
@@ -756,7 +780,13 @@ int System::MapStage(MappingJob& job) {
   } else {
     ++stats_.depth_updates;
     slot.reference_dirty = true;
-    if (threaded()) PublishView(slot);
+    // A view costs a tracking reference (the slowest part after the update itself): when the
+    // next update is already waiting, tracking gets the view after it instead (at most every
+    // second update is skipped so that tracking does not fall far behind the map).
+    if (threaded() && (mapping_queue_->size() == 0 || ++unpublished_updates_ >= 2)) {
+      PublishView(slot);
+      unpublished_updates_ = 0;
+    }
   }
   stats_.times.depth_s += watch.ElapsedSeconds();
   return slot.id;

@@ -169,7 +169,10 @@ class System {
   // Threaded: waits until the mapping and optimisation threads have nothing left to do (they
   // then wait on their empty queues and touch nothing until the next job).
   void WaitIdle();
-  void JobDone();  // a worker finished a job (WaitIdle)
+  void JobDone(bool mapping);  // a worker finished (or dropped) a job (WaitIdle)
+  // Threaded: waits until the mapping thread published the keyframe requested from `from_id`;
+  // returns its id.
+  int WaitForKeyframe(int from_id);  // a worker finished a job (WaitIdle)
 
   // --- Mapping stage ---
   // Returns the id of the keyframe the frame is now expressed in (a new one if made).
@@ -219,6 +222,7 @@ class System {
   // Threaded: the last view the mapping thread made.
   std::shared_ptr<const KeyframeView> published_view_;
   std::mutex view_mutex_;
+  std::condition_variable view_cv_;  // a view was published
   // Threaded: queues and threads; jobs pushed and not yet done (WaitIdle).
   std::unique_ptr<BoundedQueue<MappingJob>> mapping_queue_;
   std::unique_ptr<BoundedQueue<GraphJob>> graph_queue_;
@@ -226,6 +230,8 @@ class System {
   std::mutex idle_mutex_;
   std::condition_variable idle_cv_;
   int jobs_in_flight_ = 0;
+  int mapping_jobs_in_flight_ = 0;
+  int unpublished_updates_ = 0;      // mapping: depth updates since the last published view
   std::exception_ptr worker_error_;  // the first exception of a worker, rethrown by Finish
   bool finished_ = false;
 

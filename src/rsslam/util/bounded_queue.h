@@ -3,6 +3,7 @@
 // nullopt once the queue is closed and drained. No polling, no sleeps.
 #pragma once
 
+#include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -31,6 +32,28 @@ class BoundedQueue {
   bool TryPush(T item) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (closed_ || items_.size() >= capacity_) return false;
+    items_.push_back(std::move(item));
+    not_empty_.notify_one();
+    return true;
+  }
+
+  // Push that makes room instead of waiting: when full, the oldest queued item for which
+  // `evictable(item)` holds is removed (and counted in *evicted); it waits only while the queue
+  // is full of items that may not be evicted. False if the queue was closed.
+  template <typename Pred>
+  bool PushEvicting(T item, Pred evictable, int* evicted) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      if (closed_) return false;
+      if (items_.size() < capacity_) break;
+      auto it = std::find_if(items_.begin(), items_.end(), evictable);
+      if (it != items_.end()) {
+        items_.erase(it);
+        if (evicted) ++*evicted;
+        break;
+      }
+      not_full_.wait(lock);
+    }
     items_.push_back(std::move(item));
     not_empty_.notify_one();
     return true;

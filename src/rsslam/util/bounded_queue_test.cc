@@ -43,5 +43,31 @@ TEST(BoundedQueue, CloseWakesABlockedProducer) {
   EXPECT_FALSE(pushed);
 }
 
+TEST(BoundedQueue, PushEvictingReplacesTheOldestEvictableItem) {
+  BoundedQueue<int> q(3);
+  int evicted = 0;
+  const auto odd = [](int v) { return v % 2 != 0; };
+  for (int v : {2, 1, 3}) ASSERT_TRUE(q.PushEvicting(v, odd, &evicted));
+  EXPECT_EQ(evicted, 0);
+  ASSERT_TRUE(q.PushEvicting(4, odd, &evicted));  // full: 1 (the oldest odd one) goes
+  EXPECT_EQ(evicted, 1);
+  EXPECT_EQ(q.size(), 3u);
+  EXPECT_EQ(*q.Pop(), 2);
+  EXPECT_EQ(*q.Pop(), 3);
+  EXPECT_EQ(*q.Pop(), 4);
+}
+
+TEST(BoundedQueue, PushEvictingWaitsWhenNothingMayBeEvicted) {
+  BoundedQueue<int> q(1);
+  int evicted = 0;
+  const auto none = [](int) { return false; };
+  ASSERT_TRUE(q.PushEvicting(1, none, &evicted));
+  std::thread consumer([&] { EXPECT_EQ(*q.Pop(), 1); });
+  ASSERT_TRUE(q.PushEvicting(2, none, &evicted));  // returns once the consumer took 1
+  consumer.join();
+  EXPECT_EQ(evicted, 0);
+  EXPECT_EQ(*q.Pop(), 2);
+}
+
 }  // namespace
 }  // namespace rsslam
