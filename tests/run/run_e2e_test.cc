@@ -82,11 +82,11 @@ RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::s
 
 // ctest runs every TEST in its own process, possibly in parallel: each test simulates into a
 // scratch folder of its own.
-fs::path Simulate(const std::string& name, int frames) {
+fs::path Simulate(const std::string& name, int frames, const std::string& preset = "slow") {
   const fs::path dir = testing::ScratchDir("run_e2e_" + name);
   std::string log;
-  EXPECT_EQ(RunCli("simulate --preset slow --frames " + std::to_string(frames) +
-                       " --seed 3 --quiet --out " + (dir / "slow").string(),
+  EXPECT_EQ(RunCli("simulate --preset " + preset + " --frames " + std::to_string(frames) +
+                       " --seed 3 --quiet --out " + (dir / preset).string(),
                    &log),
             0)
       << log;
@@ -111,6 +111,41 @@ TEST(RunE2E, SameSeedGivesIdenticalTrajectoryBytes) {
   const RunMetrics a = RunAndEvaluate(dir / "slow" / "gs", dir / "det_a", "--seed 7");
   const RunMetrics b = RunAndEvaluate(dir / "slow" / "gs", dir / "det_b", "--seed 7");
   EXPECT_FALSE(a.traj_bytes.empty());
+  EXPECT_EQ(a.traj_bytes, b.traj_bytes);
+}
+
+// The threaded runner (tracking, mapping and graph optimisation in three threads) on the same
+// sequence as the synchronous one: every frame reaches the outputs, none is lost, and the ATE is
+// within 1.5× the synchronous run's (the threaded run is not bit-reproducible: which frame
+// overlaps which update depends on timing).
+void ExpectThreadedCloseToSync(const std::string& preset, int frames) {
+  const fs::path dir = Simulate("threaded_" + preset, frames, preset);
+  const fs::path seq = dir / preset / "gs";
+  const RunMetrics sync = RunAndEvaluate(seq, dir / "sync", "--seed 1");
+  const RunMetrics threaded = RunAndEvaluate(seq, dir / "threaded", "--seed 1 --runner threaded");
+  std::printf("%s: ATE sync %.4f m, threaded %.4f m (%.2fx)\n", preset.c_str(), sync.ate_rmse_m,
+              threaded.ate_rmse_m, threaded.ate_rmse_m / sync.ate_rmse_m);
+  const auto summary = ReadJson(dir / "threaded" / "summary.json");
+  EXPECT_EQ(summary["runner"], "threaded");
+  EXPECT_EQ(threaded.frames, frames);
+  EXPECT_EQ(threaded.lost, 0);
+  EXPECT_EQ(summary["trajectory_lines"], frames);
+  EXPECT_EQ(ReadTumTrajectory((dir / "threaded" / "trajectory.txt").string()).poses.size(),
+            static_cast<size_t>(frames));
+  EXPECT_LE(threaded.ate_rmse_m, 1.5 * sync.ate_rmse_m);
+}
+
+TEST(RunE2E, ThreadedRunnerOnSlowLosesNoFrameWithinOneAndAHalfTimesTheSyncAte) {
+  ExpectThreadedCloseToSync("slow", 150);
+}
+
+// --deterministic forces the synchronous runner whatever --runner says.
+TEST(RunE2E, DeterministicOverridesTheThreadedRunner) {
+  const fs::path dir = Simulate("deterministic_runner", 40);
+  const RunMetrics a =
+      RunAndEvaluate(dir / "slow" / "gs", dir / "a", "--seed 2 --runner threaded --deterministic");
+  const RunMetrics b = RunAndEvaluate(dir / "slow" / "gs", dir / "b", "--seed 2");
+  EXPECT_EQ(ReadJson(dir / "a" / "summary.json")["runner"], "sync");
   EXPECT_EQ(a.traj_bytes, b.traj_bytes);
 }
 

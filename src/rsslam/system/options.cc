@@ -74,6 +74,8 @@ RunnerMode ParseRunnerMode(const std::string& s) {
 void RunnerOptions::Check() const {
   if (mapping_queue_frames < 1)
     throw InputError("", 0, "runner: mapping_queue_frames must be >= 1");
+  if (max_mapping_lag_frames < -1)
+    throw InputError("", 0, "runner: max_mapping_lag_frames must be >= -1");
 }
 
 void SystemOptions::Check() const {

@@ -21,16 +21,23 @@
 // Synchronous: Feed runs the three in order in the caller's thread: bit-reproducible for a seed.
 // Threaded: tracking runs in the caller's thread (Feed returns the frame's result), mapping and
 // optimisation in a thread each, joined by bounded queues closed at the end of the stream
-// (Finish). Tracking never waits for a depth update: it tracks against the last view the mapping
-// thread published, and a depth update that finds the queue full is dropped (a new-keyframe
-// request waits for a place instead). Frames tracked against a keyframe that the mapping thread
-// has meanwhile replaced are re-expressed in the new one. Relocalisation and re-initialisation
-// (rare) first wait until mapping and optimisation are idle and then run as in the synchronous
-// runner.
+// (Finish, which joins). Tracking never waits for the depth update of the frame it just
+// tracked: it tracks against the last view the mapping thread published and goes on with the
+// next frame while mapping works on this one. It waits only (a) while more than
+// RunnerOptions::max_mapping_lag_frames frames are not yet mapped (default 1: tracking of a
+// frame overlaps mapping of the previous one), (b) after requesting a new keyframe, until it
+// is made (a propagation, every few dozen frames: frames tracked on against the old keyframe
+// lost accuracy), and (c) before a relocalisation or re-initialisation (rare), until mapping and
+// optimisation are idle; these then run as in the synchronous runner. With no lag bound (−1) a
+// full mapping queue drops its oldest depth update for the newer frame (counted in
+// SystemStats::depth_dropped_queue_full); a new-keyframe request is never dropped. The
+// optimisation thread runs constraints and solves behind mapping: a keyframe made during a solve
+// keeps its pose relative to its parent. In lockstep (lag 0) and without loop closure it gives
+// the synchronous runner's trajectory bit for bit (threaded_runner_test.cc).
 //
 // Ownership in the threaded runner (the synchronous one runs all of it in one thread):
-//   tracking thread   the motion model, tracker, cost history, frame records, last image,
-//                     SystemStats' tracking fields;
+//   tracking thread   the motion model, tracker, cost history, frame records, last image, the
+//                     view it tracks against (view_), SystemStats' tracking fields;
 //   mapping thread    the current keyframe's depth and frame (current_), keyframe creation,
 //                     SystemStats' mapping fields; publishes views under view_mutex_;
 //   optimisation      edges_, the finished flags, SystemStats' graph fields;
