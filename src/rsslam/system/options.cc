@@ -67,6 +67,9 @@ void SystemOptions::Check() const {
   const std::string rs = timing.Problem();
   if (!rs.empty()) throw InputError("", 0, "rolling shutter timing: " + rs);
   if (bootstrap_frames < 0) throw InputError("", 0, "bootstrap_frames must be >= 0");
+  if (bootstrap_keyframe_updates < 0) {
+    throw InputError("", 0, "bootstrap_keyframe_updates must be >= 0");
+  }
   if (!(min_textured_fraction >= 0.0 && min_textured_fraction < 1.0))
     throw InputError("", 0, "min_textured_fraction must be in [0, 1)");
   reference.Check();

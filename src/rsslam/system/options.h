@@ -114,6 +114,13 @@ struct SystemOptions {
   // Frames after (re)initialisation during which low tracking quality is not reported as loss:
   // the random initial depth has to converge first (LSD-SLAM's bootstrap).
   int bootstrap_frames = 20;
+  // During the bootstrap, the first keyframe may be replaced (when the keyframe criterion asks for
+  // it) once this many frames have refined its random depth; bootstrap_frames or more: only after
+  // the bootstrap (LSD-SLAM). Fast motion leaves the first keyframe's view within the bootstrap
+  // (fast preset: 60° in 20 frames, 20 % of its points still visible), and a keyframe propagated
+  // that late is too sparse to track: 117 of 150 frames were lost on the fast preset (global
+  // shutter) with keyframes held back for the whole bootstrap, none with 8.
+  int bootstrap_keyframe_updates = 8;
   // A frame where fewer than this fraction of pixels have |∇I| ≥ depth.stereo.min_gradient (all
   // black, all white, lens cap on, badly out of focus) is reported lost ("no texture") without
   // tracking, and no map is (re)initialised from it: direct tracking has nothing to align there

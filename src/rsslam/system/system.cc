@@ -49,6 +49,7 @@ struct System::KeyframeSlot {
   int parent = -1;         // id of the keyframe it was made from (-1: the first)
   int odometry_edge = -1;  // index into edges_ of the edge parent → this (-1: none)
   bool finished = false;   // its Sim(3) constraints were searched (depth final)
+  int depth_updates = 0;   // frames that refined its depth
 };
 
 System::System(const SystemOptions& options) : options_(options), tracker_(options.tracking) {
@@ -494,7 +495,12 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   const SE3 T_f_kf = T_kf_f.Inverse();
   const float mean_idepth = depth::MeanIdepth(slot.kf.depth);
   const float usage = depth::PointUsage(slot.kf.depth, options_.camera, T_f_kf);
-  if (!bootstrap && depth::NeedNewKeyframe(T_f_kf, mean_idepth, usage, options_.keyframes)) {
+  // During the bootstrap a keyframe may replace the first one once its random depth has been
+  // refined by a few frames: fast motion leaves the first keyframe's view before the bootstrap
+  // ends (fast preset: 60° in 20 frames, usage 0.2), and a keyframe propagated from what is
+  // left of it is too sparse to track.
+  const bool may_change = !bootstrap || slot.depth_updates >= options_.bootstrap_keyframe_updates;
+  if (may_change && depth::NeedNewKeyframe(T_f_kf, mean_idepth, usage, options_.keyframes)) {
     MakeKeyframe(processed, t_s, T_kf_f, tracking);
     r.new_keyframe = true;
     r.keyframe_id = keyframes_[current_]->id;
@@ -505,6 +511,7 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
       ++stats_.depth_skipped;
     } else {
       ++stats_.depth_updates;
+      ++slot.depth_updates;
       slot.reference_dirty = true;
     }
     stats_.times.depth_s += watch.ElapsedSeconds();
@@ -532,7 +539,8 @@ Trajectory System::FrameTrajectory() const {
   Trajectory out;
   out.reserve(frame_records_.size());
   for (const FrameRecord& rec : frame_records_) {
-    out.push_back({rec.t_s, rec.keyframe >= 0 ? WorldPose(*keyframes_[rec.keyframe], rec.T) : rec.T});
+    out.push_back(
+        {rec.t_s, rec.keyframe >= 0 ? WorldPose(*keyframes_[rec.keyframe], rec.T) : rec.T});
   }
   return out;
 }
