@@ -13,7 +13,7 @@ namespace rsslam::app {
 
 struct SystemFlags {
   std::string rolling_shutter = "off";  // off | rectify-rotation | rectify
-  std::string rs_motion = "keyframe";   // keyframe (the thesis' source) | velocity
+  std::string rs_motion = "velocity";   // velocity (measured better) | keyframe (the thesis)
   int rs_iterations = 1;                // extra rectify-and-track passes
   bool affine = false;                  // affine brightness in tracking
   bool no_loop_closure = false;         // odometry edges only, one pose-graph solve at the end

@@ -34,12 +34,14 @@ RsMotionSource ParseRsMotionSource(const std::string& s);
 
 struct RollingShutterOptions {
   RollingShutterMode mode = RollingShutterMode::kOff;
-  // The thesis' keyframe source by default. Measured (single runs, no rectification during the
-  // bootstrap): on whole-run ATE the velocity source did better with the full model (slow preset,
-  // 240 frames, run seed 0: 0.040 m vs 0.267 m, off 0.068 m; fast preset: 0 vs 119 of 150
-  // frames lost), but its one-frame window rectifies worse than the keyframe source on the
-  // medium preset's images (80 % vs 45 % of the raw distance to global shutter). Not settled.
-  RsMotionSource motion = RsMotionSource::kKeyframe;
+  // The local velocity by default, by whole-run ATE (single runs, run seed 0, simulator seed as
+  // named, new keyframe when rectification starts; keyframe source / velocity source / off):
+  // slow 240 seed 1: 0.161 / 0.037 / 0.068 m; medium 240 seed 1: 0.325 / 0.127 / 0.188 m;
+  // fast 150 seed 5: 0.397 / 0.319 / 0.394 m. The thesis' keyframe source extrapolates the mean
+  // motion since the keyframe across the readout, which hand-held motion does not follow. (Its
+  // images after the bootstrap were closer to global shutter on the medium preset: 45 % vs 80 %
+  // of the raw distance, tests/rectify/system_rectify_test.cc.)
+  RsMotionSource motion = RsMotionSource::kVelocity;
   // Rectify → track, then rectify again with the tracked pose and re-track this many extra times
   // (0 = rectify once with the prediction, the thesis' scheme).
   int extra_iterations = 1;
@@ -48,6 +50,9 @@ struct RollingShutterOptions {
   // bending the images with it hurts more than the rolling shutter (slow preset, velocity
   // source: ATE 0.099 vs 0.027 m on 60 frames, 0.228 vs 0.040 m on 240 frames).
   bool rectify_during_bootstrap = false;
+  // When rectification starts (after the bootstrap) and the current keyframe's image is the raw
+  // RS image, make the first rectified frame a keyframe (System::Feed).
+  bool new_keyframe_when_rectification_starts = true;
   // Velocity source: the velocity is taken from the oldest tracked frame at most this long
   // before the current one. After the bootstrap one frame (at 30 Hz) follows rotation bursts;
   // during the bootstrap the poses tracked against the random depth are noisy and a one-frame

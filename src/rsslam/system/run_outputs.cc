@@ -116,6 +116,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                           {"motion", ToString(o.rolling_shutter.motion)},
                           {"extra_iterations", o.rolling_shutter.extra_iterations},
                           {"rectify_during_bootstrap", o.rolling_shutter.rectify_during_bootstrap},
+                          {"new_keyframe_when_rectification_starts",
+                           o.rolling_shutter.new_keyframe_when_rectification_starts},
                           {"velocity_window_s", o.rolling_shutter.velocity_window_s},
                           {"bootstrap_velocity_window_s",
                            o.rolling_shutter.bootstrap_velocity_window_s},

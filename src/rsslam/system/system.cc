@@ -50,6 +50,7 @@ struct System::KeyframeSlot {
   int odometry_edge = -1;  // index into edges_ of the edge parent → this (-1: none)
   bool finished = false;   // its Sim(3) constraints were searched (depth final)
   int depth_updates = 0;   // frames that refined its depth
+  bool rectified = false;  // its image was rectified (RS modes)
 };
 
 System::System(const SystemOptions& options) : options_(options), tracker_(options.tracking) {
@@ -153,7 +154,22 @@ void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_de
   known_plane_depth_ = plane_depth;
 }
 
+ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s) const {
+  rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
+  if (options_.rolling_shutter.mode == RollingShutterMode::kRectifyRotation) {
+    ro.model = rs::RectifyModel::kRotation;
+  }
+  ro.plane_depth = known_plane_depth_;
+  const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
+  const rs::IntraFrameMotion motion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
+  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
+  ImageF out;
+  rs::RectifyImage(raw, warp, &out);
+  return out;
+}
+
 ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
+  if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s);
   const KeyframeSlot& slot = *keyframes_[current_];
   const RollingShutterOptions& rso = options_.rolling_shutter;
   rs::RectifierOptions ro = rso.rectifier;
@@ -161,7 +177,7 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   // a meaningful direction nor scale (measured on the simulator: cosine to the true velocity
   // ≈ 0), while the rotation is already roughly right. Rectify with the rotation only until then.
   const bool bootstrap = frames_since_init_ < options_.bootstrap_frames;
-  ro.model = (rso.mode == RollingShutterMode::kRectifyRotation || (bootstrap && !known_T_w_c_at_))
+  ro.model = (rso.mode == RollingShutterMode::kRectifyRotation || bootstrap)
                  ? rs::RectifyModel::kRotation
                  : rs::RectifyModel::kRotationTranslation;
   // The velocity source anchors at the oldest tracked frame within a window. The poses of
@@ -187,16 +203,10 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
           ? rs::IntraFrameMotion::FromVelocity(
                 anchor->t, (slot.kf.S_w_kf.Inverse() * Sim3(anchor->T_w_c)).ToSE3(), t_s, T_kf_f)
           : rs::IntraFrameMotion::FromKeyframe(slot.t_s, t_s, T_kf_f);
-  const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
-  rs::IntraFrameMotion motion = predicted;
-  if (known_T_w_c_at_) {
-    motion = rs::IntraFrameMotion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
-  }
   // The translation model's plane at the keyframe's mean depth (1 after normalisation).
   const float mean_idepth = depth::MeanIdepth(slot.kf.depth);
-  ro.plane_depth =
-      known_T_w_c_at_ ? known_plane_depth_ : ro.plane_depth / std::max(1e-3f, mean_idepth);
-  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
+  ro.plane_depth = ro.plane_depth / std::max(1e-3f, mean_idepth);
+  const rs::RowWarp warp(options_.camera, options_.timing, predicted, t_s, ro);
   ImageF out;
   rs::RectifyImage(raw, warp, &out);
   return out;
@@ -375,8 +385,16 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   }
 
   if (keyframes_.empty()) {
-    last_image_ = image;
-    r = Initialise(index, t_s, image);
+    // With a known motion the first keyframe is rectified too: an unrectified first keyframe
+    // against rectified frames bends the map the whole run grows from (fast preset, known motion:
+    // ATE 0.32 m with 55 of 150 frames lost with it raw, 0.054 m and none lost rectified).
+    const bool rectify_first = known_T_w_c_at_ &&
+                               options_.rolling_shutter.mode != RollingShutterMode::kOff &&
+                               !options_.timing.is_global_shutter();
+    const ImageF first = rectify_first ? RectifyWithKnownMotion(image, t_s) : image;
+    last_image_ = first;
+    r = Initialise(index, t_s, first);
+    keyframes_[current_]->rectified = rectify_first;
     last_T_w_c_ = r.T_w_c;
     Notify(r);
     return r;
@@ -500,8 +518,15 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   // ends (fast preset: 60° in 20 frames, usage 0.2), and a keyframe propagated from what is
   // left of it is too sparse to track.
   const bool may_change = !bootstrap || slot.depth_updates >= options_.bootstrap_keyframe_updates;
-  if (may_change && depth::NeedNewKeyframe(T_f_kf, mean_idepth, usage, options_.keyframes)) {
+  // The first rectified frame after the bootstrap replaces a keyframe whose image is raw:
+  // rectified frames tracked against and refining a raw keyframe mix two image geometries
+  // (slow preset, keyframe source: ATE 0.267 → 0.161 m; velocity 0.040 → 0.037 m).
+  const bool raw_keyframe = rectify && !slot.rectified && !bootstrap &&
+                            options_.rolling_shutter.new_keyframe_when_rectification_starts;
+  if (raw_keyframe ||
+      (may_change && depth::NeedNewKeyframe(T_f_kf, mean_idepth, usage, options_.keyframes))) {
     MakeKeyframe(processed, t_s, T_kf_f, tracking);
+    keyframes_[current_]->rectified = rectify;
     r.new_keyframe = true;
     r.keyframe_id = keyframes_[current_]->id;
   } else {

@@ -101,6 +101,7 @@ class System {
   FrameResult Initialise(int64_t index, double t_s, const ImageF& image);
   SE3 PredictPose(double t_s) const;
   ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const;
+  ImageF RectifyWithKnownMotion(const ImageF& raw, double t_s) const;  // SetKnownMotion's
   void RememberPose(double t_s, const SE3& T_w_c);
   const TrackingReference& Reference(KeyframeSlot& slot);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
