@@ -173,7 +173,7 @@ TEST(RunE2E, FastGlobalShutterTracksEveryFrame) {
 
 // Rectification with the true intra-frame motion (the simulator's 1 kHz ground truth) on the
 // fast rolling-shutter sequence: the method itself, without prediction error. Measured on the
-// first 60 frames: ATE RECTIFIED_MEASURED vs OFF_MEASURED m unrectified, no frame lost either way.
+// first 60 frames: ATE 0.033 m vs 0.250 m unrectified, no frame lost either way.
 TEST(RunE2E, FastRollingShutterRectifiedWithTrueMotionHalvesTheError) {
   const fs::path dir = testing::ScratchDir("run_e2e_fast_rs");
   std::string log;
