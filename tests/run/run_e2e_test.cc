@@ -153,8 +153,8 @@ TEST(RunE2E, RealTeddySequenceRunsToTheEnd) {
 }
 
 // The fast preset (≈1 m/s, a 60° rotation burst within the first 20 frames): the first keyframe
-// leaves the view during the bootstrap. Measured: 0 of 150 frames lost, ATE 0.0087 m over
-// 4.79 m = 0.18 % (117 frames were lost while keyframes waited for the bootstrap's end).
+// leaves the view during the bootstrap. Measured: 0 of 150 frames lost, ATE 0.0122 m over
+// 4.79 m = 0.26 % (117 frames were lost while keyframes waited for the bootstrap's end).
 TEST(RunE2E, FastGlobalShutterTracksEveryFrame) {
   const fs::path dir = testing::ScratchDir("run_e2e_fast_gs");
   std::string log;

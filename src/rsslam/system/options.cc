@@ -67,6 +67,9 @@ void SystemOptions::Check() const {
   const std::string rs = timing.Problem();
   if (!rs.empty()) throw InputError("", 0, "rolling shutter timing: " + rs);
   if (bootstrap_frames < 0) throw InputError("", 0, "bootstrap_frames must be >= 0");
+  if (!(bootstrap_keyframe_max_usage >= 0 && bootstrap_keyframe_max_usage <= 1)) {
+    throw InputError("", 0, "bootstrap_keyframe_max_usage must be in [0, 1]");
+  }
   if (bootstrap_keyframe_updates < 0) {
     throw InputError("", 0, "bootstrap_keyframe_updates must be >= 0");
   }

@@ -126,6 +126,11 @@ struct SystemOptions {
   // that late is too sparse to track: 117 of 150 frames were lost on the fast preset (global
   // shutter) with keyframes held back for the whole bootstrap, none with 8.
   int bootstrap_keyframe_updates = 8;
+  // ... and only when fewer than this fraction of its points are still in view (leaving the view,
+  // not the distance travelled, is what cannot wait; with 0.7 or without this limit the loop
+  // preset's keyframes moved so that its loop was no longer found; fast preset GS with 0.5:
+  // none of 150 frames lost, ATE 0.012 m = 0.26 %).
+  float bootstrap_keyframe_max_usage = 0.5f;
   // A frame where fewer than this fraction of pixels have |∇I| ≥ depth.stereo.min_gradient (all
   // black, all white, lens cap on, badly out of focus) is reported lost ("no texture") without
   // tracking, and no map is (re)initialised from it: direct tracking has nothing to align there

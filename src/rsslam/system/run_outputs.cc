@@ -152,6 +152,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                     {"threshold", o.keyframes.threshold}};
   j["bootstrap_frames"] = o.bootstrap_frames;
   j["bootstrap_keyframe_updates"] = o.bootstrap_keyframe_updates;
+  j["bootstrap_keyframe_max_usage"] = o.bootstrap_keyframe_max_usage;
   j["relocalisation_candidates"] = o.relocalisation.max_candidates;
   j["loss"] = {{"max_cost_over_median", o.loss.max_cost_over_median},
                {"cost_history_frames", o.loss.cost_history_frames}};

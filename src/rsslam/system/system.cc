@@ -517,7 +517,9 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   // refined by a few frames: fast motion leaves the first keyframe's view before the bootstrap
   // ends (fast preset: 60° in 20 frames, usage 0.2), and a keyframe propagated from what is
   // left of it is too sparse to track.
-  const bool may_change = !bootstrap || slot.depth_updates >= options_.bootstrap_keyframe_updates;
+  const bool may_change =
+      !bootstrap || (slot.depth_updates >= options_.bootstrap_keyframe_updates &&
+                     usage < options_.bootstrap_keyframe_max_usage);
   // The first rectified frame after the bootstrap replaces a keyframe whose image is raw:
   // rectified frames tracked against and refining a raw keyframe mix two image geometries
   // (slow preset, keyframe source: ATE 0.267 → 0.161 m; velocity 0.040 → 0.037 m).
