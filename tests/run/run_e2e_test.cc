@@ -145,6 +145,25 @@ TEST(RunE2E, RealTeddySequenceRunsToTheEnd) {
   EXPECT_LT(ate_percent, 4.0);
 }
 
+// The fast preset (≈1 m/s, a 60° rotation burst within the first 20 frames): the first keyframe
+// leaves the view during the bootstrap. Measured: 0 of 150 frames lost, ATE 0.0122 m over
+// 4.79 m = 0.26 % (117 frames were lost while keyframes waited for the bootstrap's end).
+TEST(RunE2E, FastGlobalShutterTracksEveryFrame) {
+  const fs::path dir = testing::ScratchDir("run_e2e_fast_gs");
+  std::string log;
+  ASSERT_EQ(RunCli("simulate --preset fast --frames 150 --seed 5 --quiet --out " +
+                       (dir / "fast").string(),
+                   &log),
+            0)
+      << log;
+  const RunMetrics m = RunAndEvaluate(dir / "fast" / "gs", dir / "out", "--seed 0");
+  EXPECT_EQ(m.frames, 150);
+  EXPECT_EQ(m.lost, 0);
+  const double ate_percent = 100.0 * m.ate_rmse_m / m.path_m;
+  std::printf("fast GS: ATE %.4f m over %.3f m = %.2f %%\n", m.ate_rmse_m, m.path_m, ate_percent);
+  EXPECT_LT(ate_percent, 0.5);
+}
+
 TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
   const fs::path dir = testing::ScratchDir("run_e2e_bad_input");
   const CliResult missing = RunCli("run --dataset " + (dir / "does_not_exist").string() +

@@ -34,12 +34,14 @@ RsMotionSource ParseRsMotionSource(const std::string& s);
 
 struct RollingShutterOptions {
   RollingShutterMode mode = RollingShutterMode::kOff;
-  // The thesis' keyframe source by default. Measured (single runs, no rectification during the
-  // bootstrap): on whole-run ATE the velocity source did better with the full model (slow preset,
-  // 240 frames, run seed 0: 0.040 m vs 0.267 m, off 0.068 m; fast preset: 0 vs 119 of 150
-  // frames lost), but its one-frame window rectifies worse than the keyframe source on the
-  // medium preset's images (80 % vs 45 % of the raw distance to global shutter). Not settled.
-  RsMotionSource motion = RsMotionSource::kKeyframe;
+  // The local velocity by default, by whole-run ATE (single runs, run seed 0, simulator seed as
+  // named, new keyframe when rectification starts; keyframe source / velocity source / off):
+  // slow 240 seed 1: 0.161 / 0.037 / 0.068 m; medium 240 seed 1: 0.325 / 0.127 / 0.188 m;
+  // fast 150 seed 5: 0.397 / 0.319 / 0.394 m. The thesis' keyframe source extrapolates the mean
+  // motion since the keyframe across the readout, which hand-held motion does not follow. (Its
+  // images after the bootstrap were closer to global shutter on the medium preset: 45 % vs 80 %
+  // of the raw distance, tests/rectify/system_rectify_test.cc.)
+  RsMotionSource motion = RsMotionSource::kVelocity;
   // Rectify → track, then rectify again with the tracked pose and re-track this many extra times
   // (0 = rectify once with the prediction, the thesis' scheme).
   int extra_iterations = 1;
@@ -48,6 +50,9 @@ struct RollingShutterOptions {
   // bending the images with it hurts more than the rolling shutter (slow preset, velocity
   // source: ATE 0.099 vs 0.027 m on 60 frames, 0.228 vs 0.040 m on 240 frames).
   bool rectify_during_bootstrap = false;
+  // When rectification starts (after the bootstrap) and the current keyframe's image is the raw
+  // RS image, make the first rectified frame a keyframe (System::Feed).
+  bool new_keyframe_when_rectification_starts = true;
   // Velocity source: the velocity is taken from the oldest tracked frame at most this long
   // before the current one. After the bootstrap one frame (at 30 Hz) follows rotation bursts;
   // during the bootstrap the poses tracked against the random depth are noisy and a one-frame
@@ -140,6 +145,18 @@ struct SystemOptions {
   // Frames after (re)initialisation during which low tracking quality is not reported as loss:
   // the random initial depth has to converge first (LSD-SLAM's bootstrap).
   int bootstrap_frames = 20;
+  // During the bootstrap, the first keyframe may be replaced (when the keyframe criterion asks for
+  // it) once this many frames have refined its random depth; bootstrap_frames or more: only after
+  // the bootstrap (LSD-SLAM). Fast motion leaves the first keyframe's view within the bootstrap
+  // (fast preset: 60° in 20 frames, 20 % of its points still visible), and a keyframe propagated
+  // that late is too sparse to track: 117 of 150 frames were lost on the fast preset (global
+  // shutter) with keyframes held back for the whole bootstrap, none with 8.
+  int bootstrap_keyframe_updates = 8;
+  // ... and only when fewer than this fraction of its points are still in view (leaving the view,
+  // not the distance travelled, is what cannot wait; with 0.7 or without this limit the loop
+  // preset's keyframes moved so that its loop was no longer found; fast preset GS with 0.5:
+  // none of 150 frames lost, ATE 0.012 m = 0.26 %).
+  float bootstrap_keyframe_max_usage = 0.5f;
   // A frame where fewer than this fraction of pixels have |∇I| ≥ depth.stereo.min_gradient (all
   // black, all white, lens cap on, badly out of focus) is reported lost ("no texture") without
   // tracking, and no map is (re)initialised from it: direct tracking has nothing to align there

@@ -117,6 +117,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
       {"motion", ToString(o.rolling_shutter.motion)},
       {"extra_iterations", o.rolling_shutter.extra_iterations},
       {"rectify_during_bootstrap", o.rolling_shutter.rectify_during_bootstrap},
+      {"new_keyframe_when_rectification_starts",
+       o.rolling_shutter.new_keyframe_when_rectification_starts},
       {"velocity_window_s", o.rolling_shutter.velocity_window_s},
       {"bootstrap_velocity_window_s", o.rolling_shutter.bootstrap_velocity_window_s},
       {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
@@ -152,6 +154,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
   j["runner"] = {{"mode", ToString(o.runner.mode)},
                  {"mapping_queue_frames", o.runner.mapping_queue_frames},
                  {"max_mapping_lag_frames", o.runner.max_mapping_lag_frames}};
+  j["bootstrap_keyframe_updates"] = o.bootstrap_keyframe_updates;
+  j["bootstrap_keyframe_max_usage"] = o.bootstrap_keyframe_max_usage;
   j["relocalisation_candidates"] = o.relocalisation.max_candidates;
   j["loss"] = {{"max_cost_over_median", o.loss.max_cost_over_median},
                {"cost_history_frames", o.loss.cost_history_frames}};

@@ -54,6 +54,8 @@ struct System::KeyframeSlot {
   bool retired = false;    // mapping: replaced as the current keyframe once (its depth is final)
   int odometry_edge = -1;  // optimisation: index into edges_ of the edge parent → this (-1: none)
   bool finished = false;   // optimisation: its Sim(3) constraints were searched
+  int depth_updates = 0;   // mapping: frames that refined its depth
+  bool rectified = false;  // its image was rectified (RS modes)
 };
 
 // What tracking needs of the current keyframe, immutable once made: the threaded runner's
@@ -67,6 +69,8 @@ struct System::KeyframeView {
   int parent = -1;  // as in KeyframeSlot: moves the motion model into this keyframe
   SE3 T_parent_kf;
   float idepth_scale = 1;
+  int depth_updates = 0;   // as in KeyframeSlot (the keyframe decision during the bootstrap)
+  bool rectified = false;  // as in KeyframeSlot
 };
 
 // A tracked frame for the mapping stage.
@@ -79,8 +83,9 @@ struct System::MappingJob {
   int keyframe_id = -1;  // T_kf_f is relative to this keyframe
   SE3 T_kf_f;
   SE3TrackingResult tracking;
-  Frame frame;   // pyramid and gradients (the depth update)
-  ImageF image;  // the processed image (a new keyframe)
+  bool rectified = false;  // the processed image was rectified (a new keyframe's flag)
+  Frame frame;             // pyramid and gradients (the depth update)
+  ImageF image;            // the processed image (a new keyframe)
 };
 
 // A new keyframe for the optimisation stage: its odometry edge and the keyframe it finished.
@@ -188,6 +193,8 @@ std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot,
   view->parent = slot.parent;
   view->T_parent_kf = slot.T_parent_kf;
   view->idepth_scale = slot.idepth_scale;
+  view->depth_updates = slot.depth_updates;
+  view->rectified = slot.rectified;
   return view;
 }
 
@@ -273,7 +280,7 @@ void System::GraphLoop() {
   }
 }
 
-FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image) {
+FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, bool rectified) {
   auto slot = std::make_unique<KeyframeSlot>();
   slot->id = num_keyframes();
   slot->t_s = t_s;
@@ -286,6 +293,7 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image) {
                          &slot->kf);
   // The first keyframe defines the world frame (at the last written pose after a re-init).
   slot->kf.S_w_kf = Sim3(last_T_w_c_);
+  slot->rectified = rectified;
   {
     std::lock_guard<std::mutex> lock(graph_mutex_);
     keyframes_.push_back(std::move(slot));
@@ -338,7 +346,22 @@ void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_de
   known_plane_depth_ = plane_depth;
 }
 
+ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s) const {
+  rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
+  if (options_.rolling_shutter.mode == RollingShutterMode::kRectifyRotation) {
+    ro.model = rs::RectifyModel::kRotation;
+  }
+  ro.plane_depth = known_plane_depth_;
+  const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
+  const rs::IntraFrameMotion motion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
+  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
+  ImageF out;
+  rs::RectifyImage(raw, warp, &out);
+  return out;
+}
+
 ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
+  if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s);
   const KeyframeView& view = *view_;
   const Sim3 S_w_kf = PoseOf(view.id);
   const RollingShutterOptions& rso = options_.rolling_shutter;
@@ -347,7 +370,7 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   // a meaningful direction nor scale (measured on the simulator: cosine to the true velocity
   // ≈ 0), while the rotation is already roughly right. Rectify with the rotation only until then.
   const bool bootstrap = frames_since_init_ < options_.bootstrap_frames;
-  ro.model = (rso.mode == RollingShutterMode::kRectifyRotation || (bootstrap && !known_T_w_c_at_))
+  ro.model = (rso.mode == RollingShutterMode::kRectifyRotation || bootstrap)
                  ? rs::RectifyModel::kRotation
                  : rs::RectifyModel::kRotationTranslation;
   // The velocity source anchors at the oldest tracked frame within a window. The poses of
@@ -373,16 +396,9 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
           ? rs::IntraFrameMotion::FromVelocity(
                 anchor->t, (S_w_kf.Inverse() * Sim3(anchor->T_w_c)).ToSE3(), t_s, T_kf_f)
           : rs::IntraFrameMotion::FromKeyframe(view.t_s, t_s, T_kf_f);
-  const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
-  rs::IntraFrameMotion motion = predicted;
-  if (known_T_w_c_at_) {
-    motion = rs::IntraFrameMotion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
-  }
   // The translation model's plane at the keyframe's mean depth (1 after normalisation).
-  const float mean_idepth = view.mean_idepth;
-  ro.plane_depth =
-      known_T_w_c_at_ ? known_plane_depth_ : ro.plane_depth / std::max(1e-3f, mean_idepth);
-  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
+  ro.plane_depth = ro.plane_depth / std::max(1e-3f, view.mean_idepth);
+  const rs::RowWarp warp(options_.camera, options_.timing, predicted, t_s, ro);
   ImageF out;
   rs::RectifyImage(raw, warp, &out);
   return out;
@@ -421,7 +437,7 @@ void System::AcceptPose(double t_s, const SE3& T_kf_f) {
 }
 
 void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                          const SE3TrackingResult& tracking) {
+                          const SE3TrackingResult& tracking, bool rectified) {
   Stopwatch watch;
   KeyframeSlot& old = *keyframes_[current_];
   const Sim3 S_w_old = PoseOf(current_);
@@ -435,6 +451,7 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   slot->parent = old.id;
   slot->T_parent_kf = T_kf_f;
   slot->idepth_scale = s;
+  slot->rectified = rectified;
 
   // Odometry edge old → new for the pose graph, weighted by the tracking Hessian (translation and
   // rotation) and a scale weight of the same order as the translation's.
@@ -610,8 +627,15 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   }
 
   if (!have_map) {
-    last_image_ = image;
-    r = Initialise(index, t_s, image);
+    // With a known motion the first keyframe is rectified too: an unrectified first keyframe
+    // against rectified frames bends the map the whole run grows from (fast preset, known motion:
+    // ATE 0.32 m with 55 of 150 frames lost with it raw, 0.054 m and none lost rectified).
+    const bool rectify_first = known_T_w_c_at_ &&
+                               options_.rolling_shutter.mode != RollingShutterMode::kOff &&
+                               !options_.timing.is_global_shutter();
+    const ImageF first = rectify_first ? RectifyWithKnownMotion(image, t_s) : image;
+    last_image_ = first;
+    r = Initialise(index, t_s, first, rectify_first);
     last_T_w_c_ = r.T_w_c;
     return r;
   }
@@ -733,15 +757,30 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   // keyframe is being made (threaded), frames refine it instead (MapStage re-expresses them).
   const SE3 T_f_kf = T_kf_f.Inverse();
   const float usage = depth::PointUsage(*view.depth, options_.camera, T_f_kf);
+  // During the bootstrap a keyframe may replace the first one once its random depth has been
+  // refined by a few frames: fast motion leaves the first keyframe's view before the bootstrap
+  // ends (fast preset: 60° in 20 frames, usage 0.2), and a keyframe propagated from what is
+  // left of it is too sparse to track.
+  const bool may_change =
+      !bootstrap || (view.depth_updates >= options_.bootstrap_keyframe_updates &&
+                     usage < options_.bootstrap_keyframe_max_usage);
+  // The first rectified frame after the bootstrap replaces a keyframe whose image is raw:
+  // rectified frames tracked against and refining a raw keyframe mix two image geometries
+  // (slow preset, keyframe source: ATE 0.267 → 0.161 m; velocity 0.040 → 0.037 m).
+  const bool raw_keyframe = rectify && !view.rectified && !bootstrap &&
+                            options_.rolling_shutter.new_keyframe_when_rectification_starts;
   job->valid = true;
-  job->new_keyframe = !bootstrap && requested_from_ < 0 &&
-                      depth::NeedNewKeyframe(T_f_kf, view.mean_idepth, usage, options_.keyframes);
+  job->new_keyframe =
+      requested_from_ < 0 &&
+      (raw_keyframe ||
+       (may_change && depth::NeedNewKeyframe(T_f_kf, view.mean_idepth, usage, options_.keyframes)));
   job->index = index;
   job->t_s = t_s;
   job->keyframe_id = view.id;
   job->T_kf_f = T_kf_f;
   job->frame = std::move(frame);
   job->droppable = !bootstrap && !job->new_keyframe;
+  job->rectified = rectify;
   if (job->new_keyframe) {
     job->tracking = tracking;
     job->image = std::move(processed);
@@ -764,7 +803,7 @@ int System::MapStage(MappingJob& job) {
     T_kf_f.translation() /= slot.idepth_scale;
   }
   if (job.new_keyframe) {
-    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking);
+    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified);
     return keyframes_[current_]->id;
   }
   if (threaded() && slot.retired) {
@@ -779,6 +818,7 @@ int System::MapStage(MappingJob& job) {
     ++stats_.depth_skipped;
   } else {
     ++stats_.depth_updates;
+    ++slot.depth_updates;
     slot.reference_dirty = true;
     // A view costs a tracking reference (the slowest part after the update itself): when the
     // next update is already waiting, tracking gets the view after it instead (at most every

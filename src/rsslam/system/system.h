@@ -159,11 +159,13 @@ class System {
   // --- Tracking stage (caller's thread) ---
   // Fills `job` (job->valid) with the mapping work the frame gives.
   FrameResult TrackStage(int64_t index, double t_s, const ImageF& image, MappingJob* job);
-  FrameResult Initialise(int64_t index, double t_s, const ImageF& image);
+  // `rectified`: the image is rectified (known motion), so later rectified frames match it.
+  FrameResult Initialise(int64_t index, double t_s, const ImageF& image, bool rectified = false);
   // The view to track against now; moves the motion model into a newly made keyframe.
   void SyncView();
   SE3 PredictPose(double t_s) const;
   ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const;
+  ImageF RectifyWithKnownMotion(const ImageF& raw, double t_s) const;  // SetKnownMotion's
   void RememberPose(double t_s, const SE3& T_w_c);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
   void AcceptPose(double t_s, const SE3& T_kf_f);
@@ -185,7 +187,7 @@ class System {
   // Returns the id of the keyframe the frame is now expressed in (a new one if made).
   int MapStage(MappingJob& job);
   void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                    const SE3TrackingResult& tracking);
+                    const SE3TrackingResult& tracking, bool rectified);
   // A view of the slot (its tracking reference built if stale); `copy_depth`: the view owns a
   // copy of the depth it needs (threaded) instead of pointing into the slot.
   std::shared_ptr<const KeyframeView> MakeView(KeyframeSlot& slot, bool copy_depth);
