@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "rsslam/tracking/rs_se3_tracker.h"
 #include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/sim3_tracker.h"
 #include "rsslam/tracking/test_scene.h"
@@ -83,6 +84,60 @@ void BM_TrackFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackFrame)->Arg(0)->Arg(1)->ArgName("affine")->Unit(benchmark::kMillisecond);
 
+// The rolling-shutter-aware tracker (pose + velocity, 12 parameters) on the same frame with a
+// 30 ms readout, from the same pose guess and a zero velocity (the frame is global shutter, so
+// the velocity it converges to is ~0; the cost per frame does not depend on the image's
+// content). Compare with BM_TrackFrame/affine:0 — the budget is 1.5× of it.
+void BM_TrackFrameAware(benchmark::State& state) {
+  const Scene& s = GetScene();
+  RsSE3Tracker::Options o;
+  o.row_iterations = static_cast<int>(state.range(0));
+  RsSE3Tracker tracker(o);
+  RollingShutterTiming timing;
+  timing.readout_s = 0.03;
+  std::vector<double> level_ms(5, 0.0), level_its(5, 0.0);
+  int64_t frames = 0;
+  bool lost = false;
+  for (auto _ : state) {
+    const RsTrackingResult r =
+        tracker.Track(s.ref, s.frame, timing, s.Guess(), Vec6::Zero(), Vec6::Zero());
+    benchmark::DoNotOptimize(r.tracking.T_kf_f);
+    for (const auto& l : r.tracking.levels) {
+      level_ms[l.level] += l.time_s * 1e3;
+      level_its[l.level] += l.iterations;
+    }
+    lost = lost || r.tracking.lost;
+    ++frames;
+  }
+  for (int l = 0; l < 5; ++l) {
+    state.counters["l" + std::to_string(l) + "_ms"] = level_ms[l] / frames;
+    state.counters["l" + std::to_string(l) + "_its"] = level_its[l] / frames;
+  }
+  state.counters["lost"] = lost ? 1 : 0;
+}
+BENCHMARK(BM_TrackFrameAware)->Arg(3)->Arg(1)->ArgName("row_its")->Unit(benchmark::kMillisecond);
+
+// One evaluation of the aware tracker per level (compare BM_EvaluateLevel).
+void BM_EvaluateLevelAware(benchmark::State& state) {
+  const Scene& s = GetScene();
+  const int lvl = static_cast<int>(state.range(0));
+  RsSE3Tracker tracker;
+  RollingShutterTiming timing;
+  timing.readout_s = 0.03;
+  const RowTimeModel rows = RowTimeModel::From(timing, s.cam);
+  Vec6 nu;
+  nu << 0.3, 0.0, 0.1, 0.2, 1.0, -0.1;
+  const SE3 T_f_kf = s.T_kf_f.Inverse();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        tracker.Evaluate(s.ref.level(lvl), s.frame.level(lvl), rows, T_f_kf, nu, {}).H);
+  }
+  state.counters["ns_per_point"] = benchmark::Counter(
+      s.ref.level(lvl).num_points,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_EvaluateLevelAware)->DenseRange(0, 4)->ArgName("level")->Unit(benchmark::kMicrosecond);
+
 // Tracking down to level 1 only (LSD-SLAM's default finest level).
 void BM_TrackFrameToLevel1(benchmark::State& state) {
   const Scene& s = GetScene();
@@ -104,8 +159,8 @@ void BM_EvaluateLevel(benchmark::State& state) {
   }
   state.counters["points"] = s.ref.level(lvl).num_points;
   state.counters["ns_per_point"] = benchmark::Counter(
-      s.ref.level(lvl).num_points, benchmark::Counter::kIsIterationInvariantRate |
-                                       benchmark::Counter::kInvert);
+      s.ref.level(lvl).num_points,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_EvaluateLevel)->DenseRange(0, 4)->ArgName("level")->Unit(benchmark::kMicrosecond);
 
@@ -143,7 +198,8 @@ void BM_Sim3Track(benchmark::State& state) {
   const Scene& s = GetScene();
   static const DepthPyramid* cur_depth = [&] {
     const testing::TestRoom::View v = s.room.Render(s.cam, s.T_w_kf * s.T_kf_f, 1);
-    return new DepthPyramid(DepthPyramid::Build(testing::SemiDenseDepth(v.image, v.depth, 6.0f), 5));
+    return new DepthPyramid(
+        DepthPyramid::Build(testing::SemiDenseDepth(v.image, v.depth, 6.0f), 5));
   }();
   Sim3Tracker tracker;
   for (auto _ : state) {

@@ -63,6 +63,30 @@ void SE3Tracker::Options::Check() const {
   }
 }
 
+void ClassifyTrackingLoss(const SE3Tracker::Options& o, int finest_width, int finest_height,
+                          SE3TrackingResult* result) {
+  if (result->good < o.min_good_per_pixel * finest_width * finest_height) {
+    result->lost = true;
+    result->loss = TrackingLoss::kTooFewGood;
+  } else if (result->good_fraction < o.min_good_fraction) {
+    result->lost = true;
+    result->loss = TrackingLoss::kLowGoodFraction;
+  } else if (o.estimate_affine &&
+             !(result->affine.a >= o.min_affine_gain && result->affine.a <= o.max_affine_gain)) {
+    result->lost = true;
+    result->loss = TrackingLoss::kBadBrightness;
+  } else if (!(result->final_cost <= o.max_final_cost)) {
+    result->lost = true;
+    result->loss = TrackingLoss::kHighCost;
+  } else if (!(result->residual_to_contrast <= o.max_residual_to_contrast)) {
+    result->lost = true;
+    result->loss = TrackingLoss::kUnexplained;
+  } else {
+    result->lost = false;
+    result->loss = TrackingLoss::kNone;
+  }
+}
+
 SE3Tracker::SE3Tracker() : SE3Tracker(Options()) {}
 SE3Tracker::SE3Tracker(const Options& options) : options_(options) { options_.Check(); }
 
@@ -415,25 +439,7 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
   result.final_cost = result.levels.back().final_cost;
   result.residual_to_contrast = ne.residual_to_contrast;
   result.hessian = ne.H.topLeftCorner<6, 6>();
-  if (ne.good < o.min_good_per_pixel * fine.width * fine.height) {
-    result.lost = true;
-    result.loss = TrackingLoss::kTooFewGood;
-  } else if (result.good_fraction < o.min_good_fraction) {
-    result.lost = true;
-    result.loss = TrackingLoss::kLowGoodFraction;
-  } else if (o.estimate_affine && !(ab.a >= o.min_affine_gain && ab.a <= o.max_affine_gain)) {
-    result.lost = true;
-    result.loss = TrackingLoss::kBadBrightness;
-  } else if (!(result.final_cost <= o.max_final_cost)) {
-    result.lost = true;
-    result.loss = TrackingLoss::kHighCost;
-  } else if (!(result.residual_to_contrast <= o.max_residual_to_contrast)) {
-    result.lost = true;
-    result.loss = TrackingLoss::kUnexplained;
-  } else {
-    result.lost = false;
-    result.loss = TrackingLoss::kNone;
-  }
+  ClassifyTrackingLoss(o, fine.width, fine.height, &result);
   return result;
 }
 

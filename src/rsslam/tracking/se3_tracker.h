@@ -153,4 +153,10 @@ class SE3Tracker {
   std::vector<int, Eigen::aligned_allocator<int>> offset_all_;
 };
 
+// SE3Tracker's loss criteria (Options) applied to a finished alignment: sets result->lost and
+// result->loss from its good/bad counts, good fraction, affine gain, final cost and
+// residual-to-contrast ratio. Shared with the rolling-shutter tracker (rs_se3_tracker.h).
+void ClassifyTrackingLoss(const SE3Tracker::Options& options, int finest_width, int finest_height,
+                          SE3TrackingResult* result);
+
 }  // namespace rsslam

@@ -1,0 +1,114 @@
+// Rolling-shutter projection of a keyframe point (Kim, Cadena & Reid 2016; Schubert et al. 2018):
+// the point is seen by the camera of the row it lands in, so its pixel depends on itself.
+//
+// Motion model over one frame (the same as rs/motion.h's two-anchor interpolation: SLERP on
+// rotation, a straight line on the camera centre): with T_kf_f the pose at the first-row time
+// t_f and the velocity ν = (v, ω) in first-row camera coordinates, per second,
+//   T_kf_c(τ) = T_kf_f · [Exp(τ ω) | τ v],  τ = t_row − t_f.
+// A keyframe point p is, in the camera of time τ,
+//   q(τ) = Exp(−τ ω) (q₀ − τ v),  q₀ = T_f_kf p.
+// The row time is linear in the normalised image coordinate y_n = q_y / q_z (eq. 3.4 with the
+// level-0 row fy y_n + cy): τ = a + b y_n. The pixel is the fixed point y_n = π_y(q(a + b y_n)),
+// found by iteration: it contracts with factor |b ∂y_n/∂τ| (the rows the image moves per row of
+// readout: ≈ 0.1 at 200°/s with t_r = 30 ms), so from the zero-motion row three steps are within
+// 0.02 px and six within 1e-3 px at that rate (tested).
+//
+// Parameters θ = (δ, δv, δω): the left perturbation T_f_kf' = Exp(δ) T_f_kf (as SE3Tracker) and
+// additive velocity increments. Implicit differentiation of the fixed point gives
+//   dy_n/dθ = ∂y_n/∂θ / (1 − b ∂y_n/∂τ),   dx_n/dθ = ∂x_n/∂θ + ∂x_n/∂τ · b · dy_n/dθ,
+// with, at fixed τ,
+//   ∂q/∂δ = Exp(−τω) [I, −[q₀]×],  ∂q/∂v = −τ Exp(−τω),  ∂q/∂ω = τ [q]× J_l(−τω),
+//   ∂q/∂τ = −ω × q − Exp(−τω) v.
+// This header is the double-precision reference (tests differentiate it); the tracker's float
+// loop (rs_se3_tracker.cc) evaluates the same formulas with tabulated row rotations.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "rsslam/camera/pinhole.h"
+#include "rsslam/camera/rolling_shutter.h"
+#include "rsslam/geometry/se3.h"
+#include "rsslam/geometry/so3.h"
+
+namespace rsslam {
+
+// τ = a + b y_n for a frame of the given timing and level-0 camera (row = fy y_n + cy).
+struct RowTimeModel {
+  double a = 0, b = 0;  // seconds, seconds per unit of y_n
+
+  static RowTimeModel From(const RollingShutterTiming& timing, const PinholeCamera& camera0) {
+    // RowTime(0, row, H) = α + β row (linear in the row for either order).
+    const double alpha = timing.RowTime(0.0, 0.0, camera0.height);
+    const double beta = timing.RowTime(0.0, 1.0, camera0.height) - alpha;
+    return {alpha + beta * camera0.cy, beta * camera0.fy};
+  }
+  double Tau(double yn) const { return a + b * yn; }
+};
+
+struct RsProjectedPoint {
+  Vec3 q;  // point in the camera of its row
+  double iz = 0, xn = 0, yn = 0;
+  double tau = 0;  // row time − first-row time, seconds
+  Mat3 R_c_f;      // Exp(−τ ω): first-row camera → row camera
+  Vec3 t_c_kf;     // translation of the row camera's T_c_kf (for eq. 2.16's ∂r/∂D)
+  // d(x_n, y_n)/dθ, θ = (δ, v, ω) as above, the row dependence included.
+  Eigen::Matrix<double, 2, 12> d_n_d_theta;
+};
+
+// `iterations` fixed-point steps from the zero-motion projection's row.
+inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& w,
+                                  const RowTimeModel& rows, const Vec3& p_kf, int iterations = 6) {
+  const Vec3 q0 = T_f_kf * p_kf;
+  RsProjectedPoint out;
+  double yn = q0.y() / q0.z();
+  Vec3 q = q0;
+  Mat3 R = Mat3::Identity();
+  double tau = 0;
+  for (int k = 0; k < iterations; ++k) {
+    tau = rows.Tau(yn);
+    R = SO3::Exp(-tau * w).matrix();
+    q = R * (q0 - tau * v);
+    yn = q.y() / q.z();
+  }
+  out.q = q;
+  out.iz = 1.0 / q.z();
+  out.xn = q.x() * out.iz;
+  out.yn = q.y() * out.iz;
+  out.tau = tau;
+  out.R_c_f = R;
+  out.t_c_kf = R * (T_f_kf.translation() - tau * v);
+  Eigen::Matrix<double, 2, 3> dn_dq;
+  dn_dq << out.iz, 0, -out.xn * out.iz, 0, out.iz, -out.yn * out.iz;
+  Eigen::Matrix<double, 3, 12> dq;
+  dq.block<3, 3>(0, 0) = R;
+  dq.block<3, 3>(0, 3) = -R * Hat(q0);
+  dq.block<3, 3>(0, 6) = -tau * R;
+  dq.block<3, 3>(0, 9) = tau * Hat(q) * SO3LeftJacobian<double>(-tau * w);
+  const Vec3 dq_dtau = -w.cross(q) - R * v;
+  const Eigen::Matrix<double, 2, 12> dn = dn_dq * dq;
+  const Eigen::Vector2d dn_dtau = dn_dq * dq_dtau;
+  const double denom = 1.0 - rows.b * dn_dtau.y();
+  out.d_n_d_theta.row(1) = dn.row(1) / denom;
+  out.d_n_d_theta.row(0) = dn.row(0) + dn_dtau.x() * rows.b * out.d_n_d_theta.row(1);
+  return out;
+}
+
+// The velocity ν = (v, ω) per second, in the later camera's coordinates, of a constant motion
+// from pose T_ref_a at t_a to T_ref_b at t_b (t_b > t_a), in the model above: ω from the relative
+// rotation, v the centre displacement over the interval, expressed in camera b (which the model
+// keeps fixed over the next readout).
+inline Vec6 VelocityBetween(double t_a_s, const SE3& T_ref_a, double t_b_s, const SE3& T_ref_b) {
+  const double dt = t_b_s - t_a_s;
+  const SE3 T_a_b = T_ref_a.Inverse() * T_ref_b;
+  Vec6 nu;
+  nu.head<3>() = T_a_b.so3().Inverse() * T_a_b.translation() / dt;
+  nu.tail<3>() = T_a_b.so3().Log() / dt;
+  return nu;
+}
+
+// The camera-to-reference pose at τ after the first row, T_ref_f · [Exp(τ ω) | τ v].
+inline SE3 PoseAtRowTime(const SE3& T_ref_f, const Vec6& velocity, double tau_s) {
+  return T_ref_f * SE3(SO3::Exp(tau_s * velocity.tail<3>()), tau_s * velocity.head<3>());
+}
+
+}  // namespace rsslam

@@ -1,0 +1,98 @@
+// Rolling-shutter-aware direct alignment (Kim, Cadena & Reid 2016; Schubert et al. 2018): every
+// keyframe point is projected with the pose of the row it lands in (rs_projection.h), and the
+// first-row pose T_kf_f is estimated jointly with the frame's velocity ν = (v, ω) — 12
+// parameters (14 with affine brightness) — by the same Levenberg–Marquardt scheme, residual,
+// weights (eqs. 2.15–2.17, Huber) and loss criteria as SE3Tracker, plus a constant-velocity
+// prior on ν. With t_r = 0 the velocity has no effect on the residuals and the pose follows
+// SE3Tracker's steps.
+//
+// The row rotations Exp(−τω) are tabulated per evaluation on a fine grid of τ and interpolated
+// linearly (error ~ (ω Δτ)² / 8 ≈ 1e-8 rad for hand-held motion), which keeps sin/cos out of the
+// per-point loop.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "rsslam/camera/rolling_shutter.h"
+#include "rsslam/tracking/rs_projection.h"
+#include "rsslam/tracking/se3_tracker.h"
+
+namespace rsslam {
+
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+
+struct RsTrackingResult {
+  // Pose at the first-row time (T_kf_f) and the usual quality fields and loss flags.
+  SE3TrackingResult tracking;
+  // Velocity (v, ω) in first-row camera coordinates per second; v in keyframe units.
+  Vec6 velocity = Vec6::Zero();
+};
+
+class RsSE3Tracker {
+ public:
+  struct Options {
+    SE3Tracker::Options base;  // levels, LM schedule, weights, loss criteria
+    // Constant-velocity prior ½ (ν − ν_prior)ᵀ W (ν − ν_prior), W = diag(w_v I, w_ω I), in the
+    // units of the summed normalised Huber cost. Information 1 per (rad/s)² ≈ a prior σ of
+    // 1 rad/s (57°/s) on ω: weak against the data of the finest levels (thousands of residuals
+    // with readout lever arms of up to t_r), but it keeps the coarsest levels, where few points
+    // see little of the readout, from inventing a velocity. w_v per (keyframe unit / s)²:
+    // σ = 1 unit/s (the keyframe's mean depth per second). These suit exact depth (tests); with
+    // estimated depth the velocity follows the depth errors and the system uses a much stronger
+    // prior (system/options.h, RollingShutterOptions::aware_prior_weight_*).
+    double velocity_prior_weight_v = 1.0;
+    double velocity_prior_weight_w = 1.0;
+    // Fixed-point steps on the row per point and evaluation; 3 are within 0.02 px of the fixed
+    // point at 200°/s (rs_projection.h), far below the tracking noise.
+    int row_iterations = 3;
+    void Check() const;  // throws InputError
+  };
+
+  RsSE3Tracker();
+  explicit RsSE3Tracker(const Options& options);
+
+  // Aligns the rolling-shutter `frame` to `reference`. `timing` is the frame's readout
+  // (t_r = 0: global shutter); the guesses are the first-row pose and the velocity, and
+  // `velocity_prior` the constant-velocity prediction the prior pulls towards.
+  RsTrackingResult Track(const TrackingReference& reference, const TrackingFrame& frame,
+                         const RollingShutterTiming& timing, const SE3& T_kf_f_guess,
+                         const Vec6& velocity_guess, const Vec6& velocity_prior,
+                         const AffineBrightness& affine_guess = {});
+
+  // Normal equations of one level over θ = (δ of T_f_kf, v, ω, a, b): dim 12 or 14; the prior
+  // is not included. Exposed for tests.
+  struct NormalEquations {
+    int dim = 12;
+    Eigen::Matrix<double, 14, 14> H = Eigen::Matrix<double, 14, 14>::Zero();
+    Eigen::Matrix<double, 14, 1> g = Eigen::Matrix<double, 14, 1>::Zero();
+    double cost_sum = 0;  // Σ Huber(r/σ)
+    int num_residuals = 0;
+    int good = 0, bad = 0;
+    double residual_to_contrast = 0;
+  };
+  NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
+                           const RowTimeModel& rows, const SE3& T_f_kf, const Vec6& velocity,
+                           const AffineBrightness& affine);
+
+  const Options& options() const { return options_; }
+  void SetMaxFinalCost(double max_final_cost);  // > 0, InputError otherwise
+
+ private:
+  void BuildRowTable(const RowTimeModel& rows, const TrackingFrameLevel& frame,
+                     const Vec6& velocity);
+
+  Options options_;
+  // Row table of the current evaluation: per τ sample, Exp(−τω) (9), Exp(−τω) τ v (3) and
+  // τ [·]× J_l(−τω)'s J_l (9), row-major.
+  std::vector<float> table_;
+  double table_tau0_ = 0, table_dtau_ = 1;
+  int table_size_ = 0;
+  // Compacted per-residual buffers: 12 Jacobian columns, residual, ∂r/∂D, depth variance,
+  // keyframe intensity, mask.
+  std::vector<AlignedFloats> jac_;
+  AlignedFloats res_, drdd_, var_, ikf_, mask_;
+};
+
+}  // namespace rsslam

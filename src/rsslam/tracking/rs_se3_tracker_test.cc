@@ -1,0 +1,321 @@
+// Rolling-shutter-aware tracking: the projection's derivatives (row dependence included) against
+// central finite differences, the tracker's float normal equations against the double model,
+// the global-shutter limit against SE3Tracker, and a simulated rolling-shutter frame of the
+// fast preset tracked with exact depth.
+#include "rsslam/tracking/rs_se3_tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <random>
+
+#include "rsslam/sim/sim.h"
+#include "rsslam/tracking/rs_projection.h"
+#include "rsslam/tracking/se3_test_support.h"
+#include "rsslam/tracking/test_scene.h"
+
+namespace rsslam {
+namespace {
+
+using testing::kDeg;
+using testing::RotationErrorDeg;
+using testing::TranslationError;
+
+RollingShutterTiming Readout(double t_r, RowOrder order = RowOrder::kTopToBottom) {
+  RollingShutterTiming t;
+  t.readout_s = t_r;
+  t.row_order = order;
+  return t;
+}
+
+// The pixel of the fixed point is the row camera's projection, and its derivatives (through the
+// row) match central differences of the converged projection.
+TEST(RsProjectionTest, FixedPointAndJacobianMatchFiniteDifferences) {
+  const PinholeCamera cam = testing::TestCamera();
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (const RowOrder order : {RowOrder::kTopToBottom, RowOrder::kBottomToTop}) {
+    const RowTimeModel rows = RowTimeModel::From(Readout(0.03, order), cam);
+    for (int trial = 0; trial < 20; ++trial) {
+      const SE3 T_f_kf(SO3::Exp(0.05 * Vec3(n(rng), n(rng), n(rng))),
+                       0.1 * Vec3(n(rng), n(rng), n(rng)));
+      // Up to 1.5 m/s and 3.5 rad/s (200°/s): the fast preset's bursts.
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      const Vec3 v = 1.5 * unit(rng) * Vec3(n(rng), n(rng), n(rng)).normalized();
+      const Vec3 w = 3.5 * unit(rng) * Vec3(n(rng), n(rng), n(rng)).normalized();
+      const Vec3 p(0.6 * n(rng), 0.4 * n(rng), 2.0 + std::abs(n(rng)));
+      const RsProjectedPoint pp = ProjectRs(T_f_kf, v, w, rows, p, 40);
+      // Self-consistency: the row time belongs to the row the point lands in, and the point is
+      // where the pose of that time puts it.
+      EXPECT_NEAR(pp.tau, rows.Tau(pp.yn), 1e-12);
+      const SE3 T_f_c = SE3(SO3::Exp(pp.tau * w), pp.tau * v);
+      const Vec3 q_direct = T_f_c.Inverse() * (T_f_kf * p);
+      EXPECT_LT((q_direct - pp.q).norm(), 1e-12);
+      // The tracker's three steps are within 0.02 px of the fixed point, six within 1e-3 px.
+      for (const auto& [steps, tol_px] : {std::pair{3, 0.02}, std::pair{6, 1e-3}}) {
+        const RsProjectedPoint pk = ProjectRs(T_f_kf, v, w, rows, p, steps);
+        EXPECT_LT(std::abs(pk.yn - pp.yn) * cam.fy, tol_px) << steps;
+        EXPECT_LT(std::abs(pk.xn - pp.xn) * cam.fx, tol_px) << steps;
+      }
+
+      const double h = 1e-6;
+      const double scale = pp.d_n_d_theta.cwiseAbs().maxCoeff();
+      for (int k = 0; k < 12; ++k) {
+        auto eval = [&](double s) {
+          Vec6 d = Vec6::Zero();
+          Vec3 vv = v, ww = w;
+          SE3 T = T_f_kf;
+          if (k < 6) {
+            d(k) = s;
+            T = SE3::Exp(d) * T_f_kf;
+          } else if (k < 9) {
+            vv(k - 6) += s;
+          } else {
+            ww(k - 9) += s;
+          }
+          const RsProjectedPoint q = ProjectRs(T, vv, ww, rows, p, 40);
+          return Eigen::Vector2d(q.xn, q.yn);
+        };
+        const Eigen::Vector2d fd = (eval(h) - eval(-h)) / (2 * h);
+        for (int c = 0; c < 2; ++c) {
+          EXPECT_NEAR(pp.d_n_d_theta(c, k), fd(c), 1e-6 * std::max(scale, 1e-3))
+              << "coordinate " << c << " parameter " << k;
+        }
+      }
+    }
+  }
+}
+
+// The row dependence matters: without it (treating τ as fixed) the y Jacobian differs by the
+// factor 1 / (1 − b ∂y/∂τ), which for fast rotation about x is several percent.
+TEST(RsProjectionTest, RowDependenceChangesTheJacobian) {
+  const PinholeCamera cam = testing::TestCamera();
+  const RowTimeModel rows = RowTimeModel::From(Readout(0.03), cam);
+  const RsProjectedPoint pp =
+      ProjectRs(SE3(), Vec3::Zero(), Vec3(3.0, 0.0, 0.0), rows, Vec3(0.1, 0.2, 2.0), 40);
+  const RsProjectedPoint fixed_row = ProjectRs(SE3(), Vec3::Zero(), Vec3(3.0, 0.0, 0.0),
+                                               RowTimeModel{pp.tau, 0.0}, Vec3(0.1, 0.2, 2.0), 40);
+  EXPECT_NEAR(fixed_row.yn, pp.yn, 1e-12);
+  EXPECT_GT(std::abs(pp.d_n_d_theta(1, 1) / fixed_row.d_n_d_theta(1, 1) - 1.0), 0.03);
+}
+
+// The tracker's float loop (tabulated row rotations, fixed point in float) gives the normal
+// equations of the double-precision model, summed plainly.
+TEST(RsSE3TrackerTest, NormalEquationsMatchDoubleModel) {
+  const PinholeCamera cam = testing::TestCamera(160, 120);
+  const testing::TestRoom room;
+  const testing::TestRoom::View kv = room.Render(cam, SE3(), 1);
+  const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f, 0.05f);
+  const TrackingReference ref = TrackingReference::Build(kv.image, dm, cam);
+  const SE3 T_kf_f(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05));
+  const TrackingFrame frame = TrackingFrame::Build(room.Render(cam, T_kf_f, 1).image, cam, 5);
+  const RowTimeModel rows = RowTimeModel::From(Readout(0.03), cam);
+  Vec6 nu;
+  nu << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
+  for (const bool affine : {false, true}) {
+    RsSE3Tracker::Options o;
+    o.base.estimate_affine = affine;
+    RsSE3Tracker tracker(o);
+    const AffineBrightness ab{1.05, -3.0};
+    const SE3 T_f_kf = T_kf_f.Inverse();
+    for (int lvl = 0; lvl < 3; ++lvl) {
+      const TrackingReferenceLevel& rl = ref.level(lvl);
+      const TrackingFrameLevel& fl = frame.level(lvl);
+      const RsSE3Tracker::NormalEquations ne = tracker.Evaluate(rl, fl, rows, T_f_kf, nu, ab);
+      const int dim = affine ? 14 : 12;
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(dim, dim);
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
+      double cost = 0;
+      int count = 0;
+      for (int i = 0; i < rl.num_points; ++i) {
+        const Vec3 p(rl.x[i], rl.y[i], rl.z[i]);
+        const RsProjectedPoint pp = ProjectRs(T_f_kf, nu.head<3>(), nu.tail<3>(), rows, p, 3);
+        const double u = fl.camera.fx * pp.xn + fl.camera.cx;
+        const double v = fl.camera.fy * pp.yn + fl.camera.cy;
+        if (!(pp.q.z() > 1e-6 && u > 1 && v > 1 && u < fl.width - 2 && v < fl.height - 2)) {
+          continue;
+        }
+        float s[3];
+        fl.Sample(static_cast<float>(u), static_cast<float>(v), s);
+        const double gx = fl.camera.fx * s[1], gy = fl.camera.fy * s[2];
+        const double r = ab.a * rl.intensity[i] + ab.b - s[0];
+        Eigen::VectorXd J(dim);  // ∂r/∂θ
+        J.head<12>() = -(gx * pp.d_n_d_theta.row(0) + gy * pp.d_n_d_theta.row(1)).transpose();
+        if (affine) {
+          J(12) = rl.intensity[i];
+          J(13) = 1.0;
+        }
+        const Vec3& t = pp.t_c_kf;
+        const double drdd =
+            (gx * (t.x() - t.z() * pp.xn) + gy * (t.y() - t.z() * pp.yn)) * pp.iz / rl.idepth[i];
+        const double var =
+            o.base.two_sigma_i_sq + o.base.var_weight * rl.idepth_var[i] * drdd * drdd;
+        const double e = std::abs(r) / std::sqrt(var);
+        const double w = (e < o.base.huber_k ? 1.0 : o.base.huber_k / e) / var;
+        cost += e < o.base.huber_k ? 0.5 * e * e : o.base.huber_k * (e - 0.5 * o.base.huber_k);
+        H += w * J * J.transpose();
+        g += w * J * r;
+        ++count;
+      }
+      ASSERT_GT(count, 100);
+      EXPECT_NEAR(ne.num_residuals, count, 2) << "level " << lvl;
+      EXPECT_NEAR(ne.cost_sum, cost, 1e-3 * cost + 1e-3);
+      const Eigen::MatrixXd Hf = ne.H.topLeftCorner(dim, dim);
+      EXPECT_LT((Hf - H).norm(), 1e-3 * H.norm()) << "level " << lvl << " affine " << affine;
+      EXPECT_LT((ne.g.head(dim) - g).norm(), 1e-3 * (g.norm() + 1e-3 * std::sqrt(H.norm())))
+          << "level " << lvl << " affine " << affine;
+    }
+  }
+}
+
+// t_r = 0: the velocity does not enter the residuals, and the pose is SE3Tracker's.
+TEST(RsSE3TrackerTest, GlobalShutterEqualsSE3Tracker) {
+  const testing::Keyframe& kf = testing::SharedKeyframe();
+  const SE3 T_kf_f(SO3::Exp(Vec3(0.01, 0.03, -0.02)), Vec3(0.04, -0.01, 0.03));
+  const TrackingFrame frame = testing::RenderFrame(kf, T_kf_f);
+  const SE3 guess = T_kf_f * SE3(SO3::Exp(Vec3(0.01, -0.01, 0.01)), Vec3(0.006, -0.006, 0.006));
+  SE3Tracker gs;
+  const SE3TrackingResult a = gs.Track(kf.ref, frame, guess);
+  RsSE3Tracker rs;
+  Vec6 nu;
+  nu << 0.1, 0.2, -0.1, 0.5, -0.3, 0.2;
+  const RsTrackingResult b = rs.Track(kf.ref, frame, Readout(0.0), guess, nu, nu);
+  ASSERT_FALSE(a.lost);
+  ASSERT_FALSE(b.tracking.lost);
+  EXPECT_LT(TranslationError(a.T_kf_f, b.tracking.T_kf_f), 1e-5);
+  EXPECT_LT(RotationErrorDeg(a.T_kf_f, b.tracking.T_kf_f), 1e-4);
+  EXPECT_NEAR(a.final_cost, b.tracking.final_cost, 1e-4 * a.final_cost);
+  EXPECT_EQ(a.good, b.tracking.good);
+  EXPECT_LT((b.velocity - nu).norm(), 1e-9);  // only the prior speaks, and it says ν
+  EXPECT_LT(TranslationError(a.T_kf_f, T_kf_f), 2e-3);
+}
+
+// The fast preset's trajectory and a 640×480 camera (at 320×240 the pyramid's pixels are too
+// coarse for the 2 mm bound even on global-shutter frames' neighbours).
+struct FastSequence {
+  PinholeCamera cam = testing::TestCamera(640, 480);
+  sim::Scene scene;
+  sim::ContinuousTrajectory traj;
+  double t_r = 0.03, dt = 1.0 / 30.0;
+  FastSequence() {
+    sim::SceneOptions so;
+    so.seed = 11;
+    so.texels_per_m = 120.0;
+    so.num_threads = 1;
+    scene = sim::Scene::Build(so);
+    sim::MotionOptions mo;
+    mo.preset = sim::MotionPreset::kFast;
+    mo.seed = 3;
+    mo.duration_s = 4.0;
+    traj = sim::MakeTrajectory(mo, scene);
+  }
+  // Mean velocity over the readout starting at t, in the first row's camera coordinates.
+  Vec6 ReadoutVelocity(double t) const {
+    const SE3 T_a_b = traj.T_w_c(t).Inverse() * traj.T_w_c(t + t_r);
+    Vec6 nu;
+    nu << T_a_b.translation() / t_r, T_a_b.so3().Log() / t_r;
+    return nu;
+  }
+};
+
+struct FrameTrack {
+  RsTrackingResult aware;
+  SE3TrackingResult global;  // SE3Tracker on the same rolling-shutter frame
+  SE3 T_kf_f_true;
+};
+
+// A global-shutter keyframe at t_f − Δt with exact depth and a rolling-shutter frame at t_f,
+// both rendered along T_w_c(t); tracked from `guess` with the velocity guess and prior `nu`.
+FrameTrack TrackFrame(const FastSequence& seq, const std::function<SE3(double)>& T_w_c, double t_f,
+                      const SE3& guess, const Vec6& nu) {
+  sim::RenderOptions ro;
+  ro.supersample = 2;
+  ro.num_threads = 1;
+  const sim::Renderer renderer(seq.scene, seq.cam, ro);
+  const SE3 T_w_kf = T_w_c(t_f - seq.dt);
+  const sim::RenderedFrame kv = renderer.RenderGlobalShutter(T_w_kf);
+  const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f);
+  const TrackingReference ref = TrackingReference::Build(kv.image, dm, seq.cam);
+  const TrackingFrame frame =
+      TrackingFrame::Build(renderer.RenderRollingShutter(T_w_c, t_f, seq.t_r), seq.cam, 5);
+  FrameTrack out;
+  out.T_kf_f_true = T_w_kf.Inverse() * T_w_c(t_f);
+  RsSE3Tracker tracker;
+  out.aware = tracker.Track(ref, frame, Readout(seq.t_r), guess, nu, nu);
+  SE3Tracker gs;
+  out.global = gs.Track(ref, frame, guess);
+  return out;
+}
+
+double RelativeError(const Vec3& estimate, const Vec3& truth) {
+  return (estimate - truth).norm() / truth.norm();
+}
+
+// A rolling-shutter frame of the fast preset in its fastest rotation (a burst), with the exact
+// depth of a global-shutter keyframe one frame earlier, tracked from the constant-velocity
+// prediction of the two frames before: the first-row pose within 2 mm / 0.1° and the velocity
+// (the mean over the readout) within 10 %. The global-shutter tracker on the same frame is far off.
+TEST(RsSE3TrackerTest, TracksFastPresetRollingShutterFrame) {
+  const FastSequence seq;
+  double t_f = seq.dt, best = 0;
+  for (double t = 2 * seq.dt; t + seq.t_r < seq.traj.duration_s(); t += seq.dt) {
+    const double w = seq.ReadoutVelocity(t).tail<3>().norm();
+    if (w > best) {
+      best = w;
+      t_f = t;
+    }
+  }
+  ASSERT_GT(best, 150 * kDeg);
+  auto T_w_c = [&](double t) { return seq.traj.T_w_c(t); };
+  const double t_kf = t_f - seq.dt;
+  const Vec6 nu_prior = VelocityBetween(t_kf - seq.dt, T_w_c(t_kf - seq.dt), t_kf, T_w_c(t_kf));
+  const FrameTrack ft =
+      TrackFrame(seq, T_w_c, t_f, PoseAtRowTime(SE3(), nu_prior, seq.dt), nu_prior);
+  const Vec6 nu_true = seq.ReadoutVelocity(t_f);
+  ASSERT_FALSE(ft.aware.tracking.lost) << ToString(ft.aware.tracking.loss);
+  const double e_t = TranslationError(ft.aware.tracking.T_kf_f, ft.T_kf_f_true);
+  const double e_r = RotationErrorDeg(ft.aware.tracking.T_kf_f, ft.T_kf_f_true);
+  const double e_v = RelativeError(ft.aware.velocity.head<3>(), nu_true.head<3>());
+  const double e_w = RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>());
+  std::printf(
+      "fast RS frame at t = %.3f s, |w| = %.0f deg/s, |v| = %.2f m/s: %.2f mm %.3f deg, "
+      "velocity errors v %.1f %% w %.1f %% (prior: v %.1f %% w %.1f %%)\n",
+      t_f, nu_true.tail<3>().norm() / kDeg, nu_true.head<3>().norm(), 1e3 * e_t, e_r, 100 * e_v,
+      100 * e_w, 100 * RelativeError(nu_prior.head<3>(), nu_true.head<3>()),
+      100 * RelativeError(nu_prior.tail<3>(), nu_true.tail<3>()));
+  EXPECT_LT(e_t, 2e-3);
+  EXPECT_LT(e_r, 0.1);
+  EXPECT_LT(e_v, 0.1);
+  EXPECT_LT(e_w, 0.1);
+  const double g_t = TranslationError(ft.global.T_kf_f, ft.T_kf_f_true);
+  const double g_r = RotationErrorDeg(ft.global.T_kf_f, ft.T_kf_f_true);
+  std::printf("global-shutter tracker on the same frame: %.2f mm %.3f deg\n", 1e3 * g_t, g_r);
+  EXPECT_GT(g_t, 10 * e_t);
+}
+
+// The same frame's pose and velocity, but rendered with motion that is exactly the model's
+// (constant velocity over the readout): what is left is the estimator's own error.
+TEST(RsSE3TrackerTest, RecoversExactConstantVelocityMotion) {
+  const FastSequence seq;
+  const double t_f = 3.233;
+  const Vec6 nu_true = seq.ReadoutVelocity(t_f);
+  const SE3 T_w_f = seq.traj.T_w_c(t_f);
+  auto T_w_c = [&](double t) { return PoseAtRowTime(T_w_f, nu_true, t - t_f); };
+  Vec6 nu_guess = nu_true;
+  nu_guess.head<3>() *= 1.15;  // a prediction 15 % / 10 % off
+  nu_guess.tail<3>() *= 0.9;
+  const SE3 T_kf_f = T_w_c(t_f - seq.dt).Inverse() * T_w_f;
+  const FrameTrack ft = TrackFrame(
+      seq, T_w_c, t_f, T_kf_f * SE3(SO3::Exp(Vec3(0.01, -0.005, 0.0)), Vec3(0.004, 0.0, -0.003)),
+      nu_guess);
+  ASSERT_FALSE(ft.aware.tracking.lost);
+  EXPECT_LT(TranslationError(ft.aware.tracking.T_kf_f, ft.T_kf_f_true), 0.5e-3);
+  EXPECT_LT(RotationErrorDeg(ft.aware.tracking.T_kf_f, ft.T_kf_f_true), 0.02);
+  EXPECT_LT(RelativeError(ft.aware.velocity.head<3>(), nu_true.head<3>()), 0.05);
+  EXPECT_LT(RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()), 0.01);
+}
+
+}  // namespace
+}  // namespace rsslam
