@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "rsslam/io/trajectory_io.h"
 #include "support/cli.h"
@@ -162,6 +164,38 @@ TEST(RunE2E, FastGlobalShutterTracksEveryFrame) {
   const double ate_percent = 100.0 * m.ate_rmse_m / m.path_m;
   std::printf("fast GS: ATE %.4f m over %.3f m = %.2f %%\n", m.ate_rmse_m, m.path_m, ate_percent);
   EXPECT_LT(ate_percent, 0.5);
+}
+
+// A frame relocalised onto an older keyframe, whose gradients were released when it was
+// replaced: the frames after it must not refine that keyframe's depth (an internal check failed
+// there once). This sequence and seed relocalise onto an older keyframe (rows of frames.csv);
+// if a later change stops that, the test says so rather than passing without the case.
+TEST(RunE2E, RelocalisingOntoAnOlderKeyframeRunsToTheEnd) {
+  const fs::path dir = testing::ScratchDir("run_e2e_reloc_old_keyframe");
+  const CliResult sim = RunCli("simulate --preset slow --frames 150 --seed 1 --quiet --out " +
+                               (dir / "seq").string());
+  ASSERT_EQ(sim.exit_code, 0) << sim.all();
+  const CliResult run =
+      RunCli("run --dataset " + (dir / "seq" / "rs").string() + " --out " + (dir / "out").string() +
+             " --quiet --seed 1 --rolling-shutter rectify-rotation");
+  ASSERT_EQ(run.exit_code, 0) << run.all();
+  EXPECT_EQ(ReadJson(dir / "out" / "summary.json")["frames"], 150);
+  // frames.csv: index,t_s,state,keyframe_id,...
+  std::ifstream csv(dir / "out" / "frames.csv");
+  std::string line;
+  std::getline(csv, line);
+  int newest_keyframe = -1;
+  bool onto_older = false;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    ASSERT_GE(f.size(), 4u) << line;
+    const int kf = std::stoi(f[3]);
+    if (f[2] == "relocalised" && kf < newest_keyframe) onto_older = true;
+    newest_keyframe = std::max(newest_keyframe, kf);
+  }
+  EXPECT_TRUE(onto_older) << "no relocalisation onto an older keyframe: the case is not covered";
 }
 
 TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {

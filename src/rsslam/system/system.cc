@@ -806,8 +806,10 @@ int System::MapStage(MappingJob& job) {
     MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified);
     return keyframes_[current_]->id;
   }
-  if (threaded() && slot.retired) {
-    // Tracked again after a relocalisation: the optimisation thread may be reading its depth.
+  if (slot.retired) {
+    // Tracked again after a relocalisation: its depth is final (its gradients were released, and
+    // in the threaded runner the optimisation thread may be reading it). Refining it would need
+    // the gradients back; the next keyframe made from it gets the new frames' depth instead.
     ++stats_.depth_dropped_stale;
     return slot.id;
   }
