@@ -10,12 +10,7 @@ namespace rsslam::rs {
 namespace {
 
 void BM_RectifyVga(benchmark::State& state) {
-  PinholeCamera cam;
-  cam.width = 640;
-  cam.height = 480;
-  cam.fx = cam.fy = 500;
-  cam.cx = 319.5;
-  cam.cy = 239.5;
+  const PinholeCamera cam = PinholeCamera::Centred(640, 480, 500);
   RollingShutterTiming timing;
   timing.readout_s = 0.03;
   Vec6 xi;

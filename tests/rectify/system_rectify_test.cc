@@ -19,12 +19,7 @@ sim::Renderer MakeRenderer() {
   sim::SceneOptions so;
   so.seed = 2;
   so.texels_per_m = 80;  // a cheap scene
-  PinholeCamera cam;
-  cam.width = 320;
-  cam.height = 240;
-  cam.fx = cam.fy = 250;
-  cam.cx = 159.5;
-  cam.cy = 119.5;
+  const PinholeCamera cam = PinholeCamera::Centred(320, 240, 250);
   sim::RenderOptions ro;
   ro.supersample = 2;
   ro.supersample_all = true;

@@ -14,6 +14,18 @@ struct PinholeCamera {
   int width = 0, height = 0;
   double fx = 0, fy = 0, cx = 0, cy = 0;
 
+  // Square pixels, focal length `f_px`, principal point at the image centre ((w − 1) / 2, since
+  // pixel (0, 0)'s centre is at (0, 0)): the simulator's cameras and the tests'.
+  static PinholeCamera Centred(int width_px, int height_px, double f_px) {
+    PinholeCamera c;
+    c.width = width_px;
+    c.height = height_px;
+    c.fx = c.fy = f_px;
+    c.cx = (width_px - 1) / 2.0;
+    c.cy = (height_px - 1) / 2.0;
+    return c;
+  }
+
   Eigen::Matrix3d K() const {
     Eigen::Matrix3d k;
     k << fx, 0, cx, 0, fy, cy, 0, 0, 1;

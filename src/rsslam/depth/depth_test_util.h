@@ -20,13 +20,7 @@ struct RenderedView {
 
 // A pinhole camera of about the simulator's 640 × 480 field of view (f = 0.78 · width).
 inline PinholeCamera TestCamera(int width, int height) {
-  PinholeCamera c;
-  c.width = width;
-  c.height = height;
-  c.fx = c.fy = 0.78 * width;
-  c.cx = (width - 1) / 2.0;
-  c.cy = (height - 1) / 2.0;
-  return c;
+  return PinholeCamera::Centred(width, height, 0.78 * width);
 }
 
 class TestSequence {

@@ -34,12 +34,7 @@ const Sequence& Frames(sim::MotionPreset preset, int frames) {
   sim::SceneOptions so;
   so.seed = 2;
   so.texels_per_m = 80;
-  PinholeCamera cam;
-  cam.width = 320;
-  cam.height = 240;
-  cam.fx = cam.fy = 250;
-  cam.cx = 159.5;
-  cam.cy = 119.5;
+  const PinholeCamera cam = PinholeCamera::Centred(320, 240, 250);
   sim::RenderOptions ro;
   ro.supersample = 2;
   const sim::Renderer renderer(sim::Scene::Build(so), cam, ro);

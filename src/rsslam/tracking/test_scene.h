@@ -85,13 +85,7 @@ inline DepthMap SemiDenseDepth(const ImageF& image, const ImageF& z_depth, float
 
 // A small pinhole camera (~65° horizontal field of view).
 inline PinholeCamera TestCamera(int width = 320, int height = 240) {
-  PinholeCamera c;
-  c.width = width;
-  c.height = height;
-  c.fx = c.fy = 0.78 * width;
-  c.cx = (width - 1) / 2.0;
-  c.cy = (height - 1) / 2.0;
-  return c;
+  return PinholeCamera::Centred(width, height, 0.78 * width);
 }
 
 }  // namespace rsslam::testing
