@@ -24,7 +24,7 @@ using testing::RunCli;
 
 struct RunMetrics {
   double ate_rmse_m = 0, path_m = 0;
-  int64_t lost = 0, frames = 0;
+  int64_t lost = 0, frames = 0, reinitialisations = 0;
   std::string traj_bytes;
 };
 
@@ -36,6 +36,7 @@ RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::s
   const auto summary = ReadJson(out / "summary.json");
   m.lost = summary["lost"];
   m.frames = summary["frames"];
+  m.reinitialisations = summary["reinitialisations"];
   const auto gt = ReadTumTrajectory((seq / "groundtruth.txt").string());
   const auto est = ReadTumTrajectory((out / "trajectory.txt").string());
   const eval::EvalResult r = AteByTime(gt.poses, est.poses);
@@ -60,11 +61,14 @@ TEST(RunE2E, SlowGlobalShutterTracksEveryFrameWithSmallAte) {
   const RunMetrics m = RunAndEvaluate(dir / "slow" / "gs", dir / "out_slow", "--seed 1");
   EXPECT_EQ(m.frames, 150);
   EXPECT_EQ(m.lost, 0);
+  // The random initial depth survives its first updates: the map is never started again (with
+  // initial validity 0 the first regularisation emptied it, 7 restarts in 15 frames).
+  EXPECT_EQ(m.reinitialisations, 0);
   const double ate_percent = 100.0 * m.ate_rmse_m / m.path_m;
   std::printf("slow GS: ATE %.4f m over %.3f m path = %.3f %%\n", m.ate_rmse_m, m.path_m,
               ate_percent);
   // The target is under 0.5 % of the path (0.1 % is where we want to be); the system reaches
-  // 0.42 % on this sequence today (the run is deterministic). The bound catches regressions.
+  // 0.38 % on this sequence today (the run is deterministic). The bound catches regressions.
   EXPECT_LT(ate_percent, 0.5);
 }
 

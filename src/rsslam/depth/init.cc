@@ -32,7 +32,7 @@ void InitRandomDepth(uint64_t seed, const InitOptions& o, float min_gradient, Ke
       dm.valid[i] = 1;
       dm.idepth[i] = dm.idepth_smoothed[i] = o.random_min + (o.random_max - o.random_min) * u;
       dm.idepth_var[i] = o.random_var;
-      dm.validity[i] = 0;
+      dm.validity[i] = o.initial_validity;
     }
   }
 }
@@ -52,7 +52,7 @@ void InitDepthFromGroundTruth(const ImageF& z_depth, double depth_unit, const In
       dm.valid[i] = 1;
       dm.idepth[i] = dm.idepth_smoothed[i] = static_cast<float>(depth_unit / z);
       dm.idepth_var[i] = o.ground_truth_var;
-      dm.validity[i] = 20;
+      dm.validity[i] = o.initial_validity;
     }
   }
 }

@@ -65,6 +65,12 @@ struct InitOptions {
   float random_min = 0.5f, random_max = 1.5f;  // uniform random inverse depth range
   float random_var = 0.125f;                   // its variance
   float ground_truth_var = 0.0001f;            // variance given to ground-truth inverse depth
+  // Validity count of every random and ground-truth estimate (LSD-SLAM gives both 20). With 0,
+  // the first regularisation (which drops estimates whose window validity sum is below
+  // regularize.keep_min_validity_sum) removed the whole random map after one depth update, and
+  // the bootstrap restarted every second frame (slow preset, 640×480: 7 restarts in the first
+  // 15 frames in every rolling-shutter mode).
+  uint8_t initial_validity = 20;
   void Check() const;
 };
 

@@ -145,6 +145,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                 {"regularize_radius", d.regularize.radius},
                 {"fill_holes", d.regularize.fill_holes},
                 {"random_init", {d.init.random_min, d.init.random_max, d.init.random_var}},
+                {"initial_validity", d.init.initial_validity},
                 {"min_mean_parallax_px", d.min_mean_parallax_px},
                 {"num_threads", d.num_threads}};
   j["keyframes"] = {{"dist_weight", o.keyframes.dist_weight},
