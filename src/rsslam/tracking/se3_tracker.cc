@@ -1,6 +1,9 @@
 #include "rsslam/tracking/se3_tracker.h"
 
 #include <Eigen/Cholesky>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -98,53 +101,176 @@ void SE3Tracker::SetMaxFinalCost(double max_final_cost) {
 namespace {
 
 using V8 = Eigen::Array<float, kTrackingLanes, 1>;
+using V8i = Eigen::Array<int, kTrackingLanes, 1>;
 using MapV8 = Eigen::Map<const V8>;
 
-// Weights (eq. 2.16 + Huber) and normal equations over the compacted residual buffers, 8 lanes
-// at a time in float; partial sums are flushed to double every kFlushBlocks blocks so the
-// accumulated float error stays far below the noise of the data.
-struct AccumulatorInputs {
-  const float *xn, *yn, *iz, *res, *gx, *gy, *idepth, *var, *ikf, *mask;
-  int n_padded;
-  float tx, ty, tz, two_sigma_i_sq, var_weight, huber_k;
+// Branch-free lane masks (1.0f / 0.0f). Eigen 3.4 evaluates select() on a comparison lane by
+// lane with branches, several times slower than the arithmetic around it; these use SSE2
+// compares and bitwise blends (the x86-64 baseline), with a plain Eigen fallback elsewhere.
+inline V8 Less01(const V8& a, const V8& b) {  // a < b (false for NaN)
+#if defined(__SSE2__)
+  V8 out;
+  const __m128 one = _mm_set1_ps(1.0f);
+  for (int h = 0; h < kTrackingLanes; h += 4) {
+    _mm_storeu_ps(
+        out.data() + h,
+        _mm_and_ps(_mm_cmplt_ps(_mm_loadu_ps(a.data() + h), _mm_loadu_ps(b.data() + h)), one));
+  }
+  return out;
+#else
+  return (a < b).select(V8::Ones(), V8::Zero());
+#endif
+}
+
+// m ? x : y lane-wise for a 0/1 mask m; bitwise, so a NaN in the lane not taken never leaks.
+inline V8 Pick(const V8& m, const V8& x, const V8& y) {
+#if defined(__SSE2__)
+  V8 out;
+  const __m128 half = _mm_set1_ps(0.5f);
+  for (int h = 0; h < kTrackingLanes; h += 4) {
+    const __m128 mask = _mm_cmpgt_ps(_mm_loadu_ps(m.data() + h), half);
+    _mm_storeu_ps(out.data() + h, _mm_or_ps(_mm_and_ps(mask, _mm_loadu_ps(x.data() + h)),
+                                            _mm_andnot_ps(mask, _mm_loadu_ps(y.data() + h))));
+  }
+  return out;
+#else
+  return (m > 0.5f).select(x, y);
+#endif
+}
+
+inline V8 C8(float c) { return V8::Constant(c); }
+
+// Everything one evaluation of a level reads, in float.
+struct LevelKernelInputs {
+  const float *x, *y, *z, *var, *intensity;  // reference SoA (z = 1/D), padded to lanes
+  int n;                                     // reference points
+  const float* igg;                          // frame (I, gx, gy, 0) per pixel
+  int width;
+  float R[3][3], t[3];  // T_f_kf
+  float fx, fy, cx, cy, u_max, v_max;
+  float a, b;  // affine brightness
+  float two_sigma_i_sq, var_weight, huber_k, diff_c, diff_g;
 };
 
+// Double sums of one evaluation; H is the upper triangle, row-major.
 template <int N>
-struct Accumulator {
+struct LevelKernelSums {
   static constexpr int kNumH = N * (N + 1) / 2;
-  static constexpr int kFlushBlocks = 64;
+  double h[kNumH] = {}, g[N] = {};  // Σ w J'J'ᵀ, Σ w J' r with J' = −∂r/∂θ
+  double cost = 0, r2 = 0, i = 0, i2 = 0;
+  int num = 0, good = 0;
+};
 
-  __attribute__((noinline)) static void Run(const AccumulatorInputs& in,
-                                            Eigen::Matrix<double, 8, 8>* H,
-                                            Eigen::Matrix<double, 8, 1>* g, double* cost_sum) {
-    double h_d[kNumH] = {}, g_d[N] = {}, cost_d = 0;
-    V8 h[kNumH], gg[N], cost;
-    auto clear = [&] {
-      for (V8& x : h) x.setZero();
-      for (V8& x : gg) x.setZero();
-      cost.setZero();
-    };
-    auto flush = [&] {
-      for (int k = 0; k < kNumH; ++k) h_d[k] += h[k].sum();
-      for (int k = 0; k < N; ++k) g_d[k] += gg[k].sum();
-      cost_d += cost.sum();
-      clear();
-    };
-    clear();
-    const float k = in.huber_k;
-    int blocks = 0;
-    for (int i = 0; i < in.n_padded; i += kTrackingLanes) {
-      const V8 xn = MapV8(in.xn + i), yn = MapV8(in.yn + i), iz = MapV8(in.iz + i);
-      const V8 r = MapV8(in.res + i), gx = MapV8(in.gx + i), gy = MapV8(in.gy + i);
-      // ∂r/∂D (sign dropped, it is squared): G · ∂pixel/∂D, see DPixelDIdepth.
+// One fused pass over a level's reference points, in chunks of kChunk points that stay in L1:
+//  A (vectorised) warp and project 8 points at a time, bilinear corner offsets and weights;
+//  B (scalar gathers, 4-float arithmetic) sample (I, gx, gy) of the frame, prefetching ahead
+//    (the frame pyramid is larger than the caches);
+//  C (vectorised) residual, variance-normalised Huber weight and the upper triangle of the
+//    normal equations, accumulated in float per chunk and added into double per chunk (the
+//    float error of ≤ 32 additions per lane stays far below the noise of the data).
+// Points outside the frame, behind the camera, or whose sample is not finite (invalid pixels
+// of a rectified image) get weight 0 through `valid`, never a branch: their values are
+// replaced by zeros before any arithmetic so nothing non-finite reaches the sums.
+template <int N>
+__attribute__((noinline)) void RunLevelKernel(const LevelKernelInputs& in,
+                                              LevelKernelSums<N>* out) {
+  constexpr int kNumH = LevelKernelSums<N>::kNumH;
+  constexpr int kChunk = 256;
+  constexpr int kPrefetchAhead = 32;
+  static_assert(kChunk % kTrackingLanes == 0, "chunks hold whole lane blocks");
+  alignas(32) int off[kChunk];
+  alignas(32) float wx[kChunk], wy[kChunk], s_i[kChunk], s_gx[kChunk], s_gy[kChunk];
+  alignas(32) float c_xn[kChunk], c_yn[kChunk], c_iz[kChunk], c_in[kChunk];
+  const size_t row4 = 4 * static_cast<size_t>(in.width);
+  const V8 lane = V8::LinSpaced(kTrackingLanes, 0.0f, kTrackingLanes - 1.0f);
+  const float n_f = static_cast<float>(in.n), width_f = static_cast<float>(in.width);
+  const float k = in.huber_k;
+  const V8 inf = C8(std::numeric_limits<float>::infinity());
+
+  for (int c0 = 0; c0 < in.n; c0 += kChunk) {
+    const int cn = PadToLanes(std::min(kChunk, in.n - c0));
+
+    // A: q = R p + t and its projection; the bilinear cell of points outside is pixel (1, 1)
+    // (any readable cell: their weight is 0).
+    for (int i = 0; i < cn; i += kTrackingLanes) {
+      const int gi = c0 + i;
+      const V8 x = MapV8(in.x + gi), y = MapV8(in.y + gi), z = MapV8(in.z + gi);
+      const V8 qx = in.R[0][0] * x + in.R[0][1] * y + in.R[0][2] * z + in.t[0];
+      const V8 qy = in.R[1][0] * x + in.R[1][1] * y + in.R[1][2] * z + in.t[1];
+      const V8 qz = in.R[2][0] * x + in.R[2][1] * y + in.R[2][2] * z + in.t[2];
+      const V8 iz = qz.max(1e-6f).inverse();
+      const V8 xn = qx * iz, yn = qy * iz;
+      const V8 u = in.fx * xn + in.cx, v = in.fy * yn + in.cy;
+      // Inside the frame, in front of the camera, and a real point (not lane padding).
+      const V8 ins = Less01(C8(1e-6f), qz) * Less01(C8(1.0f), u) * Less01(C8(1.0f), v) *
+                     Less01(u, C8(in.u_max)) * Less01(v, C8(in.v_max)) *
+                     Less01(lane + static_cast<float>(gi), C8(n_f));
+      // NaN-safe: lanes outside convert a constant, never a wild value.
+      const V8 uc = Pick(ins, u, C8(1.5f)), vc = Pick(ins, v, C8(1.5f));
+      const V8 ixf = uc.cast<int>().cast<float>(), iyf = vc.cast<int>().cast<float>();
+      Eigen::Map<V8>(wx + i) = uc - ixf;
+      Eigen::Map<V8>(wy + i) = vc - iyf;
+      // Exact in float: pixel indices are far below 2^24.
+      Eigen::Map<V8i>(off + i) = (iyf * width_f + ixf).cast<int>();
+      Eigen::Map<V8>(c_xn + i) = Pick(ins, xn, V8::Zero());
+      Eigen::Map<V8>(c_yn + i) = Pick(ins, yn, V8::Zero());
+      Eigen::Map<V8>(c_iz + i) = Pick(ins, iz, V8::Zero());
+      Eigen::Map<V8>(c_in + i) = ins;
+    }
+
+    // B: bilinear (I, gx, gy) at the warped points.
+    for (int i = 0; i < cn; ++i) {
+      if (i + kPrefetchAhead < cn) {
+        const float* pf = in.igg + 4 * static_cast<size_t>(off[i + kPrefetchAhead]);
+        __builtin_prefetch(pf);
+        __builtin_prefetch(pf + row4);
+      }
+      using A4 = Eigen::Array4f;
+      using MapA4 = Eigen::Map<const A4>;
+      const float* p0 = in.igg + 4 * static_cast<size_t>(off[i]);
+      const float* p1 = p0 + row4;
+      const float fx = wx[i], fy = wy[i];
+      const A4 s = (1.0f - fy) * ((1.0f - fx) * MapA4(p0) + fx * MapA4(p0 + 4)) +
+                   fy * ((1.0f - fx) * MapA4(p1) + fx * MapA4(p1 + 4));
+      s_i[i] = s[0];
+      s_gx[i] = s[1];
+      s_gy[i] = s[2];
+    }
+
+    // C: residuals, weights, normal equations.
+    V8 h[kNumH], gg[N];
+    for (V8& e : h) e.setZero();
+    for (V8& e : gg) e.setZero();
+    V8 cost = V8::Zero(), r2 = V8::Zero(), isum = V8::Zero(), i2sum = V8::Zero();
+    V8 num = V8::Zero(), good = V8::Zero();
+    for (int i = 0; i < cn; i += kTrackingLanes) {
+      const int gi = c0 + i;
+      const V8 s = MapV8(s_i + i), su = MapV8(s_gx + i), sv = MapV8(s_gy + i);
+      // A non-finite sample (or gradient) makes the sum non-finite: |NaN| < ∞ is false.
+      const V8 valid = MapV8(c_in + i) * Less01((s + su + sv).abs(), inf);
+      const V8 ikf = MapV8(in.intensity + gi);
+      const V8 r = Pick(valid, in.a * ikf + in.b - s, V8::Zero());  // eq. 2.17
+      const V8 gu = Pick(valid, su, V8::Zero()), gv = Pick(valid, sv, V8::Zero());
+      const V8 gx = in.fx * gu, gy = in.fy * gv;  // G = (fx g_u, fy g_v)
+      const V8 xn = MapV8(c_xn + i), yn = MapV8(c_yn + i), iz = MapV8(c_iz + i);
+      // LSD-SLAM's "good" residual test.
+      good += valid * Less01(r.square(), in.diff_c + in.diff_g * (gu.square() + gv.square()));
+      num += valid;
+      r2 += r.square();
+      isum += valid * ikf;
+      i2sum += valid * ikf.square();
+      // ∂r/∂D (sign dropped, it is squared): G · ∂pixel/∂D, see DPixelDIdepth; 1/D is the
+      // reference point's z.
       const V8 drdd =
-          (gx * (in.tx - in.tz * xn) + gy * (in.ty - in.tz * yn)) * iz / MapV8(in.idepth + i);
-      const V8 inv_var = (in.two_sigma_i_sq + in.var_weight * MapV8(in.var + i) * drdd.square())
+          (gx * (in.t[0] - in.t[2] * xn) + gy * (in.t[1] - in.t[2] * yn)) * iz * MapV8(in.z + gi);
+      const V8 inv_var = (in.two_sigma_i_sq + in.var_weight * MapV8(in.var + gi) * drdd.square())
                              .inverse();      // eq. 2.16
       const V8 e = r.abs() * inv_var.sqrt();  // normalised residual, eq. 2.15
-      const auto inlier = e < k;
-      const V8 w = inlier.select(V8::Ones(), k / e.max(1e-20f)) * inv_var * MapV8(in.mask + i);
-      cost += MapV8(in.mask + i) * inlier.select(0.5f * e.square(), k * (e - 0.5f * k));
+      // Huber without branches: weight min(1, k/e) = k / max(e, k); cost ½ min(e,k)² + k (e −
+      // min(e,k)).
+      const V8 ek = e.min(k);
+      const V8 w = (k / e.max(k)) * inv_var * valid;
+      cost += valid * (0.5f * ek.square() + k * (e - ek));
       // J' = −∂r/∂θ: image derivative w.r.t. the pose (GradientTimesDPixelDPose), −I_kf, −1.
       V8 j[N];
       j[0] = iz * gx;
@@ -154,7 +280,7 @@ struct Accumulator {
       j[4] = gx * (1.0f + xn.square()) + gy * xn * yn;
       j[5] = gy * xn - gx * yn;
       if constexpr (N == 8) {
-        j[6] = -MapV8(in.ikf + i);
+        j[6] = -ikf;
         j[7] = -V8::Ones();
       }
       const V8 wr = w * r;
@@ -164,26 +290,36 @@ struct Accumulator {
         gg[p] += j[p] * wr;
         for (int q = p; q < N; ++q) h[m++] += wj * j[q];
       }
-      if (++blocks == kFlushBlocks) {
-        flush();
-        blocks = 0;
-      }
     }
-    flush();
-    H->setZero();
-    g->setZero();
-    int m = 0;
-    for (int p = 0; p < N; ++p) {
-      (*g)(p) = -g_d[p];  // g = Σ w J r = −Σ w J' r
-      for (int q = p; q < N; ++q) {
-        (*H)(p, q) = h_d[m];
-        (*H)(q, p) = h_d[m];
-        ++m;
-      }
-    }
-    *cost_sum = cost_d;
+    for (int m = 0; m < kNumH; ++m) out->h[m] += h[m].sum();
+    for (int p = 0; p < N; ++p) out->g[p] += gg[p].sum();
+    out->cost += cost.sum();
+    out->r2 += r2.sum();
+    out->i += isum.sum();
+    out->i2 += i2sum.sum();
+    out->num += static_cast<int>(num.sum());
+    out->good += static_cast<int>(good.sum());
   }
-};
+}
+
+template <int N>
+void ToNormalEquations(const LevelKernelSums<N>& s, SE3Tracker::NormalEquations* ne) {
+  ne->H.setZero();
+  ne->g.setZero();
+  int m = 0;
+  for (int p = 0; p < N; ++p) {
+    ne->g(p) = -s.g[p];  // g = Σ w J r = −Σ w J' r
+    for (int q = p; q < N; ++q) {
+      ne->H(p, q) = s.h[m];
+      ne->H(q, p) = s.h[m];
+      ++m;
+    }
+  }
+  ne->cost_sum = s.cost;
+  ne->num_residuals = s.num;
+  ne->good = s.good;
+  ne->bad = s.num - s.good;
+}
 
 bool Finite(const SE3& T) {
   return T.translation().allFinite() && T.so3().quaternion().coeffs().allFinite();
@@ -193,139 +329,57 @@ bool Finite(const SE3& T) {
 
 SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& ref,
                                                  const TrackingFrameLevel& frame, const SE3& T_f_kf,
-                                                 const AffineBrightness& affine) {
+                                                 const AffineBrightness& affine) const {
   RSSLAM_CHECK(!frame.empty());
-  const int n = ref.num_points;
-  const int n_padded = PadToLanes(n);
-  const size_t cap = n_padded + kTrackingLanes;
-  for (AlignedFloats* b : {&xn_, &yn_, &iz_, &res_, &gx_, &gy_, &idepth_, &var_, &ikf_, &mask_,
-                           &u_all_, &v_all_, &xn_all_, &yn_all_, &iz_all_}) {
-    if (b->size() < cap) b->resize(cap);
+  LevelKernelInputs in;
+  in.x = ref.x.data();
+  in.y = ref.y.data();
+  in.z = ref.z.data();
+  in.var = ref.idepth_var.data();
+  in.intensity = ref.intensity.data();
+  in.n = ref.num_points;
+  in.igg = frame.igg.data();
+  in.width = frame.width;
+  const Mat3 R = T_f_kf.rotationMatrix();
+  const Vec3 t = T_f_kf.translation();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) in.R[r][c] = static_cast<float>(R(r, c));
+    in.t[r] = static_cast<float>(t(r));
   }
-  if (offset_all_.size() < cap) offset_all_.resize(cap);
+  in.fx = static_cast<float>(frame.camera.fx);
+  in.fy = static_cast<float>(frame.camera.fy);
+  in.cx = static_cast<float>(frame.camera.cx);
+  in.cy = static_cast<float>(frame.camera.cy);
+  in.u_max = frame.width - 2.0f;
+  in.v_max = frame.height - 2.0f;
+  in.a = static_cast<float>(affine.a);
+  in.b = static_cast<float>(affine.b);
+  in.two_sigma_i_sq = static_cast<float>(options_.two_sigma_i_sq);
+  in.var_weight = static_cast<float>(options_.var_weight);
+  in.huber_k = static_cast<float>(options_.huber_k);
+  in.diff_c = static_cast<float>(options_.max_diff_constant);
+  in.diff_g = static_cast<float>(options_.max_diff_grad_mult);
 
-  const Eigen::Matrix3f R = T_f_kf.rotationMatrix().cast<float>();
-  const Eigen::Vector3f t = T_f_kf.translation().cast<float>();
-  const float fx = static_cast<float>(frame.camera.fx), fy = static_cast<float>(frame.camera.fy);
-  const float cx = static_cast<float>(frame.camera.cx), cy = static_cast<float>(frame.camera.cy);
-  const float u_max = frame.width - 2.0f, v_max = frame.height - 2.0f;
-
-  // Pass 1a (vectorised): warp and project every point; points outside the frame (or behind
-  // the camera) get offset −1.
-  {
-    using V8i = Eigen::Array<int, kTrackingLanes, 1>;
-    const float *X = ref.x.data(), *Y = ref.y.data(), *Z = ref.z.data();
-    for (int i = 0; i < n_padded; i += kTrackingLanes) {
-      const V8 x = MapV8(X + i), y = MapV8(Y + i), z = MapV8(Z + i);
-      const V8 qx = R(0, 0) * x + R(0, 1) * y + R(0, 2) * z + t.x();
-      const V8 qy = R(1, 0) * x + R(1, 1) * y + R(1, 2) * z + t.y();
-      const V8 qz = R(2, 0) * x + R(2, 1) * y + R(2, 2) * z + t.z();
-      const V8 iz = qz.max(1e-6f).inverse();
-      const V8 xn = qx * iz, yn = qy * iz;
-      const V8 u = fx * xn + cx, v = fy * yn + cy;
-      const auto inside = (qz > 1e-6f) && (u > 1.0f) && (v > 1.0f) && (u < u_max) && (v < v_max);
-      Eigen::Map<V8>(u_all_.data() + i) = u;
-      Eigen::Map<V8>(v_all_.data() + i) = v;
-      Eigen::Map<V8>(xn_all_.data() + i) = xn;
-      Eigen::Map<V8>(yn_all_.data() + i) = yn;
-      Eigen::Map<V8>(iz_all_.data() + i) = iz;
-      // u, v are clamped before the conversion so every lane converts safely.
-      const V8i off =
-          v.max(0.0f).min(v_max).cast<int>() * frame.width + u.max(0.0f).min(u_max).cast<int>();
-      Eigen::Map<V8i>(offset_all_.data() + i) = inside.select(off, V8i::Constant(-1));
-    }
-  }
-
-  // Pass 1b: bilinear samples of (I, gx, gy) and compaction. The frame pyramid is larger than
-  // the caches, so the corner rows of a point a few iterations ahead are prefetched.
-  const float a = static_cast<float>(affine.a), b = static_cast<float>(affine.b);
-  const float diff_c = static_cast<float>(options_.max_diff_constant);
-  const float diff_g = static_cast<float>(options_.max_diff_grad_mult);
-  const float* igg = frame.igg.data();
-  const size_t row4 = 4 * static_cast<size_t>(frame.width);
-  float *o_xn = xn_.data(), *o_yn = yn_.data(), *o_iz = iz_.data(), *o_r = res_.data();
-  float *o_gx = gx_.data(), *o_gy = gy_.data(), *o_d = idepth_.data(), *o_v = var_.data();
-  float* o_i = ikf_.data();
-  const int* offsets = offset_all_.data();
-  constexpr int kPrefetchAhead = 32;
-  int m = 0, good = 0;
-  double r2_sum = 0, i_sum = 0, i2_sum = 0;  // for the residual-to-contrast ratio
-  for (int i = 0; i < n; ++i) {
-    if (i + kPrefetchAhead < n && offsets[i + kPrefetchAhead] >= 0) {
-      const float* pf = igg + 4 * static_cast<size_t>(offsets[i + kPrefetchAhead]);
-      __builtin_prefetch(pf);
-      __builtin_prefetch(pf + row4);
-    }
-    const int off = offsets[i];
-    if (off < 0) continue;
-    const float u = u_all_[i], v = v_all_[i];
-    const float wx = u - static_cast<float>(static_cast<int>(u));
-    const float wy = v - static_cast<float>(static_cast<int>(v));
-    using A4 = Eigen::Array4f;
-    const float* p0 = igg + 4 * static_cast<size_t>(off);
-    const float* p1 = p0 + row4;
-    const A4 s =
-        (1.0f - wy) * ((1.0f - wx) * Eigen::Map<const A4>(p0) + wx * Eigen::Map<const A4>(p0 + 4)) +
-        wy * ((1.0f - wx) * Eigen::Map<const A4>(p1) + wx * Eigen::Map<const A4>(p1 + 4));
-    const float intensity = ref.intensity[i];
-    const float r = a * intensity + b - s[0];  // eq. 2.17
-    good += (r * r < diff_c + diff_g * (s[1] * s[1] + s[2] * s[2])) ? 1 : 0;
-    r2_sum += r * r;
-    i_sum += intensity;
-    i2_sum += static_cast<double>(intensity) * intensity;
-    o_xn[m] = xn_all_[i];
-    o_yn[m] = yn_all_[i];
-    o_iz[m] = iz_all_[i];
-    o_r[m] = r;
-    o_gx[m] = fx * s[1];
-    o_gy[m] = fy * s[2];
-    o_d[m] = ref.idepth[i];
-    o_v[m] = ref.idepth_var[i];
-    o_i[m] = intensity;
-    ++m;
-  }
   NormalEquations ne;
+  double r2 = 0, i_sum = 0, i2_sum = 0;
+  if (options_.estimate_affine) {
+    LevelKernelSums<8> s;
+    RunLevelKernel<8>(in, &s);
+    ToNormalEquations(s, &ne);
+    r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
+  } else {
+    LevelKernelSums<6> s;
+    RunLevelKernel<6>(in, &s);
+    ToNormalEquations(s, &ne);
+    r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
+  }
   ne.dim = options_.estimate_affine ? 8 : 6;
-  ne.num_residuals = m;
-  ne.good = good;
-  ne.bad = m - good;
+  const int m = ne.num_residuals;
   if (m > 1) {
     const double mean_i = i_sum / m;
     const double contrast_var = std::max(0.0, i2_sum / m - mean_i * mean_i) * affine.a * affine.a;
-    ne.residual_to_contrast = contrast_var > 0 ? (r2_sum / m) / (2.0 * contrast_var)
+    ne.residual_to_contrast = contrast_var > 0 ? (r2 / m) / (2.0 * contrast_var)
                                                : std::numeric_limits<double>::infinity();
-  }
-  const int m_padded = PadToLanes(m);
-  float* mask = mask_.data();
-  for (int i = 0; i < m; i += kTrackingLanes) Eigen::Map<V8>(mask + i).setOnes();
-  for (int i = m; i < m_padded; ++i) {
-    o_xn[i] = o_yn[i] = o_r[i] = o_gx[i] = o_gy[i] = o_v[i] = o_i[i] = 0.0f;
-    o_iz[i] = o_d[i] = 1.0f;
-    mask[i] = 0.0f;
-  }
-
-  // Pass 2: weights and normal equations (vectorised).
-  const AccumulatorInputs in{o_xn,
-                             o_yn,
-                             o_iz,
-                             o_r,
-                             o_gx,
-                             o_gy,
-                             o_d,
-                             o_v,
-                             o_i,
-                             mask,
-                             m_padded,
-                             t.x(),
-                             t.y(),
-                             t.z(),
-                             static_cast<float>(options_.two_sigma_i_sq),
-                             static_cast<float>(options_.var_weight),
-                             static_cast<float>(options_.huber_k)};
-  if (options_.estimate_affine) {
-    Accumulator<8>::Run(in, &ne.H, &ne.g, &ne.cost_sum);
-  } else {
-    Accumulator<6>::Run(in, &ne.H, &ne.g, &ne.cost_sum);
   }
   return ne;
 }
@@ -384,10 +438,13 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
     bool converged = false;
     for (int it = 0; it < o.max_iterations[lvl] && !converged; ++it) {
       for (int tries = 1;; ++tries) {
-        Eigen::MatrixXd A = ne.H.topLeftCorner(dim, dim);
+        // Dynamic size bounded by 8: no heap allocation per step.
+        using MatX8 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;
+        using VecX8 = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
+        MatX8 A = ne.H.topLeftCorner(dim, dim);
         const double tiny = 1e-12 * std::max(A.diagonal().maxCoeff(), 1e-30);
         for (int d = 0; d < dim; ++d) A(d, d) = A(d, d) * (1.0 + lambda) + tiny;
-        const Eigen::VectorXd delta = A.ldlt().solve(-ne.g.head(dim));
+        const VecX8 delta = A.ldlt().solve(-ne.g.head(dim));
         ++st.iterations;
         if (!delta.allFinite()) {
           result.levels.push_back(st);

@@ -7,7 +7,8 @@
 // (a, b) estimated jointly with the pose.
 //
 // Loss is a normal result (SE3TrackingResult::lost with a reason), never an exception.
-// A tracker owns scratch buffers: use one per thread.
+// Evaluation keeps its scratch on the stack: one tracker may be used by several threads except
+// while SetMaxFinalCost runs.
 #pragma once
 
 #include <Eigen/Core>
@@ -137,7 +138,7 @@ class SE3Tracker {
     double residual_to_contrast = 0;  // as SE3TrackingResult::residual_to_contrast
   };
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
-                           const SE3& T_f_kf, const AffineBrightness& affine);
+                           const SE3& T_f_kf, const AffineBrightness& affine) const;
 
   const Options& options() const { return options_; }
   // The loss limit on the final cost adapts to a sequence's noise level (the system raises it
@@ -146,11 +147,6 @@ class SE3Tracker {
 
  private:
   Options options_;
-  // Compacted per-residual buffers of the last evaluation (structure of arrays).
-  AlignedFloats xn_, yn_, iz_, res_, gx_, gy_, idepth_, var_, ikf_, mask_;
-  // Projections of all reference points of the last evaluation (before compaction).
-  AlignedFloats u_all_, v_all_, xn_all_, yn_all_, iz_all_;
-  std::vector<int, Eigen::aligned_allocator<int>> offset_all_;
 };
 
 // SE3Tracker's loss criteria (Options) applied to a finished alignment: sets result->lost and
