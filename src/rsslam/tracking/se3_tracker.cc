@@ -321,6 +321,15 @@ void ToNormalEquations(const LevelKernelSums<N>& s, SE3Tracker::NormalEquations*
   ne->bad = s.num - s.good;
 }
 
+// Decrease of the summed Huber cost that the Gauss–Newton model of the normal equations
+// predicts for the step δ: −(gᵀδ + ½ δᵀHδ). Σ w J r and Σ w JᵀJ are the gradient and the
+// Gauss–Newton Hessian of Σ Huber(r/σ) (IRLS weights w, eq. 2.16), inliers and outliers alike.
+template <class Vec>
+double PredictedDecrease(const SE3Tracker::NormalEquations& ne, const Vec& delta) {
+  const int dim = static_cast<int>(delta.size());
+  return -(ne.g.head(dim).dot(delta) + 0.5 * delta.dot(ne.H.topLeftCorner(dim, dim) * delta));
+}
+
 bool Finite(const SE3& T) {
   return T.translation().allFinite() && T.so3().quaternion().coeffs().allFinite();
 }
@@ -445,11 +454,17 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
         const double tiny = 1e-12 * std::max(A.diagonal().maxCoeff(), 1e-30);
         for (int d = 0; d < dim; ++d) A(d, d) = A(d, d) * (1.0 + lambda) + tiny;
         const VecX8 delta = A.ldlt().solve(-ne.g.head(dim));
-        ++st.iterations;
         if (!delta.allFinite()) {
+          ++st.iterations;
           result.levels.push_back(st);
           return finish_lost(TrackingLoss::kDiverged);
         }
+        if (o.predicted_convergence &&
+            PredictedDecrease(ne, delta) <= (1.0 - o.convergence_eps[lvl]) * ne.cost_sum) {
+          converged = true;  // the step could not pass the convergence test: not evaluated
+          break;
+        }
+        ++st.iterations;
         const SE3 T_new = SE3::Exp(delta.head<6>()) * T_f_kf;
         AffineBrightness ab_new = ab;
         if (dim == 8) {

@@ -83,7 +83,12 @@ class SE3Tracker {
     // convergenceEps).
     std::array<double, kMaxTrackingLevels> convergence_eps = {0.999,   0.9999,  0.99999, 0.99999,
                                                               0.99999, 0.99999, 0.99999, 0.99999};
-    double step_size_min_sq = 1e-8;      // stop when a rejected step has |δ|² below this
+    double step_size_min_sq = 1e-8;  // stop when a rejected step has |δ|² below this
+    // Stop a level, without evaluating the step, when the decrease of the cost that the
+    // Gauss–Newton model predicts for it is below (1 − convergence_eps) of the cost: the
+    // convergence test applied to the model. Saves the final evaluation of each level (and the
+    // rejected retries of a converged level) at the price of leaving out that one step.
+    bool predicted_convergence = true;
     double lambda_initial = 0.0;         // LM damping at each level start (0 = Gauss–Newton)
     double lambda_restart = 0.2;         // damping after the first rejection from λ = 0
     double lambda_success_factor = 0.5;  // λ ← λ · this after an accepted step (→ 0 below 0.2)
