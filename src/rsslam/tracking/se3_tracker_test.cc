@@ -11,8 +11,8 @@
 namespace rsslam {
 namespace {
 
-using testing::Keyframe;
 using testing::kDeg;
+using testing::Keyframe;
 using testing::RandomMotion;
 using testing::RenderFrame;
 using testing::RotationErrorDeg;
@@ -101,8 +101,9 @@ TEST(SE3TrackerTest, AffineBrightnessChangeTracksWithOption) {
   EXPECT_NEAR(r.affine.a * 128.0 + r.affine.b, 1.3 * 128.0 + 10.0, 1.0);
   const SE3TrackingResult plain = SE3Tracker().Track(kf.ref, frame, guess);
   std::printf("affine on: %.3f mm %.4f deg (a %.4f b %.3f); off: %.3f mm %.4f deg lost %d (%s)\n",
-              TranslationError(r.T_kf_f, T_kf_f_true) * 1e3, RotationErrorDeg(r.T_kf_f, T_kf_f_true),
-              r.affine.a, r.affine.b, TranslationError(plain.T_kf_f, T_kf_f_true) * 1e3,
+              TranslationError(r.T_kf_f, T_kf_f_true) * 1e3,
+              RotationErrorDeg(r.T_kf_f, T_kf_f_true), r.affine.a, r.affine.b,
+              TranslationError(plain.T_kf_f, T_kf_f_true) * 1e3,
               RotationErrorDeg(plain.T_kf_f, T_kf_f_true), plain.lost, ToString(plain.loss));
 }
 
@@ -115,6 +116,47 @@ void ExpectLostCleanly(const SE3TrackingResult& r, const char* what) {
   EXPECT_FALSE(std::isnan(r.final_cost)) << what;
   std::printf("%s: lost (%s), good %d bad %d, residual/contrast %.3f\n", what, ToString(r.loss),
               r.good, r.bad, r.residual_to_contrast);
+}
+
+// Invalid pixels (NaN, as a rectified image has outside its source) drop the residuals that
+// sample them; the rest still tracks to within 1 mm / 0.05° and nothing non-finite leaks into
+// the normal equations.
+TEST(SE3TrackerTest, InvalidFramePixelsAreDropped) {
+  const Keyframe& kf = SharedKeyframe();
+  std::mt19937 rng(5);
+  const SE3 T_kf_f_true = RandomMotion(&rng, 0.03, 0.06, 3 * kDeg, 6 * kDeg);
+  const SE3 guess = T_kf_f_true * RandomMotion(&rng, 0.01, 0.01, 1 * kDeg, 1 * kDeg);
+  const TestRoom::View v = kf.room.Render(kf.cam, kf.T_w_kf * T_kf_f_true, 2);
+  // Level 0: a band of a quarter of the width and one invalid pixel in every 101 elsewhere.
+  ImageF holed = v.image;
+  // Whole pyramid (2×2 averages spread NaN, so scattered holes would cover the coarse
+  // levels): the band only.
+  ImageF band = v.image;
+  for (int y = 0; y < holed.height(); ++y) {
+    for (int x = 0; x < holed.width(); ++x) {
+      if (x < holed.width() / 4) band(x, y) = NAN;
+      if (x < holed.width() / 4 || (x + 3 * y) % 101 == 0) holed(x, y) = NAN;
+    }
+  }
+  const TrackingFrame clean = TrackingFrame::Build(v.image, kf.cam, 5);
+  const TrackingFrame invalid = TrackingFrame::Build(holed, kf.cam, 1);
+  SE3Tracker tracker;
+  const SE3Tracker::NormalEquations ne_clean =
+      tracker.Evaluate(kf.ref.level(0), clean.level(0), T_kf_f_true.Inverse(), {});
+  const SE3Tracker::NormalEquations ne =
+      tracker.Evaluate(kf.ref.level(0), invalid.level(0), T_kf_f_true.Inverse(), {});
+  EXPECT_TRUE(ne.H.allFinite() && ne.g.allFinite() && std::isfinite(ne.cost_sum));
+  EXPECT_GT(ne.num_residuals, 100);
+  EXPECT_LT(ne.num_residuals, ne_clean.num_residuals * 0.9);
+  EXPECT_EQ(ne.good + ne.bad, ne.num_residuals);
+
+  const SE3TrackingResult r = tracker.Track(kf.ref, TrackingFrame::Build(band, kf.cam, 5), guess);
+  EXPECT_FALSE(r.lost) << ToString(r.loss);
+  EXPECT_LT(TranslationError(r.T_kf_f, T_kf_f_true), 1e-3);
+  EXPECT_LT(RotationErrorDeg(r.T_kf_f, T_kf_f_true), 0.05);
+  EXPECT_LT(r.point_usage, 0.9);
+  EXPECT_TRUE(r.hessian.allFinite());
+  EXPECT_TRUE(std::isfinite(r.final_cost) && std::isfinite(r.residual_to_contrast));
 }
 
 TEST(SE3TrackerTest, BlackConstantAndUnrelatedFramesAreLost) {
