@@ -75,9 +75,11 @@ __attribute__((noinline)) void Accumulate(const AccumulatorInputs& in,
     const V8 inv_var =
         (in.two_sigma_i_sq + in.var_weight * MapV8(in.var + i) * drdd.square()).inverse();
     const V8 e = r.abs() * inv_var.sqrt();  // eq. 2.15
-    const auto inlier = e < k;
-    const V8 w = inlier.select(V8::Ones(), k / e.max(1e-20f)) * inv_var * mask;
-    cost += mask * inlier.select(0.5f * e.square(), k * (e - 0.5f * k));
+    // Huber without select() (lane-by-lane in Eigen 3.4): weight min(1, k/e) = k / max(e, k),
+    // cost ½ min(e, k)² + k (e − min(e, k)).
+    const V8 ek = e.min(k);
+    const V8 w = (k / e.max(k)) * inv_var * mask;
+    cost += mask * (0.5f * ek.square() + k * (e - ek));
     V8 j[N];
     for (int p = 0; p < N; ++p) j[p] = MapV8(in.jac[p] + i);
     const V8 wr = w * r;
@@ -176,6 +178,8 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLeve
   const float diff_c = static_cast<float>(o.max_diff_constant);
   const float diff_g = static_cast<float>(o.max_diff_grad_mult);
   const int iterations = options_.row_iterations;
+  const float* igg = frame.igg.data();
+  const size_t row4 = 4 * static_cast<size_t>(frame.width);
   const bool with_affine = o.estimate_affine;
   float* jac[14];
   for (int k = 0; k < 14; ++k) jac[k] = jac_[k].data();
@@ -221,7 +225,22 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLeve
     const float u = fx * xn + cx, v = fy * yn + cy;
     if (!(u > 1.0f && v > 1.0f && u < u_max && v < v_max)) continue;
     float s[3];
-    frame.Sample(u, v, s);
+    {
+      // frame.Sample() with 4-float arithmetic on the interleaved (I, gx, gy, 0).
+      using A4 = Eigen::Array4f;
+      using MapA4 = Eigen::Map<const A4>;
+      const int ix = static_cast<int>(u), iy = static_cast<int>(v);
+      const float wx = u - ix, wy = v - iy;
+      const float* p0 = igg + 4 * (static_cast<size_t>(iy) * frame.width + ix);
+      const float* p1 = p0 + row4;
+      const A4 sv = (1.0f - wy) * ((1.0f - wx) * MapA4(p0) + wx * MapA4(p0 + 4)) +
+                    wy * ((1.0f - wx) * MapA4(p1) + wx * MapA4(p1 + 4));
+      s[0] = sv[0];
+      s[1] = sv[1];
+      s[2] = sv[2];
+    }
+    // Invalid pixels (non-finite samples) are dropped like points outside the image.
+    if (!std::isfinite(s[0] + s[1] + s[2])) continue;
     const float intensity = ref.intensity[i];
     const float r = a_gain * intensity + b_off - s[0];  // eq. 2.17
     good += (r * r < diff_c + diff_g * (s[1] * s[1] + s[2] * s[2])) ? 1 : 0;
@@ -373,20 +392,34 @@ RsTrackingResult RsSE3Tracker::Track(const TrackingReference& reference, const T
     bool converged = false;
     for (int it = 0; it < o.max_iterations[lvl] && !converged; ++it) {
       for (int tries = 1;; ++tries) {
-        Eigen::MatrixXd A = ne.H.topLeftCorner(dim, dim);
-        Eigen::VectorXd b = -ne.g.head(dim);
+        // Dynamic size bounded by 14: no heap allocation per step.
+        using MatX14 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 14, 14>;
+        using VecX14 = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 14, 1>;
+        MatX14 A0 = ne.H.topLeftCorner(dim, dim);
+        VecX14 b = -ne.g.head(dim);
         for (int k = 0; k < 6; ++k) {
-          A(6 + k, 6 + k) += prior_w(k);
+          A0(6 + k, 6 + k) += prior_w(k);
           b(6 + k) -= prior_w(k) * (nu(k) - velocity_prior(k));
         }
+        MatX14 A = A0;
         const double tiny = 1e-12 * std::max(A.diagonal().maxCoeff(), 1e-30);
         for (int d = 0; d < dim; ++d) A(d, d) = A(d, d) * (1.0 + lambda) + tiny;
-        const Eigen::VectorXd delta = A.ldlt().solve(b);
-        ++st.iterations;
+        const VecX14 delta = A.ldlt().solve(b);
         if (!delta.allFinite()) {
+          ++st.iterations;
           result.levels.push_back(st);
           return finish_lost(TrackingLoss::kDiverged);
         }
+        // As SE3Tracker (Options::predicted_convergence): the Gauss–Newton model of data cost
+        // plus prior predicts a decrease bᵀδ − ½ δᵀA₀δ; below the convergence test's margin
+        // the step is not evaluated.
+        if (o.predicted_convergence &&
+            b.dot(delta) - 0.5 * delta.dot(A0 * delta) <=
+                (1.0 - o.convergence_eps[lvl]) * last_cost * ne.num_residuals) {
+          converged = true;
+          break;
+        }
+        ++st.iterations;
         const SE3 T_new = SE3::Exp(delta.head<6>()) * T_f_kf;
         const Vec6 nu_new = nu + delta.segment<6>(6);
         AffineBrightness ab_new = ab;
