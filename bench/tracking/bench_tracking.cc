@@ -1,12 +1,14 @@
 // Speed of direct alignment at 640×480 with a ~50 000-point semi-dense keyframe (the target:
 // ≤ 4 ms per tracked frame on one core). Run on one core:
 //   taskset -c 0 build/bench/tracking/bench_tracking
-// Counters: per-level wall-clock milliseconds and LM iterations of a tracked frame (l0_ms …
-// l4_ms; wall time, so inflated on a loaded machine — compare with the CPU column),
-// reference and frame-pyramid memory.
+// Counters: per-level wall-clock and thread-CPU milliseconds, LM steps and residual evaluations
+// of a tracked frame (l0_ms, l0_cpu_ms, l0_its, l0_evals … l4_*; wall time is inflated on a
+// loaded machine — read the CPU figures), the pose error, reference and frame-pyramid memory.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 #include <vector>
 
 #include "rsslam/tracking/rs_se3_tracker.h"
@@ -57,32 +59,62 @@ const Scene& GetScene() {
   return *s;
 }
 
+// Per-level means over the tracked frames: wall ms, CPU ms of the tracking thread (the figure
+// to read on a loaded machine), LM steps and residual evaluations.
+struct LevelCounters {
+  std::vector<double> ms = std::vector<double>(5, 0.0), cpu_ms = ms, its = ms, evals = ms;
+  int64_t frames = 0;
+  void Add(const SE3TrackingResult& r) {
+    for (const auto& l : r.levels) {
+      ms[l.level] += l.time_s * 1e3;
+      cpu_ms[l.level] += l.cpu_time_s * 1e3;
+      its[l.level] += l.iterations;
+      evals[l.level] += l.evaluations;
+    }
+    ++frames;
+  }
+  void Report(benchmark::State* state) const {
+    for (int l = 0; l < 5; ++l) {
+      const std::string p = "l" + std::to_string(l);
+      state->counters[p + "_ms"] = ms[l] / frames;
+      state->counters[p + "_cpu_ms"] = cpu_ms[l] / frames;
+      state->counters[p + "_its"] = its[l] / frames;
+      state->counters[p + "_evals"] = evals[l] / frames;
+    }
+  }
+};
+
+// Args: affine brightness on/off, Options::predicted_convergence on/off.
 void BM_TrackFrame(benchmark::State& state) {
   const Scene& s = GetScene();
   SE3Tracker::Options o;
   o.estimate_affine = state.range(0) != 0;
+  o.predicted_convergence = state.range(1) != 0;
   SE3Tracker tracker(o);
-  std::vector<double> level_ms(5, 0.0), level_its(5, 0.0);
-  int64_t frames = 0;
+  LevelCounters counters;
   bool lost = false;
+  double err_t = 0, err_r = 0;
   for (auto _ : state) {
     const SE3TrackingResult r = tracker.Track(s.ref, s.frame, s.Guess());
     benchmark::DoNotOptimize(r.T_kf_f);
-    for (const auto& l : r.levels) {
-      level_ms[l.level] += l.time_s * 1e3;
-      level_its[l.level] += l.iterations;
-    }
+    counters.Add(r);
     lost = lost || r.lost;
-    ++frames;
+    err_t = (r.T_kf_f.translation() - s.T_kf_f.translation()).norm();
+    err_r = (r.T_kf_f.so3() * s.T_kf_f.so3().Inverse()).Log().norm() * 180.0 / M_PI;
   }
-  for (int l = 0; l < 5; ++l) {
-    state.counters["l" + std::to_string(l) + "_ms"] = level_ms[l] / frames;
-    state.counters["l" + std::to_string(l) + "_its"] = level_its[l] / frames;
-  }
+  counters.Report(&state);
   state.counters["points_l0"] = s.ref.level(0).num_points;
+  state.counters["ref_MiB"] = s.ref.MemoryBytes() / (1024.0 * 1024.0);
+  state.counters["err_mm"] = err_t * 1e3;
+  state.counters["err_deg"] = err_r;
   state.counters["lost"] = lost ? 1 : 0;
 }
-BENCHMARK(BM_TrackFrame)->Arg(0)->Arg(1)->ArgName("affine")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrame)
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Args({0, 0})
+    ->ArgNames({"affine", "predicted_stop"})
+    ->Unit(benchmark::kMillisecond);
 
 // The rolling-shutter-aware tracker (pose + velocity, 12 parameters) on the same frame with a
 // 30 ms readout, from the same pose guess and a zero velocity (the frame is global shutter, so
@@ -95,24 +127,16 @@ void BM_TrackFrameAware(benchmark::State& state) {
   RsSE3Tracker tracker(o);
   RollingShutterTiming timing;
   timing.readout_s = 0.03;
-  std::vector<double> level_ms(5, 0.0), level_its(5, 0.0);
-  int64_t frames = 0;
+  LevelCounters counters;
   bool lost = false;
   for (auto _ : state) {
     const RsTrackingResult r =
         tracker.Track(s.ref, s.frame, timing, s.Guess(), Vec6::Zero(), Vec6::Zero());
     benchmark::DoNotOptimize(r.tracking.T_kf_f);
-    for (const auto& l : r.tracking.levels) {
-      level_ms[l.level] += l.time_s * 1e3;
-      level_its[l.level] += l.iterations;
-    }
+    counters.Add(r.tracking);
     lost = lost || r.tracking.lost;
-    ++frames;
   }
-  for (int l = 0; l < 5; ++l) {
-    state.counters["l" + std::to_string(l) + "_ms"] = level_ms[l] / frames;
-    state.counters["l" + std::to_string(l) + "_its"] = level_its[l] / frames;
-  }
+  counters.Report(&state);
   state.counters["lost"] = lost ? 1 : 0;
 }
 BENCHMARK(BM_TrackFrameAware)->Arg(3)->Arg(1)->ArgName("row_its")->Unit(benchmark::kMillisecond);

@@ -377,6 +377,7 @@ RsTrackingResult RsSE3Tracker::Track(const TrackingReference& reference, const T
     const TrackingReferenceLevel& rl = reference.level(lvl);
     const TrackingFrameLevel& fl = frame.level(lvl);
     const Stopwatch level_time;
+    const double level_cpu0 = ThreadCpuSeconds();
     SE3TrackingLevelStats st;
     st.level = lvl;
     ne = Evaluate(rl, fl, rows, T_f_kf, nu, ab);
@@ -454,6 +455,7 @@ RsTrackingResult RsSE3Tracker::Track(const TrackingReference& reference, const T
     st.good = ne.good;
     st.bad = ne.bad;
     st.time_s = level_time.ElapsedSeconds();
+    st.cpu_time_s = ThreadCpuSeconds() - level_cpu0;
     result.levels.push_back(st);
   }
 

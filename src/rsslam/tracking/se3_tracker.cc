@@ -6,6 +6,7 @@
 #endif
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <string>
 
@@ -88,6 +89,12 @@ void ClassifyTrackingLoss(const SE3Tracker::Options& o, int finest_width, int fi
     result->lost = false;
     result->loss = TrackingLoss::kNone;
   }
+}
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0.0;
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 SE3Tracker::SE3Tracker() : SE3Tracker(Options()) {}
@@ -433,6 +440,7 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
     const TrackingReferenceLevel& rl = reference.level(lvl);
     const TrackingFrameLevel& fl = frame.level(lvl);
     const Stopwatch level_time;
+    const double level_cpu0 = ThreadCpuSeconds();
     SE3TrackingLevelStats st;
     st.level = lvl;
     ne = Evaluate(rl, fl, T_f_kf, ab);
@@ -496,6 +504,7 @@ SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const Tr
     st.good = ne.good;
     st.bad = ne.bad;
     st.time_s = level_time.ElapsedSeconds();
+    st.cpu_time_s = ThreadCpuSeconds() - level_cpu0;
     result.levels.push_back(st);
   }
 

@@ -50,6 +50,7 @@ struct SE3TrackingLevelStats {
   double final_cost = 0;    // … at level end
   int good = 0, bad = 0;    // at the final pose of this level
   double time_s = 0;        // wall time spent on this level
+  double cpu_time_s = 0;    // CPU time of the tracking thread on this level (not inflated by load)
 };
 
 struct SE3TrackingResult {
@@ -157,6 +158,9 @@ class SE3Tracker {
 // SE3Tracker's loss criteria (Options) applied to a finished alignment: sets result->lost and
 // result->loss from its good/bad counts, good fraction, affine gain, final cost and
 // residual-to-contrast ratio. Shared with the rolling-shutter tracker (rs_se3_tracker.h).
+// CPU time consumed by the calling thread, seconds (for the per-level statistics).
+double ThreadCpuSeconds();
+
 void ClassifyTrackingLoss(const SE3Tracker::Options& options, int finest_width, int finest_height,
                           SE3TrackingResult* result);
 
