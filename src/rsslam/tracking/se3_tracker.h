@@ -7,7 +7,8 @@
 // (a, b) estimated jointly with the pose.
 //
 // Loss is a normal result (SE3TrackingResult::lost with a reason), never an exception.
-// A tracker owns scratch buffers: use one per thread.
+// Evaluation keeps its scratch on the stack: one tracker may be used by several threads except
+// while SetMaxFinalCost runs.
 #pragma once
 
 #include <Eigen/Core>
@@ -49,6 +50,7 @@ struct SE3TrackingLevelStats {
   double final_cost = 0;    // … at level end
   int good = 0, bad = 0;    // at the final pose of this level
   double time_s = 0;        // wall time spent on this level
+  double cpu_time_s = 0;    // CPU time of the tracking thread on this level (not inflated by load)
 };
 
 struct SE3TrackingResult {
@@ -82,7 +84,12 @@ class SE3Tracker {
     // convergenceEps).
     std::array<double, kMaxTrackingLevels> convergence_eps = {0.999,   0.9999,  0.99999, 0.99999,
                                                               0.99999, 0.99999, 0.99999, 0.99999};
-    double step_size_min_sq = 1e-8;      // stop when a rejected step has |δ|² below this
+    double step_size_min_sq = 1e-8;  // stop when a rejected step has |δ|² below this
+    // Stop a level, without evaluating the step, when the decrease of the cost that the
+    // Gauss–Newton model predicts for it is below (1 − convergence_eps) of the cost: the
+    // convergence test applied to the model. Saves the final evaluation of each level (and the
+    // rejected retries of a converged level) at the price of leaving out that one step.
+    bool predicted_convergence = true;
     double lambda_initial = 0.0;         // LM damping at each level start (0 = Gauss–Newton)
     double lambda_restart = 0.2;         // damping after the first rejection from λ = 0
     double lambda_success_factor = 0.5;  // λ ← λ · this after an accepted step (→ 0 below 0.2)
@@ -137,7 +144,7 @@ class SE3Tracker {
     double residual_to_contrast = 0;  // as SE3TrackingResult::residual_to_contrast
   };
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
-                           const SE3& T_f_kf, const AffineBrightness& affine);
+                           const SE3& T_f_kf, const AffineBrightness& affine) const;
 
   const Options& options() const { return options_; }
   // The loss limit on the final cost adapts to a sequence's noise level (the system raises it
@@ -146,16 +153,14 @@ class SE3Tracker {
 
  private:
   Options options_;
-  // Compacted per-residual buffers of the last evaluation (structure of arrays).
-  AlignedFloats xn_, yn_, iz_, res_, gx_, gy_, idepth_, var_, ikf_, mask_;
-  // Projections of all reference points of the last evaluation (before compaction).
-  AlignedFloats u_all_, v_all_, xn_all_, yn_all_, iz_all_;
-  std::vector<int, Eigen::aligned_allocator<int>> offset_all_;
 };
 
 // SE3Tracker's loss criteria (Options) applied to a finished alignment: sets result->lost and
 // result->loss from its good/bad counts, good fraction, affine gain, final cost and
 // residual-to-contrast ratio. Shared with the rolling-shutter tracker (rs_se3_tracker.h).
+// CPU time consumed by the calling thread, seconds (for the per-level statistics).
+double ThreadCpuSeconds();
+
 void ClassifyTrackingLoss(const SE3Tracker::Options& options, int finest_width, int finest_height,
                           SE3TrackingResult* result);
 
