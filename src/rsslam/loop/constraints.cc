@@ -54,14 +54,14 @@ bool ScaleFreeGuess(const KeyframeAlignmentData& a, const KeyframeAlignmentData&
   const SE3 T_guess(S_a_b_guess.so3(), S_a_b_guess.translation());  // a's units
   // "Previous pose" identity: the recovery then also tries no relative motion at all (a return
   // to the same place) and half the graph's relative motion.
-  const RecoveryOutcome out = TrackWithRecovery(tracker, a.reference, b.image, T_guess, SE3(),
+  const RecoveryOutcome out = TrackWithRecovery(tracker, *a.reference, b.image, T_guess, SE3(),
                                                 AffineBrightness{}, options.recovery);
   if (out.result.lost) return false;
   const SE3& T_a_b = out.result.T_kf_f;  // b's camera in a, translation in a's units
   // Each of a's points, moved into b's camera (a's units), against b's inverse depth at its
   // pixel (b's units): s = q_z · D_b, the length of one b unit in a units.
   const int l = options.tracker.finest_level;
-  const TrackingReferenceLevel& ref = a.reference.level(l);
+  const TrackingReferenceLevel& ref = a.reference->level(l);
   const DepthMap& db = b.depth.levels[l];
   const PinholeCamera& cam = ref.camera;
   const SE3 T_b_a = T_a_b.Inverse();
@@ -87,13 +87,32 @@ bool ScaleFreeGuess(const KeyframeAlignmentData& a, const KeyframeAlignmentData&
 
 KeyframeAlignmentData BuildAlignmentData(const Keyframe& keyframe, const PinholeCamera& camera,
                                          const TrackingReference::Options& reference_options,
-                                         int first_level) {
+                                         int first_level,
+                                         std::shared_ptr<const TrackingReference> reference) {
   const ImageF& image = keyframe.frame.image(0);
+  if (!reference) {
+    reference = std::make_shared<const TrackingReference>(
+        TrackingReference::Build(image, keyframe.depth, camera, reference_options));
+  }
   KeyframeAlignmentData d{
-      TrackingReference::Build(image, keyframe.depth, camera, reference_options),
+      std::move(reference),
       TrackingFrame::Build(image, camera, reference_options.num_levels, first_level),
       DepthPyramid::Build(keyframe.depth, reference_options.num_levels)};
+  // The levels below the finest used are not read: a kept copy need not hold them (level 0 is
+  // the full-size depth map, 16 bytes per pixel).
+  for (int l = 0; l < first_level && l < static_cast<int>(d.depth.levels.size()); ++l) {
+    d.depth.levels[l] = DepthMap();
+  }
   return d;
+}
+
+size_t KeyframeAlignmentData::MemoryBytes() const {
+  size_t bytes = reference ? reference->MemoryBytes() : 0;
+  for (int l = 0; l < image.num_levels(); ++l) {
+    bytes += image.level(l).igg.capacity() * sizeof(float);
+  }
+  for (const DepthMap& dm : depth.levels) bytes += dm.MemoryBytes();
+  return bytes;
 }
 
 std::vector<int> SelectCandidates(const std::vector<KeyframePose>& keyframes,
@@ -152,7 +171,7 @@ Mat7 InformationAt(const Sim3Tracker& tracker, const KeyframeAlignmentData& ref,
   const int l = tracker.options().finest_level;
   const Sim3 S_cur_ref = S_ref_cur.Inverse();
   const Sim3Tracker::NormalEquations ne =
-      tracker.Evaluate(ref.reference.level(l), cur.image.level(l), cur.depth.levels[l], S_cur_ref);
+      tracker.Evaluate(ref.reference->level(l), cur.image.level(l), cur.depth.levels[l], S_cur_ref);
   const Mat7 Ad = S_cur_ref.Adjoint();
   return Ad.transpose() * ne.H * Ad;
 }
@@ -204,7 +223,7 @@ Sim3Constraint ComputeConstraint(int id_a, const KeyframeAlignmentData& a, int i
     }
   }
   // Forward: a's points into b's image and depth give S_a_b; backward the other way round.
-  c.forward = tracker.Track(a.reference, b.image, b.depth, fwd_guess);
+  c.forward = tracker.Track(*a.reference, b.image, b.depth, fwd_guess);
   if (!scale_free_init) {
     if (c.forward.lost) {
       c.rejection = std::string("forward alignment lost: ") + ToString(c.forward.loss);
@@ -212,7 +231,7 @@ Sim3Constraint ComputeConstraint(int id_a, const KeyframeAlignmentData& a, int i
     }
     bwd_guess = c.forward.S_ref_cur.Inverse();
   }
-  c.backward = tracker.Track(b.reference, a.image, a.depth, bwd_guess);
+  c.backward = tracker.Track(*b.reference, a.image, a.depth, bwd_guess);
   Disagreement sim3_dis{INFINITY, INFINITY, INFINITY};
   if (!c.forward.lost && !c.backward.lost) {
     sim3_dis = Measure(c.forward.S_ref_cur, c.backward.S_ref_cur, &c.reciprocal_error);

@@ -11,6 +11,7 @@
 // so one unit ≈ the mean scene depth it sees): scale-free, like every other threshold here.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,18 +27,24 @@
 
 namespace rsslam::loop {
 
-// What Sim(3) alignment needs of one keyframe, in both roles (reference and current).
+// What Sim(3) alignment needs of one keyframe, in both roles (reference and current). Its
+// depth is final (finished keyframes only), so it can be kept and reused for every constraint
+// the keyframe takes part in.
 struct KeyframeAlignmentData {
-  TrackingReference reference;  // its semi-dense points
-  TrackingFrame image;          // its image pyramid with gradients
-  DepthPyramid depth;           // its inverse-depth pyramid
+  std::shared_ptr<const TrackingReference> reference;  // its semi-dense points
+  TrackingFrame image;                                 // its image pyramid with gradients
+  DepthPyramid depth;                                  // its inverse-depth pyramid
+  size_t MemoryBytes() const;  // heap bytes held (the reference counted in full)
 };
 
-// `num_levels` pyramid levels; image levels below `first_level` are left empty (unused by the
-// tracker when its finest level is above).
-KeyframeAlignmentData BuildAlignmentData(const Keyframe& keyframe, const PinholeCamera& camera,
-                                         const TrackingReference::Options& reference_options,
-                                         int first_level);
+// `num_levels` pyramid levels; image and depth levels below `first_level` are left empty (unused
+// by the tracker when its finest level is above). `reference`, when given, is the keyframe's
+// tracking reference built from its final depth with `reference_options` (the same points the
+// build would give: building one is the largest part of the cost); otherwise one is built.
+KeyframeAlignmentData BuildAlignmentData(
+    const Keyframe& keyframe, const PinholeCamera& camera,
+    const TrackingReference::Options& reference_options, int first_level,
+    std::shared_ptr<const TrackingReference> reference = nullptr);
 
 struct CandidateOptions {
   // A keyframe is a candidate when its camera centre lies within this distance of the new

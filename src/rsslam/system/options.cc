@@ -58,6 +58,8 @@ void LoopOptions::Check() const {
   if (optimise_every_keyframes < 1)
     throw InputError("", 0, "loop: optimise_every_keyframes must be >= 1");
   if (min_loop_id_gap < 1) throw InputError("", 0, "loop: min_loop_id_gap must be >= 1");
+  if (alignment_cache_keyframes < 0)
+    throw InputError("", 0, "loop: alignment_cache_keyframes must be >= 0");
   constraints.Check();
 }
 

@@ -123,6 +123,11 @@ struct LoopOptions {
   // A constraint closes a loop when the keyframes' ids differ by more than this (nearer ones
   // are counted as neighbour constraints).
   int min_loop_id_gap = 10;
+  // The alignment data (tracking reference, image and depth pyramids, ~8 MB at 640 x 480) of
+  // this many recently used finished keyframes is kept for later constraints: building it costs
+  // more than the two alignments of a constraint, and candidates are mostly recent keyframes
+  // (medium preset: 41 builds instead of 102 with 8). 0: built for every constraint.
+  int alignment_cache_keyframes = 8;
   loop::ConstraintOptions constraints;
   void Check() const;  // throws InputError
 };

@@ -166,6 +166,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                {"keep_odometry_edge", o.loop.keep_odometry_edge},
                {"optimise_every_keyframes", o.loop.optimise_every_keyframes},
                {"min_loop_id_gap", o.loop.min_loop_id_gap},
+               {"alignment_cache_keyframes", o.loop.alignment_cache_keyframes},
                {"max_distance", lc.candidates.max_distance},
                {"max_view_angle_deg", lc.candidates.max_view_angle_deg},
                {"num_recent_excluded", lc.candidates.num_recent_excluded},

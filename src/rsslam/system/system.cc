@@ -93,6 +93,9 @@ struct System::GraphJob {
   optim::PoseGraphEdge odometry;
   int new_id = -1;
   int finished_id = -1;
+  // The finished keyframe's tracking reference when it was built from its final depth (its
+  // alignment data reuses it), else null.
+  std::shared_ptr<const TrackingReference> finished_reference;
 };
 
 System::System(const SystemOptions& options) : options_(options), tracker_(options.tracking) {
@@ -475,6 +478,7 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   // may be read by the optimisation thread meanwhile.
   if (!old.retired) old.kf.frame.ReleaseGradients();
   old.retired = true;
+  if (!old.reference_dirty) job.finished_reference = old.reference;
   // ... and its tracking reference (8 floats per semi-dense point and level): only the current
   // keyframe is tracked against, and relocalisation rebuilds a candidate's reference on demand.
   old.reference.reset();
@@ -840,7 +844,7 @@ void System::GraphStage(const GraphJob& job) {
   edges_.push_back(job.odometry);
   ++stats_.graph_edges;
   newest_in_graph_ = std::max(newest_in_graph_, job.new_id);
-  FinishKeyframe(*Slot(job.finished_id));
+  FinishKeyframe(*Slot(job.finished_id), job.finished_reference);
 }
 
 void System::OptimiseGraph() {
@@ -891,9 +895,10 @@ Trajectory System::FrameTrajectory() const {
 void System::AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::KeyframeAlignmentData& db,
                            bool to_parent, bool* loop_closed) {
   const loop::ConstraintOptions& co = options_.loop.constraints;
-  // Built on demand: keeping these for every keyframe would double the map's memory.
-  const loop::KeyframeAlignmentData da =
-      loop::BuildAlignmentData(a.kf, options_.camera, options_.reference, co.tracker.finest_level);
+  // Kept for a few recent keyframes only: keeping these for every keyframe would double the
+  // map's memory.
+  const std::shared_ptr<const loop::KeyframeAlignmentData> da_ptr = AlignmentData(a);
+  const loop::KeyframeAlignmentData& da = *da_ptr;
   const Sim3 guess = PoseOf(a.id).Inverse() * PoseOf(b.id);  // from the current graph
   // Far apart in the graph: its relative scale may have drifted beyond the alignment's basin.
   const bool far = std::abs(a.id - b.id) > options_.loop.min_loop_id_gap;
@@ -915,13 +920,35 @@ void System::AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::Keyfram
   }
 }
 
-void System::FinishKeyframe(KeyframeSlot& slot) {
+std::shared_ptr<const loop::KeyframeAlignmentData> System::AlignmentData(
+    const KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference) {
+  for (auto it = alignment_cache_.begin(); it != alignment_cache_.end(); ++it) {
+    if (it->first != slot.id) continue;
+    auto data = it->second;
+    alignment_cache_.erase(it);
+    alignment_cache_.emplace_back(slot.id, data);
+    return data;
+  }
+  auto data = std::make_shared<const loop::KeyframeAlignmentData>(
+      loop::BuildAlignmentData(slot.kf, options_.camera, options_.reference,
+                               options_.loop.constraints.tracker.finest_level, std::move(reference)));
+  const int capacity = options_.loop.alignment_cache_keyframes;
+  if (capacity > 0) {
+    if (static_cast<int>(alignment_cache_.size()) >= capacity) alignment_cache_.pop_front();
+    alignment_cache_.emplace_back(slot.id, data);
+  }
+  return data;
+}
+
+void System::FinishKeyframe(KeyframeSlot& slot,
+                            std::shared_ptr<const TrackingReference> reference) {
   if (!options_.loop.enabled || slot.finished) return;
   slot.finished = true;
   Stopwatch watch;
   bool loop_closed = false;
-  const loop::KeyframeAlignmentData data = loop::BuildAlignmentData(
-      slot.kf, options_.camera, options_.reference, options_.loop.constraints.tracker.finest_level);
+  const std::shared_ptr<const loop::KeyframeAlignmentData> data_ptr =
+      AlignmentData(slot, std::move(reference));
+  const loop::KeyframeAlignmentData& data = *data_ptr;
   const int parent_index = slot.parent;  // ids are indices into keyframes_
   if (parent_index >= 0) AddConstraint(*Slot(parent_index), slot, data, true, &loop_closed);
   // Candidates among the other finished keyframes, by the graph's current poses.
@@ -958,7 +985,10 @@ void System::Finish() {
   }
   // The last keyframe's depth is final too: its constraints (a return to the start is found
   // here at the latest), then the final solve.
-  if (current_ >= 0) FinishKeyframe(*keyframes_[current_]);
+  if (current_ >= 0) {
+    KeyframeSlot& last = *keyframes_[current_];
+    FinishKeyframe(last, last.reference_dirty ? nullptr : last.reference);
+  }
   OptimiseGraph();
 }
 

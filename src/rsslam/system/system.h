@@ -197,9 +197,13 @@ class System {
 
   // --- Optimisation stage ---
   void GraphStage(const GraphJob& job);
-  void FinishKeyframe(KeyframeSlot& slot);
+  // `reference`: the slot's clean tracking reference when the caller has one (else built).
+  void FinishKeyframe(KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference);
   void AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::KeyframeAlignmentData& db,
                      bool to_parent, bool* loop_closed);
+  // A finished keyframe's alignment data, from alignment_cache_ or built (and cached).
+  std::shared_ptr<const loop::KeyframeAlignmentData> AlignmentData(
+      const KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference = nullptr);
   void OptimiseGraph();
   void GraphLoop();
 
@@ -222,6 +226,10 @@ class System {
   int newest_in_graph_ = -1;  // newest keyframe id the graph has an edge or the gauge for
   std::vector<FrameRecord> frame_records_;
   int finished_since_optimisation_ = 0;
+  // Optimisation: alignment data of recently used finished keyframes, most recent last
+  // (LoopOptions::alignment_cache_keyframes).
+  std::deque<std::pair<int, std::shared_ptr<const loop::KeyframeAlignmentData>>>
+      alignment_cache_;
   std::vector<Observer*> observers_;
   SystemStats stats_;
 
