@@ -23,6 +23,8 @@ void CandidateOptions::Check() const {
   if (num_recent_excluded < 1)
     throw InputError("", 0, "loop candidates: num_recent_excluded must be >= 1 (the parent)");
   if (max_candidates < 0) throw InputError("", 0, "loop candidates: max_candidates must be >= 0");
+  if (max_near_candidates < -1)
+    throw InputError("", 0, "loop candidates: max_near_candidates must be >= -1");
 }
 
 void ReciprocalOptions::Check() const {
@@ -116,7 +118,8 @@ size_t KeyframeAlignmentData::MemoryBytes() const {
 }
 
 std::vector<int> SelectCandidates(const std::vector<KeyframePose>& keyframes,
-                                  const KeyframePose& new_kf, const CandidateOptions& options) {
+                                  const KeyframePose& new_kf, const CandidateOptions& options,
+                                  int near_id_gap) {
   // Distances in the new keyframe's units: its Sim(3) scale maps them to world units.
   const double unit = new_kf.S_w_kf.scale();
   const Vec3 c_new = new_kf.S_w_kf.translation();
@@ -136,8 +139,15 @@ std::vector<int> SelectCandidates(const std::vector<KeyframePose>& keyframes,
   // Ties broken by id: the order (and so the run) is deterministic.
   std::sort(scored.begin(), scored.end());
   std::vector<int> out;
-  for (size_t i = 0; i < scored.size() && static_cast<int>(i) < options.max_candidates; ++i) {
-    out.push_back(scored[i].second);
+  int near = 0;
+  for (size_t i = 0; i < scored.size() && static_cast<int>(out.size()) < options.max_candidates;
+       ++i) {
+    const int id = scored[i].second;
+    if (std::abs(id - new_kf.id) <= near_id_gap && options.max_near_candidates >= 0 &&
+        near++ >= options.max_near_candidates) {
+      continue;
+    }
+    out.push_back(id);
   }
   return out;
 }

@@ -57,6 +57,10 @@ struct CandidateOptions {
   int num_recent_excluded = 1;
   // The nearest candidates (distance + angle score) are kept; each costs two alignments.
   int max_candidates = 3;
+  // Of those, at most this many near in id (within SelectCandidates' `near_id_gap`): a near
+  // keyframe is already tied to the new one through the chain of parent constraints, so more
+  // than one adds little but costs as much as a loop candidate (-1: no separate limit).
+  int max_near_candidates = 1;
   void Check() const;  // throws InputError
 };
 
@@ -66,9 +70,11 @@ struct KeyframePose {
 };
 
 // Candidate ids for `new_kf` among `keyframes` (the new one may be among them; it is skipped),
-// best first: score = distance / max_distance + angle / max_view_angle.
+// best first: score = distance / max_distance + angle / max_view_angle. Keyframes whose id is
+// within `near_id_gap` of the new one's count as near (max_near_candidates).
 std::vector<int> SelectCandidates(const std::vector<KeyframePose>& keyframes,
-                                  const KeyframePose& new_kf, const CandidateOptions& options);
+                                  const KeyframePose& new_kf, const CandidateOptions& options,
+                                  int near_id_gap = 0);
 
 struct ReciprocalOptions {
   // Forward ∘ backward must be within these of the identity (translation in the first

@@ -171,6 +171,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                {"max_view_angle_deg", lc.candidates.max_view_angle_deg},
                {"num_recent_excluded", lc.candidates.num_recent_excluded},
                {"max_candidates", lc.candidates.max_candidates},
+               {"max_near_candidates", lc.candidates.max_near_candidates},
                {"reciprocal_max_translation", lc.reciprocal.max_translation},
                {"reciprocal_max_rotation_deg", lc.reciprocal.max_rotation_deg},
                {"reciprocal_max_log_scale", lc.reciprocal.max_log_scale},

@@ -929,9 +929,9 @@ std::shared_ptr<const loop::KeyframeAlignmentData> System::AlignmentData(
     alignment_cache_.emplace_back(slot.id, data);
     return data;
   }
-  auto data = std::make_shared<const loop::KeyframeAlignmentData>(
-      loop::BuildAlignmentData(slot.kf, options_.camera, options_.reference,
-                               options_.loop.constraints.tracker.finest_level, std::move(reference)));
+  auto data = std::make_shared<const loop::KeyframeAlignmentData>(loop::BuildAlignmentData(
+      slot.kf, options_.camera, options_.reference, options_.loop.constraints.tracker.finest_level,
+      std::move(reference)));
   const int capacity = options_.loop.alignment_cache_keyframes;
   if (capacity > 0) {
     if (static_cast<int>(alignment_cache_.size()) >= capacity) alignment_cache_.pop_front();
@@ -964,7 +964,8 @@ void System::FinishKeyframe(KeyframeSlot& slot,
     S_w_slot = slot.kf.S_w_kf;
   }
   const std::vector<int> candidates =
-      loop::SelectCandidates(poses, {slot.id, S_w_slot}, options_.loop.constraints.candidates);
+      loop::SelectCandidates(poses, {slot.id, S_w_slot}, options_.loop.constraints.candidates,
+                             options_.loop.min_loop_id_gap);
   for (const int id : candidates) AddConstraint(*Slot(id), slot, data, false, &loop_closed);
   stats_.times.constraints_s += watch.ElapsedSeconds();
   ++finished_since_optimisation_;

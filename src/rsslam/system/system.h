@@ -228,8 +228,7 @@ class System {
   int finished_since_optimisation_ = 0;
   // Optimisation: alignment data of recently used finished keyframes, most recent last
   // (LoopOptions::alignment_cache_keyframes).
-  std::deque<std::pair<int, std::shared_ptr<const loop::KeyframeAlignmentData>>>
-      alignment_cache_;
+  std::deque<std::pair<int, std::shared_ptr<const loop::KeyframeAlignmentData>>> alignment_cache_;
   std::vector<Observer*> observers_;
   SystemStats stats_;
 
