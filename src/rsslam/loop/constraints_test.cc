@@ -219,5 +219,25 @@ TEST(LoopCandidatesTest, NearInPoseAndViewDirectionExcludingRecent) {
   EXPECT_EQ(SelectCandidates(kfs, now, o), std::vector<int>{0});
 }
 
+TEST(LoopCandidatesTest, AtMostMaxNearCandidatesNearInId) {
+  CandidateOptions o;
+  o.max_distance = 1.0;
+  o.max_candidates = 3;
+  o.max_near_candidates = 1;
+  const KeyframePose now{20, Sim3()};
+  auto at = [](int id, double x) { return KeyframePose{id, Sim3(SO3(), 1.0, Vec3(x, 0, 0))}; };
+  // By distance: 17, 16, 15 (near in id), then 2 and 1 (a loop apart).
+  const std::vector<KeyframePose> kfs = {at(17, 0.1), at(16, 0.2), at(15, 0.3), at(2, 0.4),
+                                         at(1, 0.5)};
+  // Without a gap every one counts as far: the three nearest in pose.
+  EXPECT_EQ(SelectCandidates(kfs, now, o), (std::vector<int>{17, 16, 15}));
+  // Ids within 10 of 20 are near: only the best of them, the rest go to the loop candidates.
+  EXPECT_EQ(SelectCandidates(kfs, now, o, 10), (std::vector<int>{17, 2, 1}));
+  o.max_near_candidates = -1;  // no separate limit
+  EXPECT_EQ(SelectCandidates(kfs, now, o, 10), (std::vector<int>{17, 16, 15}));
+  o.max_near_candidates = 0;
+  EXPECT_EQ(SelectCandidates(kfs, now, o, 10), (std::vector<int>{2, 1}));
+}
+
 }  // namespace
 }  // namespace rsslam::loop
