@@ -1,5 +1,5 @@
-// Depth estimation speed on a 640×480 keyframe of the analytic test scene, and keyframe memory.
-//   build/bench/depth/bench_depth
+// Depth estimation speed on a 640×480 keyframe of the simulator's slow preset, and keyframe memory.
+//   build/bench/depth/bench_depth --benchmark_min_time=0.5
 // "Steady" = the keyframe already mapped from 10 frames (searches over the prior's ±2σ);
 // "FirstFrame" = an empty map (every candidate searches the whole inverse-depth range).
 #include <benchmark/benchmark.h>
@@ -20,7 +20,9 @@ struct Data {
   Frame next;
   SE3 T_next_kf;
   Data() {
-    empty.frame = seq.View(0).frame;
+    // As the system makes keyframes: the pyramid, no gradient images.
+    const Frame f0 = seq.View(0).frame;
+    empty.frame = Frame::Build(0, 0.0, f0.image(0), f0.camera, f0.num_levels(), false);
     empty.depth.Reset(640, 480);
     mapped = empty;
     for (int k = 1; k <= 10; ++k) UpdateDepth(seq.View(k).frame, seq.T_b_a(k, 0), {}, &mapped);
@@ -85,14 +87,17 @@ void BM_MakeKeyframeDepth(benchmark::State& state) {
 }
 BENCHMARK(BM_MakeKeyframeDepth)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Every buffer a mapped 640×480 keyframe holds (Keyframe::MemoryBytes: the image pyramid, any
+// gradient images, the depth map's per-pixel arrays); target < 8 MB.
 void BM_KeyframeMemory(benchmark::State& state) {
   const Data& d = GetData();
   Keyframe kf = d.mapped;
   for (auto _ : state) benchmark::DoNotOptimize(kf.MemoryBytes());
   state.counters["keyframe_MB"] = kf.MemoryBytes() / 1e6;
   state.counters["depth_map_MB"] = kf.depth.MemoryBytes() / 1e6;
-  kf.frame.ReleaseGradients();
-  state.counters["keyframe_no_gradients_MB"] = kf.MemoryBytes() / 1e6;
+  state.counters["images_MB"] = kf.frame.MemoryBytes() / 1e6;
+  // A tracked frame (what a keyframe held before: the pyramid with its gradient images).
+  state.counters["tracked_frame_MB"] = d.next.MemoryBytes() / 1e6;
 }
 BENCHMARK(BM_KeyframeMemory)->Iterations(1);
 

@@ -10,6 +10,7 @@
 
 #include "rsslam/depth/depth_test_util.h"
 #include "rsslam/depth/depth_update.h"
+#include "rsslam/depth/gradient.h"
 #include "rsslam/depth/init.h"
 #include "rsslam/depth/keyframe_selection.h"
 #include "rsslam/depth/propagate.h"
@@ -226,6 +227,44 @@ TEST_F(DepthMapping, ThreadCountDoesNotChangeTheResult) {
   EXPECT_EQ(a.depth.valid, b.depth.valid);
   EXPECT_EQ(a.depth.validity, b.depth.validity);
   EXPECT_EQ(a.depth.blacklist, b.depth.blacklist);
+}
+
+// A keyframe keeps no gradient images (Frame::Build(..., false)); the map is the same as with them.
+TEST_F(DepthMapping, KeyframeWithoutGradientImagesGivesTheSameMap) {
+  const DepthOptions o = ExactPoseOptions();
+  const Keyframe with = MapFrames(6, o);
+  Keyframe without;
+  without.frame = Frame::Build(0, 0.0, View(0).frame.image(0), seq_->camera(), 3, false);
+  without.depth.Reset(kW, kH);
+  for (int k = 1; k <= 6; ++k) UpdateDepth(View(k).frame, seq_->T_b_a(k, 0), o, &without);
+  EXPECT_GT(MeanIdepth(with.depth), 0.0f);
+  EXPECT_EQ(with.depth.idepth, without.depth.idepth);
+  EXPECT_EQ(with.depth.idepth_var, without.depth.idepth_var);
+  EXPECT_EQ(with.depth.idepth_smoothed, without.depth.idepth_smoothed);
+  EXPECT_EQ(with.depth.valid, without.depth.valid);
+  Keyframe next_with, next_without;
+  next_with.frame = View(6).frame;
+  next_without.frame = Frame::Build(6, 0.0, View(6).frame.image(0), seq_->camera(), 3, false);
+  MakeKeyframeDepth(with, seq_->T_b_a(6, 0), o, &next_with);
+  MakeKeyframeDepth(without, seq_->T_b_a(6, 0), o, &next_without);
+  EXPECT_EQ(next_with.depth.idepth, next_without.depth.idepth);
+  EXPECT_EQ(next_with.depth.valid, next_without.depth.valid);
+}
+
+TEST(DepthGradient, EqualsTheStoredGradientsEverywhere) {
+  ImageF im(13, 9);
+  for (int y = 0; y < 9; ++y)
+    for (int x = 0; x < 13; ++x) im(x, y) = static_cast<float>((x * 37 + y * 101) % 23) + 0.1f * x;
+  ImageF gx, gy;
+  Gradients(im, &gx, &gy);
+  for (int y = 0; y < 9; ++y) {
+    for (int x = 0; x < 13; ++x) {
+      float ax, ay;
+      GradientAt(im, x, y, &ax, &ay);
+      EXPECT_EQ(ax, gx(x, y)) << x << "," << y;
+      EXPECT_EQ(ay, gy(x, y)) << x << "," << y;
+    }
+  }
 }
 
 TEST_F(DepthMapping, ChoosesTheNewestFrameWithBaseline) {

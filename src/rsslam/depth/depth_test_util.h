@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "rsslam/depth/depth_update.h"
+#include "rsslam/depth/gradient.h"
 #include "rsslam/map/keyframe.h"
 #include "rsslam/sim/sim.h"
 
@@ -116,8 +117,8 @@ inline Accuracy Evaluate(const Keyframe& kf, const ImageF& z_depth, double unit_
       const float z = z_depth(x, y);
       if (!(z > 0)) continue;
       const int i = dm.index(x, y);
-      const float gx = kf.frame.gx[0](x, y), gy = kf.frame.gy[0](x, y);
-      const bool candidate = gx * gx + gy * gy >= min_gradient * min_gradient;
+      const bool candidate =
+          GradientNorm2At(kf.frame.image(0), x, y) >= min_gradient * min_gradient;
       if (candidate) {
         ++a.candidates;
         if (dm.valid[i]) ++a.estimated;

@@ -103,7 +103,7 @@ UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptio
   const ImageF& kf_image = kf->frame.image(0);
   const ImageF& f_image = frame.image(0);
   RSSLAM_CHECK(f_image.SameSize(kf_image) && dm.width == kf_image.width() &&
-               dm.height == kf_image.height() && !kf->frame.gx.empty());
+               dm.height == kf_image.height());
   UpdateStats total;
   const float mean_idepth = MeanIdepth(dm);
   if (!HasEnoughBaseline(T_f_kf, mean_idepth, kf->frame.camera, options)) {
@@ -119,11 +119,13 @@ UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptio
   ParallelRows(h, options.num_threads, [&](int t, int y0, int y1) {
     UpdateStats& st = per_thread[t];
     for (int y = std::max(y0, 2); y < std::min(y1, h - 2); ++y) {
-      const float* gxr = kf->frame.gx[0].row(y);
-      const float* gyr = kf->frame.gy[0].row(y);
+      // Interior rows and columns: the central differences of image/'s Gradients() (gradient.h).
+      const float* up = kf_image.row(y - 1);
+      const float* r = kf_image.row(y);
+      const float* dn = kf_image.row(y + 1);
       for (int x = 2; x < w - 2; ++x) {
-        const float g2 = gxr[x] * gxr[x] + gyr[x] * gyr[x];
-        if (g2 < min_g2) continue;
+        const float gx = 0.5f * (r[x + 1] - r[x - 1]), gy = 0.5f * (dn[x] - up[x]);
+        if (gx * gx + gy * gy < min_g2) continue;
         const int i = dm.index(x, y);
         float d_min, d_max, d_ref;
         if (dm.valid[i] && dm.stereo_skip[i] > 0) {
@@ -144,8 +146,8 @@ UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptio
         }
         ++st.candidates;
         StereoObservation obs;
-        const StereoStatus status = SearchEpipolar(kf_image, gxr[x], gyr[x], f_image, geo, x, y,
-                                                   d_min, d_max, d_ref, so, &obs);
+        const StereoStatus status =
+            SearchEpipolar(kf_image, gx, gy, f_image, geo, x, y, d_min, d_max, d_ref, so, &obs);
         const int fused_before = st.fused;
         ApplyObservation(status, obs, options.fusion, i, &dm, &st);
         if (st.fused > fused_before && obs.line_length_px < so.min_search_px) {

@@ -2,6 +2,8 @@
 
 #include <random>
 
+#include "rsslam/depth/gradient.h"
+
 namespace rsslam::depth {
 
 namespace {
@@ -12,14 +14,12 @@ float Uniform01(std::mt19937_64& rng) {
 }
 
 bool IsCandidate(const Frame& f, int x, int y, float min_g2) {
-  const float gx = f.gx[0](x, y), gy = f.gy[0](x, y);
-  return gx * gx + gy * gy >= min_g2;
+  return GradientNorm2At(f.image(0), x, y) >= min_g2;
 }
 }  // namespace
 
 void InitRandomDepth(uint64_t seed, const InitOptions& o, float min_gradient, Keyframe* kf) {
   const ImageF& im = kf->frame.image(0);
-  RSSLAM_CHECK(!kf->frame.gx.empty());
   DepthMap& dm = kf->depth;
   dm.Reset(im.width(), im.height());
   std::mt19937_64 rng(seed);
@@ -40,7 +40,7 @@ void InitRandomDepth(uint64_t seed, const InitOptions& o, float min_gradient, Ke
 void InitDepthFromGroundTruth(const ImageF& z_depth, double depth_unit, const InitOptions& o,
                               float min_gradient, Keyframe* kf) {
   const ImageF& im = kf->frame.image(0);
-  RSSLAM_CHECK(z_depth.SameSize(im) && depth_unit > 0 && !kf->frame.gx.empty());
+  RSSLAM_CHECK(z_depth.SameSize(im) && depth_unit > 0);
   DepthMap& dm = kf->depth;
   dm.Reset(im.width(), im.height());
   const float min_g2 = min_gradient * min_gradient;

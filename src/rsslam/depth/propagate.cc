@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "rsslam/depth/gradient.h"
 #include "rsslam/depth/regularize.h"
 
 namespace rsslam::depth {
@@ -13,7 +14,7 @@ PropagateStats PropagateDepth(const Keyframe& old_kf, const SE3& T_new_old,
   const ImageF& new_image = new_kf->frame.image(0);
   const PinholeCamera& cam = new_kf->frame.camera;
   RSSLAM_CHECK(new_image.SameSize(old_image) && src.width == old_image.width() &&
-               !new_kf->frame.gx.empty());
+               new_kf->frame.num_levels() > 0);
   DepthMap& dst = new_kf->depth;
   dst.Reset(src.width, src.height);
   const Eigen::Matrix3f R = T_new_old.rotationMatrix().cast<float>();
@@ -37,8 +38,8 @@ PropagateStats PropagateDepth(const Keyframe& old_kf, const SE3& T_new_old,
       ++st.propagated;
       // Photometric consistency: an occluded or moved surface changes its colour.
       const float diff_c = old_image(x, y) - new_image(xn, yn);
-      const float gxn = new_kf->frame.gx[0](xn, yn), gyn = new_kf->frame.gy[0](xn, yn);
-      if (diff_c * diff_c > o.max_color_diff2 + o.max_color_diff2_grad * (gxn * gxn + gyn * gyn)) {
+      if (diff_c * diff_c >
+          o.max_color_diff2 + o.max_color_diff2_grad * GradientNorm2At(new_image, xn, yn)) {
         ++st.colour_rejected;
         continue;
       }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "rsslam/depth/gradient.h"
 #include "rsslam/depth/parallel_rows.h"
 
 namespace rsslam::depth {
@@ -68,12 +69,10 @@ int FillHoles(const Frame& kf_frame, const RegularizeOptions& o, float min_gradi
   std::vector<int> filled(std::max(1, num_threads), 0);
   ParallelRows(h, num_threads, [&](int t, int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
-      const float* gxr = kf_frame.gx[0].row(y);
-      const float* gyr = kf_frame.gy[0].row(y);
       for (int x = 0; x < w; ++x) {
         const int i = dm.index(x, y);
         if (valid_in[i] || dm.blacklist[i] < blacklist_min) continue;
-        if (gxr[x] * gxr[x] + gyr[x] * gyr[x] < min_g2) continue;
+        if (GradientNorm2At(kf_frame.image(0), x, y) < min_g2) continue;
         float sum_w = 0, sum_wd = 0;
         int validity_sum = 0;
         for (int yy = std::max(0, y - r); yy <= std::min(h - 1, y + r); ++yy) {

@@ -3,13 +3,14 @@
 namespace rsslam {
 
 Frame Frame::Build(int id, double timestamp_s, const ImageF& image, const PinholeCamera& camera,
-                   int num_levels) {
+                   int num_levels, bool gradients) {
   RSSLAM_CHECK(image.width() == camera.width && image.height() == camera.height);
   Frame f;
   f.id = id;
   f.timestamp_s = timestamp_s;
   f.camera = camera;
   f.pyramid = ImagePyramid::Build(image, num_levels);
+  if (!gradients) return f;
   f.gx.resize(num_levels);
   f.gy.resize(num_levels);
   for (int l = 0; l < num_levels; ++l) Gradients(f.pyramid.levels[l], &f.gx[l], &f.gy[l]);

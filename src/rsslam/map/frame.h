@@ -18,12 +18,14 @@ struct Frame {
   double timestamp_s = 0.0;    // first-row exposure time (DESIGN.md §4)
   PinholeCamera camera;        // of level 0; level l is camera.AtLevel(l)
   ImagePyramid pyramid;        // level 0 = the (rectified) input image
-  std::vector<ImageF> gx, gy;  // central-difference gradients of each pyramid level
+  std::vector<ImageF> gx, gy;  // central-difference gradients of each level (empty: not built)
   SE3 T_w_c;                   // pose estimate (camera to world)
 
-  // Builds the pyramid (num_levels ≥ 1) and its gradients. The image must match the camera's size.
+  // Builds the pyramid (num_levels ≥ 1) and, with `gradients`, its gradient images. The image must
+  // match the camera's size. A keyframe needs none (depth/ computes the few it uses where needed):
+  // without them it holds 2.5 MB less at 640 × 480.
   static Frame Build(int id, double timestamp_s, const ImageF& image, const PinholeCamera& camera,
-                     int num_levels);
+                     int num_levels, bool gradients = true);
 
   int num_levels() const { return static_cast<int>(pyramid.levels.size()); }
   const ImageF& image(int level = 0) const { return pyramid.levels[level]; }

@@ -46,6 +46,16 @@ TEST(Frame, BuildFillsPyramidAndGradients) {
   EXPECT_LT(g.MemoryBytes(), 2 * level0);
 }
 
+TEST(Frame, BuildWithoutGradientsKeepsOnlyThePyramid) {
+  ImageF im(64, 48, 1.0f);
+  const Frame f = Frame::Build(4, 1.5, im, Camera(64, 48), 3, /*gradients=*/false);
+  ASSERT_EQ(f.num_levels(), 3);
+  EXPECT_TRUE(f.gx.empty());
+  EXPECT_TRUE(f.gy.empty());
+  // Strides are multiples of 8 floats: 64, 32, 16 wide.
+  EXPECT_EQ(f.MemoryBytes(), (64 * 48 + 32 * 24 + 16 * 12) * sizeof(float));
+}
+
 TEST(Frame, BuildRejectsImageOfWrongSize) {
   EXPECT_THROW(Frame::Build(0, 0.0, ImageF(10, 10), Camera(12, 10), 1), InternalError);
 }
