@@ -285,7 +285,7 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, b
   slot->id = num_keyframes();
   slot->t_s = t_s;
   slot->kf.frame = Frame::Build(static_cast<int>(index), t_s, image, options_.camera,
-                                options_.reference.num_levels);
+                                options_.reference.num_levels, /*gradients=*/false);
   slot->kf.depth.Reset(image.width(), image.height());
   // LSD-SLAM's random initialisation: reproducible from the seed; the run-to-run variation of
   // the stability experiment (thesis eqs. 3.6–3.7) comes from here.
@@ -444,8 +444,8 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   auto slot = std::make_unique<KeyframeSlot>();
   slot->id = static_cast<int>(keyframes_.size());  // only this stage adds keyframes
   slot->t_s = t_s;
-  slot->kf.frame =
-      Frame::Build(slot->id, t_s, image, options_.camera, options_.reference.num_levels);
+  slot->kf.frame = Frame::Build(slot->id, t_s, image, options_.camera,
+                                options_.reference.num_levels, /*gradients=*/false);
   const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), options_.depth, &slot->kf);
   slot->kf.S_w_kf = depth::ApplyIdepthScale(S_w_old * Sim3(T_kf_f), s);
   slot->parent = old.id;
