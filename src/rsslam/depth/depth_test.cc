@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <vector>
 
@@ -213,6 +214,55 @@ TEST_F(DepthMapping, DegenerateFramesAddNoBadEstimates) {
     std::printf("black half: fused %d created %d newly bad %d (intact frame: %d)\n", st.fused,
                 st.created, newly_bad, newly_bad_intact);
     EXPECT_LE(newly_bad, newly_bad_intact);
+  }
+}
+
+// Rectified rolling-shutter images carry invalid (NaN) pixels where no input pixel maps: they give
+// no information, neither in the frame nor in the keyframe, and never a NaN estimate.
+TEST_F(DepthMapping, InvalidPixelsAreSkipped) {
+  const DepthOptions o = ExactPoseOptions();
+  const ImageF& z0 = View(0).z_depth;
+  const SE3 T16 = seq_->T_b_a(16, 0);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  auto all_finite = [](const DepthMap& d) {
+    for (size_t i = 0; i < d.size(); ++i) {
+      if (d.valid[i] && !(std::isfinite(d.idepth[i]) && std::isfinite(d.idepth_var[i]) &&
+                          std::isfinite(d.idepth_smoothed[i]))) {
+        return false;
+      }
+    }
+    return true;
+  };
+  {  // frame: right half invalid
+    Keyframe kf = Kf15();
+    ImageF im = View(16).frame.image(0);
+    for (int y = 0; y < kH; ++y)
+      for (int x = kW / 2; x < kW; ++x) im(x, y) = nan;
+    const UpdateStats st = UpdateDepth(Frame::Build(102, 0.0, im, seq_->camera(), 3), T16, o, &kf);
+    EXPECT_GT(st.fused, 0);
+    EXPECT_TRUE(all_finite(kf.depth));
+    Keyframe intact = Kf15();
+    UpdateDepth(View(16).frame, T16, o, &intact);
+    EXPECT_LE(NewlyBad(Kf15(), kf, z0, seq_->unit_m()),
+              NewlyBad(Kf15(), intact, z0, seq_->unit_m()));
+  }
+  {  // keyframe: top band invalid; mapped from scratch
+    ImageF im = View(0).frame.image(0);
+    for (int y = 0; y < kH / 4; ++y)
+      for (int x = 0; x < kW; ++x) im(x, y) = nan;
+    Keyframe kf;
+    kf.frame = Frame::Build(0, 0.0, im, seq_->camera(), 3, false);
+    kf.depth.Reset(kW, kH);
+    for (int k = 1; k <= 6; ++k) UpdateDepth(View(k).frame, seq_->T_b_a(k, 0), o, &kf);
+    EXPECT_TRUE(all_finite(kf.depth));
+    int in_band = 0, below = 0;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x)
+        (y < kH / 4 ? in_band : below) += kf.depth.valid[kf.depth.index(x, y)];
+    EXPECT_EQ(in_band, 0);
+    EXPECT_GT(below, 1000);
+    const Accuracy a = Eval(kf);
+    EXPECT_LT(a.median_rel, 0.05);
   }
 }
 

@@ -118,14 +118,23 @@ UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptio
   std::vector<UpdateStats> per_thread(std::max(1, options.num_threads));
   ParallelRows(h, options.num_threads, [&](int t, int y0, int y1) {
     UpdateStats& st = per_thread[t];
+    std::vector<float> gx_row(w), gy_row(w);
+    std::vector<uint8_t> candidate_row(w);
     for (int y = std::max(y0, 2); y < std::min(y1, h - 2); ++y) {
-      // Interior rows and columns: the central differences of image/'s Gradients() (gradient.h).
+      // Interior rows and columns: the central differences of image/'s Gradients() (gradient.h),
+      // a whole row at a time (vectorised), then the candidates alone.
       const float* up = kf_image.row(y - 1);
       const float* r = kf_image.row(y);
       const float* dn = kf_image.row(y + 1);
       for (int x = 2; x < w - 2; ++x) {
         const float gx = 0.5f * (r[x + 1] - r[x - 1]), gy = 0.5f * (dn[x] - up[x]);
-        if (gx * gx + gy * gy < min_g2) continue;
+        gx_row[x] = gx;
+        gy_row[x] = gy;
+        candidate_row[x] = gx * gx + gy * gy >= min_g2;  // false for invalid (NaN) pixels
+      }
+      for (int x = 2; x < w - 2; ++x) {
+        if (!candidate_row[x]) continue;
+        const float gx = gx_row[x], gy = gy_row[x];
         const int i = dm.index(x, y);
         float d_min, d_max, d_ref;
         if (dm.valid[i] && dm.stereo_skip[i] > 0) {

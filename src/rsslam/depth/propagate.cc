@@ -38,8 +38,9 @@ PropagateStats PropagateDepth(const Keyframe& old_kf, const SE3& T_new_old,
       ++st.propagated;
       // Photometric consistency: an occluded or moved surface changes its colour.
       const float diff_c = old_image(x, y) - new_image(xn, yn);
-      if (diff_c * diff_c >
-          o.max_color_diff2 + o.max_color_diff2_grad * GradientNorm2At(new_image, xn, yn)) {
+      // (Written so that an invalid, NaN, pixel in either image is rejected too.)
+      if (!(diff_c * diff_c <=
+            o.max_color_diff2 + o.max_color_diff2_grad * GradientNorm2At(new_image, xn, yn))) {
         ++st.colour_rejected;
         continue;
       }

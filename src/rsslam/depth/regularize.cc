@@ -72,7 +72,7 @@ int FillHoles(const Frame& kf_frame, const RegularizeOptions& o, float min_gradi
       for (int x = 0; x < w; ++x) {
         const int i = dm.index(x, y);
         if (valid_in[i] || dm.blacklist[i] < blacklist_min) continue;
-        if (GradientNorm2At(kf_frame.image(0), x, y) < min_g2) continue;
+        if (!(GradientNorm2At(kf_frame.image(0), x, y) >= min_g2)) continue;  // NaN: no
         float sum_w = 0, sum_wd = 0;
         int validity_sum = 0;
         for (int yy = std::max(0, y - r); yy <= std::min(h - 1, y + r); ++yy) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace rsslam::depth {
@@ -34,6 +35,28 @@ bool ClipSlab(float p, float l, float lo, float hi, float* s_lo, float* s_hi) {
   *s_hi = std::min(*s_hi, b);
   return *s_lo <= *s_hi;
 }
+
+// ImageF::Bilinear, inlined here (it is the inner loop) with the image's data and stride hoisted.
+// Same arithmetic, so the same values.
+struct Sampler {
+  const float* data;
+  int stride, width, height;
+  explicit Sampler(const ImageF& im)
+      : data(im.row(0)), stride(im.stride()), width(im.width()), height(im.height()) {}
+#if defined(__GNUC__)
+  __attribute__((always_inline))
+#endif
+  float
+  operator()(float x, float y) const {
+    int ix = static_cast<int>(x), iy = static_cast<int>(y);
+    if (ix >= width - 1) ix = width - 2;
+    if (iy >= height - 1) iy = height - 2;
+    const float fx = x - ix, fy = y - iy;
+    const float* r0 = data + static_cast<ptrdiff_t>(iy) * stride + ix;
+    const float* r1 = r0 + stride;
+    return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+  }
+};
 
 }  // namespace
 
@@ -120,8 +143,11 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
       !kf_image.InBounds(x + 2 * std::abs(sx), y + 2 * std::abs(sy))) {
     return StereoStatus::kOutOfImage;
   }
+  const Sampler kf_at(kf_image), frame_at(frame_image);
   float kv[5];
-  for (int k = 0; k < 5; ++k) kv[k] = kf_image.Bilinear(x + (k - 2) * sx, y + (k - 2) * sy);
+  for (int k = 0; k < 5; ++k) kv[k] = kf_at(x + (k - 2) * sx, y + (k - 2) * sy);
+  // Invalid keyframe pixels (NaN, e.g. outside a rectified image) give no information.
+  if (!std::isfinite(kv[0] + kv[1] + kv[2] + kv[3] + kv[4])) return StereoStatus::kNotUsable;
   // eq. 2.20's g_p² (intensity per frame pixel along the line), summed over the window: the
   // 5-sample SSD averages the intensity noise of its samples.
   float grad_line2 = 0;
@@ -130,27 +156,40 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
   // Frame samples at unit steps; SSD of the 5-sample window centred on each position.
   float fv[kMaxPositions + 4];
   const float u0 = uf + s_begin * lx, v0 = vf + s_begin * ly;
-  for (int i = 0; i < n_pos + 4; ++i) {
-    fv[i] = frame_image.Bilinear(u0 + (i - 2) * lx, v0 + (i - 2) * ly);
-  }
+  for (int i = 0; i < n_pos + 4; ++i) fv[i] = frame_at(u0 + (i - 2) * lx, v0 + (i - 2) * ly);
+  // Positions whose window touches an invalid (NaN) frame sample are skipped: their SSD is +∞.
+  constexpr float kInf = std::numeric_limits<float>::infinity();
   float err[kMaxPositions];
-  int best = 0;
+  int best = -1;
+  float e_best = kInf;
   for (int j = 0; j < n_pos; ++j) {
     float e = 0;
     for (int k = 0; k < 5; ++k) {
       const float r = fv[j + k] - kv[k];
       e += r * r;
     }
+    if (!(e < kInf)) e = kInf;  // NaN
     err[j] = e;
-    if (e < err[best]) best = j;
+    if (e < e_best) {
+      e_best = e;
+      best = j;
+    }
   }
-  float second = std::numeric_limits<float>::infinity();
+  if (best < 0) return StereoStatus::kOutOfImage;  // no valid sample window at all
+  float second = kInf;
+  bool second_exists = false;
   for (int j = 0; j < n_pos; ++j) {
-    if (std::abs(j - best) > 1) second = std::min(second, err[j]);
+    if (std::abs(j - best) > 1 && err[j] < kInf) {
+      second = std::min(second, err[j]);
+      second_exists = true;
+    }
   }
+  // Uniqueness is untestable without a valid position apart from the best (as n_pos < 4 above).
+  if (!second_exists) return StereoStatus::kOutOfImage;
 
   float offset = 0, e_min = err[best];
-  const bool subpixel = best > 0 && best < n_pos - 1;
+  const bool subpixel =
+      best > 0 && best < n_pos - 1 && err[best - 1] < kInf && err[best + 1] < kInf;
   if (subpixel) {
     const float em = err[best - 1], ep = err[best + 1];
     const float curv = em - 2 * err[best] + ep;
