@@ -354,6 +354,7 @@ TEST(DepthInit, RandomIsReproducibleInRangeAndOnlyOnCandidates) {
       EXPECT_GE(a.depth.idepth[i], o.random_min);
       EXPECT_LE(a.depth.idepth[i], o.random_max);
       EXPECT_EQ(a.depth.idepth_var[i], o.random_var);
+      EXPECT_EQ(a.depth.validity[i], o.random_validity);
     }
   }
   EXPECT_EQ(n, 60);

@@ -32,7 +32,7 @@ void InitRandomDepth(uint64_t seed, const InitOptions& o, float min_gradient, Ke
       dm.valid[i] = 1;
       dm.idepth[i] = dm.idepth_smoothed[i] = o.random_min + (o.random_max - o.random_min) * u;
       dm.idepth_var[i] = o.random_var;
-      dm.validity[i] = 0;
+      dm.validity[i] = o.random_validity;
     }
   }
 }

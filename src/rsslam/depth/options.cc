@@ -66,6 +66,8 @@ void DepthOptions::Check() const {
   regularize.Check();
   propagate.Check();
   init.Check();
+  Require(init.random_validity <= fusion.validity_max,
+          "init.random_validity must be <= fusion.validity_max");
   Require(min_mean_parallax_px >= 0, "min_mean_parallax_px must be >= 0");
   Require(num_threads >= 1 && num_threads <= 64, "num_threads must be in [1, 64]");
 }

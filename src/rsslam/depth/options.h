@@ -64,7 +64,18 @@ struct PropagateOptions {
 struct InitOptions {
   float random_min = 0.5f, random_max = 1.5f;  // uniform random inverse depth range
   float random_var = 0.125f;                   // its variance
-  float ground_truth_var = 0.0001f;            // variance given to ground-truth inverse depth
+  // Validity counter of a random estimate. LSD-SLAM starts random depth at 20 (DepthMap::
+  // initializeRandomly), so that regularisation (keep_min_validity_sum over the window) keeps the
+  // random map while the first frames confirm or reject it; at 0 a random pixel survives the
+  // first regularisation only once its window holds five fused observations, and the map thins
+  // out. Measured (`rsslam simulate` slow/medium 240 frames seed 1, fast 150 seed 5; `rsslam run`
+  // GS, seeds 0-2, sync runner), 0 -> 20: slow reinitialisations 4/5/7 -> 0/0/0, ATE RMSE
+  // 0.058/0.072/0.066 -> 0.006/0.008/0.008; medium 0.011/0.015/0.009 -> 0.011/0.011/0.012;
+  // fast 0.012/0.012/0.015 -> 0.003/0.003/0.002; no tracking loss either way. With exact poses
+  // (depth_e2e_test, 640 × 480, 60 frames) the median stays (0.26 % -> 0.29 %) but the 95th
+  // percentile grows (21 % -> 41 %): random values no frame confirms or rejects stay valid.
+  uint8_t random_validity = 20;
+  float ground_truth_var = 0.0001f;  // variance given to ground-truth inverse depth
   void Check() const;
 };
 
