@@ -5,11 +5,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <vector>
 
 #include "rsslam/depth/depth_test_util.h"
 #include "rsslam/depth/depth_update.h"
+#include "rsslam/depth/gradient.h"
 #include "rsslam/depth/init.h"
 #include "rsslam/depth/keyframe_selection.h"
 #include "rsslam/depth/propagate.h"
@@ -215,6 +217,55 @@ TEST_F(DepthMapping, DegenerateFramesAddNoBadEstimates) {
   }
 }
 
+// Rectified rolling-shutter images carry invalid (NaN) pixels where no input pixel maps: they give
+// no information, neither in the frame nor in the keyframe, and never a NaN estimate.
+TEST_F(DepthMapping, InvalidPixelsAreSkipped) {
+  const DepthOptions o = ExactPoseOptions();
+  const ImageF& z0 = View(0).z_depth;
+  const SE3 T16 = seq_->T_b_a(16, 0);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  auto all_finite = [](const DepthMap& d) {
+    for (size_t i = 0; i < d.size(); ++i) {
+      if (d.valid[i] && !(std::isfinite(d.idepth[i]) && std::isfinite(d.idepth_var[i]) &&
+                          std::isfinite(d.idepth_smoothed[i]))) {
+        return false;
+      }
+    }
+    return true;
+  };
+  {  // frame: right half invalid
+    Keyframe kf = Kf15();
+    ImageF im = View(16).frame.image(0);
+    for (int y = 0; y < kH; ++y)
+      for (int x = kW / 2; x < kW; ++x) im(x, y) = nan;
+    const UpdateStats st = UpdateDepth(Frame::Build(102, 0.0, im, seq_->camera(), 3), T16, o, &kf);
+    EXPECT_GT(st.fused, 0);
+    EXPECT_TRUE(all_finite(kf.depth));
+    Keyframe intact = Kf15();
+    UpdateDepth(View(16).frame, T16, o, &intact);
+    EXPECT_LE(NewlyBad(Kf15(), kf, z0, seq_->unit_m()),
+              NewlyBad(Kf15(), intact, z0, seq_->unit_m()));
+  }
+  {  // keyframe: top band invalid; mapped from scratch
+    ImageF im = View(0).frame.image(0);
+    for (int y = 0; y < kH / 4; ++y)
+      for (int x = 0; x < kW; ++x) im(x, y) = nan;
+    Keyframe kf;
+    kf.frame = Frame::Build(0, 0.0, im, seq_->camera(), 3, false);
+    kf.depth.Reset(kW, kH);
+    for (int k = 1; k <= 6; ++k) UpdateDepth(View(k).frame, seq_->T_b_a(k, 0), o, &kf);
+    EXPECT_TRUE(all_finite(kf.depth));
+    int in_band = 0, below = 0;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x)
+        (y < kH / 4 ? in_band : below) += kf.depth.valid[kf.depth.index(x, y)];
+    EXPECT_EQ(in_band, 0);
+    EXPECT_GT(below, 1000);
+    const Accuracy a = Eval(kf);
+    EXPECT_LT(a.median_rel, 0.05);
+  }
+}
+
 TEST_F(DepthMapping, ThreadCountDoesNotChangeTheResult) {
   DepthOptions one = ExactPoseOptions(), two = ExactPoseOptions();
   one.num_threads = 1;
@@ -226,6 +277,44 @@ TEST_F(DepthMapping, ThreadCountDoesNotChangeTheResult) {
   EXPECT_EQ(a.depth.valid, b.depth.valid);
   EXPECT_EQ(a.depth.validity, b.depth.validity);
   EXPECT_EQ(a.depth.blacklist, b.depth.blacklist);
+}
+
+// A keyframe keeps no gradient images (Frame::Build(..., false)); the map is the same as with them.
+TEST_F(DepthMapping, KeyframeWithoutGradientImagesGivesTheSameMap) {
+  const DepthOptions o = ExactPoseOptions();
+  const Keyframe with = MapFrames(6, o);
+  Keyframe without;
+  without.frame = Frame::Build(0, 0.0, View(0).frame.image(0), seq_->camera(), 3, false);
+  without.depth.Reset(kW, kH);
+  for (int k = 1; k <= 6; ++k) UpdateDepth(View(k).frame, seq_->T_b_a(k, 0), o, &without);
+  EXPECT_GT(MeanIdepth(with.depth), 0.0f);
+  EXPECT_EQ(with.depth.idepth, without.depth.idepth);
+  EXPECT_EQ(with.depth.idepth_var, without.depth.idepth_var);
+  EXPECT_EQ(with.depth.idepth_smoothed, without.depth.idepth_smoothed);
+  EXPECT_EQ(with.depth.valid, without.depth.valid);
+  Keyframe next_with, next_without;
+  next_with.frame = View(6).frame;
+  next_without.frame = Frame::Build(6, 0.0, View(6).frame.image(0), seq_->camera(), 3, false);
+  MakeKeyframeDepth(with, seq_->T_b_a(6, 0), o, &next_with);
+  MakeKeyframeDepth(without, seq_->T_b_a(6, 0), o, &next_without);
+  EXPECT_EQ(next_with.depth.idepth, next_without.depth.idepth);
+  EXPECT_EQ(next_with.depth.valid, next_without.depth.valid);
+}
+
+TEST(DepthGradient, EqualsTheStoredGradientsEverywhere) {
+  ImageF im(13, 9);
+  for (int y = 0; y < 9; ++y)
+    for (int x = 0; x < 13; ++x) im(x, y) = static_cast<float>((x * 37 + y * 101) % 23) + 0.1f * x;
+  ImageF gx, gy;
+  Gradients(im, &gx, &gy);
+  for (int y = 0; y < 9; ++y) {
+    for (int x = 0; x < 13; ++x) {
+      float ax, ay;
+      GradientAt(im, x, y, &ax, &ay);
+      EXPECT_EQ(ax, gx(x, y)) << x << "," << y;
+      EXPECT_EQ(ay, gy(x, y)) << x << "," << y;
+    }
+  }
 }
 
 TEST_F(DepthMapping, ChoosesTheNewestFrameWithBaseline) {
@@ -265,6 +354,7 @@ TEST(DepthInit, RandomIsReproducibleInRangeAndOnlyOnCandidates) {
       EXPECT_GE(a.depth.idepth[i], o.random_min);
       EXPECT_LE(a.depth.idepth[i], o.random_max);
       EXPECT_EQ(a.depth.idepth_var[i], o.random_var);
+      EXPECT_EQ(a.depth.validity[i], o.initial_validity);
     }
   }
   EXPECT_EQ(n, 60);
