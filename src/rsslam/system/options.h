@@ -60,6 +60,11 @@ struct RollingShutterOptions {
   // four frames are used there.
   double velocity_window_s = 0.04;
   double bootstrap_velocity_window_s = 0.134;
+  // Keep the rectified pixels whose source lies outside the RS image (border fill) out of
+  // tracking and depth: zero gradient there, no keyframe depth (rs/invalid_region.h), this many
+  // pixels (at each pyramid level) around them too.
+  bool suppress_invalid = true;
+  int invalid_margin_px = 2;
   rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };

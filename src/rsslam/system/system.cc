@@ -10,6 +10,7 @@
 #include "rsslam/depth/keyframe_selection.h"
 #include "rsslam/depth/propagate.h"
 #include "rsslam/loop/constraints.h"
+#include "rsslam/rs/invalid_region.h"
 #include "rsslam/rs/motion.h"
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/tracking/tracking_frame.h"
@@ -86,6 +87,7 @@ struct System::MappingJob {
   bool rectified = false;  // the processed image was rectified (a new keyframe's flag)
   Frame frame;             // pyramid and gradients (the depth update)
   ImageF image;            // the processed image (a new keyframe)
+  std::vector<uint8_t> rect_valid;  // a new keyframe's rectifier mask (empty: all scene)
 };
 
 // A new keyframe for the optimisation stage: its odometry edge and the keyframe it finished.
@@ -280,12 +282,15 @@ void System::GraphLoop() {
   }
 }
 
-FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, bool rectified) {
+FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, bool rectified,
+                               const std::vector<uint8_t>& valid) {
   auto slot = std::make_unique<KeyframeSlot>();
   slot->id = num_keyframes();
   slot->t_s = t_s;
   slot->kf.frame = Frame::Build(static_cast<int>(index), t_s, image, options_.camera,
                                 options_.reference.num_levels);
+  // No random depth on the rectifier's border fill (rs/invalid_region.h).
+  rs::SuppressInvalidPixels(valid, options_.rolling_shutter.invalid_margin_px, &slot->kf.frame);
   slot->kf.depth.Reset(image.width(), image.height());
   // LSD-SLAM's random initialisation: reproducible from the seed; the run-to-run variation of
   // the stability experiment (thesis eqs. 3.6–3.7) comes from here.
@@ -346,7 +351,8 @@ void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_de
   known_plane_depth_ = plane_depth;
 }
 
-ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s) const {
+ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s,
+                                      std::vector<uint8_t>* valid) const {
   rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
   if (options_.rolling_shutter.mode == RollingShutterMode::kRectifyRotation) {
     ro.model = rs::RectifyModel::kRotation;
@@ -356,12 +362,13 @@ ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s) const {
   const rs::IntraFrameMotion motion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
   const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
   ImageF out;
-  rs::RectifyImage(raw, warp, &out);
+  rs::RectifyImage(raw, warp, &out, valid);
   return out;
 }
 
-ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
-  if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s);
+ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
+                       std::vector<uint8_t>* valid) const {
+  if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s, valid);
   const KeyframeView& view = *view_;
   const Sim3 S_w_kf = PoseOf(view.id);
   const RollingShutterOptions& rso = options_.rolling_shutter;
@@ -400,7 +407,7 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   ro.plane_depth = ro.plane_depth / std::max(1e-3f, view.mean_idepth);
   const rs::RowWarp warp(options_.camera, options_.timing, predicted, t_s, ro);
   ImageF out;
-  rs::RectifyImage(raw, warp, &out);
+  rs::RectifyImage(raw, warp, &out, valid);
   return out;
 }
 
@@ -437,7 +444,8 @@ void System::AcceptPose(double t_s, const SE3& T_kf_f) {
 }
 
 void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                          const SE3TrackingResult& tracking, bool rectified) {
+                          const SE3TrackingResult& tracking, bool rectified,
+                          const std::vector<uint8_t>& valid) {
   Stopwatch watch;
   KeyframeSlot& old = *keyframes_[current_];
   const Sim3 S_w_old = PoseOf(current_);
@@ -446,7 +454,11 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   slot->t_s = t_s;
   slot->kf.frame =
       Frame::Build(slot->id, t_s, image, options_.camera, options_.reference.num_levels);
+  // The rectifier's border fill is no scene: no depth there (rs/invalid_region.h).
+  const int margin_px = options_.rolling_shutter.invalid_margin_px;
+  rs::SuppressInvalidPixels(valid, margin_px, &slot->kf.frame);
   const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), options_.depth, &slot->kf);
+  rs::DropInvalidDepth(valid, margin_px, &slot->kf.depth);
   slot->kf.S_w_kf = depth::ApplyIdepthScale(S_w_old * Sim3(T_kf_f), s);
   slot->parent = old.id;
   slot->T_parent_kf = T_kf_f;
@@ -614,6 +626,11 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     return r;
   }
   last_fed_t_s_ = t_s;
+  // The rectifier's mask when its invalid pixels are kept out of tracking and depth
+  // (RollingShutterOptions::suppress_invalid); empty: every pixel counts as scene.
+  const auto MaskIfUsed = [this](const std::vector<uint8_t>& valid) {
+    return options_.rolling_shutter.suppress_invalid ? valid : std::vector<uint8_t>();
+  };
 
   const bool have_map = view_ != nullptr || num_keyframes() > 0;
   if (TexturedFraction(image, options_.depth.stereo.min_gradient) <
@@ -633,9 +650,10 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     const bool rectify_first = known_T_w_c_at_ &&
                                options_.rolling_shutter.mode != RollingShutterMode::kOff &&
                                !options_.timing.is_global_shutter();
-    const ImageF first = rectify_first ? RectifyWithKnownMotion(image, t_s) : image;
+    std::vector<uint8_t> valid;
+    const ImageF first = rectify_first ? RectifyWithKnownMotion(image, t_s, &valid) : image;
     last_image_ = first;
-    r = Initialise(index, t_s, first, rectify_first);
+    r = Initialise(index, t_s, first, rectify_first, MaskIfUsed(valid));
     last_T_w_c_ = r.T_w_c;
     return r;
   }
@@ -670,7 +688,8 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   const SE3 T_kf_pred = PredictPose(t_s);
   tracker_.SetMaxFinalCost(CostLimit());
   Stopwatch watch;
-  ImageF processed = rectify ? Rectify(image, t_s, T_kf_pred) : image;
+  std::vector<uint8_t> valid;  // the rectifier's mask (rs/invalid_region.h)
+  ImageF processed = rectify ? Rectify(image, t_s, T_kf_pred, &valid) : image;
   stats_.times.rectify_s += watch.ElapsedSeconds();
 
   watch.Restart();
@@ -678,6 +697,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   // One pyramid and gradients per frame, shared by tracking and the depth update.
   Frame frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
                              options_.reference.num_levels);
+  rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px, &frame);
   TrackingFrame tframe = TrackingFrame::Build(frame, options_.tracking.finest_level);
   RecoveryOutcome outcome = TrackWithRecovery(tracker_, reference, tframe, T_kf_pred, last_T_kf_f_,
                                               affine_, options_.recovery);
@@ -689,11 +709,13 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   if (rectify && !tracking.lost) {
     for (int it = 0; it < options_.rolling_shutter.extra_iterations; ++it) {
       watch.Restart();
-      processed = Rectify(image, t_s, tracking.T_kf_f);
+      processed = Rectify(image, t_s, tracking.T_kf_f, &valid);
       stats_.times.rectify_s += watch.ElapsedSeconds();
       watch.Restart();
       frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
                            options_.reference.num_levels);
+      rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px,
+                                &frame);
       tframe = TrackingFrame::Build(frame, options_.tracking.finest_level);
       SE3TrackingResult again = tracker_.Track(reference, tframe, tracking.T_kf_f, tracking.affine);
       stats_.times.track_s += watch.ElapsedSeconds();
@@ -784,6 +806,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   if (job->new_keyframe) {
     job->tracking = tracking;
     job->image = std::move(processed);
+    job->rect_valid = MaskIfUsed(valid);
     requested_from_ = view.id;
     r.new_keyframe = true;
   }
@@ -803,7 +826,7 @@ int System::MapStage(MappingJob& job) {
     T_kf_f.translation() /= slot.idepth_scale;
   }
   if (job.new_keyframe) {
-    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified);
+    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified, job.rect_valid);
     return keyframes_[current_]->id;
   }
   if (slot.retired) {

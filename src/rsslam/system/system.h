@@ -160,12 +160,17 @@ class System {
   // Fills `job` (job->valid) with the mapping work the frame gives.
   FrameResult TrackStage(int64_t index, double t_s, const ImageF& image, MappingJob* job);
   // `rectified`: the image is rectified (known motion), so later rectified frames match it.
-  FrameResult Initialise(int64_t index, double t_s, const ImageF& image, bool rectified = false);
+  // `valid`: the rectifier's mask (empty: every pixel is scene; rs/invalid_region.h).
+  FrameResult Initialise(int64_t index, double t_s, const ImageF& image, bool rectified = false,
+                         const std::vector<uint8_t>& valid = {});
   // The view to track against now; moves the motion model into a newly made keyframe.
   void SyncView();
   SE3 PredictPose(double t_s) const;
-  ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const;
-  ImageF RectifyWithKnownMotion(const ImageF& raw, double t_s) const;  // SetKnownMotion's
+  // Both write RectifyImage's mask into `valid` (1 where the source lies inside the RS image).
+  ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
+                 std::vector<uint8_t>* valid) const;
+  ImageF RectifyWithKnownMotion(const ImageF& raw, double t_s,
+                                std::vector<uint8_t>* valid) const;  // SetKnownMotion's
   void RememberPose(double t_s, const SE3& T_w_c);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
   void AcceptPose(double t_s, const SE3& T_kf_f);
@@ -187,7 +192,8 @@ class System {
   // Returns the id of the keyframe the frame is now expressed in (a new one if made).
   int MapStage(MappingJob& job);
   void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                    const SE3TrackingResult& tracking, bool rectified);
+                    const SE3TrackingResult& tracking, bool rectified,
+                    const std::vector<uint8_t>& valid);
   // A view of the slot (its tracking reference built if stale); `copy_depth`: the view owns a
   // copy of the depth it needs (threaded) instead of pointing into the slot.
   std::shared_ptr<const KeyframeView> MakeView(KeyframeSlot& slot, bool copy_depth);

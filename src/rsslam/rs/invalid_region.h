@@ -1,0 +1,41 @@
+// Keeping the rectified image's invalid pixels out of tracking and depth.
+//
+// A rectified pixel whose source lies outside the rolling-shutter image (RectifyImage's `valid`
+// mask is 0 there) holds border fill, not scene: on fast motion that is a band tens of pixels
+// wide along the image border (fast preset: up to 230°/s, 0.12 rad over a 30 ms readout ≈ 60 px
+// at f = 500). A global-shutter camera would simply not see there. Tracking and depth treat any
+// textured pixel as scene, so the band made keyframe points and stereo matches on stretched
+// border content, and pulled the tracked pose. Instead of passing the mask into the tracker's and
+// the depth update's inner loops, the frame is built so that those pixels carry no information:
+//   - every pyramid level's gradient is zero there (a margin wide, covering the central
+//     differences and bilinear lookups that reach into the fill), so no depth candidate, no
+//     random initial depth and no hole filling starts there, and a keyframe point that tracking
+//     projects there gets a zero Jacobian (it cannot pull the pose);
+//   - a new keyframe's depth is dropped there (propagation from the previous keyframe knows
+//     nothing of the mask), so its tracking reference holds no point with fill intensity.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "rsslam/map/depth_map.h"
+#include "rsslam/map/frame.h"
+
+namespace rsslam::rs {
+
+// Per pyramid level l, 1 where a level-l pixel is at most `margin_px` level-l pixels away from
+// one whose 2^l × 2^l footprint at level 0 contains an invalid level-0 pixel. `valid_level0` is
+// RectifyImage's mask (width × height of level 0; empty: everything valid, nothing returned).
+std::vector<std::vector<uint8_t>> InvalidMaskPyramid(const std::vector<uint8_t>& valid_level0,
+                                                     int width, int height, int num_levels,
+                                                     int margin_px);
+
+// Zeroes the gradients of `frame` (all levels that have gradients) where the masks say invalid.
+// No-op when `valid_level0` is empty.
+void SuppressInvalidPixels(const std::vector<uint8_t>& valid_level0, int margin_px, Frame* frame);
+
+// Drops depth estimates (valid = 0) where the level-0 mask, grown by `margin_px`, is invalid.
+// Returns the number dropped.
+int DropInvalidDepth(const std::vector<uint8_t>& valid_level0, int margin_px, DepthMap* depth);
+
+}  // namespace rsslam::rs
