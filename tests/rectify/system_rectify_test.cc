@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <functional>
 
+#include "rsslam/rs/invalid_region.h"
+#include "rsslam/rs/rectifier.h"
 #include "rsslam/sim/sim.h"
 #include "rsslam/system/system.h"
 
@@ -103,6 +105,53 @@ TEST(SystemRectify, PredictedMotionMakesTheProcessedFrameCloserToGlobalShutter) 
     const double bound = source == RsMotionSource::kKeyframe ? 0.6 : 0.9;
     EXPECT_LT(c.processed, bound * c.raw) << ToString(source);
   }
+}
+
+TEST(SystemRectify, KeyframeGetsNoDepthOnTheRectifiersBorderFill) {
+  // A fast pan during the first frame's readout (3 rad/s: the rectified image's source leaves
+  // the RS image over a band ~20 px wide). The first keyframe is rectified with the known motion;
+  // its random initial depth must not cover that band (the border fill is textured: stretched
+  // rows of the RS image's edge column), or tracking and depth would treat it as scene.
+  const sim::Renderer renderer = MakeRenderer();
+  sim::MotionOptions mo;
+  mo.preset = sim::MotionPreset::kMedium;
+  mo.seed = 3;
+  const SE3 T_w_0 = sim::MakeTrajectory(mo, renderer.scene()).T_w_c(1.0);
+  const Vec6 xi = (Vec6() << 0, 0, 0, 0, 3.0, 0).finished();
+  const auto T_w_c = [&](double t) { return T_w_0 * SE3::Exp((t - 1.0) * xi); };
+  SystemOptions options;
+  options.camera = renderer.camera();
+  options.timing.readout_s = 0.03;
+  options.rolling_shutter.mode = RollingShutterMode::kRectifyRotation;  // exact for a pure pan
+  System slam(options);
+  slam.SetKnownMotion(T_w_c, 2.5);
+  const ImageF raw = renderer.RenderRollingShutter(T_w_c, 1.0, options.timing.readout_s);
+  ASSERT_TRUE(slam.Feed(0, 1.0, raw).tracked());
+
+  // Where the rectified image has no source, as the rectifier reports it.
+  rs::RectifierOptions ro;
+  ro.model = rs::RectifyModel::kRotation;
+  const rs::IntraFrameMotion motion(1.0, T_w_c(1.0), 1.03, T_w_c(1.03));
+  const rs::RowWarp warp(options.camera, options.timing, motion, 1.0, ro);
+  ImageF rect;
+  std::vector<uint8_t> valid;
+  rs::RectifyImage(raw, warp, &rect, &valid);
+  int invalid = 0;
+  for (uint8_t v : valid) invalid += v ? 0 : 1;
+  ASSERT_GT(invalid, options.camera.width * options.camera.height / 30);
+
+  // The first keyframe defines the world frame: its points project to their own pixels.
+  int in_band = 0, total = 0;
+  for (const PlyPoint& p : slam.PointCloud(1e9f, 0)) {
+    const Eigen::Vector2d px = options.camera.Project(Vec3(p.x, p.y, p.z));
+    const int x = static_cast<int>(std::lround(px.x())), y = static_cast<int>(std::lround(px.y()));
+    ASSERT_TRUE(x >= 0 && y >= 0 && x < options.camera.width && y < options.camera.height);
+    ++total;
+    if (!valid[static_cast<size_t>(y) * options.camera.width + x]) ++in_band;
+  }
+  std::printf("keyframe points %d, in the border fill %d (fill %d px)\n", total, in_band, invalid);
+  EXPECT_GT(total, 2000);  // the valid part is textured
+  EXPECT_EQ(in_band, 0);
 }
 
 TEST(SystemRectify, OffModeProcessesTheRawFrame) {

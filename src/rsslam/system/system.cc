@@ -751,8 +751,12 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     newest_in_graph_ = -1;
     stats_.keyframes = 0;
     ++stats_.reinitialisations;
-    last_image_ = image;
-    r = Initialise(index, t_s, image);
+    // With a known motion the new first keyframe is rectified, as the first one was.
+    const bool rectify_first = rectify && known_T_w_c_at_;
+    std::vector<uint8_t> first_valid;
+    const ImageF first = rectify_first ? RectifyWithKnownMotion(image, t_s, &first_valid) : image;
+    last_image_ = first;
+    r = Initialise(index, t_s, first, rectify_first, MaskIfUsed(first_valid));
     last_T_w_c_ = r.T_w_c;
     return r;
   }
