@@ -267,6 +267,7 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
     const A4 s =
         (1.0f - wy) * ((1.0f - wx) * Eigen::Map<const A4>(p0) + wx * Eigen::Map<const A4>(p0 + 4)) +
         wy * ((1.0f - wx) * Eigen::Map<const A4>(p1) + wx * Eigen::Map<const A4>(p1 + 4));
+    if (!std::isfinite(s[0])) continue;  // no scene there (a rectified frame's border fill)
     const float intensity = ref.intensity[i];
     const float r = a * intensity + b - s[0];  // eq. 2.17
     good += (r * r < diff_c + diff_g * (s[1] * s[1] + s[2] * s[2])) ? 1 : 0;
