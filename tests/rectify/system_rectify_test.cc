@@ -123,6 +123,7 @@ TEST(SystemRectify, KeyframeGetsNoDepthOnTheRectifiersBorderFill) {
   options.camera = renderer.camera();
   options.timing.readout_s = 0.03;
   options.rolling_shutter.mode = RollingShutterMode::kRectifyRotation;  // exact for a pure pan
+  options.rolling_shutter.suppress_invalid = true;
   System slam(options);
   slam.SetKnownMotion(T_w_c, 2.5);
   const ImageF raw = renderer.RenderRollingShutter(T_w_c, 1.0, options.timing.readout_s);

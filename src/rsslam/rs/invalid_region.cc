@@ -1,6 +1,7 @@
 #include "rsslam/rs/invalid_region.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "rsslam/util/error.h"
 
@@ -81,6 +82,27 @@ void SuppressInvalidPixels(const std::vector<uint8_t>& valid_level0, int margin_
       }
     }
   }
+}
+
+Frame FrameForTracking(const Frame& frame, const std::vector<uint8_t>& valid_level0) {
+  Frame out = frame;
+  if (valid_level0.empty()) return out;
+  const int w = frame.image(0).width(), h = frame.image(0).height();
+  const auto masks = InvalidMaskPyramid(valid_level0, w, h, frame.num_levels(), 0);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t l = 0; l < masks.size(); ++l) {
+    ImageF& im = out.pyramid.levels[l];
+    const int wl = im.width();
+    RSSLAM_CHECK(static_cast<size_t>(wl) * im.height() == masks[l].size());
+    for (int y = 0; y < im.height(); ++y) {
+      const uint8_t* m = masks[l].data() + static_cast<size_t>(y) * wl;
+      float* r = im.row(y);
+      for (int x = 0; x < wl; ++x) {
+        if (m[x]) r[x] = nan;
+      }
+    }
+  }
+  return out;
 }
 
 int DropInvalidDepth(const std::vector<uint8_t>& valid_level0, int margin_px, DepthMap* depth) {

@@ -34,6 +34,14 @@ std::vector<std::vector<uint8_t>> InvalidMaskPyramid(const std::vector<uint8_t>&
 // No-op when `valid_level0` is empty.
 void SuppressInvalidPixels(const std::vector<uint8_t>& valid_level0, int margin_px, Frame* frame);
 
+// The frame tracking sees: a copy of `frame` whose intensity is non-finite (NaN) on every
+// level-l pixel whose footprint holds an invalid level-0 pixel (no margin), so that the tracker
+// drops a point whose bilinear lookup touches the fill, as it drops a point projected outside
+// the image (a global-shutter camera would not see there). Call it on a frame whose gradients
+// were suppressed (SuppressInvalidPixels), so that gradients stay finite. The mapping stage keeps
+// the finite frame (stereo and keyframes need finite intensities).
+Frame FrameForTracking(const Frame& frame, const std::vector<uint8_t>& valid_level0);
+
 // Drops depth estimates (valid = 0) where the level-0 mask, grown by `margin_px`, is invalid.
 // Returns the number dropped.
 int DropInvalidDepth(const std::vector<uint8_t>& valid_level0, int margin_px, DepthMap* depth);

@@ -62,8 +62,18 @@ struct RollingShutterOptions {
   double bootstrap_velocity_window_s = 0.134;
   // Keep the rectified pixels whose source lies outside the RS image (border fill) out of
   // tracking and depth: zero gradient there, no keyframe depth (rs/invalid_region.h), this many
-  // pixels (at each pyramid level) around them too.
-  bool suppress_invalid = true;
+  // pixels (at each pyramid level) around them too. Off by default, measured (fast 150 frames
+  // sim seed 5, run seed 0; on / off): velocity source 0.289 m with 100 frames lost / 0.409 m
+  // with none; true motion, plane 3 m: 0.129 / 0.209 m; plane 2 m: 0.177 / 0.138 m, none lost.
+  // The first keyframe then has no depth on the fill (tests/rectify/system_rectify_test.cc),
+  // but the tracker cannot tell a zero-gradient fill pixel from scene: a point projected there
+  // still counts as a residual, and a bad one (with zero gradient the 'good' threshold is the
+  // constant alone), while a global-shutter camera would not see it at all. With fewer keyframe
+  // points and fewer good residuals, frame 32 of that run was lost as "too few good residuals"
+  // and relocalisation (raw frames against rectified keyframes) failed for 70 frames. Making
+  // such pixels drop out of tracking (non-finite intensity, skipped in the tracker's residual
+  // loop) is what is missing before this can be the default.
+  bool suppress_invalid = false;
   int invalid_margin_px = 2;
   rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;

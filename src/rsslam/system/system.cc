@@ -631,6 +631,14 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   const auto MaskIfUsed = [this](const std::vector<uint8_t>& valid) {
     return options_.rolling_shutter.suppress_invalid ? valid : std::vector<uint8_t>();
   };
+  // Tracking drops the rectifier's border fill (non-finite there, rs/invalid_region.h).
+  const auto BuildTrackingFrame = [&](const Frame& f, const std::vector<uint8_t>& valid) {
+    const int level = options_.tracking.finest_level;
+    if (!options_.rolling_shutter.suppress_invalid || valid.empty()) {
+      return TrackingFrame::Build(f, level);
+    }
+    return TrackingFrame::Build(rs::FrameForTracking(f, valid), level);
+  };
 
   const bool have_map = view_ != nullptr || num_keyframes() > 0;
   if (TexturedFraction(image, options_.depth.stereo.min_gradient) <
@@ -698,7 +706,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   Frame frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
                              options_.reference.num_levels);
   rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px, &frame);
-  TrackingFrame tframe = TrackingFrame::Build(frame, options_.tracking.finest_level);
+  TrackingFrame tframe = BuildTrackingFrame(frame, valid);
   RecoveryOutcome outcome = TrackWithRecovery(tracker_, reference, tframe, T_kf_pred, last_T_kf_f_,
                                               affine_, options_.recovery);
   if (outcome.guess_index != 0) ++stats_.recovery_guesses;
@@ -716,7 +724,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
                            options_.reference.num_levels);
       rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px,
                                 &frame);
-      tframe = TrackingFrame::Build(frame, options_.tracking.finest_level);
+      tframe = BuildTrackingFrame(frame, valid);
       SE3TrackingResult again = tracker_.Track(reference, tframe, tracking.T_kf_f, tracking.affine);
       stats_.times.track_s += watch.ElapsedSeconds();
       if (again.lost) break;
