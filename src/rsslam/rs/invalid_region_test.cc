@@ -93,6 +93,24 @@ TEST(InvalidRegion, RectifiedBorderFillGetsNoGradientAndNoDepth) {
     EXPECT_GT(kept, 0) << l;  // the valid part keeps its texture
   }
 
+  // Tracking's copy: non-finite intensity exactly on the fill (each level's footprint), finite
+  // elsewhere, finite gradients everywhere.
+  const Frame tracked = FrameForTracking(frame, valid);
+  const auto exact = InvalidMaskPyramid(valid, cam.width, cam.height, 3, 0);
+  for (int l = 0; l < 3; ++l) {
+    const ImageF& im = tracked.image(l);
+    int nonfinite = 0;
+    for (int y = 0; y < im.height(); ++y)
+      for (int x = 0; x < im.width(); ++x) {
+        const bool bad = exact[l][static_cast<size_t>(y) * im.width() + x];
+        EXPECT_EQ(!std::isfinite(im(x, y)), bad) << "level " << l << " " << x << "," << y;
+        EXPECT_TRUE(std::isfinite(tracked.gx[l](x, y)) && std::isfinite(tracked.gy[l](x, y)));
+        nonfinite += bad ? 1 : 0;
+      }
+    EXPECT_GT(nonfinite, 0) << l;
+    EXPECT_TRUE(std::isfinite(frame.image(l)(0, 0)));  // the mapping frame stays finite
+  }
+
   DepthMap dm;
   dm.Reset(cam.width, cam.height);
   std::fill(dm.valid.begin(), dm.valid.end(), 1);

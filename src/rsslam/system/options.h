@@ -34,8 +34,25 @@ RsMotionSource ParseRsMotionSource(const std::string& s);
 
 struct RollingShutterOptions {
   RollingShutterMode mode = RollingShutterMode::kOff;
-  // The local velocity by default, by whole-run ATE (single runs, run seed 0, simulator seed as
-  // named, new keyframe when rectification starts; keyframe source / velocity source / off):
+  // Measured before the initial-validity fix of the random depth (9401cf7, which changes every
+  // end-to-end number; ATE RMSE m after Sim(3) alignment / frames lost; single runs,
+  // run seed 0, synchronous; `rsslam simulate --preset P --frames N --seed S`, then `rsslam run
+  // --rolling-shutter M` on rs/ and off on gs/):
+  //   fast 150 seed 5:  off 0.399/17, rectify 0.409/0, GS 0.0122/0; true motion (SetKnownMotion,
+  //                     plane 2 m) 0.138/0, plane 3 m 0.209/0, plane 1.2 m 0.191/113 (with an early
+  //                     zero-gradient-only suppress_invalid),
+  //                     rotation only 0.071/0.
+  //   fast 150 seed 6:  off 0.187/0, rectify 0.047/0, GS 0.0120/0.
+  //   medium 240 seed 1: off 0.191/0, rectify (with suppress_invalid) 0.154/1.
+  // The fast target (rectify ≤ ½ off, no more lost, ≤ 1.5× GS) holds on seed 6 but for
+  // the last (3.9× GS); on seed 5 not even with the true motion. With the true motion the
+  // plane-induced translation (eq. 3.5) is the limit: on the fast preset the camera moves
+  // ~3 cm during the readout, a shift of 15 px / Z[m] at f = 500, and one plane depth for the
+  // whole image leaves several pixels for the room's 1–4 m (rs/rectifier_sim_test.cc: RMS to
+  // GS 3.5 grey levels with the median depth as plane, 5–7.5 with 2 m, 9–19 with 1.2 m, 6–17
+  // rotation only, vs 2 for pure resampling). A per-pixel depth (the keyframe's, warped into the
+  // frame) would remove it; not built yet.
+  // Earlier (before the bootstrap keyframe changes; keyframe source / velocity source / off):
   // slow 240 seed 1: 0.161 / 0.037 / 0.068 m; medium 240 seed 1: 0.325 / 0.127 / 0.188 m;
   // fast 150 seed 5: 0.397 / 0.319 / 0.394 m. The thesis' keyframe source extrapolates the mean
   // motion since the keyframe across the readout, which hand-held motion does not follow. (Its
@@ -61,18 +78,15 @@ struct RollingShutterOptions {
   double velocity_window_s = 0.04;
   double bootstrap_velocity_window_s = 0.134;
   // Keep the rectified pixels whose source lies outside the RS image (border fill) out of
-  // tracking and depth: zero gradient there, no keyframe depth (rs/invalid_region.h), this many
-  // pixels (at each pyramid level) around them too. Off by default, measured (fast 150 frames
-  // sim seed 5, run seed 0; on / off): velocity source 0.289 m with 100 frames lost / 0.409 m
-  // with none; true motion, plane 3 m: 0.129 / 0.209 m; plane 2 m: 0.177 / 0.138 m, none lost.
-  // The first keyframe then has no depth on the fill (tests/rectify/system_rectify_test.cc),
-  // but the tracker cannot tell a zero-gradient fill pixel from scene: a point projected there
-  // still counts as a residual, and a bad one (with zero gradient the 'good' threshold is the
-  // constant alone), while a global-shutter camera would not see it at all. With fewer keyframe
-  // points and fewer good residuals, frame 32 of that run was lost as "too few good residuals"
-  // and relocalisation (raw frames against rectified keyframes) failed for 70 frames. Making
-  // such pixels drop out of tracking (non-finite intensity, skipped in the tracker's residual
-  // loop) is what is missing before this can be the default.
+  // tracking and depth (rs/invalid_region.h): zero gradient there and invalid_margin_px (at each
+  // pyramid level) around it, so no depth candidate, random depth or hole filling starts there;
+  // no keyframe depth there; tracking sees it as non-finite intensity and drops such points as
+  // outside the image. Off by default: neutral on the predicted motion and not better
+  // everywhere with the true one. Measured (ATE m / frames lost of 150, run seed 0, sync; on vs
+  // off): fast sim seed 5, velocity source 0.413/0 vs 0.409/0; fast seed 6 0.047/0 vs 0.047/0;
+  // fast seed 5 true motion, plane 3 m 0.125/0 vs 0.209/0. (A first version with the zero
+  // gradient only, no dropping, lost 100 frames on fast seed 5 as "too few good residuals".)
+  // The test tests/rectify/system_rectify_test.cc checks the keyframe side.
   bool suppress_invalid = false;
   int invalid_margin_px = 2;
   rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
