@@ -44,6 +44,7 @@ struct RollingShutterOptions {
   //                     rotation only 0.071/0.
   //   fast 150 seed 6:  off 0.187/0, rectify 0.047/0, GS 0.0120/0.
   //   medium 240 seed 1: off 0.191/0, rectify (with suppress_invalid) 0.154/1.
+  // After 9401cf7: fast seed 5 off 0.259/75, rectify 0.228/108; fast seed 6 rectify 0.049/0.
   // The fast target (rectify ≤ ½ off, no more lost, ≤ 1.5× GS) holds on seed 6 but for
   // the last (3.9× GS); on seed 5 not even with the true motion. With the true motion the
   // plane-induced translation (eq. 3.5) is the limit: on the fast preset the camera moves
