@@ -10,6 +10,7 @@
 #include "rsslam/depth/keyframe_selection.h"
 #include "rsslam/depth/propagate.h"
 #include "rsslam/loop/constraints.h"
+#include "rsslam/rs/invalid_region.h"
 #include "rsslam/rs/motion.h"
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/tracking/tracking_frame.h"
@@ -86,6 +87,7 @@ struct System::MappingJob {
   bool rectified = false;  // the processed image was rectified (a new keyframe's flag)
   Frame frame;             // pyramid and gradients (the depth update)
   ImageF image;            // the processed image (a new keyframe)
+  std::vector<uint8_t> rect_valid;  // a new keyframe's rectifier mask (empty: all scene)
 };
 
 // A new keyframe for the optimisation stage: its odometry edge and the keyframe it finished.
@@ -283,7 +285,8 @@ void System::GraphLoop() {
   }
 }
 
-FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, bool rectified) {
+FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, bool rectified,
+                               const std::vector<uint8_t>& valid) {
   auto slot = std::make_unique<KeyframeSlot>();
   slot->id = num_keyframes();
   slot->t_s = t_s;
@@ -294,6 +297,9 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, b
   // the stability experiment (thesis eqs. 3.6–3.7) comes from here.
   depth::InitRandomDepth(options_.seed, options_.depth.init, options_.depth.stereo.min_gradient,
                          &slot->kf);
+  // No random depth on the rectifier's border fill (rs/invalid_region.h). Keyframes carry no
+  // gradient images (the depth update computes its own), so the depth itself is dropped there.
+  rs::DropInvalidDepth(valid, options_.rolling_shutter.invalid_margin_px, &slot->kf.depth);
   // The first keyframe defines the world frame (at the last written pose after a re-init).
   slot->kf.S_w_kf = Sim3(last_T_w_c_);
   slot->rectified = rectified;
@@ -349,7 +355,8 @@ void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_de
   known_plane_depth_ = plane_depth;
 }
 
-ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s) const {
+ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s,
+                                      std::vector<uint8_t>* valid) const {
   rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
   if (options_.rolling_shutter.mode == RollingShutterMode::kRectifyRotation) {
     ro.model = rs::RectifyModel::kRotation;
@@ -359,12 +366,13 @@ ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s) const {
   const rs::IntraFrameMotion motion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
   const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
   ImageF out;
-  rs::RectifyImage(raw, warp, &out);
+  rs::RectifyImage(raw, warp, &out, valid);
   return out;
 }
 
-ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
-  if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s);
+ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
+                       std::vector<uint8_t>* valid) const {
+  if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s, valid);
   const KeyframeView& view = *view_;
   const Sim3 S_w_kf = PoseOf(view.id);
   const RollingShutterOptions& rso = options_.rolling_shutter;
@@ -403,7 +411,7 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f) const {
   ro.plane_depth = ro.plane_depth / std::max(1e-3f, view.mean_idepth);
   const rs::RowWarp warp(options_.camera, options_.timing, predicted, t_s, ro);
   ImageF out;
-  rs::RectifyImage(raw, warp, &out);
+  rs::RectifyImage(raw, warp, &out, valid);
   return out;
 }
 
@@ -440,7 +448,8 @@ void System::AcceptPose(double t_s, const SE3& T_kf_f) {
 }
 
 void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                          const SE3TrackingResult& tracking, bool rectified) {
+                          const SE3TrackingResult& tracking, bool rectified,
+                          const std::vector<uint8_t>& valid) {
   Stopwatch watch;
   KeyframeSlot& old = *keyframes_[current_];
   const Sim3 S_w_old = PoseOf(current_);
@@ -449,7 +458,10 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   slot->t_s = t_s;
   slot->kf.frame = Frame::Build(slot->id, t_s, image, options_.camera,
                                 options_.reference.num_levels, /*gradients=*/false);
+  // The rectifier's border fill is no scene: no depth there (rs/invalid_region.h).
+  const int margin_px = options_.rolling_shutter.invalid_margin_px;
   const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), options_.depth, &slot->kf);
+  rs::DropInvalidDepth(valid, margin_px, &slot->kf.depth);
   slot->kf.S_w_kf = depth::ApplyIdepthScale(S_w_old * Sim3(T_kf_f), s);
   slot->parent = old.id;
   slot->T_parent_kf = T_kf_f;
@@ -618,6 +630,19 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     return r;
   }
   last_fed_t_s_ = t_s;
+  // The rectifier's mask when its invalid pixels are kept out of tracking and depth
+  // (RollingShutterOptions::suppress_invalid); empty: every pixel counts as scene.
+  const auto MaskIfUsed = [this](const std::vector<uint8_t>& valid) {
+    return options_.rolling_shutter.suppress_invalid ? valid : std::vector<uint8_t>();
+  };
+  // Tracking drops the rectifier's border fill (non-finite there, rs/invalid_region.h).
+  const auto BuildTrackingFrame = [&](const Frame& f, const std::vector<uint8_t>& valid) {
+    const int level = options_.tracking.finest_level;
+    if (!options_.rolling_shutter.suppress_invalid || valid.empty()) {
+      return TrackingFrame::Build(f, level);
+    }
+    return TrackingFrame::Build(rs::FrameForTracking(f, valid), level);
+  };
 
   const bool have_map = view_ != nullptr || num_keyframes() > 0;
   if (TexturedFraction(image, options_.depth.stereo.min_gradient) <
@@ -637,9 +662,10 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     const bool rectify_first = known_T_w_c_at_ &&
                                options_.rolling_shutter.mode != RollingShutterMode::kOff &&
                                !options_.timing.is_global_shutter();
-    const ImageF first = rectify_first ? RectifyWithKnownMotion(image, t_s) : image;
+    std::vector<uint8_t> valid;
+    const ImageF first = rectify_first ? RectifyWithKnownMotion(image, t_s, &valid) : image;
     last_image_ = first;
-    r = Initialise(index, t_s, first, rectify_first);
+    r = Initialise(index, t_s, first, rectify_first, MaskIfUsed(valid));
     last_T_w_c_ = r.T_w_c;
     return r;
   }
@@ -674,7 +700,8 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   const SE3 T_kf_pred = PredictPose(t_s);
   tracker_.SetMaxFinalCost(CostLimit());
   Stopwatch watch;
-  ImageF processed = rectify ? Rectify(image, t_s, T_kf_pred) : image;
+  std::vector<uint8_t> valid;  // the rectifier's mask (rs/invalid_region.h)
+  ImageF processed = rectify ? Rectify(image, t_s, T_kf_pred, &valid) : image;
   stats_.times.rectify_s += watch.ElapsedSeconds();
 
   watch.Restart();
@@ -682,7 +709,8 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   // One pyramid and gradients per frame, shared by tracking and the depth update.
   Frame frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
                              options_.reference.num_levels);
-  TrackingFrame tframe = TrackingFrame::Build(frame, options_.tracking.finest_level);
+  rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px, &frame);
+  TrackingFrame tframe = BuildTrackingFrame(frame, valid);
   RecoveryOutcome outcome = TrackWithRecovery(tracker_, reference, tframe, T_kf_pred, last_T_kf_f_,
                                               affine_, options_.recovery);
   if (outcome.guess_index != 0) ++stats_.recovery_guesses;
@@ -693,12 +721,14 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   if (rectify && !tracking.lost) {
     for (int it = 0; it < options_.rolling_shutter.extra_iterations; ++it) {
       watch.Restart();
-      processed = Rectify(image, t_s, tracking.T_kf_f);
+      processed = Rectify(image, t_s, tracking.T_kf_f, &valid);
       stats_.times.rectify_s += watch.ElapsedSeconds();
       watch.Restart();
       frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
                            options_.reference.num_levels);
-      tframe = TrackingFrame::Build(frame, options_.tracking.finest_level);
+      rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px,
+                                &frame);
+      tframe = BuildTrackingFrame(frame, valid);
       SE3TrackingResult again = tracker_.Track(reference, tframe, tracking.T_kf_f, tracking.affine);
       stats_.times.track_s += watch.ElapsedSeconds();
       if (again.lost) break;
@@ -733,8 +763,12 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     newest_in_graph_ = -1;
     stats_.keyframes = 0;
     ++stats_.reinitialisations;
-    last_image_ = image;
-    r = Initialise(index, t_s, image);
+    // With a known motion the new first keyframe is rectified, as the first one was.
+    const bool rectify_first = rectify && known_T_w_c_at_;
+    std::vector<uint8_t> first_valid;
+    const ImageF first = rectify_first ? RectifyWithKnownMotion(image, t_s, &first_valid) : image;
+    last_image_ = first;
+    r = Initialise(index, t_s, first, rectify_first, MaskIfUsed(first_valid));
     last_T_w_c_ = r.T_w_c;
     return r;
   }
@@ -788,6 +822,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   if (job->new_keyframe) {
     job->tracking = tracking;
     job->image = std::move(processed);
+    job->rect_valid = MaskIfUsed(valid);
     requested_from_ = view.id;
     r.new_keyframe = true;
   }
@@ -807,7 +842,7 @@ int System::MapStage(MappingJob& job) {
     T_kf_f.translation() /= slot.idepth_scale;
   }
   if (job.new_keyframe) {
-    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified);
+    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified, job.rect_valid);
     return keyframes_[current_]->id;
   }
   if (slot.retired) {
