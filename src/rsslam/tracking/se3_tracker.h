@@ -89,7 +89,10 @@ class SE3Tracker {
     // Gauss–Newton model predicts for it is below (1 − convergence_eps) of the cost: the
     // convergence test applied to the model. Saves the final evaluation of each level (and the
     // rejected retries of a converged level) at the price of leaving out that one step.
-    bool predicted_convergence = true;
+    // Off by default: on real data the model's prediction is too optimistic (TUM fr3_teddy,
+    // first 200 frames: ATE 0.246 m with it, 0.051 m without; the simulator did not show it),
+    // and it saves about a fifth of the tracking time (5.1 → 4.1 ms CPU per 640×480 frame).
+    bool predicted_convergence = false;
     double lambda_initial = 0.0;         // LM damping at each level start (0 = Gauss–Newton)
     double lambda_restart = 0.2;         // damping after the first rejection from λ = 0
     double lambda_success_factor = 0.5;  // λ ← λ · this after an accepted step (→ 0 below 0.2)
