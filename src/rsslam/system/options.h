@@ -72,11 +72,16 @@ struct RollingShutterOptions {
   // RS image, make the first rectified frame a keyframe (System::Feed).
   bool new_keyframe_when_rectification_starts = true;
   // Velocity source: the velocity is taken from the oldest tracked frame at most this long
-  // before the current one. After the bootstrap one frame (at 30 Hz) follows rotation bursts;
-  // during the bootstrap the poses tracked against the random depth are noisy and a one-frame
-  // velocity makes rectification and tracking feed back into each other (System::Rectify), so
-  // four frames are used there.
-  double velocity_window_s = 0.04;
+  // before the current one. The poses of rectified frames depend on the velocity used to
+  // rectify them, so a one-frame velocity closes a feedback loop (System::Rectify); a window of
+  // three frames (at 30 Hz) damps it. Measured with the initial validity of 20 (run seed 0,
+  // ATE m / lost; window 0.04 → 0.11 s): slow 150 seed 1 rectify 0.0088/0 → 0.0072/0,
+  // rectify-rotation 0.195/9 → 0.018/0 (the one-frame loop diverged within five frames of the
+  // bootstrap's end); fast 150 seed 5 rectify 0.228/108 → 0.206/1 (off 0.259/75), rotation
+  // 0.040/120 → 0.053/117; medium 240 seed 1 rectify 0.149/1 → 0.156/1 (off 0.218/0). Four
+  // frames (0.134 s): fast rectify 0.40/1, rotation 0.163/1. During the bootstrap the poses
+  // come from the random depth and four frames are used.
+  double velocity_window_s = 0.11;
   double bootstrap_velocity_window_s = 0.134;
   // Keep the rectified pixels whose source lies outside the RS image (border fill) out of
   // tracking and depth (rs/invalid_region.h): zero gradient there and invalid_margin_px (at each
