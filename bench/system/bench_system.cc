@@ -81,14 +81,7 @@ double ProcessCpuSeconds() {
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-double AteM(const Trajectory& gt, const Trajectory& est) {
-  eval::TrajectoryInput ref{"gt", gt, {}, true}, e{"est", est, {}, true};
-  for (size_t i = 0; i < ref.poses.size(); ++i) ref.frame_index.push_back(i);
-  for (size_t i = 0; i < e.poses.size(); ++i) e.frame_index.push_back(i);
-  eval::EvalOptions opt;
-  opt.compute_rpe = false;
-  return eval::Evaluate(ref, e, opt).ate_m.rmse;
-}
+double AteM(const Trajectory& gt, const Trajectory& est) { return eval::AteRmseM(gt, est); }
 
 // range(0): 0 synchronous, 1 threaded.
 void BM_System(benchmark::State& state) {

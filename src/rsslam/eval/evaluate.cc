@@ -129,4 +129,13 @@ EvalResult Evaluate(const TrajectoryInput& ref, const TrajectoryInput& est,
   return r;
 }
 
+double AteRmseM(const Trajectory& ref, const Trajectory& est) {
+  TrajectoryInput r{"reference", ref, {}, true}, e{"estimate", est, {}, true};
+  for (size_t i = 0; i < r.poses.size(); ++i) r.frame_index.push_back(static_cast<long long>(i));
+  for (size_t i = 0; i < e.poses.size(); ++i) e.frame_index.push_back(static_cast<long long>(i));
+  EvalOptions options;
+  options.compute_rpe = false;
+  return Evaluate(r, e, options).ate_m.rmse;
+}
+
 }  // namespace rsslam::eval

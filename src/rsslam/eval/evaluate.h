@@ -70,4 +70,8 @@ struct EvalResult {
 EvalResult Evaluate(const TrajectoryInput& ref, const TrajectoryInput& est,
                     const EvalOptions& options);
 
+// ATE RMSE (m) of `est` against `ref` with the default options (time association, Sim(3)
+// alignment), no RPE: the one number tests and benchmarks compare.
+double AteRmseM(const Trajectory& ref, const Trajectory& est);
+
 }  // namespace rsslam::eval

@@ -73,14 +73,7 @@ struct RunResult {
   double ate_m = 0;
 };
 
-double Ate(const Trajectory& gt, const Trajectory& est) {
-  eval::TrajectoryInput ref{"gt", gt, {}, true}, e{"est", est, {}, true};
-  for (size_t i = 0; i < ref.poses.size(); ++i) ref.frame_index.push_back(i);
-  for (size_t i = 0; i < e.poses.size(); ++i) e.frame_index.push_back(i);
-  eval::EvalOptions opt;
-  opt.compute_rpe = false;
-  return eval::Evaluate(ref, e, opt).ate_m.rmse;
-}
+double Ate(const Trajectory& gt, const Trajectory& est) { return eval::AteRmseM(gt, est); }
 
 RunResult RunSystem(const Sequence& seq, SystemOptions options) {
   options.camera = seq.camera;
