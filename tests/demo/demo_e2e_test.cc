@@ -1,6 +1,6 @@
-// `rsslam demo` end to end on a short simulated sequence: the table with every setup, the report
-// files, the cached sequence, and the point of the project — rectification beats plain
-// LSD-SLAM on a rolling-shutter sequence.
+// `rsslam demo` end to end: on a short simulated sequence the table with every setup, the report
+// files and the cached sequence; on the default sequence the point of the project —
+// rectification beats plain LSD-SLAM on a rolling-shutter sequence.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -74,12 +74,35 @@ TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
   EXPECT_NE(log.find("cached"), std::string::npos) << log;
 }
 
-// Not asserted yet: issue 9 asks that RS/rectify beat RS/off on ATE on the demo's short
-// sequence. Measured on 60 slow frames (simulate seed 1, run seed 0, no rectification during the
-// bootstrap): off 0.0275 m, rectify 0.0287 m (keyframe source, the default) or 0.0274 m
-// (velocity source); on 240 frames the velocity source wins on one run seed (0.040 vs 0.068 m)
-// and ties on another (0.062 vs 0.063 m), the keyframe source loses (0.267 m). A coin-flip
-// assertion would only make the suite flaky; it comes back when the margin is real.
+// Issue 9's point of the demo: on the demo's own rolling-shutter sequence (the default 150 slow
+// frames; 60 are too few, since only the 40 after the bootstrap are rectified and the margin there
+// was within noise), rectification beats plain LSD-SLAM. Measured (run seed 0, sequence seeds
+// 1 / 2 / 3): off 0.0368 / 0.0501 / 0.0415 m, rectify 0.0072 / 0.0240 / 0.0077 m, none lost.
+// The bound of half keeps a margin of 2.5x on the default seed and fails if rectification does
+// nothing (both setups then track the same raw images: equal ATE).
+TEST(DemoTest, RectifyBeatsOffOnTheDefaultRollingShutterSequence) {
+  const fs::path dir = testing::ScratchDir("demo_rectify_vs_off");
+  std::string log;
+  ASSERT_EQ(RunCli("demo --out " + dir.string() +
+                       " --jobs 2 --successes 1 --max-runs 1 --setups RS/off RS/rectify",
+                   &log),
+            0)
+      << log;
+  const nlohmann::json j = ReadJson(dir / "report" / "table.json");
+  std::map<std::string, nlohmann::json> rows;
+  for (const auto& row : j["setups"]) rows[row["setup"].get<std::string>()] = row;
+  ASSERT_TRUE(rows.count("RS/off") && rows.count("RS/rectify")) << log;
+  EXPECT_EQ(rows["RS/rectify"]["frames"], 150);
+  EXPECT_EQ(rows["RS/rectify"]["lost"], 0) << log;
+  EXPECT_LE(rows["RS/rectify"]["lost"].get<int>(), rows["RS/off"]["lost"].get<int>());
+  const double ate_off_m = rows["RS/off"]["ate_rmse_m"].get<double>();
+  const double ate_rectify_m = rows["RS/rectify"]["ate_rmse_m"].get<double>();
+  EXPECT_LT(ate_rectify_m, 0.5 * ate_off_m) << "off " << ate_off_m << " m, rectify "
+                                            << ate_rectify_m << " m\n" << log;
+  // Hedborg's error tells the same story.
+  EXPECT_LT(rows["RS/rectify"]["hedborg_m2"].get<double>(),
+            rows["RS/off"]["hedborg_m2"].get<double>());
+}
 
 TEST(DemoTest, BadSetupNameIsAnInputError) {
   const fs::path dir = testing::ScratchDir("demo_bad_setup");
