@@ -197,6 +197,26 @@ std::vector<DemoSetup> ChooseSetups(const DemoFlags& f, bool simulated) {
   return chosen;
 }
 
+// On a user's dataset whose calibration has no readout time (and no --readout), every RS/rectify
+// setup equals RS/off; say so once, before the runs, rather than print identical rows silently.
+void WarnIfNoReadout(const DemoFlags& f, const std::vector<DemoSetup>& setups) {
+  RunRequest request = f.request;
+  request.dataset = f.dataset;
+  request.calibration = f.calib;
+  ApplyDatasetFlags(f.data, &request);
+  const Dataset dataset = OpenDataset(request.dataset, request.dataset_options);
+  const Calibration calib = LoadRunCalibration(request, dataset);
+  const double readout_s = request.readout_s ? *request.readout_s : calib.rolling_shutter.readout_s;
+  for (const DemoSetup& s : setups) {
+    const std::string warning = ZeroReadoutWarning(
+        system::ParseRollingShutterMode(s.rolling_shutter), readout_s, calib.path);
+    if (!warning.empty()) {
+      std::fprintf(stderr, "%s\n", warning.c_str());
+      return;
+    }
+  }
+}
+
 int RunDemo(DemoFlags f) {
   Stopwatch clock;
   if (f.full) {
@@ -229,6 +249,7 @@ int RunDemo(DemoFlags f) {
   }
   std::optional<eval::TrajectoryInput> gt;
   if (!gt_path.empty()) gt = LoadGroundTruth(gt_path);
+  if (!simulated) WarnIfNoReadout(f, setups);
 
   if (!f.resume) fs::remove_all(runs, ec);
   std::vector<StabilityExperiment> experiments;

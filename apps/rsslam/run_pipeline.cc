@@ -1,5 +1,6 @@
 #include "run_pipeline.h"
 
+#include <cstdio>
 #include <iostream>
 
 #include "rsslam/io/trajectory_io.h"
@@ -20,6 +21,16 @@ Calibration LoadRunCalibration(const RunRequest& request, const Dataset& dataset
   return LoadCalibration(dataset.calibration_path);
 }
 
+std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s,
+                               const std::string& calibration_path) {
+  if (mode == system::RollingShutterMode::kOff || readout_s > 0.0) return "";
+  return "rsslam: warning: " + calibration_path +
+         ": no rolling-shutter readout time (t_r = 0), so --rolling-shutter " +
+         system::ToString(mode) +
+         " changes nothing; pass --readout SECONDS (e.g. 0.015-0.033 for a webcam) or add a "
+         "rolling_shutter block to the calibration";
+}
+
 RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options,
                         const std::atomic<bool>* stop) {
   Dataset dataset = OpenDataset(request.dataset, request.dataset_options);
@@ -30,6 +41,11 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
     if (!(*request.readout_s >= 0.0) || *request.readout_s > 1.0)
       throw InputError("", 0, "--readout must be in [0, 1] seconds");
     options.timing.readout_s = *request.readout_s;
+  }
+  if (!request.quiet) {
+    const std::string warning =
+        ZeroReadoutWarning(options.rolling_shutter.mode, options.timing.readout_s, calib.path);
+    if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
   }
   if (calib.frame_rate_hz && *calib.frame_rate_hz > 0) {
     const std::string problem = options.timing.Problem(1.0 / *calib.frame_rate_hz);

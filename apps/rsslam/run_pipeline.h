@@ -39,6 +39,13 @@ struct RunOutcome {
 // Calibration of a request: --calib, else the dataset's own file (InputError if none).
 Calibration LoadRunCalibration(const RunRequest& request, const Dataset& dataset);
 
+// A rolling-shutter mode with a readout time of zero (the calibration has no rolling_shutter
+// block and --readout was not given) changes nothing: every row has the first row's pose. The
+// one-line warning that says so and how to set it, naming the calibration file; empty when the
+// mode is off or the readout is positive.
+std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s,
+                               const std::string& calibration_path);
+
 // Runs; `options` gets the camera and timing from the calibration. `stop` is polled between
 // frames (Ctrl-C): the current frame finishes, outputs are written and `interrupted` is set.
 RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options,

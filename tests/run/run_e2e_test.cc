@@ -215,5 +215,33 @@ TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
   EXPECT_NE(bad_mode.err.find("rolling-shutter"), std::string::npos) << bad_mode.all();
 }
 
+// A rolling-shutter mode on a calibration without a readout time would silently equal `off`;
+// the run says so (one line naming the calibration) and still runs. With a readout, no warning.
+TEST(RunE2E, RollingShutterModeWithoutReadoutWarns) {
+  const fs::path dir = testing::ScratchDir("run_e2e_no_readout");
+  ASSERT_EQ(RunCli("simulate --preset slow --frames 3 --width 320 --height 240 --quiet --out " +
+                   (dir / "seq").string())
+                .exit_code,
+            0);
+  const std::string warning = "no rolling-shutter readout time";
+  const CliResult gs = RunCli("run --dataset " + (dir / "seq" / "gs").string() + " --out " +
+                              (dir / "gs").string() + " --rolling-shutter rectify");
+  EXPECT_EQ(gs.exit_code, 0) << gs.all();
+  EXPECT_NE(gs.err.find(warning), std::string::npos) << gs.all();
+  EXPECT_NE(gs.err.find("camera.yaml"), std::string::npos) << gs.all();
+  const CliResult given = RunCli("run --dataset " + (dir / "seq" / "gs").string() + " --out " +
+                                 (dir / "given").string() +
+                                 " --rolling-shutter rectify --readout 0.02");
+  EXPECT_EQ(given.exit_code, 0) << given.all();
+  EXPECT_EQ(given.err.find(warning), std::string::npos) << given.all();
+  const CliResult rs = RunCli("run --dataset " + (dir / "seq" / "rs").string() + " --out " +
+                              (dir / "rs").string() + " --rolling-shutter rectify");
+  EXPECT_EQ(rs.exit_code, 0) << rs.all();
+  EXPECT_EQ(rs.err.find(warning), std::string::npos) << rs.all();
+  const CliResult off = RunCli("run --dataset " + (dir / "seq" / "gs").string() + " --out " +
+                               (dir / "off").string());
+  EXPECT_EQ(off.err.find(warning), std::string::npos) << off.all();
+}
+
 }  // namespace
 }  // namespace rsslam
