@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   AddStabilityCommand(app, &action);
   AddDemoCommand(app, &action);
   AddRectifyCommand(app, &action);
+  AddCalibrateReadoutCommand(app, &action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

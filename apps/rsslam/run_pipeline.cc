@@ -70,6 +70,7 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
   system::System slam(options);
   system::RunOutputWriter writer(request.out_dir);
   slam.AddObserver(&writer);
+  for (system::Observer* o : request.observers) slam.AddObserver(o);
   if (!request.known_motion.empty()) {
     if (!(request.known_motion_plane_depth > 0))
       throw InputError("", 0, "--rs-plane-depth must be a positive depth");

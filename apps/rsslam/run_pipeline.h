@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "rsslam/io/calibration.h"
 #include "rsslam/io/dataset.h"
@@ -26,6 +27,9 @@ struct RunRequest {
   std::string known_motion;
   double known_motion_plane_depth = 2.0;
   bool quiet = false;
+  // Called with every frame's result besides the run's file writer (not owned; must outlive
+  // the run).
+  std::vector<system::Observer*> observers;
 };
 
 struct RunOutcome {
