@@ -180,8 +180,13 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
   std::printf("readout time: %.2f ms%s (lowest mean cost %.4f at %.2f ms; best/worst %.3f)\n",
               1000 * e.readout_s, e.refined ? ", refined between grid points" : "",
               finished[e.best_index].score, 1000 * finished[e.best_index].readout_s, e.contrast);
-  if (e.at_grid_edge)
+  if (e.at_grid_edge && e.best_index == 0 && finished.front().readout_s == 0.0) {
+    std::printf("note: the lowest residual is at t_r = 0: rectification explains nothing in this "
+                "sequence (a global shutter, a readout much shorter than the grid step, or "
+                "motion the prediction does not follow)\n");
+  } else if (e.at_grid_edge) {
     std::printf("note: the best readout is at the edge of the range; widen --min/--max\n");
+  }
   if (flat)
     std::printf("note: the residual barely changes with the readout (best/worst > 0.97): the "
                 "sequence has too little motion during readout to tell\n");
