@@ -84,12 +84,14 @@ struct LevelCounters {
   }
 };
 
-// Args: affine brightness on/off, Options::predicted_convergence on/off.
+// Args: affine brightness on/off, Options::predicted_convergence on/off, Options::allow_avx2
+// on/off (the AVX2 kernel runs only where the CPU has it: see the avx2_kernel counter).
 void BM_TrackFrame(benchmark::State& state) {
   const Scene& s = GetScene();
   SE3Tracker::Options o;
   o.estimate_affine = state.range(0) != 0;
   o.predicted_convergence = state.range(1) != 0;
+  o.allow_avx2 = state.range(2) != 0;
   SE3Tracker tracker(o);
   LevelCounters counters;
   bool lost = false;
@@ -108,12 +110,14 @@ void BM_TrackFrame(benchmark::State& state) {
   state.counters["err_mm"] = err_t * 1e3;
   state.counters["err_deg"] = err_r;
   state.counters["lost"] = lost ? 1 : 0;
+  state.counters["avx2_kernel"] = o.allow_avx2 && SE3Tracker::Avx2KernelAvailable() ? 1 : 0;
 }
 BENCHMARK(BM_TrackFrame)
-    ->Args({0, 1})
-    ->Args({1, 1})
-    ->Args({0, 0})
-    ->ArgNames({"affine", "predicted_stop"})
+    ->Args({0, 0, 1})
+    ->Args({0, 0, 0})
+    ->Args({1, 0, 1})
+    ->Args({0, 1, 1})
+    ->ArgNames({"affine", "predicted_stop", "avx2"})
     ->Unit(benchmark::kMillisecond);
 
 // The rolling-shutter-aware tracker (pose + velocity, 12 parameters) on the same frame with a
@@ -172,11 +176,14 @@ void BM_TrackFrameToLevel1(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackFrameToLevel1)->Unit(benchmark::kMillisecond);
 
-// One residual + normal-equation evaluation per level (one LM iteration's cost).
+// One residual + normal-equation evaluation per level (one LM iteration's cost). Args: level,
+// Options::allow_avx2.
 void BM_EvaluateLevel(benchmark::State& state) {
   const Scene& s = GetScene();
   const int lvl = static_cast<int>(state.range(0));
-  SE3Tracker tracker;
+  SE3Tracker::Options o;
+  o.allow_avx2 = state.range(1) != 0;
+  SE3Tracker tracker(o);
   const SE3 T_f_kf = s.T_kf_f.Inverse();
   for (auto _ : state) {
     benchmark::DoNotOptimize(tracker.Evaluate(s.ref.level(lvl), s.frame.level(lvl), T_f_kf, {}).H);
@@ -186,7 +193,10 @@ void BM_EvaluateLevel(benchmark::State& state) {
       s.ref.level(lvl).num_points,
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_EvaluateLevel)->DenseRange(0, 4)->ArgName("level")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EvaluateLevel)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 4, 1), {1, 0}})
+    ->ArgNames({"level", "avx2"})
+    ->Unit(benchmark::kMicrosecond);
 
 // Preparing a new frame's pyramid (grey + gradients interleaved), part of each tracked frame.
 void BM_BuildTrackingFrame(benchmark::State& state) {

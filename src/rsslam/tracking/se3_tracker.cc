@@ -4,6 +4,14 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+// The AVX2 kernel is compiled with a function target attribute and picked at run time, so the
+// build needs no extra flags and the binary still runs on any x86-64.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define RSSLAM_TRACKING_AVX2 1
+#include <immintrin.h>
+#else
+#define RSSLAM_TRACKING_AVX2 0
+#endif
 #include <algorithm>
 #include <cmath>
 #include <ctime>
@@ -95,6 +103,15 @@ double ThreadCpuSeconds() {
   timespec ts{};
   if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0.0;
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+bool SE3Tracker::Avx2KernelAvailable() {
+#if RSSLAM_TRACKING_AVX2
+  static const bool available = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return available;
+#else
+  return false;
+#endif
 }
 
 SE3Tracker::SE3Tracker() : SE3Tracker(Options()) {}
@@ -309,6 +326,193 @@ __attribute__((noinline)) void RunLevelKernel(const LevelKernelInputs& in,
   }
 }
 
+#if RSSLAM_TRACKING_AVX2
+// RunLevelKernel for CPUs with AVX2 and FMA, chosen at run time (the build keeps the x86-64
+// baseline flags): the same three phases and sums, 8 lanes in one 256-bit register, fused
+// multiply-adds, and phase B's samples transposed to lanes in registers instead of through
+// scalar stores. Raw intrinsics rather than Eigen: Eigen picks its packet width when compiled,
+// not per function. Float rounding differs from the baseline kernel (FMA), nothing else.
+namespace avx2 {
+
+#define RSSLAM_AVX2 __attribute__((target("avx2,fma")))
+
+RSSLAM_AVX2 inline __m256 Set(float c) { return _mm256_set1_ps(c); }
+RSSLAM_AVX2 inline __m256 Abs(__m256 a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a); }
+RSSLAM_AVX2 inline __m256 Lt(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+RSSLAM_AVX2 inline float Sum(__m256 a) {
+  const __m128 s4 = _mm_add_ps(_mm256_castps256_ps128(a), _mm256_extractf128_ps(a, 1));
+  const __m128 s2 = _mm_add_ps(s4, _mm_movehl_ps(s4, s4));
+  return _mm_cvtss_f32(_mm_add_ss(s2, _mm_shuffle_ps(s2, s2, 1)));
+}
+RSSLAM_AVX2 inline __m256 RowTimesPoint(const float* R_row, float t, __m256 x, __m256 y,
+                                        __m256 z) {  // R_row · p + t
+  return _mm256_fmadd_ps(
+      Set(R_row[0]), x,
+      _mm256_fmadd_ps(Set(R_row[1]), y, _mm256_fmadd_ps(Set(R_row[2]), z, Set(t))));
+}
+// (I, gx, gy) of points k..k+7 from their 4-float samples: a 4×4 transpose per 128-bit half.
+// (Lambdas would not inherit the target attribute, hence the small helpers.)
+RSSLAM_AVX2 inline __m256 SamplePair(const float* smp, int k) {  // points k and k + 4
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(smp + 4 * k)),
+                              _mm_load_ps(smp + 4 * (k + 4)), 1);
+}
+RSSLAM_AVX2 inline void ToLanes(const float* smp, __m256* s, __m256* su, __m256* sv) {
+  const __m256 t0 = SamplePair(smp, 0), t1 = SamplePair(smp, 1), t2 = SamplePair(smp, 2),
+               t3 = SamplePair(smp, 3);
+  const __m256 u0 = _mm256_unpacklo_ps(t0, t1), u1 = _mm256_unpackhi_ps(t0, t1);
+  const __m256 u2 = _mm256_unpacklo_ps(t2, t3), u3 = _mm256_unpackhi_ps(t2, t3);
+  *s = _mm256_shuffle_ps(u0, u2, _MM_SHUFFLE(1, 0, 1, 0));
+  *su = _mm256_shuffle_ps(u0, u2, _MM_SHUFFLE(3, 2, 3, 2));
+  *sv = _mm256_shuffle_ps(u1, u3, _MM_SHUFFLE(1, 0, 1, 0));
+}
+
+template <int N>
+RSSLAM_AVX2 __attribute__((noinline)) void RunLevelKernel(const LevelKernelInputs& in,
+                                                          LevelKernelSums<N>* out) {
+  constexpr int kNumH = LevelKernelSums<N>::kNumH;
+  constexpr int kChunk = 256;
+  constexpr int kPrefetchAhead = 32;
+  static_assert(kTrackingLanes == 8, "one __m256 per lane block");
+  alignas(32) int off[kChunk];
+  alignas(32) float wx[kChunk], wy[kChunk], smp[4 * kChunk];
+  alignas(32) float c_xn[kChunk], c_yn[kChunk], c_iz[kChunk], c_in[kChunk];
+  const size_t row4 = 4 * static_cast<size_t>(in.width);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i n_i = _mm256_set1_epi32(in.n);
+  const __m256 one = Set(1.0f), zero = _mm256_setzero_ps(), k = Set(in.huber_k);
+  const __m256 inf = Set(std::numeric_limits<float>::infinity());
+
+  for (int c0 = 0; c0 < in.n; c0 += kChunk) {
+    const int cn = PadToLanes(std::min(kChunk, in.n - c0));
+
+    // A: as the baseline; `c_in` holds the lane mask's bits.
+    for (int i = 0; i < cn; i += kTrackingLanes) {
+      const int gi = c0 + i;
+      const __m256 x = _mm256_loadu_ps(in.x + gi), y = _mm256_loadu_ps(in.y + gi),
+                   z = _mm256_loadu_ps(in.z + gi);
+      const __m256 qx = RowTimesPoint(in.R[0], in.t[0], x, y, z);
+      const __m256 qy = RowTimesPoint(in.R[1], in.t[1], x, y, z);
+      const __m256 qz = RowTimesPoint(in.R[2], in.t[2], x, y, z);
+      const __m256 iz = _mm256_div_ps(one, _mm256_max_ps(qz, Set(1e-6f)));
+      const __m256 xn = _mm256_mul_ps(qx, iz), yn = _mm256_mul_ps(qy, iz);
+      const __m256 u = _mm256_fmadd_ps(Set(in.fx), xn, Set(in.cx));
+      const __m256 v = _mm256_fmadd_ps(Set(in.fy), yn, Set(in.cy));
+      const __m256 real = _mm256_castsi256_ps(
+          _mm256_cmpgt_epi32(n_i, _mm256_add_epi32(lane, _mm256_set1_epi32(gi))));
+      const __m256 ins =
+          _mm256_and_ps(_mm256_and_ps(_mm256_and_ps(Lt(Set(1e-6f), qz), Lt(one, u)),
+                                      _mm256_and_ps(Lt(one, v), Lt(u, Set(in.u_max)))),
+                        _mm256_and_ps(Lt(v, Set(in.v_max)), real));
+      const __m256 uc = _mm256_blendv_ps(Set(1.5f), u, ins);
+      const __m256 vc = _mm256_blendv_ps(Set(1.5f), v, ins);
+      const __m256i ix = _mm256_cvttps_epi32(uc), iy = _mm256_cvttps_epi32(vc);
+      _mm256_store_ps(wx + i, _mm256_sub_ps(uc, _mm256_cvtepi32_ps(ix)));
+      _mm256_store_ps(wy + i, _mm256_sub_ps(vc, _mm256_cvtepi32_ps(iy)));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(off + i),
+                         _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(in.width)), ix));
+      _mm256_store_ps(c_xn + i, _mm256_and_ps(ins, xn));
+      _mm256_store_ps(c_yn + i, _mm256_and_ps(ins, yn));
+      _mm256_store_ps(c_iz + i, _mm256_and_ps(ins, iz));
+      _mm256_store_ps(c_in + i, ins);
+    }
+
+    // B: bilinear (I, gx, gy, 0): both rows of the cell in one 256-bit load each.
+    for (int i = 0; i < cn; ++i) {
+      if (i + kPrefetchAhead < cn) {
+        const float* pf = in.igg + 4 * static_cast<size_t>(off[i + kPrefetchAhead]);
+        __builtin_prefetch(pf);
+        __builtin_prefetch(pf + row4);
+      }
+      const float* p0 = in.igg + 4 * static_cast<size_t>(off[i]);
+      const __m256 r0 = _mm256_loadu_ps(p0), r1 = _mm256_loadu_ps(p0 + row4);
+      const __m256 rows = _mm256_fmadd_ps(Set(wy[i]), _mm256_sub_ps(r1, r0), r0);
+      const __m128 left = _mm256_castps256_ps128(rows), right = _mm256_extractf128_ps(rows, 1);
+      _mm_store_ps(smp + 4 * i, _mm_fmadd_ps(_mm_set1_ps(wx[i]), _mm_sub_ps(right, left), left));
+    }
+
+    // C: as the baseline, lane masks applied bitwise.
+    __m256 h[kNumH], gg[N];
+    for (__m256& e : h) e = zero;
+    for (__m256& e : gg) e = zero;
+    __m256 cost = zero, r2 = zero, isum = zero, i2sum = zero, num = zero, good = zero;
+    for (int i = 0; i < cn; i += kTrackingLanes) {
+      const int gi = c0 + i;
+      __m256 s, su, sv;
+      ToLanes(smp + 4 * i, &s, &su, &sv);
+      const __m256 valid = _mm256_and_ps(_mm256_load_ps(c_in + i),
+                                         Lt(Abs(_mm256_add_ps(_mm256_add_ps(s, su), sv)), inf));
+      const __m256 ikf = _mm256_loadu_ps(in.intensity + gi);
+      const __m256 r = _mm256_and_ps(  // eq. 2.17
+          valid, _mm256_sub_ps(_mm256_fmadd_ps(Set(in.a), ikf, Set(in.b)), s));
+      const __m256 gu = _mm256_and_ps(valid, su), gv = _mm256_and_ps(valid, sv);
+      const __m256 gx = _mm256_mul_ps(Set(in.fx), gu), gy = _mm256_mul_ps(Set(in.fy), gv);
+      const __m256 xn = _mm256_load_ps(c_xn + i), yn = _mm256_load_ps(c_yn + i);
+      const __m256 iz = _mm256_load_ps(c_iz + i);
+      const __m256 rr = _mm256_mul_ps(r, r);
+      const __m256 g2 = _mm256_fmadd_ps(gu, gu, _mm256_mul_ps(gv, gv));
+      good = _mm256_add_ps(
+          good, _mm256_and_ps(_mm256_and_ps(valid, one),
+                              Lt(rr, _mm256_fmadd_ps(Set(in.diff_g), g2, Set(in.diff_c)))));
+      num = _mm256_add_ps(num, _mm256_and_ps(valid, one));
+      r2 = _mm256_add_ps(r2, rr);
+      const __m256 ikf_v = _mm256_and_ps(valid, ikf);
+      isum = _mm256_add_ps(isum, ikf_v);
+      i2sum = _mm256_fmadd_ps(ikf_v, ikf_v, i2sum);
+      const __m256 t0 = Set(in.t[0]), t1 = Set(in.t[1]), t2 = Set(in.t[2]);
+      const __m256 drdd =
+          _mm256_mul_ps(_mm256_fmadd_ps(gx, _mm256_fnmadd_ps(t2, xn, t0),
+                                        _mm256_mul_ps(gy, _mm256_fnmadd_ps(t2, yn, t1))),
+                        _mm256_mul_ps(iz, _mm256_loadu_ps(in.z + gi)));
+      const __m256 inv_var = _mm256_div_ps(  // eq. 2.16
+          one, _mm256_fmadd_ps(_mm256_mul_ps(Set(in.var_weight), _mm256_loadu_ps(in.var + gi)),
+                               _mm256_mul_ps(drdd, drdd), Set(in.two_sigma_i_sq)));
+      const __m256 e = _mm256_mul_ps(Abs(r), _mm256_sqrt_ps(inv_var));  // eq. 2.15
+      const __m256 ek = _mm256_min_ps(e, k);
+      const __m256 w =
+          _mm256_and_ps(valid, _mm256_mul_ps(_mm256_div_ps(k, _mm256_max_ps(e, k)), inv_var));
+      cost = _mm256_add_ps(
+          cost, _mm256_and_ps(valid, _mm256_fmadd_ps(_mm256_mul_ps(Set(0.5f), ek), ek,
+                                                     _mm256_mul_ps(k, _mm256_sub_ps(e, ek)))));
+      __m256 j[N];
+      j[0] = _mm256_mul_ps(iz, gx);
+      j[1] = _mm256_mul_ps(iz, gy);
+      j[2] = _mm256_mul_ps(_mm256_sub_ps(zero, _mm256_fmadd_ps(gx, xn, _mm256_mul_ps(gy, yn))), iz);
+      const __m256 xy = _mm256_mul_ps(xn, yn);
+      j[3] = _mm256_sub_ps(
+          zero, _mm256_fmadd_ps(gx, xy, _mm256_mul_ps(gy, _mm256_fmadd_ps(yn, yn, one))));
+      j[4] = _mm256_fmadd_ps(gx, _mm256_fmadd_ps(xn, xn, one), _mm256_mul_ps(gy, xy));
+      j[5] = _mm256_fmsub_ps(gy, xn, _mm256_mul_ps(gx, yn));
+      if constexpr (N == 8) {
+        j[6] = _mm256_sub_ps(zero, ikf);
+        j[7] = Set(-1.0f);
+      }
+      const __m256 wr = _mm256_mul_ps(w, r);
+      int m = 0;
+      for (int p = 0; p < N; ++p) {
+        const __m256 wj = _mm256_mul_ps(w, j[p]);
+        gg[p] = _mm256_fmadd_ps(j[p], wr, gg[p]);
+        for (int q = p; q < N; ++q) {
+          h[m] = _mm256_fmadd_ps(wj, j[q], h[m]);
+          ++m;
+        }
+      }
+    }
+    for (int m = 0; m < kNumH; ++m) out->h[m] += Sum(h[m]);
+    for (int p = 0; p < N; ++p) out->g[p] += Sum(gg[p]);
+    out->cost += Sum(cost);
+    out->r2 += Sum(r2);
+    out->i += Sum(isum);
+    out->i2 += Sum(i2sum);
+    out->num += static_cast<int>(Sum(num));
+    out->good += static_cast<int>(Sum(good));
+  }
+}
+
+#undef RSSLAM_AVX2
+
+}  // namespace avx2
+#endif  // RSSLAM_TRACKING_AVX2
+
 template <int N>
 void ToNormalEquations(const LevelKernelSums<N>& s, SE3Tracker::NormalEquations* ne) {
   ne->H.setZero();
@@ -335,6 +539,15 @@ template <class Vec>
 double PredictedDecrease(const SE3Tracker::NormalEquations& ne, const Vec& delta) {
   const int dim = static_cast<int>(delta.size());
   return -(ne.g.head(dim).dot(delta) + 0.5 * delta.dot(ne.H.topLeftCorner(dim, dim) * delta));
+}
+
+template <int N>
+void RunKernel(bool use_avx2, const LevelKernelInputs& in, LevelKernelSums<N>* out) {
+#if RSSLAM_TRACKING_AVX2
+  if (use_avx2) return avx2::RunLevelKernel<N>(in, out);
+#endif
+  (void)use_avx2;
+  RunLevelKernel<N>(in, out);
 }
 
 bool Finite(const SE3& T) {
@@ -378,14 +591,15 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
 
   NormalEquations ne;
   double r2 = 0, i_sum = 0, i2_sum = 0;
+  const bool use_avx2 = options_.allow_avx2 && Avx2KernelAvailable();
   if (options_.estimate_affine) {
     LevelKernelSums<8> s;
-    RunLevelKernel<8>(in, &s);
+    RunKernel(use_avx2, in, &s);
     ToNormalEquations(s, &ne);
     r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
   } else {
     LevelKernelSums<6> s;
-    RunLevelKernel<6>(in, &s);
+    RunKernel(use_avx2, in, &s);
     ToNormalEquations(s, &ne);
     r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
   }

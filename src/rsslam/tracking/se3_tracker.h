@@ -119,6 +119,11 @@ class SE3Tracker {
     // the cost and LSD-SLAM's good fraction low even for an unrelated image; this ratio does
     // not (see SE3TrackingResult::residual_to_contrast).
     double max_residual_to_contrast = 0.6;
+    // Evaluate with the AVX2+FMA kernel when the CPU has both (checked at run time; the build
+    // keeps the baseline x86-64 flags): the same sums up to float rounding, about twice as fast
+    // (640×480, 48.8k points: level-0 evaluation 646 → 316 µs CPU, tracked frame 4.2 → 2.2 ms).
+    // false forces the SSE2 kernel (the tests compare both with the double model).
+    bool allow_avx2 = true;
     bool estimate_affine = false;  // estimate (a, b) jointly with the pose
     // With affine estimation a featureless frame is "explained" by a → 0, b = its grey value;
     // a gain outside this range is reported lost.
@@ -148,6 +153,9 @@ class SE3Tracker {
   };
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
                            const SE3& T_f_kf, const AffineBrightness& affine) const;
+
+  // Whether this CPU runs the AVX2+FMA evaluation kernel (Options::allow_avx2).
+  static bool Avx2KernelAvailable();
 
   const Options& options() const { return options_; }
   // The loss limit on the final cost adapts to a sequence's noise level (the system raises it

@@ -140,15 +140,21 @@ TEST(SE3TrackerTest, InvalidFramePixelsAreDropped) {
   }
   const TrackingFrame clean = TrackingFrame::Build(v.image, kf.cam, 5);
   const TrackingFrame invalid = TrackingFrame::Build(holed, kf.cam, 1);
+  for (const bool avx2 : {false, true}) {  // both evaluation kernels (AVX2 where the CPU has it)
+    SE3Tracker::Options o;
+    o.allow_avx2 = avx2;
+    const SE3Tracker kernel(o);
+    const SE3Tracker::NormalEquations ne_clean =
+        kernel.Evaluate(kf.ref.level(0), clean.level(0), T_kf_f_true.Inverse(), {});
+    const SE3Tracker::NormalEquations ne =
+        kernel.Evaluate(kf.ref.level(0), invalid.level(0), T_kf_f_true.Inverse(), {});
+    EXPECT_TRUE(ne.H.allFinite() && ne.g.allFinite() && std::isfinite(ne.cost_sum)) << avx2;
+    EXPECT_GT(ne.num_residuals, 100);
+    EXPECT_LT(ne.num_residuals, ne_clean.num_residuals * 0.9);
+    EXPECT_EQ(ne.good + ne.bad, ne.num_residuals);
+  }
+
   SE3Tracker tracker;
-  const SE3Tracker::NormalEquations ne_clean =
-      tracker.Evaluate(kf.ref.level(0), clean.level(0), T_kf_f_true.Inverse(), {});
-  const SE3Tracker::NormalEquations ne =
-      tracker.Evaluate(kf.ref.level(0), invalid.level(0), T_kf_f_true.Inverse(), {});
-  EXPECT_TRUE(ne.H.allFinite() && ne.g.allFinite() && std::isfinite(ne.cost_sum));
-  EXPECT_GT(ne.num_residuals, 100);
-  EXPECT_LT(ne.num_residuals, ne_clean.num_residuals * 0.9);
-  EXPECT_EQ(ne.good + ne.bad, ne.num_residuals);
 
   const SE3TrackingResult r = tracker.Track(kf.ref, TrackingFrame::Build(band, kf.cam, 5), guess);
   EXPECT_FALSE(r.lost) << ToString(r.loss);

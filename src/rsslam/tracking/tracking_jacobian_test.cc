@@ -130,8 +130,10 @@ TEST(TrackingJacobianTest, DepthAndPhotometricResidualSim3) {
 }
 
 // The tracker's float, vectorised normal equations equal the double-precision sum of the
-// per-point model (same bilinear frame samples), to float accuracy.
+// per-point model (same bilinear frame samples), to float accuracy: the SSE2 kernel and, where
+// the CPU has it, the AVX2 one.
 TEST(TrackingJacobianTest, VectorisedNormalEquationsMatchReference) {
+  if (!SE3Tracker::Avx2KernelAvailable()) std::printf("no AVX2+FMA here: SSE2 kernel only\n");
   const PinholeCamera cam = testing::TestCamera(160, 120);
   const testing::TestRoom room;
   const SE3 T_w_kf;
@@ -141,9 +143,11 @@ TEST(TrackingJacobianTest, VectorisedNormalEquationsMatchReference) {
   const SE3 T_kf_f(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05));
   const testing::TestRoom::View fv = room.Render(cam, T_w_kf * T_kf_f, 1);
   const TrackingFrame frame = TrackingFrame::Build(fv.image, cam, 5);
-  for (const bool affine : {false, true}) {
+  for (const int variant : {0, 1, 2, 3}) {
+    const bool affine = (variant & 1) != 0, avx2 = (variant & 2) != 0;
     SE3Tracker::Options o;
     o.estimate_affine = affine;
+    o.allow_avx2 = avx2;
     SE3Tracker tracker(o);
     const AffineBrightness ab{1.05, -3.0};
     const SE3 T_f_kf = T_kf_f.Inverse();
@@ -187,13 +191,13 @@ TEST(TrackingJacobianTest, VectorisedNormalEquationsMatchReference) {
         ++count;
       }
       ASSERT_GT(count, 100);
-      EXPECT_NEAR(ne.num_residuals, count, 2) << "level " << lvl;
+      EXPECT_NEAR(ne.num_residuals, count, 2) << "level " << lvl << " avx2 " << avx2;
       EXPECT_NEAR(ne.good, good, 2);
       EXPECT_NEAR(ne.cost_sum, cost, 1e-4 * cost + 1e-3);
       const Eigen::MatrixXd Hf = ne.H.topLeftCorner(dim, dim);
-      EXPECT_LT((Hf - H).norm(), 2e-4 * H.norm()) << "level " << lvl << " affine " << affine;
+      EXPECT_LT((Hf - H).norm(), 2e-4 * H.norm()) << "level " << lvl << " affine " << affine << " avx2 " << avx2;
       EXPECT_LT((ne.g.head(dim) - g).norm(), 2e-4 * (g.norm() + 1e-3 * std::sqrt(H.norm())))
-          << "level " << lvl << " affine " << affine;
+          << "level " << lvl << " affine " << affine << " avx2 " << avx2;
     }
   }
 }
