@@ -134,7 +134,12 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                    {"min_good_per_pixel", t.min_good_per_pixel},
                    {"min_good_fraction", t.min_good_fraction},
                    {"max_final_cost", t.max_final_cost},
-                   {"estimate_affine", t.estimate_affine}};
+                   {"estimate_affine", t.estimate_affine},
+                   {"predicted_convergence", t.predicted_convergence},
+                   // Whether the AVX2 kernel may be used, and whether it was (results differ in
+                   // the last bits between the two kernels).
+                   {"allow_avx2", t.allow_avx2},
+                   {"avx2_kernel", t.allow_avx2 && SE3Tracker::Avx2KernelAvailable()}};
   const auto& d = o.depth;
   j["depth"] = {{"min_gradient", d.stereo.min_gradient},
                 {"max_ssd", d.stereo.max_ssd},
