@@ -8,8 +8,9 @@
 //   frames/s       wall clock (the threaded runner uses three threads: real time is the measure)
 //   cpu_ms/frame   CPU time of the whole process per frame (all threads; what a loaded machine
 //                  does not distort)
-//   track_ms, depth_ms, keyframe_ms, constraints_ms, graph_ms
-//                  per-frame stage times (SystemStats::times, wall clock inside each stage)
+//   track_ms, depth_ms, view_ms, keyframe_ms, constraints_ms, graph_ms
+//                  per-frame stage times (SystemStats::times, wall clock inside each stage;
+//                  view_ms: the views tracking uses, their tracking references)
 //   ate_mm         ATE RMSE after Sim(3) alignment (eval module), millimetres
 //   lost, keyframes, loops  frames lost, keyframes made, loop constraints accepted
 #include <benchmark/benchmark.h>
@@ -114,6 +115,7 @@ void BM_System(benchmark::State& state) {
   state.counters["cpu_ms/frame"] = 1e3 * cpu_s / static_cast<double>(frames);
   state.counters["track_ms"] = (stats.times.track_s + stats.times.rectify_s) * per_frame_ms;
   state.counters["depth_ms"] = stats.times.depth_s * per_frame_ms;
+  state.counters["view_ms"] = stats.times.view_s * per_frame_ms;
   state.counters["keyframe_ms"] = stats.times.keyframe_s * per_frame_ms;
   state.counters["constraints_ms"] = stats.times.constraints_s * per_frame_ms;
   state.counters["graph_ms"] = stats.times.graph_s * per_frame_ms;

@@ -95,7 +95,8 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
   j["loss_reasons"] = loss_reasons_;
   j["timing_s"] = {{"rectify", s.times.rectify_s}, {"track", s.times.track_s},
                    {"depth", s.times.depth_s},     {"keyframe", s.times.keyframe_s},
-                   {"graph", s.times.graph_s},     {"constraints", s.times.constraints_s}};
+                   {"graph", s.times.graph_s},     {"constraints", s.times.constraints_s},
+                   {"view", s.times.view_s}};
   j["options"] = OptionsToJson(system.options());
   for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   std::ofstream out(dir / "summary.json");

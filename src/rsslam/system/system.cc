@@ -169,14 +169,16 @@ System::KeyframeSlot* System::Slot(int keyframe_index) const {
 
 const TrackingReference& System::Reference(KeyframeSlot& slot) {
   if (slot.reference_dirty || !slot.reference) {
+    // From the keyframe's own image pyramid: only its depth changed since the last build.
     slot.reference = std::make_shared<const TrackingReference>(TrackingReference::Build(
-        slot.kf.frame.image(0), slot.kf.depth, options_.camera, options_.reference));
+        slot.kf.frame.pyramid, slot.kf.depth, options_.camera, options_.reference));
     slot.reference_dirty = false;
   }
   return *slot.reference;
 }
 
 std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot, bool copy_depth) {
+  Stopwatch watch;
   auto view = std::make_shared<KeyframeView>();
   view->id = slot.id;
   view->t_s = slot.t_s;
@@ -200,6 +202,7 @@ std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot,
   view->idepth_scale = slot.idepth_scale;
   view->depth_updates = slot.depth_updates;
   view->rectified = slot.rectified;
+  stats_.times.view_s += watch.ElapsedSeconds();
   return view;
 }
 
@@ -855,6 +858,7 @@ int System::MapStage(MappingJob& job) {
   Stopwatch watch;
   const depth::UpdateStats us =
       depth::UpdateDepth(job.frame, T_kf_f.Inverse(), options_.depth, &slot.kf);
+  stats_.times.depth_s += watch.ElapsedSeconds();  // the view is counted in view_s
   if (us.skipped_no_baseline) {
     ++stats_.depth_skipped;
   } else {
@@ -869,7 +873,6 @@ int System::MapStage(MappingJob& job) {
       unpublished_updates_ = 0;
     }
   }
-  stats_.times.depth_s += watch.ElapsedSeconds();
   return slot.id;
 }
 

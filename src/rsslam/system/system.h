@@ -74,6 +74,9 @@ namespace rsslam::system {
 struct StageTimes {
   double rectify_s = 0, track_s = 0, depth_s = 0, keyframe_s = 0, graph_s = 0;
   double constraints_s = 0;  // Sim(3) constraint search (candidates, alignments, checks)
+  // Views of the current keyframe for tracking (KeyframeView: its tracking reference built from
+  // the refined depth); not in depth_s or track_s (but for the one a relocalisation publishes).
+  double view_s = 0;
 };
 
 // Each field is written by one stage only (the threaded runner reads them after Finish()).
@@ -101,7 +104,9 @@ struct SystemStats {
   int64_t loop_constraints = 0;      // of those, between keyframes far apart in id (loops)
   int64_t rejected_constraints = 0;  // pairs whose alignment was lost or failed the check
   int64_t graph_optimisations = 0;   // pose-graph solves (incremental and final)
-  StageTimes times;  // rectify_s, track_s: tracking; depth_s, keyframe_s: mapping; the rest: graph
+  // rectify_s, track_s: tracking; depth_s, keyframe_s: mapping; view_s: mapping (threaded) or
+  // tracking (synchronous); the rest: graph.
+  StageTimes times;
 };
 
 class System {

@@ -1,8 +1,9 @@
 #include "rsslam/tracking/tracking_reference.h"
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
-#include "rsslam/tracking/depth_pyramid.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam {
@@ -16,49 +17,168 @@ void TrackingReference::Options::Check() const {
 
 namespace {
 
-void Pad(TrackingReferenceLevel* lv) {
-  const size_t n = PadToLanes(lv->num_points);
+// One level's inverse depth as the points need it (a DepthMap without the mapping state: level
+// 0 points into the keyframe's map, coarser levels own their arrays).
+struct LevelDepth {
+  LevelDepth() = default;
+  LevelDepth(const LevelDepth&) = delete;  // the pointers would point into the original
+  LevelDepth& operator=(const LevelDepth&) = delete;
+  LevelDepth(LevelDepth&&) = default;  // a moved vector keeps its buffer
+  LevelDepth& operator=(LevelDepth&&) = default;
+
+  int width = 0, height = 0;
+  const float* idepth = nullptr;
+  const float* idepth_var = nullptr;
+  const uint8_t* valid = nullptr;
+  std::vector<float> own_idepth, own_idepth_var;  // coarser levels (and a smoothed level 0)
+  std::vector<uint8_t> own_valid;
+
+  bool Usable(int i) const {  // as UsableIdepth
+    const float d = idepth[i], v = idepth_var[i];
+    return valid[i] != 0 && d > 0.0f && v > 0.0f && d < 1e30f && v < 1e30f;
+  }
+};
+
+// Level 0: the map itself, with idepth replaced by idepth_smoothed where that is positive and
+// finite (when asked for and present). Only that one array is copied.
+LevelDepth FinestLevel(const DepthMap& in, bool use_smoothed) {
+  LevelDepth out;
+  out.width = in.width;
+  out.height = in.height;
+  out.idepth = in.idepth.data();
+  out.idepth_var = in.idepth_var.data();
+  out.valid = in.valid.data();
+  if (use_smoothed && in.idepth_smoothed.size() == in.idepth.size()) {
+    out.own_idepth.resize(in.idepth.size());
+    for (size_t i = 0; i < in.idepth.size(); ++i) {
+      const float d = in.idepth_smoothed[i];
+      out.own_idepth[i] = d > 0.0f && d < 1e30f ? d : in.idepth[i];
+    }
+    out.idepth = out.own_idepth.data();
+  }
+  return out;
+}
+
+// DownsampleDepth (depth_pyramid.h) on the three arrays the points use, with the same arithmetic
+// (so the same values bit for bit).
+LevelDepth Downsample(const LevelDepth& in) {
+  LevelDepth out;
+  out.width = in.width / 2;
+  out.height = in.height / 2;
+  const size_t n = static_cast<size_t>(out.width) * out.height;
+  out.own_idepth.assign(n, 0.0f);
+  out.own_idepth_var.assign(n, 0.0f);
+  out.own_valid.assign(n, 0);
+  for (int y = 0; y < out.height; ++y) {
+    for (int x = 0; x < out.width; ++x) {
+      double sum_w = 0.0, sum_wd = 0.0;
+      for (int dy = 0; dy < 2; ++dy) {
+        for (int dx = 0; dx < 2; ++dx) {
+          const int i = (2 * y + dy) * in.width + 2 * x + dx;
+          if (!in.Usable(i)) continue;
+          const double w = 1.0 / in.idepth_var[i];
+          sum_w += w;
+          sum_wd += w * in.idepth[i];
+        }
+      }
+      if (sum_w > 0.0) {
+        const int o = y * out.width + x;
+        out.own_idepth[o] = static_cast<float>(sum_wd / sum_w);
+        out.own_idepth_var[o] = static_cast<float>(1.0 / sum_w);
+        out.own_valid[o] = 1;
+      }
+    }
+  }
+  out.idepth = out.own_idepth.data();
+  out.idepth_var = out.own_idepth_var.data();
+  out.valid = out.own_valid.data();
+  return out;
+}
+
+// The points of one level: the usable pixels in row-major order, with the image's grey value and
+// its central-difference gradient there (the values Gradients() gives, computed at the points
+// only: a semi-dense map uses a fraction of the pixels).
+void FillLevel(const ImageF& img, const LevelDepth& dm, TrackingReferenceLevel* lv) {
+  std::vector<int> pixels;
+  pixels.reserve(static_cast<size_t>(dm.width) * dm.height / 4);
+  for (int i = 0; i < dm.width * dm.height; ++i) {
+    if (dm.Usable(i)) pixels.push_back(i);
+  }
+  const int count = static_cast<int>(pixels.size());
+  const size_t padded = PadToLanes(count);
+  for (AlignedFloats* a : {&lv->x, &lv->y, &lv->z, &lv->idepth, &lv->idepth_var, &lv->intensity,
+                           &lv->grad_x, &lv->grad_y}) {
+    a->clear();
+    a->reserve(padded);
+  }
+  const float ifx = static_cast<float>(1.0 / lv->camera.fx);
+  const float ify = static_cast<float>(1.0 / lv->camera.fy);
+  const float cx = static_cast<float>(lv->camera.cx), cy = static_cast<float>(lv->camera.cy);
+  const int w = img.width(), h = img.height();
+  for (const int i : pixels) {
+    const int y = i / dm.width, x = i - y * dm.width;
+    const float d = dm.idepth[i];
+    const float z = 1.0f / d;
+    lv->x.push_back((x - cx) * ifx * z);
+    lv->y.push_back((y - cy) * ify * z);
+    lv->z.push_back(z);
+    lv->idepth.push_back(d);
+    lv->idepth_var.push_back(dm.idepth_var[i]);
+    const float* r = img.row(y);
+    lv->intensity.push_back(r[x]);
+    // As Gradients(): central differences inside, one-sided at the border.
+    float gx = 0.0f, gy = 0.0f;
+    if (w >= 2 && h >= 2) {
+      gx = x == 0 ? r[1] - r[0] : x == w - 1 ? r[w - 1] - r[w - 2] : 0.5f * (r[x + 1] - r[x - 1]);
+      const float* up = img.row(y > 0 ? y - 1 : y);
+      const float* dn = img.row(y < h - 1 ? y + 1 : y);
+      const float yscale = (y > 0 && y < h - 1) ? 0.5f : 1.0f;
+      gy = yscale * (dn[x] - up[x]);
+    }
+    lv->grad_x.push_back(gx);
+    lv->grad_y.push_back(gy);
+  }
   // Padding points sit at z = 1 on the optical axis with zero weightable content; the trackers
   // never read past num_points, the padding only keeps vector loads in bounds.
   for (AlignedFloats* a : {&lv->x, &lv->y, &lv->idepth_var, &lv->intensity, &lv->grad_x,
                            &lv->grad_y}) {
-    a->resize(n, 0.0f);
+    a->resize(padded, 0.0f);
   }
-  lv->z.resize(n, 1.0f);
-  lv->idepth.resize(n, 1.0f);
-}
-
-// The map with idepth replaced by idepth_smoothed where that is positive and finite.
-DepthMap WithSmoothedIdepth(const DepthMap& in) {
-  DepthMap out = in;
-  if (in.idepth_smoothed.size() != in.idepth.size()) return out;
-  for (size_t i = 0; i < in.idepth.size(); ++i) {
-    const float d = in.idepth_smoothed[i];
-    if (d > 0.0f && d < 1e30f) out.idepth[i] = d;
-  }
-  return out;
+  lv->z.resize(padded, 1.0f);
+  lv->idepth.resize(padded, 1.0f);
+  lv->num_points = count;
 }
 
 }  // namespace
 
 TrackingReference TrackingReference::Build(const Keyframe& keyframe, const Options& options) {
+  if (keyframe.frame.num_levels() >= options.num_levels || keyframe.frame.num_levels() == 0) {
+    return Build(keyframe.frame.pyramid, keyframe.depth, keyframe.frame.camera, options);
+  }
   return Build(keyframe.frame.image(0), keyframe.depth, keyframe.frame.camera, options);
 }
 
 TrackingReference TrackingReference::Build(const ImageF& image, const DepthMap& depth,
                                            const PinholeCamera& camera, const Options& options) {
   options.Check();
+  return Build(ImagePyramid::Build(image, options.num_levels), depth, camera, options);
+}
+
+TrackingReference TrackingReference::Build(const ImagePyramid& images, const DepthMap& depth,
+                                           const PinholeCamera& camera, const Options& options) {
+  options.Check();
   if (const std::string p = camera.Problem(); !p.empty()) {
     throw InputError("", 0, "tracking reference: camera: " + p);
   }
-  if (image.width() != camera.width || image.height() != camera.height ||
+  const ImageF* image = images.levels.empty() ? nullptr : &images.levels[0];
+  if (image == nullptr || image->width() != camera.width || image->height() != camera.height ||
       depth.width != camera.width || depth.height != camera.height ||
       depth.idepth.size() != static_cast<size_t>(depth.width) * depth.height ||
       depth.idepth_var.size() != depth.idepth.size() || depth.valid.size() != depth.idepth.size()) {
     throw InputError("", 0,
                      "tracking reference: image, depth map and camera must have the same size "
-                     "(image " + std::to_string(image.width()) + "x" +
-                         std::to_string(image.height()) + ", depth " +
+                     "(image " + std::to_string(image ? image->width() : 0) + "x" +
+                         std::to_string(image ? image->height() : 0) + ", depth " +
                          std::to_string(depth.width) + "x" + std::to_string(depth.height) +
                          ", camera " + std::to_string(camera.width) + "x" +
                          std::to_string(camera.height) + ")");
@@ -68,47 +188,21 @@ TrackingReference TrackingReference::Build(const ImageF& image, const DepthMap& 
     throw InputError("", 0, "tracking reference: image too small for " +
                                 std::to_string(options.num_levels) + " pyramid levels");
   }
+  if (static_cast<int>(images.levels.size()) < options.num_levels) {
+    throw InputError("", 0, "tracking reference: image pyramid has " +
+                                std::to_string(images.levels.size()) + " levels, " +
+                                std::to_string(options.num_levels) + " needed");
+  }
 
-  const ImagePyramid images = ImagePyramid::Build(image, options.num_levels);
-  const DepthPyramid depths =
-      DepthPyramid::Build(options.use_smoothed_idepth ? WithSmoothedIdepth(depth) : depth,
-                          options.num_levels);
   TrackingReference ref;
   ref.levels_.resize(options.num_levels);
+  LevelDepth dm = FinestLevel(depth, options.use_smoothed_idepth);
   for (int l = 0; l < options.num_levels; ++l) {
+    if (l > 0) dm = Downsample(dm);
     TrackingReferenceLevel& lv = ref.levels_[l];
     lv.camera = camera.AtLevel(l);
-    const ImageF& img = images.levels[l];
-    const DepthMap& dm = depths.levels[l];
-    ImageF gx, gy;
-    Gradients(img, &gx, &gy);
-    const float ifx = static_cast<float>(1.0 / lv.camera.fx);
-    const float ify = static_cast<float>(1.0 / lv.camera.fy);
-    const float cx = static_cast<float>(lv.camera.cx), cy = static_cast<float>(lv.camera.cy);
-    int count = 0;
-    for (int i = 0; i < dm.width * dm.height; ++i) count += UsableIdepth(dm, i) ? 1 : 0;
-    for (AlignedFloats* a : {&lv.x, &lv.y, &lv.z, &lv.idepth, &lv.idepth_var, &lv.intensity,
-                             &lv.grad_x, &lv.grad_y}) {
-      a->reserve(PadToLanes(count));
-    }
-    for (int y = 0; y < dm.height; ++y) {
-      for (int x = 0; x < dm.width; ++x) {
-        const int i = dm.index(x, y);
-        if (!UsableIdepth(dm, i)) continue;
-        const float d = dm.idepth[i];
-        const float z = 1.0f / d;
-        lv.x.push_back((x - cx) * ifx * z);
-        lv.y.push_back((y - cy) * ify * z);
-        lv.z.push_back(z);
-        lv.idepth.push_back(d);
-        lv.idepth_var.push_back(dm.idepth_var[i]);
-        lv.intensity.push_back(img(x, y));
-        lv.grad_x.push_back(gx(x, y));
-        lv.grad_y.push_back(gy(x, y));
-      }
-    }
-    lv.num_points = count;
-    Pad(&lv);
+    RSSLAM_CHECK(images.levels[l].width() == dm.width && images.levels[l].height() == dm.height);
+    FillLevel(images.levels[l], dm, &lv);
   }
   return ref;
 }

@@ -44,8 +44,13 @@ class TrackingReference {
                                  const PinholeCamera& camera, const Options& options);
   static TrackingReference Build(const ImageF& image, const DepthMap& depth,
                                  const PinholeCamera& camera);
+  // The same from the keyframe's image pyramid (ImagePyramid::Build of its image, at least
+  // options.num_levels levels): a keyframe's frame already holds it, and its depth changes with
+  // every update while the image does not.
+  static TrackingReference Build(const ImagePyramid& images, const DepthMap& depth,
+                                 const PinholeCamera& camera, const Options& options);
 
-  // The keyframe's level-0 image, depth map and camera.
+  // The keyframe's image pyramid, depth map and camera.
   static TrackingReference Build(const Keyframe& keyframe, const Options& options);
 
   int num_levels() const { return static_cast<int>(levels_.size()); }

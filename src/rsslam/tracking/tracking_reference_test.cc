@@ -87,6 +87,84 @@ TEST(TrackingReferenceTest, PrefersSmoothedIdepth) {
   EXPECT_FLOAT_EQ(TrackingReference::Build(image, dm, cam, o).level(0).idepth[0], 0.5f);
 }
 
+// The points, value for value, against the definition: the image pyramid and its full gradient
+// images (Gradients), the inverse-depth pyramid (DownsampleDepth) of the map with the smoothed
+// idepth where positive; on a map with points on every image border (the gradients are
+// one-sided there), some with a smoothed value, some valid with a zero or infinite variance.
+TEST(TrackingReferenceTest, EqualsTheDefinitionBitForBitFromImageOrPyramid) {
+  const PinholeCamera cam = testing::TestCamera(96, 64);
+  const testing::TestRoom room;
+  const testing::TestRoom::View v = room.Render(cam, SE3(), 1);
+  DepthMap dm = testing::SemiDenseDepth(v.image, v.depth, 4.0f);
+  for (int i = 0; i < static_cast<int>(dm.size()); ++i) {
+    const int x = i % dm.width, y = i / dm.width;
+    if (x == 0 || y == 0 || x == dm.width - 1 || y == dm.height - 1 || i % 7 == 0) {
+      dm.valid[i] = 1;
+      dm.idepth[i] = 0.3f + 0.001f * (i % 101);
+      dm.idepth_var[i] = i % 11 == 0 ? 0.0f : i % 13 == 0 ? 1e31f : 1e-3f * (1 + i % 5);
+    }
+    // Smoothed: larger here, non-positive there (falls back to idepth), missing elsewhere.
+    dm.idepth_smoothed[i] = i % 3 == 0 ? dm.idepth[i] * 1.1f : i % 3 == 1 ? -1.0f : 0.0f;
+  }
+  for (const bool smoothed : {true, false}) {
+    TrackingReference::Options o;
+    o.num_levels = 4;
+    o.use_smoothed_idepth = smoothed;
+    DepthMap level0 = dm;
+    if (smoothed) {
+      for (size_t i = 0; i < dm.size(); ++i) {
+        if (dm.idepth_smoothed[i] > 0.0f) level0.idepth[i] = dm.idepth_smoothed[i];
+      }
+    }
+    const DepthPyramid depths = DepthPyramid::Build(level0, o.num_levels);
+    const ImagePyramid images = ImagePyramid::Build(v.image, o.num_levels);
+    const TrackingReference from_image = TrackingReference::Build(v.image, dm, cam, o);
+    const TrackingReference from_pyramid = TrackingReference::Build(images, dm, cam, o);
+    for (int l = 0; l < o.num_levels; ++l) {
+      const DepthMap& d = depths.levels[l];
+      const ImageF& img = images.levels[l];
+      ImageF gx, gy;
+      Gradients(img, &gx, &gy);
+      const PinholeCamera c = cam.AtLevel(l);
+      const float ifx = static_cast<float>(1.0 / c.fx), ify = static_cast<float>(1.0 / c.fy);
+      const float cx = static_cast<float>(c.cx), cy = static_cast<float>(c.cy);
+      int k = 0, on_border = 0;
+      for (const TrackingReference* ref : {&from_image, &from_pyramid}) {
+        const TrackingReferenceLevel& lv = ref->level(l);
+        k = 0;
+        on_border = 0;
+        for (int y = 0; y < d.height; ++y) {
+          for (int x = 0; x < d.width; ++x) {
+            const int i = d.index(x, y);
+            if (!UsableIdepth(d, i)) continue;
+            ASSERT_LT(k, lv.num_points) << "level " << l;
+            const float z = 1.0f / d.idepth[i];
+            EXPECT_EQ(lv.x[k], (x - cx) * ifx * z);
+            EXPECT_EQ(lv.y[k], (y - cy) * ify * z);
+            EXPECT_EQ(lv.z[k], z);
+            EXPECT_EQ(lv.idepth[k], d.idepth[i]);
+            EXPECT_EQ(lv.idepth_var[k], d.idepth_var[i]);
+            EXPECT_EQ(lv.intensity[k], img(x, y));
+            EXPECT_EQ(lv.grad_x[k], gx(x, y)) << "level " << l << " at " << x << "," << y;
+            EXPECT_EQ(lv.grad_y[k], gy(x, y)) << "level " << l << " at " << x << "," << y;
+            on_border += x == 0 || y == 0 || x == d.width - 1 || y == d.height - 1;
+            ++k;
+          }
+        }
+        EXPECT_EQ(lv.num_points, k) << "level " << l;
+        ASSERT_EQ(lv.x.size(), static_cast<size_t>(PadToLanes(k)));
+        for (size_t p = k; p < lv.x.size(); ++p) {  // padding: z = 1 on the axis, no content
+          EXPECT_EQ(lv.z[p], 1.0f);
+          EXPECT_EQ(lv.idepth[p], 1.0f);
+          EXPECT_EQ(lv.grad_x[p], 0.0f);
+        }
+      }
+      EXPECT_GT(k, 0) << "level " << l;
+      EXPECT_GT(on_border, 0) << "level " << l;
+    }
+  }
+}
+
 TEST(TrackingReferenceTest, RejectsMismatchedInput) {
   const PinholeCamera cam = testing::TestCamera(64, 48);
   const ImageF image(64, 48);
@@ -101,6 +179,11 @@ TEST(TrackingReferenceTest, RejectsMismatchedInput) {
   o.num_levels = 6;  // 64 >> 5 = 2 pixels: too small
   EXPECT_THROW(TrackingReference::Build(image, dm, cam, o), InputError);
   EXPECT_THROW(TrackingFrame::Build(ImageF(10, 10), cam, 5), InputError);
+  // A pyramid with fewer levels than asked for.
+  dm.Reset(64, 48);
+  EXPECT_THROW(TrackingReference::Build(ImagePyramid::Build(image, 2), dm, cam,
+                                        TrackingReference::Options()),
+               InputError);
 }
 
 TEST(TrackingFrameTest, FromMapFrameEqualsFromImage) {
