@@ -865,13 +865,13 @@ int System::MapStage(MappingJob& job) {
     ++stats_.depth_updates;
     ++slot.depth_updates;
     slot.reference_dirty = true;
-    // A view costs a tracking reference (the slowest part after the update itself): when the
-    // next update is already waiting, tracking gets the view after it instead (at most every
-    // second update is skipped so that tracking does not fall far behind the map).
-    if (threaded() && (mapping_queue_->size() == 0 || ++unpublished_updates_ >= 2)) {
-      PublishView(slot);
-      unpublished_updates_ = 0;
-    }
+    // A view after every update: tracking then tracks against depth at most one update older
+    // than the synchronous runner's. (Skipping the view while the next update waited, when a
+    // tracking reference cost ~10× what it costs now, left frames two or three updates behind:
+    // on TUM fr3_teddy, first 200 frames, 3 of 5 threaded runs then lost a frame late on a
+    // keyframe, ATE 0.13–0.16 m; with a view per update 5 of 5 gave 0.055 m and none lost,
+    // sync 0.051 m.)
+    if (threaded()) PublishView(slot);
   }
   return slot.id;
 }

@@ -23,12 +23,13 @@
 // optimisation in a thread each, joined by bounded queues closed at the end of the stream
 // (Finish, which joins). Tracking never waits for the depth update of the frame it just
 // tracked: it tracks against the last view the mapping thread published and goes on with the
-// next frame while mapping works on this one. It waits only (a) while more than
-// RunnerOptions::max_mapping_lag_frames frames are not yet mapped (default 1: tracking of a
-// frame overlaps mapping of the previous one), (b) after requesting a new keyframe, until it
-// is made (a propagation, every few dozen frames: frames tracked on against the old keyframe
-// lost accuracy), and (c) before a relocalisation or re-initialisation (rare), until mapping and
-// optimisation are idle; these then run as in the synchronous runner. With no lag bound (−1) a
+// next frame while mapping works on this one (mapping publishes a view after every depth
+// update). It waits only (a) while more than RunnerOptions::max_mapping_lag_frames frames are
+// not yet mapped (default 1: tracking of a frame overlaps mapping of the previous one), (b)
+// after requesting a new keyframe, until it is made (a propagation, every few dozen frames:
+// frames tracked on against the old keyframe lost accuracy), and (c) before a relocalisation or
+// re-initialisation (rare), until mapping and optimisation are idle; these then run as in the
+// synchronous runner. With no lag bound (−1) a
 // full mapping queue drops its oldest depth update for the newer frame (counted in
 // SystemStats::depth_dropped_queue_full); a new-keyframe request is never dropped. The
 // optimisation thread runs constraints and solves behind mapping: a keyframe made during a solve
@@ -258,7 +259,6 @@ class System {
   std::condition_variable idle_cv_;
   int jobs_in_flight_ = 0;
   int mapping_jobs_in_flight_ = 0;
-  int unpublished_updates_ = 0;      // mapping: depth updates since the last published view
   std::exception_ptr worker_error_;  // the first exception of a worker, rethrown by Finish
   bool finished_ = false;
 
