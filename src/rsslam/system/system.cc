@@ -169,14 +169,16 @@ System::KeyframeSlot* System::Slot(int keyframe_index) const {
 
 const TrackingReference& System::Reference(KeyframeSlot& slot) {
   if (slot.reference_dirty || !slot.reference) {
+    // From the keyframe's own image pyramid: only its depth changed since the last build.
     slot.reference = std::make_shared<const TrackingReference>(TrackingReference::Build(
-        slot.kf.frame.image(0), slot.kf.depth, options_.camera, options_.reference));
+        slot.kf.frame.pyramid, slot.kf.depth, options_.camera, options_.reference));
     slot.reference_dirty = false;
   }
   return *slot.reference;
 }
 
 std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot, bool copy_depth) {
+  Stopwatch watch;
   auto view = std::make_shared<KeyframeView>();
   view->id = slot.id;
   view->t_s = slot.t_s;
@@ -200,6 +202,7 @@ std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot,
   view->idepth_scale = slot.idepth_scale;
   view->depth_updates = slot.depth_updates;
   view->rectified = slot.rectified;
+  stats_.times.view_s += watch.ElapsedSeconds();
   return view;
 }
 
@@ -855,21 +858,21 @@ int System::MapStage(MappingJob& job) {
   Stopwatch watch;
   const depth::UpdateStats us =
       depth::UpdateDepth(job.frame, T_kf_f.Inverse(), options_.depth, &slot.kf);
+  stats_.times.depth_s += watch.ElapsedSeconds();  // the view is counted in view_s
   if (us.skipped_no_baseline) {
     ++stats_.depth_skipped;
   } else {
     ++stats_.depth_updates;
     ++slot.depth_updates;
     slot.reference_dirty = true;
-    // A view costs a tracking reference (the slowest part after the update itself): when the
-    // next update is already waiting, tracking gets the view after it instead (at most every
-    // second update is skipped so that tracking does not fall far behind the map).
-    if (threaded() && (mapping_queue_->size() == 0 || ++unpublished_updates_ >= 2)) {
-      PublishView(slot);
-      unpublished_updates_ = 0;
-    }
+    // A view after every update: tracking then tracks against depth at most one update older
+    // than the synchronous runner's. (Skipping the view while the next update waited, when a
+    // tracking reference cost ~10× what it costs now, left frames two or three updates behind:
+    // on TUM fr3_teddy, first 200 frames, 3 of 5 threaded runs then lost a frame late on a
+    // keyframe, ATE 0.13–0.16 m; with a view per update 5 of 5 gave 0.055 m and none lost,
+    // sync 0.051 m.)
+    if (threaded()) PublishView(slot);
   }
-  stats_.times.depth_s += watch.ElapsedSeconds();
   return slot.id;
 }
 

@@ -23,12 +23,13 @@
 // optimisation in a thread each, joined by bounded queues closed at the end of the stream
 // (Finish, which joins). Tracking never waits for the depth update of the frame it just
 // tracked: it tracks against the last view the mapping thread published and goes on with the
-// next frame while mapping works on this one. It waits only (a) while more than
-// RunnerOptions::max_mapping_lag_frames frames are not yet mapped (default 1: tracking of a
-// frame overlaps mapping of the previous one), (b) after requesting a new keyframe, until it
-// is made (a propagation, every few dozen frames: frames tracked on against the old keyframe
-// lost accuracy), and (c) before a relocalisation or re-initialisation (rare), until mapping and
-// optimisation are idle; these then run as in the synchronous runner. With no lag bound (−1) a
+// next frame while mapping works on this one (mapping publishes a view after every depth
+// update). It waits only (a) while more than RunnerOptions::max_mapping_lag_frames frames are
+// not yet mapped (default 1: tracking of a frame overlaps mapping of the previous one), (b)
+// after requesting a new keyframe, until it is made (a propagation, every few dozen frames:
+// frames tracked on against the old keyframe lost accuracy), and (c) before a relocalisation or
+// re-initialisation (rare), until mapping and optimisation are idle; these then run as in the
+// synchronous runner. With no lag bound (−1) a
 // full mapping queue drops its oldest depth update for the newer frame (counted in
 // SystemStats::depth_dropped_queue_full); a new-keyframe request is never dropped. The
 // optimisation thread runs constraints and solves behind mapping: a keyframe made during a solve
@@ -74,6 +75,9 @@ namespace rsslam::system {
 struct StageTimes {
   double rectify_s = 0, track_s = 0, depth_s = 0, keyframe_s = 0, graph_s = 0;
   double constraints_s = 0;  // Sim(3) constraint search (candidates, alignments, checks)
+  // Views of the current keyframe for tracking (KeyframeView: its tracking reference built from
+  // the refined depth); not in depth_s or track_s (but for the one a relocalisation publishes).
+  double view_s = 0;
 };
 
 // Each field is written by one stage only (the threaded runner reads them after Finish()).
@@ -101,7 +105,9 @@ struct SystemStats {
   int64_t loop_constraints = 0;      // of those, between keyframes far apart in id (loops)
   int64_t rejected_constraints = 0;  // pairs whose alignment was lost or failed the check
   int64_t graph_optimisations = 0;   // pose-graph solves (incremental and final)
-  StageTimes times;  // rectify_s, track_s: tracking; depth_s, keyframe_s: mapping; the rest: graph
+  // rectify_s, track_s: tracking; depth_s, keyframe_s: mapping; view_s: mapping (threaded) or
+  // tracking (synchronous); the rest: graph.
+  StageTimes times;
 };
 
 class System {
@@ -253,7 +259,6 @@ class System {
   std::condition_variable idle_cv_;
   int jobs_in_flight_ = 0;
   int mapping_jobs_in_flight_ = 0;
-  int unpublished_updates_ = 0;      // mapping: depth updates since the last published view
   std::exception_ptr worker_error_;  // the first exception of a worker, rethrown by Finish
   bool finished_ = false;
 
