@@ -48,6 +48,8 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
           {"rolling_shutter", f.system.rolling_shutter},
           {"rs_motion", f.system.rs_motion},
           {"rs_iterations", f.system.rs_iterations},
+          {"rs_depth", f.system.rs_depth},
+          {"rs_relocalise", f.system.rs_relocalise},
           {"affine", f.system.affine},
           {"readout_s", f.data.readout_s},
           {"start", f.data.start},

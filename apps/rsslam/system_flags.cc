@@ -14,6 +14,15 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
   sub->add_option("--rs-iterations", flags->rs_iterations,
                   "Extra rectify-and-track passes with the tracked pose")
       ->capture_default_str();
+  sub->add_option("--rs-depth", flags->rs_depth,
+                  "Depth of the translation model (rectify): keyframe (per pixel, the "
+                  "keyframe's depth moved into the frame) | plane (eq. 3.5, one plane at the "
+                  "keyframe's mean depth)")
+      ->capture_default_str();
+  sub->add_option("--rs-relocalise", flags->rs_relocalise,
+                  "Lost frames in rectify modes are relocalised rectified (rotation rate of the "
+                  "last tracked frames) | raw")
+      ->capture_default_str();
   sub->add_flag("--affine", flags->affine, "Estimate affine brightness changes while tracking");
   sub->add_flag(
       "--no-loop-closure", flags->no_loop_closure,
@@ -37,6 +46,11 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.mode = system::ParseRollingShutterMode(flags.rolling_shutter);
   options.rolling_shutter.motion = system::ParseRsMotionSource(flags.rs_motion);
   options.rolling_shutter.extra_iterations = flags.rs_iterations;
+  options.rolling_shutter.translation_depth = system::ParseRsTranslationDepth(flags.rs_depth);
+  if (flags.rs_relocalise != "rectified" && flags.rs_relocalise != "raw")
+    throw InputError(
+        "", 0, "--rs-relocalise: expected rectified or raw, found '" + flags.rs_relocalise + "'");
+  options.rolling_shutter.rectify_relocalisation = flags.rs_relocalise == "rectified";
   options.tracking.estimate_affine = flags.affine;
   options.loop.enabled = !flags.no_loop_closure;
   return options;

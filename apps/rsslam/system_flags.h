@@ -15,6 +15,8 @@ struct SystemFlags {
   std::string rolling_shutter = "off";  // off | rectify-rotation | rectify
   std::string rs_motion = "velocity";   // velocity (measured better) | keyframe (the thesis)
   int rs_iterations = 1;                // extra rectify-and-track passes
+  std::string rs_depth = "plane";       // plane (eq. 3.5) | keyframe (per-pixel)
+  std::string rs_relocalise = "raw";    // raw | rectified: the lost frame relocalisation tracks
   bool affine = false;                  // affine brightness in tracking
   bool no_loop_closure = false;         // odometry edges only, one pose-graph solve at the end
 };
@@ -26,7 +28,8 @@ struct DatasetFlags {
   int64_t max_frames = -1;  // -1: all
 };
 
-// --rolling-shutter, --rs-motion, --rs-iterations, --affine, --no-loop-closure.
+// --rolling-shutter, --rs-motion, --rs-iterations, --rs-depth, --rs-relocalise,
+// --affine, --no-loop-closure.
 void AddSystemFlags(CLI::App* sub, SystemFlags* flags);
 // --readout, --start, --max-frames, --allow-missing-tail (into `request`).
 void AddDatasetFlags(CLI::App* sub, DatasetFlags* flags, RunRequest* request);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "rsslam/util/error.h"
 
@@ -16,52 +17,79 @@ void RectifierOptions::Check() const {
     throw InputError("", 0, "rectifier: grid_step_px must be in [1, 64]");
 }
 
+RectifyGrid RectifyGrid::For(int width, int height, int step_px) {
+  RSSLAM_CHECK(width > 1 && height > 1 && step_px >= 1);
+  RectifyGrid g;
+  g.width = width;
+  g.height = height;
+  g.step_px = step_px;
+  g.nodes_x = (width - 1 + step_px - 1) / step_px + 1;
+  g.nodes_y = (height - 1 + step_px - 1) / step_px + 1;
+  return g;
+}
+
 RowWarp::RowWarp(const PinholeCamera& camera, const RollingShutterTiming& timing,
                  const IntraFrameMotion& motion, double t_first_row_s,
-                 const RectifierOptions& options)
+                 const RectifierOptions& options, InverseDepthGrid idepth)
     : camera_(camera), options_(options) {
   options_.Check();
   RSSLAM_CHECK(camera.height > 1 && camera.width > 1);
+  const bool translation = options_.model == RectifyModel::kRotationTranslation;
+  plane_idepth_ = translation ? 1.0 / options_.plane_depth : 0.0;
+  if (translation && !idepth.empty()) {
+    RSSLAM_CHECK(idepth.grid ==
+                 RectifyGrid::For(camera.width, camera.height, options_.grid_step_px));
+    RSSLAM_CHECK(idepth.idepth.size() == idepth.grid.size());
+    idepth_ = std::move(idepth);
+  }
   const Eigen::Matrix3d K = camera.K(), Kinv = camera.Kinv();
   // t_f is the time of the first EXPOSED row; with bottom-to-top readout that is the last image
   // row, and RowTime handles the order.
   const SE3 T_ref_f = motion.T_ref_c(t_first_row_s);
   const SE3 T_f_ref = T_ref_f.Inverse();
-  H_row_f_.resize(camera.height);
+  A_row_f_.resize(camera.height);
+  b_row_f_.resize(camera.height);
   identity_ = true;
-  const Eigen::RowVector3d e3(0, 0, 1);
   for (int r = 0; r < camera.height; ++r) {
     const double t_row = timing.RowTime(t_first_row_s, r, camera.height);
     const SE3 T_ref_row = motion.T_ref_c(t_row);
     const SE3 T_row_f = T_ref_row.Inverse() * T_ref_f;
-    Eigen::Matrix3d M = T_row_f.rotationMatrix();
-    if (options_.model == RectifyModel::kRotationTranslation) {
-      M += T_row_f.translation() * e3 / options_.plane_depth;
-    }
-    H_row_f_[r] = K * M * Kinv;
+    A_row_f_[r] = K * T_row_f.rotationMatrix() * Kinv;
+    b_row_f_[r] =
+        translation ? Eigen::Vector3d(K * T_row_f.translation()) : Eigen::Vector3d::Zero();
     if ((T_f_ref * T_ref_row).Log().norm() > 1e-12) identity_ = false;
   }
 }
 
-Eigen::Vector3d RowWarp::MapToRow(const Eigen::Vector3d& x_h, double row) const {
-  const int last = static_cast<int>(H_row_f_.size()) - 1;
+double RowWarp::NodeInverseDepth(int i, int j) const {
+  return idepth_.empty() ? plane_idepth_ : idepth_.at(i, j);
+}
+
+Eigen::Vector3d RowWarp::MapToRow(const Eigen::Vector3d& x_h, double idepth, double row) const {
+  const int last = static_cast<int>(A_row_f_.size()) - 1;
   row = std::clamp(row, 0.0, static_cast<double>(last));
   const int r0 = std::min(static_cast<int>(row), last - 1);
   const double f = row - r0;
-  return (1.0 - f) * (H_row_f_[r0] * x_h) + f * (H_row_f_[r0 + 1] * x_h);
+  return (1.0 - f) * (A_row_f_[r0] * x_h + idepth * b_row_f_[r0]) +
+         f * (A_row_f_[r0 + 1] * x_h + idepth * b_row_f_[r0 + 1]);
 }
 
 Eigen::Vector2d RowWarp::SourcePixel(const Eigen::Vector2d& x_rectified) const {
+  return SourcePixel(x_rectified, plane_idepth_);
+}
+
+Eigen::Vector2d RowWarp::SourcePixel(const Eigen::Vector2d& x_rectified, double idepth) const {
+  if (options_.model == RectifyModel::kRotation) idepth = 0.0;
   const Eigen::Vector3d x_h(x_rectified.x(), x_rectified.y(), 1.0);
-  // Solve g(r) = row_of(H_r x) − r = 0. The first step is the plain fixed point from the
+  // Solve g(r) = row_of(A_r x + ρ b_r) − r = 0. The first step is the plain fixed point from the
   // rectified row (exact without motion); then secant steps, which converge superlinearly
   // because g is almost linear in r over a frame.
   double r0 = x_rectified.y();
-  Eigen::Vector2d y = MapToRow(x_h, r0).hnormalized();
+  Eigen::Vector2d y = MapToRow(x_h, idepth, r0).hnormalized();
   double g0 = y.y() - r0;
   double r1 = y.y();
   for (int i = 0; i < options_.fixed_point_iterations && std::abs(g0) > 1e-9; ++i) {
-    y = MapToRow(x_h, r1).hnormalized();
+    y = MapToRow(x_h, idepth, r1).hnormalized();
     const double g1 = y.y() - r1;
     if (std::abs(g1) < 1e-9 || g1 == g0) break;
     const double r2 = r1 - g1 * (r1 - r0) / (g1 - g0);
@@ -73,12 +101,23 @@ Eigen::Vector2d RowWarp::SourcePixel(const Eigen::Vector2d& x_rectified) const {
 }
 
 Eigen::Vector2d RowWarp::RectifiedPixel(const Eigen::Vector2d& y_rs) const {
+  return RectifiedPixel(y_rs, plane_idepth_);
+}
+
+Eigen::Vector2d RowWarp::RectifiedPixel(const Eigen::Vector2d& y_rs, double idepth) const {
+  if (options_.model == RectifyModel::kRotation) idepth = 0.0;
   const Eigen::Vector3d y_h(y_rs.x(), y_rs.y(), 1.0);
-  const double row = std::clamp(y_rs.y(), 0.0, static_cast<double>(H_row_f_.size() - 1));
-  const int r0 = std::min(static_cast<int>(row), static_cast<int>(H_row_f_.size()) - 2);
+  const int n = static_cast<int>(A_row_f_.size());
+  const double row = std::clamp(y_rs.y(), 0.0, static_cast<double>(n - 1));
+  const int r0 = std::min(static_cast<int>(row), n - 2);
   const double f = row - r0;
-  const Eigen::Matrix3d H = (1.0 - f) * H_row_f_[r0] + f * H_row_f_[r0 + 1];
-  return (H.inverse() * y_h).hnormalized();
+  const Eigen::Matrix3d A = (1.0 - f) * A_row_f_[r0] + f * A_row_f_[r0 + 1];
+  const Eigen::Vector3d b = (1.0 - f) * b_row_f_[r0] + f * b_row_f_[r0 + 1];
+  // λ y = A x + ρ b with x = (x₁, x₂, 1): x = λ u − ρ v (u = A⁻¹ y, v = A⁻¹ b), and x₃ = 1 gives λ.
+  const Eigen::Matrix3d A_inv = A.inverse();
+  const Eigen::Vector3d u = A_inv * y_h, v = A_inv * b;
+  const double lambda = (1.0 + idepth * v.z()) / u.z();
+  return lambda * u.head<2>() - idepth * v.head<2>();
 }
 
 void RectifyImage(const ImageF& rs_image, const RowWarp& warp, ImageF* rectified,
@@ -93,13 +132,14 @@ void RectifyImage(const ImageF& rs_image, const RowWarp& warp, ImageF* rectified
   }
   // Exact inverse map on a coarse grid (including the last row and column).
   const int step = warp.options().grid_step_px;
-  const int gw = (w - 1 + step - 1) / step + 1, gh = (h - 1 + step - 1) / step + 1;
-  std::vector<float> gx(static_cast<size_t>(gw) * gh), gy(gx.size());
+  const RectifyGrid grid = RectifyGrid::For(w, h, step);
+  const int gw = grid.nodes_x, gh = grid.nodes_y;
+  std::vector<float> gx(grid.size()), gy(gx.size());
   for (int j = 0; j < gh; ++j) {
-    const double py = std::min(j * step, h - 1);
+    const double py = grid.NodeY(j);
     for (int i = 0; i < gw; ++i) {
-      const double px = std::min(i * step, w - 1);
-      const Eigen::Vector2d s = warp.SourcePixel({px, py});
+      const double px = grid.NodeX(i);
+      const Eigen::Vector2d s = warp.SourcePixel({px, py}, warp.NodeInverseDepth(i, j));
       gx[j * gw + i] = static_cast<float>(s.x());
       gy[j * gw + i] = static_cast<float>(s.y());
     }

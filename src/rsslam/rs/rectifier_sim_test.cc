@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 
+#include "rsslam/rs/depth_grid.h"
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/sim/sim.h"
 
@@ -16,10 +17,17 @@ struct Rms {
   double raw = 0, rectified = 0;
 };
 
+// The depth the translation model rectifies with.
+enum class Depth {
+  kMedianPlane,  // one plane at the frame's median depth (eq. 3.5)
+  kExact,        // per grid node, the GS frame's own depth (rs/depth_grid.h, identity pose)
+};
+
 // Photometric RMS of raw RS and rectified RS against GS, over pixels that are valid after
 // rectification, hit geometry in the GS frame and lie away from the border.
 Rms CompareToGlobalShutter(const std::function<SE3(double)>& T_w_c, double t_f, double readout,
-                           RectifyModel model, const sim::Renderer& renderer) {
+                           RectifyModel model, const sim::Renderer& renderer,
+                           Depth depth = Depth::kMedianPlane) {
   const PinholeCamera& cam = renderer.camera();
   const sim::RenderedFrame gs = renderer.RenderGlobalShutter(T_w_c(t_f));
   const ImageF rs = renderer.RenderRollingShutter(T_w_c, t_f, readout);
@@ -35,7 +43,24 @@ Rms CompareToGlobalShutter(const std::function<SE3(double)>& T_w_c, double t_f, 
       if (gs.depth(x, y) > 0) depths.push_back(gs.depth(x, y));
   std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
   options.plane_depth = depths[depths.size() / 2];  // metres: the motion is in metres here
-  const RowWarp warp(cam, timing, motion, t_f, options);
+  InverseDepthGrid grid;
+  if (depth == Depth::kExact) {
+    // The exact depth of the t_f camera as a fully valid "keyframe" map seen from itself.
+    DepthMap map;
+    map.Reset(cam.width, cam.height);
+    for (int y = 0; y < cam.height; ++y) {
+      for (int x = 0; x < cam.width; ++x) {
+        const float z = gs.depth(x, y);
+        if (!(z > 0)) continue;
+        const int i = map.index(x, y);
+        map.valid[i] = 1;
+        map.idepth[i] = map.idepth_smoothed[i] = 1.0f / z;
+      }
+    }
+    grid = WarpKeyframeDepthToGrid(map, cam, SE3(), options.grid_step_px, {});
+    EXPECT_FALSE(grid.empty());
+  }
+  const RowWarp warp(cam, timing, motion, t_f, options, grid);
   ImageF rect;
   std::vector<uint8_t> valid;
   RectifyImage(rs, warp, &rect, &valid);
@@ -103,6 +128,38 @@ TEST(RectifySim, RotationModelOnPureRotationLeavesOnlyTheResamplingError) {
     EXPECT_LT(rectified, 2.5) << "t_f " << t_f;
   }
   EXPECT_GE(frames, 2);
+}
+
+TEST(RectifySim, PerPixelDepthOnTheFastPresetComesNearTheResamplingFloor) {
+  // The plane of eq. 3.5 at the median depth leaves the translation's depth error (fast preset:
+  // ~3 cm of travel during the readout); the exact depth per grid node removes it but for the
+  // interpolation across depth edges.
+  const sim::Renderer renderer = MakeRenderer();
+  sim::MotionOptions mo;
+  mo.preset = sim::MotionPreset::kFast;
+  mo.seed = 4;
+  const sim::ContinuousTrajectory traj = sim::MakeTrajectory(mo, renderer.scene());
+  const auto T_w_c = [&](double t) { return traj.T_w_c(t); };
+  int frames = 0;
+  double sum_plane = 0, sum_exact = 0;
+  for (double t_f : {1.0, 2.3, 3.7, 5.2}) {
+    const Rms plane =
+        CompareToGlobalShutter(T_w_c, t_f, 0.03, RectifyModel::kRotationTranslation, renderer);
+    const Rms exact = CompareToGlobalShutter(T_w_c, t_f, 0.03, RectifyModel::kRotationTranslation,
+                                             renderer, Depth::kExact);
+    std::printf("t=%.1f  RMS raw %.2f  median plane %.2f  per-pixel depth %.2f grey levels\n", t_f,
+                plane.raw, plane.rectified, exact.rectified);
+    if (plane.raw < 2.0) continue;
+    ++frames;
+    sum_plane += plane.rectified;
+    sum_exact += exact.rectified;
+    // Measured: plane 4.68 / 3.18 / 2.12 / 1.88, per-pixel 2.85 / 1.95 / 2.12 / 1.45 (grid step
+    // 2 gives 2.82 at t = 1.0: not the grid); pure resampling leaves ~2 (the test above).
+    EXPECT_LT(exact.rectified, 3.2) << "t_f " << t_f;
+    EXPECT_LT(exact.rectified, plane.rectified + 0.05) << "t_f " << t_f;
+  }
+  EXPECT_GE(frames, 3);
+  EXPECT_LT(sum_exact, 0.8 * sum_plane);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 namespace rsslam::rs {
@@ -57,8 +59,8 @@ TEST(RowWarp, ZeroMotionAndZeroReadoutLeaveTheImageUnchanged) {
   xi << 0.5, 0.1, 0.0, 0.3, 1.0, -0.2;
   const RectifierOptions opt;
   for (int c = 0; c < 2; ++c) {
-    const IntraFrameMotion motion = c == 0 ? IntraFrameMotion::Static(SE3::Exp(0.1 * xi))
-                                           : ConstantTwist(xi, 0.0, 0.1);
+    const IntraFrameMotion motion =
+        c == 0 ? IntraFrameMotion::Static(SE3::Exp(0.1 * xi)) : ConstantTwist(xi, 0.0, 0.1);
     const RowWarp warp(cam, Timing(c == 0 ? 0.03 : 0.0), motion, 0.1, opt);
     EXPECT_TRUE(warp.IsIdentity());
     ImageF out;
@@ -139,6 +141,77 @@ TEST(RowWarp, TranslationModelIsExactOnItsPlaneAndBetterThanRotationOffIt) {
     err_rot_off += (w_rot.RectifiedPixel(y_off) - px).norm();
   }
   EXPECT_LT(err_full_off, 0.5 * err_rot_off);
+}
+
+TEST(RowWarp, PerPointDepthIsExactAtAnyDepthUnderTranslationAndRotation) {
+  const PinholeCamera cam = Vga();
+  Vec6 xi;
+  xi << 1.0, 0.2, 0.3, 0.2, 1.0, 0.1;  // 1 m/s sideways with some rotation
+  const double t_f = 0.1;
+  const IntraFrameMotion motion = ConstantTwist(xi, 0.0, t_f);
+  const RollingShutterTiming tm = Timing(0.03);
+  RectifierOptions opt;
+  opt.plane_depth = 2.0;
+  const RowWarp warp(cam, tm, motion, t_f, opt);
+  const SE3 T_ref_f = motion.T_ref_c(t_f);
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> ux(60, 580), uy(60, 420), ud(0.4, 8.0);
+  double err_plane = 0;
+  int checked = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::Vector2d px(ux(rng), uy(rng));
+    const double z = ud(rng);
+    const Eigen::Vector2d y =
+        ProjectRollingShutter(cam, tm, motion, t_f, T_ref_f * (z * cam.Unproject(px)));
+    if (!cam.InImage(y)) continue;
+    ++checked;
+    EXPECT_LT((warp.SourcePixel(px, 1.0 / z) - y).norm(), 1e-3);
+    EXPECT_LT((warp.RectifiedPixel(y, 1.0 / z) - px).norm(), 1e-3);
+    err_plane += (warp.SourcePixel(px) - y).norm();
+  }
+  EXPECT_GT(checked, 250);
+  EXPECT_GT(err_plane / checked, 1.0);  // the plane model is pixels off at these depths
+}
+
+TEST(RowWarp, ConstantDepthGridAtThePlaneGivesThePlaneModelsImage) {
+  const PinholeCamera cam = Vga();
+  const ImageF img = Texture(cam.width, cam.height);
+  Vec6 xi;
+  xi << 1.0, 0.2, 0.3, 0.2, 1.0, 0.1;
+  const IntraFrameMotion motion = ConstantTwist(xi, 0.0, 0.1);
+  RectifierOptions opt;
+  opt.plane_depth = 2.0;
+  InverseDepthGrid grid;
+  grid.grid = RectifyGrid::For(cam.width, cam.height, opt.grid_step_px);
+  grid.idepth.assign(grid.grid.size(), 0.5f);
+  const RowWarp plane(cam, Timing(0.03), motion, 0.1, opt);
+  const RowWarp with_grid(cam, Timing(0.03), motion, 0.1, opt, grid);
+  EXPECT_FALSE(plane.has_depth_grid());
+  EXPECT_TRUE(with_grid.has_depth_grid());
+  ImageF a, b;
+  RectifyImage(img, plane, &a);
+  RectifyImage(img, with_grid, &b);
+  double max_diff = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x)
+      max_diff = std::max<double>(max_diff, std::abs(a(x, y) - b(x, y)));
+  EXPECT_LT(max_diff, 1e-3);
+  // A grid twice as near moves the image (the depth is used), zero motion does not.
+  grid.idepth.assign(grid.grid.size(), 1.0f);
+  RectifyImage(img, RowWarp(cam, Timing(0.03), motion, 0.1, opt, grid), &b);
+  max_diff = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x)
+      max_diff = std::max<double>(max_diff, std::abs(a(x, y) - b(x, y)));
+  EXPECT_GT(max_diff, 10.0);
+  for (int c = 0; c < 2; ++c) {
+    const IntraFrameMotion m = c == 0 ? IntraFrameMotion::Static(SE3::Exp(0.1 * xi)) : motion;
+    const RowWarp still(cam, Timing(c == 0 ? 0.03 : 0.0), m, 0.1, opt, grid);
+    EXPECT_TRUE(still.IsIdentity());
+    RectifyImage(img, still, &b);
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) ASSERT_EQ(b(x, y), img(x, y));
+  }
 }
 
 TEST(RowWarp, BottomToTopReadoutPutsTheFirstRowAtTheBottom) {

@@ -35,6 +35,16 @@ RsMotionSource ParseRsMotionSource(const std::string& s) {
   throw InputError("", 0, "--rs-motion: expected keyframe or velocity, found '" + s + "'");
 }
 
+const char* ToString(RsTranslationDepth depth) {
+  return depth == RsTranslationDepth::kPlane ? "plane" : "keyframe";
+}
+
+RsTranslationDepth ParseRsTranslationDepth(const std::string& s) {
+  if (s == "plane") return RsTranslationDepth::kPlane;
+  if (s == "keyframe") return RsTranslationDepth::kKeyframe;
+  throw InputError("", 0, "--rs-depth: expected plane or keyframe, found '" + s + "'");
+}
+
 void RollingShutterOptions::Check() const {
   if (extra_iterations < 0 || extra_iterations > 10)
     throw InputError("", 0, "rolling shutter: extra iterations must be in [0, 10]");
@@ -43,6 +53,7 @@ void RollingShutterOptions::Check() const {
     throw InputError("", 0, "rolling shutter: velocity window must be in (0, 10] s");
   if (invalid_margin_px < 0 || invalid_margin_px > 16)
     throw InputError("", 0, "rolling shutter: invalid_margin_px must be in [0, 16]");
+  depth_grid.Check();
   rectifier.Check();
 }
 

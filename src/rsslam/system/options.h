@@ -10,6 +10,7 @@
 #include "rsslam/depth/options.h"
 #include "rsslam/loop/constraints.h"
 #include "rsslam/optim/pose_graph.h"
+#include "rsslam/rs/depth_grid.h"
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/tracking_recovery.h"
@@ -32,6 +33,14 @@ enum class RsMotionSource {
 const char* ToString(RsMotionSource source);
 RsMotionSource ParseRsMotionSource(const std::string& s);
 
+// The depth the translation model (kRectify) rectifies with (rs/rectifier.h).
+enum class RsTranslationDepth {
+  kPlane,     // eq. 3.5: one fronto-parallel plane at rectifier.plane_depth (keyframe units)
+  kKeyframe,  // per grid node: the current keyframe's depth moved into the frame (rs/depth_grid.h)
+};
+const char* ToString(RsTranslationDepth depth);
+RsTranslationDepth ParseRsTranslationDepth(const std::string& s);  // "plane" | "keyframe"
+
 struct RollingShutterOptions {
   RollingShutterMode mode = RollingShutterMode::kOff;
   // Measured before the initial-validity fix of the random depth (9401cf7, which changes every
@@ -51,8 +60,11 @@ struct RollingShutterOptions {
   // ~3 cm during the readout, a shift of 15 px / Z[m] at f = 500, and one plane depth for the
   // whole image leaves several pixels for the room's 1–4 m (rs/rectifier_sim_test.cc: RMS to
   // GS 3.5 grey levels with the median depth as plane, 5–7.5 with 2 m, 9–19 with 1.2 m, 6–17
-  // rotation only, vs 2 for pure resampling). A per-pixel depth (the keyframe's, warped into the
-  // frame) would remove it; not built yet.
+  // rotation only, vs 2 for pure resampling). The per-pixel depth (translation_depth below)
+  // removes it with the exact depth but not end to end with the keyframe's. Current main (the
+  // velocity window of 0.11 s): fast seed 5 GS 0.0025/0, off 0.259/75, rectify 0.206/1, true
+  // motion 0.081/0 (plane 2 m: 0.100/0 on this build); fast seed 6 off 0.187/0, rectify
+  // 0.101/0 (0.049 before the window change).
   // Earlier (before the bootstrap keyframe changes; keyframe source / velocity source / off):
   // slow 240 seed 1: 0.161 / 0.037 / 0.068 m; medium 240 seed 1: 0.325 / 0.127 / 0.188 m;
   // fast 150 seed 5: 0.397 / 0.319 / 0.394 m. The thesis' keyframe source extrapolates the mean
@@ -95,6 +107,31 @@ struct RollingShutterOptions {
   // The test tests/rectify/system_rectify_test.cc checks the keyframe side.
   bool suppress_invalid = false;
   int invalid_margin_px = 2;
+  // kRectify: the depth of each rectified pixel's point. kKeyframe moves the current keyframe's
+  // semi-dense inverse depth (its confident estimates, depth_grid.max_idepth_var) into the frame
+  // with the pose the frame is rectified at (predicted, then tracked in the extra passes) and
+  // gives every node of the rectifier's grid its own depth; where the keyframe has too little
+  // depth the plane is used. With the true motion and the exact depth it removes the plane's
+  // error (rs/rectifier_sim_test.cc, fast preset: RMS to GS 2.85 / 1.95 / 2.12 / 1.45 grey
+  // levels vs 4.68 / 3.18 / 2.12 / 1.88 with the median-depth plane), and with the system's own
+  // depth and the true motion on fast seed 5 the processed frames came to 3.9–4.5 vs 6–7 with
+  // the plane while the keyframe's depth was good, but worse (up to 13 vs 9) after keyframes
+  // whose depth was not. End to end it did not beat the plane, so the plane stays the default.
+  // Measured (run seed 0, sync, 150 frames, ATE m / lost; plane vs keyframe; the per-pixel
+  // runs with max_idepth_var 0.001 unless said): fast seed 5 predicted motion 0.206/1 vs
+  // 0.268/1 (0.413/1 with every valid estimate); fast seed 6 0.101/0 vs 0.105/0 (0.204/0 with
+  // every estimate); fast seed 5 true motion (plane 2 m; with every estimate) 0.100/0 vs
+  // 0.365/56. A suspected cause, not verified: the keyframe depth's scale drifts while it is
+  // refined (mean inverse depth 1.0 → 1.8 within one keyframe on fast seed 5), and unconfirmed
+  // estimates remain valid; the plane only needs the mean.
+  RsTranslationDepth translation_depth = RsTranslationDepth::kPlane;
+  // Relocalisation tracks a lost frame against (rectified) keyframes: rectify it first with the
+  // rotation rate of the last tracked frames (rotation only: the frame's pose and depth are not
+  // known yet; with SetKnownMotion, the known motion)? Measured (ATE m / lost of 150, fast seed
+  // 5, raw vs rectified): rectify 0.206/1 vs 0.393/2; rectify-rotation 0.053/117 vs 0.229/4
+  // (it relocalises where the raw frame does not, but onto a worse trajectory). Off by default.
+  bool rectify_relocalisation = false;
+  rs::DepthGridOptions depth_grid;
   rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };

@@ -10,6 +10,7 @@
 #include "rsslam/depth/keyframe_selection.h"
 #include "rsslam/depth/propagate.h"
 #include "rsslam/loop/constraints.h"
+#include "rsslam/rs/depth_grid.h"
 #include "rsslam/rs/invalid_region.h"
 #include "rsslam/rs/motion.h"
 #include "rsslam/rs/rectifier.h"
@@ -84,9 +85,9 @@ struct System::MappingJob {
   int keyframe_id = -1;  // T_kf_f is relative to this keyframe
   SE3 T_kf_f;
   SE3TrackingResult tracking;
-  bool rectified = false;  // the processed image was rectified (a new keyframe's flag)
-  Frame frame;             // pyramid and gradients (the depth update)
-  ImageF image;            // the processed image (a new keyframe)
+  bool rectified = false;           // the processed image was rectified (a new keyframe's flag)
+  Frame frame;                      // pyramid and gradients (the depth update)
+  ImageF image;                     // the processed image (a new keyframe)
   std::vector<uint8_t> rect_valid;  // a new keyframe's rectifier mask (empty: all scene)
 };
 
@@ -355,24 +356,47 @@ void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_de
   known_plane_depth_ = plane_depth;
 }
 
-ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s,
-                                      std::vector<uint8_t>* valid) const {
+ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s, std::vector<uint8_t>* valid,
+                                      const SE3* T_kf_f) const {
   rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
   if (options_.rolling_shutter.mode == RollingShutterMode::kRectifyRotation) {
     ro.model = rs::RectifyModel::kRotation;
   }
   ro.plane_depth = known_plane_depth_;
+  // Per-pixel depth: the keyframe gives the shape of the scene, in keyframe units; the known
+  // motion is in its own units (metres for the simulator), and the map's scale in them is
+  // unknown to a monocular system, so the keyframe's mean depth is put at the given plane depth.
+  rs::InverseDepthGrid grid;
+  if (T_kf_f != nullptr && view_ && ro.model == rs::RectifyModel::kRotationTranslation) {
+    grid = KeyframeDepthGrid(*T_kf_f,
+                             1.0 / (known_plane_depth_ * std::max(1e-3f, view_->mean_idepth)));
+  }
   const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
   const rs::IntraFrameMotion motion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
-  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
+  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro, std::move(grid));
   ImageF out;
   rs::RectifyImage(raw, warp, &out, valid);
   return out;
 }
 
+rs::InverseDepthGrid System::KeyframeDepthGrid(const SE3& T_kf_f, double idepth_scale) const {
+  const RollingShutterOptions& rso = options_.rolling_shutter;
+  // The random initial depth of the bootstrap is no depth to rectify with.
+  if (rso.translation_depth != RsTranslationDepth::kKeyframe || !view_ || !view_->depth ||
+      frames_since_init_ < options_.bootstrap_frames) {
+    return {};
+  }
+  rs::InverseDepthGrid grid = rs::WarpKeyframeDepthToGrid(
+      *view_->depth, options_.camera, T_kf_f.Inverse(), rso.rectifier.grid_step_px, rso.depth_grid);
+  if (idepth_scale != 1.0) {
+    for (float& v : grid.idepth) v = static_cast<float>(v * idepth_scale);
+  }
+  return grid;
+}
+
 ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
                        std::vector<uint8_t>* valid) const {
-  if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s, valid);
+  if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s, valid, &T_kf_f);
   const KeyframeView& view = *view_;
   const Sim3 S_w_kf = PoseOf(view.id);
   const RollingShutterOptions& rso = options_.rolling_shutter;
@@ -407,11 +431,38 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
           ? rs::IntraFrameMotion::FromVelocity(
                 anchor->t, (S_w_kf.Inverse() * Sim3(anchor->T_w_c)).ToSE3(), t_s, T_kf_f)
           : rs::IntraFrameMotion::FromKeyframe(view.t_s, t_s, T_kf_f);
-  // The translation model's plane at the keyframe's mean depth (1 after normalisation).
+  // The translation model's plane at the keyframe's mean depth (1 after normalisation), or each
+  // grid node's depth from the keyframe seen from T_kf_f (RollingShutterOptions::translation_depth;
+  // the plane where the keyframe has too little depth). Both in keyframe units, as the motion.
   ro.plane_depth = ro.plane_depth / std::max(1e-3f, view.mean_idepth);
-  const rs::RowWarp warp(options_.camera, options_.timing, predicted, t_s, ro);
+  rs::InverseDepthGrid grid;
+  if (ro.model == rs::RectifyModel::kRotationTranslation) grid = KeyframeDepthGrid(T_kf_f, 1.0);
+  const rs::RowWarp warp(options_.camera, options_.timing, predicted, t_s, ro, std::move(grid));
   ImageF out;
   rs::RectifyImage(raw, warp, &out, valid);
+  return out;
+}
+
+ImageF System::RectifyForRelocalisation(const ImageF& raw, double t_s) const {
+  if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s, nullptr);
+  // The rotation rate of the last tracked frames before the loss (world frame, so no keyframe
+  // is needed): rotation only, because neither the pose nor the depth of the frame is known yet.
+  if (recent_T_w_c_.size() < 2) return raw;
+  const StampedPose& b = recent_T_w_c_.back();
+  const StampedPose* a = nullptr;
+  for (const StampedPose& p : recent_T_w_c_) {
+    if (p.t < b.t && b.t - p.t <= options_.rolling_shutter.velocity_window_s) {
+      a = &p;
+      break;
+    }
+  }
+  if (a == nullptr) return raw;
+  rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
+  ro.model = rs::RectifyModel::kRotation;
+  const rs::IntraFrameMotion motion(a->t, a->T_w_c, b.t, b.T_w_c);
+  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
+  ImageF out;
+  rs::RectifyImage(raw, warp, &out);
   return out;
 }
 
@@ -680,7 +731,14 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     WaitIdle();
     SyncView();
     Stopwatch watch;
-    const bool ok = TryRelocalise(index, t_s, image, &r);
+    // The keyframes are rectified: the raw frame is rectified too, as well as the motion before
+    // the loss tells (RollingShutterOptions::rectify_relocalisation).
+    const ImageF reloc_image = rectify && options_.rolling_shutter.rectify_relocalisation
+                                   ? RectifyForRelocalisation(image, t_s)
+                                   : image;
+    stats_.times.rectify_s += watch.ElapsedSeconds();
+    watch.Restart();
+    const bool ok = TryRelocalise(index, t_s, reloc_image, &r);
     stats_.times.track_s += watch.ElapsedSeconds();
     if (!ok) {
       ++consecutive_lost_;
@@ -691,7 +749,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     }
     consecutive_lost_ = 0;
     ++stats_.tracked;
-    last_image_ = image;
+    last_image_ = reloc_image;
     return r;
   }
 

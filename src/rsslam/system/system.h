@@ -169,8 +169,15 @@ class System {
   // Both write RectifyImage's mask into `valid` (1 where the source lies inside the RS image).
   ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
                  std::vector<uint8_t>* valid) const;
-  ImageF RectifyWithKnownMotion(const ImageF& raw, double t_s,
-                                std::vector<uint8_t>* valid) const;  // SetKnownMotion's
+  // SetKnownMotion's; `T_kf_f` (null before a map exists): the pose the keyframe's depth is
+  // moved into the frame with (RollingShutterOptions::translation_depth).
+  ImageF RectifyWithKnownMotion(const ImageF& raw, double t_s, std::vector<uint8_t>* valid,
+                                const SE3* T_kf_f = nullptr) const;
+  // The current keyframe's inverse depth at the rectifier's grid nodes of a frame at T_kf_f,
+  // times `idepth_scale`; empty with the plane model or too little depth (rs/depth_grid.h).
+  rs::InverseDepthGrid KeyframeDepthGrid(const SE3& T_kf_f, double idepth_scale) const;
+  // A lost frame rectified for relocalisation (RollingShutterOptions::rectify_relocalisation).
+  ImageF RectifyForRelocalisation(const ImageF& raw, double t_s) const;
   void RememberPose(double t_s, const SE3& T_w_c);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
   void AcceptPose(double t_s, const SE3& T_kf_f);

@@ -1,0 +1,162 @@
+#include "rsslam/rs/depth_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "rsslam/util/error.h"
+
+namespace rsslam::rs {
+namespace {
+
+float MedianOf(std::vector<float>* v) {
+  auto mid = v->begin() + v->size() / 2;
+  std::nth_element(v->begin(), mid, v->end());
+  return *mid;
+}
+
+}  // namespace
+
+void DepthGridOptions::Check() const {
+  if (sample_stride_px < 1 || sample_stride_px > 16)
+    throw InputError("", 0, "depth grid: sample_stride_px must be in [1, 16]");
+  if (!(max_idepth_var > 0)) throw InputError("", 0, "depth grid: max_idepth_var must be positive");
+  if (fill_rings < 0 || fill_rings > 100)
+    throw InputError("", 0, "depth grid: fill_rings must be in [0, 100]");
+  if (!(min_valid_fraction >= 0) || min_valid_fraction > 1)
+    throw InputError("", 0, "depth grid: min_valid_fraction must be in [0, 1]");
+  if (!(max_ratio_to_median >= 1) || !std::isfinite(max_ratio_to_median))
+    throw InputError("", 0, "depth grid: max_ratio_to_median must be a finite number >= 1");
+}
+
+InverseDepthGrid WarpKeyframeDepthToGrid(const DepthMap& kf_depth, const PinholeCamera& camera,
+                                         const SE3& T_f_kf, int grid_step_px,
+                                         const DepthGridOptions& options, DepthGridStats* stats) {
+  options.Check();
+  RSSLAM_CHECK(kf_depth.width == camera.width && kf_depth.height == camera.height);
+  DepthGridStats local;
+  DepthGridStats& st = stats ? *stats : local;
+  st = DepthGridStats{};
+  const RectifyGrid grid = RectifyGrid::For(camera.width, camera.height, grid_step_px);
+  const int gw = grid.nodes_x, gh = grid.nodes_y;
+  const size_t n_nodes = grid.size();
+
+  // Every estimate moved into the frame, binned to its nearest node (counting sort by node).
+  const Eigen::Matrix3d R = T_f_kf.rotationMatrix();
+  const Eigen::Vector3d t = T_f_kf.translation();
+  const double half = 0.5 * grid_step_px;
+  std::vector<int> node_of;
+  std::vector<float> value;
+  node_of.reserve(kf_depth.size() / 8);
+  value.reserve(kf_depth.size() / 8);
+  // The ray of keyframe pixel (x, y) rotated into the frame is R K⁻¹ (x, y, 1)ᵀ, linear in x.
+  const Eigen::Matrix3d RKinv = R * camera.Kinv();
+  const Eigen::Vector3d ray_dx = RKinv.col(0);
+  const int stride = options.sample_stride_px;
+  for (int y = 0; y < kf_depth.height; y += stride) {
+    const Eigen::Vector3d ray_row = RKinv * Eigen::Vector3d(0.0, y, 1.0);
+    for (int x = 0; x < kf_depth.width; x += stride) {
+      const int k = kf_depth.index(x, y);
+      if (!kf_depth.valid[k] || !(kf_depth.idepth_var[k] <= options.max_idepth_var)) continue;
+      float rho = kf_depth.idepth_smoothed[k];
+      if (!(rho > 0)) rho = kf_depth.idepth[k];
+      if (!(rho > 0) || !std::isfinite(rho)) continue;
+      // R (ray / ρ) + t = (R ray + ρ t) / ρ: the projection needs only R ray + ρ t, and the
+      // frame's inverse depth is ρ / z of it.
+      const Eigen::Vector3d q = ray_row + x * ray_dx + rho * t;
+      if (!(q.z() > 1e-9)) continue;  // behind the frame's camera
+      const double iz = 1.0 / q.z();
+      const double u = camera.fx * q.x() * iz + camera.cx;
+      const double v = camera.fy * q.y() * iz + camera.cy;
+      if (!(u >= -half && v >= -half && u <= camera.width - 1 + half &&
+            v <= camera.height - 1 + half)) {
+        continue;
+      }
+      // The nearest node (u, v ≥ −step / 2, so the rounding argument is not negative).
+      const int i = std::min(static_cast<int>(u / grid_step_px + 0.5), gw - 1);
+      const int j = std::min(static_cast<int>(v / grid_step_px + 0.5), gh - 1);
+      node_of.push_back(j * gw + i);
+      value.push_back(static_cast<float>(rho * iz));
+    }
+  }
+  st.estimates = static_cast<int>(value.size());
+  std::vector<int> start(n_nodes + 1, 0);
+  for (int n : node_of) ++start[n + 1];
+  for (size_t n = 0; n < n_nodes; ++n) start[n + 1] += start[n];
+  std::vector<float> sorted(value.size());
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (size_t s = 0; s < value.size(); ++s) sorted[fill[node_of[s]]++] = value[s];
+  }
+
+  // Per node: the median of its estimates.
+  std::vector<float> idepth(n_nodes, 0.0f);
+  std::vector<uint8_t> has(n_nodes, 0);
+  for (size_t n = 0; n < n_nodes; ++n) {
+    if (start[n + 1] == start[n]) continue;
+    const auto first = sorted.begin() + start[n], last = sorted.begin() + start[n + 1];
+    const auto mid = first + (last - first) / 2;
+    std::nth_element(first, mid, last);
+    idepth[n] = *mid;
+    has[n] = 1;
+    ++st.valid_nodes;
+  }
+  if (st.valid_nodes == 0 ||
+      st.valid_nodes < options.min_valid_fraction * static_cast<double>(n_nodes)) {
+    return {};
+  }
+  std::vector<float> valid_values;
+  valid_values.reserve(st.valid_nodes);
+  for (size_t n = 0; n < n_nodes; ++n)
+    if (has[n]) valid_values.push_back(idepth[n]);
+  const float median = MedianOf(&valid_values);
+  st.median_idepth = median;
+
+  // Holes: ring by ring from the valid 8-neighbours of the previous ring.
+  std::vector<float> next = idepth;
+  std::vector<uint8_t> next_has = has;
+  for (int ring = 0; ring < options.fill_rings; ++ring) {
+    bool changed = false;
+    for (int j = 0; j < gh; ++j) {
+      for (int i = 0; i < gw; ++i) {
+        const size_t n = static_cast<size_t>(j) * gw + i;
+        if (has[n]) continue;
+        double sum = 0;
+        int count = 0;
+        for (int dj = -1; dj <= 1; ++dj) {
+          for (int di = -1; di <= 1; ++di) {
+            const int ii = i + di, jj = j + dj;
+            if (ii < 0 || jj < 0 || ii >= gw || jj >= gh) continue;
+            const size_t m = static_cast<size_t>(jj) * gw + ii;
+            if (has[m]) {
+              sum += idepth[m];
+              ++count;
+            }
+          }
+        }
+        if (count == 0) continue;
+        next[n] = static_cast<float>(sum / count);
+        next_has[n] = 1;
+        ++st.filled_nodes;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+    idepth = next;
+    has = next_has;
+  }
+
+  const float lo = static_cast<float>(median / options.max_ratio_to_median);
+  const float hi = static_cast<float>(median * options.max_ratio_to_median);
+  InverseDepthGrid out;
+  out.grid = grid;
+  out.idepth.resize(n_nodes);
+  for (size_t n = 0; n < n_nodes; ++n) {
+    if (!has[n]) ++st.median_nodes;
+    out.idepth[n] = has[n] ? std::clamp(idepth[n], lo, hi) : median;
+  }
+  return out;
+}
+
+}  // namespace rsslam::rs
