@@ -73,7 +73,9 @@ struct RollingShutterOptions {
   // of the raw distance, tests/rectify/system_rectify_test.cc.)
   RsMotionSource motion = RsMotionSource::kVelocity;
   // Rectify → track, then rectify again with the tracked pose and re-track this many extra times
-  // (0 = rectify once with the prediction, the thesis' scheme).
+  // (0 = rectify once with the prediction, the thesis' scheme). Measured (rectify, plane, run
+  // seed 0, ATE m / lost; 1 vs 0): fast 150 seed 5 0.206/1 vs 0.383/1; fast 150 seed 6 0.101/0
+  // vs 0.116/0; slow 150 seed 1 0.0072/0 vs 0.0072/0; medium 240 seed 1 0.156/1 vs 0.154/1.
   int extra_iterations = 1;
   // Rectify while the random initial depth is still converging (the first bootstrap_frames)?
   // Then the predicted intra-frame motion comes from poses tracked against random depth, and
