@@ -43,16 +43,22 @@ std::string Fixed(const std::optional<double>& v, const char* format) {
 }
 
 nlohmann::json SetupJson(const StabilityFlags& f) {
-  return {{"dataset", fs::absolute(f.request.dataset).lexically_normal().string()},
-          {"calibration", f.request.calibration},
-          {"rolling_shutter", f.system.rolling_shutter},
-          {"rs_motion", f.system.rs_motion},
-          {"rs_iterations", f.system.rs_iterations},
-          {"affine", f.system.affine},
-          {"readout_s", f.data.readout_s},
-          {"start", f.data.start},
-          {"max_frames", f.data.max_frames},
-          {"first_seed", f.stability.first_seed}};
+  nlohmann::json j = {{"dataset", fs::absolute(f.request.dataset).lexically_normal().string()},
+                      {"calibration", f.request.calibration},
+                      {"rolling_shutter", f.system.rolling_shutter},
+                      {"rs_motion", f.system.rs_motion},
+                      {"rs_iterations", f.system.rs_iterations},
+                      {"affine", f.system.affine},
+                      {"readout_s", f.data.readout_s},
+                      {"start", f.data.start},
+                      {"max_frames", f.data.max_frames},
+                      {"first_seed", f.stability.first_seed}};
+  // Only in aware mode, so that folders of the other modes written before these options resume.
+  if (f.system.rolling_shutter == "aware") {
+    j["rs_aware_prior_v"] = f.system.rs_aware_prior_v;
+    j["rs_aware_prior_w"] = f.system.rs_aware_prior_w;
+  }
+  return j;
 }
 
 // A resume must continue the same experiment: runs made with other settings would be mixed.

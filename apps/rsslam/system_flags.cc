@@ -5,7 +5,10 @@
 namespace rsslam::app {
 
 void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
-  sub->add_option("--rolling-shutter", flags->rolling_shutter, "off | rectify-rotation | rectify")
+  sub->add_option("--rolling-shutter", flags->rolling_shutter,
+                  "off | rectify-rotation | rectify (rectify rows with the predicted motion, "
+                  "then track) | aware (track the raw frame with pose and velocity, the row in "
+                  "the residual; rectify with the tracked motion for depth and keyframes)")
       ->capture_default_str();
   sub->add_option("--rs-motion", flags->rs_motion,
                   "keyframe (the thesis: constant velocity since the keyframe) | velocity "
@@ -13,6 +16,14 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
       ->capture_default_str();
   sub->add_option("--rs-iterations", flags->rs_iterations,
                   "Extra rectify-and-track passes with the tracked pose")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-prior-v", flags->rs_aware_prior_v,
+                  "Aware mode: weight of the constant-velocity prior on the translational "
+                  "velocity, per (keyframe unit/s)^2")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-prior-w", flags->rs_aware_prior_w,
+                  "Aware mode: weight of the constant-velocity prior on the angular velocity, "
+                  "per (rad/s)^2")
       ->capture_default_str();
   sub->add_flag("--affine", flags->affine, "Estimate affine brightness changes while tracking");
   sub->add_flag(
@@ -37,6 +48,8 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.mode = system::ParseRollingShutterMode(flags.rolling_shutter);
   options.rolling_shutter.motion = system::ParseRsMotionSource(flags.rs_motion);
   options.rolling_shutter.extra_iterations = flags.rs_iterations;
+  options.rolling_shutter.aware_prior_weight_v = flags.rs_aware_prior_v;
+  options.rolling_shutter.aware_prior_weight_w = flags.rs_aware_prior_w;
   options.tracking.estimate_affine = flags.affine;
   options.loop.enabled = !flags.no_loop_closure;
   return options;

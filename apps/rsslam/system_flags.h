@@ -12,11 +12,14 @@
 namespace rsslam::app {
 
 struct SystemFlags {
-  std::string rolling_shutter = "off";  // off | rectify-rotation | rectify
+  std::string rolling_shutter = "off";  // off | rectify-rotation | rectify | aware
   std::string rs_motion = "velocity";   // velocity (measured better) | keyframe (the thesis)
   int rs_iterations = 1;                // extra rectify-and-track passes
-  bool affine = false;                  // affine brightness in tracking
-  bool no_loop_closure = false;         // odometry edges only, one pose-graph solve at the end
+  // Aware mode's velocity prior (RollingShutterOptions::aware_prior_weight_*).
+  double rs_aware_prior_v = system::RollingShutterOptions().aware_prior_weight_v;
+  double rs_aware_prior_w = system::RollingShutterOptions().aware_prior_weight_w;
+  bool affine = false;           // affine brightness in tracking
+  bool no_loop_closure = false;  // odometry edges only, one pose-graph solve at the end
 };
 
 // Flags that choose which frames of a dataset are read and how (all optional).
@@ -26,7 +29,8 @@ struct DatasetFlags {
   int64_t max_frames = -1;  // -1: all
 };
 
-// --rolling-shutter, --rs-motion, --rs-iterations, --affine, --no-loop-closure.
+// --rolling-shutter, --rs-motion, --rs-iterations, --rs-aware-prior-v/-w, --affine,
+// --no-loop-closure.
 void AddSystemFlags(CLI::App* sub, SystemFlags* flags);
 // --readout, --start, --max-frames, --allow-missing-tail (into `request`).
 void AddDatasetFlags(CLI::App* sub, DatasetFlags* flags, RunRequest* request);

@@ -5,3 +5,6 @@ rsslam_test(rectify_e2e_test SOURCES rectify_e2e_test.cc
 add_dependencies(rectify_e2e_test rsslam)
 rsslam_test(system_rectify_test SOURCES system_rectify_test.cc LIBS rsslam_system rsslam_sim
   LABELS e2e)
+rsslam_test(aware_e2e_test SOURCES aware_e2e_test.cc
+  LIBS rsslam_io rsslam_eval nlohmann_json::nlohmann_json LABELS e2e)
+add_dependencies(aware_e2e_test rsslam)

@@ -173,7 +173,7 @@ TEST(RectifyTeddy, EveryModeRunsToTheEnd) {
   const fs::path calib =
       testing::SourceDir() / "tests" / "fixtures" / "calib" / "tum3_pinhole.yaml";
   const fs::path dir = testing::ScratchDir("rectify_e2e_teddy");
-  for (const std::string mode : {"off", "rectify-rotation", "rectify"}) {
+  for (const std::string mode : {"off", "rectify-rotation", "rectify", "aware"}) {
     const fs::path out = dir / mode;
     std::string log;
     ASSERT_EQ(RunCli("run --dataset " + data.string() + " --calib " + calib.string() +

@@ -1,5 +1,7 @@
 #include "rsslam/system/options.h"
 
+#include <cmath>
+
 #include "rsslam/system/observer.h"
 #include "rsslam/util/error.h"
 
@@ -13,6 +15,8 @@ const char* ToString(RollingShutterMode mode) {
       return "rectify-rotation";
     case RollingShutterMode::kRectify:
       return "rectify";
+    case RollingShutterMode::kAware:
+      return "aware";
   }
   return "?";
 }
@@ -21,8 +25,10 @@ RollingShutterMode ParseRollingShutterMode(const std::string& s) {
   if (s == "off") return RollingShutterMode::kOff;
   if (s == "rectify-rotation") return RollingShutterMode::kRectifyRotation;
   if (s == "rectify") return RollingShutterMode::kRectify;
+  if (s == "aware") return RollingShutterMode::kAware;
   throw InputError(
-      "", 0, "--rolling-shutter: expected off, rectify-rotation or rectify, found '" + s + "'");
+      "", 0,
+      "--rolling-shutter: expected off, rectify-rotation, rectify or aware, found '" + s + "'");
 }
 
 const char* ToString(RsMotionSource source) {
@@ -43,6 +49,9 @@ void RollingShutterOptions::Check() const {
     throw InputError("", 0, "rolling shutter: velocity window must be in (0, 10] s");
   if (invalid_margin_px < 0 || invalid_margin_px > 16)
     throw InputError("", 0, "rolling shutter: invalid_margin_px must be in [0, 16]");
+  if (!(aware_prior_weight_v >= 0) || !(aware_prior_weight_w >= 0) ||
+      !std::isfinite(aware_prior_weight_v) || !std::isfinite(aware_prior_weight_w))
+    throw InputError("", 0, "rolling shutter: aware prior weights must be finite and >= 0");
   rectifier.Check();
 }
 

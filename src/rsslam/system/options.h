@@ -21,6 +21,10 @@ enum class RollingShutterMode {
   kOff,              // treat every frame as global shutter (plain LSD-SLAM)
   kRectifyRotation,  // rectify rows with the rotation-only model (eq. 3.2)
   kRectify,          // rectify rows with rotation + plane-induced translation (eq. 3.5)
+  // Track the raw frame with the rolling-shutter-aware tracker (first-row pose and velocity,
+  // tracking/rs_se3_tracker.h), then rectify it with that pose and velocity (eq. 3.5) for the
+  // depth update and new keyframes.
+  kAware,
 };
 const char* ToString(RollingShutterMode mode);
 RollingShutterMode ParseRollingShutterMode(const std::string& s);  // InputError if unknown
@@ -95,7 +99,22 @@ struct RollingShutterOptions {
   // The test tests/rectify/system_rectify_test.cc checks the keyframe side.
   bool suppress_invalid = false;
   int invalid_margin_px = 2;
-  rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
+  // Aware mode: the constant-velocity prior of the aware tracker (RsSE3Tracker::Options,
+  // ½ (ν − ν_pred)ᵀ W (ν − ν_pred) in the units of the summed normalised Huber cost), towards the
+  // velocity from the velocity window's anchor to the predicted pose. The tracker's default (1)
+  // suits exact depth; with the estimated depth of the running system the velocity follows the
+  // depth errors. Measured (ATE m / frames lost, run seed 0, sync, weight on v and ω alike):
+  // fast 150 seed 6 (640×480): 1e3 0.307/0, 1e4 0.113/0, 1e5 0.198/0 (rectify 0.049/0, off
+  // 0.187/0); fast 100 seed 6 at 320×240: 1e3 0.091, 1e4 0.152, 1e5 0.157, 1e7 0.082 (off 0.074,
+  // rectify 0.025, GS 0.0117); slow 100 seed 1 at 320×240: 1e4 0.0101 (off 0.0176, rectify
+  // 0.0098, GS 0.0048). Even a velocity held at the prediction (1e7) stays behind rectify mode
+  // on the fast preset. Likely cause, not isolated yet: the keyframes are rectified with one
+  // plane depth (eq. 3.5), whose translation error the aware residual does not share with the
+  // frame as rectify mode's frames do; a rolling-shutter keyframe model or per-pixel
+  // rectification would remove it.
+  double aware_prior_weight_v = 1e4;  // per (keyframe unit / s)²
+  double aware_prior_weight_w = 1e4;  // per (rad / s)²
+  rs::RectifierOptions rectifier;     // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };
 

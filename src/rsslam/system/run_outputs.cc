@@ -121,6 +121,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
        o.rolling_shutter.new_keyframe_when_rectification_starts},
       {"velocity_window_s", o.rolling_shutter.velocity_window_s},
       {"bootstrap_velocity_window_s", o.rolling_shutter.bootstrap_velocity_window_s},
+      {"aware_prior_weight_v", o.rolling_shutter.aware_prior_weight_v},
+      {"aware_prior_weight_w", o.rolling_shutter.aware_prior_weight_w},
       {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
       {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px}};
   const auto& t = o.tracking;

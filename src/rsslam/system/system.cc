@@ -13,6 +13,7 @@
 #include "rsslam/rs/invalid_region.h"
 #include "rsslam/rs/motion.h"
 #include "rsslam/rs/rectifier.h"
+#include "rsslam/tracking/rs_projection.h"
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/tracking/tracking_recovery.h"
 #include "rsslam/util/error.h"
@@ -39,6 +40,15 @@ double TexturedFraction(const ImageF& image, float min_gradient) {
     }
   }
   return total > 0 ? static_cast<double>(textured) / total : 0.0;
+}
+
+// The aware tracker: the system's tracking options and the rolling-shutter options' prior.
+RsSE3Tracker::Options AwareTrackerOptions(const SystemOptions& o) {
+  RsSE3Tracker::Options r;
+  r.base = o.tracking;
+  r.velocity_prior_weight_v = o.rolling_shutter.aware_prior_weight_v;
+  r.velocity_prior_weight_w = o.rolling_shutter.aware_prior_weight_w;
+  return r;
 }
 
 }  // namespace
@@ -84,9 +94,9 @@ struct System::MappingJob {
   int keyframe_id = -1;  // T_kf_f is relative to this keyframe
   SE3 T_kf_f;
   SE3TrackingResult tracking;
-  bool rectified = false;  // the processed image was rectified (a new keyframe's flag)
-  Frame frame;             // pyramid and gradients (the depth update)
-  ImageF image;            // the processed image (a new keyframe)
+  bool rectified = false;           // the processed image was rectified (a new keyframe's flag)
+  Frame frame;                      // pyramid and gradients (the depth update)
+  ImageF image;                     // the processed image (a new keyframe)
   std::vector<uint8_t> rect_valid;  // a new keyframe's rectifier mask (empty: all scene)
 };
 
@@ -100,7 +110,8 @@ struct System::GraphJob {
   std::shared_ptr<const TrackingReference> finished_reference;
 };
 
-System::System(const SystemOptions& options) : options_(options), tracker_(options.tracking) {
+System::System(const SystemOptions& options)
+    : options_(options), tracker_(options.tracking), rs_tracker_(AwareTrackerOptions(options)) {
   options_.Check();
   if (threaded()) {
     mapping_queue_ =
@@ -392,16 +403,7 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
   // it a one-frame window follows the rotation bursts of hand-held motion (a four-frame window
   // lost the fast sequence in its first burst).
   const double window_s = bootstrap ? rso.bootstrap_velocity_window_s : rso.velocity_window_s;
-  const StampedPose* anchor = nullptr;
-  for (const StampedPose& p : recent_T_w_c_) {
-    if (p.t < t_s && t_s - p.t <= window_s) {
-      anchor = &p;
-      break;
-    }
-  }
-  if (anchor == nullptr && !recent_T_w_c_.empty() && recent_T_w_c_.back().t < t_s) {
-    anchor = &recent_T_w_c_.back();
-  }
+  const StampedPose* anchor = VelocityAnchor(t_s, window_s);
   const rs::IntraFrameMotion predicted =
       (rso.motion == RsMotionSource::kVelocity && anchor != nullptr)
           ? rs::IntraFrameMotion::FromVelocity(
@@ -413,6 +415,70 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
   ImageF out;
   rs::RectifyImage(raw, warp, &out, valid);
   return out;
+}
+
+const StampedPose* System::VelocityAnchor(double t_s, double window_s) const {
+  for (const StampedPose& p : recent_T_w_c_) {
+    if (p.t < t_s && t_s - p.t <= window_s) return &p;
+  }
+  if (!recent_T_w_c_.empty() && recent_T_w_c_.back().t < t_s) return &recent_T_w_c_.back();
+  return nullptr;
+}
+
+Vec6 System::PredictVelocity(double t_s, const SE3& T_kf_pred) const {
+  // The same anchor as the velocity source of rectification (after the bootstrap): a window of a
+  // few frames damps the tracking noise of single frame intervals.
+  const StampedPose* anchor = VelocityAnchor(t_s, options_.rolling_shutter.velocity_window_s);
+  if (anchor == nullptr) return Vec6::Zero();
+  const SE3 T_kf_anchor = (PoseOf(view_->id).Inverse() * Sim3(anchor->T_w_c)).ToSE3();
+  return VelocityBetween(anchor->t, T_kf_anchor, t_s, T_kf_pred);
+}
+
+ImageF System::RectifyWithVelocity(const ImageF& raw, double t_s, const SE3& T_kf_f,
+                                   const Vec6& velocity, std::vector<uint8_t>* valid) const {
+  // The tracked motion over the readout, T_kf_c(τ) = T_kf_f [Exp(τ ω) | τ v]
+  // (tracking/rs_projection.h), is the two-anchor motion of rs/motion.h (SLERP on rotation, the
+  // centre on a straight line) between the first and the last row. The full model (eq. 3.5) with
+  // the plane at the keyframe's mean depth, as rectify mode after the bootstrap: the depth update
+  // searches in this image (one plane depth for the whole image is the documented
+  // approximation; tracking itself used the rows of the raw frame).
+  rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
+  ro.model = rs::RectifyModel::kRotationTranslation;
+  ro.plane_depth = ro.plane_depth / std::max(1e-3f, view_->mean_idepth);
+  const double t_r = options_.timing.readout_s;
+  const rs::IntraFrameMotion motion(t_s, T_kf_f, t_s + t_r, PoseAtRowTime(T_kf_f, velocity, t_r));
+  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
+  ImageF out;
+  rs::RectifyImage(raw, warp, &out, valid);
+  return out;
+}
+
+SE3TrackingResult System::TrackAware(const TrackingReference& reference, const TrackingFrame& raw,
+                                     const SE3& T_kf_pred, Vec6* velocity) {
+  const Vec6 nu_pred = *velocity;
+  rs_tracker_.SetMaxFinalCost(CostLimit());
+  RsTrackingResult r =
+      rs_tracker_.Track(reference, raw, options_.timing, T_kf_pred, nu_pred, nu_pred, affine_);
+  if (r.tracking.lost) {
+    // The global-shutter recovery guesses (tracking_recovery.h) find the basin; the aware
+    // tracker then refines from there. If it is lost again the global-shutter pose is kept (the
+    // rolling shutter's error is smaller than a lost frame's).
+    ++stats_.recovery_guesses;
+    const RecoveryOutcome out = TrackWithRecovery(tracker_, reference, raw, T_kf_pred, last_T_kf_f_,
+                                                  affine_, options_.recovery);
+    if (!out.result.lost) {
+      RsTrackingResult again = rs_tracker_.Track(reference, raw, options_.timing, out.result.T_kf_f,
+                                                 nu_pred, nu_pred, out.result.affine);
+      if (again.tracking.lost) {
+        r.tracking = out.result;
+        r.velocity = nu_pred;
+      } else {
+        r = std::move(again);
+      }
+    }
+  }
+  *velocity = r.velocity;
+  return r.tracking;
 }
 
 double System::CostLimit() const {
@@ -670,10 +736,17 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     return r;
   }
 
-  const bool rectify = options_.rolling_shutter.mode != RollingShutterMode::kOff &&
-                       !options_.timing.is_global_shutter() &&
-                       (options_.rolling_shutter.rectify_during_bootstrap || known_T_w_c_at_ ||
-                        frames_since_init_ >= options_.bootstrap_frames);
+  // Rolling-shutter treatment active for this frame (after the bootstrap unless asked for during
+  // it). Aware mode tracks the raw frame with the aware tracker and rectifies it afterwards with
+  // the tracked motion (with a known motion it rectifies with that, as rectify mode); the other
+  // modes rectify with the predicted motion before tracking.
+  const bool rs_active = options_.rolling_shutter.mode != RollingShutterMode::kOff &&
+                         !options_.timing.is_global_shutter() &&
+                         (options_.rolling_shutter.rectify_during_bootstrap || known_T_w_c_at_ ||
+                          frames_since_init_ >= options_.bootstrap_frames);
+  const bool aware =
+      rs_active && options_.rolling_shutter.mode == RollingShutterMode::kAware && !known_T_w_c_at_;
+  const bool rectify = rs_active && !aware;
 
   // Lost before: relocalise first (against nearby keyframes), with the other stages idle.
   if (consecutive_lost_ > 0) {
@@ -701,21 +774,46 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   tracker_.SetMaxFinalCost(CostLimit());
   Stopwatch watch;
   std::vector<uint8_t> valid;  // the rectifier's mask (rs/invalid_region.h)
-  ImageF processed = rectify ? Rectify(image, t_s, T_kf_pred, &valid) : image;
-  stats_.times.rectify_s += watch.ElapsedSeconds();
-
-  watch.Restart();
   const TrackingReference& reference = *view.reference;
-  // One pyramid and gradients per frame, shared by tracking and the depth update.
-  Frame frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
-                             options_.reference.num_levels);
-  rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px, &frame);
-  TrackingFrame tframe = BuildTrackingFrame(frame, valid);
-  RecoveryOutcome outcome = TrackWithRecovery(tracker_, reference, tframe, T_kf_pred, last_T_kf_f_,
-                                              affine_, options_.recovery);
-  if (outcome.guess_index != 0) ++stats_.recovery_guesses;
-  SE3TrackingResult tracking = outcome.result;
-  stats_.times.track_s += watch.ElapsedSeconds();
+  ImageF processed;
+  Frame frame;
+  SE3TrackingResult tracking;
+  if (aware) {
+    const TrackingFrame raw = TrackingFrame::Build(
+        image, options_.camera, options_.reference.num_levels, options_.tracking.finest_level);
+    Vec6 velocity = PredictVelocity(t_s, T_kf_pred);
+    tracking = TrackAware(reference, raw, T_kf_pred, &velocity);
+    stats_.times.track_s += watch.ElapsedSeconds();
+    if (!tracking.lost) {
+      // Depth and keyframes work on global-shutter geometry: the frame rectified with the
+      // tracked pose and velocity (its pyramid is the depth update's).
+      watch.Restart();
+      processed = RectifyWithVelocity(image, t_s, tracking.T_kf_f, velocity, &valid);
+      stats_.times.rectify_s += watch.ElapsedSeconds();
+      watch.Restart();
+      frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
+                           options_.reference.num_levels);
+      rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px,
+                                &frame);
+      stats_.times.track_s += watch.ElapsedSeconds();
+    }
+  } else {
+    processed = rectify ? Rectify(image, t_s, T_kf_pred, &valid) : image;
+    stats_.times.rectify_s += watch.ElapsedSeconds();
+
+    watch.Restart();
+    // One pyramid and gradients per frame, shared by tracking and the depth update.
+    frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
+                         options_.reference.num_levels);
+    rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px,
+                              &frame);
+    const TrackingFrame tframe = BuildTrackingFrame(frame, valid);
+    const RecoveryOutcome outcome = TrackWithRecovery(tracker_, reference, tframe, T_kf_pred,
+                                                      last_T_kf_f_, affine_, options_.recovery);
+    if (outcome.guess_index != 0) ++stats_.recovery_guesses;
+    tracking = outcome.result;
+    stats_.times.track_s += watch.ElapsedSeconds();
+  }
 
   // Track → rectify with the tracked pose → track again (beyond the thesis' single pass).
   if (rectify && !tracking.lost) {
@@ -728,7 +826,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
                            options_.reference.num_levels);
       rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px,
                                 &frame);
-      tframe = BuildTrackingFrame(frame, valid);
+      const TrackingFrame tframe = BuildTrackingFrame(frame, valid);
       SE3TrackingResult again = tracker_.Track(reference, tframe, tracking.T_kf_f, tracking.affine);
       stats_.times.track_s += watch.ElapsedSeconds();
       if (again.lost) break;
@@ -805,7 +903,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   // The first rectified frame after the bootstrap replaces a keyframe whose image is raw:
   // rectified frames tracked against and refining a raw keyframe mix two image geometries
   // (slow preset, keyframe source: ATE 0.267 → 0.161 m; velocity 0.040 → 0.037 m).
-  const bool raw_keyframe = rectify && !view.rectified && !bootstrap &&
+  const bool raw_keyframe = (rectify || aware) && !view.rectified && !bootstrap &&
                             options_.rolling_shutter.new_keyframe_when_rectification_starts;
   job->valid = true;
   job->new_keyframe =
@@ -818,7 +916,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   job->T_kf_f = T_kf_f;
   job->frame = std::move(frame);
   job->droppable = !bootstrap && !job->new_keyframe;
-  job->rectified = rectify;
+  job->rectified = rectify || aware;
   if (job->new_keyframe) {
     job->tracking = tracking;
     job->image = std::move(processed);

@@ -8,7 +8,9 @@
 // Sim(3) constraints to its parent and to nearby keyframes (loop closures) are added and the pose
 // graph is optimised, moving keyframe world poses only (LoopOptions). A frame whose tracking is
 // lost is reported lost, never written as tracked; the following frames try to relocalise
-// against nearby keyframes.
+// against nearby keyframes. In aware mode (RollingShutterMode::kAware) the raw rolling-shutter
+// frame is tracked with the first-row pose and the velocity (RsSE3Tracker, the row in the
+// residual) and then rectified with that motion for the depth update and new keyframes.
 //
 // That work is three stages (RunnerOptions chooses how they run):
 //   tracking      TrackStage: prediction, rectification, tracking, the keyframe decision; it
@@ -65,6 +67,7 @@
 #include "rsslam/optim/pose_graph.h"
 #include "rsslam/system/observer.h"
 #include "rsslam/system/options.h"
+#include "rsslam/tracking/rs_se3_tracker.h"
 #include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/tracking_reference.h"
 #include "rsslam/util/bounded_queue.h"
@@ -171,6 +174,20 @@ class System {
                  std::vector<uint8_t>* valid) const;
   ImageF RectifyWithKnownMotion(const ImageF& raw, double t_s,
                                 std::vector<uint8_t>* valid) const;  // SetKnownMotion's
+  // Aware mode: rectifies with the tracked first-row pose and velocity (keyframe units).
+  ImageF RectifyWithVelocity(const ImageF& raw, double t_s, const SE3& T_kf_f, const Vec6& velocity,
+                             std::vector<uint8_t>* valid) const;
+  // The velocity source's anchor: the oldest remembered pose at most window_s before t_s (else
+  // the newest before it); null when there is none.
+  const StampedPose* VelocityAnchor(double t_s, double window_s) const;
+  // Aware mode: the constant-velocity prediction (v, ω) in the predicted first-row camera,
+  // keyframe units, from the velocity anchor to the predicted pose.
+  Vec6 PredictVelocity(double t_s, const SE3& T_kf_pred) const;
+  // Aware mode: tracks the raw frame with the aware tracker from the prediction; when that is
+  // lost, finds a pose with the global-shutter recovery guesses and tracks aware from it.
+  // `velocity` holds the prediction and gets the estimate.
+  SE3TrackingResult TrackAware(const TrackingReference& reference, const TrackingFrame& raw,
+                               const SE3& T_kf_pred, Vec6* velocity);
   void RememberPose(double t_s, const SE3& T_w_c);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
   void AcceptPose(double t_s, const SE3& T_kf_f);
@@ -225,6 +242,7 @@ class System {
 
   SystemOptions options_;
   SE3Tracker tracker_;
+  RsSE3Tracker rs_tracker_;                               // aware mode (tracking stage)
   std::vector<std::unique_ptr<KeyframeSlot>> keyframes_;  // index == id (graph_mutex_)
   mutable std::mutex graph_mutex_;
   int current_ = -1;  // index into keyframes_ of the keyframe being refined (mapping)
