@@ -1,6 +1,9 @@
 #include "rsslam/tracking/rs_se3_tracker.h"
 
 #include <Eigen/Cholesky>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -22,9 +25,7 @@ void RsSE3Tracker::Options::Check() const {
 }
 
 RsSE3Tracker::RsSE3Tracker() : RsSE3Tracker(Options()) {}
-RsSE3Tracker::RsSE3Tracker(const Options& options) : options_(options), jac_(14) {
-  options_.Check();
-}
+RsSE3Tracker::RsSE3Tracker(const Options& options) : options_(options) { options_.Check(); }
 
 void RsSE3Tracker::SetMaxFinalCost(double max_final_cost) {
   if (!(max_final_cost > 0)) throw InputError("", 0, "max_final_cost must be > 0");
@@ -33,80 +34,335 @@ void RsSE3Tracker::SetMaxFinalCost(double max_final_cost) {
 
 namespace {
 
-constexpr int kTableEntries = 257;
-constexpr int kTableStride = 21;  // Exp(−τω) (9), Exp(−τω) τ v (3), J_l(−τω) (9)
-
 using V8 = Eigen::Array<float, kTrackingLanes, 1>;
+using V8i = Eigen::Array<int, kTrackingLanes, 1>;
 using MapV8 = Eigen::Map<const V8>;
 
-struct AccumulatorInputs {
-  const float* jac[14];
-  const float *res, *drdd, *var, *mask;
-  int n_padded;
-  float two_sigma_i_sq, var_weight, huber_k;
+inline V8 C8(float c) { return V8::Constant(c); }
+
+// Branch-free lane masks as in se3_tracker.cc (SSE2 compares and bitwise blends; Eigen 3.4's
+// select() on a comparison runs lane by lane with branches).
+inline V8 Less01(const V8& a, const V8& b) {  // a < b (false for NaN)
+#if defined(__SSE2__)
+  V8 out;
+  const __m128 one = _mm_set1_ps(1.0f);
+  for (int h = 0; h < kTrackingLanes; h += 4) {
+    _mm_storeu_ps(
+        out.data() + h,
+        _mm_and_ps(_mm_cmplt_ps(_mm_loadu_ps(a.data() + h), _mm_loadu_ps(b.data() + h)), one));
+  }
+  return out;
+#else
+  return (a < b).select(V8::Ones(), V8::Zero());
+#endif
+}
+
+// m ? x : y lane-wise for a 0/1 mask m; bitwise, so a NaN in the lane not taken never leaks.
+inline V8 Pick(const V8& m, const V8& x, const V8& y) {
+#if defined(__SSE2__)
+  V8 out;
+  const __m128 half = _mm_set1_ps(0.5f);
+  for (int h = 0; h < kTrackingLanes; h += 4) {
+    const __m128 mask = _mm_cmpgt_ps(_mm_loadu_ps(m.data() + h), half);
+    _mm_storeu_ps(out.data() + h, _mm_or_ps(_mm_and_ps(mask, _mm_loadu_ps(x.data() + h)),
+                                            _mm_andnot_ps(mask, _mm_loadu_ps(y.data() + h))));
+  }
+  return out;
+#else
+  return (m > 0.5f).select(x, y);
+#endif
+}
+
+// Three lanes of vectors.
+struct V3 {
+  V8 x, y, z;
+};
+inline V3 Cross(const float w[3], const V3& a) {  // w × a, w constant
+  return {w[1] * a.z - w[2] * a.y, w[2] * a.x - w[0] * a.z, w[0] * a.y - w[1] * a.x};
+}
+inline V3 Cross(const V3& a, const V3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+// a + s b + t c
+inline V3 Combine(const V3& a, const V8& s, const V3& b, const V8& t, const V3& c) {
+  return {a.x + s * b.x + t * c.x, a.y + s * b.y + t * c.y, a.z + s * b.z + t * c.z};
+}
+
+// The row rotation Exp(−τω) and the left Jacobian J_l(−τω) by Rodrigues' formula with W = [ω]×
+// (constant per evaluation) and θ = τ|ω|:
+//   Exp(−τω) = I − τ s1 W + τ² s2 W²,   J_l(−τω) = I − τ s2 W + τ² s3 W²,
+//   s1 = sin θ / θ,  s2 = (1 − cos θ) / θ²,  s3 = (θ − sin θ) / θ³,
+// so a rotated vector costs two cross products with ω and no sin/cos per point. For θ ≤ 1 (τ|ω|:
+// 1270°/s over the 45 ms the rows span at t_r = 30 ms) the Taylor series to θ⁸ are exact to float
+// precision (the first omitted terms are θ¹⁰/11!, /12!, /13! < 3e-8); beyond it (a diverging
+// step) the lanes use sin/cos.
+constexpr float kSeriesMaxThetaSq = 1.0f;
+
+struct RowCoefficients {
+  V8 s1, s2, s3;
 };
 
-// Weights (eq. 2.16 + Huber) and normal equations over the compacted buffers, 8 lanes at a time
-// in float with periodic flushes to double (as SE3Tracker's accumulator).
-template <int N>
-__attribute__((noinline)) void Accumulate(const AccumulatorInputs& in,
-                                          Eigen::Matrix<double, 14, 14>* H,
-                                          Eigen::Matrix<double, 14, 1>* g, double* cost_sum) {
-  constexpr int kNumH = N * (N + 1) / 2;
-  constexpr int kFlushBlocks = 64;
-  double h_d[kNumH] = {}, g_d[N] = {}, cost_d = 0;
-  V8 h[kNumH], gg[N], cost;
-  auto clear = [&] {
-    for (V8& x : h) x.setZero();
-    for (V8& x : gg) x.setZero();
-    cost.setZero();
-  };
-  auto flush = [&] {
-    for (int k = 0; k < kNumH; ++k) h_d[k] += h[k].sum();
-    for (int k = 0; k < N; ++k) g_d[k] += gg[k].sum();
-    cost_d += cost.sum();
-    clear();
-  };
-  clear();
-  const float k = in.huber_k;
-  int blocks = 0;
-  for (int i = 0; i < in.n_padded; i += kTrackingLanes) {
-    const V8 r = MapV8(in.res + i), drdd = MapV8(in.drdd + i), mask = MapV8(in.mask + i);
-    const V8 inv_var =
-        (in.two_sigma_i_sq + in.var_weight * MapV8(in.var + i) * drdd.square()).inverse();
-    const V8 e = r.abs() * inv_var.sqrt();  // eq. 2.15
-    // Huber without select() (lane-by-lane in Eigen 3.4): weight min(1, k/e) = k / max(e, k),
-    // cost ½ min(e, k)² + k (e − min(e, k)).
-    const V8 ek = e.min(k);
-    const V8 w = (k / e.max(k)) * inv_var * mask;
-    cost += mask * (0.5f * ek.square() + k * (e - ek));
-    V8 j[N];
-    for (int p = 0; p < N; ++p) j[p] = MapV8(in.jac[p] + i);
-    const V8 wr = w * r;
-    int m = 0;
-    for (int p = 0; p < N; ++p) {
-      const V8 wj = w * j[p];
-      gg[p] += j[p] * wr;
-      for (int q = p; q < N; ++q) h[m++] += wj * j[q];
-    }
-    if (++blocks == kFlushBlocks) {
-      flush();
-      blocks = 0;
-    }
+inline RowCoefficients RowCoefficientsAt(const V8& theta_sq, bool series) {
+  RowCoefficients c;
+  if (series) {
+    const V8& x = theta_sq;
+    c.s1 = 1.0f + x * (-1.0f / 6 + x * (1.0f / 120 + x * (-1.0f / 5040 + x * (1.0f / 362880))));
+    c.s2 = 0.5f + x * (-1.0f / 24 + x * (1.0f / 720 + x * (-1.0f / 40320 + x * (1.0f / 3628800))));
+    c.s3 = 1.0f / 6 +
+           x * (-1.0f / 120 + x * (1.0f / 5040 + x * (-1.0f / 362880 + x * (1.0f / 39916800))));
+    return c;
   }
-  flush();
-  H->setZero();
-  g->setZero();
+  for (int k = 0; k < kTrackingLanes; ++k) {
+    const double x = theta_sq[k];
+    if (!(x > 1e-6)) {  // also non-finite input: any finite value, the lane is not used then
+      c.s1[k] = static_cast<float>(1.0 - x / 6);
+      c.s2[k] = static_cast<float>(0.5 - x / 24);
+      c.s3[k] = static_cast<float>(1.0 / 6 - x / 120);
+      continue;
+    }
+    const double th = std::sqrt(x);
+    c.s1[k] = static_cast<float>(std::sin(th) / th);
+    c.s2[k] = static_cast<float>((1.0 - std::cos(th)) / x);
+    c.s3[k] = static_cast<float>((th - std::sin(th)) / (x * th));
+  }
+  return c;
+}
+
+// Everything one evaluation of a level reads, in float.
+struct RsKernelInputs {
+  const float *x, *y, *z, *var, *intensity;  // reference SoA (z = 1/D), padded to lanes
+  int n;
+  const float* igg;  // frame (I, gx, gy, 0) per pixel
+  int width;
+  float R[3][3], t[3];           // T_f_kf
+  float v[3], w[3];              // velocity ν = (v, ω)
+  float w_x_v[3], w_x_w_x_v[3];  // ω × v, ω × (ω × v)
+  float w_sq;                    // |ω|²
+  float ra, rb;                  // τ = ra + rb y_n
+  float tau_lo, tau_hi;          // τ is clamped to the rows from −½ to 1½ image heights
+  bool series;                   // τ|ω| ≤ 1 over that range (RowCoefficientsAt)
+  int iterations;                // fixed-point steps on the row
+  float fx, fy, cx, cy, u_max, v_max;
+  float a, b;  // affine brightness
+  float two_sigma_i_sq, var_weight, huber_k, diff_c, diff_g;
+};
+
+template <int N>
+struct RsKernelSums {
+  static constexpr int kNumH = N * (N + 1) / 2;
+  double h[kNumH] = {}, g[N] = {};  // Σ w J'J'ᵀ, Σ w J' r with J' = −∂r/∂θ
+  double cost = 0, r2 = 0, i = 0, i2 = 0;
+  int num = 0, good = 0;
+};
+
+// One fused pass over a level's reference points in chunks that stay in L1, as SE3Tracker's
+// kernel (se3_tracker.cc):
+//  A (vectorised) warp into the first-row camera, the row by fixed point (rs_projection.h),
+//    projection, bilinear cell and weights;
+//  B (scalar gathers) sample (I, gx, gy) of the frame, prefetching ahead;
+//  C (vectorised) residual, weight (eq. 2.16 + Huber), the implicit row Jacobian
+//    (rs_projection.h) and the upper triangle of the normal equations, in float per chunk and
+//    added into double per chunk.
+// Points outside the frame, behind the camera, or with a non-finite sample get weight 0 through
+// `valid`, their values replaced by zeros before any arithmetic.
+template <int N>
+__attribute__((noinline)) void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out) {
+  constexpr int kNumH = RsKernelSums<N>::kNumH;
+  constexpr int kChunk = 256;
+  constexpr int kPrefetchAhead = 32;
+  static_assert(kChunk % kTrackingLanes == 0, "chunks hold whole lane blocks");
+  alignas(32) int off[kChunk];
+  alignas(32) float wx[kChunk], wy[kChunk], s_i[kChunk], s_gx[kChunk], s_gy[kChunk];
+  alignas(32) float c_in[kChunk], c_tau[kChunk], c_xn[kChunk], c_yn[kChunk], c_iz[kChunk];
+  alignas(32) float c_q[3][kChunk], c_q0[3][kChunk];
+  const size_t row4 = 4 * static_cast<size_t>(in.width);
+  const V8 lane = V8::LinSpaced(kTrackingLanes, 0.0f, kTrackingLanes - 1.0f);
+  const float n_f = static_cast<float>(in.n), width_f = static_cast<float>(in.width);
+  const float k = in.huber_k;
+  const V8 inf = C8(std::numeric_limits<float>::infinity());
+  const V3 vel{C8(in.v[0]), C8(in.v[1]), C8(in.v[2])};
+  const V3 w_x_v{C8(in.w_x_v[0]), C8(in.w_x_v[1]), C8(in.w_x_v[2])};
+  const V3 w_x_w_x_v{C8(in.w_x_w_x_v[0]), C8(in.w_x_w_x_v[1]), C8(in.w_x_w_x_v[2])};
+  const V3 trans{C8(in.t[0]), C8(in.t[1]), C8(in.t[2])};
+
+  for (int c0 = 0; c0 < in.n; c0 += kChunk) {
+    const int cn = PadToLanes(std::min(kChunk, in.n - c0));
+
+    // A: q₀ = T_f_kf p; q(τ) = Exp(−τω)(q₀ − τ v) at the row of the previous step's y_n.
+    for (int i = 0; i < cn; i += kTrackingLanes) {
+      const int gi = c0 + i;
+      const V8 x = MapV8(in.x + gi), y = MapV8(in.y + gi), z = MapV8(in.z + gi);
+      const V3 q0{in.R[0][0] * x + in.R[0][1] * y + in.R[0][2] * z + in.t[0],
+                  in.R[1][0] * x + in.R[1][1] * y + in.R[1][2] * z + in.t[1],
+                  in.R[2][0] * x + in.R[2][1] * y + in.R[2][2] * z + in.t[2]};
+      V8 alive = Less01(C8(1e-6f), q0.z) * Less01(lane + static_cast<float>(gi), C8(n_f));
+      V8 yn = q0.y / q0.z.max(1e-6f);
+      V8 tau = V8::Zero();
+      V3 q = q0;
+      for (int it = 0; it < in.iterations; ++it) {
+        tau = (in.ra + in.rb * yn).max(in.tau_lo).min(in.tau_hi);
+        const RowCoefficients rc = RowCoefficientsAt(tau.square() * in.w_sq, in.series);
+        const V3 u{q0.x - tau * vel.x, q0.y - tau * vel.y, q0.z - tau * vel.z};
+        const V3 wu = Cross(in.w, u);
+        q = Combine(u, -tau * rc.s1, wu, tau.square() * rc.s2, Cross(in.w, wu));
+        alive *= Less01(C8(1e-6f), q.z);
+        yn = q.y / q.z.max(1e-6f);
+      }
+      const V8 iz = q.z.max(1e-6f).inverse();
+      const V8 xn = q.x * iz;
+      yn = q.y * iz;
+      const V8 u = in.fx * xn + in.cx, v = in.fy * yn + in.cy;
+      const V8 ins = alive * Less01(C8(1.0f), u) * Less01(C8(1.0f), v) * Less01(u, C8(in.u_max)) *
+                     Less01(v, C8(in.v_max));
+      // NaN-safe: lanes outside convert a constant, never a wild value.
+      const V8 uc = Pick(ins, u, C8(1.5f)), vc = Pick(ins, v, C8(1.5f));
+      const V8 ixf = uc.cast<int>().cast<float>(), iyf = vc.cast<int>().cast<float>();
+      Eigen::Map<V8>(wx + i) = uc - ixf;
+      Eigen::Map<V8>(wy + i) = vc - iyf;
+      Eigen::Map<V8i>(off + i) = (iyf * width_f + ixf).cast<int>();
+      Eigen::Map<V8>(c_in + i) = ins;
+      Eigen::Map<V8>(c_tau + i) = Pick(ins, tau, V8::Zero());
+      Eigen::Map<V8>(c_xn + i) = Pick(ins, xn, V8::Zero());
+      Eigen::Map<V8>(c_yn + i) = Pick(ins, yn, V8::Zero());
+      Eigen::Map<V8>(c_iz + i) = Pick(ins, iz, V8::Zero());
+      Eigen::Map<V8>(c_q[0] + i) = Pick(ins, q.x, V8::Zero());
+      Eigen::Map<V8>(c_q[1] + i) = Pick(ins, q.y, V8::Zero());
+      Eigen::Map<V8>(c_q[2] + i) = Pick(ins, q.z, V8::Zero());
+      Eigen::Map<V8>(c_q0[0] + i) = Pick(ins, q0.x, V8::Zero());
+      Eigen::Map<V8>(c_q0[1] + i) = Pick(ins, q0.y, V8::Zero());
+      Eigen::Map<V8>(c_q0[2] + i) = Pick(ins, q0.z, V8::Zero());
+    }
+
+    // B: bilinear (I, gx, gy) at the projected points.
+    for (int i = 0; i < cn; ++i) {
+      if (i + kPrefetchAhead < cn) {
+        const float* pf = in.igg + 4 * static_cast<size_t>(off[i + kPrefetchAhead]);
+        __builtin_prefetch(pf);
+        __builtin_prefetch(pf + row4);
+      }
+      using A4 = Eigen::Array4f;
+      using MapA4 = Eigen::Map<const A4>;
+      const float* p0 = in.igg + 4 * static_cast<size_t>(off[i]);
+      const float* p1 = p0 + row4;
+      const float fx = wx[i], fy = wy[i];
+      const A4 sv = (1.0f - fy) * ((1.0f - fx) * MapA4(p0) + fx * MapA4(p0 + 4)) +
+                    fy * ((1.0f - fx) * MapA4(p1) + fx * MapA4(p1 + 4));
+      s_i[i] = sv[0];
+      s_gx[i] = sv[1];
+      s_gy[i] = sv[2];
+    }
+
+    // C: residuals, weights, Jacobians, normal equations.
+    V8 h[kNumH], gg[N];
+    for (V8& e : h) e.setZero();
+    for (V8& e : gg) e.setZero();
+    V8 cost = V8::Zero(), r2 = V8::Zero(), isum = V8::Zero(), i2sum = V8::Zero();
+    V8 num = V8::Zero(), good = V8::Zero();
+    for (int i = 0; i < cn; i += kTrackingLanes) {
+      const int gi = c0 + i;
+      const V8 s = MapV8(s_i + i), su = MapV8(s_gx + i), sv = MapV8(s_gy + i);
+      // Invalid pixels (non-finite samples) are dropped like points outside the image.
+      const V8 valid = MapV8(c_in + i) * Less01((s + su + sv).abs(), inf);
+      const V8 ikf = MapV8(in.intensity + gi);
+      const V8 r = Pick(valid, in.a * ikf + in.b - s, V8::Zero());  // eq. 2.17
+      const V8 gu = Pick(valid, su, V8::Zero()), gv = Pick(valid, sv, V8::Zero());
+      const V8 gx = in.fx * gu, gy = in.fy * gv;
+      good += valid * Less01(r.square(), in.diff_c + in.diff_g * (gu.square() + gv.square()));
+      num += valid;
+      r2 += r.square();
+      isum += valid * ikf;
+      i2sum += valid * ikf.square();
+
+      const V8 tau = MapV8(c_tau + i);
+      const V8 xn = MapV8(c_xn + i), yn = MapV8(c_yn + i), iz = MapV8(c_iz + i);
+      const V3 q{MapV8(c_q[0] + i), MapV8(c_q[1] + i), MapV8(c_q[2] + i)};
+      const V3 q0{MapV8(c_q0[0] + i), MapV8(c_q0[1] + i), MapV8(c_q0[2] + i)};
+      const RowCoefficients rc = RowCoefficientsAt(tau.square() * in.w_sq, in.series);
+      // Exp(−τω) x = x − a1 ω×x + a2 ω×(ω×x); its transpose flips the sign of a1.
+      const V8 a1 = tau * rc.s1, a2 = tau.square() * rc.s2;
+      // ∂q/∂τ = −ω × q − Exp(−τω) v, and its image motion ∂(x_n, y_n)/∂τ.
+      const V3 Rv = Combine(vel, -a1, w_x_v, a2, w_x_w_x_v);
+      const V3 wq = Cross(in.w, q);
+      const V8 dqx = -wq.x - Rv.x, dqy = -wq.y - Rv.y, dqz = -wq.z - Rv.z;
+      const V8 dx_dtau = iz * (dqx - xn * dqz), dy_dtau = iz * (dqy - yn * dqz);
+      const V8 inv_denom = (1.0f - in.rb * dy_dtau).inverse();
+      // J' = G_x dx + G_y dy with dy = ∂y/∂θ / denom, dx = ∂x/∂θ + ∂x/∂τ b dy: the weight of
+      // ∂y/∂θ, then (G ∂n/∂q) at fixed τ as B_q and through the rotation as B.
+      const V8 cyw = (gy + gx * dx_dtau * in.rb) * inv_denom;
+      const V3 Bq{gx * iz, cyw * iz, -(gx * xn + cyw * yn) * iz};
+      const V3 wB = Cross(in.w, Bq);
+      const V3 B = Combine(Bq, a1, wB, a2, Cross(in.w, wB));  // Exp(−τω)ᵀ B_q
+      const V3 rot = Cross(q0, B);                            // −B [q₀]×
+      const V3 e = Cross(Bq, q);
+      const V3 we = Cross(in.w, e);
+      const V3 jl = Combine(e, tau * rc.s2, we, tau.square() * rc.s3, Cross(in.w, we));
+      // ∂r/∂D (eq. 2.16's weight) with the row camera's translation Exp(−τω)(t − τ v), the row
+      // dependence neglected; 1/D is the reference point's z.
+      const V3 ut{trans.x - tau * vel.x, trans.y - tau * vel.y, trans.z - tau * vel.z};
+      const V3 wut = Cross(in.w, ut);
+      const V3 te = Combine(ut, -a1, wut, a2, Cross(in.w, wut));
+      const V8 drdd = (gx * (te.x - te.z * xn) + gy * (te.y - te.z * yn)) * iz * MapV8(in.z + gi);
+      const V8 inv_var =
+          (in.two_sigma_i_sq + in.var_weight * MapV8(in.var + gi) * drdd.square()).inverse();
+      const V8 en = r.abs() * inv_var.sqrt();  // eq. 2.15
+      // Huber without branches: weight min(1, k/e) = k / max(e, k), cost ½ min(e, k)² +
+      // k (e − min(e, k)).
+      const V8 ek = en.min(k);
+      const V8 w = (k / en.max(k)) * inv_var * valid;
+      cost += valid * (0.5f * ek.square() + k * (en - ek));
+      V8 j[N];
+      j[0] = B.x;
+      j[1] = B.y;
+      j[2] = B.z;
+      j[3] = rot.x;
+      j[4] = rot.y;
+      j[5] = rot.z;
+      j[6] = -tau * B.x;
+      j[7] = -tau * B.y;
+      j[8] = -tau * B.z;
+      j[9] = tau * jl.x;  // τ J_l(−τω)ᵀ (B_q × q)
+      j[10] = tau * jl.y;
+      j[11] = tau * jl.z;
+      if constexpr (N == 14) {
+        j[12] = -ikf;
+        j[13] = -V8::Ones();
+      }
+      const V8 wr = w * r;
+      int m = 0;
+      for (int p = 0; p < N; ++p) {
+        const V8 wj = w * j[p];
+        gg[p] += j[p] * wr;
+        for (int qq = p; qq < N; ++qq) h[m++] += wj * j[qq];
+      }
+    }
+    for (int m = 0; m < kNumH; ++m) out->h[m] += h[m].sum();
+    for (int p = 0; p < N; ++p) out->g[p] += gg[p].sum();
+    out->cost += cost.sum();
+    out->r2 += r2.sum();
+    out->i += isum.sum();
+    out->i2 += i2sum.sum();
+    out->num += static_cast<int>(num.sum());
+    out->good += static_cast<int>(good.sum());
+  }
+}
+
+template <int N>
+void ToNormalEquations(const RsKernelSums<N>& s, RsSE3Tracker::NormalEquations* ne) {
+  ne->H.setZero();
+  ne->g.setZero();
   int m = 0;
   for (int p = 0; p < N; ++p) {
-    (*g)(p) = -g_d[p];  // g = Σ w J r with J = −J' (J' = ∂I_f/∂θ as stored)
+    ne->g(p) = -s.g[p];  // g = Σ w J r with J = −J'
     for (int q = p; q < N; ++q) {
-      (*H)(p, q) = h_d[m];
-      (*H)(q, p) = h_d[m];
+      ne->H(p, q) = s.h[m];
+      ne->H(q, p) = s.h[m];
       ++m;
     }
   }
-  *cost_sum = cost_d;
+  ne->cost_sum = s.cost;
+  ne->num_residuals = s.num;
+  ne->good = s.good;
+  ne->bad = s.num - s.good;
 }
 
 bool Finite(const SE3& T) {
@@ -115,211 +371,81 @@ bool Finite(const SE3& T) {
 
 }  // namespace
 
-void RsSE3Tracker::BuildRowTable(const RowTimeModel& rows, const TrackingFrameLevel& frame,
-                                 const Vec6& velocity) {
-  // τ over the rows from half an image above to half an image below the frame: points that
-  // iterate further are outside the image anyway (τ is clamped there).
-  const double yn_a = (-0.5 * frame.height - frame.camera.cy) / frame.camera.fy;
-  const double yn_b = (1.5 * frame.height - frame.camera.cy) / frame.camera.fy;
-  const double tau_a = rows.Tau(yn_a), tau_b = rows.Tau(yn_b);
-  table_tau0_ = std::min(tau_a, tau_b);
-  const double span = std::max(tau_a, tau_b) - table_tau0_;
-  table_size_ = span > 0 ? kTableEntries : 1;
-  table_dtau_ = span > 0 ? span / (kTableEntries - 1) : 1.0;
-  table_.resize(static_cast<size_t>(table_size_) * kTableStride);
-  const Vec3 v = velocity.head<3>(), w = velocity.tail<3>();
-  for (int k = 0; k < table_size_; ++k) {
-    const double tau = table_tau0_ + k * table_dtau_;
-    const Mat3 R = SO3::Exp(-tau * w).matrix();
-    const Vec3 d = R * (tau * v);
-    const Mat3 Jl = SO3LeftJacobian<double>(-tau * w);
-    float* e = table_.data() + static_cast<size_t>(k) * kTableStride;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        e[3 * r + c] = static_cast<float>(R(r, c));
-        e[12 + 3 * r + c] = static_cast<float>(Jl(r, c));
-      }
-      e[9 + r] = static_cast<float>(d(r));
-    }
-  }
-}
-
 RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLevel& ref,
                                                      const TrackingFrameLevel& frame,
                                                      const RowTimeModel& rows, const SE3& T_f_kf,
                                                      const Vec6& velocity,
-                                                     const AffineBrightness& affine) {
+                                                     const AffineBrightness& affine) const {
   RSSLAM_CHECK(!frame.empty());
   const SE3Tracker::Options& o = options_.base;
-  BuildRowTable(rows, frame, velocity);
-  const int n = ref.num_points;
-  const size_t cap = PadToLanes(n) + kTrackingLanes;
-  for (AlignedFloats& b : jac_) {
-    if (b.size() < cap) b.resize(cap);
+  RsKernelInputs in;
+  in.x = ref.x.data();
+  in.y = ref.y.data();
+  in.z = ref.z.data();
+  in.var = ref.idepth_var.data();
+  in.intensity = ref.intensity.data();
+  in.n = ref.num_points;
+  in.igg = frame.igg.data();
+  in.width = frame.width;
+  const Mat3 R = T_f_kf.rotationMatrix();
+  const Vec3 t = T_f_kf.translation();
+  const Vec3 v = velocity.head<3>(), w = velocity.tail<3>();
+  const Vec3 w_x_v = w.cross(v), w_x_w_x_v = w.cross(w_x_v);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) in.R[r][c] = static_cast<float>(R(r, c));
+    in.t[r] = static_cast<float>(t(r));
+    in.v[r] = static_cast<float>(v(r));
+    in.w[r] = static_cast<float>(w(r));
+    in.w_x_v[r] = static_cast<float>(w_x_v(r));
+    in.w_x_w_x_v[r] = static_cast<float>(w_x_w_x_v(r));
   }
-  for (AlignedFloats* b : {&res_, &drdd_, &var_, &ikf_, &mask_}) {
-    if (b->size() < cap) b->resize(cap);
-  }
-
-  const Eigen::Matrix3f R = T_f_kf.rotationMatrix().cast<float>();
-  const Eigen::Vector3f t = T_f_kf.translation().cast<float>();
-  const Eigen::Vector3f vel_v = velocity.head<3>().cast<float>();
-  const Eigen::Vector3f vel_w = velocity.tail<3>().cast<float>();
-  const float fx = static_cast<float>(frame.camera.fx), fy = static_cast<float>(frame.camera.fy);
-  const float cx = static_cast<float>(frame.camera.cx), cy = static_cast<float>(frame.camera.cy);
-  const float u_max = frame.width - 2.0f, v_max = frame.height - 2.0f;
-  const float ra = static_cast<float>(rows.a), rb = static_cast<float>(rows.b);
-  const float tau0 = static_cast<float>(table_tau0_);
-  const float inv_dtau = static_cast<float>(1.0 / table_dtau_);
-  const float s_max = static_cast<float>(table_size_ - 1) - 1e-3f;
-  const float* table = table_.data();
-  const int last_entry = table_size_ - 1;
-  const float a_gain = static_cast<float>(affine.a), b_off = static_cast<float>(affine.b);
-  const float diff_c = static_cast<float>(o.max_diff_constant);
-  const float diff_g = static_cast<float>(o.max_diff_grad_mult);
-  const int iterations = options_.row_iterations;
-  const float* igg = frame.igg.data();
-  const size_t row4 = 4 * static_cast<size_t>(frame.width);
-  const bool with_affine = o.estimate_affine;
-  float* jac[14];
-  for (int k = 0; k < 14; ++k) jac[k] = jac_[k].data();
-
-  // One table row interpolated at τ (12 values: Exp(−τω), Exp(−τω) τ v), optionally J_l too.
-  float pose[21];
-  auto interpolate = [&](float tau, int count) {
-    float s = std::clamp((tau - tau0) * inv_dtau, 0.0f, std::max(0.0f, s_max));
-    const int i = std::min(static_cast<int>(s), std::max(0, last_entry - 1));
-    const float f = last_entry > 0 ? s - static_cast<float>(i) : 0.0f;
-    const float* e0 = table + static_cast<size_t>(i) * kTableStride;
-    const float* e1 = last_entry > 0 ? e0 + kTableStride : e0;
-    for (int k = 0; k < count; ++k) pose[k] = e0[k] + f * (e1[k] - e0[k]);
-  };
-
-  int m = 0, good = 0;
-  double r2_sum = 0, i_sum = 0, i2_sum = 0;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3f p(ref.x[i], ref.y[i], ref.z[i]);
-    const Eigen::Vector3f q0 = R * p + t;
-    if (!(q0.z() > 1e-6f)) continue;
-    float yn = q0.y() / q0.z();
-    float tau = 0;
-    Eigen::Vector3f q = q0;
-    bool ok = true;
-    // Fixed point on the row (rs_projection.h).
-    for (int it = 0; it < iterations; ++it) {
-      tau = ra + rb * yn;
-      interpolate(tau, 12);
-      q.x() = pose[0] * q0.x() + pose[1] * q0.y() + pose[2] * q0.z() - pose[9];
-      q.y() = pose[3] * q0.x() + pose[4] * q0.y() + pose[5] * q0.z() - pose[10];
-      q.z() = pose[6] * q0.x() + pose[7] * q0.y() + pose[8] * q0.z() - pose[11];
-      if (!(q.z() > 1e-6f)) {
-        ok = false;
-        break;
-      }
-      yn = q.y() / q.z();
-    }
-    if (!ok) continue;
-    const float iz = 1.0f / q.z();
-    const float xn = q.x() * iz;
-    yn = q.y() * iz;
-    const float u = fx * xn + cx, v = fy * yn + cy;
-    if (!(u > 1.0f && v > 1.0f && u < u_max && v < v_max)) continue;
-    float s[3];
-    {
-      // frame.Sample() with 4-float arithmetic on the interleaved (I, gx, gy, 0).
-      using A4 = Eigen::Array4f;
-      using MapA4 = Eigen::Map<const A4>;
-      const int ix = static_cast<int>(u), iy = static_cast<int>(v);
-      const float wx = u - ix, wy = v - iy;
-      const float* p0 = igg + 4 * (static_cast<size_t>(iy) * frame.width + ix);
-      const float* p1 = p0 + row4;
-      const A4 sv = (1.0f - wy) * ((1.0f - wx) * MapA4(p0) + wx * MapA4(p0 + 4)) +
-                    wy * ((1.0f - wx) * MapA4(p1) + wx * MapA4(p1 + 4));
-      s[0] = sv[0];
-      s[1] = sv[1];
-      s[2] = sv[2];
-    }
-    // Invalid pixels (non-finite samples) are dropped like points outside the image.
-    if (!std::isfinite(s[0] + s[1] + s[2])) continue;
-    const float intensity = ref.intensity[i];
-    const float r = a_gain * intensity + b_off - s[0];  // eq. 2.17
-    good += (r * r < diff_c + diff_g * (s[1] * s[1] + s[2] * s[2])) ? 1 : 0;
-    r2_sum += r * r;
-    i_sum += intensity;
-    i2_sum += static_cast<double>(intensity) * intensity;
-
-    // Derivatives at the last fixed-point row (J_l interpolated at the same τ).
-    interpolate(tau, 21);
-    const Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>> Rt(pose);
-    const Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>> Jl(pose + 12);
-    const float gx = fx * s[1], gy = fy * s[2];
-    const Eigen::Vector3f a0(iz, 0.0f, -xn * iz), a1(0.0f, iz, -yn * iz);  // rows of ∂n/∂q
-    const Eigen::Vector3f A0 = Rt.transpose() * a0, A1 = Rt.transpose() * a1;
-    const Eigen::Vector3f dq_dtau = -vel_w.cross(q) - Rt * vel_v;
-    const float dx_dtau = a0.dot(dq_dtau), dy_dtau = a1.dot(dq_dtau);
-    const float inv_denom = 1.0f / (1.0f - rb * dy_dtau);
-    // Row of ∂I/∂θ at fixed τ, then the row dependence: J' = G_x dx + G_y dy with
-    // dy = ∂y/∂θ / denom, dx = ∂x/∂θ + ∂x/∂τ b dy.
-    const float cy_ = gy * inv_denom + gx * dx_dtau * rb * inv_denom;  // weight of ∂y/∂θ
-    const Eigen::Vector3f B = gx * A0 + cy_ * A1;                      // (∂n/∂q Rt) combined
-    const Eigen::Vector3f Bq = gx * a0 + cy_ * a1;                     // ∂n/∂q combined
-    const Eigen::Vector3f rot = q0.cross(B);                           // −B [q0]×
-    const Eigen::Vector3f w_row = Jl.transpose() * Bq.cross(q) * tau;  // τ (B_q × q)ᵀ J_l
-    jac[0][m] = B.x();
-    jac[1][m] = B.y();
-    jac[2][m] = B.z();
-    jac[3][m] = rot.x();
-    jac[4][m] = rot.y();
-    jac[5][m] = rot.z();
-    jac[6][m] = -tau * B.x();
-    jac[7][m] = -tau * B.y();
-    jac[8][m] = -tau * B.z();
-    jac[9][m] = w_row.x();
-    jac[10][m] = w_row.y();
-    jac[11][m] = w_row.z();
-    jac[12][m] = -intensity;
-    jac[13][m] = -1.0f;
-    // ∂r/∂D (eq. 2.16's weight) with the row camera's translation, row dependence neglected.
-    const Eigen::Vector3f t_eff = Rt * t - Eigen::Vector3f(pose[9], pose[10], pose[11]);
-    drdd_[m] = (gx * (t_eff.x() - t_eff.z() * xn) + gy * (t_eff.y() - t_eff.z() * yn)) * iz /
-               ref.idepth[i];
-    res_[m] = r;
-    var_[m] = ref.idepth_var[i];
-    ikf_[m] = intensity;
-    ++m;
-  }
-  NormalEquations ne;
-  ne.dim = with_affine ? 14 : 12;
-  ne.num_residuals = m;
-  ne.good = good;
-  ne.bad = m - good;
-  if (m > 1) {
-    const double mean_i = i_sum / m;
-    const double contrast_var = std::max(0.0, i2_sum / m - mean_i * mean_i) * affine.a * affine.a;
-    ne.residual_to_contrast = contrast_var > 0 ? (r2_sum / m) / (2.0 * contrast_var)
-                                               : std::numeric_limits<double>::infinity();
-  }
-  const int m_padded = PadToLanes(m);
-  for (int i = 0; i < m; ++i) mask_[i] = 1.0f;
-  for (int i = m; i < m_padded; ++i) {
-    for (float* j : jac) j[i] = 0.0f;
-    res_[i] = drdd_[i] = var_[i] = ikf_[i] = 0.0f;
-    mask_[i] = 0.0f;
-  }
-  AccumulatorInputs in{};
-  for (int k = 0; k < 14; ++k) in.jac[k] = jac[k];
-  in.res = res_.data();
-  in.drdd = drdd_.data();
-  in.var = var_.data();
-  in.mask = mask_.data();
-  in.n_padded = m_padded;
+  in.w_sq = static_cast<float>(w.squaredNorm());
+  in.ra = static_cast<float>(rows.a);
+  in.rb = static_cast<float>(rows.b);
+  // τ over the rows from half an image above to half an image below the frame: points that
+  // iterate further are outside the image anyway.
+  const double yn_a = (-0.5 * frame.height - frame.camera.cy) / frame.camera.fy;
+  const double yn_b = (1.5 * frame.height - frame.camera.cy) / frame.camera.fy;
+  const double tau_a = rows.Tau(yn_a), tau_b = rows.Tau(yn_b);
+  in.tau_lo = static_cast<float>(std::min(tau_a, tau_b));
+  in.tau_hi = static_cast<float>(std::max(tau_a, tau_b));
+  const double tau_abs = std::max(std::abs(tau_a), std::abs(tau_b));
+  in.series = tau_abs * tau_abs * w.squaredNorm() <= kSeriesMaxThetaSq;
+  in.iterations = options_.row_iterations;
+  in.fx = static_cast<float>(frame.camera.fx);
+  in.fy = static_cast<float>(frame.camera.fy);
+  in.cx = static_cast<float>(frame.camera.cx);
+  in.cy = static_cast<float>(frame.camera.cy);
+  in.u_max = frame.width - 2.0f;
+  in.v_max = frame.height - 2.0f;
+  in.a = static_cast<float>(affine.a);
+  in.b = static_cast<float>(affine.b);
   in.two_sigma_i_sq = static_cast<float>(o.two_sigma_i_sq);
   in.var_weight = static_cast<float>(o.var_weight);
   in.huber_k = static_cast<float>(o.huber_k);
-  if (with_affine) {
-    Accumulate<14>(in, &ne.H, &ne.g, &ne.cost_sum);
+  in.diff_c = static_cast<float>(o.max_diff_constant);
+  in.diff_g = static_cast<float>(o.max_diff_grad_mult);
+
+  NormalEquations ne;
+  double r2 = 0, i_sum = 0, i2_sum = 0;
+  if (o.estimate_affine) {
+    RsKernelSums<14> s;
+    RunRsKernel<14>(in, &s);
+    ToNormalEquations(s, &ne);
+    r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
   } else {
-    Accumulate<12>(in, &ne.H, &ne.g, &ne.cost_sum);
+    RsKernelSums<12> s;
+    RunRsKernel<12>(in, &s);
+    ToNormalEquations(s, &ne);
+    r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
+  }
+  ne.dim = o.estimate_affine ? 14 : 12;
+  const int m = ne.num_residuals;
+  if (m > 1) {
+    const double mean_i = i_sum / m;
+    const double contrast_var = std::max(0.0, i2_sum / m - mean_i * mean_i) * affine.a * affine.a;
+    ne.residual_to_contrast = contrast_var > 0 ? (r2 / m) / (2.0 * contrast_var)
+                                               : std::numeric_limits<double>::infinity();
   }
   return ne;
 }

@@ -6,9 +6,10 @@
 // prior on ν. With t_r = 0 the velocity has no effect on the residuals and the pose follows
 // SE3Tracker's steps.
 //
-// The row rotations Exp(−τω) are tabulated per evaluation on a fine grid of τ and interpolated
-// linearly (error ~ (ω Δτ)² / 8 ≈ 1e-8 rad for hand-held motion), which keeps sin/cos out of the
-// per-point loop.
+// The row rotations Exp(−τω) and their left Jacobians come from Rodrigues' formula with the
+// constant [ω]× and series coefficients in θ² = τ²|ω|² (exact to float precision for hand-held
+// rates), which keeps sin/cos out of the per-point loop; the loop is a fused, chunked, 8-lane
+// pass as SE3Tracker's (rs_se3_tracker.cc). Evaluation keeps its scratch on the stack.
 #pragma once
 
 #include <Eigen/Core>
@@ -74,25 +75,13 @@ class RsSE3Tracker {
   };
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
                            const RowTimeModel& rows, const SE3& T_f_kf, const Vec6& velocity,
-                           const AffineBrightness& affine);
+                           const AffineBrightness& affine) const;
 
   const Options& options() const { return options_; }
   void SetMaxFinalCost(double max_final_cost);  // > 0, InputError otherwise
 
  private:
-  void BuildRowTable(const RowTimeModel& rows, const TrackingFrameLevel& frame,
-                     const Vec6& velocity);
-
   Options options_;
-  // Row table of the current evaluation: per τ sample, Exp(−τω) (9), Exp(−τω) τ v (3) and
-  // τ [·]× J_l(−τω)'s J_l (9), row-major.
-  std::vector<float> table_;
-  double table_tau0_ = 0, table_dtau_ = 1;
-  int table_size_ = 0;
-  // Compacted per-residual buffers: 12 Jacobian columns, residual, ∂r/∂D, depth variance,
-  // keyframe intensity, mask.
-  std::vector<AlignedFloats> jac_;
-  AlignedFloats res_, drdd_, var_, ikf_, mask_;
 };
 
 }  // namespace rsslam
