@@ -5,7 +5,10 @@
 namespace rsslam::app {
 
 void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
-  sub->add_option("--rolling-shutter", flags->rolling_shutter, "off | rectify-rotation | rectify")
+  sub->add_option("--rolling-shutter", flags->rolling_shutter,
+                  "off | rectify-rotation | rectify (rectify rows with the predicted motion, "
+                  "then track) | aware (track the raw frame with pose and velocity, the row in "
+                  "the residual; rectify with the tracked motion for depth and keyframes)")
       ->capture_default_str();
   sub->add_option("--rs-motion", flags->rs_motion,
                   "keyframe (the thesis: constant velocity since the keyframe) | velocity "
@@ -22,6 +25,14 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
   sub->add_option("--rs-relocalise", flags->rs_relocalise,
                   "Lost frames in rectify modes are relocalised rectified (rotation rate of the "
                   "last tracked frames) | raw")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-prior-v", flags->rs_aware_prior_v,
+                  "Aware mode: weight of the constant-velocity prior on the translational "
+                  "velocity, per (keyframe unit/s)^2")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-prior-w", flags->rs_aware_prior_w,
+                  "Aware mode: weight of the constant-velocity prior on the angular velocity, "
+                  "per (rad/s)^2")
       ->capture_default_str();
   sub->add_flag("--affine", flags->affine, "Estimate affine brightness changes while tracking");
   sub->add_flag(
@@ -51,6 +62,8 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
     throw InputError(
         "", 0, "--rs-relocalise: expected rectified or raw, found '" + flags.rs_relocalise + "'");
   options.rolling_shutter.rectify_relocalisation = flags.rs_relocalise == "rectified";
+  options.rolling_shutter.aware_prior_weight_v = flags.rs_aware_prior_v;
+  options.rolling_shutter.aware_prior_weight_w = flags.rs_aware_prior_w;
   options.tracking.estimate_affine = flags.affine;
   options.loop.enabled = !flags.no_loop_closure;
   return options;

@@ -124,6 +124,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
       {"bootstrap_velocity_window_s", o.rolling_shutter.bootstrap_velocity_window_s},
       {"translation_depth", ToString(o.rolling_shutter.translation_depth)},
       {"rectify_relocalisation", o.rolling_shutter.rectify_relocalisation},
+      {"aware_prior_weight_v", o.rolling_shutter.aware_prior_weight_v},
+      {"aware_prior_weight_w", o.rolling_shutter.aware_prior_weight_w},
       {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
       {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px}};
   const auto& t = o.tracking;
