@@ -35,8 +35,9 @@ TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
   const std::string svg = ReadText(report / "trajectories.svg");
   std::map<std::string, nlohmann::json> rows;
   for (const auto& row : j["setups"]) rows[row["setup"].get<std::string>()] = row;
-  // The thesis' three setups and both rectification models; RS/aware joins when it exists.
-  for (const std::string name : {"GS/off", "RS/off", "RS/rectify-rotation", "RS/rectify"}) {
+  // The thesis' three setups, both rectification models and the rolling-shutter-aware mode.
+  for (const std::string name :
+       {"GS/off", "RS/off", "RS/rectify-rotation", "RS/rectify", "RS/aware"}) {
     ASSERT_TRUE(rows.count(name)) << name << "\n" << log;
     const auto& row = rows[name];
     EXPECT_NE(log.find(name), std::string::npos) << name;               // printed
