@@ -80,6 +80,9 @@ struct RollingShutterOptions {
   // (0 = rectify once with the prediction, the thesis' scheme). Measured (rectify, plane, run
   // seed 0, ATE m / lost; 1 vs 0): fast 150 seed 5 0.206/1 vs 0.383/1; fast 150 seed 6 0.101/0
   // vs 0.116/0; slow 150 seed 1 0.0072/0 vs 0.0072/0; medium 240 seed 1 0.156/1 vs 0.154/1.
+  // On real data the opposite: TUM fr3_teddy (first 200, off 0.0510/0), rectify-rotation at a
+  // readout of 15 ms 0.2245/0 with the extra pass vs 0.068/0 without. Kept at 1 for the
+  // simulator; a pass that keeps the re-tracked pose only when it lowers the cost is untried.
   int extra_iterations = 1;
   // Rectify while the random initial depth is still converging (the first bootstrap_frames)?
   // Then the predicted intra-frame motion comes from poses tracked against random depth, and

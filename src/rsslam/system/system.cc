@@ -763,6 +763,14 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     }
     return TrackingFrame::Build(rs::FrameForTracking(f, valid), level);
   };
+  // One pyramid and gradients per processed image, shared by tracking and the depth update; the
+  // rectifier's border fill gets no gradient when it is suppressed.
+  const auto BuildFrame = [&](const ImageF& processed, const std::vector<uint8_t>& valid) {
+    Frame f = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
+                           options_.reference.num_levels);
+    rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px, &f);
+    return f;
+  };
 
   const bool have_map = view_ != nullptr || num_keyframes() > 0;
   if (TexturedFraction(image, options_.depth.stereo.min_gradient) <
@@ -852,10 +860,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
       processed = RectifyWithVelocity(image, t_s, tracking.T_kf_f, velocity, &valid);
       stats_.times.rectify_s += watch.ElapsedSeconds();
       watch.Restart();
-      frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
-                           options_.reference.num_levels);
-      rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px,
-                                &frame);
+      frame = BuildFrame(processed, valid);
       stats_.times.track_s += watch.ElapsedSeconds();
     }
   } else {
@@ -863,11 +868,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     stats_.times.rectify_s += watch.ElapsedSeconds();
 
     watch.Restart();
-    // One pyramid and gradients per frame, shared by tracking and the depth update.
-    frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
-                         options_.reference.num_levels);
-    rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px,
-                              &frame);
+    frame = BuildFrame(processed, valid);
     const TrackingFrame tframe = BuildTrackingFrame(frame, valid);
     const RecoveryOutcome outcome = TrackWithRecovery(tracker_, reference, tframe, T_kf_pred,
                                                       last_T_kf_f_, affine_, options_.recovery);
@@ -883,10 +884,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
       processed = Rectify(image, t_s, tracking.T_kf_f, &valid);
       stats_.times.rectify_s += watch.ElapsedSeconds();
       watch.Restart();
-      frame = Frame::Build(static_cast<int>(index), t_s, processed, options_.camera,
-                           options_.reference.num_levels);
-      rs::SuppressInvalidPixels(MaskIfUsed(valid), options_.rolling_shutter.invalid_margin_px,
-                                &frame);
+      frame = BuildFrame(processed, valid);
       const TrackingFrame tframe = BuildTrackingFrame(frame, valid);
       SE3TrackingResult again = tracker_.Track(reference, tframe, tracking.T_kf_f, tracking.affine);
       stats_.times.track_s += watch.ElapsedSeconds();
