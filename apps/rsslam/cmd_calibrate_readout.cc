@@ -33,7 +33,7 @@ namespace fs = std::filesystem;
 struct CalibrateReadoutFlags {
   RunRequest request;
   SystemFlags system;
-  int64_t start = 0, max_frames = -1;
+  DatasetFlags data;  // --start, --max-frames (the readout is what is estimated)
   double min_s = 0.0;
   // 1/30 s: the longest readout a 30 Hz camera can have (the frame interval).
   double max_s = 1.0 / 30.0;
@@ -114,8 +114,7 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
       if (stop->load()) return;
       try {
         RunRequest request = f.request;
-        request.dataset_options.selection.start_index = f.start;
-        request.dataset_options.selection.max_frames = f.max_frames;
+        ApplyDatasetFlags(f.data, &request);
         request.readout_s = grid[i];
         request.out_dir = (out / "runs" / RunDirName(grid[i])).string();
         request.quiet = true;
@@ -220,12 +219,7 @@ void AddCalibrateReadoutCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   sub->add_option("--seed", f->seed, "Seed of the random initial depth (the same for every run)")
       ->capture_default_str();
-  sub->add_option("--start", f->start, "First frame (listing position)")->capture_default_str();
-  sub->add_option("--max-frames", f->max_frames, "At most this many frames (-1: all)")
-      ->capture_default_str();
-  sub->add_flag("--allow-missing-tail", f->request.dataset_options.allow_missing_tail,
-                "End the sequence at the first missing listed image when all later ones are "
-                "missing too");
+  AddFrameSelectionFlags(sub, &f->data, &f->request);
   AddSystemFlags(sub, &f->system);
   sub->callback([f, action] { *action = [f] { return RunCalibrateReadout(*f); }; });
 }

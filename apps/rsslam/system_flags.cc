@@ -43,6 +43,10 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
 void AddDatasetFlags(CLI::App* sub, DatasetFlags* flags, RunRequest* request) {
   sub->add_option("--readout", flags->readout_s,
                   "Readout time of the whole frame in seconds (overrides the calibration)");
+  AddFrameSelectionFlags(sub, flags, request);
+}
+
+void AddFrameSelectionFlags(CLI::App* sub, DatasetFlags* flags, RunRequest* request) {
   sub->add_option("--start", flags->start, "First frame (listing position)")->capture_default_str();
   sub->add_option("--max-frames", flags->max_frames, "At most this many frames (-1: all)")
       ->capture_default_str();

@@ -36,6 +36,8 @@ struct DatasetFlags {
 void AddSystemFlags(CLI::App* sub, SystemFlags* flags);
 // --readout, --start, --max-frames, --allow-missing-tail (into `request`).
 void AddDatasetFlags(CLI::App* sub, DatasetFlags* flags, RunRequest* request);
+// The same without --readout (for commands that choose the readout themselves).
+void AddFrameSelectionFlags(CLI::App* sub, DatasetFlags* flags, RunRequest* request);
 
 // SystemOptions from the flags (camera and timing are filled later from the calibration by
 // RunOnDataset). InputError on an unknown mode.
