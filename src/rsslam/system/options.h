@@ -82,7 +82,13 @@ struct RollingShutterOptions {
   // vs 0.116/0; slow 150 seed 1 0.0072/0 vs 0.0072/0; medium 240 seed 1 0.156/1 vs 0.154/1.
   // On real data the opposite: TUM fr3_teddy (first 200, off 0.0510/0), rectify-rotation at a
   // readout of 15 ms 0.2245/0 with the extra pass vs 0.068/0 without. Kept at 1 for the
-  // simulator; a pass that keeps the re-tracked pose only when it lowers the cost is untried.
+  // simulator. Teddy rectify at 15 ms is bimodal across run seeds (with the AVX2 tracker: seeds
+  // 0–3 0.153 / 0.064 / 0.064 / 0.277 with the pass; seeds 1–3 0.287 / 0.259 / 0.070 (38 lost)
+  // without; off 0.050 / 0.036 / 0.051 / 0.045), so single teddy runs do not rank these
+  // variants. Keeping the re-tracked pose only when its final cost is lower was tried and not kept:
+  // teddy rectify 15 ms seeds 0–3 0.239 / 0.062 / 0.074 / 0.060, fast 150 seed 5 0.230/1 (0.219/1
+  // always), seed 6 0.116/0 (0.101/0), slow 150 seed 1 0.0070 (0.0068), medium 240 seed 1 0.1535/1
+  // (0.1537/1); it rejected a third of the passes.
   int extra_iterations = 1;
   // Rectify while the random initial depth is still converging (the first bootstrap_frames)?
   // Then the predicted intra-frame motion comes from poses tracked against random depth, and
