@@ -123,11 +123,15 @@ BENCHMARK(BM_TrackFrame)
 // The rolling-shutter-aware tracker (pose + velocity, 12 parameters) on the same frame with a
 // 30 ms readout, from the same pose guess and a zero velocity (the frame is global shutter, so
 // the velocity it converges to is ~0; the cost per frame does not depend on the image's
-// content). Compare with BM_TrackFrame/affine:0 — the budget is 1.5× of it.
+// content). Compare with BM_TrackFrame/affine:0 — the budget is 1.5× of it. Args:
+// Options::row_iterations (cold steps), Options::warm_row_iterations (0: no warm start),
+// Options::base.allow_avx2.
 void BM_TrackFrameAware(benchmark::State& state) {
   const Scene& s = GetScene();
   RsSE3Tracker::Options o;
   o.row_iterations = static_cast<int>(state.range(0));
+  o.warm_row_iterations = static_cast<int>(state.range(1));
+  o.base.allow_avx2 = state.range(2) != 0;
   RsSE3Tracker tracker(o);
   RollingShutterTiming timing;
   timing.readout_s = 0.03;
@@ -142,14 +146,24 @@ void BM_TrackFrameAware(benchmark::State& state) {
   }
   counters.Report(&state);
   state.counters["lost"] = lost ? 1 : 0;
+  state.counters["avx2_kernel"] = o.base.allow_avx2 && SE3Tracker::Avx2KernelAvailable() ? 1 : 0;
 }
-BENCHMARK(BM_TrackFrameAware)->Arg(3)->Arg(1)->ArgName("row_its")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrameAware)
+    ->Args({3, 1, 1})
+    ->Args({3, 0, 1})
+    ->Args({1, 0, 1})
+    ->Args({3, 1, 0})
+    ->ArgNames({"row_its", "warm_its", "avx2"})
+    ->Unit(benchmark::kMillisecond);
 
-// One evaluation of the aware tracker per level (compare BM_EvaluateLevel).
+// One evaluation of the aware tracker per level (compare BM_EvaluateLevel); cold rows
+// (Options::row_iterations = 3). Args: level, Options::base.allow_avx2.
 void BM_EvaluateLevelAware(benchmark::State& state) {
   const Scene& s = GetScene();
   const int lvl = static_cast<int>(state.range(0));
-  RsSE3Tracker tracker;
+  RsSE3Tracker::Options o;
+  o.base.allow_avx2 = state.range(1) != 0;
+  RsSE3Tracker tracker(o);
   RollingShutterTiming timing;
   timing.readout_s = 0.03;
   const RowTimeModel rows = RowTimeModel::From(timing, s.cam);
@@ -164,7 +178,10 @@ void BM_EvaluateLevelAware(benchmark::State& state) {
       s.ref.level(lvl).num_points,
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_EvaluateLevelAware)->DenseRange(0, 4)->ArgName("level")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EvaluateLevelAware)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, 4, 1), {1, 0}})
+    ->ArgNames({"level", "avx2"})
+    ->Unit(benchmark::kMicrosecond);
 
 // Tracking down to level 1 only (LSD-SLAM's default finest level).
 void BM_TrackFrameToLevel1(benchmark::State& state) {

@@ -20,7 +20,7 @@
 //   ∂q/∂δ = Exp(−τω) [I, −[q₀]×],  ∂q/∂v = −τ Exp(−τω),  ∂q/∂ω = τ [q]× J_l(−τω),
 //   ∂q/∂τ = −ω × q − Exp(−τω) v.
 // This header is the double-precision reference (tests differentiate it); the tracker's float
-// loop (rs_se3_tracker.cc) evaluates the same formulas with tabulated row rotations.
+// pass (rs_se3_kernel.inc) evaluates the same formulas, the row's point as a polynomial in τ.
 #pragma once
 
 #include <Eigen/Core>

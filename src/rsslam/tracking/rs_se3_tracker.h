@@ -6,10 +6,13 @@
 // prior on ν. With t_r = 0 the velocity has no effect on the residuals and the pose follows
 // SE3Tracker's steps.
 //
-// The row rotations Exp(−τω) and their left Jacobians come from Rodrigues' formula with the
-// constant [ω]× and series coefficients in θ² = τ²|ω|² (exact to float precision for hand-held
-// rates), which keeps sin/cos out of the per-point loop; the loop is a fused, chunked, 8-lane
-// pass as SE3Tracker's (rs_se3_tracker.cc). Evaluation keeps its scratch on the stack.
+// The per-point pass (rs_se3_kernel.inc) writes the point in its row's camera as a polynomial
+// in the row time with per-evaluation coefficients (a fixed-point step is one Horner sweep, no
+// rotation per point), takes the row rotations' Rodrigues coefficients from their series, and
+// forms the 12×12 normal equations by register tiles per chunk; it runs as an AVX2+FMA build
+// where the CPU has it (SE3Tracker::Options::allow_avx2) and as the x86-64 baseline otherwise.
+// The Levenberg–Marquardt loop is SE3Tracker's (levenberg_marquardt.h). Evaluation keeps its
+// scratch on the stack.
 #pragma once
 
 #include <Eigen/Core>
@@ -31,6 +34,14 @@ struct RsTrackingResult {
   Vec6 velocity = Vec6::Zero();
 };
 
+// Row times of a level's points carried from one evaluation to the next (warm start): the
+// fixed point starts from `from` (nullptr: from the zero-motion rows) and the row each point's
+// next step would take is written to `to` (nullptr: not kept); PadToLanes(num_points) floats.
+struct RsRowTimes {
+  const float* from = nullptr;
+  float* to = nullptr;
+};
+
 class RsSE3Tracker {
  public:
   struct Options {
@@ -48,6 +59,10 @@ class RsSE3Tracker {
     // Fixed-point steps on the row per point and evaluation; 3 are within 0.02 px of the fixed
     // point at 200°/s (rs_projection.h), far below the tracking noise.
     int row_iterations = 3;
+    // Steps per evaluation when the rows start from the previous evaluation's (Track carries
+    // them from the accepted estimate to each step's evaluation; a level's first evaluation
+    // starts cold with row_iterations). 0: every evaluation starts cold.
+    int warm_row_iterations = 1;
     void Check() const;  // throws InputError
   };
 
@@ -73,9 +88,10 @@ class RsSE3Tracker {
     int good = 0, bad = 0;
     double residual_to_contrast = 0;
   };
+  using RowTimes = RsRowTimes;
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
                            const RowTimeModel& rows, const SE3& T_f_kf, const Vec6& velocity,
-                           const AffineBrightness& affine) const;
+                           const AffineBrightness& affine, const RowTimes& row_times = {}) const;
 
   const Options& options() const { return options_; }
   void SetMaxFinalCost(double max_final_cost);  // > 0, InputError otherwise

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <functional>
 #include <random>
+#include <utility>
 
 #include "rsslam/sim/sim.h"
 #include "rsslam/tracking/rs_projection.h"
@@ -101,8 +102,9 @@ TEST(RsProjectionTest, RowDependenceChangesTheJacobian) {
   EXPECT_GT(std::abs(pp.d_n_d_theta(1, 1) / fixed_row.d_n_d_theta(1, 1) - 1.0), 0.03);
 }
 
-// The tracker's float loop (tabulated row rotations, fixed point in float) gives the normal
-// equations of the double-precision model, summed plainly.
+// The tracker's float pass (the row's point as a polynomial in τ, fixed point in float), in its
+// AVX2+FMA build (where the CPU has it) and its baseline build, gives the normal equations of the
+// double-precision model, summed plainly.
 TEST(RsSE3TrackerTest, NormalEquationsMatchDoubleModel) {
   const PinholeCamera cam = testing::TestCamera(160, 120);
   const testing::TestRoom room;
@@ -112,62 +114,110 @@ TEST(RsSE3TrackerTest, NormalEquationsMatchDoubleModel) {
   const SE3 T_kf_f(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05));
   const TrackingFrame frame = TrackingFrame::Build(room.Render(cam, T_kf_f, 1).image, cam, 5);
   const RowTimeModel rows = RowTimeModel::From(Readout(0.03), cam);
-  Vec6 nu;
-  nu << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
-  for (const bool affine : {false, true}) {
-    RsSE3Tracker::Options o;
-    o.base.estimate_affine = affine;
-    RsSE3Tracker tracker(o);
-    const AffineBrightness ab{1.05, -3.0};
-    const SE3 T_f_kf = T_kf_f.Inverse();
-    for (int lvl = 0; lvl < 3; ++lvl) {
-      const TrackingReferenceLevel& rl = ref.level(lvl);
-      const TrackingFrameLevel& fl = frame.level(lvl);
-      const RsSE3Tracker::NormalEquations ne = tracker.Evaluate(rl, fl, rows, T_f_kf, nu, ab);
-      const int dim = affine ? 14 : 12;
-      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(dim, dim);
-      Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
-      double cost = 0;
-      int count = 0;
-      for (int i = 0; i < rl.num_points; ++i) {
-        const Vec3 p(rl.x[i], rl.y[i], rl.z[i]);
-        const RsProjectedPoint pp = ProjectRs(T_f_kf, nu.head<3>(), nu.tail<3>(), rows, p, 3);
-        const double u = fl.camera.fx * pp.xn + fl.camera.cx;
-        const double v = fl.camera.fy * pp.yn + fl.camera.cy;
-        if (!(pp.q.z() > 1e-6 && u > 1 && v > 1 && u < fl.width - 2 && v < fl.height - 2)) {
-          continue;
+  // A hand-held rate (150°/s) and 600°/s, where the row polynomial needs a higher degree.
+  Vec6 nu_slow, nu_fast;
+  nu_slow << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
+  nu_fast << 0.4, -0.2, 0.3, 6.0, -8.0, 3.0;
+  for (const Vec6& nu : {nu_slow, nu_fast}) {
+    for (const auto& [affine, avx2] : {std::pair{false, true}, std::pair{true, true},
+                                       std::pair{false, false}, std::pair{true, false}}) {
+      RsSE3Tracker::Options o;
+      o.base.estimate_affine = affine;
+      o.base.allow_avx2 = avx2;
+      RsSE3Tracker tracker(o);
+      const AffineBrightness ab{1.05, -3.0};
+      const SE3 T_f_kf = T_kf_f.Inverse();
+      for (int lvl = 0; lvl < 3; ++lvl) {
+        const TrackingReferenceLevel& rl = ref.level(lvl);
+        const TrackingFrameLevel& fl = frame.level(lvl);
+        const RsSE3Tracker::NormalEquations ne = tracker.Evaluate(rl, fl, rows, T_f_kf, nu, ab);
+        const int dim = affine ? 14 : 12;
+        Eigen::MatrixXd H = Eigen::MatrixXd::Zero(dim, dim);
+        Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
+        double cost = 0;
+        int count = 0;
+        for (int i = 0; i < rl.num_points; ++i) {
+          const Vec3 p(rl.x[i], rl.y[i], rl.z[i]);
+          const RsProjectedPoint pp = ProjectRs(T_f_kf, nu.head<3>(), nu.tail<3>(), rows, p, 3);
+          const double u = fl.camera.fx * pp.xn + fl.camera.cx;
+          const double v = fl.camera.fy * pp.yn + fl.camera.cy;
+          if (!(pp.q.z() > 1e-6 && u > 1 && v > 1 && u < fl.width - 2 && v < fl.height - 2)) {
+            continue;
+          }
+          float s[3];
+          fl.Sample(static_cast<float>(u), static_cast<float>(v), s);
+          const double gx = fl.camera.fx * s[1], gy = fl.camera.fy * s[2];
+          const double r = ab.a * rl.intensity[i] + ab.b - s[0];
+          Eigen::VectorXd J(dim);  // ∂r/∂θ
+          J.head<12>() = -(gx * pp.d_n_d_theta.row(0) + gy * pp.d_n_d_theta.row(1)).transpose();
+          if (affine) {
+            J(12) = rl.intensity[i];
+            J(13) = 1.0;
+          }
+          const Vec3& t = pp.t_c_kf;
+          const double drdd =
+              (gx * (t.x() - t.z() * pp.xn) + gy * (t.y() - t.z() * pp.yn)) * pp.iz / rl.idepth[i];
+          const double var =
+              o.base.two_sigma_i_sq + o.base.var_weight * rl.idepth_var[i] * drdd * drdd;
+          const double e = std::abs(r) / std::sqrt(var);
+          const double w = (e < o.base.huber_k ? 1.0 : o.base.huber_k / e) / var;
+          cost += e < o.base.huber_k ? 0.5 * e * e : o.base.huber_k * (e - 0.5 * o.base.huber_k);
+          H += w * J * J.transpose();
+          g += w * J * r;
+          ++count;
         }
-        float s[3];
-        fl.Sample(static_cast<float>(u), static_cast<float>(v), s);
-        const double gx = fl.camera.fx * s[1], gy = fl.camera.fy * s[2];
-        const double r = ab.a * rl.intensity[i] + ab.b - s[0];
-        Eigen::VectorXd J(dim);  // ∂r/∂θ
-        J.head<12>() = -(gx * pp.d_n_d_theta.row(0) + gy * pp.d_n_d_theta.row(1)).transpose();
-        if (affine) {
-          J(12) = rl.intensity[i];
-          J(13) = 1.0;
-        }
-        const Vec3& t = pp.t_c_kf;
-        const double drdd =
-            (gx * (t.x() - t.z() * pp.xn) + gy * (t.y() - t.z() * pp.yn)) * pp.iz / rl.idepth[i];
-        const double var =
-            o.base.two_sigma_i_sq + o.base.var_weight * rl.idepth_var[i] * drdd * drdd;
-        const double e = std::abs(r) / std::sqrt(var);
-        const double w = (e < o.base.huber_k ? 1.0 : o.base.huber_k / e) / var;
-        cost += e < o.base.huber_k ? 0.5 * e * e : o.base.huber_k * (e - 0.5 * o.base.huber_k);
-        H += w * J * J.transpose();
-        g += w * J * r;
-        ++count;
+        ASSERT_GT(count, 100);
+        EXPECT_NEAR(ne.num_residuals, count, 2) << "level " << lvl;
+        EXPECT_NEAR(ne.cost_sum, cost, 1e-3 * cost + 1e-3);
+        const Eigen::MatrixXd Hf = ne.H.topLeftCorner(dim, dim);
+        EXPECT_LT((Hf - H).norm(), 1e-3 * H.norm())
+            << "level " << lvl << " affine " << affine << " avx2 " << avx2;
+        EXPECT_LT((ne.g.head(dim) - g).norm(), 1e-3 * (g.norm() + 1e-3 * std::sqrt(H.norm())))
+            << "level " << lvl << " affine " << affine << " avx2 " << avx2;
       }
-      ASSERT_GT(count, 100);
-      EXPECT_NEAR(ne.num_residuals, count, 2) << "level " << lvl;
-      EXPECT_NEAR(ne.cost_sum, cost, 1e-3 * cost + 1e-3);
-      const Eigen::MatrixXd Hf = ne.H.topLeftCorner(dim, dim);
-      EXPECT_LT((Hf - H).norm(), 1e-3 * H.norm()) << "level " << lvl << " affine " << affine;
-      EXPECT_LT((ne.g.head(dim) - g).norm(), 1e-3 * (g.norm() + 1e-3 * std::sqrt(H.norm())))
-          << "level " << lvl << " affine " << affine;
     }
   }
+}
+
+// Warm start: one step from the rows an evaluation left behind reaches the fixed point as six
+// cold steps do (the rows of the previous evaluation are at the fixed point already), while one
+// cold step from the zero-motion rows is visibly off.
+TEST(RsSE3TrackerTest, WarmStartedRowsReachTheFixedPoint) {
+  const PinholeCamera cam = testing::TestCamera(320, 240);
+  const testing::TestRoom room;
+  const testing::TestRoom::View kv = room.Render(cam, SE3(), 1);
+  const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f, 0.05f);
+  const TrackingReference ref = TrackingReference::Build(kv.image, dm, cam);
+  const SE3 T_kf_f(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05));
+  const TrackingFrame frame = TrackingFrame::Build(room.Render(cam, T_kf_f, 1).image, cam, 5);
+  const RowTimeModel rows = RowTimeModel::From(Readout(0.03), cam);
+  Vec6 nu;
+  nu << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
+  const SE3 T_f_kf = T_kf_f.Inverse();
+  const TrackingReferenceLevel& rl = ref.level(0);
+  const TrackingFrameLevel& fl = frame.level(0);
+  auto tracker = [](int cold, int warm) {
+    RsSE3Tracker::Options o;
+    o.row_iterations = cold;
+    o.warm_row_iterations = warm;
+    return RsSE3Tracker(o);
+  };
+  const RsSE3Tracker::NormalEquations exact = tracker(6, 0).Evaluate(rl, fl, rows, T_f_kf, nu, {});
+  AlignedFloats tau(PadToLanes(rl.num_points)), tau_next(tau.size());
+  const RsSE3Tracker t31 = tracker(3, 1);
+  t31.Evaluate(rl, fl, rows, T_f_kf, nu, {}, {nullptr, tau.data()});
+  const RsSE3Tracker::NormalEquations warm =
+      t31.Evaluate(rl, fl, rows, T_f_kf, nu, {}, {tau.data(), tau_next.data()});
+  const RsSE3Tracker::NormalEquations one = tracker(1, 0).Evaluate(rl, fl, rows, T_f_kf, nu, {});
+  auto g_error = [&](const RsSE3Tracker::NormalEquations& ne) {
+    return (ne.g.head<12>() - exact.g.head<12>()).norm() / exact.g.head<12>().norm();
+  };
+  ASSERT_GT(exact.num_residuals, 1000);
+  EXPECT_NEAR(warm.cost_sum, exact.cost_sum, 1e-4 * exact.cost_sum);
+  EXPECT_LT((warm.H - exact.H).norm(), 1e-4 * exact.H.norm());
+  EXPECT_LT(g_error(warm), 1e-3);
+  EXPECT_GT(g_error(one), 10 * g_error(warm));
+  for (size_t i = 0; i < tau.size(); ++i) ASSERT_TRUE(std::isfinite(tau_next[i])) << i;
 }
 
 // t_r = 0: the velocity does not enter the residuals, and the pose is SE3Tracker's.
@@ -222,7 +272,8 @@ struct FastSequence {
 
 struct FrameTrack {
   RsTrackingResult aware;
-  SE3TrackingResult global;  // SE3Tracker on the same rolling-shutter frame
+  RsTrackingResult aware_cold;  // every evaluation's rows from cold, six steps (no warm start)
+  SE3TrackingResult global;     // SE3Tracker on the same rolling-shutter frame
   SE3 T_kf_f_true;
 };
 
@@ -244,6 +295,10 @@ FrameTrack TrackFrame(const FastSequence& seq, const std::function<SE3(double)>&
   out.T_kf_f_true = T_w_kf.Inverse() * T_w_c(t_f);
   RsSE3Tracker tracker;
   out.aware = tracker.Track(ref, frame, Readout(seq.t_r), guess, nu, nu);
+  RsSE3Tracker::Options cold;
+  cold.row_iterations = 6;
+  cold.warm_row_iterations = 0;
+  out.aware_cold = RsSE3Tracker(cold).Track(ref, frame, Readout(seq.t_r), guess, nu, nu);
   SE3Tracker gs;
   out.global = gs.Track(ref, frame, guess);
   return out;
@@ -293,6 +348,16 @@ TEST(RsSE3TrackerTest, TracksFastPresetRollingShutterFrame) {
   const double g_r = RotationErrorDeg(ft.global.T_kf_f, ft.T_kf_f_true);
   std::printf("global-shutter tracker on the same frame: %.2f mm %.3f deg\n", 1e3 * g_t, g_r);
   EXPECT_GT(g_t, 10 * e_t);
+  // The warm-started rows (one step per evaluation) track as six cold steps do.
+  ASSERT_FALSE(ft.aware_cold.tracking.lost);
+  const double c_t = TranslationError(ft.aware.tracking.T_kf_f, ft.aware_cold.tracking.T_kf_f);
+  const double c_r = RotationErrorDeg(ft.aware.tracking.T_kf_f, ft.aware_cold.tracking.T_kf_f);
+  const double c_w = RelativeError(ft.aware.velocity.tail<3>(), ft.aware_cold.velocity.tail<3>());
+  std::printf("warm-started vs cold rows: %.4f mm %.5f deg, w %.3f %%\n", 1e3 * c_t, c_r,
+              100 * c_w);
+  EXPECT_LT(c_t, 0.1e-3);
+  EXPECT_LT(c_r, 0.005);
+  EXPECT_LT(c_w, 0.01);
 }
 
 // The same frame's pose and velocity, but rendered with motion that is exactly the model's

@@ -18,8 +18,8 @@
 #include <limits>
 #include <string>
 
+#include "rsslam/tracking/levenberg_marquardt.h"
 #include "rsslam/util/error.h"
-#include "rsslam/util/timer.h"
 
 namespace rsslam {
 
@@ -532,15 +532,6 @@ void ToNormalEquations(const LevelKernelSums<N>& s, SE3Tracker::NormalEquations*
   ne->bad = s.num - s.good;
 }
 
-// Decrease of the summed Huber cost that the Gauss–Newton model of the normal equations
-// predicts for the step δ: −(gᵀδ + ½ δᵀHδ). Σ w J r and Σ w JᵀJ are the gradient and the
-// Gauss–Newton Hessian of Σ Huber(r/σ) (IRLS weights w, eq. 2.16), inliers and outliers alike.
-template <class Vec>
-double PredictedDecrease(const SE3Tracker::NormalEquations& ne, const Vec& delta) {
-  const int dim = static_cast<int>(delta.size());
-  return -(ne.g.head(dim).dot(delta) + 0.5 * delta.dot(ne.H.topLeftCorner(dim, dim) * delta));
-}
-
 template <int N>
 void RunKernel(bool use_avx2, const LevelKernelInputs& in, LevelKernelSums<N>* out) {
 #if RSSLAM_TRACKING_AVX2
@@ -614,127 +605,85 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
   return ne;
 }
 
+namespace {
+
+// SE3Tracker's parameters for the shared Levenberg–Marquardt driver (levenberg_marquardt.h):
+// θ = (δ ∈ se(3) of T_f_kf, left perturbation[, a, b]).
+class Se3Problem {
+ public:
+  static constexpr int kMaxDim = 8;
+  Se3Problem(const SE3Tracker& tracker, const TrackingReference& reference,
+             const TrackingFrame& frame, const SE3& T_f_kf, const AffineBrightness& ab)
+      : tracker_(tracker), reference_(reference), frame_(frame), T_f_kf_(T_f_kf), ab_(ab) {}
+
+  int Dim() const { return tracker_.options().estimate_affine ? 8 : 6; }
+  bool StartLevel(int lvl) {
+    lvl_ = lvl;
+    ne_ = tracker_.Evaluate(reference_.level(lvl), frame_.level(lvl), T_f_kf_, ab_);
+    return !TooFew(ne_);
+  }
+  template <class M, class V>
+  void System(M* A, V* b) const {
+    *A = ne_.H.topLeftCorner(Dim(), Dim());
+    *b = -ne_.g.head(Dim());
+  }
+  double CostSum() const { return ne_.cost_sum; }
+  double DataCost() const { return ne_.cost_sum / ne_.num_residuals; }
+  const SE3Tracker::NormalEquations& current() const { return ne_; }
+  template <class V>
+  double TryStep(const V& delta) {
+    T_new_ = SE3::Exp(delta.template head<6>()) * T_f_kf_;
+    ab_new_ = ab_;
+    if (Dim() == 8) {
+      ab_new_.a += delta(6);
+      ab_new_.b += delta(7);
+    }
+    ne_new_ = tracker_.Evaluate(reference_.level(lvl_), frame_.level(lvl_), T_new_, ab_new_);
+    return TooFew(ne_new_) ? INFINITY : ne_new_.cost_sum / ne_new_.num_residuals;
+  }
+  void AcceptStep() {
+    T_f_kf_ = T_new_;
+    ab_ = ab_new_;
+    ne_ = std::move(ne_new_);
+  }
+
+  const SE3& T_f_kf() const { return T_f_kf_; }
+  const AffineBrightness& affine() const { return ab_; }
+
+ private:
+  bool TooFew(const SE3Tracker::NormalEquations& ne) const {
+    return TooFewResiduals(tracker_.options(), frame_.level(lvl_), ne.num_residuals, ne.cost_sum);
+  }
+
+  const SE3Tracker& tracker_;
+  const TrackingReference& reference_;
+  const TrackingFrame& frame_;
+  int lvl_ = 0;
+  SE3 T_f_kf_, T_new_;
+  AffineBrightness ab_, ab_new_;
+  SE3Tracker::NormalEquations ne_, ne_new_;
+};
+
+}  // namespace
+
 SE3TrackingResult SE3Tracker::Track(const TrackingReference& reference, const TrackingFrame& frame,
                                     const SE3& T_kf_f_guess, const AffineBrightness& affine_guess) {
   const Options& o = options_;
-  if (reference.num_levels() <= o.coarsest_level || frame.num_levels() <= o.coarsest_level) {
-    throw InputError("", 0, "SE3 tracker: the pyramids have fewer levels than coarsest_level + 1");
-  }
-  if (frame.level(0).width != reference.camera().width ||
-      frame.level(0).height != reference.camera().height) {
-    throw InputError("", 0, "SE3 tracker: frame and keyframe differ in size");
-  }
-  for (int l = o.finest_level; l <= o.coarsest_level; ++l) {
-    if (frame.level(l).empty()) {
-      throw InputError("", 0, "SE3 tracker: frame pyramid lacks level " + std::to_string(l));
-    }
-  }
-
+  CheckTrackingInputs(o, reference, frame, "SE3 tracker");
   SE3TrackingResult result;
-  SE3 T_f_kf = T_kf_f_guess.Inverse();
-  AffineBrightness ab = affine_guess;
-  const int dim = o.estimate_affine ? 8 : 6;
-  auto finish_lost = [&](TrackingLoss why) {
+  Se3Problem problem(*this, reference, frame, T_kf_f_guess.Inverse(), affine_guess);
+  const bool ok = RunLevenbergMarquardt(o, &problem, &result.levels);
+  const SE3& T_f_kf = problem.T_f_kf();
+  result.affine = problem.affine();
+  if (!ok || !Finite(T_f_kf)) {
     result.T_kf_f = Finite(T_f_kf) ? T_f_kf.Inverse() : T_kf_f_guess;
-    result.affine = ab;
     result.lost = true;
-    result.loss = why;
+    result.loss = TrackingLoss::kDiverged;
     result.final_cost = std::numeric_limits<double>::infinity();
     return result;
-  };
-  auto too_few = [&](const NormalEquations& ne, int lvl) {
-    const TrackingFrameLevel& fl = frame.level(lvl);
-    const double need =
-        std::max<double>(o.min_in_image_absolute, o.min_in_image_per_pixel * fl.width * fl.height);
-    return ne.num_residuals < need || !std::isfinite(ne.cost_sum);
-  };
-
-  NormalEquations ne;
-  for (int lvl = o.coarsest_level; lvl >= o.finest_level; --lvl) {
-    const TrackingReferenceLevel& rl = reference.level(lvl);
-    const TrackingFrameLevel& fl = frame.level(lvl);
-    const Stopwatch level_time;
-    const double level_cpu0 = ThreadCpuSeconds();
-    SE3TrackingLevelStats st;
-    st.level = lvl;
-    ne = Evaluate(rl, fl, T_f_kf, ab);
-    ++st.evaluations;
-    if (too_few(ne, lvl)) {
-      result.levels.push_back(st);
-      return finish_lost(TrackingLoss::kDiverged);
-    }
-    double last_cost = ne.cost_sum / ne.num_residuals;
-    st.initial_cost = last_cost;
-    double lambda = o.lambda_initial;
-    bool converged = false;
-    for (int it = 0; it < o.max_iterations[lvl] && !converged; ++it) {
-      for (int tries = 1;; ++tries) {
-        // Dynamic size bounded by 8: no heap allocation per step.
-        using MatX8 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;
-        using VecX8 = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
-        MatX8 A = ne.H.topLeftCorner(dim, dim);
-        const double tiny = 1e-12 * std::max(A.diagonal().maxCoeff(), 1e-30);
-        for (int d = 0; d < dim; ++d) A(d, d) = A(d, d) * (1.0 + lambda) + tiny;
-        const VecX8 delta = A.ldlt().solve(-ne.g.head(dim));
-        if (!delta.allFinite()) {
-          ++st.iterations;
-          result.levels.push_back(st);
-          return finish_lost(TrackingLoss::kDiverged);
-        }
-        if (o.predicted_convergence &&
-            PredictedDecrease(ne, delta) <= (1.0 - o.convergence_eps[lvl]) * ne.cost_sum) {
-          converged = true;  // the step could not pass the convergence test: not evaluated
-          break;
-        }
-        ++st.iterations;
-        const SE3 T_new = SE3::Exp(delta.head<6>()) * T_f_kf;
-        AffineBrightness ab_new = ab;
-        if (dim == 8) {
-          ab_new.a += delta(6);
-          ab_new.b += delta(7);
-        }
-        NormalEquations ne_new = Evaluate(rl, fl, T_new, ab_new);
-        ++st.evaluations;
-        const double cost_new =
-            too_few(ne_new, lvl) ? INFINITY : ne_new.cost_sum / ne_new.num_residuals;
-        if (cost_new < last_cost) {
-          T_f_kf = T_new;
-          ab = ab_new;
-          ne = std::move(ne_new);
-          converged = cost_new / last_cost > o.convergence_eps[lvl];
-          last_cost = cost_new;
-          lambda = lambda <= o.lambda_restart ? 0.0 : lambda * o.lambda_success_factor;
-          break;
-        }
-        if (!(delta.squaredNorm() > o.step_size_min_sq) || tries >= 30) {
-          converged = true;
-          break;
-        }
-        lambda = lambda == 0.0 ? o.lambda_restart : lambda * std::pow(o.lambda_fail_factor, tries);
-      }
-    }
-    st.final_cost = last_cost;
-    st.num_residuals = ne.num_residuals;
-    st.good = ne.good;
-    st.bad = ne.bad;
-    st.time_s = level_time.ElapsedSeconds();
-    st.cpu_time_s = ThreadCpuSeconds() - level_cpu0;
-    result.levels.push_back(st);
   }
-
-  if (!Finite(T_f_kf)) return finish_lost(TrackingLoss::kDiverged);
-  const TrackingFrameLevel& fine = frame.level(o.finest_level);
   result.T_kf_f = T_f_kf.Inverse();
-  result.affine = ab;
-  result.good = ne.good;
-  result.bad = ne.bad;
-  result.good_fraction = ne.num_residuals > 0 ? double(ne.good) / ne.num_residuals : 0.0;
-  const int ref_points = reference.level(o.finest_level).num_points;
-  result.point_usage = ref_points > 0 ? double(ne.num_residuals) / ref_points : 0.0;
-  result.final_cost = result.levels.back().final_cost;
-  result.residual_to_contrast = ne.residual_to_contrast;
-  result.hessian = ne.H.topLeftCorner<6, 6>();
-  ClassifyTrackingLoss(o, fine.width, fine.height, &result);
+  FinishTrackingResult(o, reference, frame, problem.current(), &result);
   return result;
 }
 
