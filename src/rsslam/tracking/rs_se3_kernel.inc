@@ -1,11 +1,11 @@
 // The rolling-shutter tracker's per-point pass (RsSE3Tracker::Evaluate), written once on GCC /
 // Clang vector extensions and compiled twice by rs_se3_tracker.cc: for the x86-64 baseline
-// (two SSE registers per 8-lane vector) and, with a function target attribute, for AVX2+FMA
-// (one register, fused multiply-adds by contraction), picked at run time. Not a header: the
+// (4 lanes, SSE2) and, with a function target attribute, for AVX2+FMA (8 lanes, fused
+// multiply-adds by contraction), picked at run time. Not a header: the
 // includer defines
 //   RSSLAM_RS_FN      attributes of the small helpers (always_inline[, target])
 //   RSSLAM_RS_KERNEL  attributes of the kernel (noinline[, target])
-//   RsSqrt(F8)        the lane-wise square root of its target
+//   RsSqrt(FV)        the lane-wise square root of its target
 // and includes it inside a namespace of its own (the helpers have the same names in both).
 //
 // One fused pass over a level's reference points, in chunks of kChunk points that stay in L1:
@@ -23,26 +23,31 @@
 // `valid`, their values replaced by zeros before any arithmetic (bitwise selects: a NaN in the
 // lane not taken never leaks).
 
-RSSLAM_RS_FN F8 Splat(float c) { return F8{} + c; }
-RSSLAM_RS_FN F8 Load(const float* p) {
-  F8 v;
+RSSLAM_RS_FN FV Splat(float c) { return FV{} + c; }
+RSSLAM_RS_FN FV Load(const float* p) {
+  FV v;
   std::memcpy(&v, p, sizeof(v));
   return v;
 }
-RSSLAM_RS_FN void Store(float* p, F8 v) { std::memcpy(p, &v, sizeof(v)); }
-RSSLAM_RS_FN F8 Min(F8 a, F8 b) { return a < b ? a : b; }
-RSSLAM_RS_FN F8 Max(F8 a, F8 b) { return a > b ? a : b; }
-RSSLAM_RS_FN F8 Abs(F8 a) { return a < 0.0f ? -a : a; }
-RSSLAM_RS_FN F8 Keep(I8 m, F8 a) { return (F8)((I8)a & m); }  // m ? a : 0
-RSSLAM_RS_FN F8 Ones(I8 m) { return Keep(m, Splat(1.0f)); }   // m ? 1 : 0
-RSSLAM_RS_FN float Sum(F8 a) {
+RSSLAM_RS_FN void Store(float* p, FV v) { std::memcpy(p, &v, sizeof(v)); }
+RSSLAM_RS_FN F4 Load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+RSSLAM_RS_FN FV Min(FV a, FV b) { return a < b ? a : b; }
+RSSLAM_RS_FN FV Max(FV a, FV b) { return a > b ? a : b; }
+RSSLAM_RS_FN FV Abs(FV a) { return a < 0.0f ? -a : a; }
+RSSLAM_RS_FN FV Keep(IV m, FV a) { return (FV)((IV)a & m); }  // m ? a : 0
+RSSLAM_RS_FN FV Ones(IV m) { return Keep(m, Splat(1.0f)); }   // m ? 1 : 0
+RSSLAM_RS_FN float Sum(FV a) {
   float s = 0;
-  for (int k = 0; k < kTrackingLanes; ++k) s += a[k];
+  for (int k = 0; k < kLanes; ++k) s += a[k];
   return s;
 }
 
 struct V3 {
-  F8 x, y, z;
+  FV x, y, z;
 };
 RSSLAM_RS_FN V3 Cross(const float w[3], const V3& a) {  // w × a, w constant
   return {w[1] * a.z - w[2] * a.y, w[2] * a.x - w[0] * a.z, w[0] * a.y - w[1] * a.x};
@@ -51,20 +56,20 @@ RSSLAM_RS_FN V3 Cross(const V3& a, const V3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 // a + s b + t c
-RSSLAM_RS_FN V3 Combine(const V3& a, F8 s, const V3& b, F8 t, const V3& c) {
+RSSLAM_RS_FN V3 Combine(const V3& a, FV s, const V3& b, FV t, const V3& c) {
   return {a.x + s * b.x + t * c.x, a.y + s * b.y + t * c.y, a.z + s * b.z + t * c.z};
 }
 // c0 + s c1 + t c2, c0 + s c1 with constant vectors
-RSSLAM_RS_FN V3 Combine(const float c0[3], F8 s, const float c1[3], F8 t, const float c2[3]) {
+RSSLAM_RS_FN V3 Combine(const float c0[3], FV s, const float c1[3], FV t, const float c2[3]) {
   return {c0[0] + s * c1[0] + t * c2[0], c0[1] + s * c1[1] + t * c2[1],
           c0[2] + s * c1[2] + t * c2[2]};
 }
-RSSLAM_RS_FN V3 Line(const float c0[3], F8 s, const float c1[3]) {
+RSSLAM_RS_FN V3 Line(const float c0[3], FV s, const float c1[3]) {
   return {c0[0] + s * c1[0], c0[1] + s * c1[1], c0[2] + s * c1[2]};
 }
 
 // τ = a + b y_n clamped to the rows from −½ to 1½ image heights (NaN → a bound).
-RSSLAM_RS_FN F8 RowTime(const RsKernelInputs& in, F8 yn) {
+RSSLAM_RS_FN FV RowTime(const RsKernelInputs& in, FV yn) {
   return Min(Max(in.ra + in.rb * yn, Splat(in.tau_lo)), Splat(in.tau_hi));
 }
 
@@ -72,9 +77,9 @@ RSSLAM_RS_FN F8 RowTime(const RsKernelInputs& in, F8 yn) {
 // s2 = (1 − cos θ) / θ², s3 = (θ − sin θ) / θ³ by their Taylor series to θ⁸ (the first omitted
 // terms are θ¹⁰/11!, /12!, /13! < 3e-8).
 struct RowCoefficients {
-  F8 s1, s2, s3;
+  FV s1, s2, s3;
 };
-RSSLAM_RS_FN RowCoefficients RowCoefficientsAt(F8 x) {
+RSSLAM_RS_FN RowCoefficients RowCoefficientsAt(FV x) {
   RowCoefficients c;
   c.s1 = 1.0f + x * (-1.0f / 6 + x * (1.0f / 120 + x * (-1.0f / 5040 + x * (1.0f / 362880))));
   c.s2 = 0.5f + x * (-1.0f / 24 + x * (1.0f / 720 + x * (-1.0f / 40320 + x * (1.0f / 3628800))));
@@ -88,13 +93,13 @@ RSSLAM_RS_FN RowCoefficients RowCoefficientsAt(F8 x) {
 template <int N, int P, int Q>
 RSSLAM_RS_FN void AccumulateTile(const float (*j)[kRsChunk], const float* w, int cn, int p0, int q0,
                                  double* h) {
-  F8 acc[P][Q];
+  FV acc[P][Q];
   for (int a = 0; a < P; ++a) {
-    for (int b = 0; b < Q; ++b) acc[a][b] = F8{};
+    for (int b = 0; b < Q; ++b) acc[a][b] = FV{};
   }
-  for (int i = 0; i < cn; i += kTrackingLanes) {
-    const F8 wi = Load(w + i);
-    F8 wj[P], jq[Q];
+  for (int i = 0; i < cn; i += kLanes) {
+    const FV wi = Load(w + i);
+    FV wj[P], jq[Q];
     for (int a = 0; a < P; ++a) wj[a] = wi * Load(j[p0 + a] + i);
     for (int b = 0; b < Q; ++b) jq[b] = Load(j[q0 + b] + i);
     for (int a = 0; a < P; ++a) {
@@ -111,84 +116,103 @@ RSSLAM_RS_FN void AccumulateTile(const float (*j)[kRsChunk], const float* w, int
   }
 }
 
+// A chunk's points projected (phase A): bilinear cells and weights, and what phase C reads.
+struct ProjectedChunk {
+  alignas(32) int off[kRsChunk];
+  alignas(32) float wx[kRsChunk], wy[kRsChunk];
+  alignas(32) float in[kRsChunk], tau[kRsChunk], xn[kRsChunk], yn[kRsChunk], iz[kRsChunk];
+  alignas(32) float q[3][kRsChunk], q0[3][kRsChunk];
+};
+
+// Phase A for points c0..c0+cn of a row polynomial of degree K (a compile-time degree keeps the
+// coefficients in registers): c_k = A_k p + b_k, then the fixed point on the row.
+template <int K>
+RSSLAM_RS_KERNEL void ProjectChunk(const RsKernelInputs& in, int c0, int cn, ProjectedChunk* pc) {
+  FV lane;
+  for (int k = 0; k < kLanes; ++k) lane[k] = static_cast<float>(k);
+  const float n_f = static_cast<float>(in.n), width_f = static_cast<float>(in.width);
+  const FV eps_z = Splat(1e-6f);
+  for (int i = 0; i < cn; i += kLanes) {
+    const int gi = c0 + i;
+    const FV x = Load(in.x + gi), y = Load(in.y + gi), z = Load(in.z + gi);
+    V3 c[K + 1];
+    for (int k = 0; k <= K; ++k) {
+      const float(*A)[3] = in.A[k];
+      const float* b = in.b[k];
+      c[k] = {A[0][0] * x + A[0][1] * y + A[0][2] * z + b[0],
+              A[1][0] * x + A[1][1] * y + A[1][2] * z + b[1],
+              A[2][0] * x + A[2][1] * y + A[2][2] * z + b[2]};
+    }
+    const V3 q0 = c[0];
+    IV alive = (eps_z < q0.z) & (lane + static_cast<float>(gi) < n_f);
+    // From the previous evaluation's row (warm start) or the zero-motion projection's. The
+    // last step's 1/q_z is the projection's (iterations ≥ 1).
+    FV tau = in.tau_from != nullptr ? Load(in.tau_from + gi) : RowTime(in, q0.y / Max(q0.z, eps_z));
+    V3 q = q0;
+    FV iz = FV{}, yn = FV{};
+    for (int it = 0; it < in.iterations; ++it) {
+      if (it > 0) tau = RowTime(in, yn);
+      q = c[K];
+      for (int k = K - 1; k >= 0; --k) {
+        q = {c[k].x + tau * q.x, c[k].y + tau * q.y, c[k].z + tau * q.z};
+      }
+      alive &= eps_z < q.z;
+      iz = 1.0f / Max(q.z, eps_z);
+      yn = q.y * iz;
+    }
+    const FV xn = q.x * iz;
+    // The next step's row: where the following evaluation starts. Finite in every lane (the
+    // clamp maps NaN to a bound).
+    if (in.tau_to != nullptr) Store(in.tau_to + gi, RowTime(in, yn));
+    const FV u = in.fx * xn + in.cx, v = in.fy * yn + in.cy;
+    const IV ins = alive & (1.0f < u) & (1.0f < v) & (u < in.u_max) & (v < in.v_max);
+    // NaN-safe: lanes outside convert a constant, never a wild value.
+    const FV uc = ins ? u : Splat(1.5f), vc = ins ? v : Splat(1.5f);
+    const IV ix = __builtin_convertvector(uc, IV), iy = __builtin_convertvector(vc, IV);
+    Store(pc->wx + i, uc - __builtin_convertvector(ix, FV));
+    Store(pc->wy + i, vc - __builtin_convertvector(iy, FV));
+    // Exact in float: pixel indices are far below 2^24.
+    const IV o = __builtin_convertvector(
+        __builtin_convertvector(iy, FV) * width_f + __builtin_convertvector(ix, FV), IV);
+    std::memcpy(pc->off + i, &o, sizeof(o));
+    Store(pc->in + i, Ones(ins));
+    Store(pc->tau + i, Keep(ins, tau));
+    Store(pc->xn + i, Keep(ins, xn));
+    Store(pc->yn + i, Keep(ins, yn));
+    Store(pc->iz + i, Keep(ins, iz));
+    Store(pc->q[0] + i, Keep(ins, q.x));
+    Store(pc->q[1] + i, Keep(ins, q.y));
+    Store(pc->q[2] + i, Keep(ins, q.z));
+    Store(pc->q0[0] + i, Keep(ins, q0.x));
+    Store(pc->q0[1] + i, Keep(ins, q0.y));
+    Store(pc->q0[2] + i, Keep(ins, q0.z));
+  }
+}
+
+template <int... K>
+RSSLAM_RS_FN void ProjectChunkOfDegree(const RsKernelInputs& in, int c0, int cn, ProjectedChunk* pc,
+                                       std::integer_sequence<int, K...>) {
+  ((in.degree == K + 1 ? ProjectChunk<K + 1>(in, c0, cn, pc) : void()), ...);
+}
+
 template <int N>
 RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out) {
   constexpr int kChunk = kRsChunk;
   constexpr int kPrefetchAhead = 32;
-  static_assert(kChunk % kTrackingLanes == 0, "chunks hold whole lane blocks");
-  alignas(32) int off[kChunk];
-  alignas(32) float wx[kChunk], wy[kChunk], s_i[kChunk], s_gx[kChunk], s_gy[kChunk];
-  alignas(32) float c_in[kChunk], c_tau[kChunk], c_xn[kChunk], c_yn[kChunk], c_iz[kChunk];
-  alignas(32) float c_q[3][kChunk], c_q0[3][kChunk];
+  static_assert(kChunk % kLanes == 0, "chunks hold whole lane blocks");
+  ProjectedChunk pc;
+  const int* off = pc.off;
+  const float *wx = pc.wx, *wy = pc.wy;
+  alignas(32) float s_i[kChunk], s_gx[kChunk], s_gy[kChunk];
   alignas(32) float c_j[N][kChunk], c_w[kChunk], c_wr[kChunk];
   const size_t row4 = 4 * static_cast<size_t>(in.width);
-  F8 lane;
-  for (int k = 0; k < kTrackingLanes; ++k) lane[k] = static_cast<float>(k);
-  const float n_f = static_cast<float>(in.n), width_f = static_cast<float>(in.width);
-  const F8 k_huber = Splat(in.huber_k);
-  const F8 inf = Splat(std::numeric_limits<float>::infinity());
-  const F8 eps_z = Splat(1e-6f);
-  const int degree = in.degree;
+  const FV k_huber = Splat(in.huber_k);
+  const FV inf = Splat(std::numeric_limits<float>::infinity());
 
   for (int c0 = 0; c0 < in.n; c0 += kChunk) {
     const int cn = PadToLanes(std::min(kChunk, in.n - c0));
 
-    // A: the row-time polynomial's coefficients c_k = A_k p + b_k, then the fixed point.
-    for (int i = 0; i < cn; i += kTrackingLanes) {
-      const int gi = c0 + i;
-      const F8 x = Load(in.x + gi), y = Load(in.y + gi), z = Load(in.z + gi);
-      V3 c[kRsMaxDegree + 1];
-      for (int k = 0; k <= degree; ++k) {
-        const float(*A)[3] = in.A[k];
-        const float* b = in.b[k];
-        c[k] = {A[0][0] * x + A[0][1] * y + A[0][2] * z + b[0],
-                A[1][0] * x + A[1][1] * y + A[1][2] * z + b[1],
-                A[2][0] * x + A[2][1] * y + A[2][2] * z + b[2]};
-      }
-      const V3 q0 = c[0];
-      I8 alive = (eps_z < q0.z) & (lane + static_cast<float>(gi) < n_f);
-      // From the previous evaluation's row (warm start) or the zero-motion projection's.
-      F8 yn = q0.y / Max(q0.z, eps_z);
-      F8 tau = in.tau_from != nullptr ? Load(in.tau_from + gi) : RowTime(in, yn);
-      V3 q = q0;
-      for (int it = 0; it < in.iterations; ++it) {
-        if (it > 0) tau = RowTime(in, yn);
-        q = c[degree];
-        for (int k = degree - 1; k >= 0; --k) {
-          q = {c[k].x + tau * q.x, c[k].y + tau * q.y, c[k].z + tau * q.z};
-        }
-        alive &= eps_z < q.z;
-        yn = q.y / Max(q.z, eps_z);
-      }
-      const F8 iz = 1.0f / Max(q.z, eps_z);
-      const F8 xn = q.x * iz;
-      yn = q.y * iz;
-      // The next step's row: where the following evaluation starts. Finite in every lane (the
-      // clamp maps NaN to a bound).
-      if (in.tau_to != nullptr) Store(in.tau_to + gi, RowTime(in, yn));
-      const F8 u = in.fx * xn + in.cx, v = in.fy * yn + in.cy;
-      const I8 ins = alive & (1.0f < u) & (1.0f < v) & (u < in.u_max) & (v < in.v_max);
-      // NaN-safe: lanes outside convert a constant, never a wild value.
-      const F8 uc = ins ? u : Splat(1.5f), vc = ins ? v : Splat(1.5f);
-      const I8 ix = __builtin_convertvector(uc, I8), iy = __builtin_convertvector(vc, I8);
-      Store(wx + i, uc - __builtin_convertvector(ix, F8));
-      Store(wy + i, vc - __builtin_convertvector(iy, F8));
-      // Exact in float: pixel indices are far below 2^24.
-      const I8 o = __builtin_convertvector(
-          __builtin_convertvector(iy, F8) * width_f + __builtin_convertvector(ix, F8), I8);
-      std::memcpy(off + i, &o, sizeof(o));
-      Store(c_in + i, Ones(ins));
-      Store(c_tau + i, Keep(ins, tau));
-      Store(c_xn + i, Keep(ins, xn));
-      Store(c_yn + i, Keep(ins, yn));
-      Store(c_iz + i, Keep(ins, iz));
-      Store(c_q[0] + i, Keep(ins, q.x));
-      Store(c_q[1] + i, Keep(ins, q.y));
-      Store(c_q[2] + i, Keep(ins, q.z));
-      Store(c_q0[0] + i, Keep(ins, q0.x));
-      Store(c_q0[1] + i, Keep(ins, q0.y));
-      Store(c_q0[2] + i, Keep(ins, q0.z));
-    }
+    ProjectChunkOfDegree(in, c0, cn, &pc, std::make_integer_sequence<int, kRsMaxDegree>());
 
     // B: bilinear (I, gx, gy) at the projected points: both pixels of a cell row in one load.
     for (int i = 0; i < cn; ++i) {
@@ -198,51 +222,53 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
         __builtin_prefetch(pf + row4);
       }
       const float* p0 = in.igg + 4 * static_cast<size_t>(off[i]);
-      const F8 r0 = Load(p0), r1 = Load(p0 + row4);
-      const F8 rows = r0 + wy[i] * (r1 - r0);
-      const float fx = wx[i];
-      s_i[i] = rows[0] + fx * (rows[4] - rows[0]);
-      s_gx[i] = rows[1] + fx * (rows[5] - rows[1]);
-      s_gy[i] = rows[2] + fx * (rows[6] - rows[2]);
+      const float* p1 = p0 + row4;
+      const F4 fy = F4{} + wy[i], fx = F4{} + wx[i];
+      const F4 left = Load4(p0) + fy * (Load4(p1) - Load4(p0));
+      const F4 right = Load4(p0 + 4) + fy * (Load4(p1 + 4) - Load4(p0 + 4));
+      const F4 sample = left + fx * (right - left);
+      s_i[i] = sample[0];
+      s_gx[i] = sample[1];
+      s_gy[i] = sample[2];
     }
 
     // C: residuals, weights, Jacobians.
-    F8 cost = F8{}, r2 = F8{}, isum = F8{}, i2sum = F8{}, num = F8{}, good = F8{};
-    for (int i = 0; i < cn; i += kTrackingLanes) {
+    FV cost = FV{}, r2 = FV{}, isum = FV{}, i2sum = FV{}, num = FV{}, good = FV{};
+    for (int i = 0; i < cn; i += kLanes) {
       const int gi = c0 + i;
-      const F8 s = Load(s_i + i), su = Load(s_gx + i), sv = Load(s_gy + i);
+      const FV s = Load(s_i + i), su = Load(s_gx + i), sv = Load(s_gy + i);
       // Invalid pixels (non-finite samples) are dropped like points outside the image.
-      const I8 valid = (Load(c_in + i) > 0.5f) & (Abs(s + su + sv) < inf);
-      const F8 valid01 = Ones(valid);
-      const F8 ikf = Load(in.intensity + gi);
-      const F8 r = Keep(valid, in.a * ikf + in.b_affine - s);  // eq. 2.17
-      const F8 gu = Keep(valid, su), gv = Keep(valid, sv);
-      const F8 gx = in.fx * gu, gy = in.fy * gv;
-      const F8 rr = r * r;
+      const IV valid = (Load(pc.in + i) > 0.5f) & (Abs(s + su + sv) < inf);
+      const FV valid01 = Ones(valid);
+      const FV ikf = Load(in.intensity + gi);
+      const FV r = Keep(valid, in.a * ikf + in.b_affine - s);  // eq. 2.17
+      const FV gu = Keep(valid, su), gv = Keep(valid, sv);
+      const FV gx = in.fx * gu, gy = in.fy * gv;
+      const FV rr = r * r;
       good += Ones(valid & (rr < in.diff_c + in.diff_g * (gu * gu + gv * gv)));
       num += valid01;
       r2 += rr;
-      const F8 ikf_v = valid01 * ikf;
+      const FV ikf_v = valid01 * ikf;
       isum += ikf_v;
       i2sum += ikf_v * ikf;
 
-      const F8 tau = Load(c_tau + i);
-      const F8 xn = Load(c_xn + i), yn = Load(c_yn + i), iz = Load(c_iz + i);
-      const V3 q{Load(c_q[0] + i), Load(c_q[1] + i), Load(c_q[2] + i)};
-      const V3 q0{Load(c_q0[0] + i), Load(c_q0[1] + i), Load(c_q0[2] + i)};
-      const F8 tau2 = tau * tau;
+      const FV tau = Load(pc.tau + i);
+      const FV xn = Load(pc.xn + i), yn = Load(pc.yn + i), iz = Load(pc.iz + i);
+      const V3 q{Load(pc.q[0] + i), Load(pc.q[1] + i), Load(pc.q[2] + i)};
+      const V3 q0{Load(pc.q0[0] + i), Load(pc.q0[1] + i), Load(pc.q0[2] + i)};
+      const FV tau2 = tau * tau;
       const RowCoefficients rc = RowCoefficientsAt(tau2 * in.w_sq);
       // Exp(−τω) x = x − a1 ω×x + a2 ω×(ω×x); its transpose flips the sign of a1.
-      const F8 a1 = tau * rc.s1, a2 = tau2 * rc.s2;
+      const FV a1 = tau * rc.s1, a2 = tau2 * rc.s2;
       // ∂q/∂τ = −ω × q − Exp(−τω) v, and its image motion ∂(x_n, y_n)/∂τ.
       const V3 Rv = Combine(in.v, -a1, in.w_x_v, a2, in.w_x_w_x_v);
       const V3 wq = Cross(in.w, q);
-      const F8 dqx = -wq.x - Rv.x, dqy = -wq.y - Rv.y, dqz = -wq.z - Rv.z;
-      const F8 dx_dtau = iz * (dqx - xn * dqz), dy_dtau = iz * (dqy - yn * dqz);
-      const F8 inv_denom = 1.0f / (1.0f - in.rb * dy_dtau);
+      const FV dqx = -wq.x - Rv.x, dqy = -wq.y - Rv.y, dqz = -wq.z - Rv.z;
+      const FV dx_dtau = iz * (dqx - xn * dqz), dy_dtau = iz * (dqy - yn * dqz);
+      const FV inv_denom = 1.0f / (1.0f - in.rb * dy_dtau);
       // J' = G_x dx + G_y dy with dy = ∂y/∂θ / denom, dx = ∂x/∂θ + ∂x/∂τ b dy: the weight of
       // ∂y/∂θ, then (G ∂n/∂q) at fixed τ as B_q and through the rotation as B.
-      const F8 cyw = (gy + gx * dx_dtau * in.rb) * inv_denom;
+      const FV cyw = (gy + gx * dx_dtau * in.rb) * inv_denom;
       const V3 Bq{gx * iz, cyw * iz, -(gx * xn + cyw * yn) * iz};
       const V3 wB = Cross(in.w, Bq);
       const V3 B = Combine(Bq, a1, wB, a2, Cross(in.w, wB));  // Exp(−τω)ᵀ B_q
@@ -257,14 +283,14 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       const V3 wut = Line(in.w_x_t, -tau, in.w_x_v);
       const V3 wwut = Line(in.w_x_w_x_t, -tau, in.w_x_w_x_v);
       const V3 te = Combine(ut, -a1, wut, a2, wwut);
-      const F8 drdd = (gx * (te.x - te.z * xn) + gy * (te.y - te.z * yn)) * iz * Load(in.z + gi);
-      const F8 inv_var =
+      const FV drdd = (gx * (te.x - te.z * xn) + gy * (te.y - te.z * yn)) * iz * Load(in.z + gi);
+      const FV inv_var =
           1.0f / (in.two_sigma_i_sq + in.var_weight * Load(in.var + gi) * (drdd * drdd));
-      const F8 en = Abs(r) * RsSqrt(inv_var);  // eq. 2.15
+      const FV en = Abs(r) * RsSqrt(inv_var);  // eq. 2.15
       // Huber without branches: weight min(1, k/e) = k / max(e, k), cost ½ min(e, k)² +
       // k (e − min(e, k)).
-      const F8 ek = Min(en, k_huber);
-      const F8 w = Keep(valid, (k_huber / Max(en, k_huber)) * inv_var);
+      const FV ek = Min(en, k_huber);
+      const FV w = Keep(valid, (k_huber / Max(en, k_huber)) * inv_var);
       cost += valid01 * (0.5f * ek * ek + k_huber * (en - ek));
       Store(c_w + i, w);
       Store(c_wr + i, w * r);
@@ -298,10 +324,10 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       if constexpr (N == 14) AccumulateTile<N, 3, 2>(c_j, c_w, cn, p0, 12, out->h);
     }
     if constexpr (N == 14) AccumulateTile<N, 2, 2>(c_j, c_w, cn, 12, 12, out->h);
-    F8 gg[N];
-    for (F8& e : gg) e = F8{};
-    for (int i = 0; i < cn; i += kTrackingLanes) {
-      const F8 wr = Load(c_wr + i);
+    FV gg[N];
+    for (FV& e : gg) e = FV{};
+    for (int i = 0; i < cn; i += kLanes) {
+      const FV wr = Load(c_wr + i);
       for (int p = 0; p < N; ++p) gg[p] += wr * Load(c_j[p] + i);
     }
     for (int p = 0; p < N; ++p) out->g[p] += Sum(gg[p]);

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "rsslam/tracking/levenberg_marquardt.h"
 #include "rsslam/util/error.h"
@@ -89,10 +90,13 @@ struct RsKernelSums {
   int num = 0, good = 0;
 };
 
-// The kernel's lane types (GCC / Clang vector extensions): 8 floats, 8 int32 lane masks.
+// The kernel's lane types (GCC / Clang vector extensions). A 32-byte generic vector without AVX
+// is split by the compiler with poor code, so the baseline build runs 4 lanes.
+typedef float F4 __attribute__((vector_size(16)));
+typedef int I4 __attribute__((vector_size(16)));
 typedef float F8 __attribute__((vector_size(32)));
 typedef int I8 __attribute__((vector_size(32)));
-static_assert(kTrackingLanes == 8, "one F8 per lane block");
+static_assert(kTrackingLanes % 8 == 0, "lane blocks hold whole vectors of either build");
 
 // Passing 32-byte vectors by value changes the ABI without AVX; the helpers are always inlined.
 // (For the rest of the file: GCC reports it at the end of the translation unit.)
@@ -101,18 +105,14 @@ static_assert(kTrackingLanes == 8, "one F8 per lane block");
 namespace baseline {
 #define RSSLAM_RS_FN __attribute__((always_inline)) inline
 #define RSSLAM_RS_KERNEL __attribute__((noinline))
-RSSLAM_RS_FN F8 RsSqrt(F8 a) {
+using FV = F4;
+using IV = I4;
+constexpr int kLanes = 4;
+RSSLAM_RS_FN FV RsSqrt(FV a) {
 #if defined(__SSE2__)
-  __m128 lo, hi;
-  std::memcpy(&lo, &a, 16);
-  std::memcpy(&hi, reinterpret_cast<const char*>(&a) + 16, 16);
-  lo = _mm_sqrt_ps(lo);
-  hi = _mm_sqrt_ps(hi);
-  std::memcpy(&a, &lo, 16);
-  std::memcpy(reinterpret_cast<char*>(&a) + 16, &hi, 16);
-  return a;
+  return (FV)_mm_sqrt_ps((__m128)a);
 #else
-  for (int k = 0; k < kTrackingLanes; ++k) a[k] = std::sqrt(a[k]);
+  for (int k = 0; k < kLanes; ++k) a[k] = std::sqrt(a[k]);
   return a;
 #endif
 }
@@ -125,7 +125,10 @@ RSSLAM_RS_FN F8 RsSqrt(F8 a) {
 namespace avx2 {
 #define RSSLAM_RS_FN __attribute__((always_inline, target("avx2,fma"))) inline
 #define RSSLAM_RS_KERNEL __attribute__((noinline, target("avx2,fma")))
-RSSLAM_RS_FN F8 RsSqrt(F8 a) { return (F8)_mm256_sqrt_ps((__m256)a); }
+using FV = F8;
+using IV = I8;
+constexpr int kLanes = 8;
+RSSLAM_RS_FN FV RsSqrt(FV a) { return (FV)_mm256_sqrt_ps((__m256)a); }
 #include "rsslam/tracking/rs_se3_kernel.inc"
 #undef RSSLAM_RS_FN
 #undef RSSLAM_RS_KERNEL
