@@ -10,5 +10,6 @@ target_link_libraries(rsslam_depth_test_scene INTERFACE rsslam_sim rsslam_depth)
 
 rsslam_test(depth_test SOURCES depth_test.cc
   LIBS rsslam_depth rsslam_depth_test_scene)
+rsslam_test(regularize_test SOURCES regularize_test.cc LIBS rsslam_depth)
 rsslam_test(depth_e2e_test SOURCES depth_e2e_test.cc
   LIBS rsslam_depth rsslam_depth_test_scene LABELS e2e)

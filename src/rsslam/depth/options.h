@@ -50,6 +50,9 @@ struct RegularizeOptions {
   bool fill_holes = true;
   int fill_min_validity_sum = 30;  // fill a candidate hole when its window sum reaches this
   float fill_var = 0.125f;         // variance of a filled hole (LSD's VAR_RANDOM_INIT_INITIAL)
+  // Run the window loops with 8 lanes (AVX2) where the CPU has it (checked at run time), else
+  // 4 (SSE2). Both give the plain per-pixel loop's results bit for bit; false is for the tests.
+  bool allow_avx2 = true;
   void Check() const;
 };
 

@@ -1,5 +1,7 @@
 // Spatial regularisation of a semi-dense inverse-depth map (LSD-SLAM's regularizeDepthMap and
 // regularizeDepthMapFillHoles). Both read a snapshot and write a new one, so rows are independent.
+// The window loops run over lane blocks of consecutive pixels without branches (regularize.cc),
+// with the plain per-pixel loop's results bit for bit.
 #pragma once
 
 #include "rsslam/depth/options.h"
@@ -21,5 +23,8 @@ int Regularize(const RegularizeOptions& options, bool remove_occlusions, int num
 // neighbours, variance fill_var and validity 0. Returns how many were filled.
 int FillHoles(const Frame& kf_frame, const RegularizeOptions& options, float min_gradient,
               int blacklist_min, int num_threads, DepthMap* depth);
+
+// Whether this CPU runs the 8-lane (AVX2) window loops (RegularizeOptions::allow_avx2).
+bool RegularizeAvx2Available();
 
 }  // namespace rsslam::depth
