@@ -227,20 +227,60 @@ void BM_BuildTrackingReference(benchmark::State& state) {
 }
 BENCHMARK(BM_BuildTrackingReference)->Unit(benchmark::kMillisecond);
 
-// Keyframe-to-keyframe Sim(3) alignment (per new keyframe / loop candidate, not per frame).
-void BM_Sim3Track(benchmark::State& state) {
+const DepthPyramid& Sim3CurrentDepth() {
   const Scene& s = GetScene();
   static const DepthPyramid* cur_depth = [&] {
     const testing::TestRoom::View v = s.room.Render(s.cam, s.T_w_kf * s.T_kf_f, 1);
     return new DepthPyramid(
         DepthPyramid::Build(testing::SemiDenseDepth(v.image, v.depth, 6.0f), 5));
   }();
-  Sim3Tracker tracker;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(tracker.Track(s.ref, s.frame, *cur_depth, Sim3(s.Guess())).S_ref_cur);
-  }
+  return *cur_depth;
 }
-BENCHMARK(BM_Sim3Track)->Unit(benchmark::kMillisecond);
+
+// Keyframe-to-keyframe Sim(3) alignment (per new keyframe / loop candidate, not per frame).
+// Arg: Sim3Tracker::Options::allow_avx2 (the AVX2 kernel runs only where the CPU has it).
+void BM_Sim3Track(benchmark::State& state) {
+  const Scene& s = GetScene();
+  const DepthPyramid& cur_depth = Sim3CurrentDepth();
+  Sim3Tracker::Options o;
+  o.allow_avx2 = state.range(0) != 0;
+  Sim3Tracker tracker(o);
+  int iterations = 0;
+  double err_mm = 0, scale = 0;
+  for (auto _ : state) {
+    const Sim3TrackingResult r = tracker.Track(s.ref, s.frame, cur_depth, Sim3(s.Guess()));
+    benchmark::DoNotOptimize(r.S_ref_cur);
+    iterations = 0;
+    for (const Sim3TrackingLevelStats& l : r.levels) iterations += l.iterations;
+    err_mm = 1e3 * (r.S_ref_cur.translation() - s.T_kf_f.translation()).norm();
+    scale = r.S_ref_cur.scale();
+  }
+  state.counters["lm_steps"] = iterations;
+  state.counters["err_mm"] = err_mm;
+  state.counters["scale"] = scale;
+  state.counters["avx2_kernel"] = o.allow_avx2 && SE3Tracker::Avx2KernelAvailable() ? 1 : 0;
+}
+BENCHMARK(BM_Sim3Track)->Arg(1)->Arg(0)->ArgName("avx2")->Unit(benchmark::kMillisecond);
+
+// One Sim(3) normal-equation evaluation at level 1 (the finest the constraints use). Arg:
+// allow_avx2.
+void BM_Sim3EvaluateLevel1(benchmark::State& state) {
+  const Scene& s = GetScene();
+  const DepthPyramid& cur_depth = Sim3CurrentDepth();
+  Sim3Tracker::Options o;
+  o.allow_avx2 = state.range(0) != 0;
+  Sim3Tracker tracker(o);
+  const AlignedFloats samples = Sim3Tracker::DepthSamples(cur_depth.levels[1]);
+  const Sim3 S_cur_ref(s.T_kf_f.Inverse());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        tracker.Evaluate(s.ref.level(1), s.frame.level(1), samples, S_cur_ref).H);
+  }
+  state.counters["ns_per_point"] =
+      benchmark::Counter(s.ref.level(1).num_points, benchmark::Counter::kIsIterationInvariantRate |
+                                                        benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Sim3EvaluateLevel1)->Arg(1)->Arg(0)->ArgName("avx2")->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace rsslam

@@ -1,13 +1,24 @@
 #include "rsslam/tracking/sim3_tracker.h"
 
+#include <Eigen/Cholesky>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+// The 8-lane kernel is compiled for AVX2 + FMA and picked at run time (as SE3Tracker's), so the
+// build needs no extra flags and the binary still runs on any x86-64.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define RSSLAM_SIM3_AVX2 1
+#include <immintrin.h>
+#else
+#define RSSLAM_SIM3_AVX2 0
+#endif
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 
-#include <Eigen/Cholesky>
-
-#include "rsslam/tracking/photometric_model.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam {
@@ -39,84 +50,134 @@ Sim3Tracker::Sim3Tracker(const Options& options) : options_(options) { options_.
 
 namespace {
 
-// Bilinear inverse depth of the current keyframe with the derivative of the interpolant; only
-// where all four neighbours carry an estimate.
-bool SampleDepth(const DepthMap& dm, double u, double v, Sample3* s, double* var) {
-  const int ix = static_cast<int>(u), iy = static_cast<int>(v);
-  if (ix < 0 || iy < 0 || ix + 1 >= dm.width || iy + 1 >= dm.height) return false;
-  const int i00 = dm.index(ix, iy), i01 = i00 + 1, i10 = i00 + dm.width, i11 = i10 + 1;
-  if (!UsableIdepth(dm, i00) || !UsableIdepth(dm, i01) || !UsableIdepth(dm, i10) ||
-      !UsableIdepth(dm, i11)) {
-    return false;
-  }
-  const double fx = u - ix, fy = v - iy;
-  const double d00 = dm.idepth[i00], d01 = dm.idepth[i01], d10 = dm.idepth[i10],
-               d11 = dm.idepth[i11];
-  s->value = (1 - fy) * ((1 - fx) * d00 + fx * d01) + fy * ((1 - fx) * d10 + fx * d11);
-  s->d_u = (1 - fy) * (d01 - d00) + fy * (d11 - d10);
-  s->d_v = (1 - fx) * (d10 - d00) + fx * (d11 - d01);
-  *var = (1 - fy) * ((1 - fx) * dm.idepth_var[i00] + fx * dm.idepth_var[i01]) +
-         fy * ((1 - fx) * dm.idepth_var[i10] + fx * dm.idepth_var[i11]);
-  return true;
-}
+// Everything one evaluation of a level reads, in float.
+struct Sim3KernelInputs {
+  const float *x, *y, *z, *var, *intensity;  // reference SoA (z = 1/D), padded to lanes
+  int n;                                     // reference points
+  const float* igg;                          // current image (I, gx, gy, 0) per pixel
+  const float* depth;                        // current depth (D or NaN, V) per pixel
+  int width;
+  float sR[3][3], t[3];  // S_cur_ref
+  float fx, fy, cx, cy, u_max, v_max;
+  float a, b;  // fixed affine brightness
+  float two_sigma_i_sq, var_weight, huber_k, diff_c, diff_g;
+};
 
-double Huber(double e, double k) { return e < k ? 0.5 * e * e : k * (e - 0.5 * k); }
-double HuberWeight(double e, double k) { return e < k ? 1.0 : k / e; }
+// Double sums of one evaluation; h is the upper triangle of H, row-major.
+struct Sim3KernelSums {
+  double h[28] = {}, g[7] = {};
+  double cost = 0;
+  int photometric = 0, depth = 0, good = 0;
+};
+
+namespace baseline {
+#define RSSLAM_SIM3_LANES 4
+#include "rsslam/tracking/sim3_kernel.inc"
+#undef RSSLAM_SIM3_LANES
+}  // namespace baseline
+
+#if RSSLAM_SIM3_AVX2
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2,fma"))), apply_to = function)
+#else
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
+#endif
+namespace avx2 {
+#define RSSLAM_SIM3_LANES 8
+#include "rsslam/tracking/sim3_kernel.inc"
+#undef RSSLAM_SIM3_LANES
+}  // namespace avx2
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
+#pragma GCC pop_options
+#endif
+#endif  // RSSLAM_SIM3_AVX2
 
 }  // namespace
+
+// (D, V) per pixel of a depth level for the kernel's bilinear cells: D is NaN where the pixel
+// holds no estimate the trackers can use (UsableIdepth).
+AlignedFloats Sim3Tracker::DepthSamples(const DepthMap& depth) {
+  AlignedFloats out(2 * depth.size());
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < depth.size(); ++i) {
+    const bool usable = UsableIdepth(depth, static_cast<int>(i));
+    out[2 * i] = usable ? depth.idepth[i] : nan;
+    out[2 * i + 1] = usable ? depth.idepth_var[i] : 0.0f;
+  }
+  return out;
+}
 
 Sim3Tracker::NormalEquations Sim3Tracker::Evaluate(const TrackingReferenceLevel& ref,
                                                    const TrackingFrameLevel& cur,
                                                    const DepthMap& cur_depth,
                                                    const Sim3& S_cur_ref) const {
+  RSSLAM_CHECK(cur_depth.width == cur.width && cur_depth.height == cur.height);
+  return Evaluate(ref, cur, DepthSamples(cur_depth), S_cur_ref);
+}
+
+Sim3Tracker::NormalEquations Sim3Tracker::Evaluate(const TrackingReferenceLevel& ref,
+                                                   const TrackingFrameLevel& cur,
+                                                   const AlignedFloats& depth_samples,
+                                                   const Sim3& S_cur_ref) const {
   const Options& o = options_;
-  NormalEquations ne;
+  RSSLAM_CHECK(!cur.empty());
+  RSSLAM_CHECK(depth_samples.size() == 2 * static_cast<size_t>(cur.width) * cur.height);
+  Sim3KernelInputs in;
+  in.x = ref.x.data();
+  in.y = ref.y.data();
+  in.z = ref.z.data();
+  in.var = ref.idepth_var.data();
+  in.intensity = ref.intensity.data();
+  in.n = ref.num_points;
+  in.igg = cur.igg.data();
+  in.depth = depth_samples.data();
+  in.width = cur.width;
   const Mat3 sR = S_cur_ref.scale() * S_cur_ref.rotationMatrix();
   const Vec3 t = S_cur_ref.translation();
-  const PinholeCamera& cam = cur.camera;
-  auto image_sampler = [&](double u, double v) {
-    float s[3];
-    cur.Sample(static_cast<float>(u), static_cast<float>(v), s);
-    return Sample3{s[0], s[1], s[2]};
-  };
-  for (int i = 0; i < ref.num_points; ++i) {
-    const Vec3 p(ref.x[i], ref.y[i], ref.z[i]);
-    const Vec3 q = sR * p + t;
-    if (!(q.z() > 1e-6)) continue;
-    const ProjectedPoint pp = ProjectPoint(cam, q);
-    if (!(pp.u > 1 && pp.v > 1 && pp.u < cur.width - 2 && pp.v < cur.height - 2)) continue;
-    const PhotometricTerm ph =
-        EvaluatePhotometric(cam, sR, t, p, ref.idepth[i], ref.idepth_var[i], ref.intensity[i],
-                            o.affine.a, o.affine.b, o.two_sigma_i_sq, o.var_weight, image_sampler);
-    {
-      const Sample3 s = image_sampler(pp.u, pp.v);
-      ne.good += ph.residual * ph.residual <
-                         o.max_diff_constant + o.max_diff_grad_mult * (s.d_u * s.d_u + s.d_v * s.d_v)
-                     ? 1
-                     : 0;
-      const double e = std::abs(ph.residual) / std::sqrt(ph.variance);
-      const double w = HuberWeight(e, o.huber_k) / ph.variance;
-      Vec7 J = Vec7::Zero();
-      J.head<6>() = ph.jacobian.head<6>().transpose();  // no σ column (see photometric_model.h)
-      ne.H.noalias() += w * J * J.transpose();
-      ne.g.noalias() += w * ph.residual * J;
-      ne.cost_sum += Huber(e, o.huber_k);
-      ++ne.photometric;
-    }
-    Sample3 ds;
-    double var_cur = 0;
-    if (!SampleDepth(cur_depth, pp.u, pp.v, &ds, &var_cur)) continue;
-    const DepthTerm dt =
-        EvaluateDepth(cam, sR, t, p, ref.idepth[i], ref.idepth_var[i], var_cur, o.var_weight,
-                      [&](double, double) { return ds; });
-    const double e = std::abs(dt.residual) / std::sqrt(dt.variance);
-    const double w = HuberWeight(e, o.huber_k) / dt.variance;
-    const Vec7 J = dt.jacobian.transpose();
-    ne.H.noalias() += w * J * J.transpose();
-    ne.g.noalias() += w * dt.residual * J;
-    ne.cost_sum += Huber(e, o.huber_k);
-    ++ne.depth;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) in.sR[r][c] = static_cast<float>(sR(r, c));
+    in.t[r] = static_cast<float>(t(r));
   }
+  in.fx = static_cast<float>(cur.camera.fx);
+  in.fy = static_cast<float>(cur.camera.fy);
+  in.cx = static_cast<float>(cur.camera.cx);
+  in.cy = static_cast<float>(cur.camera.cy);
+  in.u_max = cur.width - 2.0f;
+  in.v_max = cur.height - 2.0f;
+  in.a = static_cast<float>(o.affine.a);
+  in.b = static_cast<float>(o.affine.b);
+  in.two_sigma_i_sq = static_cast<float>(o.two_sigma_i_sq);
+  in.var_weight = static_cast<float>(o.var_weight);
+  in.huber_k = static_cast<float>(o.huber_k);
+  in.diff_c = static_cast<float>(o.max_diff_constant);
+  in.diff_g = static_cast<float>(o.max_diff_grad_mult);
+
+  Sim3KernelSums s;
+#if RSSLAM_SIM3_AVX2
+  if (o.allow_avx2 && SE3Tracker::Avx2KernelAvailable()) {
+    avx2::RunSim3Kernel(in, &s);
+  } else {
+    baseline::RunSim3Kernel(in, &s);
+  }
+#else
+  baseline::RunSim3Kernel(in, &s);
+#endif
+  NormalEquations ne;
+  int m = 0;
+  for (int p = 0; p < 7; ++p) {
+    ne.g(p) = s.g[p];
+    for (int q = p; q < 7; ++q) {
+      ne.H(p, q) = ne.H(q, p) = s.h[m];
+      ++m;
+    }
+  }
+  ne.cost_sum = s.cost;
+  ne.photometric = s.photometric;
+  ne.depth = s.depth;
+  ne.good = s.good;
   return ne;
 }
 
@@ -163,7 +224,7 @@ Sim3TrackingResult Sim3Tracker::Track(const TrackingReference& reference,
   for (int lvl = o.coarsest_level; lvl >= o.finest_level; --lvl) {
     const TrackingReferenceLevel& rl = reference.level(lvl);
     const TrackingFrameLevel& cl = current_image.level(lvl);
-    const DepthMap& dl = current_depth.levels[lvl];
+    const AlignedFloats dl = DepthSamples(current_depth.levels[lvl]);
     Sim3TrackingLevelStats st;
     st.level = lvl;
     ne = Evaluate(rl, cl, dl, S_cur_ref);

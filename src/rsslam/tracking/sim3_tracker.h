@@ -6,8 +6,9 @@
 // The photometric residual fixes rotation and the direction-to-depth ratio; the depth residual
 // fixes the relative scale.
 //
-// Keyframe alignment is not per frame; this loop is written plainly in double precision on the
-// per-point model of photometric_model.h.
+// Evaluation is one fused, vectorised float pass per level (sim3_kernel.inc), as SE3Tracker's: the
+// formulas of photometric_model.h's per-point model, which the tests compare it with. Keyframe
+// constraints take several alignments per keyframe (each pair both ways, a few candidates).
 #pragma once
 
 #include <array>
@@ -66,6 +67,9 @@ class Sim3Tracker {
     double min_good_fraction = 0.5;
     double max_final_cost = 4.0;
     AffineBrightness affine;  // fixed brightness model cur ≈ a · ref + b
+    // Evaluate with 8 lanes (AVX2 + FMA) where the CPU has both (checked at run time), else 4
+    // (SSE2): the same sums up to float rounding. false is for the tests.
+    bool allow_avx2 = true;
     void Check() const;       // throws InputError
   };
 
@@ -87,6 +91,11 @@ class Sim3Tracker {
   };
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& cur,
                            const DepthMap& cur_depth, const Sim3& S_cur_ref) const;
+  // The same from the depth level's DepthSamples (made once per level by Track).
+  NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& cur,
+                           const AlignedFloats& depth_samples, const Sim3& S_cur_ref) const;
+  // (D, V) per pixel of `depth`, D NaN where it holds no usable estimate (UsableIdepth).
+  static AlignedFloats DepthSamples(const DepthMap& depth);
 
   const Options& options() const { return options_; }
 

@@ -7,8 +7,10 @@
 #include <random>
 
 #include "rsslam/geometry/sim3.h"
+#include "rsslam/tracking/depth_pyramid.h"
 #include "rsslam/tracking/photometric_model.h"
 #include "rsslam/tracking/se3_tracker.h"
+#include "rsslam/tracking/sim3_tracker.h"
 #include "rsslam/tracking/test_scene.h"
 
 namespace rsslam {
@@ -198,6 +200,120 @@ TEST(TrackingJacobianTest, VectorisedNormalEquationsMatchReference) {
       EXPECT_LT((Hf - H).norm(), 2e-4 * H.norm()) << "level " << lvl << " affine " << affine << " avx2 " << avx2;
       EXPECT_LT((ne.g.head(dim) - g).norm(), 2e-4 * (g.norm() + 1e-3 * std::sqrt(H.norm())))
           << "level " << lvl << " affine " << affine << " avx2 " << avx2;
+    }
+  }
+}
+
+// Sim3Tracker's float, vectorised normal equations (both kernels) equal the double-precision sum
+// of the per-point model: the photometric term and the inverse-depth term against the current
+// keyframe's map, bilinear where all four neighbours hold a usable estimate.
+TEST(TrackingJacobianTest, VectorisedSim3NormalEquationsMatchReference) {
+  const PinholeCamera cam = testing::TestCamera(160, 120);
+  const testing::TestRoom room;
+  const SE3 T_w_ref;
+  const testing::TestRoom::View rv = room.Render(cam, T_w_ref, 1);
+  const TrackingReference ref = TrackingReference::Build(
+      rv.image, testing::SemiDenseDepth(rv.image, rv.depth, 6.0f, 0.05f), cam);
+  const SE3 T_ref_cur(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05));
+  const testing::TestRoom::View cv = room.Render(cam, T_w_ref * T_ref_cur, 1);
+  const TrackingFrame cur = TrackingFrame::Build(cv.image, cam, 5);
+  // The current keyframe's map in its own scale (idepth × 1.3), with every 7th estimate
+  // unusable in a different way, so cells with a missing corner occur.
+  DepthMap cur_map = testing::SemiDenseDepth(cv.image, cv.depth, 3.0f, 0.03f);
+  for (size_t i = 0; i < cur_map.size(); ++i) {
+    cur_map.idepth[i] *= 1.3f;
+    cur_map.idepth_var[i] *= 1.69f;
+    if (i % 7 == 3) cur_map.idepth_var[i] = i % 2 ? -1.0f : NAN;
+  }
+  const DepthPyramid depth = DepthPyramid::Build(cur_map, 5);
+  // S_cur_ref: T_cur_ref with the scale of the current map.
+  const Sim3 S_cur_ref(T_ref_cur.Inverse().so3(), 1.3, 1.3 * T_ref_cur.Inverse().translation());
+  for (const bool avx2 : {false, true}) {
+    Sim3Tracker::Options o;
+    o.allow_avx2 = avx2;
+    o.affine = {1.05, -3.0};
+    const Sim3Tracker tracker(o);
+    for (int lvl = 0; lvl < 3; ++lvl) {
+      const TrackingReferenceLevel& rl = ref.level(lvl);
+      const TrackingFrameLevel& fl = cur.level(lvl);
+      const DepthMap& dl = depth.levels[lvl];
+      const Sim3Tracker::NormalEquations ne = tracker.Evaluate(rl, fl, dl, S_cur_ref);
+      const Mat3 sR = S_cur_ref.scale() * S_cur_ref.rotationMatrix();
+      const Vec3 t = S_cur_ref.translation();
+      Mat7 H = Mat7::Zero();
+      Vec7 g = Vec7::Zero();
+      double cost = 0;
+      int photometric = 0, depth_count = 0, good = 0;
+      auto sampler = [&](double u, double v) {
+        float s[3];
+        fl.Sample(static_cast<float>(u), static_cast<float>(v), s);
+        return Sample3{s[0], s[1], s[2]};
+      };
+      auto add = [&](double r, double var, const Vec7& J) {
+        const double e = std::abs(r) / std::sqrt(var);
+        const double w = (e < o.huber_k ? 1.0 : o.huber_k / e) / var;
+        cost += e < o.huber_k ? 0.5 * e * e : o.huber_k * (e - 0.5 * o.huber_k);
+        H += w * J * J.transpose();
+        g += w * r * J;
+      };
+      for (int i = 0; i < rl.num_points; ++i) {
+        const Vec3 p(rl.x[i], rl.y[i], rl.z[i]);
+        const ProjectedPoint pp = ProjectPoint(fl.camera, sR * p + t);
+        if (!(pp.q.z() > 1e-6 && pp.u > 1 && pp.v > 1 && pp.u < fl.width - 2 &&
+              pp.v < fl.height - 2)) {
+          continue;
+        }
+        const PhotometricTerm ph = EvaluatePhotometric(
+            fl.camera, sR, t, p, rl.idepth[i], rl.idepth_var[i], rl.intensity[i], o.affine.a,
+            o.affine.b, o.two_sigma_i_sq, o.var_weight, sampler);
+        const Sample3 s = sampler(pp.u, pp.v);
+        good += ph.residual * ph.residual <
+                        o.max_diff_constant + o.max_diff_grad_mult * (s.d_u * s.d_u + s.d_v * s.d_v)
+                    ? 1
+                    : 0;
+        Vec7 Jp = Vec7::Zero();
+        Jp.head<6>() = ph.jacobian.head<6>().transpose();
+        add(ph.residual, ph.variance, Jp);
+        ++photometric;
+        // The depth map's bilinear sample where all four corners are usable.
+        const int ix = static_cast<int>(pp.u), iy = static_cast<int>(pp.v);
+        const int i00 = dl.index(ix, iy), i01 = i00 + 1, i10 = i00 + dl.width, i11 = i10 + 1;
+        if (!UsableIdepth(dl, i00) || !UsableIdepth(dl, i01) || !UsableIdepth(dl, i10) ||
+            !UsableIdepth(dl, i11)) {
+          continue;
+        }
+        const double fx = pp.u - ix, fy = pp.v - iy;
+        auto bilinear = [&](const std::vector<float>& a) {
+          return (1 - fy) * ((1 - fx) * a[i00] + fx * a[i01]) +
+                 fy * ((1 - fx) * a[i10] + fx * a[i11]);
+        };
+        Sample3 ds;
+        ds.value = bilinear(dl.idepth);
+        ds.d_u =
+            (1 - fy) * (dl.idepth[i01] - dl.idepth[i00]) + fy * (dl.idepth[i11] - dl.idepth[i10]);
+        ds.d_v =
+            (1 - fx) * (dl.idepth[i10] - dl.idepth[i00]) + fx * (dl.idepth[i11] - dl.idepth[i01]);
+        const DepthTerm dt = EvaluateDepth(fl.camera, sR, t, p, rl.idepth[i], rl.idepth_var[i],
+                                           bilinear(dl.idepth_var), o.var_weight,
+                                           [&](double, double) { return ds; });
+        add(dt.residual, dt.variance, dt.jacobian.transpose());
+        ++depth_count;
+      }
+      ASSERT_GT(photometric, 100) << "level " << lvl;
+      ASSERT_GT(depth_count, 50) << "level " << lvl;
+      // Missing corners occur (coarser levels average them away).
+      if (lvl == 0) {
+        ASSERT_LT(depth_count, 0.9 * photometric);
+      }
+      EXPECT_NEAR(ne.photometric, photometric, 2) << "level " << lvl << " avx2 " << avx2;
+      EXPECT_NEAR(ne.depth, depth_count, 2) << "level " << lvl << " avx2 " << avx2;
+      EXPECT_NEAR(ne.good, good, 2) << "level " << lvl << " avx2 " << avx2;
+      EXPECT_NEAR(ne.cost_sum, cost, 1e-4 * cost + 1e-3) << "level " << lvl << " avx2 " << avx2;
+      EXPECT_LT((ne.H - H).norm(), 2e-4 * H.norm()) << "level " << lvl << " avx2 " << avx2;
+      EXPECT_LT((ne.g - g).norm(), 2e-4 * (g.norm() + 1e-3 * std::sqrt(H.norm())))
+          << "level " << lvl << " avx2 " << avx2;
+      // The depth term carries the scale: its column is not empty.
+      EXPECT_GT(ne.H(6, 6), 1e-6 * H.norm()) << "level " << lvl;
     }
   }
 }
