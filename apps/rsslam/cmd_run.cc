@@ -51,6 +51,13 @@ void AddRunCommand(CLI::App& app, Action* action) {
                   "Plane depth of the translation model with --rs-known-motion, in that "
                   "trajectory's units")
       ->capture_default_str();
+  sub->add_flag("--rs-known-motion-every-row", flags->request.known_motion_every_row,
+                "Experiments: with --rs-known-motion, each row's pose from the trajectory "
+                "(default: the straight line between the first and the last row's poses)");
+  sub->add_option("--rs-known-depth", flags->request.known_depth,
+                  "Experiments: with --rs-known-motion, the translation model's depth from this "
+                  "simulator folder's depth/ (e.g. SEQ/gs after `simulate --write-depth`; "
+                  "metres, so the trajectory must be the simulator's)");
   sub->add_flag("--quiet", flags->request.quiet, "No progress output");
   sub->callback([flags, action] {
     *action = [flags] {

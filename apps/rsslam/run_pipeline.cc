@@ -1,8 +1,15 @@
 #include "run_pipeline.h"
 
+#include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <functional>
 #include <iostream>
+#include <sstream>
+#include <utility>
+#include <vector>
 
+#include "rsslam/image/image_io.h"
 #include "rsslam/io/trajectory_io.h"
 #include "rsslam/rs/trajectory_motion.h"
 #include "rsslam/system/run_outputs.h"
@@ -30,6 +37,50 @@ std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s
          " changes nothing; pass --readout SECONDS (e.g. 0.015-0.033 for a webcam) or add a "
          "rolling_shutter block to the calibration";
 }
+
+namespace {
+
+// z-depth in metres of the frame at time t_s of a simulator dataset folder (depth/NNNNNN.png,
+// 16-bit, 5000 = 1 m; NNNNNN the frame's index in times.txt).
+std::function<ImageF(double)> KnownDepthSource(const std::string& folder) {
+  const std::string times_path = folder + "/times.txt";
+  std::ifstream in(times_path);
+  if (!in) throw InputError(times_path, 0, "cannot read the frame times");
+  std::vector<std::pair<double, long long>> frames;  // (t, index)
+  long long index = 0;
+  double t = 0;
+  int line = 0;
+  for (std::string text; std::getline(in, text);) {
+    ++line;
+    if (text.empty() || text[0] == '#') continue;
+    std::istringstream ss(text);
+    if (!(ss >> index >> t)) throw InputError(times_path, line, "expected 'index time_s'");
+    frames.emplace_back(t, index);
+  }
+  if (frames.empty()) throw InputError(times_path, 0, "expected at least one frame");
+  return [folder, frames](double t_s) {
+    auto best = frames.begin();
+    for (auto it = frames.begin(); it != frames.end(); ++it) {
+      if (std::abs(it->first - t_s) < std::abs(best->first - t_s)) best = it;
+    }
+    if (std::abs(best->first - t_s) > 1e-4)
+      throw InputError(folder + "/times.txt", 0, "no frame at time " + std::to_string(t_s));
+    char name[32];
+    std::snprintf(name, sizeof(name), "/depth/%06lld.png", best->second);
+    const LoadedImage loaded = LoadImageGrey(folder + name);
+    if (loaded.bit_depth != 16) throw InputError(folder + name, 0, "expected a 16-bit depth PNG");
+    ImageF z = loaded.grey;
+    // LoadImageGrey scales 16-bit values by 255 / 65535.
+    const float to_m = static_cast<float>(65535.0 / 255.0 / 5000.0);
+    for (int y = 0; y < z.height(); ++y) {
+      float* row = z.row(y);
+      for (int x = 0; x < z.width(); ++x) row[x] *= to_m;
+    }
+    return z;
+  };
+}
+
+}  // namespace
 
 RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options,
                         const std::atomic<bool>* stop) {
@@ -77,7 +128,12 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
     Trajectory known = ReadTumTrajectory(request.known_motion).poses;
     if (known.empty()) throw InputError(request.known_motion, 0, "expected at least one pose");
     slam.SetKnownMotion([known](double t_s) { return rs::PoseAt(known, t_s); },
-                        request.known_motion_plane_depth);
+                        request.known_motion_plane_depth, request.known_motion_every_row);
+  }
+  if (!request.known_depth.empty()) {
+    if (request.known_motion.empty())
+      throw InputError("", 0, "--rs-known-depth needs --rs-known-motion (the same units)");
+    slam.SetKnownDepth(KnownDepthSource(request.known_depth));
   }
 
   RunOutcome outcome;

@@ -26,6 +26,11 @@ struct RunRequest {
   // model's plane depth is then `known_motion_plane_depth` in that trajectory's units.
   std::string known_motion;
   double known_motion_plane_depth = 2.0;
+  bool known_motion_every_row = false;  // each row's pose from the trajectory, not two ends
+  // Experiments, with known_motion: the translation model's depth from this simulator dataset
+  // folder's depth/ (16-bit PNG, 5000 = 1 m, indexed as its times.txt; the global-shutter
+  // sequence's depth is the depth in the camera at each frame's first-row time).
+  std::string known_depth;
   bool quiet = false;
   // Called with every frame's result besides the run's file writer (not owned; must outlive
   // the run).

@@ -22,6 +22,10 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "keyframe's depth moved into the frame) | plane (eq. 3.5, one plane at the "
                   "keyframe's mean depth)")
       ->capture_default_str();
+  sub->add_option("--rs-interpolation", flags->rs_interpolation,
+                  "How the rectifier samples the rolling-shutter image: bilinear | bicubic "
+                  "(Catmull-Rom: keeps fine detail that bilinear resampling blurs)")
+      ->capture_default_str();
   sub->add_option("--rs-relocalise", flags->rs_relocalise,
                   "Lost frames in rectify modes are relocalised rectified (rotation rate of the "
                   "last tracked frames) | raw")
@@ -66,6 +70,15 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
     throw InputError(
         "", 0, "--rs-relocalise: expected rectified or raw, found '" + flags.rs_relocalise + "'");
   options.rolling_shutter.rectify_relocalisation = flags.rs_relocalise == "rectified";
+  if (flags.rs_interpolation == "bilinear") {
+    options.rolling_shutter.rectifier.interpolation = rs::RectifyInterpolation::kBilinear;
+  } else if (flags.rs_interpolation == "bicubic") {
+    options.rolling_shutter.rectifier.interpolation = rs::RectifyInterpolation::kBicubic;
+  } else {
+    throw InputError(
+        "", 0,
+        "--rs-interpolation: expected bilinear or bicubic, found '" + flags.rs_interpolation + "'");
+  }
   options.rolling_shutter.aware_prior_weight_v = flags.rs_aware_prior_v;
   options.rolling_shutter.aware_prior_weight_w = flags.rs_aware_prior_w;
   options.tracking.estimate_affine = flags.affine;

@@ -16,6 +16,7 @@ struct SystemFlags {
   std::string rs_motion = "velocity";   // velocity (measured better) | keyframe (the thesis)
   int rs_iterations = 1;                // extra rectify-and-track passes
   std::string rs_depth = "plane";       // plane (eq. 3.5) | keyframe (per-pixel)
+  std::string rs_interpolation = "bilinear";  // bilinear | bicubic (the rectifier's sampling)
   std::string rs_relocalise = "raw";    // raw | rectified: the lost frame relocalisation tracks
   // Aware mode's velocity prior (RollingShutterOptions::aware_prior_weight_*).
   double rs_aware_prior_v = system::RollingShutterOptions().aware_prior_weight_v;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -52,7 +53,44 @@ class ImageF {
     return (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
   }
 
+  // Bicubic (Catmull–Rom, a = −1/2) interpolation over the 4 × 4 neighbours, the border rows and
+  // columns repeated; the caller guarantees 0 ≤ x ≤ w−1, 0 ≤ y ≤ h−1. Exact for quadratics and,
+  // unlike bilinear interpolation, hardly attenuates the image's fine detail: resampling at
+  // half-pixel offsets blurs a bilinear result by a [½ ½] kernel per axis.
+  float Bicubic(float x, float y) const {
+    int ix = static_cast<int>(x), iy = static_cast<int>(y);
+    if (ix >= width_ - 1) ix = width_ - 2;
+    if (iy >= height_ - 1) iy = height_ - 2;
+    const float fx = x - ix, fy = y - iy;
+    float wx[4], wy[4];
+    CatmullRomWeights(fx, wx);
+    CatmullRomWeights(fy, wy);
+    float sum = 0.0f;
+    for (int j = 0; j < 4; ++j) {
+      const int yy = std::min(std::max(iy - 1 + j, 0), height_ - 1);
+      const float* r = row(yy);
+      float acc = 0.0f;
+      if (ix >= 1 && ix + 2 <= width_ - 1) {
+        const float* p = r + ix - 1;
+        acc = wx[0] * p[0] + wx[1] * p[1] + wx[2] * p[2] + wx[3] * p[3];
+      } else {
+        for (int i = 0; i < 4; ++i) acc += wx[i] * r[std::min(std::max(ix - 1 + i, 0), width_ - 1)];
+      }
+      sum += wy[j] * acc;
+    }
+    return sum;
+  }
+
  private:
+  // Catmull–Rom weights of the samples at −1, 0, 1, 2 for a position t ∈ [0, 1].
+  static void CatmullRomWeights(float t, float w[4]) {
+    const float t2 = t * t, t3 = t2 * t;
+    w[0] = 0.5f * (-t3 + 2.0f * t2 - t);
+    w[1] = 0.5f * (3.0f * t3 - 5.0f * t2 + 2.0f);
+    w[2] = 0.5f * (-3.0f * t3 + 4.0f * t2 + t);
+    w[3] = 0.5f * (t3 - t2);
+  }
+
   int width_ = 0, height_ = 0, stride_ = 0;
   std::vector<float, Eigen::aligned_allocator<float>> data_;
 };

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <utility>
 
 #include "rsslam/image/image_io.h"
 #include "support/test_paths.h"
@@ -66,7 +68,11 @@ TEST(ImageIo, RoundTripsEightBitAndRejectsMissingAndCorruptFiles) {
 
   EXPECT_THROW(LoadImageGrey((dir / "missing.png").string()), InputError);
   const std::string corrupt = (dir / "corrupt.png").string();
-  { std::FILE* f = std::fopen(corrupt.c_str(), "wb"); std::fputs("\x89PNG\r\n", f); std::fclose(f); }
+  {
+    std::FILE* f = std::fopen(corrupt.c_str(), "wb");
+    std::fputs("\x89PNG\r\n", f);
+    std::fclose(f);
+  }
   try {
     LoadImageGrey(corrupt);
     FAIL();
@@ -80,7 +86,7 @@ TEST(ImageIo, SixteenBitPngStoresScaledValues) {
   ImageF depth(5, 3);
   for (int y = 0; y < 3; ++y)
     for (int x = 0; x < 5; ++x) depth(x, y) = 0.37f * x + 1.1f * y;  // metres
-  depth(4, 2) = 20.0f;  // beyond 65535 / 5000: clamped
+  depth(4, 2) = 20.0f;                                               // beyond 65535 / 5000: clamped
   const std::string path = (dir / "d.png").string();
   SaveImagePng16(depth, 5000.0, path);
   const auto back = LoadImageGrey(path);  // 16-bit values come back scaled by 255 / 65535
@@ -96,3 +102,23 @@ TEST(ImageIo, SixteenBitPngStoresScaledValues) {
 
 }  // namespace
 }  // namespace rsslam
+
+// Catmull–Rom reproduces the samples and any quadratic exactly (away from the repeated border),
+// so the rectifier's bicubic resampling does not blur smooth content.
+TEST(ImageBicubic, ReproducesSamplesAndQuadratics) {
+  rsslam::ImageF img(12, 10);
+  const auto f = [](double x, double y) {
+    return 3.0 + 0.5 * x - 0.25 * y + 0.1 * x * x + 0.05 * x * y - 0.2 * y * y;
+  };
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) img(x, y) = static_cast<float>(f(x, y));
+  EXPECT_NEAR(img.Bicubic(4.0f, 5.0f), img(4, 5), 1e-5);
+  for (const auto& [x, y] : {std::pair{2.25f, 3.5f}, {5.5f, 5.5f}, {7.9f, 1.1f}, {1.0f, 7.75f}}) {
+    EXPECT_NEAR(img.Bicubic(x, y), f(x, y), 1e-4) << x << " " << y;
+    // Bilinear interpolation is off by the curvature there.
+  }
+  EXPECT_GT(std::abs(img.Bilinear(5.5f, 5.5f) - f(5.5, 5.5)), 1e-2);
+  // Border positions stay finite and within the image's range.
+  EXPECT_TRUE(std::isfinite(img.Bicubic(0.0f, 0.0f)));
+  EXPECT_NEAR(img.Bicubic(11.0f, 9.0f), img(11, 9), 1e-4);
+}

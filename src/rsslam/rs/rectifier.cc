@@ -31,6 +31,13 @@ RectifyGrid RectifyGrid::For(int width, int height, int step_px) {
 RowWarp::RowWarp(const PinholeCamera& camera, const RollingShutterTiming& timing,
                  const IntraFrameMotion& motion, double t_first_row_s,
                  const RectifierOptions& options, InverseDepthGrid idepth)
+    : RowWarp(
+          camera, timing, [&motion](double t) { return motion.T_ref_c(t); }, t_first_row_s, options,
+          std::move(idepth)) {}
+
+RowWarp::RowWarp(const PinholeCamera& camera, const RollingShutterTiming& timing,
+                 const std::function<SE3(double)>& T_ref_c_at, double t_first_row_s,
+                 const RectifierOptions& options, InverseDepthGrid idepth)
     : camera_(camera), options_(options) {
   options_.Check();
   RSSLAM_CHECK(camera.height > 1 && camera.width > 1);
@@ -45,14 +52,14 @@ RowWarp::RowWarp(const PinholeCamera& camera, const RollingShutterTiming& timing
   const Eigen::Matrix3d K = camera.K(), Kinv = camera.Kinv();
   // t_f is the time of the first EXPOSED row; with bottom-to-top readout that is the last image
   // row, and RowTime handles the order.
-  const SE3 T_ref_f = motion.T_ref_c(t_first_row_s);
+  const SE3 T_ref_f = T_ref_c_at(t_first_row_s);
   const SE3 T_f_ref = T_ref_f.Inverse();
   A_row_f_.resize(camera.height);
   b_row_f_.resize(camera.height);
   identity_ = true;
   for (int r = 0; r < camera.height; ++r) {
     const double t_row = timing.RowTime(t_first_row_s, r, camera.height);
-    const SE3 T_ref_row = motion.T_ref_c(t_row);
+    const SE3 T_ref_row = T_ref_c_at(t_row);
     const SE3 T_row_f = T_ref_row.Inverse() * T_ref_f;
     A_row_f_[r] = K * T_row_f.rotationMatrix() * Kinv;
     b_row_f_[r] =
@@ -145,6 +152,7 @@ void RectifyImage(const ImageF& rs_image, const RowWarp& warp, ImageF* rectified
     }
   }
   const float max_x = static_cast<float>(w - 1), max_y = static_cast<float>(h - 1);
+  const bool bicubic = warp.options().interpolation == RectifyInterpolation::kBicubic;
   // Per output row: the grid interpolated to this row once, then linear along x.
   std::vector<float> row_sx(gw), row_sy(gw);
   for (int y = 0; y < h; ++y) {
@@ -170,7 +178,8 @@ void RectifyImage(const ImageF& rs_image, const RowWarp& warp, ImageF* rectified
         const float sy = row_sy[i0] + (x - xa) * dsy;
         const bool inside = sx >= 0 && sy >= 0 && sx <= max_x && sy <= max_y;
         if (valid_row && !inside) valid_row[x] = 0;
-        out[x] = rs_image.Bilinear(std::clamp(sx, 0.0f, max_x), std::clamp(sy, 0.0f, max_y));
+        const float cx = std::clamp(sx, 0.0f, max_x), cy = std::clamp(sy, 0.0f, max_y);
+        out[x] = bicubic ? rs_image.Bicubic(cx, cy) : rs_image.Bilinear(cx, cy);
       }
     }
   }

@@ -43,6 +43,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "rsslam/camera/pinhole.h"
@@ -57,8 +58,15 @@ enum class RectifyModel {
   kRotationTranslation,  // eq. 3.5: translation at depth plane_depth, or per grid node (above)
 };
 
+// How RectifyImage samples the rolling-shutter image at the (fractional) source position.
+enum class RectifyInterpolation {
+  kBilinear,
+  kBicubic,  // Catmull–Rom (ImageF::Bicubic)
+};
+
 struct RectifierOptions {
   RectifyModel model = RectifyModel::kRotationTranslation;
+  RectifyInterpolation interpolation = RectifyInterpolation::kBilinear;
   // Z_p of the fronto-parallel plane the translation model assumes, in the motion's units
   // (keyframe scale: 1 = the keyframe's mean depth after normalisation).
   double plane_depth = 1.0;
@@ -103,6 +111,11 @@ class RowWarp {
   RowWarp(const PinholeCamera& camera, const RollingShutterTiming& timing,
           const IntraFrameMotion& motion, double t_first_row_s, const RectifierOptions& options,
           InverseDepthGrid idepth = {});
+  // The same with every row's pose from `T_ref_c_at` itself (e.g. a dense ground truth, whose
+  // motion over the readout need not be the straight line between its two ends).
+  RowWarp(const PinholeCamera& camera, const RollingShutterTiming& timing,
+          const std::function<SE3(double)>& T_ref_c_at, double t_first_row_s,
+          const RectifierOptions& options, InverseDepthGrid idepth = {});
 
   // The RS pixel whose content belongs at rectified pixel x (the inverse map), for a point at
   // the model's depth (the plane; infinity for kRotation) ...

@@ -127,7 +127,11 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
       {"aware_prior_weight_v", o.rolling_shutter.aware_prior_weight_v},
       {"aware_prior_weight_w", o.rolling_shutter.aware_prior_weight_w},
       {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
-      {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px}};
+      {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px},
+      {"interpolation",
+       o.rolling_shutter.rectifier.interpolation == rs::RectifyInterpolation::kBicubic
+           ? "bicubic"
+           : "bilinear"}};
   const auto& t = o.tracking;
   j["tracking"] = {{"pyramid_levels", o.reference.num_levels},
                    {"coarsest_level", t.coarsest_level},

@@ -203,6 +203,11 @@ std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot,
     depth->height = slot.kf.depth.height;
     depth->idepth = slot.kf.depth.idepth;
     depth->valid = slot.kf.depth.valid;
+    if (options_.rolling_shutter.translation_depth == RsTranslationDepth::kKeyframe) {
+      // The rectifier's per-pixel depth reads the variance and the smoothed estimate too.
+      depth->idepth_var = slot.kf.depth.idepth_var;
+      depth->idepth_smoothed = slot.kf.depth.idepth_smoothed;
+    }
     view->depth = std::move(depth);
   } else {
     // Synchronous: the slot outlives the view's use within the frame (no ownership).
@@ -364,10 +369,16 @@ SE3 System::PredictPose(double t_s) const {
   return last_T_kf_f_ * SE3::Exp(std::clamp(ratio, 0.0, 4.0) * xi);
 }
 
-void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_depth) {
+void System::SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_depth,
+                            bool every_row) {
   RSSLAM_CHECK(plane_depth > 0);
   known_T_w_c_at_ = std::move(T_w_c_at);
   known_plane_depth_ = plane_depth;
+  known_every_row_ = every_row;
+}
+
+void System::SetKnownDepth(std::function<ImageF(double)> z_depth_at) {
+  known_z_at_ = std::move(z_depth_at);
 }
 
 ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s, std::vector<uint8_t>* valid,
@@ -381,13 +392,29 @@ ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s, std::vector
   // motion is in its own units (metres for the simulator), and the map's scale in them is
   // unknown to a monocular system, so the keyframe's mean depth is put at the given plane depth.
   rs::InverseDepthGrid grid;
-  if (T_kf_f != nullptr && view_ && ro.model == rs::RectifyModel::kRotationTranslation) {
+  if (known_z_at_ && ro.model == rs::RectifyModel::kRotationTranslation) {
+    // The scene's own depth at each node (the plane where it has none).
+    const ImageF z = known_z_at_(t_s);
+    RSSLAM_CHECK(z.width() == options_.camera.width && z.height() == options_.camera.height);
+    grid.grid = rs::RectifyGrid::For(z.width(), z.height(), ro.grid_step_px);
+    grid.idepth.resize(grid.grid.size());
+    for (int j = 0; j < grid.grid.nodes_y; ++j) {
+      for (int i = 0; i < grid.grid.nodes_x; ++i) {
+        const float zn = z(grid.grid.NodeX(i), grid.grid.NodeY(j));
+        grid.idepth[static_cast<size_t>(j) * grid.grid.nodes_x + i] =
+            zn > 0 ? 1.0f / zn : static_cast<float>(1.0 / known_plane_depth_);
+      }
+    }
+  } else if (T_kf_f != nullptr && view_ && ro.model == rs::RectifyModel::kRotationTranslation) {
     grid = KeyframeDepthGrid(*T_kf_f,
                              1.0 / (known_plane_depth_ * std::max(1e-3f, view_->mean_idepth)));
   }
   const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
   const rs::IntraFrameMotion motion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
-  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro, std::move(grid));
+  const rs::RowWarp warp =
+      known_every_row_
+          ? rs::RowWarp(options_.camera, options_.timing, known_T_w_c_at_, t_s, ro, std::move(grid))
+          : rs::RowWarp(options_.camera, options_.timing, motion, t_s, ro, std::move(grid));
   ImageF out;
   rs::RectifyImage(raw, warp, &out, valid);
   return out;

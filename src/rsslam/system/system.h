@@ -151,7 +151,15 @@ class System {
   // Experiments and tests: rectify with a known camera motion T_w_c(t) (e.g. the simulator's
   // ground truth, metres) instead of the predicted one; `plane_depth` is the translation model's
   // plane depth in the same units. An empty function goes back to the prediction.
-  void SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_depth);
+  // `every_row`: each row's pose from T_w_c_at itself, not the straight line between the poses
+  // at the first and the last row.
+  void SetKnownMotion(std::function<SE3(double)> T_w_c_at, double plane_depth,
+                      bool every_row = false);
+  // Experiments, with SetKnownMotion: the translation model's depth from the scene itself.
+  // `z_depth_at(t_s)` gives the z-depth of every pixel in the camera at first-row time t_s (the
+  // simulator's global-shutter depth), in the known motion's units; 0 where unknown (the plane
+  // there). Empty: back to the plane or the keyframe's depth.
+  void SetKnownDepth(std::function<ImageF(double)> z_depth_at);
 
   // The image that tracking and depth used for the last frame (rectified in RS modes).
   const ImageF& last_processed_image() const { return last_image_; }
@@ -300,6 +308,8 @@ class System {
   ImageF last_image_;
   std::function<SE3(double)> known_T_w_c_at_;  // SetKnownMotion
   double known_plane_depth_ = 1.0;
+  bool known_every_row_ = false;                // SetKnownMotion
+  std::function<ImageF(double)> known_z_at_;  // SetKnownDepth
   std::deque<StampedPose> recent_T_w_c_;  // last tracked poses, oldest first (velocity source)
 };
 
