@@ -17,6 +17,9 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
   sub->add_option("--rs-iterations", flags->rs_iterations,
                   "Extra rectify-and-track passes with the tracked pose")
       ->capture_default_str();
+  sub->add_option("--rs-extra-coarsest-level", flags->rs_extra_coarsest_level,
+                  "Pyramid level the extra passes start from (-1: the full coarse-to-fine range)")
+      ->capture_default_str();
   sub->add_option("--rs-depth", flags->rs_depth,
                   "Depth of the translation model (rectify): keyframe (per pixel, the "
                   "keyframe's depth moved into the frame) | plane (eq. 3.5, one plane at the "
@@ -65,6 +68,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.mode = system::ParseRollingShutterMode(flags.rolling_shutter);
   options.rolling_shutter.motion = system::ParseRsMotionSource(flags.rs_motion);
   options.rolling_shutter.extra_iterations = flags.rs_iterations;
+  options.rolling_shutter.extra_pass_coarsest_level = flags.rs_extra_coarsest_level;
   options.rolling_shutter.translation_depth = system::ParseRsTranslationDepth(flags.rs_depth);
   if (flags.rs_relocalise != "rectified" && flags.rs_relocalise != "raw")
     throw InputError(

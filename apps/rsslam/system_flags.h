@@ -15,6 +15,7 @@ struct SystemFlags {
   std::string rolling_shutter = "off";  // off | rectify-rotation | rectify | aware
   std::string rs_motion = "velocity";   // velocity (measured better) | keyframe (the thesis)
   int rs_iterations = 1;                // extra rectify-and-track passes
+  int rs_extra_coarsest_level = system::RollingShutterOptions().extra_pass_coarsest_level;
   std::string rs_depth = "plane";       // plane (eq. 3.5) | keyframe (per-pixel)
   std::string rs_interpolation = "bilinear";  // bilinear | bicubic (the rectifier's sampling)
   std::string rs_relocalise = "raw";    // raw | rectified: the lost frame relocalisation tracks

@@ -127,6 +127,13 @@ void SystemOptions::Check() const {
   loss.Check();
   loop.Check();
   runner.Check();
+  if (rolling_shutter.extra_pass_coarsest_level < -1 ||
+      rolling_shutter.extra_pass_coarsest_level > tracking.coarsest_level ||
+      (rolling_shutter.extra_pass_coarsest_level >= 0 &&
+       rolling_shutter.extra_pass_coarsest_level < tracking.finest_level))
+    throw InputError("", 0,
+                     "rolling shutter: extra_pass_coarsest_level must be -1 or in [finest_level, "
+                     "coarsest_level] of tracking");
   if (tracking.coarsest_level >= reference.num_levels)
     throw InputError("", 0, "tracking: coarsest level must be below the number of pyramid levels");
   if ((camera.width >> (reference.num_levels - 1)) < 8 ||

@@ -90,6 +90,14 @@ struct RollingShutterOptions {
   // always), seed 6 0.116/0 (0.101/0), slow 150 seed 1 0.0070 (0.0068), medium 240 seed 1 0.1535/1
   // (0.1537/1); it rejected a third of the passes.
   int extra_iterations = 1;
+  // The extra passes re-track from the tracked pose on pyramid levels extra_pass_coarsest_level
+  // .. finest only (-1: the tracking's full coarse-to-fine range). A full re-track from a pose
+  // that has already converged does not come back to it: the coarse levels pull it away and
+  // level 0's few iterations do not undo that. Measured (fast 150 seed 5, run seed 0, ATE m):
+  // the GS images through the rectify path with an identity warp give 0.0469 with a full
+  // re-track, 0.0027 from level 2 (0.0026 without the pass); true motion and exact depth
+  // (`--rs-known-depth`) 0.061 full vs 0.0027-class from level 2.
+  int extra_pass_coarsest_level = 2;
   // Rectify while the random initial depth is still converging (the first bootstrap_frames)?
   // Then the predicted intra-frame motion comes from poses tracked against random depth, and
   // bending the images with it hurts more than the rolling shutter (slow preset, velocity

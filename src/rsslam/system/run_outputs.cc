@@ -117,6 +117,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
       {"mode", ToString(o.rolling_shutter.mode)},
       {"motion", ToString(o.rolling_shutter.motion)},
       {"extra_iterations", o.rolling_shutter.extra_iterations},
+      {"extra_pass_coarsest_level", o.rolling_shutter.extra_pass_coarsest_level},
       {"rectify_during_bootstrap", o.rolling_shutter.rectify_during_bootstrap},
       {"new_keyframe_when_rectification_starts",
        o.rolling_shutter.new_keyframe_when_rectification_starts},

@@ -52,6 +52,15 @@ RsSE3Tracker::Options AwareTrackerOptions(const SystemOptions& o) {
   return r;
 }
 
+// The tracker of the extra rectify-and-track passes: the system's tracking options from
+// RollingShutterOptions::extra_pass_coarsest_level down.
+SE3Tracker::Options ExtraPassTrackerOptions(const SystemOptions& o) {
+  SE3Tracker::Options r = o.tracking;
+  if (o.rolling_shutter.extra_pass_coarsest_level >= 0)
+    r.coarsest_level = o.rolling_shutter.extra_pass_coarsest_level;
+  return r;
+}
+
 }  // namespace
 
 struct System::KeyframeSlot {
@@ -112,7 +121,10 @@ struct System::GraphJob {
 };
 
 System::System(const SystemOptions& options)
-    : options_(options), tracker_(options.tracking), rs_tracker_(AwareTrackerOptions(options)) {
+    : options_(options),
+      tracker_(options.tracking),
+      extra_pass_tracker_(ExtraPassTrackerOptions(options)),
+      rs_tracker_(AwareTrackerOptions(options)) {
   options_.Check();
   if (threaded()) {
     mapping_queue_ =
@@ -913,7 +925,9 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
       watch.Restart();
       frame = BuildFrame(processed, valid);
       const TrackingFrame tframe = BuildTrackingFrame(frame, valid);
-      SE3TrackingResult again = tracker_.Track(reference, tframe, tracking.T_kf_f, tracking.affine);
+      extra_pass_tracker_.SetMaxFinalCost(CostLimit());
+      SE3TrackingResult again =
+          extra_pass_tracker_.Track(reference, tframe, tracking.T_kf_f, tracking.affine);
       stats_.times.track_s += watch.ElapsedSeconds();
       if (again.lost) break;
       tracking = again;

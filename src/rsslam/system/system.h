@@ -263,6 +263,7 @@ class System {
 
   SystemOptions options_;
   SE3Tracker tracker_;
+  SE3Tracker extra_pass_tracker_;  // the extra rectify passes' (RollingShutterOptions)
   RsSE3Tracker rs_tracker_;                               // aware mode (tracking stage)
   std::vector<std::unique_ptr<KeyframeSlot>> keyframes_;  // index == id (graph_mutex_)
   mutable std::mutex graph_mutex_;
