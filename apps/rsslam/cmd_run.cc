@@ -20,6 +20,8 @@ struct RunFlags {
   uint64_t seed = 0;
   bool deterministic = false;
   std::string runner = "sync";  // sync | threaded
+  int mapping_lag = system::RunnerOptions{}.max_mapping_lag_frames;
+  int mapping_queue = system::RunnerOptions{}.mapping_queue_frames;
 };
 
 }  // namespace
@@ -42,6 +44,14 @@ void AddRunCommand(CLI::App& app, Action* action) {
                   "sync (every stage in order in one thread, bit-reproducible) | threaded "
                   "(tracking, mapping and graph optimisation in three threads)")
       ->capture_default_str();
+  sub->add_option("--mapping-lag", flags->mapping_lag,
+                  "Threaded: tracked frames tracking may run ahead of mapping (0: lockstep, -1: "
+                  "unbounded, old depth updates dropped)")
+      ->capture_default_str();
+  sub->add_option("--mapping-queue", flags->mapping_queue,
+                  "Threaded: tracked frames the mapping queue holds (when full, the oldest depth "
+                  "update makes room)")
+      ->capture_default_str();
   AddSystemFlags(sub, &flags->system);
   AddDatasetFlags(sub, &flags->data, &flags->request);
   sub->add_option("--rs-known-motion", flags->request.known_motion,
@@ -57,6 +67,8 @@ void AddRunCommand(CLI::App& app, Action* action) {
       system::SystemOptions options = ToSystemOptions(flags->system, flags->seed);
       options.runner.mode = flags->deterministic ? system::RunnerMode::kSynchronous
                                                  : system::ParseRunnerMode(flags->runner);
+      options.runner.max_mapping_lag_frames = flags->mapping_lag;
+      options.runner.mapping_queue_frames = flags->mapping_queue;
       RunRequest request = flags->request;
       ApplyDatasetFlags(flags->data, &request);
       std::atomic<bool>* interrupt = InterruptFlag();

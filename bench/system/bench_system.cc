@@ -8,9 +8,10 @@
 //   frames/s       wall clock (the threaded runner uses three threads: real time is the measure)
 //   cpu_ms/frame   CPU time of the whole process per frame (all threads; what a loaded machine
 //                  does not distort)
-//   track_ms, depth_ms, view_ms, keyframe_ms, constraints_ms, graph_ms
+//   track_ms, depth_ms, view_ms, snapshot_ms, keyframe_ms, constraints_ms, graph_ms
 //                  per-frame stage times (SystemStats::times, wall clock inside each stage;
-//                  view_ms: the views tracking uses, their tracking references)
+//                  view_ms: the views tracking uses, their tracking references; snapshot_ms:
+//                  threaded, the depth copies the mapping thread publishes for them)
 //   ate_mm         ATE RMSE after Sim(3) alignment (eval module), millimetres
 //   lost, keyframes, loops  frames lost, keyframes made, loop constraints accepted
 #include <benchmark/benchmark.h>
@@ -116,6 +117,7 @@ void BM_System(benchmark::State& state) {
   state.counters["track_ms"] = (stats.times.track_s + stats.times.rectify_s) * per_frame_ms;
   state.counters["depth_ms"] = stats.times.depth_s * per_frame_ms;
   state.counters["view_ms"] = stats.times.view_s * per_frame_ms;
+  state.counters["snapshot_ms"] = stats.times.snapshot_s * per_frame_ms;
   state.counters["keyframe_ms"] = stats.times.keyframe_s * per_frame_ms;
   state.counters["constraints_ms"] = stats.times.constraints_s * per_frame_ms;
   state.counters["graph_ms"] = stats.times.graph_s * per_frame_ms;

@@ -100,6 +100,10 @@ void RunnerOptions::Check() const {
     throw InputError("", 0, "runner: mapping_queue_frames must be >= 1");
   if (max_mapping_lag_frames < -1)
     throw InputError("", 0, "runner: max_mapping_lag_frames must be >= -1");
+  if (mapping_depth_threads < 1 || mapping_depth_threads > 64)
+    throw InputError("", 0, "runner: mapping_depth_threads must be in [1, 64]");
+  if (graph_thread_nice < 0 || graph_thread_nice > 19)
+    throw InputError("", 0, "runner: graph_thread_nice must be in [0, 19]");
 }
 
 void SystemOptions::Check() const {

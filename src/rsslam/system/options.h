@@ -182,6 +182,23 @@ struct RunnerOptions {
   // 0: lockstep (tracking waits for each update; as the synchronous runner, for tests);
   // −1: never waits, the mapping queue drops the oldest depth update when full.
   int max_mapping_lag_frames = 1;
+  // Threaded: during the bootstrap (SystemOptions::bootstrap_frames after a (re)initialisation)
+  // tracking waits for every depth update (lockstep), as the synchronous runner: the random
+  // initial depth converges with every frame, and frames tracked against the map of one update
+  // before bent the map the whole run grows from. Measured (`rsslam run --seed 0`, 150 frames of
+  // `rsslam simulate --preset slow --seed 1`, ATE m, two threaded runs each; false → true): gs
+  // 0.0129 / 0.0131 → 0.0057 / 0.0054 (sync 0.0056); rs (rolling shutter off) 0.0328 / 0.0328
+  // → 0.0345 / 0.0341 (sync 0.0368). It costs the overlap of 20 frames.
+  bool lockstep_bootstrap = true;
+  // Threaded: threads of the depth update and propagation in the mapping thread (in place of
+  // depth.num_threads, which the synchronous runner uses; the result does not depend on it).
+  // Tracking and mapping already keep both cores busy, and the update's own threads (started
+  // per call, three calls per update) on top of them oversubscribed the cores.
+  int mapping_depth_threads = 1;
+  // Threaded: the optimisation thread's nice value is raised by this much (Linux; 0: as the
+  // other two). Constraint search and solves come in bursts after each keyframe and may wait;
+  // run at the same priority they took cycles from tracking and mapping, which may not.
+  int graph_thread_nice = 0;
   void Check() const;
 };
 

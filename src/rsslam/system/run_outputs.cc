@@ -96,7 +96,7 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
   j["timing_s"] = {{"rectify", s.times.rectify_s}, {"track", s.times.track_s},
                    {"depth", s.times.depth_s},     {"keyframe", s.times.keyframe_s},
                    {"graph", s.times.graph_s},     {"constraints", s.times.constraints_s},
-                   {"view", s.times.view_s}};
+                   {"view", s.times.view_s},       {"snapshot", s.times.snapshot_s}};
   j["options"] = OptionsToJson(system.options());
   for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   std::ofstream out(dir / "summary.json");
@@ -164,7 +164,10 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
   j["bootstrap_frames"] = o.bootstrap_frames;
   j["runner"] = {{"mode", ToString(o.runner.mode)},
                  {"mapping_queue_frames", o.runner.mapping_queue_frames},
-                 {"max_mapping_lag_frames", o.runner.max_mapping_lag_frames}};
+                 {"max_mapping_lag_frames", o.runner.max_mapping_lag_frames},
+                 {"lockstep_bootstrap", o.runner.lockstep_bootstrap},
+                 {"mapping_depth_threads", o.runner.mapping_depth_threads},
+                 {"graph_thread_nice", o.runner.graph_thread_nice}};
   j["bootstrap_keyframe_updates"] = o.bootstrap_keyframe_updates;
   j["bootstrap_keyframe_max_usage"] = o.bootstrap_keyframe_max_usage;
   j["relocalisation_candidates"] = o.relocalisation.max_candidates;

@@ -1,6 +1,7 @@
 #include "rsslam/system/system.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -18,6 +19,7 @@
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/tracking/tracking_recovery.h"
 #include "rsslam/util/error.h"
+#include "rsslam/util/thread_priority.h"
 #include "rsslam/util/timer.h"
 
 namespace rsslam::system {
@@ -71,12 +73,16 @@ struct System::KeyframeSlot {
 };
 
 // What tracking needs of the current keyframe, immutable once made: the threaded runner's
-// mapping thread publishes a new one after every depth update, so tracking never waits for one.
+// mapping thread publishes a new one (a snapshot of the depth) after every depth update, and the
+// tracking thread builds its reference.
 struct System::KeyframeView {
   int id = -1;
   double t_s = 0;
-  std::shared_ptr<const TrackingReference> reference;
-  std::shared_ptr<const DepthMap> depth;  // idepth and valid (point usage)
+  std::shared_ptr<const TrackingReference> reference;  // threaded snapshot: null
+  // idepth, idepth_var, idepth_smoothed and valid (the reference, point usage, per-pixel
+  // rectification depth); the mapping state of a DepthMap is left out of threaded snapshots.
+  std::shared_ptr<const DepthMap> depth;
+  const ImagePyramid* images = nullptr;  // the keyframe's pyramid (immutable, in its slot)
   float mean_idepth = 0;
   int parent = -1;  // as in KeyframeSlot: moves the motion model into this keyframe
   SE3 T_parent_kf;
@@ -114,7 +120,9 @@ struct System::GraphJob {
 System::System(const SystemOptions& options)
     : options_(options), tracker_(options.tracking), rs_tracker_(AwareTrackerOptions(options)) {
   options_.Check();
+  mapping_depth_ = options_.depth;
   if (threaded()) {
+    mapping_depth_.num_threads = options_.runner.mapping_depth_threads;
     mapping_queue_ =
         std::make_unique<BoundedQueue<MappingJob>>(options_.runner.mapping_queue_frames);
     // Keyframes come a few per second: the optimisation queue never needs to push back.
@@ -189,37 +197,70 @@ const TrackingReference& System::Reference(KeyframeSlot& slot) {
   return *slot.reference;
 }
 
-std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot, bool copy_depth) {
+std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot, bool snapshot) {
   Stopwatch watch;
   auto view = std::make_shared<KeyframeView>();
   view->id = slot.id;
   view->t_s = slot.t_s;
-  Reference(slot);
-  view->reference = slot.reference;
   view->mean_idepth = depth::MeanIdepth(slot.kf.depth);
-  if (copy_depth) {
-    auto depth = std::make_shared<DepthMap>();
-    depth->width = slot.kf.depth.width;
-    depth->height = slot.kf.depth.height;
-    depth->idepth = slot.kf.depth.idepth;
-    depth->valid = slot.kf.depth.valid;
+  view->images = &slot.kf.frame.pyramid;
+  if (snapshot) {
+    // Threaded: the arrays the tracking reference and the keyframe decision read, copied into a
+    // buffer no earlier view holds any more (no allocation in the steady state); the tracking
+    // thread builds the reference from them (SyncView).
+    std::shared_ptr<DepthMap> depth = SnapshotBuffer();
+    const DepthMap& d = slot.kf.depth;
+    depth->width = d.width;
+    depth->height = d.height;
+    depth->idepth = d.idepth;
+    depth->idepth_var = d.idepth_var;
+    depth->idepth_smoothed = d.idepth_smoothed;
+    depth->valid = d.valid;
     view->depth = std::move(depth);
+    stats_.times.snapshot_s += watch.ElapsedSeconds();
   } else {
     // Synchronous: the slot outlives the view's use within the frame (no ownership).
+    Reference(slot);
+    view->reference = slot.reference;
     view->depth =
         std::shared_ptr<const DepthMap>(std::shared_ptr<const DepthMap>(), &slot.kf.depth);
+    stats_.times.view_s += watch.ElapsedSeconds();
   }
   view->parent = slot.parent;
   view->T_parent_kf = slot.T_parent_kf;
   view->idepth_scale = slot.idepth_scale;
   view->depth_updates = slot.depth_updates;
   view->rectified = slot.rectified;
+  return view;
+}
+
+std::shared_ptr<DepthMap> System::SnapshotBuffer() {
+  for (const std::shared_ptr<DepthMap>& buffer : snapshot_buffers_) {
+    if (buffer.use_count() == 1) {
+      // Only this list holds it: every view that held it was released (and its reads happened
+      // before the release's decrement, which this fence orders before the reuse).
+      std::atomic_thread_fence(std::memory_order_acquire);
+      return buffer;
+    }
+  }
+  auto buffer = std::make_shared<DepthMap>();
+  // Views alive at once: the published one, the tracked one and one being released; more only
+  // while the tracking thread holds on to old ones (those are then not recycled).
+  if (snapshot_buffers_.size() < 4) snapshot_buffers_.push_back(buffer);
+  return buffer;
+}
+
+std::shared_ptr<const System::KeyframeView> System::WithReference(const KeyframeView& snapshot) {
+  Stopwatch watch;
+  auto view = std::make_shared<KeyframeView>(snapshot);
+  view->reference = std::make_shared<const TrackingReference>(TrackingReference::Build(
+      *snapshot.images, *snapshot.depth, options_.camera, options_.reference));
   stats_.times.view_s += watch.ElapsedSeconds();
   return view;
 }
 
 void System::PublishView(KeyframeSlot& slot) {
-  std::shared_ptr<const KeyframeView> view = MakeView(slot, /*copy_depth=*/true);
+  std::shared_ptr<const KeyframeView> view = MakeView(slot, /*snapshot=*/true);
   std::lock_guard<std::mutex> lock(view_mutex_);
   published_view_ = std::move(view);
   view_cv_.notify_all();
@@ -228,12 +269,17 @@ void System::PublishView(KeyframeSlot& slot) {
 void System::SyncView() {
   std::shared_ptr<const KeyframeView> next;
   if (threaded()) {
-    std::lock_guard<std::mutex> lock(view_mutex_);
-    next = published_view_;
+    {
+      std::lock_guard<std::mutex> lock(view_mutex_);
+      next = published_view_;
+    }
+    if (next == synced_snapshot_) return;
+    synced_snapshot_ = next;
+    next = WithReference(*next);
   } else {
     KeyframeSlot& slot = *keyframes_[current_];
     if (view_ && view_->id == slot.id && !slot.reference_dirty) return;
-    next = MakeView(slot, /*copy_depth=*/false);
+    next = MakeView(slot, /*snapshot=*/false);
   }
   if (next == view_) return;
   if (view_ && next->id != view_->id) {
@@ -289,6 +335,7 @@ void System::MappingLoop() {
 }
 
 void System::GraphLoop() {
+  LowerThisThreadPriority(options_.runner.graph_thread_nice);
   while (std::optional<GraphJob> job = graph_queue_->Pop()) {
     try {
       GraphStage(*job);
@@ -580,7 +627,7 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
                                 options_.reference.num_levels, /*gradients=*/false);
   // The rectifier's border fill is no scene: no depth there (rs/invalid_region.h).
   const int margin_px = options_.rolling_shutter.invalid_margin_px;
-  const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), options_.depth, &slot->kf);
+  const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), mapping_depth_, &slot->kf);
   rs::DropInvalidDepth(valid, margin_px, &slot->kf.depth);
   slot->kf.S_w_kf = depth::ApplyIdepthScale(S_w_old * Sim3(T_kf_f), s);
   slot->parent = old.id;
@@ -725,8 +772,12 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
     // at the edge of its usable view, lost track on the medium preset.
     if (request) r.keyframe_id = WaitForKeyframe(view_->id);  // as the synchronous runner
     // Bounded staleness: the next frame is tracked against a map at most this many depth
-    // updates old (RunnerOptions::max_mapping_lag_frames).
-    const int max_lag = options_.runner.max_mapping_lag_frames;
+    // updates old (RunnerOptions::max_mapping_lag_frames), none during the bootstrap
+    // (RunnerOptions::lockstep_bootstrap).
+    const bool bootstrap = frames_since_init_ <= options_.bootstrap_frames;
+    const int max_lag = bootstrap && options_.runner.lockstep_bootstrap
+                            ? 0
+                            : options_.runner.max_mapping_lag_frames;
     if (max_lag >= 0) {
       std::unique_lock<std::mutex> lock(idle_mutex_);
       idle_cv_.wait(lock, [&] { return mapping_jobs_in_flight_ <= max_lag; });
@@ -1011,8 +1062,8 @@ int System::MapStage(MappingJob& job) {
   }
   Stopwatch watch;
   const depth::UpdateStats us =
-      depth::UpdateDepth(job.frame, T_kf_f.Inverse(), options_.depth, &slot.kf);
-  stats_.times.depth_s += watch.ElapsedSeconds();  // the view is counted in view_s
+      depth::UpdateDepth(job.frame, T_kf_f.Inverse(), mapping_depth_, &slot.kf);
+  stats_.times.depth_s += watch.ElapsedSeconds();  // the view: view_s, snapshot_s
   if (us.skipped_no_baseline) {
     ++stats_.depth_skipped;
   } else {

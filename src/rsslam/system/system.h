@@ -23,11 +23,12 @@
 // Synchronous: Feed runs the three in order in the caller's thread: bit-reproducible for a seed.
 // Threaded: tracking runs in the caller's thread (Feed returns the frame's result), mapping and
 // optimisation in a thread each, joined by bounded queues closed at the end of the stream
-// (Finish, which joins). Tracking never waits for the depth update of the frame it just
-// tracked: it tracks against the last view the mapping thread published and goes on with the
-// next frame while mapping works on this one (mapping publishes a view after every depth
+// (Finish, which joins). After the bootstrap, tracking never waits for the depth update of the
+// frame it just tracked: it tracks against the last view the mapping thread published and goes on
+// with the next frame while mapping works on this one (mapping publishes a view after every depth
 // update). It waits only (a) while more than RunnerOptions::max_mapping_lag_frames frames are
-// not yet mapped (default 1: tracking of a frame overlaps mapping of the previous one), (b)
+// not yet mapped (default 1: tracking of a frame overlaps mapping of the previous one; 0
+// during the bootstrap, RunnerOptions::lockstep_bootstrap), (b)
 // after requesting a new keyframe, until it is made (a propagation, every few dozen frames:
 // frames tracked on against the old keyframe lost accuracy), and (c) before a relocalisation or
 // re-initialisation (rare), until mapping and optimisation are idle; these then run as in the
@@ -42,7 +43,8 @@
 //   tracking thread   the motion model, tracker, cost history, frame records, last image, the
 //                     view it tracks against (view_), SystemStats' tracking fields;
 //   mapping thread    the current keyframe's depth and frame (current_), keyframe creation,
-//                     SystemStats' mapping fields; publishes views under view_mutex_;
+//                     SystemStats' mapping fields, the snapshot buffers; publishes views
+//                     (snapshots of the depth) under view_mutex_;
 //   optimisation      edges_, the finished flags, SystemStats' graph fields;
 //   graph_mutex_      the keyframes_ vector itself and every keyframe's world pose S_w_kf
 //                     (written by mapping when a keyframe is made and by the solve);
@@ -81,6 +83,8 @@ struct StageTimes {
   // Views of the current keyframe for tracking (KeyframeView: its tracking reference built from
   // the refined depth); not in depth_s or track_s (but for the one a relocalisation publishes).
   double view_s = 0;
+  // Threaded: the depth snapshots the mapping thread publishes for the views (copies).
+  double snapshot_s = 0;
 };
 
 // Each field is written by one stage only (the threaded runner reads them after Finish()).
@@ -108,8 +112,8 @@ struct SystemStats {
   int64_t loop_constraints = 0;      // of those, between keyframes far apart in id (loops)
   int64_t rejected_constraints = 0;  // pairs whose alignment was lost or failed the check
   int64_t graph_optimisations = 0;   // pose-graph solves (incremental and final)
-  // rectify_s, track_s: tracking; depth_s, keyframe_s: mapping; view_s: mapping (threaded) or
-  // tracking (synchronous); the rest: graph.
+  // rectify_s, track_s, view_s: tracking; depth_s, keyframe_s, snapshot_s: mapping; the rest:
+  // graph.
   StageTimes times;
 };
 
@@ -224,10 +228,17 @@ class System {
   void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
                     const SE3TrackingResult& tracking, bool rectified,
                     const std::vector<uint8_t>& valid);
-  // A view of the slot (its tracking reference built if stale); `copy_depth`: the view owns a
-  // copy of the depth it needs (threaded) instead of pointing into the slot.
-  std::shared_ptr<const KeyframeView> MakeView(KeyframeSlot& slot, bool copy_depth);
-  void PublishView(KeyframeSlot& slot);  // threaded: a new view for tracking
+  // A view of the slot. Synchronous (`snapshot` false): with its tracking reference (built if
+  // stale), pointing into the slot's depth. Threaded: a snapshot, a copy of the depth arrays the
+  // reference and the keyframe decision need and no reference yet: the tracking thread builds
+  // it (WithReference), so that the mapping thread, the slower of the two, does the depth
+  // updates alone.
+  std::shared_ptr<const KeyframeView> MakeView(KeyframeSlot& slot, bool snapshot);
+  // A depth buffer for a snapshot: a recycled one that no view holds any more, or a new one.
+  std::shared_ptr<DepthMap> SnapshotBuffer();
+  // Tracking thread: the snapshot with its tracking reference built.
+  std::shared_ptr<const KeyframeView> WithReference(const KeyframeView& snapshot);
+  void PublishView(KeyframeSlot& slot);  // threaded: a new snapshot for tracking
   const TrackingReference& Reference(KeyframeSlot& slot);
   void MappingLoop();
 
@@ -254,6 +265,9 @@ class System {
   };
 
   SystemOptions options_;
+  // The depth options of the mapping stage: options_.depth, with RunnerOptions'
+  // mapping_depth_threads in the threaded runner.
+  depth::DepthOptions mapping_depth_;
   SE3Tracker tracker_;
   RsSE3Tracker rs_tracker_;                               // aware mode (tracking stage)
   std::vector<std::unique_ptr<KeyframeSlot>> keyframes_;  // index == id (graph_mutex_)
@@ -272,8 +286,11 @@ class System {
   // Tracking: the view tracked against; and the keyframe it asked for, until that one is seen.
   std::shared_ptr<const KeyframeView> view_;
   int requested_from_ = -1;  // id of the keyframe a pending new-keyframe request came from
-  // Threaded: the last view the mapping thread made.
+  // Threaded: the last view (a snapshot) the mapping thread made; the one view_ was built from.
   std::shared_ptr<const KeyframeView> published_view_;
+  std::shared_ptr<const KeyframeView> synced_snapshot_;
+  // Threaded, mapping: the snapshots' depth buffers, reused once no view holds them.
+  std::vector<std::shared_ptr<DepthMap>> snapshot_buffers_;
   std::mutex view_mutex_;
   std::condition_variable view_cv_;  // a view was published
   // Threaded: queues and threads; jobs pushed and not yet done (WaitIdle).

@@ -174,6 +174,35 @@ TEST(ThreadedRunner, LockstepWithoutLoopClosureReproducesTheSynchronousTrajector
   }
 }
 
+TEST(ThreadedRunner, BootstrapInLockstepReproducesTheSynchronousBootstrap) {
+  // The first frame and the bootstrap's frames only: with RunnerOptions::lockstep_bootstrap the
+  // threaded runner tracks each of them against the map of every update before it, as the
+  // synchronous one does (the depth update on one thread, the synchronous one on two).
+  SystemOptions sync_options;
+  sync_options.loop.enabled = false;
+  const Sequence& seq = Frames(sim::MotionPreset::kSlow, sync_options.bootstrap_frames + 1);
+  SystemOptions threaded = Threaded(1, 2);
+  threaded.loop.enabled = false;
+  ASSERT_TRUE(threaded.runner.lockstep_bootstrap);  // the default
+  ASSERT_EQ(threaded.runner.mapping_depth_threads, 1);
+  ASSERT_EQ(sync_options.depth.num_threads, 2);
+  const RunResult sync = RunSystem(seq, sync_options);
+  const RunResult lockstep = RunSystem(seq, threaded);
+  threaded.runner.lockstep_bootstrap = false;
+  const RunResult lagging = RunSystem(seq, threaded);
+  ASSERT_EQ(sync.trajectory.size(), seq.images.size());
+  ASSERT_EQ(lockstep.trajectory.size(), seq.images.size());
+  ASSERT_EQ(lagging.trajectory.size(), seq.images.size());
+  bool lagging_differs = false;
+  for (size_t i = 0; i < sync.trajectory.size(); ++i) {
+    EXPECT_EQ(sync.trajectory[i].T_w_c.matrix(), lockstep.trajectory[i].T_w_c.matrix()) << i;
+    lagging_differs |= sync.trajectory[i].T_w_c.matrix() != lagging.trajectory[i].T_w_c.matrix();
+  }
+  // Tracked against the map of one update before, the bootstrap's poses are not the same: the
+  // comparison above sees the difference the option makes.
+  EXPECT_TRUE(lagging_differs);
+}
+
 TEST(ThreadedRunner, DestroyingWithoutFinishJoinsTheThreads) {
   const Sequence& seq = Frames(sim::MotionPreset::kSlow, 30);
   SystemOptions options;
