@@ -183,13 +183,18 @@ struct RunnerOptions {
   // −1: never waits, the mapping queue drops the oldest depth update when full.
   int max_mapping_lag_frames = 1;
   // Threaded: during the bootstrap (SystemOptions::bootstrap_frames after a (re)initialisation)
-  // tracking waits for every depth update (lockstep), as the synchronous runner: the random
-  // initial depth converges with every frame, and frames tracked against the map of one update
-  // before bent the map the whole run grows from. Measured (`rsslam run --seed 0`, 150 frames of
-  // `rsslam simulate --preset slow --seed 1`, ATE m, two threaded runs each; false → true): gs
-  // 0.0129 / 0.0131 → 0.0057 / 0.0054 (sync 0.0056); rs (rolling shutter off) 0.0328 / 0.0328
-  // → 0.0345 / 0.0341 (sync 0.0368). It costs the overlap of 20 frames.
-  bool lockstep_bootstrap = true;
+  // tracking waits for every depth update (lockstep), as the synchronous runner, which then
+  // gives the synchronous bootstrap bit for bit. The bootstrap decides much of a run's accuracy,
+  // and one update of staleness gives another one: with this the threaded runner inherits the
+  // synchronous runner's, for better or worse. Measured (`rsslam run`, ATE m; lag 1 throughout
+  // → lockstep bootstrap; sync): `rsslam simulate --preset slow --frames 150 --seed 1` gs, run
+  // seeds 0/1/2: 0.0129/0.0145/0.0138 → 0.0057/0.0070/0.0064 (sync 0.0056/0.0069/0.0064); rs
+  // (rolling shutter off) seed 0: 0.0328 → 0.0345/0.0341 (sync 0.0368); TUM fr3_teddy first 200,
+  // run seeds 0/1/2: 0.0503/0.0298/0.0555 → 0.1286 with frame 185 lost (3 of 3 runs) /0.0431/0.0561
+  // (sync 0.0499/0.0364/0.0508); bench_system (medium 150): 2.6 mm → 11.65 mm (sync 11.7 mm).
+  // Off by default: it removes the threaded runner's 2× gap on the slow preset but loses a
+  // frame on teddy and gives up the medium preset's better bootstrap.
+  bool lockstep_bootstrap = false;
   // Threaded: threads of the depth update and propagation in the mapping thread (in place of
   // depth.num_threads, which the synchronous runner uses; the result does not depend on it).
   // Tracking and mapping already keep both cores busy, and the update's own threads (started

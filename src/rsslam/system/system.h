@@ -23,17 +23,17 @@
 // Synchronous: Feed runs the three in order in the caller's thread: bit-reproducible for a seed.
 // Threaded: tracking runs in the caller's thread (Feed returns the frame's result), mapping and
 // optimisation in a thread each, joined by bounded queues closed at the end of the stream
-// (Finish, which joins). After the bootstrap, tracking never waits for the depth update of the
-// frame it just tracked: it tracks against the last view the mapping thread published and goes on
-// with the next frame while mapping works on this one (mapping publishes a view after every depth
-// update). It waits only (a) while more than RunnerOptions::max_mapping_lag_frames frames are
-// not yet mapped (default 1: tracking of a frame overlaps mapping of the previous one; 0
-// during the bootstrap, RunnerOptions::lockstep_bootstrap), (b)
-// after requesting a new keyframe, until it is made (a propagation, every few dozen frames:
-// frames tracked on against the old keyframe lost accuracy), and (c) before a relocalisation or
-// re-initialisation (rare), until mapping and optimisation are idle; these then run as in the
-// synchronous runner. With no lag bound (−1) a
-// full mapping queue drops its oldest depth update for the newer frame (counted in
+// (Finish, which joins). Tracking never waits for the depth update of the frame it just
+// tracked (but in a lockstep bootstrap): it tracks against the last view the mapping thread
+// published and goes on with the next frame while mapping works on this one (mapping publishes a
+// view after every depth update). It waits only (a) while more than
+// RunnerOptions::max_mapping_lag_frames frames are not yet mapped (default 1: tracking of a frame
+// overlaps mapping of the previous one; optionally 0 during the bootstrap,
+// RunnerOptions::lockstep_bootstrap), (b) after requesting a new keyframe, until it is made (a
+// propagation, every few dozen frames: frames tracked on against the old keyframe lost accuracy),
+// and (c) before a relocalisation or re-initialisation (rare), until mapping and optimisation are
+// idle; these then run as in the synchronous runner. With no lag bound (−1) a full mapping queue
+// drops its oldest depth update for the newer frame (counted in
 // SystemStats::depth_dropped_queue_full); a new-keyframe request is never dropped. The
 // optimisation thread runs constraints and solves behind mapping: a keyframe made during a solve
 // keeps its pose relative to its parent. In lockstep (lag 0) and without loop closure it gives

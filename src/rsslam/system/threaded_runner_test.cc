@@ -183,7 +183,7 @@ TEST(ThreadedRunner, BootstrapInLockstepReproducesTheSynchronousBootstrap) {
   const Sequence& seq = Frames(sim::MotionPreset::kSlow, sync_options.bootstrap_frames + 1);
   SystemOptions threaded = Threaded(1, 2);
   threaded.loop.enabled = false;
-  ASSERT_TRUE(threaded.runner.lockstep_bootstrap);  // the default
+  threaded.runner.lockstep_bootstrap = true;
   ASSERT_EQ(threaded.runner.mapping_depth_threads, 1);
   ASSERT_EQ(sync_options.depth.num_threads, 2);
   const RunResult sync = RunSystem(seq, sync_options);
