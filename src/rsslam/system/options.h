@@ -196,6 +196,28 @@ struct RunnerOptions {
   // 0: lockstep (tracking waits for each update; as the synchronous runner, for tests);
   // −1: never waits, the mapping queue drops the oldest depth update when full.
   int max_mapping_lag_frames = 1;
+  // Threaded: during the bootstrap (SystemOptions::bootstrap_frames after a (re)initialisation)
+  // tracking waits for every depth update (lockstep), as the synchronous runner, which then
+  // gives the synchronous bootstrap bit for bit. The bootstrap decides much of a run's accuracy,
+  // and one update of staleness gives another one: with this the threaded runner inherits the
+  // synchronous runner's, for better or worse. Measured (`rsslam run`, ATE m; lag 1 throughout
+  // → lockstep bootstrap; sync): `rsslam simulate --preset slow --frames 150 --seed 1` gs, run
+  // seeds 0/1/2: 0.0129/0.0145/0.0138 → 0.0057/0.0070/0.0064 (sync 0.0056/0.0069/0.0064); rs
+  // (rolling shutter off) seed 0: 0.0328 → 0.0345/0.0341 (sync 0.0368); TUM fr3_teddy first 200,
+  // run seeds 0/1/2: 0.0503/0.0298/0.0555 → 0.1286 with frame 185 lost (3 of 3 runs) /0.0431/0.0561
+  // (sync 0.0499/0.0364/0.0508); bench_system (medium 150): 2.6 mm → 11.65 mm (sync 11.7 mm).
+  // Off by default: it removes the threaded runner's 2× gap on the slow preset but loses a
+  // frame on teddy and gives up the medium preset's better bootstrap.
+  bool lockstep_bootstrap = false;
+  // Threaded: threads of the depth update and propagation in the mapping thread (in place of
+  // depth.num_threads, which the synchronous runner uses; the result does not depend on it).
+  // Tracking and mapping already keep both cores busy, and the update's own threads (started
+  // per call, three calls per update) on top of them oversubscribed the cores.
+  int mapping_depth_threads = 1;
+  // Threaded: the optimisation thread's nice value is raised by this much (Linux; 0: as the
+  // other two). Constraint search and solves come in bursts after each keyframe and may wait;
+  // run at the same priority they took cycles from tracking and mapping, which may not.
+  int graph_thread_nice = 0;
   void Check() const;
 };
 
