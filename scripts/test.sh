@@ -26,9 +26,12 @@ bash scripts/build.sh -DRSSLAM_WERROR=ON
 if [[ $sanitize == 1 ]]; then
   # Only what runs under the sanitizers is built: the unit tests, the CLI and the
   # corrupted-input test. -O1 with line tables (-g1) keeps reports readable and builds faster
-  # than -O2 -g.
+  # than -O2 -g. With clang (installed above for the fuzz build too): the instrumented build
+  # took 15.6 CPU-minutes against 22.7 with g++, the largest step of this script; it also
+  # compiles every source with a second compiler.
   BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo \
     BUILD_TARGETS="rsslam_unit_tests rsslam corrupted_input_test" bash scripts/build.sh \
+    -DCMAKE_CXX_COMPILER=clang++ \
     -DRSSLAM_SANITIZE=ON -DRSSLAM_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
   # The three slowest accuracy tests (30–40 s each under the sanitizers) run in the Release
   # suite above only; the code they exercise runs here through the other tests of the same

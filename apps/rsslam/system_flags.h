@@ -15,15 +15,16 @@ struct SystemFlags {
   std::string rolling_shutter = "off";  // off | rectify-rotation | rectify | aware
   std::string rs_motion = "velocity";   // velocity (measured better) | keyframe (the thesis)
   int rs_iterations = 1;                // extra rectify-and-track passes
-  int rs_extra_coarsest_level = system::RollingShutterOptions().extra_pass_coarsest_level;
-  std::string rs_depth = "plane";       // plane (eq. 3.5) | keyframe (per-pixel)
+  int rs_extra_coarsest_level =
+      system::RollingShutterOptions().extra_pass_coarsest_level;  // -1: all
+  std::string rs_depth = "plane";             // plane (eq. 3.5) | keyframe (per-pixel)
   std::string rs_interpolation = "bilinear";  // bilinear | bicubic (the rectifier's sampling)
-  std::string rs_relocalise = "raw";    // raw | rectified: the lost frame relocalisation tracks
+  std::string rs_relocalise = "raw";  // raw | rectified: the lost frame relocalisation tracks
   // Aware mode's velocity prior (RollingShutterOptions::aware_prior_weight_*).
   double rs_aware_prior_v = system::RollingShutterOptions().aware_prior_weight_v;
   double rs_aware_prior_w = system::RollingShutterOptions().aware_prior_weight_w;
-  bool affine = false;                  // affine brightness in tracking
-  bool no_loop_closure = false;         // odometry edges only, one pose-graph solve at the end
+  bool affine = false;           // affine brightness in tracking
+  bool no_loop_closure = false;  // odometry edges only, one pose-graph solve at the end
 };
 
 // Flags that choose which frames of a dataset are read and how (all optional).

@@ -92,12 +92,16 @@ struct RollingShutterOptions {
   int extra_iterations = 1;
   // The extra passes re-track from the tracked pose on pyramid levels extra_pass_coarsest_level
   // .. finest only (-1: the tracking's full coarse-to-fine range). A full re-track from a pose
-  // that has already converged does not come back to it: the coarse levels pull it away and
-  // level 0's few iterations do not undo that. Measured (fast 150 seed 5, run seed 0, ATE m):
-  // the GS images through the rectify path with an identity warp give 0.0469 with a full
-  // re-track, 0.0027 from level 2 (0.0026 without the pass); true motion and exact depth
-  // (`--rs-known-depth`) 0.061 full vs 0.0027-class from level 2.
-  int extra_pass_coarsest_level = 2;
+  // that has already converged need not come back to it: the coarse levels pull it away and
+  // level 0's few iterations do not undo that. On exact images this matters (fast 150 seed 5,
+  // run seed 0, ATE m): the GS images through the rectify path with an identity warp give
+  // 0.0469 with a full re-track, 0.0027 from level 2 (0.0026 without the pass). With the
+  // predicted motion it does not (full / from level 2 / from level 1): fast seed 5 0.217/1 /
+  // 0.211/1 / 0.284/1, seed 6 0.101 / 0.103 / 0.103, slow 150 seed 1 0.0067 / 0.0069 / 0.0068,
+  // medium 240 seed 1 0.149/1 / 0.146/1 / 0.151/1; teddy rectify 15 ms run seeds 0–3 0.153 /
+  // 0.064 / 0.064 / 0.277 full, 0.257 / 0.069 / 0.266 / 0.130 (1 lost) from level 2. So the
+  // default stays the full range; level 2 is for runs with known motion.
+  int extra_pass_coarsest_level = -1;
   // Rectify while the random initial depth is still converging (the first bootstrap_frames)?
   // Then the predicted intra-frame motion comes from poses tracked against random depth, and
   // bending the images with it hurts more than the rolling shutter (slow preset, velocity

@@ -278,7 +278,7 @@ class System {
   depth::DepthOptions mapping_depth_;
   SE3Tracker tracker_;
   SE3Tracker extra_pass_tracker_;  // the extra rectify passes' (RollingShutterOptions)
-  RsSE3Tracker rs_tracker_;                               // aware mode (tracking stage)
+  RsSE3Tracker rs_tracker_;        // aware mode (tracking stage)
   std::vector<std::unique_ptr<KeyframeSlot>> keyframes_;  // index == id (graph_mutex_)
   mutable std::mutex graph_mutex_;
   int current_ = -1;  // index into keyframes_ of the keyframe being refined (mapping)
@@ -326,9 +326,9 @@ class System {
   ImageF last_image_;
   std::function<SE3(double)> known_T_w_c_at_;  // SetKnownMotion
   double known_plane_depth_ = 1.0;
-  bool known_every_row_ = false;                // SetKnownMotion
+  bool known_every_row_ = false;              // SetKnownMotion
   std::function<ImageF(double)> known_z_at_;  // SetKnownDepth
-  std::deque<StampedPose> recent_T_w_c_;  // last tracked poses, oldest first (velocity source)
+  std::deque<StampedPose> recent_T_w_c_;      // last tracked poses, oldest first (velocity source)
 };
 
 }  // namespace rsslam::system
