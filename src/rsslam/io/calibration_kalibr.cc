@@ -10,6 +10,7 @@
 //     line_delay_nanoseconds: 29000              (optional, nanoseconds per row)
 // The first camera (cam0, else the lowest camN) is read. The rolling-shutter readout of the
 // whole frame is line_delay × height (DESIGN.md §4). Kalibr's pixel convention is OpenCV's.
+#include <charconv>
 #include <map>
 #include <tuple>
 
@@ -24,7 +25,17 @@ Calibration ParseKalibrYaml(const YamlReader& y, const YAML::Node& root) {
     const std::string key = kv.first.Scalar();
     if (key.size() > 3 && key.compare(0, 3, "cam") == 0 &&
         key.find_first_not_of("0123456789", 3) == std::string::npos) {
-      cams[std::stoi(key.substr(3))] = kv.second;
+      // An index beyond int is an error at its line, not an out_of_range escaping the reader.
+      int index = 0;
+      const char* first = key.data() + 3;
+      const char* last = key.data() + key.size();
+      const auto [end, ec] = std::from_chars(first, last, index);
+      if (ec != std::errc() || end != last) {
+        y.Fail(y.Line(kv.first), "camera key '" + key.substr(0, 24) +
+                                     (key.size() > 24 ? "…" : "") +
+                                     "': expected camN with N a camera index below 2^31");
+      }
+      cams[index] = kv.second;
     }
   }
   RSSLAM_CHECK(!cams.empty());

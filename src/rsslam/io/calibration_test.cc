@@ -354,6 +354,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_crop_impossible.txt", 3, "no usable pinhole output camera"},
         BadCase{"bad_huge_output.txt", 4, "below 1e8 pixels"},
         BadCase{"bad_kalibr_omni.yaml", 2, "unsupported camera_model 'omni'"},
+        BadCase{"bad_kalibr_camera_index_overflow.yaml", 1, "expected camN with N a camera index"},
         BadCase{"bad_kalibr_negative_line_delay.yaml", 7, "readout time must be in [0, 1] s"},
         BadCase{"bad_kalibr_missing_intrinsics.yaml", 1, "missing key 'intrinsics:'"},
         BadCase{"bad_kalibr_distortion_count.yaml", 5, "4 or 5 distortion parameters, found 3"},
