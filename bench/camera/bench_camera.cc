@@ -2,23 +2,13 @@
 // table (once per camera), applying it (once per frame), and the Newton unprojection.
 #include <benchmark/benchmark.h>
 
+#include "rsslam/camera/example_calibrations.h"
 #include "rsslam/camera/undistorter.h"
 
 namespace rsslam {
 namespace {
 
-std::shared_ptr<const CameraModel> Euroc() {
-  CameraModelSpec s;
-  s.type = CameraModelType::kRadTan;
-  s.width = 752;
-  s.height = 480;
-  s.fx = 458.654;
-  s.fy = 457.296;
-  s.cx = 367.215;
-  s.cy = 248.375;
-  s.distortion = {-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05};
-  return MakeCameraModel(s);
-}
+std::shared_ptr<const CameraModel> Euroc() { return MakeCameraModel(EurocCam0Spec()); }
 
 void BM_UndistortApply(benchmark::State& state) {
   const auto cam = Euroc();

@@ -7,37 +7,23 @@
 #include <random>
 #include <vector>
 
+#include "rsslam/camera/example_calibrations.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam {
 namespace {
 
-CameraModelSpec Spec(CameraModelType type, int w, int h, double fx, double fy, double cx, double cy,
-                     std::vector<double> d) {
-  CameraModelSpec s;
-  s.type = type;
-  s.width = w;
-  s.height = h;
-  s.fx = fx;
-  s.fy = fy;
-  s.cx = cx;
-  s.cy = cy;
-  s.distortion = std::move(d);
-  return s;
-}
+constexpr auto Spec = MakeCameraSpec;
 
-// Realistic calibrations of each model (EuRoC cam0; a k3 lens; an LSD-SLAM-like FOV lens; a
-// TUM RS-VI-like fisheye with a longer focal length so the corners stay below 90°).
+// Realistic calibrations of each model (example_calibrations.h; a k3 lens; an FOV lens).
 std::vector<CameraModelSpec> TestSpecs() {
   return {
       Spec(CameraModelType::kPinhole, 640, 480, 500, 505, 319.5, 239.5, {}),
-      Spec(CameraModelType::kRadTan, 752, 480, 458.654, 457.296, 367.215, 248.375,
-           {-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05}),
+      EurocCam0Spec(),
       Spec(CameraModelType::kRadTan, 640, 480, 520, 518, 321, 238,
            {-0.3, 0.12, 0.001, -0.0005, -0.02}),
       Spec(CameraModelType::kFov, 640, 480, 350, 352, 320, 240, {0.9}),
-      Spec(CameraModelType::kEquidistant, 512, 512, 300, 300, 255.5, 255.5,
-           {0.0034823894, 0.00071503484, -0.0020532361, 0.00020293673}),
+      RsViLikeFisheyeSpec(),
   };
 }
 

@@ -5,34 +5,18 @@
 #include <cmath>
 #include <vector>
 
+#include "rsslam/camera/example_calibrations.h"
+
 namespace rsslam {
 namespace {
 
-CameraModelSpec Spec(CameraModelType type, int w, int h, double fx, double fy, double cx, double cy,
-                     std::vector<double> d) {
-  CameraModelSpec s;
-  s.type = type;
-  s.width = w;
-  s.height = h;
-  s.fx = fx;
-  s.fy = fy;
-  s.cx = cx;
-  s.cy = cy;
-  s.distortion = std::move(d);
-  return s;
-}
+constexpr auto Spec = MakeCameraSpec;
 
-std::shared_ptr<const CameraModel> Euroc() {
-  return MakeCameraModel(Spec(CameraModelType::kRadTan, 752, 480, 458.654, 457.296, 367.215,
-                              248.375, {-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05}));
-}
+std::shared_ptr<const CameraModel> Euroc() { return MakeCameraModel(EurocCam0Spec()); }
 std::shared_ptr<const CameraModel> Fov() {
   return MakeCameraModel(Spec(CameraModelType::kFov, 640, 480, 330, 332, 318, 243, {0.95}));
 }
-std::shared_ptr<const CameraModel> Fisheye() {
-  return MakeCameraModel(Spec(CameraModelType::kEquidistant, 512, 512, 300, 300, 255.5, 255.5,
-                              {0.0034823894, 0.00071503484, -0.0020532361, 0.00020293673}));
-}
+std::shared_ptr<const CameraModel> Fisheye() { return MakeCameraModel(RsViLikeFisheyeSpec()); }
 
 // A grid of Gaussian dots at known normalised-plane positions, rendered into the distorted
 // camera: each dot is circular on the normalised plane, so after undistortion it must be a

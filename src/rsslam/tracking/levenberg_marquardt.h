@@ -1,10 +1,11 @@
-// The trackers' Levenberg–Marquardt scheme (LSD-SLAM's SE3Tracker), one driver for SE3Tracker
-// and RsSE3Tracker: coarse to fine over the pyramid; per level a damped Gauss–Newton step on the
-// normal equations at the current estimate, accepted when the cost per residual decreases (λ
-// then shrinks, and drops to 0 once small), retried with more damping when it does not; a level
-// ends on the relative-decrease test (convergence_eps), a rejected step too small to matter, or
-// max_iterations. A tracker supplies only what differs — its normal equations ("evaluate": H, g
-// and cost at the current estimate, a prior included) and what a step does to its parameters
+// The trackers' Levenberg–Marquardt scheme (LSD-SLAM's SE3Tracker and Sim3Tracker), one driver for
+// SE3Tracker, RsSE3Tracker and Sim3Tracker: coarse to fine over the pyramid; per level a damped
+// Gauss–Newton step on the normal equations at the current estimate, accepted when the cost per
+// residual decreases (λ then shrinks, and drops to 0 once small), retried with more damping when it
+// does not; a level ends on the relative-decrease test (convergence_eps), a rejected step too small
+// to matter, or max_iterations (the schedule: fields of the tracker's Options O, named as in
+// SE3Tracker::Options). A tracker supplies only what differs — its normal equations ("evaluate": H,
+// g and cost at the current estimate, a prior included) and what a step does to its parameters
 // ("apply step") — as a problem type P:
 //
 //   static constexpr int kMaxDim;       // bound on the parameter count (no heap per step)
@@ -14,7 +15,7 @@
 //   void System(MatX* A, VecX* b) const;  // A = H (+ prior information), b = −g (− prior gradient)
 //   double CostSum() const;             // Σ Huber (+ prior cost) at the current estimate
 //   double DataCost() const;            // Σ Huber / residuals at the current estimate
-//   const NE& current() const;          // its normal equations (num_residuals, good, bad)
+//   const NE& current() const;          // its residual counts (num_residuals, good, bad)
 //   double TryStep(const VecX& delta);  // evaluate estimate ⊞ δ as the candidate: its cost
 //                                       // (+ prior) per residual, +∞ when too few residuals
 //   void AcceptStep();                  // the candidate becomes the current estimate
@@ -66,9 +67,8 @@ inline bool TooFewResiduals(const SE3Tracker::Options& o, const TrackingFrameLev
 // Runs the levels coarsest_level..finest_level, appending their statistics to `levels`. Returns
 // false when the alignment diverged (too few residuals at a level start, or a non-finite step);
 // the caller reports that as TrackingLoss::kDiverged.
-template <class P>
-bool RunLevenbergMarquardt(const SE3Tracker::Options& o, P* p,
-                           std::vector<SE3TrackingLevelStats>* levels) {
+template <class O, class P>
+bool RunLevenbergMarquardt(const O& o, P* p, std::vector<SE3TrackingLevelStats>* levels) {
   using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, P::kMaxDim, P::kMaxDim>;
   using VecX = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, P::kMaxDim, 1>;
   const int dim = p->Dim();

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "rsslam/tracking/levenberg_marquardt.h"
+#include "rsslam/tracking/point_kernel_inputs.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam {
@@ -165,15 +166,9 @@ inline V8 Pick(const V8& m, const V8& x, const V8& y) {
 inline V8 C8(float c) { return V8::Constant(c); }
 
 // Everything one evaluation of a level reads, in float.
-struct LevelKernelInputs {
-  const float *x, *y, *z, *var, *intensity;  // reference SoA (z = 1/D), padded to lanes
-  int n;                                     // reference points
-  const float* igg;                          // frame (I, gx, gy, 0) per pixel
-  int width;
+struct LevelKernelInputs : PointKernelInputs {
   float R[3][3], t[3];  // T_f_kf
-  float fx, fy, cx, cy, u_max, v_max;
-  float a, b;  // affine brightness
-  float two_sigma_i_sq, var_weight, huber_k, diff_c, diff_g;
+  float a, b;           // affine brightness
 };
 
 // Double sums of one evaluation; H is the upper triangle, row-major.
@@ -552,33 +547,10 @@ SE3Tracker::NormalEquations SE3Tracker::Evaluate(const TrackingReferenceLevel& r
                                                  const AffineBrightness& affine) const {
   RSSLAM_CHECK(!frame.empty());
   LevelKernelInputs in;
-  in.x = ref.x.data();
-  in.y = ref.y.data();
-  in.z = ref.z.data();
-  in.var = ref.idepth_var.data();
-  in.intensity = ref.intensity.data();
-  in.n = ref.num_points;
-  in.igg = frame.igg.data();
-  in.width = frame.width;
-  const Mat3 R = T_f_kf.rotationMatrix();
-  const Vec3 t = T_f_kf.translation();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) in.R[r][c] = static_cast<float>(R(r, c));
-    in.t[r] = static_cast<float>(t(r));
-  }
-  in.fx = static_cast<float>(frame.camera.fx);
-  in.fy = static_cast<float>(frame.camera.fy);
-  in.cx = static_cast<float>(frame.camera.cx);
-  in.cy = static_cast<float>(frame.camera.cy);
-  in.u_max = frame.width - 2.0f;
-  in.v_max = frame.height - 2.0f;
+  SetPointKernelInputs(ref, frame, options_, &in);
+  ToFloatWarp(T_f_kf.rotationMatrix(), T_f_kf.translation(), in.R, in.t);
   in.a = static_cast<float>(affine.a);
   in.b = static_cast<float>(affine.b);
-  in.two_sigma_i_sq = static_cast<float>(options_.two_sigma_i_sq);
-  in.var_weight = static_cast<float>(options_.var_weight);
-  in.huber_k = static_cast<float>(options_.huber_k);
-  in.diff_c = static_cast<float>(options_.max_diff_constant);
-  in.diff_g = static_cast<float>(options_.max_diff_grad_mult);
 
   NormalEquations ne;
   double r2 = 0, i_sum = 0, i2_sum = 0;

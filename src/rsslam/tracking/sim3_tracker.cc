@@ -19,6 +19,8 @@
 #include <limits>
 #include <string>
 
+#include "rsslam/tracking/levenberg_marquardt.h"
+#include "rsslam/tracking/point_kernel_inputs.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam {
@@ -32,7 +34,7 @@ void Sim3Tracker::Options::Check() const {
     if (max_iterations[l] < 0) fail("max_iterations must be >= 0");
     if (!(convergence_eps[l] > 0 && convergence_eps[l] <= 1)) fail("convergence_eps in (0, 1]");
   }
-  if (!(step_size_min_sq >= 0) || !(lambda_restart > 0) ||
+  if (!(step_size_min_sq >= 0) || !(lambda_initial >= 0) || !(lambda_restart > 0) ||
       !(lambda_success_factor > 0 && lambda_success_factor <= 1) || !(lambda_fail_factor > 1)) {
     fail("invalid Levenberg–Marquardt parameters");
   }
@@ -51,16 +53,10 @@ Sim3Tracker::Sim3Tracker(const Options& options) : options_(options) { options_.
 namespace {
 
 // Everything one evaluation of a level reads, in float.
-struct Sim3KernelInputs {
-  const float *x, *y, *z, *var, *intensity;  // reference SoA (z = 1/D), padded to lanes
-  int n;                                     // reference points
-  const float* igg;                          // current image (I, gx, gy, 0) per pixel
-  const float* depth;                        // current depth (D or NaN, V) per pixel
-  int width;
+struct Sim3KernelInputs : PointKernelInputs {
+  const float* depth;    // current depth (D or NaN, V) per pixel
   float sR[3][3], t[3];  // S_cur_ref
-  float fx, fy, cx, cy, u_max, v_max;
-  float a, b;  // fixed affine brightness
-  float two_sigma_i_sq, var_weight, huber_k, diff_c, diff_g;
+  float a, b;            // fixed affine brightness
 };
 
 // Double sums of one evaluation; h is the upper triangle of H, row-major.
@@ -126,34 +122,11 @@ Sim3Tracker::NormalEquations Sim3Tracker::Evaluate(const TrackingReferenceLevel&
   RSSLAM_CHECK(!cur.empty());
   RSSLAM_CHECK(depth_samples.size() == 2 * static_cast<size_t>(cur.width) * cur.height);
   Sim3KernelInputs in;
-  in.x = ref.x.data();
-  in.y = ref.y.data();
-  in.z = ref.z.data();
-  in.var = ref.idepth_var.data();
-  in.intensity = ref.intensity.data();
-  in.n = ref.num_points;
-  in.igg = cur.igg.data();
+  SetPointKernelInputs(ref, cur, o, &in);
   in.depth = depth_samples.data();
-  in.width = cur.width;
-  const Mat3 sR = S_cur_ref.scale() * S_cur_ref.rotationMatrix();
-  const Vec3 t = S_cur_ref.translation();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) in.sR[r][c] = static_cast<float>(sR(r, c));
-    in.t[r] = static_cast<float>(t(r));
-  }
-  in.fx = static_cast<float>(cur.camera.fx);
-  in.fy = static_cast<float>(cur.camera.fy);
-  in.cx = static_cast<float>(cur.camera.cx);
-  in.cy = static_cast<float>(cur.camera.cy);
-  in.u_max = cur.width - 2.0f;
-  in.v_max = cur.height - 2.0f;
+  ToFloatWarp(S_cur_ref.scale() * S_cur_ref.rotationMatrix(), S_cur_ref.translation(), in.sR, in.t);
   in.a = static_cast<float>(o.affine.a);
   in.b = static_cast<float>(o.affine.b);
-  in.two_sigma_i_sq = static_cast<float>(o.two_sigma_i_sq);
-  in.var_weight = static_cast<float>(o.var_weight);
-  in.huber_k = static_cast<float>(o.huber_k);
-  in.diff_c = static_cast<float>(o.max_diff_constant);
-  in.diff_g = static_cast<float>(o.max_diff_grad_mult);
 
   Sim3KernelSums s;
 #if RSSLAM_SIM3_AVX2
@@ -181,6 +154,89 @@ Sim3Tracker::NormalEquations Sim3Tracker::Evaluate(const TrackingReferenceLevel&
   return ne;
 }
 
+namespace {
+
+// Sim3Tracker's parameters for the shared Levenberg–Marquardt driver (levenberg_marquardt.h):
+// θ = δ ∈ sim(3) of S_cur_ref, left perturbation; residuals of both kinds count alike.
+class Sim3Problem {
+ public:
+  static constexpr int kMaxDim = 7;
+  struct Counts {
+    int num_residuals = 0, good = 0, bad = 0;  // both kinds; good and bad: photometric
+  };
+  // Per level, the residuals of its final estimate (Sim3TrackingLevelStats).
+  struct LevelCounts {
+    int photometric = 0, depth = 0;
+  };
+
+  Sim3Problem(const Sim3Tracker& tracker, const TrackingReference& reference,
+              const TrackingFrame& image, const DepthPyramid& depth, const Sim3& S_cur_ref)
+      : tracker_(tracker), reference_(reference), image_(image), depth_(depth), S_(S_cur_ref) {}
+
+  int Dim() const { return 7; }
+  bool StartLevel(int lvl) {
+    lvl_ = lvl;
+    depth_samples_ = Sim3Tracker::DepthSamples(depth_.levels[lvl]);
+    ne_ = Evaluate(S_);
+    level_counts_.emplace_back();
+    Count();
+    return !TooFew(ne_);
+  }
+  template <class M, class V>
+  void System(M* A, V* b) const {
+    *A = ne_.H;
+    *b = -ne_.g;
+  }
+  double CostSum() const { return ne_.cost_sum; }
+  double DataCost() const { return ne_.cost_sum / std::max(1, counts_.num_residuals); }
+  const Counts& current() const { return counts_; }
+  template <class V>
+  double TryStep(const V& delta) {
+    S_new_ = Sim3::Exp(Vec7(delta)) * S_;
+    ne_new_ = Evaluate(S_new_);
+    return TooFew(ne_new_) ? INFINITY
+                           : ne_new_.cost_sum / std::max(1, ne_new_.photometric + ne_new_.depth);
+  }
+  void AcceptStep() {
+    S_ = S_new_;
+    ne_ = ne_new_;
+    Count();
+  }
+
+  const Sim3& S_cur_ref() const { return S_; }
+  const Sim3Tracker::NormalEquations& normal_equations() const { return ne_; }
+  const std::vector<LevelCounts>& level_counts() const { return level_counts_; }
+
+ private:
+  Sim3Tracker::NormalEquations Evaluate(const Sim3& S) const {
+    return tracker_.Evaluate(reference_.level(lvl_), image_.level(lvl_), depth_samples_, S);
+  }
+  bool TooFew(const Sim3Tracker::NormalEquations& ne) const {
+    const Sim3Tracker::Options& o = tracker_.options();
+    return ne.photometric < o.min_photometric_residuals || ne.depth < o.min_depth_residuals ||
+           !std::isfinite(ne.cost_sum);
+  }
+  void Count() {
+    counts_.num_residuals = ne_.photometric + ne_.depth;
+    counts_.good = ne_.good;
+    counts_.bad = ne_.photometric - ne_.good;
+    level_counts_.back() = {ne_.photometric, ne_.depth};
+  }
+
+  const Sim3Tracker& tracker_;
+  const TrackingReference& reference_;
+  const TrackingFrame& image_;
+  const DepthPyramid& depth_;
+  int lvl_ = 0;
+  AlignedFloats depth_samples_;
+  Sim3 S_, S_new_;
+  Sim3Tracker::NormalEquations ne_, ne_new_;
+  Counts counts_;
+  std::vector<LevelCounts> level_counts_;
+};
+
+}  // namespace
+
 Sim3TrackingResult Sim3Tracker::Track(const TrackingReference& reference,
                                       const TrackingFrame& current_image,
                                       const DepthPyramid& current_depth,
@@ -202,74 +258,30 @@ Sim3TrackingResult Sim3Tracker::Track(const TrackingReference& reference,
   }
 
   Sim3TrackingResult result;
-  Sim3 S_cur_ref = S_ref_cur_guess.Inverse();
-  auto lost = [&](TrackingLoss why) {
+  Sim3Problem problem(*this, reference, current_image, current_depth, S_ref_cur_guess.Inverse());
+  std::vector<SE3TrackingLevelStats> levels;
+  const bool ok = RunLevenbergMarquardt(o, &problem, &levels);
+  for (size_t i = 0; i < levels.size(); ++i) {
+    Sim3TrackingLevelStats st;
+    st.level = levels[i].level;
+    st.iterations = levels[i].iterations;
+    st.initial_cost = levels[i].initial_cost;
+    st.final_cost = levels[i].final_cost;
+    st.photometric_residuals = problem.level_counts()[i].photometric;
+    st.depth_residuals = problem.level_counts()[i].depth;
+    result.levels.push_back(st);
+  }
+  const Sim3& S_cur_ref = problem.S_cur_ref();
+  if (!ok) {
     result.S_ref_cur = S_cur_ref.translation().allFinite() && std::isfinite(S_cur_ref.scale())
                            ? S_cur_ref.Inverse()
                            : S_ref_cur_guess;
     result.lost = true;
-    result.loss = why;
+    result.loss = TrackingLoss::kDiverged;
     result.final_cost = std::numeric_limits<double>::infinity();
     return result;
-  };
-  auto too_few = [&](const NormalEquations& ne) {
-    return ne.photometric < o.min_photometric_residuals || ne.depth < o.min_depth_residuals ||
-           !std::isfinite(ne.cost_sum);
-  };
-  auto mean_cost = [](const NormalEquations& ne) {
-    return ne.cost_sum / std::max(1, ne.photometric + ne.depth);
-  };
-
-  NormalEquations ne;
-  for (int lvl = o.coarsest_level; lvl >= o.finest_level; --lvl) {
-    const TrackingReferenceLevel& rl = reference.level(lvl);
-    const TrackingFrameLevel& cl = current_image.level(lvl);
-    const AlignedFloats dl = DepthSamples(current_depth.levels[lvl]);
-    Sim3TrackingLevelStats st;
-    st.level = lvl;
-    ne = Evaluate(rl, cl, dl, S_cur_ref);
-    if (too_few(ne)) {
-      result.levels.push_back(st);
-      return lost(TrackingLoss::kDiverged);
-    }
-    double last_cost = mean_cost(ne);
-    st.initial_cost = last_cost;
-    double lambda = 0.0;
-    bool converged = false;
-    for (int it = 0; it < o.max_iterations[lvl] && !converged; ++it) {
-      for (int tries = 1;; ++tries) {
-        Mat7 A = ne.H;
-        const double tiny = 1e-12 * std::max(A.diagonal().maxCoeff(), 1e-30);
-        for (int d = 0; d < 7; ++d) A(d, d) = A(d, d) * (1.0 + lambda) + tiny;
-        const Vec7 delta = A.ldlt().solve(-ne.g);
-        ++st.iterations;
-        if (!delta.allFinite()) {
-          result.levels.push_back(st);
-          return lost(TrackingLoss::kDiverged);
-        }
-        const Sim3 S_new = Sim3::Exp(delta) * S_cur_ref;
-        NormalEquations ne_new = Evaluate(rl, cl, dl, S_new);
-        const double cost_new = too_few(ne_new) ? INFINITY : mean_cost(ne_new);
-        if (cost_new < last_cost) {
-          S_cur_ref = S_new;
-          ne = ne_new;
-          converged = cost_new / last_cost > o.convergence_eps[lvl];
-          last_cost = cost_new;
-          lambda = lambda <= o.lambda_restart ? 0.0 : lambda * o.lambda_success_factor;
-          break;
-        }
-        if (!(delta.squaredNorm() > o.step_size_min_sq) || tries >= 30) {
-          converged = true;
-          break;
-        }
-        lambda = lambda == 0.0 ? o.lambda_restart : lambda * std::pow(o.lambda_fail_factor, tries);
-      }
-    }
-    st.final_cost = last_cost;
-    st.photometric_residuals = ne.photometric;
-    st.depth_residuals = ne.depth;
-    result.levels.push_back(st);
   }
+  const NormalEquations& ne = problem.normal_equations();
 
   result.S_ref_cur = S_cur_ref.Inverse();
   // H is for S_cur_ref' = Exp(δ) S_cur_ref. With S_ref_cur' = Exp(ε) S_ref_cur,

@@ -37,7 +37,7 @@ struct Sim3TrackingResult {
   // S_ref_cur' = Exp(ε) S_ref_cur, ε = (v, ω, σ): the Gauss–Newton Hessian of the finest level
   // at the solution, transported from the optimised S_cur_ref (see sim3_tracker.cc).
   Mat7 information = Mat7::Zero();
-  std::vector<Sim3TrackingLevelStats> levels;  // coarse to fine
+  std::vector<Sim3TrackingLevelStats> levels;          // coarse to fine
   int photometric_residuals = 0, depth_residuals = 0;  // finest level, final pose
   double good_fraction = 0;  // photometric good / (good + bad), as in SE3TrackingResult
   double final_cost = 0;
@@ -54,15 +54,20 @@ class Sim3Tracker {
     std::array<double, kMaxTrackingLevels> convergence_eps = {
         0.999, 0.9999, 0.99999, 0.99999, 0.99999, 0.99999, 0.99999, 0.99999};
     double step_size_min_sq = 1e-8;
+    // The Levenberg–Marquardt schedule of the shared driver (levenberg_marquardt.h; the fields
+    // mean what they do in SE3Tracker::Options): LSD-SLAM's Sim3Tracker starts every level
+    // undamped and evaluates every step.
+    double lambda_initial = 0.0;
+    bool predicted_convergence = false;
     double lambda_restart = 0.2;
     double lambda_success_factor = 0.5;
     double lambda_fail_factor = 2.0;
     double two_sigma_i_sq = 16.0;  // eq. 2.16, as SE3Tracker
     double var_weight = 1.0;
-    double huber_k = 1.5;          // on both normalised residuals
+    double huber_k = 1.5;               // on both normalised residuals
     double max_diff_constant = 1600.0;  // "good" photometric residual test, as SE3Tracker
     double max_diff_grad_mult = 0.25;
-    int min_depth_residuals = 50;       // lost (diverged) with fewer depth residuals
+    int min_depth_residuals = 50;  // lost (diverged) with fewer depth residuals
     int min_photometric_residuals = 50;
     double min_good_fraction = 0.5;
     double max_final_cost = 4.0;
@@ -70,7 +75,7 @@ class Sim3Tracker {
     // Evaluate with 8 lanes (AVX2 + FMA) where the CPU has both (checked at run time), else 4
     // (SSE2): the same sums up to float rounding. false is for the tests.
     bool allow_avx2 = true;
-    void Check() const;       // throws InputError
+    void Check() const;  // throws InputError
   };
 
   Sim3Tracker();
