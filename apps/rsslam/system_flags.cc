@@ -41,6 +41,10 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: weight of the constant-velocity prior on the angular velocity, "
                   "per (rad/s)^2")
       ->capture_default_str();
+  sub->add_option("--rs-aware-depth", flags->rs_aware_depth,
+                  "Aware mode: the depth update searches the frame rectified with the tracked "
+                  "motion (rectified) or the raw frame with the pose of each match's row (rows)")
+      ->capture_default_str();
   sub->add_flag("--affine", flags->affine, "Estimate affine brightness changes while tracking");
   sub->add_flag(
       "--no-loop-closure", flags->no_loop_closure,
@@ -85,6 +89,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   }
   options.rolling_shutter.aware_prior_weight_v = flags.rs_aware_prior_v;
   options.rolling_shutter.aware_prior_weight_w = flags.rs_aware_prior_w;
+  options.rolling_shutter.aware_depth = system::ParseRsAwareDepth(flags.rs_aware_depth);
   options.tracking.estimate_affine = flags.affine;
   options.loop.enabled = !flags.no_loop_closure;
   return options;

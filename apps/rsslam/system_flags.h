@@ -23,6 +23,8 @@ struct SystemFlags {
   // Aware mode's velocity prior (RollingShutterOptions::aware_prior_weight_*).
   double rs_aware_prior_v = system::RollingShutterOptions().aware_prior_weight_v;
   double rs_aware_prior_w = system::RollingShutterOptions().aware_prior_weight_w;
+  // Aware mode's depth update: rectified | rows (RollingShutterOptions::aware_depth).
+  std::string rs_aware_depth = system::ToString(system::RollingShutterOptions().aware_depth);
   bool affine = false;           // affine brightness in tracking
   bool no_loop_closure = false;  // odometry edges only, one pose-graph solve at the end
 };

@@ -1,5 +1,5 @@
 rsslam_module(depth
-  SOURCES options.cc stereo.cc depth_update.cc regularize.cc propagate.cc init.cc
+  SOURCES options.cc stereo.cc row_stereo.cc depth_update.cc regularize.cc propagate.cc init.cc
           keyframe_selection.cc
   PUBLIC_DEPS rsslam_map rsslam_image rsslam_camera rsslam_geometry rsslam_util
   PRIVATE_DEPS Threads::Threads)
@@ -13,3 +13,5 @@ rsslam_test(depth_test SOURCES depth_test.cc
 rsslam_test(regularize_test SOURCES regularize_test.cc LIBS rsslam_depth)
 rsslam_test(depth_e2e_test SOURCES depth_e2e_test.cc
   LIBS rsslam_depth rsslam_depth_test_scene LABELS e2e)
+rsslam_test(row_stereo_test SOURCES row_stereo_test.cc
+  LIBS rsslam_depth rsslam_depth_test_scene)

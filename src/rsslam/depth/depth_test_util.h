@@ -72,6 +72,15 @@ class TestSequence {
     return v;
   }
 
+  // A noise-free frame whose row r is seen from T_w_c_rows[r] (size: the image height), e.g. a
+  // rolling-shutter frame of any intra-frame motion.
+  ImageF RenderRows(const std::vector<SE3>& T_w_c_rows) const {
+    sim::RenderOptions ro;
+    ro.num_threads = 1;
+    const sim::Renderer renderer(scene_, camera_, ro);
+    return renderer.RenderRows(T_w_c_rows, sim::FrameEffects()).image;
+  }
+
   // Pose of view b relative to view a (a → b), translation in normalised units.
   SE3 T_b_a(int b, int a) const {
     SE3 T = T_w_c(b).Inverse() * T_w_c(a);

@@ -5,6 +5,7 @@
 
 #include "rsslam/depth/parallel_rows.h"
 #include "rsslam/depth/regularize.h"
+#include "rsslam/depth/row_stereo.h"
 #include "rsslam/depth/stereo.h"
 
 namespace rsslam::depth {
@@ -95,13 +96,13 @@ void ApplyObservation(StereoStatus status, const StereoObservation& obs, const F
   }
 }
 
-}  // namespace
-
-UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
-                         Keyframe* kf) {
+// The per-pixel loop of ObserveDepth and ObserveDepthRows; search(gx, gy, x, y, d_min, d_max,
+// d_ref, &obs, &st) runs one pixel's stereo search.
+template <typename Search>
+UpdateStats ObserveWith(const ImageF& f_image, const SE3& T_f_kf, const DepthOptions& options,
+                        Keyframe* kf, const Search& search) {
   DepthMap& dm = kf->depth;
   const ImageF& kf_image = kf->frame.image(0);
-  const ImageF& f_image = frame.image(0);
   RSSLAM_CHECK(f_image.SameSize(kf_image) && dm.width == kf_image.width() &&
                dm.height == kf_image.height());
   UpdateStats total;
@@ -110,7 +111,6 @@ UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptio
     total.skipped_no_baseline = true;
     return total;
   }
-  const StereoGeometry geo = StereoGeometry::Make(kf->frame.camera, T_f_kf);
   const StereoOptions& so = options.stereo;
   const float min_g2 = so.min_gradient * so.min_gradient;
   const float new_max = so.new_max_idepth * mean_idepth;
@@ -155,8 +155,7 @@ UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptio
         }
         ++st.candidates;
         StereoObservation obs;
-        const StereoStatus status =
-            SearchEpipolar(kf_image, gx, gy, f_image, geo, x, y, d_min, d_max, d_ref, so, &obs);
+        const StereoStatus status = search(gx, gy, x, y, d_min, d_max, d_ref, &obs, &st);
         const int fused_before = st.fused;
         ApplyObservation(status, obs, options.fusion, i, &dm, &st);
         if (st.fused > fused_before && obs.line_length_px < so.min_search_px) {
@@ -174,13 +173,54 @@ UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptio
     total.not_usable += s.not_usable;
     total.invalidated += s.invalidated;
     total.waiting += s.waiting;
+    total.row_researches += s.row_researches;
   }
   return total;
 }
 
-UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
-                        Keyframe* kf) {
-  UpdateStats st = ObserveDepth(frame, T_f_kf, options, kf);
+}  // namespace
+
+UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
+                         Keyframe* kf) {
+  const ImageF& kf_image = kf->frame.image(0);
+  const ImageF& f_image = frame.image(0);
+  const StereoGeometry geo = StereoGeometry::Make(kf->frame.camera, T_f_kf);
+  const StereoOptions& so = options.stereo;
+  return ObserveWith(f_image, T_f_kf, options, kf,
+                     [&](float gx, float gy, int x, int y, float d_min, float d_max, float d_ref,
+                         StereoObservation* obs, UpdateStats*) {
+                       return SearchEpipolar(kf_image, gx, gy, f_image, geo, x, y, d_min, d_max,
+                                             d_ref, so, obs);
+                     });
+}
+
+UpdateStats ObserveDepthRows(const ImageF& raw_image, const RowMotion& motion,
+                             const DepthOptions& options, Keyframe* kf) {
+  const ImageF& kf_image = kf->frame.image(0);
+  // The baseline test with the first row's pose, as the rectified frame's (rectified to t_f).
+  const SE3 T_f_kf = motion.T_kf_f.Inverse();
+  if (!HasEnoughBaseline(T_f_kf, MeanIdepth(kf->depth), kf->frame.camera, options)) {
+    UpdateStats st;
+    st.skipped_no_baseline = true;
+    return st;
+  }
+  const RowStereoGeometry geo = RowStereoGeometry::Make(kf->frame.camera, motion);
+  const StereoOptions& so = options.stereo;
+  return ObserveWith(raw_image, T_f_kf, options, kf,
+                     [&](float gx, float gy, int x, int y, float d_min, float d_max, float d_ref,
+                         StereoObservation* obs, UpdateStats* st) {
+                       int searches = 0;
+                       const StereoStatus status =
+                           SearchEpipolarRows(kf_image, gx, gy, raw_image, geo, x, y, d_min,
+                                              d_max, d_ref, so, obs, &searches);
+                       st->row_researches += searches - 1;
+                       return status;
+                     });
+}
+
+namespace {
+
+UpdateStats Finish(UpdateStats st, const DepthOptions& options, Keyframe* kf) {
   if (st.skipped_no_baseline) return st;
   if (options.regularize.fill_holes) {
     FillHoles(kf->frame, options.regularize, options.stereo.min_gradient,
@@ -188,6 +228,18 @@ UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOption
   }
   Regularize(options.regularize, /*remove_occlusions=*/false, options.num_threads, &kf->depth);
   return st;
+}
+
+}  // namespace
+
+UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
+                        Keyframe* kf) {
+  return Finish(ObserveDepth(frame, T_f_kf, options, kf), options, kf);
+}
+
+UpdateStats UpdateDepthRows(const ImageF& raw_image, const RowMotion& motion,
+                            const DepthOptions& options, Keyframe* kf) {
+  return Finish(ObserveDepthRows(raw_image, motion, options, kf), options, kf);
 }
 
 }  // namespace rsslam::depth

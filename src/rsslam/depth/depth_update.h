@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "rsslam/depth/options.h"
+#include "rsslam/depth/row_stereo.h"
 #include "rsslam/geometry/se3.h"
 #include "rsslam/map/keyframe.h"
 
@@ -21,6 +22,7 @@ struct UpdateStats {
   int not_usable = 0;                // geometry gave no information (incl. ambiguous, out of image)
   int invalidated = 0;               // estimates dropped because their variance grew past max_var
   int waiting = 0;                   // converged pixels skipping this frame (stereo_skip)
+  int row_researches = 0;  // raw rolling-shutter frames: searches repeated in the match's row
 };
 
 // Mean inverse depth over valid pixels (1 for an empty map).
@@ -44,5 +46,13 @@ UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOption
 // The stereo and fusion step alone (what the benchmark times).
 UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
                          Keyframe* kf);
+
+// UpdateDepth from a raw rolling-shutter frame (level-0 image of the keyframe's size) with the
+// motion over its readout: each pixel's search uses the pose of the row of its match
+// (row_stereo.h). The keyframe image stays global-shutter (rectified).
+UpdateStats UpdateDepthRows(const ImageF& raw_image, const RowMotion& motion,
+                            const DepthOptions& options, Keyframe* kf);
+UpdateStats ObserveDepthRows(const ImageF& raw_image, const RowMotion& motion,
+                             const DepthOptions& options, Keyframe* kf);
 
 }  // namespace rsslam::depth

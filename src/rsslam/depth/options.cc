@@ -30,6 +30,8 @@ void StereoOptions::Check() const {
   Require(best_ratio >= 1, "stereo.best_ratio must be >= 1");
   Require(sigma_line_px >= 0 && Pos(sigma_intensity), "stereo: sigmas must be positive");
   Require(var_subpixel_px2 >= 0 && var_no_subpixel_px2 >= 0, "stereo: variances must be >= 0");
+  Require(row_tolerance >= 0, "stereo.row_tolerance must be >= 0");
+  Require(row_max_searches >= 1, "stereo.row_max_searches must be >= 1");
 }
 
 void FusionOptions::Check() const {

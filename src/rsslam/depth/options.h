@@ -28,7 +28,13 @@ struct StereoOptions {
   float sigma_intensity = 2.0f;      // σ_i: image noise (2.20)
   float var_subpixel_px2 = 0.05f;    // discretisation error after sub-pixel refinement
   float var_no_subpixel_px2 = 0.5f;  // ... and without it (match at the end of the line)
-  void Check() const;                // throws InputError
+  // Raw rolling-shutter frames (row_stereo.h): the search is repeated with the pose of the row
+  // its match lies in while that row is more than row_tolerance rows from the row searched, at
+  // most row_max_searches searches in all. One row of readout moves the line by well under a
+  // pixel (t_r / H of the motion), so the match of the last search is kept.
+  float row_tolerance = 1.0f;
+  int row_max_searches = 3;
+  void Check() const;  // throws InputError
 };
 
 struct FusionOptions {

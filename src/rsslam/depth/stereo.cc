@@ -225,6 +225,8 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
   obs->idepth = d;
   obs->var = alpha2 * (var_geo + var_photo + var_disc);  // eq. 2.18
   obs->ssd = e_min;
+  obs->u = qu;
+  obs->v = qv;
   return StereoStatus::kOk;
 }
 

@@ -36,6 +36,7 @@ struct StereoObservation {
   float idepth = 0, var = 0;
   float ssd = 0;             // at the sub-pixel minimum
   float line_length_px = 0;  // of the searched interval, before cropping or padding
+  float u = 0, v = 0;        // frame pixel of the match (level 0)
 };
 
 // Searches keyframe pixel (x, y) (gradient gx, gy) for inverse depths in [d_min, d_max]; d_ref is

@@ -51,6 +51,16 @@ RsTranslationDepth ParseRsTranslationDepth(const std::string& s) {
   throw InputError("", 0, "--rs-depth: expected plane or keyframe, found '" + s + "'");
 }
 
+const char* ToString(RsAwareDepth depth) {
+  return depth == RsAwareDepth::kRectified ? "rectified" : "rows";
+}
+
+RsAwareDepth ParseRsAwareDepth(const std::string& s) {
+  if (s == "rectified") return RsAwareDepth::kRectified;
+  if (s == "rows") return RsAwareDepth::kRows;
+  throw InputError("", 0, "--rs-aware-depth: expected rectified or rows, found '" + s + "'");
+}
+
 void RollingShutterOptions::Check() const {
   if (extra_iterations < 0 || extra_iterations > 10)
     throw InputError("", 0, "rolling shutter: extra iterations must be in [0, 10]");

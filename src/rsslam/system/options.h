@@ -45,6 +45,14 @@ enum class RsTranslationDepth {
 const char* ToString(RsTranslationDepth depth);
 RsTranslationDepth ParseRsTranslationDepth(const std::string& s);  // "plane" | "keyframe"
 
+// What aware mode's depth update searches in (new keyframes are rectified either way).
+enum class RsAwareDepth {
+  kRectified,  // the frame rectified with the tracked motion and one plane depth (eq. 3.5)
+  kRows,       // the raw frame, each pixel with the pose of its match's row (depth/row_stereo.h)
+};
+const char* ToString(RsAwareDepth depth);
+RsAwareDepth ParseRsAwareDepth(const std::string& s);  // "rectified" | "rows"
+
 struct RollingShutterOptions {
   RollingShutterMode mode = RollingShutterMode::kOff;
   // Measured before the initial-validity fix of the random depth (9401cf7, which changes every
@@ -174,6 +182,7 @@ struct RollingShutterOptions {
   // rectification would remove it.
   double aware_prior_weight_v = 1e4;  // per (keyframe unit / s)²
   double aware_prior_weight_w = 1e4;  // per (rad / s)²
+  RsAwareDepth aware_depth = RsAwareDepth::kRectified;
   rs::RectifierOptions rectifier;     // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };

@@ -127,6 +127,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
       {"rectify_relocalisation", o.rolling_shutter.rectify_relocalisation},
       {"aware_prior_weight_v", o.rolling_shutter.aware_prior_weight_v},
       {"aware_prior_weight_w", o.rolling_shutter.aware_prior_weight_w},
+      {"aware_depth", ToString(o.rolling_shutter.aware_depth)},
       {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
       {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px},
       {"interpolation",

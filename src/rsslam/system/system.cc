@@ -114,6 +114,11 @@ struct System::MappingJob {
   Frame frame;                      // pyramid and gradients (the depth update)
   ImageF image;                     // the processed image (a new keyframe)
   std::vector<uint8_t> rect_valid;  // a new keyframe's rectifier mask (empty: all scene)
+  // Aware mode with RsAwareDepth::kRows: the depth update searches the raw frame with the
+  // tracked motion over its readout (depth/row_stereo.h) instead of `frame`.
+  bool raw_rows = false;
+  ImageF raw_image;
+  Vec6 velocity = Vec6::Zero();  // first-row camera coordinates, keyframe_id's units per second
 };
 
 // A new keyframe for the optimisation stage: its odometry edge and the keyframe it finished.
@@ -932,11 +937,16 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   ImageF processed;
   Frame frame;
   SE3TrackingResult tracking;
+  // Aware mode: the tracked velocity, for a depth update in the raw frame.
+  const bool raw_rows_depth =
+      aware && options_.rolling_shutter.aware_depth == RsAwareDepth::kRows;
+  Vec6 aware_velocity = Vec6::Zero();
   if (aware) {
     const TrackingFrame raw = TrackingFrame::Build(
         image, options_.camera, options_.reference.num_levels, options_.tracking.finest_level);
     Vec6 velocity = PredictVelocity(t_s, T_kf_pred);
     tracking = TrackAware(reference, raw, T_kf_pred, &velocity);
+    aware_velocity = velocity;
     stats_.times.track_s += watch.ElapsedSeconds();
     if (!tracking.lost) {
       // Depth and keyframes work on global-shutter geometry: the frame rectified with the
@@ -945,7 +955,8 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
       processed = RectifyWithVelocity(image, t_s, tracking.T_kf_f, velocity, &valid);
       stats_.times.rectify_s += watch.ElapsedSeconds();
       watch.Restart();
-      frame = BuildFrame(processed, valid);
+      // The raw frame's depth update needs no pyramid of the rectified one.
+      if (!raw_rows_depth) frame = BuildFrame(processed, valid);
       stats_.times.track_s += watch.ElapsedSeconds();
     }
   } else {
@@ -1061,6 +1072,11 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   job->keyframe_id = view.id;
   job->T_kf_f = T_kf_f;
   job->frame = std::move(frame);
+  job->raw_rows = raw_rows_depth;
+  if (raw_rows_depth) {
+    job->raw_image = image;
+    job->velocity = aware_velocity;
+  }
   job->droppable = !bootstrap && !job->new_keyframe;
   job->rectified = rectify || aware;
   if (job->new_keyframe) {
@@ -1084,6 +1100,8 @@ int System::MapStage(MappingJob& job) {
     }
     T_kf_f = slot.T_parent_kf.Inverse() * T_kf_f;
     T_kf_f.translation() /= slot.idepth_scale;
+    // The velocity is in the frame's own coordinates: only its length unit changes.
+    job.velocity.head<3>() /= slot.idepth_scale;
   }
   if (job.new_keyframe) {
     MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified, job.rect_valid);
@@ -1098,7 +1116,10 @@ int System::MapStage(MappingJob& job) {
   }
   Stopwatch watch;
   const depth::UpdateStats us =
-      depth::UpdateDepth(job.frame, T_kf_f.Inverse(), mapping_depth_, &slot.kf);
+      job.raw_rows
+          ? depth::UpdateDepthRows(job.raw_image, {T_kf_f, job.velocity, options_.timing},
+                                   mapping_depth_, &slot.kf)
+          : depth::UpdateDepth(job.frame, T_kf_f.Inverse(), mapping_depth_, &slot.kf);
   stats_.times.depth_s += watch.ElapsedSeconds();  // the view: view_s, snapshot_s
   if (us.skipped_no_baseline) {
     ++stats_.depth_skipped;
