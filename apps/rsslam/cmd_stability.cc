@@ -59,8 +59,9 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
   if (f.system.rolling_shutter == "aware") {
     j["rs_aware_prior_v"] = f.system.rs_aware_prior_v;
     j["rs_aware_prior_w"] = f.system.rs_aware_prior_w;
-    // Only when not the rectified search, so that aware folders written before it resume.
-    if (f.system.rs_aware_depth != "rectified") j["rs_aware_depth"] = f.system.rs_aware_depth;
+    // An aware folder written before this option (the rectified search, no key) does not
+    // resume: its runs would mix with another depth update.
+    j["rs_aware_depth"] = f.system.rs_aware_depth;
   }
   return j;
 }

@@ -25,10 +25,11 @@ struct ModeRun {
   nlohmann::json summary;
 };
 
-ModeRun RunMode(const fs::path& seq, const fs::path& out, const std::string& mode) {
+ModeRun RunMode(const fs::path& seq, const fs::path& out, const std::string& mode,
+                const std::string& extra = "") {
   std::string log;
   EXPECT_EQ(RunCli("run --dataset " + seq.string() + " --out " + out.string() +
-                       " --seed 0 --quiet --rolling-shutter " + mode,
+                       " --seed 0 --quiet --rolling-shutter " + mode + " " + extra,
                    &log),
             0)
       << log;
@@ -67,6 +68,27 @@ TEST(AwareE2E, SlowRollingShutterTracksEveryFrameCloserToGlobalShutterThanOff) {
   EXPECT_GT(off.ate_m, 2.0 * gs.ate_m);  // the sequence shows the effect
   EXPECT_LT(aware.ate_m, 0.8 * off.ate_m);
   EXPECT_LT(aware.ate_m, 3.5 * gs.ate_m);
+
+  EXPECT_EQ(aware.summary["options"]["rolling_shutter"]["aware_depth"], "rows");
+
+  // The depth update in the rectified frame, and the raw frame's (depth/row_stereo.h) with the
+  // threaded runner: the raw frame and its tracked motion reach the mapping thread. Measured
+  // (ATE m, none lost): aware (depth in the raw rows) 0.0076, rectified 0.0102, threaded 0.0079.
+  const struct {
+    const char *name, *flags, *depth;
+  } others[] = {{"rectified", "--rs-aware-depth rectified", "rectified"},
+                {"threaded", "--runner threaded", "rows"}};
+  for (const auto& o : others) {
+    const ModeRun other =
+        RunMode(dir / "seq" / "rs", dir / (std::string("rs_aware_") + o.name), "aware", o.flags);
+    EXPECT_EQ(other.summary["options"]["rolling_shutter"]["aware_depth"], o.depth);
+    std::printf("RS aware %s: ATE %.4f m (lost %lld)\n", o.flags, other.ate_m,
+                static_cast<long long>(other.lost));
+    EXPECT_EQ(other.frames, 100);
+    EXPECT_EQ(other.lost, 0);
+    EXPECT_LT(other.ate_m, 0.8 * off.ate_m);
+    EXPECT_LT(other.ate_m, 3.5 * gs.ate_m);
+  }
 }
 
 }  // namespace

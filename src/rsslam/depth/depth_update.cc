@@ -199,11 +199,6 @@ UpdateStats ObserveDepthRows(const ImageF& raw_image, const RowMotion& motion,
   const ImageF& kf_image = kf->frame.image(0);
   // The baseline test with the first row's pose, as the rectified frame's (rectified to t_f).
   const SE3 T_f_kf = motion.T_kf_f.Inverse();
-  if (!HasEnoughBaseline(T_f_kf, MeanIdepth(kf->depth), kf->frame.camera, options)) {
-    UpdateStats st;
-    st.skipped_no_baseline = true;
-    return st;
-  }
   const RowStereoGeometry geo = RowStereoGeometry::Make(kf->frame.camera, motion);
   const StereoOptions& so = options.stereo;
   return ObserveWith(raw_image, T_f_kf, options, kf,
@@ -211,8 +206,8 @@ UpdateStats ObserveDepthRows(const ImageF& raw_image, const RowMotion& motion,
                          StereoObservation* obs, UpdateStats* st) {
                        int searches = 0;
                        const StereoStatus status =
-                           SearchEpipolarRows(kf_image, gx, gy, raw_image, geo, x, y, d_min,
-                                              d_max, d_ref, so, obs, &searches);
+                           SearchEpipolarRows(kf_image, gx, gy, raw_image, geo, x, y, d_min, d_max,
+                                              d_ref, so, obs, &searches);
                        st->row_researches += searches - 1;
                        return status;
                      });

@@ -27,8 +27,8 @@ int RowStereoGeometry::RowOf(int x, int y, float d) const {
     const StereoGeometry& g = rows_[r];
     const Eigen::Vector3f q = g.KRKinv * p + d * g.Kt;
     if (!(q.z() > 0)) return r;  // behind this row's camera: no better guess
-    const float v = q.y() / q.z();
-    return static_cast<int>(std::lround(std::clamp(v, 0.0f, static_cast<float>(h - 1))));
+    const float v = std::clamp(q.y() / q.z(), 0.0f, static_cast<float>(h - 1));
+    return static_cast<int>(v + 0.5f);  // nearest row (v ≥ 0)
   };
   int r = row_of(h / 2);
   for (int k = 0; k < 4; ++k) {
@@ -53,8 +53,8 @@ StereoStatus SearchEpipolarRows(const ImageF& kf_image, float gx, float gy,
                             options, obs);
     ++n;
     if (status != StereoStatus::kOk) break;
-    const int match_row = static_cast<int>(
-        std::lround(std::clamp(obs->v, 0.0f, static_cast<float>(geo.height() - 1))));
+    const int match_row =
+        static_cast<int>(std::clamp(obs->v, 0.0f, static_cast<float>(geo.height() - 1)) + 0.5f);
     if (std::abs(match_row - row) <= options.row_tolerance) break;
     row = match_row;
   }

@@ -108,8 +108,7 @@ class RowStereo : public ::testing::Test {
         ++e.tried;
         const float d = static_cast<float>(d_true);
         StereoObservation obs;
-        if (search(kf_image, gx, gy, x, y, 0.8f * d, 1.2f * d, d, so, &obs) !=
-            StereoStatus::kOk) {
+        if (search(kf_image, gx, gy, x, y, 0.8f * d, 1.2f * d, d, so, &obs) != StereoStatus::kOk) {
           continue;
         }
         ++e.ok;
@@ -146,26 +145,26 @@ TEST_F(RowStereo, PerRowSearchRecoversDepthWhereOnePoseIsBiased) {
   // Reference: the same first-row pose, all rows exposed at once.
   const ImageF gs = seq_->RenderRows(std::vector<SE3>(kH, seq_->T_w_c(kFrame)));
 
-  const Errors e_gs = Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo,
-                                  float hi, float ref, const StereoOptions& so,
-                                  StereoObservation* obs) {
-    return SearchEpipolar(kf, gx, gy, gs, first, x, y, lo, hi, ref, so, obs);
-  });
-  const Errors e_rows = Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo,
-                                    float hi, float ref, const StereoOptions& so,
-                                    StereoObservation* obs) {
-    return SearchEpipolarRows(kf, gx, gy, raw, rows, x, y, lo, hi, ref, so, obs, nullptr);
-  });
-  const Errors e_first = Measure([&](const ImageF& kf, float gx, float gy, int x, int y,
-                                     float lo, float hi, float ref, const StereoOptions& so,
-                                     StereoObservation* obs) {
-    return SearchEpipolar(kf, gx, gy, raw, first, x, y, lo, hi, ref, so, obs);
-  });
-  const Errors e_middle = Measure([&](const ImageF& kf, float gx, float gy, int x, int y,
-                                      float lo, float hi, float ref, const StereoOptions& so,
-                                      StereoObservation* obs) {
-    return SearchEpipolar(kf, gx, gy, raw, middle, x, y, lo, hi, ref, so, obs);
-  });
+  const Errors e_gs =
+      Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo, float hi, float ref,
+                  const StereoOptions& so, StereoObservation* obs) {
+        return SearchEpipolar(kf, gx, gy, gs, first, x, y, lo, hi, ref, so, obs);
+      });
+  const Errors e_rows =
+      Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo, float hi, float ref,
+                  const StereoOptions& so, StereoObservation* obs) {
+        return SearchEpipolarRows(kf, gx, gy, raw, rows, x, y, lo, hi, ref, so, obs, nullptr);
+      });
+  const Errors e_first =
+      Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo, float hi, float ref,
+                  const StereoOptions& so, StereoObservation* obs) {
+        return SearchEpipolar(kf, gx, gy, raw, first, x, y, lo, hi, ref, so, obs);
+      });
+  const Errors e_middle =
+      Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo, float hi, float ref,
+                  const StereoOptions& so, StereoObservation* obs) {
+        return SearchEpipolar(kf, gx, gy, raw, middle, x, y, lo, hi, ref, so, obs);
+      });
   Print("global shutter", e_gs);
   Print("rolling shutter, per row", e_rows);
   Print("rolling shutter, first-row pose", e_first);
@@ -193,8 +192,7 @@ TEST_F(RowStereo, RowOfIsTheRowOfTheProjection) {
       // The row's own pose projects the point into that row (to half a row and the row's
       // rounding): the fixed point.
       const StereoGeometry& g = rows.row(r);
-      const Eigen::Vector3f q =
-          g.KRKinv * Eigen::Vector3f(x, y, 1) + static_cast<float>(d) * g.Kt;
+      const Eigen::Vector3f q = g.KRKinv * Eigen::Vector3f(x, y, 1) + static_cast<float>(d) * g.Kt;
       const float v = q.y() / q.z();
       if (v < 0 || v > kH - 1) continue;
       EXPECT_NEAR(v, r, 0.5f + 0.2f) << x << " " << y;
@@ -241,15 +239,15 @@ TEST_F(RowStereo, UpdateOfAnEmptyKeyframeFromARawFrame) {
       testing::Evaluate(k_rows, kf_view_->z_depth, seq_->unit_m(), min_g);
   const testing::Accuracy a_first =
       testing::Evaluate(k_first, kf_view_->z_depth, seq_->unit_m(), min_g);
-  std::printf("created: GS %d (median %.4f), rows %d (median %.4f, %d repeated searches), first "
-              "row %d (median %.4f)\n",
-              a_gs.valid, a_gs.median_rel, a_rows.valid, a_rows.median_rel, st.row_researches,
-              a_first.valid, a_first.median_rel);
+  std::printf(
+      "created: GS %d (median %.4f), rows %d (median %.4f, %d repeated searches), first "
+      "row %d (median %.4f)\n",
+      a_gs.valid, a_gs.median_rel, a_rows.valid, a_rows.median_rel, st.row_researches,
+      a_first.valid, a_first.median_rel);
   EXPECT_GT(st.row_researches, 0);
   EXPECT_GT(a_rows.valid, 0.9 * a_gs.valid);
   EXPECT_LT(a_rows.median_rel, 1.3 * a_gs.median_rel + 0.003);
-  EXPECT_TRUE(a_first.valid < 0.7 * a_gs.valid ||
-              a_first.median_rel > 2 * a_gs.median_rel + 0.01);
+  EXPECT_TRUE(a_first.valid < 0.7 * a_gs.valid || a_first.median_rel > 2 * a_gs.median_rel + 0.01);
 }
 
 }  // namespace

@@ -23,8 +23,8 @@ enum class RollingShutterMode {
   kRectifyRotation,  // rectify rows with the rotation-only model (eq. 3.2)
   kRectify,          // rectify rows with rotation + plane-induced translation (eq. 3.5)
   // Track the raw frame with the rolling-shutter-aware tracker (first-row pose and velocity,
-  // tracking/rs_se3_tracker.h), then rectify it with that pose and velocity (eq. 3.5) for the
-  // depth update and new keyframes.
+  // tracking/rs_se3_tracker.h), then rectify it with that pose and velocity (eq. 3.5) for new
+  // keyframes; the depth update searches the raw frame with that motion (aware_depth).
   kAware,
 };
 const char* ToString(RollingShutterMode mode);
@@ -182,8 +182,19 @@ struct RollingShutterOptions {
   // rectification would remove it.
   double aware_prior_weight_v = 1e4;  // per (keyframe unit / s)²
   double aware_prior_weight_w = 1e4;  // per (rad / s)²
-  RsAwareDepth aware_depth = RsAwareDepth::kRectified;
-  rs::RectifierOptions rectifier;     // plane depth 1 = the keyframe's mean depth (keyframe units)
+  // Aware mode's depth update. Measured (ATE m / frames lost, `rsslam simulate --preset P
+  // --frames N --seed S`, 640×480, t_r 30 ms; run seed 0, sync unless said; rectified → rows):
+  //   fast 150 s5: 0.3041/56 → 0.2583/1; threaded 0.3903/0 → 0.2553/0; run seed 1 0.4047/0 →
+  //                0.3091/0.
+  //   fast 150 s6: 0.1065/0 → 0.1000/0; threaded 0.1139/0 → 0.0966/0; run seed 1 0.1090/0 →
+  //                0.1097/0.
+  //   medium 240 s1: 0.1453/0 → 0.1260/0; run seed 1 0.1466/0 → 0.1277/0.
+  //   slow 150 s1: 0.0453/0 → 0.0453/0; run seed 1 0.0425/0 → 0.0441/0.
+  // Keyframe depth against the simulator's (per keyframe median-scaled, estimates with variance
+  // ≤ 0.01 and validity ≥ 10), fast s6: median relative error 5.7 % → 5.2 %, above 10 % for
+  // 26 % → 20 % of them. Cost: bench_depth's steady update 1.3× the rectified frame's.
+  RsAwareDepth aware_depth = RsAwareDepth::kRows;
+  rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };
 

@@ -938,8 +938,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   Frame frame;
   SE3TrackingResult tracking;
   // Aware mode: the tracked velocity, for a depth update in the raw frame.
-  const bool raw_rows_depth =
-      aware && options_.rolling_shutter.aware_depth == RsAwareDepth::kRows;
+  const bool raw_rows_depth = aware && options_.rolling_shutter.aware_depth == RsAwareDepth::kRows;
   Vec6 aware_velocity = Vec6::Zero();
   if (aware) {
     const TrackingFrame raw = TrackingFrame::Build(
@@ -1116,10 +1115,9 @@ int System::MapStage(MappingJob& job) {
   }
   Stopwatch watch;
   const depth::UpdateStats us =
-      job.raw_rows
-          ? depth::UpdateDepthRows(job.raw_image, {T_kf_f, job.velocity, options_.timing},
-                                   mapping_depth_, &slot.kf)
-          : depth::UpdateDepth(job.frame, T_kf_f.Inverse(), mapping_depth_, &slot.kf);
+      job.raw_rows ? depth::UpdateDepthRows(job.raw_image, {T_kf_f, job.velocity, options_.timing},
+                                            mapping_depth_, &slot.kf)
+                   : depth::UpdateDepth(job.frame, T_kf_f.Inverse(), mapping_depth_, &slot.kf);
   stats_.times.depth_s += watch.ElapsedSeconds();  // the view: view_s, snapshot_s
   if (us.skipped_no_baseline) {
     ++stats_.depth_skipped;
