@@ -59,6 +59,9 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
   if (f.system.rolling_shutter == "aware") {
     j["rs_aware_prior_v"] = f.system.rs_aware_prior_v;
     j["rs_aware_prior_w"] = f.system.rs_aware_prior_w;
+    // An aware folder written before this option (the rectified search, no key) does not
+    // resume: its runs would mix with another depth update.
+    j["rs_aware_depth"] = f.system.rs_aware_depth;
   }
   return j;
 }
