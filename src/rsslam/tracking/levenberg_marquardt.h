@@ -8,7 +8,7 @@
 // ("apply step") — as a problem type P:
 //
 //   static constexpr int kMaxDim;       // bound on the parameter count (no heap per step)
-//   int Dim() const;
+//   int Dim() const;                    // of the level StartLevel began
 //   bool StartLevel(int level);         // evaluate the level at the current estimate; false when
 //                                       // too few residuals are left or the cost is not finite
 //   void System(MatX* A, VecX* b) const;  // A = H (+ prior information), b = −g (− prior gradient)
@@ -71,7 +71,6 @@ bool RunLevenbergMarquardt(const SE3Tracker::Options& o, P* p,
                            std::vector<SE3TrackingLevelStats>* levels) {
   using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, P::kMaxDim, P::kMaxDim>;
   using VecX = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, P::kMaxDim, 1>;
-  const int dim = p->Dim();
   for (int lvl = o.coarsest_level; lvl >= o.finest_level; --lvl) {
     const Stopwatch level_time;
     const double level_cpu0 = ThreadCpuSeconds();
@@ -82,6 +81,7 @@ bool RunLevenbergMarquardt(const SE3Tracker::Options& o, P* p,
       levels->push_back(st);
       return false;
     }
+    const int dim = p->Dim();  // may differ per level
     double last_cost = p->CostSum() / p->current().num_residuals;
     st.initial_cost = p->DataCost();
     double lambda = o.lambda_initial;

@@ -15,7 +15,7 @@
 //     step is one Horner sweep and a division, no rotation per step;
 //  B  bilinear (I, gx, gy) of the frame at the projected points (scalar gathers, prefetched);
 //  C  residual, weight (eq. 2.16 + Huber), the 12 (14) Jacobian entries (rs_projection.h, the
-//     implicit row dependence included), stored per chunk;
+//     implicit row dependence included), stored per chunk; 6 (8) with the velocity held;
 //  D  the upper triangle of Σ w J Jᵀ by 3×3 register tiles over the chunk (all accumulators in
 //     registers; per point and entry one FMA instead of a load, an FMA and a store), Σ w J r,
 //     in float per chunk and added into double per chunk.
@@ -195,8 +195,14 @@ RSSLAM_RS_FN void ProjectChunkOfDegree(const RsKernelInputs& in, int c0, int cn,
   ((in.degree == K + 1 ? ProjectChunk<K + 1>(in, c0, cn, pc) : void()), ...);
 }
 
+// N parameters: 12 (pose, velocity), 14 (and affine), or, with the velocity held, 6 (pose) and
+// 8 (pose, affine): the same residuals and pose Jacobian, without the velocity's columns.
 template <int N>
 RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out) {
+  static_assert(N == 6 || N == 8 || N == 12 || N == 14, "pose [+ velocity] [+ affine]");
+  constexpr bool kVelocity = N >= 12;
+  constexpr int kGeometric = kVelocity ? 12 : 6;  // pose [+ velocity]; affine follows
+  constexpr bool kAffine = N == kGeometric + 2;
   constexpr int kChunk = kRsChunk;
   constexpr int kPrefetchAhead = 32;
   static_assert(kChunk % kLanes == 0, "chunks hold whole lane blocks");
@@ -300,15 +306,19 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       Store(c_j[3] + i, rot.x);
       Store(c_j[4] + i, rot.y);
       Store(c_j[5] + i, rot.z);
-      Store(c_j[6] + i, -tau * B.x);
-      Store(c_j[7] + i, -tau * B.y);
-      Store(c_j[8] + i, -tau * B.z);
-      Store(c_j[9] + i, tau * jl.x);  // τ J_l(−τω)ᵀ (B_q × q)
-      Store(c_j[10] + i, tau * jl.y);
-      Store(c_j[11] + i, tau * jl.z);
-      if constexpr (N == 14) {
-        Store(c_j[12] + i, -ikf);
-        Store(c_j[13] + i, Splat(-1.0f));
+      if constexpr (kVelocity) {
+        Store(c_j[6] + i, -tau * B.x);
+        Store(c_j[7] + i, -tau * B.y);
+        Store(c_j[8] + i, -tau * B.z);
+        Store(c_j[9] + i, tau * jl.x);  // τ J_l(−τω)ᵀ (B_q × q)
+        Store(c_j[10] + i, tau * jl.y);
+        Store(c_j[11] + i, tau * jl.z);
+      } else {
+        (void)jl;
+      }
+      if constexpr (kAffine) {
+        Store(c_j[kGeometric] + i, -ikf);
+        Store(c_j[kGeometric + 1] + i, Splat(-1.0f));
       }
     }
     out->cost += Sum(cost);
@@ -319,11 +329,13 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
     out->good += static_cast<int>(Sum(good));
 
     // D: Σ w J Jᵀ (upper triangle) by tiles, Σ w J r.
-    for (int p0 = 0; p0 < 12; p0 += 3) {
-      for (int q0 = p0; q0 < 12; q0 += 3) AccumulateTile<N, 3, 3>(c_j, c_w, cn, p0, q0, out->h);
-      if constexpr (N == 14) AccumulateTile<N, 3, 2>(c_j, c_w, cn, p0, 12, out->h);
+    for (int p0 = 0; p0 < kGeometric; p0 += 3) {
+      for (int q0 = p0; q0 < kGeometric; q0 += 3) {
+        AccumulateTile<N, 3, 3>(c_j, c_w, cn, p0, q0, out->h);
+      }
+      if constexpr (kAffine) AccumulateTile<N, 3, 2>(c_j, c_w, cn, p0, kGeometric, out->h);
     }
-    if constexpr (N == 14) AccumulateTile<N, 2, 2>(c_j, c_w, cn, 12, 12, out->h);
+    if constexpr (kAffine) AccumulateTile<N, 2, 2>(c_j, c_w, cn, kGeometric, kGeometric, out->h);
     FV gg[N];
     for (FV& e : gg) e = FV{};
     for (int i = 0; i < cn; i += kLanes) {

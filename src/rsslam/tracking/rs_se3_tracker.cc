@@ -17,6 +17,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "rsslam/tracking/levenberg_marquardt.h"
@@ -28,6 +29,9 @@ void RsSE3Tracker::Options::Check() const {
   base.Check();
   if (!(velocity_prior_weight_v >= 0) || !(velocity_prior_weight_w >= 0)) {
     throw InputError("", 0, "RS tracker: velocity prior weights must be >= 0");
+  }
+  if (velocity_coarsest_level < 0) {
+    throw InputError("", 0, "RS tracker: velocity_coarsest_level must be >= 0");
   }
   if (row_iterations < 1 || row_iterations > 20) {
     throw InputError("", 0, "RS tracker: row_iterations must be in [1, 20]");
@@ -174,7 +178,8 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLeve
                                                      const RowTimeModel& rows, const SE3& T_f_kf,
                                                      const Vec6& velocity,
                                                      const AffineBrightness& affine,
-                                                     const RowTimes& row_times) const {
+                                                     const RowTimes& row_times,
+                                                     bool estimate_velocity) const {
   RSSLAM_CHECK(!frame.empty());
   const SE3Tracker::Options& o = options_.base;
   RsKernelInputs in;
@@ -213,7 +218,7 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLeve
   const double tau_abs = std::max(std::abs(tau_a), std::abs(tau_b));
   const double theta = tau_abs * w.norm();
   NormalEquations ne;
-  ne.dim = o.estimate_affine ? 14 : 12;
+  ne.dim = (estimate_velocity ? 12 : 6) + (o.estimate_affine ? 2 : 0);
   if (!(theta <= kMaxRowTheta) || !v.allFinite()) {
     ne.cost_sum = std::numeric_limits<double>::infinity();
     return ne;
@@ -265,16 +270,18 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLeve
 
   double r2 = 0, i_sum = 0, i2_sum = 0;
   const bool use_avx2 = o.allow_avx2 && SE3Tracker::Avx2KernelAvailable();
-  if (o.estimate_affine) {
-    RsKernelSums<14> s;
-    RunRsKernel<14>(use_avx2, in, &s);
+  auto run = [&](auto dim) {
+    constexpr int kDim = decltype(dim)::value;
+    RsKernelSums<kDim> s;
+    RunRsKernel<kDim>(use_avx2, in, &s);
     ToNormalEquations(s, &ne);
     r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
-  } else {
-    RsKernelSums<12> s;
-    RunRsKernel<12>(use_avx2, in, &s);
-    ToNormalEquations(s, &ne);
-    r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
+  };
+  switch (ne.dim) {
+    case 6: run(std::integral_constant<int, 6>()); break;
+    case 8: run(std::integral_constant<int, 8>()); break;
+    case 12: run(std::integral_constant<int, 12>()); break;
+    default: run(std::integral_constant<int, 14>()); break;
   }
   const int m = ne.num_residuals;
   if (m > 1) {
@@ -290,7 +297,8 @@ namespace {
 
 // RsSE3Tracker's parameters for the shared Levenberg–Marquardt driver (levenberg_marquardt.h):
 // θ = (δ of T_f_kf, left perturbation; δν additive[; a, b]), and the constant-velocity prior
-// ½ (ν − ν_prior)ᵀ W (ν − ν_prior) added to the data's normal equations and cost.
+// ½ (ν − ν_prior)ᵀ W (ν − ν_prior) added to the data's normal equations and cost. Levels
+// coarser than Options::velocity_coarsest_level hold ν: θ = (δ[; a, b]) there.
 class RsProblem {
  public:
   static constexpr int kMaxDim = 14;
@@ -309,9 +317,12 @@ class RsProblem {
         Eigen::Vector3d::Constant(tracker.options().velocity_prior_weight_w);
   }
 
-  int Dim() const { return tracker_.options().base.estimate_affine ? 14 : 12; }
+  int Dim() const {
+    return (estimates_velocity() ? 12 : 6) + (tracker_.options().base.estimate_affine ? 2 : 0);
+  }
   bool StartLevel(int lvl) {
     lvl_ = lvl;
+    velocity_level_ = lvl <= tracker_.options().velocity_coarsest_level;
     RsSE3Tracker::RowTimes cold;
     if (warm()) {
       const size_t n = PadToLanes(reference_.level(lvl).num_points);
@@ -319,14 +330,15 @@ class RsProblem {
       tau_new_.resize(n);
       cold.to = tau_.data();
     }
-    ne_ =
-        tracker_.Evaluate(reference_.level(lvl), frame_.level(lvl), rows_, T_f_kf_, nu_, ab_, cold);
+    ne_ = tracker_.Evaluate(reference_.level(lvl), frame_.level(lvl), rows_, T_f_kf_, nu_, ab_,
+                            cold, estimates_velocity());
     return !TooFew(ne_);
   }
   template <class M, class V>
   void System(M* A, V* b) const {
     *A = ne_.H.topLeftCorner(Dim(), Dim());
     *b = -ne_.g.head(Dim());
+    if (!estimates_velocity()) return;  // ν held: the prior is constant
     for (int k = 0; k < 6; ++k) {
       (*A)(6 + k, 6 + k) += prior_w_(k);
       (*b)(6 + k) -= prior_w_(k) * (nu_(k) - nu_prior_(k));
@@ -339,16 +351,17 @@ class RsProblem {
   template <class V>
   double TryStep(const V& delta) {
     T_new_ = SE3::Exp(delta.template head<6>()) * T_f_kf_;
-    nu_new_ = nu_ + delta.template segment<6>(6);
+    nu_new_ = nu_;
+    if (estimates_velocity()) nu_new_ += delta.template segment<6>(6);
     ab_new_ = ab_;
-    if (Dim() == 14) {
-      ab_new_.a += delta(12);
-      ab_new_.b += delta(13);
+    if (tracker_.options().base.estimate_affine) {
+      ab_new_.a += delta(Dim() - 2);
+      ab_new_.b += delta(Dim() - 1);
     }
     RsSE3Tracker::RowTimes warm_start;
     if (warm()) warm_start = {tau_.data(), tau_new_.data()};
     ne_new_ = tracker_.Evaluate(reference_.level(lvl_), frame_.level(lvl_), rows_, T_new_, nu_new_,
-                                ab_new_, warm_start);
+                                ab_new_, warm_start, estimates_velocity());
     return TooFew(ne_new_) ? INFINITY
                            : (ne_new_.cost_sum + PriorCost(nu_new_)) / ne_new_.num_residuals;
   }
@@ -365,6 +378,8 @@ class RsProblem {
   const AffineBrightness& affine() const { return ab_; }
 
  private:
+  // Whether the level estimates ν (Options::velocity_coarsest_level) or holds it.
+  bool estimates_velocity() const { return velocity_level_; }
   // Steps start from the accepted estimate's rows (Options::warm_row_iterations).
   bool warm() const { return tracker_.options().warm_row_iterations > 0; }
   double PriorCost(const Vec6& nu) const {
@@ -380,6 +395,7 @@ class RsProblem {
   const TrackingFrame& frame_;
   const RowTimeModel rows_;
   int lvl_ = 0;
+  bool velocity_level_ = true;
   SE3 T_f_kf_, T_new_;
   Vec6 nu_, nu_new_, nu_prior_, prior_w_;
   AffineBrightness ab_, ab_new_;

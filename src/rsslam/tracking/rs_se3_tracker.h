@@ -63,6 +63,12 @@ class RsSE3Tracker {
     // them from the accepted estimate to each step's evaluation; a level's first evaluation
     // starts cold with row_iterations). 0: every evaluation starts cold.
     int warm_row_iterations = 1;
+    // The coarsest pyramid level at which ν is estimated; the levels above it hold ν at its
+    // guess and estimate the pose (and affine brightness) only: 6 parameters instead of 12.
+    // Few points see little of the readout there (the prior dominates ν anyway), and the weak
+    // velocity directions made those levels take about twice the steps of the pose-only
+    // alignment. ≥ coarsest_level: every level estimates ν.
+    int velocity_coarsest_level = 0;
     void Check() const;  // throws InputError
   };
 
@@ -78,7 +84,8 @@ class RsSE3Tracker {
                          const AffineBrightness& affine_guess = {});
 
   // Normal equations of one level over θ = (δ of T_f_kf, v, ω, a, b): dim 12 or 14; the prior
-  // is not included. Exposed for tests.
+  // is not included. With `estimate_velocity` false, ν is held: θ = (δ, a, b), dim 6 or 8.
+  // Exposed for tests.
   struct NormalEquations {
     int dim = 12;
     Eigen::Matrix<double, 14, 14> H = Eigen::Matrix<double, 14, 14>::Zero();
@@ -91,7 +98,8 @@ class RsSE3Tracker {
   using RowTimes = RsRowTimes;
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
                            const RowTimeModel& rows, const SE3& T_f_kf, const Vec6& velocity,
-                           const AffineBrightness& affine, const RowTimes& row_times = {}) const;
+                           const AffineBrightness& affine, const RowTimes& row_times = {},
+                           bool estimate_velocity = true) const;
 
   const Options& options() const { return options_; }
   void SetMaxFinalCost(double max_final_cost);  // > 0, InputError otherwise
