@@ -156,6 +156,34 @@ BENCHMARK(BM_TrackFrameAware)
     ->ArgNames({"row_its", "warm_its", "avx2"})
     ->Unit(benchmark::kMillisecond);
 
+// BM_TrackFrameAware (3 cold, 1 warm row steps) with the velocity estimated only from level
+// Options::velocity_coarsest_level down, the coarser levels holding it. Args: that level,
+// Options::base.allow_avx2.
+void BM_TrackFrameAwareVelocityFrom(benchmark::State& state) {
+  const Scene& s = GetScene();
+  RsSE3Tracker::Options o;
+  o.velocity_coarsest_level = static_cast<int>(state.range(0));
+  o.base.allow_avx2 = state.range(1) != 0;
+  RsSE3Tracker tracker(o);
+  RollingShutterTiming timing;
+  timing.readout_s = 0.03;
+  LevelCounters counters;
+  bool lost = false;
+  for (auto _ : state) {
+    const RsTrackingResult r =
+        tracker.Track(s.ref, s.frame, timing, s.Guess(), Vec6::Zero(), Vec6::Zero());
+    benchmark::DoNotOptimize(r.tracking.T_kf_f);
+    counters.Add(r.tracking);
+    lost = lost || r.tracking.lost;
+  }
+  counters.Report(&state);
+  state.counters["lost"] = lost ? 1 : 0;
+}
+BENCHMARK(BM_TrackFrameAwareVelocityFrom)
+    ->ArgsProduct({{0, 1}, {1, 0}})
+    ->ArgNames({"velocity_level", "avx2"})
+    ->Unit(benchmark::kMillisecond);
+
 // One evaluation of the aware tracker per level (compare BM_EvaluateLevel); cold rows
 // (Options::row_iterations = 3). Args: level, Options::base.allow_avx2.
 void BM_EvaluateLevelAware(benchmark::State& state) {

@@ -18,6 +18,8 @@
 //   double TryStep(const VecX& delta);  // evaluate estimate ⊞ δ as the candidate: its cost
 //                                       // (+ prior) per residual, +∞ when too few residuals
 //   void AcceptStep();                  // the candidate becomes the current estimate
+//   double StepSizeSq(const VecX& delta) const;  // |δ|² for the too-small-step test, in the
+//                                       // units of a pose step (step_size_min_sq)
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -117,7 +119,7 @@ bool RunLevenbergMarquardt(const SE3Tracker::Options& o, P* p,
           lambda = lambda <= o.lambda_restart ? 0.0 : lambda * o.lambda_success_factor;
           break;
         }
-        if (!(delta.squaredNorm() > o.step_size_min_sq) || tries >= 30) {
+        if (!(p->StepSizeSq(delta) > o.step_size_min_sq) || tries >= 30) {
           converged = true;
           break;
         }

@@ -15,10 +15,11 @@
 //     step is one Horner sweep and a division, no rotation per step;
 //  B  bilinear (I, gx, gy) of the frame at the projected points (scalar gathers, prefetched);
 //  C  residual, weight (eq. 2.16 + Huber), the 12 (14) Jacobian entries (rs_projection.h, the
-//     implicit row dependence included), stored per chunk; 6 (8) with the velocity held;
+//     implicit row dependence included) and their products with the weight, stored per chunk;
+//     6 (8) with the velocity held;
 //  D  the upper triangle of Σ w J Jᵀ by 3×3 register tiles over the chunk (all accumulators in
 //     registers; per point and entry one FMA instead of a load, an FMA and a store), Σ w J r,
-//     in float per chunk and added into double per chunk.
+//     in float per chunk and added lane-wise into double per chunk.
 // Points outside the frame, behind the camera, or with a non-finite sample get weight 0 through
 // `valid`, their values replaced by zeros before any arithmetic (bitwise selects: a NaN in the
 // lane not taken never leaks).
@@ -88,30 +89,29 @@ RSSLAM_RS_FN RowCoefficients RowCoefficientsAt(FV x) {
   return c;
 }
 
-// Σ_i w_i j_p,i j_q,i over a chunk for a P×Q tile of parameters p0.., q0.. (Q ≤ 3), added into
-// the double upper triangle `h` (only q ≥ p of a diagonal tile).
-template <int N, int P, int Q>
-RSSLAM_RS_FN void AccumulateTile(const float (*j)[kRsChunk], const float* w, int cn, int p0, int q0,
-                                 double* h) {
+// Σ_i w_i j_p,i j_q,i over a chunk for a P×Q tile of parameters p0.., q0.. (Q ≤ 3) from the
+// stored w J (`wj`) and J (`j`), added lane-wise into the double upper triangle `h`; a diagonal
+// tile (p0 = q0) forms only its upper triangle. The lanes are summed once per evaluation.
+template <int N, int P, int Q, bool kDiagonal>
+RSSLAM_RS_FN void AccumulateTile(const float (*wj)[kRsChunk], const float (*j)[kRsChunk], int cn,
+                                 int p0, int q0, DV* h) {
   FV acc[P][Q];
   for (int a = 0; a < P; ++a) {
     for (int b = 0; b < Q; ++b) acc[a][b] = FV{};
   }
   for (int i = 0; i < cn; i += kLanes) {
-    const FV wi = Load(w + i);
-    FV wj[P], jq[Q];
-    for (int a = 0; a < P; ++a) wj[a] = wi * Load(j[p0 + a] + i);
+    FV wp[P], jq[Q];
+    for (int a = 0; a < P; ++a) wp[a] = Load(wj[p0 + a] + i);
     for (int b = 0; b < Q; ++b) jq[b] = Load(j[q0 + b] + i);
     for (int a = 0; a < P; ++a) {
-      for (int b = 0; b < Q; ++b) acc[a][b] += wj[a] * jq[b];
+      for (int b = kDiagonal ? a : 0; b < Q; ++b) acc[a][b] += wp[a] * jq[b];
     }
   }
   for (int a = 0; a < P; ++a) {
     const int p = p0 + a;
-    for (int b = 0; b < Q; ++b) {
+    for (int b = kDiagonal ? a : 0; b < Q; ++b) {
       const int q = q0 + b;
-      if (q < p) continue;
-      h[p * N - p * (p - 1) / 2 + (q - p)] += Sum(acc[a][b]);
+      h[p * N - p * (p - 1) / 2 + (q - p)] += __builtin_convertvector(acc[a][b], DV);
     }
   }
 }
@@ -210,10 +210,14 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
   const int* off = pc.off;
   const float *wx = pc.wx, *wy = pc.wy;
   alignas(32) float s_i[kChunk], s_gx[kChunk], s_gy[kChunk];
-  alignas(32) float c_j[N][kChunk], c_w[kChunk], c_wr[kChunk];
+  alignas(32) float c_j[N][kChunk], c_wj[N][kChunk], c_r[kChunk];  // J', w J', r
   const size_t row4 = 4 * static_cast<size_t>(in.width);
   const FV k_huber = Splat(in.huber_k);
   const FV inf = Splat(std::numeric_limits<float>::infinity());
+  constexpr int kNumH = RsKernelSums<N>::kNumH;
+  DV h[kNumH], g[N];  // lane-wise sums of the chunks' float sums
+  for (DV& e : h) e = DV{};
+  for (DV& e : g) e = DV{};
 
   for (int c0 = 0; c0 < in.n; c0 += kChunk) {
     const int cn = PadToLanes(std::min(kChunk, in.n - c0));
@@ -298,8 +302,7 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       const FV ek = Min(en, k_huber);
       const FV w = Keep(valid, (k_huber / Max(en, k_huber)) * inv_var);
       cost += valid01 * (0.5f * ek * ek + k_huber * (en - ek));
-      Store(c_w + i, w);
-      Store(c_wr + i, w * r);
+      Store(c_r + i, r);
       Store(c_j[0] + i, B.x);
       Store(c_j[1] + i, B.y);
       Store(c_j[2] + i, B.z);
@@ -320,6 +323,7 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
         Store(c_j[kGeometric] + i, -ikf);
         Store(c_j[kGeometric + 1] + i, Splat(-1.0f));
       }
+      for (int p = 0; p < N; ++p) Store(c_wj[p] + i, w * Load(c_j[p] + i));
     }
     out->cost += Sum(cost);
     out->r2 += Sum(r2);
@@ -330,18 +334,27 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
 
     // D: Σ w J Jᵀ (upper triangle) by tiles, Σ w J r.
     for (int p0 = 0; p0 < kGeometric; p0 += 3) {
-      for (int q0 = p0; q0 < kGeometric; q0 += 3) {
-        AccumulateTile<N, 3, 3>(c_j, c_w, cn, p0, q0, out->h);
+      AccumulateTile<N, 3, 3, true>(c_wj, c_j, cn, p0, p0, h);
+      for (int q0 = p0 + 3; q0 < kGeometric; q0 += 3) {
+        AccumulateTile<N, 3, 3, false>(c_wj, c_j, cn, p0, q0, h);
       }
-      if constexpr (kAffine) AccumulateTile<N, 3, 2>(c_j, c_w, cn, p0, kGeometric, out->h);
+      if constexpr (kAffine) AccumulateTile<N, 3, 2, false>(c_wj, c_j, cn, p0, kGeometric, h);
     }
-    if constexpr (kAffine) AccumulateTile<N, 2, 2>(c_j, c_w, cn, kGeometric, kGeometric, out->h);
+    if constexpr (kAffine) {
+      AccumulateTile<N, 2, 2, true>(c_wj, c_j, cn, kGeometric, kGeometric, h);
+    }
     FV gg[N];
     for (FV& e : gg) e = FV{};
     for (int i = 0; i < cn; i += kLanes) {
-      const FV wr = Load(c_wr + i);
-      for (int p = 0; p < N; ++p) gg[p] += wr * Load(c_j[p] + i);
+      const FV r = Load(c_r + i);
+      for (int p = 0; p < N; ++p) gg[p] += r * Load(c_wj[p] + i);
     }
-    for (int p = 0; p < N; ++p) out->g[p] += Sum(gg[p]);
+    for (int p = 0; p < N; ++p) g[p] += __builtin_convertvector(gg[p], DV);
+  }
+  for (int m = 0; m < kNumH; ++m) {
+    for (int k = 0; k < kLanes; ++k) out->h[m] += h[m][k];
+  }
+  for (int p = 0; p < N; ++p) {
+    for (int k = 0; k < kLanes; ++k) out->g[p] += g[p][k];
   }
 }

@@ -100,6 +100,8 @@ typedef float F4 __attribute__((vector_size(16)));
 typedef int I4 __attribute__((vector_size(16)));
 typedef float F8 __attribute__((vector_size(32)));
 typedef int I8 __attribute__((vector_size(32)));
+typedef double D4 __attribute__((vector_size(32)));
+typedef double D8 __attribute__((vector_size(64)));
 static_assert(kTrackingLanes % 8 == 0, "lane blocks hold whole vectors of either build");
 
 // Passing 32-byte vectors by value changes the ABI without AVX; the helpers are always inlined.
@@ -111,6 +113,7 @@ namespace baseline {
 #define RSSLAM_RS_KERNEL __attribute__((noinline))
 using FV = F4;
 using IV = I4;
+using DV = D4;
 constexpr int kLanes = 4;
 RSSLAM_RS_FN FV RsSqrt(FV a) {
 #if defined(__SSE2__)
@@ -131,6 +134,7 @@ namespace avx2 {
 #define RSSLAM_RS_KERNEL __attribute__((noinline, target("avx2,fma")))
 using FV = F8;
 using IV = I8;
+using DV = D8;
 constexpr int kLanes = 8;
 RSSLAM_RS_FN FV RsSqrt(FV a) { return (FV)_mm256_sqrt_ps((__m256)a); }
 #include "rsslam/tracking/rs_se3_kernel.inc"
@@ -313,6 +317,9 @@ class RsProblem {
         nu_(nu),
         nu_prior_(nu_prior),
         ab_(ab) {
+    const PinholeCamera& cam = frame.level(0).camera;
+    tau_max_ = std::max(std::abs(rows.Tau(-cam.cy / cam.fy)),
+                        std::abs(rows.Tau((cam.height - cam.cy) / cam.fy)));
     prior_w_ << Eigen::Vector3d::Constant(tracker.options().velocity_prior_weight_v),
         Eigen::Vector3d::Constant(tracker.options().velocity_prior_weight_w);
   }
@@ -372,6 +379,17 @@ class RsProblem {
     ne_ = std::move(ne_new_);
     tau_.swap(tau_new_);
   }
+  // A velocity step moves the row poses by at most τ_max δν (τ_max: the largest |row time| in
+  // the frame), so it counts with that weight against the pose step's size: near convergence
+  // the rejected steps are mostly velocity, and |δν|² in (rad/s)² would keep the damping loop
+  // evaluating steps that move no row pose measurably. t_r = 0: ν does not count at all.
+  template <class V>
+  double StepSizeSq(const V& delta) const {
+    if (!estimates_velocity()) return delta.squaredNorm();
+    return delta.template head<6>().squaredNorm() +
+           tau_max_ * tau_max_ * delta.template segment<6>(6).squaredNorm() +
+           delta.tail(Dim() - 12).squaredNorm();  // affine a, b
+  }
 
   const SE3& T_f_kf() const { return T_f_kf_; }
   const Vec6& velocity() const { return nu_; }
@@ -396,6 +414,7 @@ class RsProblem {
   const RowTimeModel rows_;
   int lvl_ = 0;
   bool velocity_level_ = true;
+  double tau_max_ = 0;  // s
   SE3 T_f_kf_, T_new_;
   Vec6 nu_, nu_new_, nu_prior_, prior_w_;
   AffineBrightness ab_, ab_new_;

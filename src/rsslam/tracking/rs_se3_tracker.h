@@ -64,11 +64,14 @@ class RsSE3Tracker {
     // starts cold with row_iterations). 0: every evaluation starts cold.
     int warm_row_iterations = 1;
     // The coarsest pyramid level at which ν is estimated; the levels above it hold ν at its
-    // guess and estimate the pose (and affine brightness) only: 6 parameters instead of 12.
-    // Few points see little of the readout there (the prior dominates ν anyway), and the weak
-    // velocity directions made those levels take about twice the steps of the pose-only
-    // alignment. ≥ coarsest_level: every level estimates ν.
-    int velocity_coarsest_level = 0;
+    // guess and estimate the pose (and affine brightness) only: 6 parameters, a 21-entry H and
+    // the steps of the pose-only alignment (the weak velocity directions make the coarse levels
+    // take up to twice the steps). Default: every level. 0 makes tracking ~1.3× faster
+    // (bench_tracking, BM_TrackFrameAwareVelocityFrom) but, with the velocity prediction held
+    // through the coarse levels, bursts of the fast preset land in worse basins (seed 6: ATE
+    // 0.11 → 0.24 m); 1–3 are no faster than estimating ν everywhere (freeing it late takes
+    // more steps at the finer levels).
+    int velocity_coarsest_level = kMaxTrackingLevels - 1;
     void Check() const;  // throws InputError
   };
 

@@ -11,6 +11,7 @@
 #include <functional>
 #include <random>
 #include <utility>
+#include <vector>
 
 #include "rsslam/sim/sim.h"
 #include "rsslam/tracking/rs_projection.h"
@@ -175,6 +176,56 @@ TEST(RsSE3TrackerTest, NormalEquationsMatchDoubleModel) {
         EXPECT_LT((ne.g.head(dim) - g).norm(), 1e-3 * (g.norm() + 1e-3 * std::sqrt(H.norm())))
             << "level " << lvl << " affine " << affine << " avx2 " << avx2;
       }
+    }
+  }
+}
+
+// With the velocity held (the levels coarser than Options::velocity_coarsest_level), the normal
+// equations are the pose and affine rows and columns of the full ones, and the cost is theirs.
+TEST(RsSE3TrackerTest, HeldVelocityNormalEquationsArePoseBlock) {
+  const PinholeCamera cam = testing::TestCamera(160, 120);
+  const testing::TestRoom room;
+  const testing::TestRoom::View kv = room.Render(cam, SE3(), 1);
+  const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f, 0.05f);
+  const TrackingReference ref = TrackingReference::Build(kv.image, dm, cam);
+  const SE3 T_kf_f(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05));
+  const TrackingFrame frame = TrackingFrame::Build(room.Render(cam, T_kf_f, 1).image, cam, 5);
+  const RowTimeModel rows = RowTimeModel::From(Readout(0.03), cam);
+  Vec6 nu;
+  nu << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
+  for (const auto& [affine, avx2] : {std::pair{false, true}, std::pair{true, true},
+                                     std::pair{false, false}, std::pair{true, false}}) {
+    RsSE3Tracker::Options o;
+    o.base.estimate_affine = affine;
+    o.base.allow_avx2 = avx2;
+    const RsSE3Tracker tracker(o);
+    const AffineBrightness ab{1.05, -3.0};
+    for (int lvl = 0; lvl < 3; ++lvl) {
+      const auto& rl = ref.level(lvl);
+      const auto& fl = frame.level(lvl);
+      const RsSE3Tracker::NormalEquations full =
+          tracker.Evaluate(rl, fl, rows, T_kf_f.Inverse(), nu, ab, {}, true);
+      const RsSE3Tracker::NormalEquations held =
+          tracker.Evaluate(rl, fl, rows, T_kf_f.Inverse(), nu, ab, {}, false);
+      const int dim = affine ? 8 : 6;
+      ASSERT_EQ(held.dim, dim);
+      ASSERT_EQ(full.dim, dim + 6);
+      // The full system's indices of the held one's parameters: pose 0–5, affine 12, 13.
+      std::vector<int> idx = {0, 1, 2, 3, 4, 5};
+      if (affine) idx.insert(idx.end(), {12, 13});
+      Eigen::MatrixXd H(dim, dim);
+      Eigen::VectorXd g(dim);
+      for (int a = 0; a < dim; ++a) {
+        g(a) = full.g(idx[a]);
+        for (int b = 0; b < dim; ++b) H(a, b) = full.H(idx[a], idx[b]);
+      }
+      ASSERT_GT(held.num_residuals, 100);
+      EXPECT_EQ(held.num_residuals, full.num_residuals);
+      EXPECT_EQ(held.good, full.good);
+      EXPECT_NEAR(held.cost_sum, full.cost_sum, 1e-6 * full.cost_sum);
+      EXPECT_LT((held.H.topLeftCorner(dim, dim) - H).norm(), 1e-6 * H.norm()) << lvl;
+      EXPECT_LT((held.g.head(dim) - g).norm(), 1e-6 * g.norm()) << lvl;
+      EXPECT_EQ(held.H.bottomRightCorner(14 - dim, 14 - dim).norm(), 0.0);
     }
   }
 }

@@ -646,6 +646,10 @@ class Se3Problem {
     ab_ = ab_new_;
     ne_ = std::move(ne_new_);
   }
+  template <class V>
+  double StepSizeSq(const V& delta) const {
+    return delta.squaredNorm();
+  }
 
   const SE3& T_f_kf() const { return T_f_kf_; }
   const AffineBrightness& affine() const { return ab_; }
