@@ -177,13 +177,10 @@ bool Finite(const SE3& T) {
 
 }  // namespace
 
-RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLevel& ref,
-                                                     const TrackingFrameLevel& frame,
-                                                     const RowTimeModel& rows, const SE3& T_f_kf,
-                                                     const Vec6& velocity,
-                                                     const AffineBrightness& affine,
-                                                     const RowTimes& row_times,
-                                                     bool estimate_velocity) const {
+RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
+    const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame, const RowTimeModel& rows,
+    const SE3& T_f_kf, const Vec6& velocity, const AffineBrightness& affine,
+    const RowTimes& row_times, bool estimate_velocity) const {
   RSSLAM_CHECK(!frame.empty());
   const SE3Tracker::Options& o = options_.base;
   RsKernelInputs in;
@@ -282,10 +279,18 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLeve
     r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
   };
   switch (ne.dim) {
-    case 6: run(std::integral_constant<int, 6>()); break;
-    case 8: run(std::integral_constant<int, 8>()); break;
-    case 12: run(std::integral_constant<int, 12>()); break;
-    default: run(std::integral_constant<int, 14>()); break;
+    case 6:
+      run(std::integral_constant<int, 6>());
+      break;
+    case 8:
+      run(std::integral_constant<int, 8>());
+      break;
+    case 12:
+      run(std::integral_constant<int, 12>());
+      break;
+    default:
+      run(std::integral_constant<int, 14>());
+      break;
   }
   const int m = ne.num_residuals;
   if (m > 1) {
