@@ -9,7 +9,7 @@
 // ("apply step") — as a problem type P:
 //
 //   static constexpr int kMaxDim;       // bound on the parameter count (no heap per step)
-//   int Dim() const;
+//   int Dim() const;                    // of the level StartLevel began
 //   bool StartLevel(int level);         // evaluate the level at the current estimate; false when
 //                                       // too few residuals are left or the cost is not finite
 //   void System(MatX* A, VecX* b) const;  // A = H (+ prior information), b = −g (− prior gradient)
@@ -19,6 +19,8 @@
 //   double TryStep(const VecX& delta);  // evaluate estimate ⊞ δ as the candidate: its cost
 //                                       // (+ prior) per residual, +∞ when too few residuals
 //   void AcceptStep();                  // the candidate becomes the current estimate
+//   double StepSizeSq(const VecX& delta) const;  // |δ|² for the too-small-step test, in the
+//                                       // units of a pose step (step_size_min_sq)
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -71,7 +73,6 @@ template <class O, class P>
 bool RunLevenbergMarquardt(const O& o, P* p, std::vector<SE3TrackingLevelStats>* levels) {
   using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, P::kMaxDim, P::kMaxDim>;
   using VecX = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, P::kMaxDim, 1>;
-  const int dim = p->Dim();
   for (int lvl = o.coarsest_level; lvl >= o.finest_level; --lvl) {
     const Stopwatch level_time;
     const double level_cpu0 = ThreadCpuSeconds();
@@ -82,6 +83,7 @@ bool RunLevenbergMarquardt(const O& o, P* p, std::vector<SE3TrackingLevelStats>*
       levels->push_back(st);
       return false;
     }
+    const int dim = p->Dim();  // may differ per level
     double last_cost = p->CostSum() / p->current().num_residuals;
     st.initial_cost = p->DataCost();
     double lambda = o.lambda_initial;
@@ -117,7 +119,7 @@ bool RunLevenbergMarquardt(const O& o, P* p, std::vector<SE3TrackingLevelStats>*
           lambda = lambda <= o.lambda_restart ? 0.0 : lambda * o.lambda_success_factor;
           break;
         }
-        if (!(delta.squaredNorm() > o.step_size_min_sq) || tries >= 30) {
+        if (!(p->StepSizeSq(delta) > o.step_size_min_sq) || tries >= 30) {
           converged = true;
           break;
         }
