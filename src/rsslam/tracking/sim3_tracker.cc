@@ -197,6 +197,10 @@ class Sim3Problem {
     return TooFew(ne_new_) ? INFINITY
                            : ne_new_.cost_sum / std::max(1, ne_new_.photometric + ne_new_.depth);
   }
+  template <class V>
+  double StepSizeSq(const V& delta) const {
+    return delta.squaredNorm();
+  }
   void AcceptStep() {
     S_ = S_new_;
     ne_ = ne_new_;
