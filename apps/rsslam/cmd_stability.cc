@@ -59,6 +59,9 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
   if (f.system.rolling_shutter == "aware") {
     j["rs_aware_prior_v"] = f.system.rs_aware_prior_v;
     j["rs_aware_prior_w"] = f.system.rs_aware_prior_w;
+    j["rs_aware_motion_prior_v"] = f.system.rs_aware_motion_prior_v;
+    j["rs_aware_motion_prior_w"] = f.system.rs_aware_motion_prior_w;
+    j["rs_aware_motion_window"] = f.system.rs_aware_motion_window;
   }
   return j;
 }

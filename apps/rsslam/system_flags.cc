@@ -41,6 +41,17 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: weight of the constant-velocity prior on the angular velocity, "
                   "per (rad/s)^2")
       ->capture_default_str();
+  sub->add_option("--rs-aware-motion-prior-v", flags->rs_aware_motion_prior_v,
+                  "Aware mode: weight of the prior tying the translational velocity to the "
+                  "motion from the anchor frame to the pose being tracked, per (keyframe unit/s)^2")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-motion-prior-w", flags->rs_aware_motion_prior_w,
+                  "Aware mode: the same on the angular velocity, per (rad/s)^2")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-motion-window", flags->rs_aware_motion_window,
+                  "Aware mode: the motion prior's anchor is the oldest tracked frame at most this "
+                  "many seconds back (0: the last tracked frame)")
+      ->capture_default_str();
   sub->add_flag("--affine", flags->affine, "Estimate affine brightness changes while tracking");
   sub->add_flag(
       "--no-loop-closure", flags->no_loop_closure,
@@ -85,6 +96,9 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   }
   options.rolling_shutter.aware_prior_weight_v = flags.rs_aware_prior_v;
   options.rolling_shutter.aware_prior_weight_w = flags.rs_aware_prior_w;
+  options.rolling_shutter.aware_motion_prior_weight_v = flags.rs_aware_motion_prior_v;
+  options.rolling_shutter.aware_motion_prior_weight_w = flags.rs_aware_motion_prior_w;
+  options.rolling_shutter.aware_motion_window_s = flags.rs_aware_motion_window;
   options.tracking.estimate_affine = flags.affine;
   options.loop.enabled = !flags.no_loop_closure;
   return options;

@@ -23,6 +23,10 @@ struct SystemFlags {
   // Aware mode's velocity prior (RollingShutterOptions::aware_prior_weight_*).
   double rs_aware_prior_v = system::RollingShutterOptions().aware_prior_weight_v;
   double rs_aware_prior_w = system::RollingShutterOptions().aware_prior_weight_w;
+  // Its motion prior coupled to the pose (RollingShutterOptions::aware_motion_*).
+  double rs_aware_motion_prior_v = system::RollingShutterOptions().aware_motion_prior_weight_v;
+  double rs_aware_motion_prior_w = system::RollingShutterOptions().aware_motion_prior_weight_w;
+  double rs_aware_motion_window = system::RollingShutterOptions().aware_motion_window_s;
   bool affine = false;           // affine brightness in tracking
   bool no_loop_closure = false;  // odometry edges only, one pose-graph solve at the end
 };

@@ -63,6 +63,11 @@ void RollingShutterOptions::Check() const {
   if (!(aware_prior_weight_v >= 0) || !(aware_prior_weight_w >= 0) ||
       !std::isfinite(aware_prior_weight_v) || !std::isfinite(aware_prior_weight_w))
     throw InputError("", 0, "rolling shutter: aware prior weights must be finite and >= 0");
+  if (!(aware_motion_prior_weight_v >= 0) || !(aware_motion_prior_weight_w >= 0) ||
+      !std::isfinite(aware_motion_prior_weight_v) || !std::isfinite(aware_motion_prior_weight_w))
+    throw InputError("", 0, "rolling shutter: aware motion prior weights must be finite and >= 0");
+  if (!(aware_motion_window_s >= 0) || !std::isfinite(aware_motion_window_s))
+    throw InputError("", 0, "rolling shutter: aware_motion_window_s must be finite and >= 0");
   rectifier.Check();
 }
 

@@ -174,6 +174,12 @@ struct RollingShutterOptions {
   // rectification would remove it.
   double aware_prior_weight_v = 1e4;  // per (keyframe unit / s)²
   double aware_prior_weight_w = 1e4;  // per (rad / s)²
+  // Aware mode: the motion prior coupled to the pose (RsSE3Tracker::Options::motion_prior_*):
+  // the velocity agrees with the motion from the anchor frame (the oldest tracked frame at most
+  // aware_motion_window_s before this one, else the last one) to the pose being estimated.
+  double aware_motion_prior_weight_v = 0.0;  // per (keyframe unit / s)²
+  double aware_motion_prior_weight_w = 0.0;  // per (rad / s)²
+  double aware_motion_window_s = 0.0;        // 0: the last tracked frame
   rs::RectifierOptions rectifier;     // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };

@@ -51,6 +51,8 @@ RsSE3Tracker::Options AwareTrackerOptions(const SystemOptions& o) {
   r.base = o.tracking;
   r.velocity_prior_weight_v = o.rolling_shutter.aware_prior_weight_v;
   r.velocity_prior_weight_w = o.rolling_shutter.aware_prior_weight_w;
+  r.motion_prior_weight_v = o.rolling_shutter.aware_motion_prior_weight_v;
+  r.motion_prior_weight_w = o.rolling_shutter.aware_motion_prior_weight_w;
   return r;
 }
 
@@ -574,26 +576,35 @@ ImageF System::RectifyWithVelocity(const ImageF& raw, double t_s, const SE3& T_k
   // The tracked motion over the readout, T_kf_c(τ) = T_kf_f [Exp(τ ω) | τ v]
   // (tracking/rs_projection.h), is the two-anchor motion of rs/motion.h (SLERP on rotation, the
   // centre on a straight line) between the first and the last row. The full model (eq. 3.5) with
-  // the plane at the keyframe's mean depth, as rectify mode after the bootstrap: the depth update
-  // searches in this image (one plane depth for the whole image is the documented
-  // approximation; tracking itself used the rows of the raw frame).
+  // the plane at the keyframe's mean depth, as rectify mode after the bootstrap, or with
+  // RsTranslationDepth::kKeyframe each grid node's depth from the keyframe seen from the tracked
+  // pose: the depth update searches in this image (one plane depth for the whole image is the
+  // documented approximation; tracking itself used the rows of the raw frame).
   rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
   ro.model = rs::RectifyModel::kRotationTranslation;
   ro.plane_depth = ro.plane_depth / std::max(1e-3f, view_->mean_idepth);
   const double t_r = options_.timing.readout_s;
   const rs::IntraFrameMotion motion(t_s, T_kf_f, t_s + t_r, PoseAtRowTime(T_kf_f, velocity, t_r));
-  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro);
+  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro,
+                         KeyframeDepthGrid(T_kf_f, 1.0));
   ImageF out;
   rs::RectifyImage(raw, warp, &out, valid);
   return out;
 }
 
+RsMotionAnchor System::MotionAnchor(double t_s) const {
+  const StampedPose* a = VelocityAnchor(t_s, options_.rolling_shutter.aware_motion_window_s);
+  if (a == nullptr) return {};
+  return {(PoseOf(view_->id).Inverse() * Sim3(a->T_w_c)).ToSE3(), t_s - a->t};
+}
+
 SE3TrackingResult System::TrackAware(const TrackingReference& reference, const TrackingFrame& raw,
-                                     const SE3& T_kf_pred, Vec6* velocity) {
+                                     const SE3& T_kf_pred, const RsMotionAnchor& anchor,
+                                     Vec6* velocity) {
   const Vec6 nu_pred = *velocity;
   rs_tracker_.SetMaxFinalCost(CostLimit());
-  RsTrackingResult r =
-      rs_tracker_.Track(reference, raw, options_.timing, T_kf_pred, nu_pred, nu_pred, affine_);
+  RsTrackingResult r = rs_tracker_.Track(reference, raw, options_.timing, T_kf_pred, nu_pred,
+                                         nu_pred, affine_, anchor);
   if (r.tracking.lost) {
     // The global-shutter recovery guesses (tracking_recovery.h) find the basin; the aware
     // tracker then refines from there. If it is lost again the global-shutter pose is kept (the
@@ -603,7 +614,7 @@ SE3TrackingResult System::TrackAware(const TrackingReference& reference, const T
                                                   affine_, options_.recovery);
     if (!out.result.lost) {
       RsTrackingResult again = rs_tracker_.Track(reference, raw, options_.timing, out.result.T_kf_f,
-                                                 nu_pred, nu_pred, out.result.affine);
+                                                 nu_pred, nu_pred, out.result.affine, anchor);
       if (again.tracking.lost) {
         r.tracking = out.result;
         r.velocity = nu_pred;
@@ -936,7 +947,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     const TrackingFrame raw = TrackingFrame::Build(
         image, options_.camera, options_.reference.num_levels, options_.tracking.finest_level);
     Vec6 velocity = PredictVelocity(t_s, T_kf_pred);
-    tracking = TrackAware(reference, raw, T_kf_pred, &velocity);
+    tracking = TrackAware(reference, raw, T_kf_pred, MotionAnchor(t_s), &velocity);
     stats_.times.track_s += watch.ElapsedSeconds();
     if (!tracking.lost) {
       // Depth and keyframes work on global-shutter geometry: the frame rectified with the

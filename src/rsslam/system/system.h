@@ -212,7 +212,10 @@ class System {
   // lost, finds a pose with the global-shutter recovery guesses and tracks aware from it.
   // `velocity` holds the prediction and gets the estimate.
   SE3TrackingResult TrackAware(const TrackingReference& reference, const TrackingFrame& raw,
-                               const SE3& T_kf_pred, Vec6* velocity);
+                               const SE3& T_kf_pred, const RsMotionAnchor& anchor, Vec6* velocity);
+  // Aware mode: the motion prior's anchor for a frame at t_s (RollingShutterOptions::
+  // aware_motion_window_s), in the current keyframe's coordinates; none without a tracked pose.
+  RsMotionAnchor MotionAnchor(double t_s) const;
   void RememberPose(double t_s, const SE3& T_w_c);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
   void AcceptPose(double t_s, const SE3& T_kf_f);

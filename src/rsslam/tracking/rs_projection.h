@@ -106,6 +106,31 @@ inline Vec6 VelocityBetween(double t_a_s, const SE3& T_ref_a, double t_b_s, cons
   return nu;
 }
 
+// The constant-velocity model's velocity of frame f as a function of its pose: the motion from
+// an earlier tracked frame a, Δt before f's first row, continued over f's readout,
+// ν_cv = VelocityBetween(t_f − Δt, T_kf_a, t_f, T_f_kf⁻¹), with its derivative with respect to the
+// tracker's left perturbation T_f_kf' = Exp(δ) T_f_kf (δ = (ρ, φ), translation first). With
+// T_a_f = T_a_kf T_f_kf⁻¹ = [R | t] the perturbation is T_a_f' = T_a_f Exp(−δ), so to first order
+// R' = R Exp(−φ), t' = t − R ρ, and
+//   v = R'ᵀ t' / Δt:      ∂v/∂ρ = −I / Δt,  ∂v/∂φ = −[Rᵀ t]× / Δt,
+//   ω = Log(R') / Δt:     ∂ω/∂ρ = 0,        ∂ω/∂φ = −J_r⁻¹(Log R) / Δt.
+struct AnchoredVelocity {
+  Vec6 nu;          // (v, ω) per second in f's first-row camera
+  Mat6 d_nu_d_delta;  // ∂ν_cv/∂δ
+};
+inline AnchoredVelocity VelocityFromAnchor(const SE3& T_a_kf, double dt_s, const SE3& T_f_kf) {
+  const SE3 T_a_f = T_a_kf * T_f_kf.Inverse();
+  const Vec3 theta = T_a_f.so3().Log();
+  const Vec3 u = T_a_f.so3().Inverse() * T_a_f.translation();
+  AnchoredVelocity out;
+  out.nu << u / dt_s, theta / dt_s;
+  out.d_nu_d_delta.setZero();
+  out.d_nu_d_delta.block<3, 3>(0, 0) = -Mat3::Identity() / dt_s;
+  out.d_nu_d_delta.block<3, 3>(0, 3) = -Hat(u) / dt_s;
+  out.d_nu_d_delta.block<3, 3>(3, 3) = -SO3LeftJacobianInverse<double>(-theta) / dt_s;
+  return out;
+}
+
 // The camera-to-reference pose at τ after the first row, T_ref_f · [Exp(τ ω) | τ v].
 inline SE3 PoseAtRowTime(const SE3& T_ref_f, const Vec6& velocity, double tau_s) {
   return T_ref_f * SE3(SO3::Exp(tau_s * velocity.tail<3>()), tau_s * velocity.head<3>());

@@ -29,6 +29,9 @@ void RsSE3Tracker::Options::Check() const {
   if (!(velocity_prior_weight_v >= 0) || !(velocity_prior_weight_w >= 0)) {
     throw InputError("", 0, "RS tracker: velocity prior weights must be >= 0");
   }
+  if (!(motion_prior_weight_v >= 0) || !(motion_prior_weight_w >= 0)) {
+    throw InputError("", 0, "RS tracker: motion prior weights must be >= 0");
+  }
   if (row_iterations < 1 || row_iterations > 20) {
     throw InputError("", 0, "RS tracker: row_iterations must be in [1, 20]");
   }
@@ -286,17 +289,47 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLeve
   return ne;
 }
 
+RsSE3Tracker::PriorTerms RsSE3Tracker::Priors(const SE3& T_f_kf, const Vec6& velocity,
+                                              const Vec6& velocity_prior,
+                                              const RsMotionAnchor& anchor) const {
+  PriorTerms p;
+  // Towards the fixed prediction: e = ν − ν_prior, ∂e/∂θ = [0, I].
+  Vec6 w;
+  w << Vec3::Constant(options_.velocity_prior_weight_v),
+      Vec3::Constant(options_.velocity_prior_weight_w);
+  const Vec6 e = velocity - velocity_prior;
+  p.cost = 0.5 * (w.array() * e.array().square()).sum();
+  p.H.diagonal().tail<6>() = w;
+  p.g.tail<6>() = w.cwiseProduct(e);
+  // Coupled to the pose: e = ν − ν_cv(T_f_kf), ∂e/∂θ = [−∂ν_cv/∂δ, I].
+  const bool motion = options_.motion_prior_weight_v > 0 || options_.motion_prior_weight_w > 0;
+  if (anchor.dt_s > 0 && motion) {
+    Vec6 wm;
+    wm << Vec3::Constant(options_.motion_prior_weight_v),
+        Vec3::Constant(options_.motion_prior_weight_w);
+    const AnchoredVelocity cv = VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
+    const Vec6 em = velocity - cv.nu;
+    Eigen::Matrix<double, 6, 12> J;
+    J << -cv.d_nu_d_delta, Mat6::Identity();
+    p.cost += 0.5 * (wm.array() * em.array().square()).sum();
+    p.H += J.transpose() * wm.asDiagonal() * J;
+    p.g += J.transpose() * wm.cwiseProduct(em);
+  }
+  return p;
+}
+
 namespace {
 
 // RsSE3Tracker's parameters for the shared Levenberg–Marquardt driver (levenberg_marquardt.h):
-// θ = (δ of T_f_kf, left perturbation; δν additive[; a, b]), and the constant-velocity prior
-// ½ (ν − ν_prior)ᵀ W (ν − ν_prior) added to the data's normal equations and cost.
+// θ = (δ of T_f_kf, left perturbation; δν additive[; a, b]), and the priors
+// (RsSE3Tracker::Priors: towards ν_prior, and coupled to the pose through the anchor) added to
+// the data's normal equations and cost.
 class RsProblem {
  public:
   static constexpr int kMaxDim = 14;
   RsProblem(const RsSE3Tracker& tracker, const TrackingReference& reference,
             const TrackingFrame& frame, const RowTimeModel& rows, const SE3& T_f_kf, const Vec6& nu,
-            const Vec6& nu_prior, const AffineBrightness& ab)
+            const Vec6& nu_prior, const AffineBrightness& ab, const RsMotionAnchor& anchor)
       : tracker_(tracker),
         reference_(reference),
         frame_(frame),
@@ -304,10 +337,8 @@ class RsProblem {
         T_f_kf_(T_f_kf),
         nu_(nu),
         nu_prior_(nu_prior),
-        ab_(ab) {
-    prior_w_ << Eigen::Vector3d::Constant(tracker.options().velocity_prior_weight_v),
-        Eigen::Vector3d::Constant(tracker.options().velocity_prior_weight_w);
-  }
+        ab_(ab),
+        anchor_(anchor) {}
 
   int Dim() const { return tracker_.options().base.estimate_affine ? 14 : 12; }
   bool StartLevel(int lvl) {
@@ -327,13 +358,12 @@ class RsProblem {
   void System(M* A, V* b) const {
     *A = ne_.H.topLeftCorner(Dim(), Dim());
     *b = -ne_.g.head(Dim());
-    for (int k = 0; k < 6; ++k) {
-      (*A)(6 + k, 6 + k) += prior_w_(k);
-      (*b)(6 + k) -= prior_w_(k) * (nu_(k) - nu_prior_(k));
-    }
+    const RsSE3Tracker::PriorTerms prior = Prior(T_f_kf_, nu_);
+    A->template topLeftCorner<12, 12>() += prior.H;
+    b->template head<12>() -= prior.g;
   }
   // Acceptance compares the data cost plus the prior.
-  double CostSum() const { return ne_.cost_sum + PriorCost(nu_); }
+  double CostSum() const { return ne_.cost_sum + Prior(T_f_kf_, nu_).cost; }
   double DataCost() const { return ne_.cost_sum / ne_.num_residuals; }
   const RsSE3Tracker::NormalEquations& current() const { return ne_; }
   template <class V>
@@ -350,7 +380,7 @@ class RsProblem {
     ne_new_ = tracker_.Evaluate(reference_.level(lvl_), frame_.level(lvl_), rows_, T_new_, nu_new_,
                                 ab_new_, warm_start);
     return TooFew(ne_new_) ? INFINITY
-                           : (ne_new_.cost_sum + PriorCost(nu_new_)) / ne_new_.num_residuals;
+                           : (ne_new_.cost_sum + Prior(T_new_, nu_new_).cost) / ne_new_.num_residuals;
   }
   void AcceptStep() {
     T_f_kf_ = T_new_;
@@ -367,8 +397,8 @@ class RsProblem {
  private:
   // Steps start from the accepted estimate's rows (Options::warm_row_iterations).
   bool warm() const { return tracker_.options().warm_row_iterations > 0; }
-  double PriorCost(const Vec6& nu) const {
-    return 0.5 * (prior_w_.array() * (nu - nu_prior_).array().square()).sum();
+  RsSE3Tracker::PriorTerms Prior(const SE3& T_f_kf, const Vec6& nu) const {
+    return tracker_.Priors(T_f_kf, nu, nu_prior_, anchor_);
   }
   bool TooFew(const RsSE3Tracker::NormalEquations& ne) const {
     return TooFewResiduals(tracker_.options().base, frame_.level(lvl_), ne.num_residuals,
@@ -381,8 +411,9 @@ class RsProblem {
   const RowTimeModel rows_;
   int lvl_ = 0;
   SE3 T_f_kf_, T_new_;
-  Vec6 nu_, nu_new_, nu_prior_, prior_w_;
+  Vec6 nu_, nu_new_, nu_prior_;
   AffineBrightness ab_, ab_new_;
+  RsMotionAnchor anchor_;
   RsSE3Tracker::NormalEquations ne_, ne_new_;
   AlignedFloats tau_, tau_new_;  // row times of the level's points: accepted, candidate
 };
@@ -392,7 +423,8 @@ class RsProblem {
 RsTrackingResult RsSE3Tracker::Track(const TrackingReference& reference, const TrackingFrame& frame,
                                      const RollingShutterTiming& timing, const SE3& T_kf_f_guess,
                                      const Vec6& velocity_guess, const Vec6& velocity_prior,
-                                     const AffineBrightness& affine_guess) {
+                                     const AffineBrightness& affine_guess,
+                                     const RsMotionAnchor& anchor) {
   const SE3Tracker::Options& o = options_.base;
   CheckTrackingInputs(o, reference, frame, "RS tracker");
   if (!timing.Problem().empty()) throw InputError("", 0, "RS tracker: " + timing.Problem());
@@ -401,7 +433,7 @@ RsTrackingResult RsSE3Tracker::Track(const TrackingReference& reference, const T
   RsTrackingResult out;
   SE3TrackingResult& result = out.tracking;
   RsProblem problem(*this, reference, frame, rows, T_kf_f_guess.Inverse(), velocity_guess,
-                    velocity_prior, affine_guess);
+                    velocity_prior, affine_guess, anchor);
   const bool ok = RunLevenbergMarquardt(o, &problem, &result.levels);
   const SE3& T_f_kf = problem.T_f_kf();
   const Vec6& nu = problem.velocity();

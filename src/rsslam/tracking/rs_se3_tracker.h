@@ -42,6 +42,14 @@ struct RsRowTimes {
   float* to = nullptr;
 };
 
+// An earlier tracked frame a for the motion prior (RsSE3Tracker::Options::motion_prior_weight_*):
+// its first-row pose in keyframe coordinates and its first-row time before the frame's, Δt > 0.
+// dt_s = 0: no anchor (the motion prior is off).
+struct RsMotionAnchor {
+  SE3 T_kf_a;
+  double dt_s = 0;
+};
+
 class RsSE3Tracker {
  public:
   struct Options {
@@ -56,6 +64,16 @@ class RsSE3Tracker {
     // prior (system/options.h, RollingShutterOptions::aware_prior_weight_*).
     double velocity_prior_weight_v = 1.0;
     double velocity_prior_weight_w = 1.0;
+    // Constant-velocity prior coupled to the pose: ½ eᵀ W_m e with e = ν − ν_cv(T_f_kf), ν_cv
+    // the velocity of the constant motion from the anchor frame (RsMotionAnchor) to the pose
+    // being estimated (rs_projection.h, VelocityFromAnchor), W_m = diag(w_v I, w_ω I), same
+    // units as above. Unlike the prior towards a fixed prediction it moves with the pose: the
+    // velocity over the readout must agree with the motion since the anchor, whose Δt (a frame
+    // interval or more) is a longer lever than the readout, so a pose error no longer trades
+    // off against the velocity freely. Its Jacobian covers pose and velocity. 0: off (as
+    // without an anchor).
+    double motion_prior_weight_v = 0.0;
+    double motion_prior_weight_w = 0.0;
     // Fixed-point steps on the row per point and evaluation; 3 are within 0.02 px of the fixed
     // point at 200°/s (rs_projection.h), far below the tracking noise.
     int row_iterations = 3;
@@ -71,11 +89,23 @@ class RsSE3Tracker {
 
   // Aligns the rolling-shutter `frame` to `reference`. `timing` is the frame's readout
   // (t_r = 0: global shutter); the guesses are the first-row pose and the velocity, and
-  // `velocity_prior` the constant-velocity prediction the prior pulls towards.
+  // `velocity_prior` the constant-velocity prediction the prior pulls towards; `anchor` the
+  // earlier frame of the motion prior (Options::motion_prior_weight_*).
   RsTrackingResult Track(const TrackingReference& reference, const TrackingFrame& frame,
                          const RollingShutterTiming& timing, const SE3& T_kf_f_guess,
                          const Vec6& velocity_guess, const Vec6& velocity_prior,
-                         const AffineBrightness& affine_guess = {});
+                         const AffineBrightness& affine_guess = {},
+                         const RsMotionAnchor& anchor = {});
+
+  // The priors at (T_f_kf, ν): their cost ½ Σ w e², and their information (Jᵀ W J) and
+  // gradient (Jᵀ W e) over θ's first 12 entries. Exposed for tests.
+  struct PriorTerms {
+    double cost = 0;
+    Mat12 H = Mat12::Zero();
+    Vec12 g = Vec12::Zero();
+  };
+  PriorTerms Priors(const SE3& T_f_kf, const Vec6& velocity, const Vec6& velocity_prior,
+                    const RsMotionAnchor& anchor) const;
 
   // Normal equations of one level over θ = (δ of T_f_kf, v, ω, a, b): dim 12 or 14; the prior
   // is not included. Exposed for tests.

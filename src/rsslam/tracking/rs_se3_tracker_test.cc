@@ -89,6 +89,91 @@ TEST(RsProjectionTest, FixedPointAndJacobianMatchFiniteDifferences) {
   }
 }
 
+// The constant-velocity model's velocity from an anchor frame (the motion prior's target) is
+// VelocityBetween's, and its derivative with respect to the tracker's left pose perturbation
+// matches central differences.
+TEST(RsProjectionTest, AnchoredVelocityAndJacobianMatchFiniteDifferences) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    // Up to ~0.5 rad between the frames: the fast preset's bursts over a few frame intervals.
+    const SE3 T_kf_a(SO3::Exp(0.2 * Vec3(n(rng), n(rng), n(rng))),
+                     0.2 * Vec3(n(rng), n(rng), n(rng)));
+    const SE3 T_kf_f(SO3::Exp(0.2 * Vec3(n(rng), n(rng), n(rng))),
+                     0.2 * Vec3(n(rng), n(rng), n(rng)));
+    const double dt = 1.0 / 30.0 * (1 + trial % 3);
+    const AnchoredVelocity cv = VelocityFromAnchor(T_kf_a.Inverse(), dt, T_kf_f.Inverse());
+    EXPECT_LT((cv.nu - VelocityBetween(1.0, T_kf_a, 1.0 + dt, T_kf_f)).norm(), 1e-9);
+    const double h = 1e-6;
+    for (int k = 0; k < 6; ++k) {
+      Vec6 d = Vec6::Zero();
+      d(k) = h;
+      const Vec6 plus = VelocityFromAnchor(T_kf_a.Inverse(), dt, SE3::Exp(d) * T_kf_f.Inverse()).nu;
+      const Vec6 minus =
+          VelocityFromAnchor(T_kf_a.Inverse(), dt, SE3::Exp(-d) * T_kf_f.Inverse()).nu;
+      const Vec6 fd = (plus - minus) / (2 * h);
+      EXPECT_LT((cv.d_nu_d_delta.col(k) - fd).norm(), 1e-6 * (1.0 + fd.norm()))
+          << "parameter " << k << " trial " << trial;
+    }
+  }
+}
+
+// The priors' gradient is the derivative of their cost over all 12 parameters (pose and
+// velocity: the motion prior couples them), and their information the Gauss–Newton one, which
+// at a velocity that satisfies the motion prior is the cost's Hessian.
+TEST(RsSE3TrackerTest, PriorTermsMatchFiniteDifferences) {
+  RsSE3Tracker::Options o;
+  o.velocity_prior_weight_v = 2.0;
+  o.velocity_prior_weight_w = 3.0;
+  o.motion_prior_weight_v = 50.0;
+  o.motion_prior_weight_w = 70.0;
+  const RsSE3Tracker tracker(o);
+  const RsMotionAnchor anchor{SE3(SO3::Exp(Vec3(0.05, -0.1, 0.02)), Vec3(-0.1, 0.03, 0.2)),
+                              1.0 / 30.0};
+  const SE3 T_f_kf(SO3::Exp(Vec3(-0.02, 0.04, 0.1)), Vec3(0.05, -0.08, 0.01));
+  Vec6 nu_prior;
+  nu_prior << 0.5, -0.3, 0.2, 1.0, -1.5, 0.4;
+  const Vec6 nu_cv = VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf).nu;
+  Vec6 nu_off;
+  nu_off << 0.3, 0.2, -0.4, -0.5, 0.8, 0.3;
+  auto at = [&](const Vec6& nu, const Vec12& theta) {
+    return tracker.Priors(SE3::Exp(theta.head<6>()) * T_f_kf, nu + theta.tail<6>(), nu_prior,
+                          anchor);
+  };
+  const double h = 1e-6;
+  // The gradient where neither prior is satisfied.
+  const Vec6 nu = nu_cv + nu_off;
+  const RsSE3Tracker::PriorTerms p = at(nu, Vec12::Zero());
+  EXPECT_GT(p.g.head<6>().norm(), 1.0);  // the motion prior pulls on the pose
+  for (int k = 0; k < 12; ++k) {
+    Vec12 d = Vec12::Zero();
+    d(k) = h;
+    const double fd = (at(nu, d).cost - at(nu, -d).cost) / (2 * h);
+    EXPECT_NEAR(p.g(k), fd, 1e-5 * (1.0 + std::abs(fd))) << "parameter " << k;
+  }
+  // The Hessian with the motion prior satisfied and no fixed prior (its Hessian is constant).
+  RsSE3Tracker::Options only_motion = o;
+  only_motion.velocity_prior_weight_v = only_motion.velocity_prior_weight_w = 0;
+  const RsSE3Tracker motion_tracker(only_motion);
+  auto motion_at = [&](const Vec12& theta) {
+    return motion_tracker.Priors(SE3::Exp(theta.head<6>()) * T_f_kf, nu_cv + theta.tail<6>(),
+                                 nu_prior, anchor);
+  };
+  const RsSE3Tracker::PriorTerms m = motion_at(Vec12::Zero());
+  EXPECT_LT(m.cost, 1e-12);
+  EXPECT_LT(m.g.norm(), 1e-9);
+  for (int k = 0; k < 12; ++k) {
+    Vec12 d = Vec12::Zero();
+    d(k) = 1e-5;
+    const Vec12 fd = (motion_at(d).g - motion_at(-d).g) / 2e-5;
+    EXPECT_LT((m.H.col(k) - fd).norm(), 1e-5 * (1.0 + fd.norm())) << "parameter " << k;
+  }
+  // Without an anchor only the fixed prior is left.
+  const RsSE3Tracker::PriorTerms none = tracker.Priors(T_f_kf, nu, nu_prior, RsMotionAnchor{});
+  EXPECT_LT(none.g.head<6>().norm(), 1e-12);
+  EXPECT_NEAR(none.g(6), 2.0 * (nu(0) - nu_prior(0)), 1e-12);
+}
+
 // The row dependence matters: without it (treating τ as fixed) the y Jacobian differs by the
 // factor 1 / (1 − b ∂y/∂τ), which for fast rotation about x is several percent.
 TEST(RsProjectionTest, RowDependenceChangesTheJacobian) {
@@ -278,9 +363,12 @@ struct FrameTrack {
 };
 
 // A global-shutter keyframe at t_f − Δt with exact depth and a rolling-shutter frame at t_f,
-// both rendered along T_w_c(t); tracked from `guess` with the velocity guess and prior `nu`.
+// both rendered along T_w_c(t); tracked from `guess` with the velocity guess and prior `nu`
+// (and the motion prior's `anchor`) by a tracker of `options`.
 FrameTrack TrackFrame(const FastSequence& seq, const std::function<SE3(double)>& T_w_c, double t_f,
-                      const SE3& guess, const Vec6& nu) {
+                      const SE3& guess, const Vec6& nu,
+                      const RsSE3Tracker::Options& options = RsSE3Tracker::Options(),
+                      const RsMotionAnchor& anchor = {}) {
   sim::RenderOptions ro;
   ro.supersample = 2;
   ro.num_threads = 1;
@@ -293,12 +381,13 @@ FrameTrack TrackFrame(const FastSequence& seq, const std::function<SE3(double)>&
       TrackingFrame::Build(renderer.RenderRollingShutter(T_w_c, t_f, seq.t_r), seq.cam, 5);
   FrameTrack out;
   out.T_kf_f_true = T_w_kf.Inverse() * T_w_c(t_f);
-  RsSE3Tracker tracker;
-  out.aware = tracker.Track(ref, frame, Readout(seq.t_r), guess, nu, nu);
-  RsSE3Tracker::Options cold;
+  RsSE3Tracker tracker(options);
+  out.aware = tracker.Track(ref, frame, Readout(seq.t_r), guess, nu, nu, {}, anchor);
+  RsSE3Tracker::Options cold = options;
   cold.row_iterations = 6;
   cold.warm_row_iterations = 0;
-  out.aware_cold = RsSE3Tracker(cold).Track(ref, frame, Readout(seq.t_r), guess, nu, nu);
+  out.aware_cold =
+      RsSE3Tracker(cold).Track(ref, frame, Readout(seq.t_r), guess, nu, nu, {}, anchor);
   SE3Tracker gs;
   out.global = gs.Track(ref, frame, guess);
   return out;
@@ -380,6 +469,51 @@ TEST(RsSE3TrackerTest, RecoversExactConstantVelocityMotion) {
   EXPECT_LT(RotationErrorDeg(ft.aware.tracking.T_kf_f, ft.T_kf_f_true), 0.02);
   EXPECT_LT(RelativeError(ft.aware.velocity.head<3>(), nu_true.head<3>()), 0.05);
   EXPECT_LT(RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()), 0.01);
+}
+
+// The motion prior couples the velocity to the pose: with exact constant-velocity motion the
+// motion from the keyframe (the anchor, one frame interval before) to the true pose is the true
+// velocity. From a velocity guess 40 % / 30 % off, a strong motion prior (no prior towards the
+// guess) tracks the pose as well as the data alone, its velocity agrees with its pose, and that
+// velocity is several times closer to the truth than the data alone make it.
+TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
+  const FastSequence seq;
+  const double t_f = 3.233;
+  const Vec6 nu_true = seq.ReadoutVelocity(t_f);
+  const SE3 T_w_f = seq.traj.T_w_c(t_f);
+  auto T_w_c = [&](double t) { return PoseAtRowTime(T_w_f, nu_true, t - t_f); };
+  Vec6 nu_guess = nu_true;
+  nu_guess.head<3>() *= 1.4;
+  nu_guess.tail<3>() *= 0.7;
+  const SE3 T_kf_f = T_w_c(t_f - seq.dt).Inverse() * T_w_f;
+  const SE3 guess = T_kf_f * SE3(SO3::Exp(Vec3(0.01, -0.005, 0.0)), Vec3(0.004, 0.0, -0.003));
+  const RsMotionAnchor anchor{SE3(), seq.dt};  // the keyframe
+  RsSE3Tracker::Options motion;
+  motion.velocity_prior_weight_v = motion.velocity_prior_weight_w = 0;
+  motion.motion_prior_weight_v = motion.motion_prior_weight_w = 1e5;
+  const FrameTrack ft = TrackFrame(seq, T_w_c, t_f, guess, nu_guess, motion, anchor);
+  ASSERT_FALSE(ft.aware.tracking.lost);
+  EXPECT_LT(TranslationError(ft.aware.tracking.T_kf_f, ft.T_kf_f_true), 0.5e-3);
+  EXPECT_LT(RotationErrorDeg(ft.aware.tracking.T_kf_f, ft.T_kf_f_true), 0.02);
+  // Below what the data alone reach (0.86 % / 0.14 % when measured).
+  EXPECT_LT(RelativeError(ft.aware.velocity.head<3>(), nu_true.head<3>()), 0.005);
+  EXPECT_LT(RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()), 0.0008);
+  const Vec6 nu_cv = VelocityBetween(0.0, SE3(), seq.dt, ft.aware.tracking.T_kf_f);
+  EXPECT_LT((ft.aware.velocity - nu_cv).norm(), 1e-3 * nu_true.norm());
+  // The data alone (the default weak prior towards the guess) leave the velocity further off.
+  const FrameTrack data = TrackFrame(seq, T_w_c, t_f, guess, nu_guess);
+  ASSERT_FALSE(data.aware.tracking.lost);
+  EXPECT_GT(RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
+            2 * RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()));
+  std::printf("velocity errors with the motion prior: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e; "
+              "data alone: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e\n",
+              100 * RelativeError(ft.aware.velocity.head<3>(), nu_true.head<3>()),
+              100 * RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()),
+              (ft.aware.velocity - nu_cv).norm(),
+              100 * RelativeError(data.aware.velocity.head<3>(), nu_true.head<3>()),
+              100 * RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
+              (data.aware.velocity - VelocityBetween(0.0, SE3(), seq.dt, data.aware.tracking.T_kf_f))
+                  .norm());
 }
 
 }  // namespace
