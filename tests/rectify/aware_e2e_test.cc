@@ -61,7 +61,8 @@ TEST(AwareE2E, SlowRollingShutterTracksEveryFrameCloserToGlobalShutterThanOff) {
   EXPECT_EQ(aware.frames, 100);
   EXPECT_EQ(aware.lost, 0);
   EXPECT_EQ(aware.summary["options"]["rolling_shutter"]["mode"], "aware");
-  EXPECT_GT(aware.summary["options"]["rolling_shutter"]["aware_prior_weight_w"].get<double>(), 0);
+  EXPECT_GT(
+      aware.summary["options"]["rolling_shutter"]["aware_motion_prior_weight_w"].get<double>(), 0);
   // The rolling shutter costs plain tracking ~3.7× the global-shutter error here; the aware mode
   // must remove a good part of it.
   EXPECT_GT(off.ate_m, 2.0 * gs.ate_m);  // the sequence shows the effect

@@ -159,28 +159,44 @@ struct RollingShutterOptions {
   // (it relocalises where the raw frame does not, but onto a worse trajectory). Off by default.
   bool rectify_relocalisation = false;
   rs::DepthGridOptions depth_grid;
-  // Aware mode: the constant-velocity prior of the aware tracker (RsSE3Tracker::Options,
-  // ½ (ν − ν_pred)ᵀ W (ν − ν_pred) in the units of the summed normalised Huber cost), towards the
-  // velocity from the velocity window's anchor to the predicted pose. The tracker's default (1)
-  // suits exact depth; with the estimated depth of the running system the velocity follows the
-  // depth errors. Measured (ATE m / frames lost, run seed 0, sync, weight on v and ω alike):
-  // fast 150 seed 6 (640×480): 1e3 0.307/0, 1e4 0.113/0, 1e5 0.198/0 (rectify 0.049/0, off
-  // 0.187/0); fast 100 seed 6 at 320×240: 1e3 0.091, 1e4 0.152, 1e5 0.157, 1e7 0.082 (off 0.074,
-  // rectify 0.025, GS 0.0117); slow 100 seed 1 at 320×240: 1e4 0.0101 (off 0.0176, rectify
-  // 0.0098, GS 0.0048). Even a velocity held at the prediction (1e7) stays behind rectify mode
-  // on the fast preset. Likely cause, not isolated yet: the keyframes are rectified with one
-  // plane depth (eq. 3.5), whose translation error the aware residual does not share with the
-  // frame as rectify mode's frames do; a rolling-shutter keyframe model or per-pixel
-  // rectification would remove it.
-  double aware_prior_weight_v = 1e4;  // per (keyframe unit / s)²
-  double aware_prior_weight_w = 1e4;  // per (rad / s)²
-  // Aware mode: the motion prior coupled to the pose (RsSE3Tracker::Options::motion_prior_*):
-  // the velocity agrees with the motion from the anchor frame (the oldest tracked frame at most
-  // aware_motion_window_s before this one, else the last one) to the pose being estimated.
-  double aware_motion_prior_weight_v = 0.0;  // per (keyframe unit / s)²
-  double aware_motion_prior_weight_w = 0.0;  // per (rad / s)²
-  double aware_motion_window_s = 0.0;        // 0: the last tracked frame
-  rs::RectifierOptions rectifier;     // plane depth 1 = the keyframe's mean depth (keyframe units)
+  // Aware mode: the constant-velocity prior of the aware tracker towards a fixed prediction
+  // (RsSE3Tracker::Options::velocity_prior_*, ½ (ν − ν_pred)ᵀ W (ν − ν_pred) in the units of the
+  // summed normalised Huber cost; ν_pred the velocity from the velocity window's anchor to the
+  // predicted pose), and the prior coupled to the pose (motion_prior_*: ν against the motion
+  // from the anchor frame, the oldest tracked frame at most aware_motion_window_s before this
+  // one, else the last one, to the pose being estimated). With estimated depth the velocity of
+  // one frame's 30 ms readout is weakly observable and trades off against the pose: with the
+  // fixed prior at 1e4 alone (the former default) the tracked angular velocity was 24°/s off the
+  // truth (median) on slow 150 seed 1 where the truth is 15°/s and the prediction 2°/s off, and
+  // the translational velocity pointed away from the truth (median cosine −0.70); each keyframe,
+  // rectified with that velocity, passed the error on. Tied to the pose, it is 2.1°/s off
+  // (cosine 0.998). The fixed prior is off by default: it does not pull the pose.
+  // Measured (ATE m / frames lost, run seed 0, sync, 640×480; the former defaults = fixed 1e4,
+  // no motion prior, plane; "kf" = aware_translation_depth keyframe; fixed prior 0 unless said):
+  //   slow 150 s1:  former 0.0453/0; fixed 1e6 0.0165; motion 1e4 (last frame) 0.0404, 1e6 0.0180,
+  //     1e8 0.0160; motion 1e8 window 0.11 0.0133; kf + motion 1e6 / 1e8 window 0.11 0.0112 /
+  //     0.0099, + fixed 1e4 0.0115 (rectify 0.0067, GS off 0.0056)
+  //   fast 150 s5:  former 0.3041/56; kf + motion 1e6 window 0.11 0.4027/0, window 0.07 0.2855/55,
+  //     window 0 0.3224/83; motion 1e5 0.4003/0; plane 0.3944/0; + fixed 1e4 0.3604/0
+  //     (rectify 0.2165/1, RS off 0.4121/0, GS off 0.0026)
+  //   fast 150 s6:  former 0.1065/0; motion 1e6 window 0 0.1936, window 0.11 0.2335 (plane);
+  //     kf + motion 1e6 window 0.11 0.1018/0, 1e8 0.1308, + fixed 1e4 0.1186 (rectify 0.1012)
+  //   medium 240 s1: former 0.1453/0; kf + motion 1e6 window 0.11 0.1330/0
+  //   TUM fr3 teddy (first 200) with --readout 0.02: former 0.4189/85, these 0.2078/1 (without
+  //     a readout the frames are global shutter and aware mode is idle: 0.0499 either way).
+  // On the fast preset the motion over the window lags the bursts (angular velocity 14°/s off
+  // at median on seed 5, as much as the prediction), so aware mode stays behind rectify there.
+  double aware_prior_weight_v = 0.0;         // per (keyframe unit / s)²
+  double aware_prior_weight_w = 0.0;         // per (rad / s)²
+  double aware_motion_prior_weight_v = 1e6;  // per (keyframe unit / s)²
+  double aware_motion_prior_weight_w = 1e6;  // per (rad / s)²
+  double aware_motion_window_s = 0.11;       // 0: the last tracked frame
+  // Aware mode: the depth of the translation model when the tracked frame is rectified for the
+  // depth update and keyframes (as translation_depth for rectify mode). The raw frames are
+  // tracked against keyframes made from such images, so, unlike rectify mode's frames, they do
+  // not share a plane's error with them (measured above: kf vs plane).
+  RsTranslationDepth aware_translation_depth = RsTranslationDepth::kKeyframe;
+  rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };
 

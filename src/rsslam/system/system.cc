@@ -462,8 +462,9 @@ ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s, std::vector
       }
     }
   } else if (T_kf_f != nullptr && view_ && ro.model == rs::RectifyModel::kRotationTranslation) {
-    grid = KeyframeDepthGrid(*T_kf_f,
-                             1.0 / (known_plane_depth_ * std::max(1e-3f, view_->mean_idepth)));
+    grid =
+        KeyframeDepthGrid(*T_kf_f, 1.0 / (known_plane_depth_ * std::max(1e-3f, view_->mean_idepth)),
+                          options_.rolling_shutter.translation_depth);
   }
   const double t_end = t_s + options_.timing.readout_s;  // the last exposed row
   const rs::IntraFrameMotion motion(t_s, known_T_w_c_at_(t_s), t_end, known_T_w_c_at_(t_end));
@@ -476,10 +477,11 @@ ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s, std::vector
   return out;
 }
 
-rs::InverseDepthGrid System::KeyframeDepthGrid(const SE3& T_kf_f, double idepth_scale) const {
+rs::InverseDepthGrid System::KeyframeDepthGrid(const SE3& T_kf_f, double idepth_scale,
+                                               RsTranslationDepth depth) const {
   const RollingShutterOptions& rso = options_.rolling_shutter;
   // The random initial depth of the bootstrap is no depth to rectify with.
-  if (rso.translation_depth != RsTranslationDepth::kKeyframe || !view_ || !view_->depth ||
+  if (depth != RsTranslationDepth::kKeyframe || !view_ || !view_->depth ||
       frames_since_init_ < options_.bootstrap_frames) {
     return {};
   }
@@ -524,7 +526,9 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
   // the plane where the keyframe has too little depth). Both in keyframe units, as the motion.
   ro.plane_depth = ro.plane_depth / std::max(1e-3f, view.mean_idepth);
   rs::InverseDepthGrid grid;
-  if (ro.model == rs::RectifyModel::kRotationTranslation) grid = KeyframeDepthGrid(T_kf_f, 1.0);
+  if (ro.model == rs::RectifyModel::kRotationTranslation) {
+    grid = KeyframeDepthGrid(T_kf_f, 1.0, rso.translation_depth);
+  }
   const rs::RowWarp warp(options_.camera, options_.timing, predicted, t_s, ro, std::move(grid));
   ImageF out;
   rs::RectifyImage(raw, warp, &out, valid);
@@ -576,17 +580,20 @@ ImageF System::RectifyWithVelocity(const ImageF& raw, double t_s, const SE3& T_k
   // The tracked motion over the readout, T_kf_c(τ) = T_kf_f [Exp(τ ω) | τ v]
   // (tracking/rs_projection.h), is the two-anchor motion of rs/motion.h (SLERP on rotation, the
   // centre on a straight line) between the first and the last row. The full model (eq. 3.5) with
-  // the plane at the keyframe's mean depth, as rectify mode after the bootstrap, or with
-  // RsTranslationDepth::kKeyframe each grid node's depth from the keyframe seen from the tracked
-  // pose: the depth update searches in this image (one plane depth for the whole image is the
-  // documented approximation; tracking itself used the rows of the raw frame).
+  // each grid node's depth from the keyframe seen from the tracked pose
+  // (RollingShutterOptions::aware_translation_depth; the plane where the keyframe has too little
+  // depth), or the plane at the keyframe's mean depth as rectify mode after the bootstrap: the
+  // depth update searches in this image, and a keyframe made from it is what the raw frames are
+  // tracked against (the documented approximation of the rolling-shutter stereo; tracking
+  // itself used the rows of the raw frame).
   rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
   ro.model = rs::RectifyModel::kRotationTranslation;
   ro.plane_depth = ro.plane_depth / std::max(1e-3f, view_->mean_idepth);
   const double t_r = options_.timing.readout_s;
   const rs::IntraFrameMotion motion(t_s, T_kf_f, t_s + t_r, PoseAtRowTime(T_kf_f, velocity, t_r));
-  const rs::RowWarp warp(options_.camera, options_.timing, motion, t_s, ro,
-                         KeyframeDepthGrid(T_kf_f, 1.0));
+  const rs::RowWarp warp(
+      options_.camera, options_.timing, motion, t_s, ro,
+      KeyframeDepthGrid(T_kf_f, 1.0, options_.rolling_shutter.aware_translation_depth));
   ImageF out;
   rs::RectifyImage(raw, warp, &out, valid);
   return out;

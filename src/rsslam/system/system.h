@@ -196,7 +196,8 @@ class System {
                                 const SE3* T_kf_f = nullptr) const;
   // The current keyframe's inverse depth at the rectifier's grid nodes of a frame at T_kf_f,
   // times `idepth_scale`; empty with the plane model or too little depth (rs/depth_grid.h).
-  rs::InverseDepthGrid KeyframeDepthGrid(const SE3& T_kf_f, double idepth_scale) const;
+  rs::InverseDepthGrid KeyframeDepthGrid(const SE3& T_kf_f, double idepth_scale,
+                                         RsTranslationDepth depth) const;
   // A lost frame rectified for relocalisation (RollingShutterOptions::rectify_relocalisation).
   ImageF RectifyForRelocalisation(const ImageF& raw, double t_s) const;
   // Aware mode: rectifies with the tracked first-row pose and velocity (keyframe units).

@@ -115,7 +115,7 @@ inline Vec6 VelocityBetween(double t_a_s, const SE3& T_ref_a, double t_b_s, cons
 //   v = R'ᵀ t' / Δt:      ∂v/∂ρ = −I / Δt,  ∂v/∂φ = −[Rᵀ t]× / Δt,
 //   ω = Log(R') / Δt:     ∂ω/∂ρ = 0,        ∂ω/∂φ = −J_r⁻¹(Log R) / Δt.
 struct AnchoredVelocity {
-  Vec6 nu;          // (v, ω) per second in f's first-row camera
+  Vec6 nu;            // (v, ω) per second in f's first-row camera
   Mat6 d_nu_d_delta;  // ∂ν_cv/∂δ
 };
 inline AnchoredVelocity VelocityFromAnchor(const SE3& T_a_kf, double dt_s, const SE3& T_f_kf) {

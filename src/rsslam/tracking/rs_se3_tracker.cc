@@ -379,8 +379,9 @@ class RsProblem {
     if (warm()) warm_start = {tau_.data(), tau_new_.data()};
     ne_new_ = tracker_.Evaluate(reference_.level(lvl_), frame_.level(lvl_), rows_, T_new_, nu_new_,
                                 ab_new_, warm_start);
-    return TooFew(ne_new_) ? INFINITY
-                           : (ne_new_.cost_sum + Prior(T_new_, nu_new_).cost) / ne_new_.num_residuals;
+    return TooFew(ne_new_)
+               ? INFINITY
+               : (ne_new_.cost_sum + Prior(T_new_, nu_new_).cost) / ne_new_.num_residuals;
   }
   void AcceptStep() {
     T_f_kf_ = T_new_;

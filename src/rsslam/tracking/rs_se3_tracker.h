@@ -2,9 +2,10 @@
 // keyframe point is projected with the pose of the row it lands in (rs_projection.h), and the
 // first-row pose T_kf_f is estimated jointly with the frame's velocity ν = (v, ω) — 12
 // parameters (14 with affine brightness) — by the same Levenberg–Marquardt scheme, residual,
-// weights (eqs. 2.15–2.17, Huber) and loss criteria as SE3Tracker, plus a constant-velocity
-// prior on ν. With t_r = 0 the velocity has no effect on the residuals and the pose follows
-// SE3Tracker's steps.
+// weights (eqs. 2.15–2.17, Huber) and loss criteria as SE3Tracker, plus constant-velocity
+// priors on ν: towards a fixed prediction, and towards the motion from an earlier frame to the
+// pose being estimated (which couples pose and velocity; Options). With t_r = 0 the velocity has no
+// effect on the residuals and the pose follows SE3Tracker's steps.
 //
 // The per-point pass (rs_se3_kernel.inc) writes the point in its row's camera as a polynomial
 // in the row time with per-evaluation coefficients (a fixed-point step is one Horner sweep, no
@@ -60,8 +61,8 @@ class RsSE3Tracker {
     // with readout lever arms of up to t_r), but it keeps the coarsest levels, where few points
     // see little of the readout, from inventing a velocity. w_v per (keyframe unit / s)²:
     // σ = 1 unit/s (the keyframe's mean depth per second). These suit exact depth (tests); with
-    // estimated depth the velocity follows the depth errors and the system uses a much stronger
-    // prior (system/options.h, RollingShutterOptions::aware_prior_weight_*).
+    // estimated depth the velocity follows the depth errors and the system ties it to the pose
+    // instead (motion_prior_* below; system/options.h, RollingShutterOptions::aware_*).
     double velocity_prior_weight_v = 1.0;
     double velocity_prior_weight_w = 1.0;
     // Constant-velocity prior coupled to the pose: ½ eᵀ W_m e with e = ν − ν_cv(T_f_kf), ν_cv

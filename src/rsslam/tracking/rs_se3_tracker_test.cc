@@ -505,15 +505,16 @@ TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
   ASSERT_FALSE(data.aware.tracking.lost);
   EXPECT_GT(RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
             2 * RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()));
-  std::printf("velocity errors with the motion prior: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e; "
-              "data alone: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e\n",
-              100 * RelativeError(ft.aware.velocity.head<3>(), nu_true.head<3>()),
-              100 * RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()),
-              (ft.aware.velocity - nu_cv).norm(),
-              100 * RelativeError(data.aware.velocity.head<3>(), nu_true.head<3>()),
-              100 * RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
-              (data.aware.velocity - VelocityBetween(0.0, SE3(), seq.dt, data.aware.tracking.T_kf_f))
-                  .norm());
+  std::printf(
+      "velocity errors with the motion prior: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e; "
+      "data alone: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e\n",
+      100 * RelativeError(ft.aware.velocity.head<3>(), nu_true.head<3>()),
+      100 * RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()),
+      (ft.aware.velocity - nu_cv).norm(),
+      100 * RelativeError(data.aware.velocity.head<3>(), nu_true.head<3>()),
+      100 * RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
+      (data.aware.velocity - VelocityBetween(0.0, SE3(), seq.dt, data.aware.tracking.T_kf_f))
+          .norm());
 }
 
 }  // namespace
