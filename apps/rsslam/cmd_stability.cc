@@ -62,7 +62,7 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
     j["rs_aware_motion_prior_v"] = f.system.rs_aware_motion_prior_v;
     j["rs_aware_motion_prior_w"] = f.system.rs_aware_motion_prior_w;
     j["rs_aware_motion_window"] = f.system.rs_aware_motion_window;
-    j["rs_aware_depth"] = f.system.rs_aware_depth;
+    j["rs_aware_rectify_depth"] = f.system.rs_aware_rectify_depth;
   }
   return j;
 }

@@ -52,7 +52,7 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: the motion prior's anchor is the oldest tracked frame at most this "
                   "many seconds back (0: the last tracked frame)")
       ->capture_default_str();
-  sub->add_option("--rs-aware-depth", flags->rs_aware_depth,
+  sub->add_option("--rs-aware-rectify-depth", flags->rs_aware_rectify_depth,
                   "Aware mode: depth of the translation model when the tracked frame is "
                   "rectified for depth and keyframes: keyframe (per pixel) | plane (eq. 3.5)")
       ->capture_default_str();
@@ -103,12 +103,12 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_motion_prior_weight_v = flags.rs_aware_motion_prior_v;
   options.rolling_shutter.aware_motion_prior_weight_w = flags.rs_aware_motion_prior_w;
   options.rolling_shutter.aware_motion_window_s = flags.rs_aware_motion_window;
-  if (flags.rs_aware_depth != "keyframe" && flags.rs_aware_depth != "plane")
-    throw InputError(
-        "", 0,
-        "--rs-aware-depth: expected keyframe or plane, found '" + flags.rs_aware_depth + "'");
+  if (flags.rs_aware_rectify_depth != "keyframe" && flags.rs_aware_rectify_depth != "plane")
+    throw InputError("", 0,
+                     "--rs-aware-rectify-depth: expected keyframe or plane, found '" +
+                         flags.rs_aware_rectify_depth + "'");
   options.rolling_shutter.aware_translation_depth =
-      system::ParseRsTranslationDepth(flags.rs_aware_depth);
+      system::ParseRsTranslationDepth(flags.rs_aware_rectify_depth);
   options.tracking.estimate_affine = flags.affine;
   options.loop.enabled = !flags.no_loop_closure;
   return options;

@@ -213,6 +213,11 @@ TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
                                     (dir / "y").string() + " --rolling-shutter sideways");
   EXPECT_NE(bad_mode.exit_code, 0);
   EXPECT_NE(bad_mode.err.find("rolling-shutter"), std::string::npos) << bad_mode.all();
+  const CliResult bad_depth =
+      RunCli("run --dataset " + dir.string() + " --out " + (dir / "z").string() +
+             " --rolling-shutter aware --rs-aware-rectify-depth deep");
+  EXPECT_NE(bad_depth.exit_code, 0);
+  EXPECT_NE(bad_depth.err.find("--rs-aware-rectify-depth"), std::string::npos) << bad_depth.all();
 }
 
 // A rolling-shutter mode on a calibration without a readout time would silently equal `off`;
@@ -229,17 +234,17 @@ TEST(RunE2E, RollingShutterModeWithoutReadoutWarns) {
   EXPECT_EQ(gs.exit_code, 0) << gs.all();
   EXPECT_NE(gs.err.find(warning), std::string::npos) << gs.all();
   EXPECT_NE(gs.err.find("camera.yaml"), std::string::npos) << gs.all();
-  const CliResult given = RunCli("run --dataset " + (dir / "seq" / "gs").string() + " --out " +
-                                 (dir / "given").string() +
-                                 " --rolling-shutter rectify --readout 0.02");
+  const CliResult given =
+      RunCli("run --dataset " + (dir / "seq" / "gs").string() + " --out " +
+             (dir / "given").string() + " --rolling-shutter rectify --readout 0.02");
   EXPECT_EQ(given.exit_code, 0) << given.all();
   EXPECT_EQ(given.err.find(warning), std::string::npos) << given.all();
   const CliResult rs = RunCli("run --dataset " + (dir / "seq" / "rs").string() + " --out " +
                               (dir / "rs").string() + " --rolling-shutter rectify");
   EXPECT_EQ(rs.exit_code, 0) << rs.all();
   EXPECT_EQ(rs.err.find(warning), std::string::npos) << rs.all();
-  const CliResult off = RunCli("run --dataset " + (dir / "seq" / "gs").string() + " --out " +
-                               (dir / "off").string());
+  const CliResult off =
+      RunCli("run --dataset " + (dir / "seq" / "gs").string() + " --out " + (dir / "off").string());
   EXPECT_EQ(off.err.find(warning), std::string::npos) << off.all();
 }
 
