@@ -62,6 +62,10 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
     // An aware folder written before this option (the rectified search, no key) does not
     // resume: its runs would mix with another depth update.
     j["rs_aware_depth"] = f.system.rs_aware_depth;
+    j["rs_aware_motion_prior_v"] = f.system.rs_aware_motion_prior_v;
+    j["rs_aware_motion_prior_w"] = f.system.rs_aware_motion_prior_w;
+    j["rs_aware_motion_window"] = f.system.rs_aware_motion_window;
+    j["rs_aware_rectify_depth"] = f.system.rs_aware_rectify_depth;
   }
   return j;
 }

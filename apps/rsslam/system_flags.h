@@ -25,7 +25,12 @@ struct SystemFlags {
   double rs_aware_prior_w = system::RollingShutterOptions().aware_prior_weight_w;
   // Aware mode's depth update: rectified | rows (RollingShutterOptions::aware_depth).
   std::string rs_aware_depth = system::ToString(system::RollingShutterOptions().aware_depth);
-  bool affine = false;           // affine brightness in tracking
+  // Its motion prior coupled to the pose (RollingShutterOptions::aware_motion_*).
+  double rs_aware_motion_prior_v = system::RollingShutterOptions().aware_motion_prior_weight_v;
+  double rs_aware_motion_prior_w = system::RollingShutterOptions().aware_motion_prior_weight_w;
+  double rs_aware_motion_window = system::RollingShutterOptions().aware_motion_window_s;
+  std::string rs_aware_rectify_depth = "keyframe";  // keyframe | plane (aware_translation_depth)
+  bool affine = false;                              // affine brightness in tracking
   bool no_loop_closure = false;  // odometry edges only, one pose-graph solve at the end
 };
 

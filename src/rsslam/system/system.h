@@ -196,7 +196,8 @@ class System {
                                 const SE3* T_kf_f = nullptr) const;
   // The current keyframe's inverse depth at the rectifier's grid nodes of a frame at T_kf_f,
   // times `idepth_scale`; empty with the plane model or too little depth (rs/depth_grid.h).
-  rs::InverseDepthGrid KeyframeDepthGrid(const SE3& T_kf_f, double idepth_scale) const;
+  rs::InverseDepthGrid KeyframeDepthGrid(const SE3& T_kf_f, double idepth_scale,
+                                         RsTranslationDepth depth) const;
   // A lost frame rectified for relocalisation (RollingShutterOptions::rectify_relocalisation).
   ImageF RectifyForRelocalisation(const ImageF& raw, double t_s) const;
   // Aware mode: rectifies with the tracked first-row pose and velocity (keyframe units).
@@ -212,7 +213,10 @@ class System {
   // lost, finds a pose with the global-shutter recovery guesses and tracks aware from it.
   // `velocity` holds the prediction and gets the estimate.
   SE3TrackingResult TrackAware(const TrackingReference& reference, const TrackingFrame& raw,
-                               const SE3& T_kf_pred, Vec6* velocity);
+                               const SE3& T_kf_pred, const RsMotionAnchor& anchor, Vec6* velocity);
+  // Aware mode: the motion prior's anchor for a frame at t_s (RollingShutterOptions::
+  // aware_motion_window_s), in the current keyframe's coordinates; none without a tracked pose.
+  RsMotionAnchor MotionAnchor(double t_s) const;
   void RememberPose(double t_s, const SE3& T_w_c);
   bool TryRelocalise(int64_t index, double t_s, const ImageF& image, FrameResult* result);
   void AcceptPose(double t_s, const SE3& T_kf_f);
