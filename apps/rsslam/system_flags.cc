@@ -20,6 +20,12 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
   sub->add_option("--rs-extra-coarsest-level", flags->rs_extra_coarsest_level,
                   "Pyramid level the extra passes start from (-1: the full coarse-to-fine range)")
       ->capture_default_str();
+  sub->add_option("--rs-extra-window", flags->rs_extra_window_s,
+                  "Velocity window of the extra passes' rectification, in seconds")
+      ->capture_default_str();
+  sub->add_flag("--rs-delayed-depth", flags->rs_delayed_depth,
+                "Rectify each depth update's frame again with the motion to the next tracked "
+                "frame before refining the keyframe with it (one frame later)");
   sub->add_option("--rs-depth", flags->rs_depth,
                   "Depth of the translation model (rectify): keyframe (per pixel, the "
                   "keyframe's depth moved into the frame) | plane (eq. 3.5, one plane at the "
@@ -69,6 +75,8 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.motion = system::ParseRsMotionSource(flags.rs_motion);
   options.rolling_shutter.extra_iterations = flags.rs_iterations;
   options.rolling_shutter.extra_pass_coarsest_level = flags.rs_extra_coarsest_level;
+  options.rolling_shutter.extra_pass_velocity_window_s = flags.rs_extra_window_s;
+  options.rolling_shutter.delayed_depth_rectification = flags.rs_delayed_depth;
   options.rolling_shutter.translation_depth = system::ParseRsTranslationDepth(flags.rs_depth);
   if (flags.rs_relocalise != "rectified" && flags.rs_relocalise != "raw")
     throw InputError(

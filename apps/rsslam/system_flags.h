@@ -17,6 +17,8 @@ struct SystemFlags {
   int rs_iterations = 1;                // extra rectify-and-track passes
   int rs_extra_coarsest_level =
       system::RollingShutterOptions().extra_pass_coarsest_level;  // -1: all
+  double rs_extra_window_s = system::RollingShutterOptions().extra_pass_velocity_window_s;
+  bool rs_delayed_depth = system::RollingShutterOptions().delayed_depth_rectification;
   std::string rs_depth = "plane";             // plane (eq. 3.5) | keyframe (per-pixel)
   std::string rs_interpolation = "bilinear";  // bilinear | bicubic (the rectifier's sampling)
   std::string rs_relocalise = "raw";  // raw | rectified: the lost frame relocalisation tracks

@@ -155,6 +155,76 @@ TEST(SystemRectify, KeyframeGetsNoDepthOnTheRectifiersBorderFill) {
   EXPECT_EQ(in_band, 0);
 }
 
+TEST(SystemRectify, DelayedDepthRectificationUsesTheNextFramesPoseAndLosesNoUpdate) {
+  // Rectify mode with RollingShutterOptions::delayed_depth_rectification: after the bootstrap
+  // each depth update waits for the next frame and is rectified again with the motion between
+  // the two tracked poses. That image (of frame k, seen after feeding frame k+1) must be closer
+  // to the GS frame of frame k than the raw frame and the tracked image, and every tracked frame
+  // must still reach the mapping stage exactly once (the last one at Finish).
+  const sim::Renderer renderer = MakeRenderer();
+  sim::MotionOptions mo;
+  mo.preset = sim::MotionPreset::kMedium;
+  mo.seed = 3;
+  const sim::ContinuousTrajectory traj = sim::MakeTrajectory(mo, renderer.scene());
+  const auto T_w_c = [&traj](double t) { return traj.T_w_c(t); };
+  for (const bool delayed : {false, true}) {
+    SystemOptions options;
+    options.camera = renderer.camera();
+    options.timing.readout_s = 0.03;
+    options.rolling_shutter.mode = RollingShutterMode::kRectify;
+    options.rolling_shutter.delayed_depth_rectification = delayed;
+    System slam(options);
+    double raw_rms = 0, processed_rms = 0, rerectified_rms = 0;
+    int compared = 0;
+    int64_t rerectified_before = 0;
+    ImageF previous_raw, previous_processed;
+    double previous_t = 0;
+    const int frames = 30;
+    for (int k = 0; k < frames; ++k) {
+      const double t = 1.0 + k / 30.0;
+      const ImageF rs = renderer.RenderRollingShutter(T_w_c, t, options.timing.readout_s);
+      slam.Feed(k, t, rs);
+      if (slam.stats().depth_rerectified > rerectified_before) {
+        // Frame k-1's depth image, rectified with its pose and frame k's.
+        const sim::RenderedFrame gs = renderer.RenderGlobalShutter(traj.T_w_c(previous_t));
+        raw_rms += Rms(previous_raw, gs.image, gs.depth);
+        processed_rms += Rms(previous_processed, gs.image, gs.depth);
+        rerectified_rms += Rms(slam.last_rerectified_image(), gs.image, gs.depth);
+        ++compared;
+      }
+      rerectified_before = slam.stats().depth_rerectified;
+      previous_raw = rs;
+      previous_processed = slam.last_processed_image();
+      previous_t = t;
+    }
+    slam.Finish();
+    const SystemStats& st = slam.stats();
+    EXPECT_EQ(st.lost, 0) << delayed;
+    EXPECT_EQ(st.relocalised + st.reinitialisations, 0) << delayed;
+    EXPECT_EQ(st.depth_updates + st.depth_skipped + st.depth_dropped_stale + (st.keyframes - 1),
+              st.tracked - 1)
+        << delayed;
+    if (!delayed) {
+      EXPECT_EQ(st.depth_rerectified, 0);
+      continue;
+    }
+    // The frames after the bootstrap (20) but a keyframe's and the last.
+    EXPECT_GE(compared, 5);
+    raw_rms /= std::max(1, compared);
+    processed_rms /= std::max(1, compared);
+    rerectified_rms /= std::max(1, compared);
+    std::printf(
+        "delayed depth rectification: %d frames, RMS to GS raw %.2f  tracked %.2f  rectified "
+        "again %.2f\n",
+        compared, raw_rms, processed_rms, rerectified_rms);
+    EXPECT_GT(raw_rms, 3.0);
+    EXPECT_LT(rerectified_rms, 0.5 * raw_rms);
+    // The motion between the two tracked poses is closer to the readout's than the velocity
+    // window's the tracked image was rectified with (measured: 2.20 vs 3.94 grey levels).
+    EXPECT_LT(rerectified_rms, 0.8 * processed_rms);
+  }
+}
+
 TEST(SystemRectify, OffModeProcessesTheRawFrame) {
   const Closeness c = RunSequence(RollingShutterMode::kOff, RsMotionSource::kVelocity, false, 4, 1);
   EXPECT_DOUBLE_EQ(c.processed, c.raw);

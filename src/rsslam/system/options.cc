@@ -55,7 +55,8 @@ void RollingShutterOptions::Check() const {
   if (extra_iterations < 0 || extra_iterations > 10)
     throw InputError("", 0, "rolling shutter: extra iterations must be in [0, 10]");
   if (!(velocity_window_s > 0) || velocity_window_s > 10 || !(bootstrap_velocity_window_s > 0) ||
-      bootstrap_velocity_window_s > 10)
+      bootstrap_velocity_window_s > 10 || !(extra_pass_velocity_window_s > 0) ||
+      extra_pass_velocity_window_s > 10)
     throw InputError("", 0, "rolling shutter: velocity window must be in (0, 10] s");
   if (invalid_margin_px < 0 || invalid_margin_px > 16)
     throw InputError("", 0, "rolling shutter: invalid_margin_px must be in [0, 16]");

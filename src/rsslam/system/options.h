@@ -122,6 +122,38 @@ struct RollingShutterOptions {
   // come from the random depth and four frames are used.
   double velocity_window_s = 0.11;
   double bootstrap_velocity_window_s = 0.134;
+  // The extra passes' rectification (System::Rectify with the tracked pose) anchors the velocity
+  // at the oldest tracked frame at most this long before the frame (as velocity_window_s).
+  // Error of the rotation rate over the readout against the simulator's 1 kHz ground truth (RMS
+  // over the frames after the bootstrap, rad/s; run seed 0, default rectify run; true |ω| RMS
+  // 1.47 on fast 150 seed 5, 1.16 on seed 6), from the system's tracked poses of frames k−a..k+b:
+  // seed 5: predicted (window, predicted pose) 0.357, extra pass 0.275, k−2..k 0.255, k−1..k
+  // 0.283, k−1..k+1 0.193, k..k+1 0.149; seed 6: 0.229, 0.190, 0.155, 0.124, 0.089, 0.105. (From
+  // the true frame poses: k..k+1 0.005, k−1..k+1 0.045, k−1..k 0.094: with t_r = 0.03 s at 30 Hz
+  // the readout's middle is close to the middle of k..k+1.) The velocity (|v| RMS 1.04 / 1.07
+  // m/s, one Sim(3) scale for the run): seed 5 0.91 / 0.66 / 0.52 for predicted / extra pass /
+  // k..k+1, seed 6 0.33 / 0.32 / 0.33. A shorter window follows the rate better but does not
+  // rank end to end (ATE m / lost, run seed 0; 0.04 / 0.07 / 0.11 s): fast seed 5 0.402/3 /
+  // 0.298/1 / 0.2165/1, seed 6 0.044/0 / 0.079/0 / 0.101/0, slow 150 seed 1 0.0107/0 (0.04) vs
+  // 0.0067/0. Kept at the window of the prediction.
+  double extra_pass_velocity_window_s = 0.11;
+  // Rectify each depth update's frame again once the next frame is tracked, with the motion
+  // between the two tracked poses (k..k+1, the closest of the estimates above) instead of the
+  // window's, and refine the keyframe's depth with that image (System::Feed). The update of
+  // frame k then waits for frame k+1's tracking, so frame k+1 tracks against depth one update
+  // older (as the threaded runner may). New keyframes are not delayed. Its images are closer to
+  // global shutter (tests/rectify/system_rectify_test.cc: 2.2 vs 3.9 grey levels RMS on the
+  // medium preset; fast seed 5: rotation-rate error 0.230 vs the extra pass' 0.341 rad/s in the
+  // same run), but end to end it is worse everywhere (ATE m / lost, run seed 0, on vs off):
+  // fast 150 seed 5 0.284/1 vs 0.2165/1, seed 6 0.327/0 vs 0.101/0, slow 150 seed 1 0.0153/0 vs
+  // 0.0067/0, medium 240 seed 1 0.211/1 vs 0.149/1. The one-update lag alone (held, not rectified
+  // again) is neutral: fast seed 5 0.200/1, seed 6 0.102/0. A likely cause, not verified: the
+  // keyframe's image and the tracked frames keep the window's (lagging) rectification, and depth
+  // from differently rectified images disagrees with it. Re-tracking the image rectified again
+  // from its tracked pose and keeping that pose for the depth update and the written trajectory
+  // was tried and not kept: fast seed 5 0.240/68, seed 6 0.153/0 (extra passes' levels from 2:
+  // 0.366/1, 0.128/0). Off by default.
+  bool delayed_depth_rectification = false;
   // Keep the rectified pixels whose source lies outside the RS image (border fill) out of
   // tracking and depth (rs/invalid_region.h): zero gradient there and invalid_margin_px (at each
   // pyramid level) around it, so no depth candidate, random depth or hole filling starts there;
@@ -150,7 +182,11 @@ struct RollingShutterOptions {
   // every estimate); fast seed 5 true motion (plane 2 m; with every estimate) 0.100/0 vs
   // 0.365/56. A suspected cause, not verified: the keyframe depth's scale drifts while it is
   // refined (mean inverse depth 1.0 → 1.8 within one keyframe on fast seed 5), and unconfirmed
-  // estimates remain valid; the plane only needs the mean.
+  // estimates remain valid; the plane only needs the mean. Not the scale forced by the known-
+  // motion experiments (the keyframe's mean depth at --rs-plane-depth): with the keyframe's depth
+  // scaled by the known over the tracked baseline from the keyframe (once over 3 cm) instead,
+  // fast seed 5 true motion gave 0.384/0 (forced mean 0.366/0; with no extra pass and bicubic
+  // sampling 0.365/0 vs the plane's 0.101/0; exact depth 0.066).
   RsTranslationDepth translation_depth = RsTranslationDepth::kPlane;
   // Relocalisation tracks a lost frame against (rectified) keyframes: rectify it first with the
   // rotation rate of the last tracked frames (rotation only: the frame's pose and depth are not

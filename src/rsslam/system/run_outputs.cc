@@ -83,6 +83,7 @@ void RunOutputWriter::WriteFinal(const System& system, const nlohmann::json& ext
   j["depth_skipped_no_baseline"] = s.depth_skipped;
   j["depth_dropped_queue_full"] = s.depth_dropped_queue_full;
   j["depth_dropped_stale"] = s.depth_dropped_stale;
+  j["depth_rerectified"] = s.depth_rerectified;
   j["runner"] = ToString(system.options().runner.mode);
   j["graph_edges"] = s.graph_edges;
   j["sim3_constraints"] = s.sim3_constraints;

@@ -114,6 +114,7 @@ struct System::MappingJob {
   Frame frame;                      // pyramid and gradients (the depth update)
   ImageF image;                     // the processed image (a new keyframe)
   std::vector<uint8_t> rect_valid;  // a new keyframe's rectifier mask (empty: all scene)
+  ImageF raw;  // the raw frame, while a delayed depth rectification holds the job (else empty)
 };
 
 // A new keyframe for the optimisation stage: its odometry edge and the keyframe it finished.
@@ -490,10 +491,37 @@ rs::InverseDepthGrid System::KeyframeDepthGrid(const SE3& T_kf_f, double idepth_
 }
 
 ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
-                       std::vector<uint8_t>* valid) const {
+                       std::vector<uint8_t>* valid, double window_s) const {
   if (known_T_w_c_at_) return RectifyWithKnownMotion(raw, t_s, valid, &T_kf_f);
   const KeyframeView& view = *view_;
   const Sim3 S_w_kf = PoseOf(view.id);
+  const RollingShutterOptions& rso = options_.rolling_shutter;
+  const bool bootstrap = frames_since_init_ < options_.bootstrap_frames;
+  // The velocity source anchors at the oldest tracked frame within a window. The poses of
+  // rectified frames depend on the rectification, and a velocity over one frame interval closes
+  // that loop with a gain of about t_r / (2 Δt) ≈ 0.5; during the bootstrap, when the poses come
+  // from the random depth, that diverged on the simulator (the rate grew ~2.6× per frame within
+  // ten frames), so the bootstrap uses a window of a few frames, which divides the gain. After
+  // it a one-frame window follows the rotation bursts of hand-held motion (a four-frame window
+  // lost the fast sequence in its first burst).
+  if (bootstrap) {
+    window_s = rso.bootstrap_velocity_window_s;
+  } else if (!(window_s > 0)) {
+    window_s = rso.velocity_window_s;
+  }
+  const StampedPose* anchor = VelocityAnchor(t_s, window_s);
+  const rs::IntraFrameMotion predicted =
+      (rso.motion == RsMotionSource::kVelocity && anchor != nullptr)
+          ? rs::IntraFrameMotion::FromVelocity(
+                anchor->t, (S_w_kf.Inverse() * Sim3(anchor->T_w_c)).ToSE3(), t_s, T_kf_f)
+          : rs::IntraFrameMotion::FromKeyframe(view.t_s, t_s, T_kf_f);
+  return RectifyWithMotion(raw, t_s, T_kf_f, predicted, valid);
+}
+
+ImageF System::RectifyWithMotion(const ImageF& raw, double t_s, const SE3& T_kf_f,
+                                 const rs::IntraFrameMotion& predicted,
+                                 std::vector<uint8_t>* valid) const {
+  const KeyframeView& view = *view_;
   const RollingShutterOptions& rso = options_.rolling_shutter;
   rs::RectifierOptions ro = rso.rectifier;
   // During the bootstrap the map is the random initial depth: the tracked translation has neither
@@ -503,20 +531,6 @@ ImageF System::Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
   ro.model = (rso.mode == RollingShutterMode::kRectifyRotation || bootstrap)
                  ? rs::RectifyModel::kRotation
                  : rs::RectifyModel::kRotationTranslation;
-  // The velocity source anchors at the oldest tracked frame within a window. The poses of
-  // rectified frames depend on the rectification, and a velocity over one frame interval closes
-  // that loop with a gain of about t_r / (2 Δt) ≈ 0.5; during the bootstrap, when the poses come
-  // from the random depth, that diverged on the simulator (the rate grew ~2.6× per frame within
-  // ten frames), so the bootstrap uses a window of a few frames, which divides the gain. After
-  // it a one-frame window follows the rotation bursts of hand-held motion (a four-frame window
-  // lost the fast sequence in its first burst).
-  const double window_s = bootstrap ? rso.bootstrap_velocity_window_s : rso.velocity_window_s;
-  const StampedPose* anchor = VelocityAnchor(t_s, window_s);
-  const rs::IntraFrameMotion predicted =
-      (rso.motion == RsMotionSource::kVelocity && anchor != nullptr)
-          ? rs::IntraFrameMotion::FromVelocity(
-                anchor->t, (S_w_kf.Inverse() * Sim3(anchor->T_w_c)).ToSE3(), t_s, T_kf_f)
-          : rs::IntraFrameMotion::FromKeyframe(view.t_s, t_s, T_kf_f);
   // The translation model's plane at the keyframe's mean depth (1 after normalisation), or each
   // grid node's depth from the keyframe seen from T_kf_f (RollingShutterOptions::translation_depth;
   // the plane where the keyframe has too little depth). Both in keyframe units, as the motion.
@@ -782,9 +796,51 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
   RSSLAM_CHECK(!finished_);
   MappingJob job;
   FrameResult r = TrackStage(index, t_s, image, &job);
+  if (held_job_) {
+    // Before this frame's own job, which may make a keyframe.
+    std::unique_ptr<MappingJob> held = std::move(held_job_);
+    RerectifyHeldJob(held.get(), r);
+    DispatchJob(std::move(*held), nullptr);
+  }
+  if (job.valid && !job.raw.empty()) {
+    held_job_ = std::make_unique<MappingJob>(std::move(job));
+  } else {
+    DispatchJob(std::move(job), &r);
+  }
+  Notify(r);
+  return r;
+}
+
+void System::RerectifyHeldJob(MappingJob* job, const FrameResult& next) {
+  const ImageF raw = std::move(job->raw);
+  job->raw = ImageF();
+  if (next.state != FrameState::kTracked || !view_ || view_->id != job->keyframe_id ||
+      next.keyframe_id != job->keyframe_id || !(next.t_s > job->t_s)) {
+    return;
+  }
+  Stopwatch watch;
+  const SE3 T_kf_next = (PoseOf(job->keyframe_id).Inverse() * Sim3(next.T_w_c)).ToSE3();
+  // The two tracked poses bracket the readout (t_r < 1/f): the motion between them is centred
+  // near the readout's middle, where the window's velocity lags by about half the window.
+  const rs::IntraFrameMotion motion(job->t_s, job->T_kf_f, next.t_s, T_kf_next);
+  std::vector<uint8_t> valid;
+  const ImageF processed = RectifyWithMotion(raw, job->t_s, job->T_kf_f, motion, &valid);
+  stats_.times.rectify_s += watch.ElapsedSeconds();
+  watch.Restart();
+  job->frame = Frame::Build(static_cast<int>(job->index), job->t_s, processed, options_.camera,
+                            options_.reference.num_levels);
+  if (options_.rolling_shutter.suppress_invalid) {
+    rs::SuppressInvalidPixels(valid, options_.rolling_shutter.invalid_margin_px, &job->frame);
+  }
+  stats_.times.track_s += watch.ElapsedSeconds();
+  ++stats_.depth_rerectified;
+  last_rerectified_ = processed;
+}
+
+void System::DispatchJob(MappingJob job, FrameResult* r) {
   if (job.valid && !threaded()) {
     const int keyframe_id = MapStage(job);
-    if (job.new_keyframe) r.keyframe_id = keyframe_id;
+    if (job.new_keyframe && r != nullptr) r->keyframe_id = keyframe_id;
   } else if (job.valid) {
     {
       std::lock_guard<std::mutex> lock(idle_mutex_);
@@ -804,7 +860,10 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
     // Tracking waits for a keyframe it asked for (the queued updates and the propagation, tens of
     // milliseconds every few dozen frames): frames tracked on against the old keyframe, already
     // at the edge of its usable view, lost track on the medium preset.
-    if (request) r.keyframe_id = WaitForKeyframe(view_->id);  // as the synchronous runner
+    if (request) {
+      const int made = WaitForKeyframe(view_->id);  // as the synchronous runner
+      if (r != nullptr) r->keyframe_id = made;
+    }
     // Bounded staleness: the next frame is tracked against a map at most this many depth
     // updates old (RunnerOptions::max_mapping_lag_frames), none during the bootstrap
     // (RunnerOptions::lockstep_bootstrap).
@@ -817,8 +876,6 @@ FrameResult System::Feed(int64_t index, double t_s, const ImageF& image) {
       idle_cv_.wait(lock, [&] { return mapping_jobs_in_flight_ <= max_lag; });
     }
   }
-  Notify(r);
-  return r;
 }
 
 FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, MappingJob* job) {
@@ -966,7 +1023,8 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   if (rectify && !tracking.lost) {
     for (int it = 0; it < options_.rolling_shutter.extra_iterations; ++it) {
       watch.Restart();
-      processed = Rectify(image, t_s, tracking.T_kf_f, &valid);
+      processed = Rectify(image, t_s, tracking.T_kf_f, &valid,
+                          options_.rolling_shutter.extra_pass_velocity_window_s);
       stats_.times.rectify_s += watch.ElapsedSeconds();
       watch.Restart();
       frame = BuildFrame(processed, valid);
@@ -1063,6 +1121,10 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   job->frame = std::move(frame);
   job->droppable = !bootstrap && !job->new_keyframe;
   job->rectified = rectify || aware;
+  if (options_.rolling_shutter.delayed_depth_rectification && rectify && !known_T_w_c_at_ &&
+      job->droppable) {
+    job->raw = image;
+  }
   if (job->new_keyframe) {
     job->tracking = tracking;
     job->image = std::move(processed);
@@ -1255,6 +1317,12 @@ void System::FinishKeyframe(KeyframeSlot& slot,
 
 void System::Finish() {
   RSSLAM_CHECK(!finished_);
+  // The last frame's depth update, with the motion it was tracked with.
+  if (held_job_) {
+    std::unique_ptr<MappingJob> held = std::move(held_job_);
+    held->raw = ImageF();
+    DispatchJob(std::move(*held), nullptr);
+  }
   finished_ = true;
   if (threaded()) {
     // End of stream: mapping drains its queue and closes the optimisation queue, which drains.

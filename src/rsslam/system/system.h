@@ -68,6 +68,7 @@
 #include "rsslam/loop/constraints.h"
 #include "rsslam/map/keyframe.h"
 #include "rsslam/optim/pose_graph.h"
+#include "rsslam/rs/motion.h"
 #include "rsslam/system/observer.h"
 #include "rsslam/system/options.h"
 #include "rsslam/tracking/rs_se3_tracker.h"
@@ -103,6 +104,9 @@ struct SystemStats {
   int64_t keyframes = 0;
   int64_t depth_updates = 0;
   int64_t depth_skipped = 0;  // frames that gave too little baseline for stereo
+  // Tracking stage: depth updates rectified again with the next frame's pose
+  // (RollingShutterOptions::delayed_depth_rectification).
+  int64_t depth_rerectified = 0;
   // Threaded: depth updates dropped because their keyframe was no longer refined (finished, or
   // two keyframes behind).
   int64_t depth_dropped_stale = 0;
@@ -167,6 +171,9 @@ class System {
 
   // The image that tracking and depth used for the last frame (rectified in RS modes).
   const ImageF& last_processed_image() const { return last_image_; }
+  // RollingShutterOptions::delayed_depth_rectification: the image the last rectified-again depth
+  // update used (the frame before the last; empty before the first).
+  const ImageF& last_rerectified_image() const { return last_rerectified_; }
   int num_keyframes() const;
 
  private:
@@ -178,6 +185,14 @@ class System {
   bool threaded() const { return options_.runner.mode == RunnerMode::kThreaded; }
 
   // --- Tracking stage (caller's thread) ---
+  // Hands a job to the mapping stage (synchronous: runs it; threaded: queues it). `r`: the
+  // frame's result (its keyframe id once a requested keyframe is made), or null.
+  void DispatchJob(MappingJob job, FrameResult* r);
+  // RollingShutterOptions::delayed_depth_rectification: rectifies the held job's raw image again
+  // with the motion from its tracked pose to the next frame's (world pose T_w_next at t_next_s)
+  // and rebuilds its frame; leaves it as it is when the next frame was not tracked against the
+  // same keyframe.
+  void RerectifyHeldJob(MappingJob* job, const FrameResult& next);
   // Fills `job` (job->valid) with the mapping work the frame gives.
   FrameResult TrackStage(int64_t index, double t_s, const ImageF& image, MappingJob* job);
   // `rectified`: the image is rectified (known motion), so later rectified frames match it.
@@ -188,8 +203,12 @@ class System {
   void SyncView();
   SE3 PredictPose(double t_s) const;
   // Both write RectifyImage's mask into `valid` (1 where the source lies inside the RS image).
-  ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f,
-                 std::vector<uint8_t>* valid) const;
+  // `window_s`: the velocity source's window (RollingShutterOptions; <= 0: velocity_window_s).
+  ImageF Rectify(const ImageF& raw, double t_s, const SE3& T_kf_f, std::vector<uint8_t>* valid,
+                 double window_s = 0) const;
+  // Rectify's warp with a given motion (T_kf_c at each row time; keyframe units).
+  ImageF RectifyWithMotion(const ImageF& raw, double t_s, const SE3& T_kf_f,
+                           const rs::IntraFrameMotion& motion, std::vector<uint8_t>* valid) const;
   // SetKnownMotion's; `T_kf_f` (null before a map exists): the pose the keyframe's depth is
   // moved into the frame with (RollingShutterOptions::translation_depth).
   ImageF RectifyWithKnownMotion(const ImageF& raw, double t_s, std::vector<uint8_t>* valid,
@@ -324,6 +343,10 @@ class System {
   std::deque<double> recent_costs_;  // final costs of the last good frames (LossOptions)
   double last_fed_t_s_ = -1e300;
   ImageF last_image_;
+  // RollingShutterOptions::delayed_depth_rectification: the depth update waiting for the next
+  // frame's pose (null: none).
+  std::unique_ptr<MappingJob> held_job_;
+  ImageF last_rerectified_;
   std::function<SE3(double)> known_T_w_c_at_;  // SetKnownMotion
   double known_plane_depth_ = 1.0;
   bool known_every_row_ = false;              // SetKnownMotion
