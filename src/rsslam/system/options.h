@@ -135,7 +135,9 @@ struct RollingShutterOptions {
   // k..k+1, seed 6 0.33 / 0.32 / 0.33. A shorter window follows the rate better but does not
   // rank end to end (ATE m / lost, run seed 0; 0.04 / 0.07 / 0.11 s): fast seed 5 0.402/3 /
   // 0.298/1 / 0.2165/1, seed 6 0.044/0 / 0.079/0 / 0.101/0, slow 150 seed 1 0.0107/0 (0.04) vs
-  // 0.0067/0. Kept at the window of the prediction.
+  // 0.0067/0, medium 240 seed 1 0.151/1 vs 0.149/1; TUM fr3_teddy rectify 15 ms, run seeds 0–3,
+  // 0.056 / 0.264 / 0.050 / 0.228 vs 0.153 / 0.064 / 0.064 / 0.277 (bimodal as before). Kept at
+  // the window of the prediction.
   double extra_pass_velocity_window_s = 0.11;
   // Rectify each depth update's frame again once the next frame is tracked, with the motion
   // between the two tracked poses (k..k+1, the closest of the estimates above) instead of the
