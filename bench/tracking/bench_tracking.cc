@@ -120,19 +120,9 @@ BENCHMARK(BM_TrackFrame)
     ->ArgNames({"affine", "predicted_stop", "avx2"})
     ->Unit(benchmark::kMillisecond);
 
-// The rolling-shutter-aware tracker (pose + velocity, 12 parameters) on the same frame with a
-// 30 ms readout, from the same pose guess and a zero velocity (the frame is global shutter, so
-// the velocity it converges to is ~0; the cost per frame does not depend on the image's
-// content). Compare with BM_TrackFrame/affine:0 — the budget is 1.5× of it. Args:
-// Options::row_iterations (cold steps), Options::warm_row_iterations (0: no warm start),
-// Options::base.allow_avx2.
-void BM_TrackFrameAware(benchmark::State& state) {
+// The aware benchmarks' loop: one frame tracked per iteration (t_r 30 ms, zero velocity guess).
+void RunAwareTracking(benchmark::State& state, RsSE3Tracker tracker) {
   const Scene& s = GetScene();
-  RsSE3Tracker::Options o;
-  o.row_iterations = static_cast<int>(state.range(0));
-  o.warm_row_iterations = static_cast<int>(state.range(1));
-  o.base.allow_avx2 = state.range(2) != 0;
-  RsSE3Tracker tracker(o);
   RollingShutterTiming timing;
   timing.readout_s = 0.03;
   LevelCounters counters;
@@ -146,6 +136,20 @@ void BM_TrackFrameAware(benchmark::State& state) {
   }
   counters.Report(&state);
   state.counters["lost"] = lost ? 1 : 0;
+}
+
+// The rolling-shutter-aware tracker (pose + velocity, 12 parameters) on the same frame with a
+// 30 ms readout, from the same pose guess and a zero velocity (the frame is global shutter, so
+// the velocity it converges to is ~0; the cost per frame does not depend on the image's
+// content). Compare with BM_TrackFrame/affine:0 — the budget is 1.5× of it. Args:
+// Options::row_iterations (cold steps), Options::warm_row_iterations (0: no warm start),
+// Options::base.allow_avx2.
+void BM_TrackFrameAware(benchmark::State& state) {
+  RsSE3Tracker::Options o;
+  o.row_iterations = static_cast<int>(state.range(0));
+  o.warm_row_iterations = static_cast<int>(state.range(1));
+  o.base.allow_avx2 = state.range(2) != 0;
+  RunAwareTracking(state, RsSE3Tracker(o));
   state.counters["avx2_kernel"] = o.base.allow_avx2 && SE3Tracker::Avx2KernelAvailable() ? 1 : 0;
 }
 BENCHMARK(BM_TrackFrameAware)
@@ -160,24 +164,10 @@ BENCHMARK(BM_TrackFrameAware)
 // Options::velocity_coarsest_level down, the coarser levels holding it. Args: that level,
 // Options::base.allow_avx2.
 void BM_TrackFrameAwareVelocityFrom(benchmark::State& state) {
-  const Scene& s = GetScene();
   RsSE3Tracker::Options o;
   o.velocity_coarsest_level = static_cast<int>(state.range(0));
   o.base.allow_avx2 = state.range(1) != 0;
-  RsSE3Tracker tracker(o);
-  RollingShutterTiming timing;
-  timing.readout_s = 0.03;
-  LevelCounters counters;
-  bool lost = false;
-  for (auto _ : state) {
-    const RsTrackingResult r =
-        tracker.Track(s.ref, s.frame, timing, s.Guess(), Vec6::Zero(), Vec6::Zero());
-    benchmark::DoNotOptimize(r.tracking.T_kf_f);
-    counters.Add(r.tracking);
-    lost = lost || r.tracking.lost;
-  }
-  counters.Report(&state);
-  state.counters["lost"] = lost ? 1 : 0;
+  RunAwareTracking(state, RsSE3Tracker(o));
 }
 BENCHMARK(BM_TrackFrameAwareVelocityFrom)
     ->ArgsProduct({{0, 1}, {1, 0}})

@@ -188,18 +188,36 @@ TEST(RsProjectionTest, RowDependenceChangesTheJacobian) {
   EXPECT_GT(std::abs(pp.d_n_d_theta(1, 1) / fixed_row.d_n_d_theta(1, 1) - 1.0), 0.03);
 }
 
+// The evaluation tests' scene: a keyframe of the test room with semi-dense depth, a frame a
+// small motion away (rendered global shutter: the tests compare evaluations, not the fit), and
+// the row times of a 30 ms readout.
+struct EvaluationScene {
+  EvaluationScene(int width, int height)
+      : cam(testing::TestCamera(width, height)),
+        kv(room.Render(cam, SE3(), 1)),
+        ref(TrackingReference::Build(
+            kv.image, testing::SemiDenseDepth(kv.image, kv.depth, 6.0f, 0.05f), cam)),
+        T_kf_f(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05)),
+        frame(TrackingFrame::Build(room.Render(cam, T_kf_f, 1).image, cam, 5)),
+        rows(RowTimeModel::From(Readout(0.03), cam)) {}
+  const PinholeCamera cam;
+  const testing::TestRoom room;
+  const testing::TestRoom::View kv;
+  const TrackingReference ref;
+  const SE3 T_kf_f;
+  const TrackingFrame frame;
+  const RowTimeModel rows;
+};
+
 // The tracker's float pass (the row's point as a polynomial in τ, fixed point in float), in its
 // AVX2+FMA build (where the CPU has it) and its baseline build, gives the normal equations of the
 // double-precision model, summed plainly.
 TEST(RsSE3TrackerTest, NormalEquationsMatchDoubleModel) {
-  const PinholeCamera cam = testing::TestCamera(160, 120);
-  const testing::TestRoom room;
-  const testing::TestRoom::View kv = room.Render(cam, SE3(), 1);
-  const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f, 0.05f);
-  const TrackingReference ref = TrackingReference::Build(kv.image, dm, cam);
-  const SE3 T_kf_f(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05));
-  const TrackingFrame frame = TrackingFrame::Build(room.Render(cam, T_kf_f, 1).image, cam, 5);
-  const RowTimeModel rows = RowTimeModel::From(Readout(0.03), cam);
+  const EvaluationScene scene(160, 120);
+  const TrackingReference& ref = scene.ref;
+  const TrackingFrame& frame = scene.frame;
+  const RowTimeModel& rows = scene.rows;
+  const SE3& T_kf_f = scene.T_kf_f;
   // A hand-held rate (150°/s) and 600°/s, where the row polynomial needs a higher degree.
   Vec6 nu_slow, nu_fast;
   nu_slow << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
@@ -268,14 +286,11 @@ TEST(RsSE3TrackerTest, NormalEquationsMatchDoubleModel) {
 // With the velocity held (the levels coarser than Options::velocity_coarsest_level), the normal
 // equations are the pose and affine rows and columns of the full ones, and the cost is theirs.
 TEST(RsSE3TrackerTest, HeldVelocityNormalEquationsArePoseBlock) {
-  const PinholeCamera cam = testing::TestCamera(160, 120);
-  const testing::TestRoom room;
-  const testing::TestRoom::View kv = room.Render(cam, SE3(), 1);
-  const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f, 0.05f);
-  const TrackingReference ref = TrackingReference::Build(kv.image, dm, cam);
-  const SE3 T_kf_f(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05));
-  const TrackingFrame frame = TrackingFrame::Build(room.Render(cam, T_kf_f, 1).image, cam, 5);
-  const RowTimeModel rows = RowTimeModel::From(Readout(0.03), cam);
+  const EvaluationScene scene(160, 120);
+  const TrackingReference& ref = scene.ref;
+  const TrackingFrame& frame = scene.frame;
+  const RowTimeModel& rows = scene.rows;
+  const SE3& T_kf_f = scene.T_kf_f;
   Vec6 nu;
   nu << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
   for (const auto& [affine, avx2] : {std::pair{false, true}, std::pair{true, true},
@@ -319,14 +334,11 @@ TEST(RsSE3TrackerTest, HeldVelocityNormalEquationsArePoseBlock) {
 // cold steps do (the rows of the previous evaluation are at the fixed point already), while one
 // cold step from the zero-motion rows is visibly off.
 TEST(RsSE3TrackerTest, WarmStartedRowsReachTheFixedPoint) {
-  const PinholeCamera cam = testing::TestCamera(320, 240);
-  const testing::TestRoom room;
-  const testing::TestRoom::View kv = room.Render(cam, SE3(), 1);
-  const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f, 0.05f);
-  const TrackingReference ref = TrackingReference::Build(kv.image, dm, cam);
-  const SE3 T_kf_f(SO3::Exp(Vec3(0.01, 0.02, -0.01)), Vec3(0.03, -0.02, 0.05));
-  const TrackingFrame frame = TrackingFrame::Build(room.Render(cam, T_kf_f, 1).image, cam, 5);
-  const RowTimeModel rows = RowTimeModel::From(Readout(0.03), cam);
+  const EvaluationScene scene(320, 240);
+  const TrackingReference& ref = scene.ref;
+  const TrackingFrame& frame = scene.frame;
+  const RowTimeModel& rows = scene.rows;
+  const SE3& T_kf_f = scene.T_kf_f;
   Vec6 nu;
   nu << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
   const SE3 T_f_kf = T_kf_f.Inverse();
