@@ -253,6 +253,9 @@ struct RollingShutterOptions {
   // Keyframe depth against the simulator's (per keyframe median-scaled, estimates with variance
   // ≤ 0.01 and validity ≥ 10), fast s6: median relative error 5.7 % → 5.2 %, above 10 % for
   // 26 % → 20 % of them. Cost: bench_depth's steady update 1.3× the rectified frame's.
+  // Those runs had the former tracker defaults (fixed prior 1e4, plane). With the motion prior
+  // and the keyframe grid above, rows: slow 150 s1 0.0088/0, fast 150 s5 0.3600/0, fast 150 s6
+  // 0.0710/0, medium 240 s1 0.1388/0 (rectify 0.0067/0, 0.2165/1, 0.1012/0, 0.1493/1).
   RsAwareDepth aware_depth = RsAwareDepth::kRows;
   rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
