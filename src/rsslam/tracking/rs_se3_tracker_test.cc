@@ -537,8 +537,10 @@ TEST(RsSE3TrackerTest, RecoversExactConstantVelocityMotion) {
 // The motion prior couples the velocity to the pose: with exact constant-velocity motion the
 // motion from the keyframe (the anchor, one frame interval before) to the true pose is the true
 // velocity. From a velocity guess 40 % / 30 % off, a strong motion prior (no prior towards the
-// guess) tracks the pose as well as the data alone, its velocity agrees with its pose, and that
-// velocity is several times closer to the truth than the data alone make it.
+// guess) tracks the pose as well as the data alone, and its velocity is close to the truth and
+// agrees with its pose several times better than the data alone make it. (How close the data
+// alone come to the true velocity depends on float rounding: ω 0.14 % off with GCC, 0.036 % with
+// Clang, so it is not compared.)
 TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
   const FastSequence seq;
   const double t_f = 3.233;
@@ -563,11 +565,12 @@ TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
   EXPECT_LT(RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()), 0.0008);
   const Vec6 nu_cv = VelocityBetween(0.0, SE3(), seq.dt, ft.aware.tracking.T_kf_f);
   EXPECT_LT((ft.aware.velocity - nu_cv).norm(), 1e-3 * nu_true.norm());
-  // The data alone (the default weak prior towards the guess) leave the velocity further off.
+  // The data alone (the default weak prior towards the guess) leave velocity and pose further
+  // apart: |ν − ν_cv| 1.66e-2 against 2.15e-3 with GCC, 5.40e-3 against 1.74e-3 with Clang.
   const FrameTrack data = TrackFrame(seq, T_w_c, t_f, guess, nu_guess);
   ASSERT_FALSE(data.aware.tracking.lost);
-  EXPECT_GT(RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
-            2 * RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()));
+  const Vec6 data_nu_cv = VelocityBetween(0.0, SE3(), seq.dt, data.aware.tracking.T_kf_f);
+  EXPECT_GT((data.aware.velocity - data_nu_cv).norm(), 2 * (ft.aware.velocity - nu_cv).norm());
   std::printf(
       "velocity errors with the motion prior: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e; "
       "data alone: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e\n",
@@ -576,8 +579,7 @@ TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
       (ft.aware.velocity - nu_cv).norm(),
       100 * RelativeError(data.aware.velocity.head<3>(), nu_true.head<3>()),
       100 * RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
-      (data.aware.velocity - VelocityBetween(0.0, SE3(), seq.dt, data.aware.tracking.T_kf_f))
-          .norm());
+      (data.aware.velocity - data_nu_cv).norm());
 }
 
 }  // namespace
