@@ -120,6 +120,13 @@ class RowStereo : public ::testing::Test {
     e.median_abs = testing::Percentile(abs_rel, 0.5);
     return e;
   }
+  // Measure with the single-pose search in `frame` (one geometry for every row).
+  static Errors MeasureOnePose(const ImageF& frame, const StereoGeometry& geo) {
+    return Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo, float hi,
+                       float ref, const StereoOptions& so, StereoObservation* obs) {
+      return SearchEpipolar(kf, gx, gy, frame, geo, x, y, lo, hi, ref, so, obs);
+    });
+  }
   static void Print(const char* what, const Errors& e) {
     std::printf("%s: %d of %d matched, median error %.4f (signed %.4f)\n", what, e.ok, e.tried,
                 e.median_abs, e.median_signed);
@@ -145,26 +152,14 @@ TEST_F(RowStereo, PerRowSearchRecoversDepthWhereOnePoseIsBiased) {
   // Reference: the same first-row pose, all rows exposed at once.
   const ImageF gs = seq_->RenderRows(std::vector<SE3>(kH, seq_->T_w_c(kFrame)));
 
-  const Errors e_gs =
-      Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo, float hi, float ref,
-                  const StereoOptions& so, StereoObservation* obs) {
-        return SearchEpipolar(kf, gx, gy, gs, first, x, y, lo, hi, ref, so, obs);
-      });
+  const Errors e_gs = MeasureOnePose(gs, first);
   const Errors e_rows =
       Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo, float hi, float ref,
                   const StereoOptions& so, StereoObservation* obs) {
         return SearchEpipolarRows(kf, gx, gy, raw, rows, x, y, lo, hi, ref, so, obs, nullptr);
       });
-  const Errors e_first =
-      Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo, float hi, float ref,
-                  const StereoOptions& so, StereoObservation* obs) {
-        return SearchEpipolar(kf, gx, gy, raw, first, x, y, lo, hi, ref, so, obs);
-      });
-  const Errors e_middle =
-      Measure([&](const ImageF& kf, float gx, float gy, int x, int y, float lo, float hi, float ref,
-                  const StereoOptions& so, StereoObservation* obs) {
-        return SearchEpipolar(kf, gx, gy, raw, middle, x, y, lo, hi, ref, so, obs);
-      });
+  const Errors e_first = MeasureOnePose(raw, first);
+  const Errors e_middle = MeasureOnePose(raw, middle);
   Print("global shutter", e_gs);
   Print("rolling shutter, per row", e_rows);
   Print("rolling shutter, first-row pose", e_first);
