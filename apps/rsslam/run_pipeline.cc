@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include "rsslam/image/image_io.h"
 #include "rsslam/io/trajectory_io.h"
 #include "rsslam/rs/trajectory_motion.h"
+#include "rsslam/system/bootstrap_replay.h"
 #include "rsslam/system/run_outputs.h"
 #include "rsslam/util/error.h"
 #include "rsslam/util/progress.h"
@@ -118,7 +120,47 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
                          std::to_string(frame.image.height()));
   }
 
+  RunOutcome outcome;
+  Stopwatch clock;
+  ImageF undistorted;
+  const auto Undistorted = [&](const DatasetFrame& f) -> const ImageF& {
+    if (undistorter.is_identity()) return f.image;
+    undistorter.Undistort(f.image, &undistorted);
+    return undistorted;
+  };
+  // Frames read and not yet given to the run; the next one is read when this is empty.
+  std::deque<DatasetFrame> pending;
+  const auto ReadNext = [&] {
+    DatasetFrame next;
+    try {
+      if (dataset.frames->Next(&next)) pending.push_back(std::move(next));
+    } catch (const InputError& e) {
+      // A frame that cannot be read ends the run; everything before it is kept and written.
+      outcome.error = e.what();
+      return false;
+    }
+    return !pending.empty();
+  };
+  if (have_frame) pending.push_back(std::move(frame));
+
+  // Two-pass bootstrap (system/bootstrap_replay.h): the first frames go to a probe and are kept;
+  // the run starts from the probe's depth and takes them again before reading on. An interrupt
+  // during the probe ends it; the frames read so far are still run (at most
+  // BootstrapReplayOptions::frames), so no work is lost.
+  std::optional<system::System::CarriedDepth> carried;
+  size_t probe_frames = 0;
+  if (options.bootstrap_replay.frames > 0 && !pending.empty()) {
+    system::BootstrapProbe probe(options);
+    while (!(stop && stop->load()) &&
+           probe.Feed(pending.back().index, pending.back().t_s, Undistorted(pending.back())) &&
+           ReadNext()) {
+    }
+    probe_frames = static_cast<size_t>(probe.frames());
+    carried = probe.Result();
+  }
+
   system::System slam(options);
+  if (carried) slam.SetInitialDepth(std::move(carried->depth));
   system::RunOutputWriter writer(request.out_dir);
   slam.AddObserver(&writer);
   for (system::Observer* o : request.observers) slam.AddObserver(o);
@@ -136,38 +178,28 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
     slam.SetKnownDepth(KnownDepthSource(request.known_depth));
   }
 
-  RunOutcome outcome;
-  Stopwatch clock;
   const auto total = dataset.frames->frame_count();
   Progress progress("frames", total ? static_cast<long>(*total) : 0,
                     request.quiet ? Progress::Mode::kQuiet : Progress::Mode::kAuto);
-  ImageF undistorted;
   int64_t done = 0;
   int64_t colour_frames = 0, wide_frames = 0;  // converted to 8-bit grey on reading
-  while (have_frame) {
-    if (stop && stop->load()) {
+  while (!pending.empty()) {
+    const bool probed = static_cast<size_t>(done) < probe_frames;
+    if (!probed && stop && stop->load()) {
       outcome.interrupted = true;
       break;
     }
-    colour_frames += frame.channels > 1;
-    wide_frames += frame.bit_depth > 8;
-    const ImageF* image = &frame.image;
-    if (!undistorter.is_identity()) {
-      undistorter.Undistort(frame.image, &undistorted);
-      image = &undistorted;
-    }
-    const system::FrameResult r = slam.Feed(frame.index, frame.t_s, *image);
+    const DatasetFrame f = std::move(pending.front());
+    pending.pop_front();
+    colour_frames += f.channels > 1;
+    wide_frames += f.bit_depth > 8;
+    const system::FrameResult r = slam.Feed(f.index, f.t_s, Undistorted(f));
     ++done;
     progress.Update(done, r.tracked() ? std::string("kf ") + std::to_string(r.keyframe_id)
                                       : std::string("LOST ") + r.loss_reason);
-    try {
-      have_frame = dataset.frames->Next(&frame);
-    } catch (const InputError& e) {
-      // A frame that cannot be read ends the run; everything before it is kept and written.
-      outcome.error = e.what();
-      break;
-    }
+    if (pending.empty() && outcome.error.empty()) ReadNext();
   }
+  if (stop && stop->load()) outcome.interrupted = true;
   slam.Finish();
   outcome.stats = slam.stats();
   outcome.wall_s = clock.ElapsedSeconds();
@@ -183,6 +215,10 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
   extra["input_frames"] = {{"colour", colour_frames}, {"bit_depth_16", wide_frames}};
   extra["wall_s"] = outcome.wall_s;
   extra["frames_per_s"] = outcome.frames_per_s;
+  extra["bootstrap_replay"] = {{"probe_frames", probe_frames},
+                               {"seeded", carried.has_value()},
+                               {"from_keyframe", carried ? carried->from_keyframe : -1},
+                               {"coverage", carried ? carried->coverage : 0.0}};
   writer.WriteFinal(slam, extra);
   return outcome;
 }

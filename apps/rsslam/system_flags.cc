@@ -70,6 +70,11 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
   sub->add_flag(
       "--no-loop-closure", flags->no_loop_closure,
       "No Sim(3) constraint search: odometry edges only, one pose-graph solve at the end");
+  sub->add_option("--bootstrap-replay", flags->bootstrap_replay,
+                  "Two-pass bootstrap: a probe runs up to this many first frames, and the run "
+                  "starts from its converged depth carried back into the first frame (0: start "
+                  "from the random depth, as LSD-SLAM)")
+      ->capture_default_str();
 }
 
 void AddDatasetFlags(CLI::App* sub, DatasetFlags* flags, RunRequest* request) {
@@ -124,6 +129,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
       system::ParseRsTranslationDepth(flags.rs_aware_rectify_depth);
   options.tracking.estimate_affine = flags.affine;
   options.loop.enabled = !flags.no_loop_closure;
+  options.bootstrap_replay.frames = flags.bootstrap_replay;
   return options;
 }
 

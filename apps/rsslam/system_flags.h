@@ -34,6 +34,8 @@ struct SystemFlags {
   std::string rs_aware_rectify_depth = "keyframe";  // keyframe | plane (aware_translation_depth)
   bool affine = false;                              // affine brightness in tracking
   bool no_loop_closure = false;  // odometry edges only, one pose-graph solve at the end
+  // Probe frames of the two-pass bootstrap (BootstrapReplayOptions::frames; 0: off).
+  int bootstrap_replay = system::BootstrapReplayOptions().frames;
 };
 
 // Flags that choose which frames of a dataset are read and how (all optional).

@@ -122,6 +122,13 @@ void RunnerOptions::Check() const {
     throw InputError("", 0, "runner: graph_thread_nice must be in [0, 19]");
 }
 
+void BootstrapReplayOptions::Check() const {
+  if (frames < 0) throw InputError("", 0, "bootstrap replay: frames must be >= 0");
+  if (max_keyframes < 1) throw InputError("", 0, "bootstrap replay: max_keyframes must be >= 1");
+  if (!(min_coverage >= 0 && min_coverage <= 1))
+    throw InputError("", 0, "bootstrap replay: min_coverage must be in [0, 1]");
+}
+
 void SystemOptions::Check() const {
   const std::string cam = camera.Problem();
   if (!cam.empty()) throw InputError("", 0, "camera: " + cam);
@@ -137,6 +144,7 @@ void SystemOptions::Check() const {
   if (!(min_textured_fraction >= 0.0 && min_textured_fraction < 1.0))
     throw InputError("", 0, "min_textured_fraction must be in [0, 1)");
   reference.Check();
+  bootstrap_replay.Check();
   tracking.Check();
   recovery.Check();
   depth.Check();

@@ -351,6 +351,25 @@ struct LoopOptions {
   void Check() const;  // throws InputError
 };
 
+// Two-pass bootstrap (system/bootstrap_replay.h): a probe run over the first frames, whose
+// converged depth, carried back into the first frame, is where the run then starts.
+struct BootstrapReplayOptions {
+  // Frames the probe runs at most (0: no replay, the random initial depth as LSD-SLAM). TUM
+  // fr3_teddy first 200 (rolling shutter off, run seeds 0/1/2, ATE m): 0.0499/0.0364/0.0508
+  // without, 0.0430 (seed 0) with 30, 0.0261/0.0350/0.0288 with 40, 0.0269/0.0186/0.0251 with 60:
+  // the probe's depth needs two to three keyframes of baseline to have converged.
+  int frames = 60;
+  // ... and stops when it makes a keyframe after this many (fast motion: later keyframes no
+  // longer see the first frame, and the probe's time would be spent for nothing).
+  int max_keyframes = 4;
+  // The newest probe keyframe whose depth, carried into the first frame, covers at least this
+  // fraction of the first keyframe's own estimates is used (the first keyframe's own depth when
+  // none does). Fast preset seed 5 after 60 frames: keyframes 3–7 cover 0–0.3 %, 2 24 %, 1 55 %;
+  // teddy: keyframe 3 64 %.
+  float min_coverage = 0.6f;
+  void Check() const;  // throws InputError
+};
+
 struct SystemOptions {
   PinholeCamera camera;         // pinhole camera of the (undistorted) input images
   RollingShutterTiming timing;  // from the calibration (t_r = 0: global shutter)
@@ -366,6 +385,7 @@ struct SystemOptions {
   LossOptions loss;
   LoopOptions loop;
   RunnerOptions runner;
+  BootstrapReplayOptions bootstrap_replay;
   // Frames after (re)initialisation during which low tracking quality is not reported as loss:
   // the random initial depth has to converge first (LSD-SLAM's bootstrap).
   int bootstrap_frames = 20;

@@ -181,6 +181,9 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
                  {"graph_thread_nice", o.runner.graph_thread_nice}};
   j["bootstrap_keyframe_updates"] = o.bootstrap_keyframe_updates;
   j["bootstrap_keyframe_max_usage"] = o.bootstrap_keyframe_max_usage;
+  j["bootstrap_replay"] = {{"frames", o.bootstrap_replay.frames},
+                           {"max_keyframes", o.bootstrap_replay.max_keyframes},
+                           {"min_coverage", o.bootstrap_replay.min_coverage}};
   j["relocalisation_candidates"] = o.relocalisation.max_candidates;
   j["loss"] = {{"max_cost_over_median", o.loss.max_cost_over_median},
                {"cost_history_frames", o.loss.cost_history_frames}};

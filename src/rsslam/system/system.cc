@@ -377,10 +377,16 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, b
   slot->kf.frame = Frame::Build(static_cast<int>(index), t_s, image, options_.camera,
                                 options_.reference.num_levels, /*gradients=*/false);
   slot->kf.depth.Reset(image.width(), image.height());
-  // LSD-SLAM's random initialisation: reproducible from the seed; the run-to-run variation of
-  // the stability experiment (thesis eqs. 3.6–3.7) comes from here.
-  depth::InitRandomDepth(options_.seed, options_.depth.init, options_.depth.stereo.min_gradient,
-                         &slot->kf);
+  const bool seeded = initial_depth_.has_value() && keyframes_.empty();
+  if (seeded) {
+    slot->kf.depth = std::move(*initial_depth_);
+    initial_depth_.reset();
+  } else {
+    // LSD-SLAM's random initialisation: reproducible from the seed; the run-to-run variation of
+    // the stability experiment (thesis eqs. 3.6–3.7) comes from here.
+    depth::InitRandomDepth(options_.seed, options_.depth.init, options_.depth.stereo.min_gradient,
+                           &slot->kf);
+  }
   // No random depth on the rectifier's border fill (rs/invalid_region.h). Keyframes carry no
   // gradient images (the depth update computes its own), so the depth itself is dropped there.
   rs::DropInvalidDepth(valid, options_.rolling_shutter.invalid_margin_px, &slot->kf.depth);
@@ -406,6 +412,7 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, b
   last_T_kf_f_ = SE3();
   last_t_s_ = t_s;
   frames_since_init_ = 0;
+  if (seeded) frames_since_init_ = options_.bootstrap_frames + 1;  // as after the bootstrap
   recent_costs_.clear();
   recent_T_w_c_.clear();
   RememberPose(t_s, last_T_w_c_);
@@ -1377,6 +1384,39 @@ void System::Finish() {
     FinishKeyframe(last, last.reference_dirty ? nullptr : last.reference);
   }
   OptimiseGraph();
+}
+
+std::optional<System::CarriedDepth> System::DepthInFirstKeyframe(double min_coverage) const {
+  std::lock_guard<std::mutex> lock(graph_mutex_);
+  if (keyframes_.empty() || current_ < 0 || stats_.reinitialisations > 0) return std::nullopt;
+  const KeyframeSlot& first = *keyframes_.front();
+  const auto CountValid = [](const DepthMap& d) {
+    return static_cast<double>(std::count(d.valid.begin(), d.valid.end(), uint8_t{1}));
+  };
+  const double first_valid = std::max(1.0, CountValid(first.kf.depth));
+  for (int i = current_; i > 0; --i) {
+    const KeyframeSlot& from = *keyframes_[i];
+    // S_first_from maps the keyframe's points (its units) into the first keyframe; in the
+    // keyframe's units that is the rigid [R | t / s] PropagateDepth expects.
+    const Sim3 S_first_from = first.kf.S_w_kf.Inverse() * from.kf.S_w_kf;
+    const SE3 T_first_from(S_first_from.so3(), S_first_from.translation() / S_first_from.scale());
+    Keyframe into;
+    into.frame = first.kf.frame;
+    depth::MakeKeyframeDepth(from.kf, T_first_from, options_.depth, &into);
+    const double coverage = CountValid(into.depth) / first_valid;
+    if (coverage >= min_coverage) return CarriedDepth{std::move(into.depth), from.id, coverage};
+  }
+  return CarriedDepth{first.kf.depth, first.id, 1.0};
+}
+
+void System::SetInitialDepth(DepthMap depth) {
+  if (depth.width != options_.camera.width || depth.height != options_.camera.height ||
+      depth.size() != static_cast<size_t>(depth.width) * depth.height) {
+    throw InputError("", 0,
+                     "initial depth: expected a " + std::to_string(options_.camera.width) + "x" +
+                         std::to_string(options_.camera.height) + " depth map");
+  }
+  initial_depth_ = std::move(depth);
 }
 
 Trajectory System::KeyframeTrajectory() const {

@@ -59,6 +59,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -168,6 +169,24 @@ class System {
   // simulator's global-shutter depth), in the known motion's units; 0 where unknown (the plane
   // there). Empty: back to the plane or the keyframe's depth.
   void SetKnownDepth(std::function<ImageF(double)> z_depth_at);
+
+  // Bootstrap replay (bootstrap_replay.h): the depth of the newest keyframe that still sees the
+  // first keyframe's view, carried into the first keyframe's image through their relative Sim(3)
+  // pose (propagation, hole filling, regularisation, as a new keyframe). The newest keyframe whose
+  // carried estimates number at least `min_coverage` times the first keyframe's own is used; the
+  // first keyframe's own depth when none does. Nullopt before the first frame or after a
+  // re-initialisation (the first keyframe is then no longer where the run starts).
+  struct CarriedDepth {
+    DepthMap depth;
+    int from_keyframe = 0;  // id of the keyframe it comes from
+    double coverage = 1;    // its estimates over the first keyframe's own
+  };
+  std::optional<CarriedDepth> DepthInFirstKeyframe(double min_coverage) const;
+  // Before the first frame: the first keyframe starts from `depth` (of the camera's size;
+  // InputError otherwise) instead of the random initial depth, and the bootstrap's allowances
+  // (bootstrap_frames) are skipped: the depth has converged already. A re-initialisation later
+  // starts from random depth as usual.
+  void SetInitialDepth(DepthMap depth);
 
   // The image that tracking and depth used for the last frame (rectified in RS modes).
   const ImageF& last_processed_image() const { return last_image_; }
@@ -343,6 +362,7 @@ class System {
   SE3 last_T_w_c_;  // last pose written (for relocalisation)
   AffineBrightness affine_;
   int frames_since_init_ = 0;
+  std::optional<DepthMap> initial_depth_;  // SetInitialDepth's, for the first Initialise
   int consecutive_lost_ = 0;
   std::deque<double> recent_costs_;  // final costs of the last good frames (LossOptions)
   double last_fed_t_s_ = -1e300;
