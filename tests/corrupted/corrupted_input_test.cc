@@ -280,18 +280,21 @@ TEST(CorruptedInput, CalibrationOfAnotherImageSizeIsAnError) {
 
 // --- unreadable frames in the middle: the run stops there, earlier outputs are kept ----------
 
-// The trajectory.txt lines of a run of the intact sequence `c` (into out_clean/).
-std::vector<std::string> CleanTrajectory(const Case& c) {
+// The trajectory.txt lines of a run of the first `frames` frames of the intact sequence `c`
+// (into out_clean/): what a run that can read only those frames should write. (The run's first
+// frames depend on the frames after them through the two-pass bootstrap, whose probe runs up to
+// 60 frames ahead, so the reference is the readable frames alone, not a longer run.)
+std::vector<std::string> CleanTrajectory(const Case& c, int frames) {
   const fs::path out = c.dir / "out_clean";
-  const CliResult r =
-      RunCli("run --dataset " + c.seq.string() + " --out " + out.string() + " --quiet --seed 1");
+  const CliResult r = RunCli("run --dataset " + c.seq.string() + " --out " + out.string() +
+                             " --quiet --seed 1 --max-frames " + std::to_string(frames));
   EXPECT_EQ(r.exit_code, 0) << r.all();
   return ReadAllLines(out / "trajectory.txt");
 }
 
 // Runs `c` with frame `bad` broken and checks the error names it, the frames before it were
 // processed and their outputs are intact: trajectory.txt holds exactly the lines a run of the
-// intact sequence wrote for those frames (the runs are deterministic for a seed).
+// intact frames before it wrote (the runs are deterministic for a seed).
 void ExpectStopsAtFrame(const Case& c, int bad, const std::vector<std::string>& clean,
                         const std::vector<std::string>& needles) {
   const CliResult r = RunCli(RunArgs(c));
@@ -304,15 +307,15 @@ void ExpectStopsAtFrame(const Case& c, int bad, const std::vector<std::string>& 
   const std::vector<std::string> lines = ReadAllLines(c.out / "trajectory.txt");
   const int64_t written = s["trajectory_lines"].get<int64_t>();
   ASSERT_EQ(static_cast<int64_t>(lines.size()), written + 1);  // + the header
-  ASSERT_GT(static_cast<int64_t>(clean.size()), written);
+  ASSERT_EQ(clean.size(), lines.size());
   EXPECT_GT(written, 0);
   for (size_t i = 0; i < lines.size(); ++i) EXPECT_EQ(lines[i], clean[i]) << "line " << i + 1;
 }
 
 TEST(CorruptedInput, TruncatedPngStopsTheRunWithOutputsOfEarlierFramesIntact) {
   const Case c = MakeCase("truncated_png");
-  const std::vector<std::string> clean = CleanTrajectory(c);
   const int bad = 17;
+  const std::vector<std::string> clean = CleanTrajectory(c, bad);
   const auto size = fs::file_size(ImagePath(c, bad));
   fs::resize_file(ImagePath(c, bad), size / 2);
   ExpectStopsAtFrame(c, bad, clean, {"000017.png", "times.txt:18"});
@@ -320,24 +323,24 @@ TEST(CorruptedInput, TruncatedPngStopsTheRunWithOutputsOfEarlierFramesIntact) {
 
 TEST(CorruptedInput, ZeroBytePngStopsTheRunWithOutputsOfEarlierFramesIntact) {
   const Case c = MakeCase("zero_byte_png");
-  const std::vector<std::string> clean = CleanTrajectory(c);
   const int bad = 11;
+  const std::vector<std::string> clean = CleanTrajectory(c, bad);
   fs::resize_file(ImagePath(c, bad), 0);
   ExpectStopsAtFrame(c, bad, clean, {"000011.png", "times.txt:12"});
 }
 
 TEST(CorruptedInput, TextFileNamedPngStopsTheRun) {
   const Case c = MakeCase("text_png");
-  const std::vector<std::string> clean = CleanTrajectory(c);
   const int bad = 9;
+  const std::vector<std::string> clean = CleanTrajectory(c, bad);
   std::ofstream(ImagePath(c, bad), std::ios::trunc) << "this is not an image\n";
   ExpectStopsAtFrame(c, bad, clean, {"000009.png", "times.txt:10"});
 }
 
 TEST(CorruptedInput, ImageOfAnotherSizeMidSequenceStopsTheRun) {
   const Case c = MakeCase("other_size");
-  const std::vector<std::string> clean = CleanTrajectory(c);
   const int bad = 14;
+  const std::vector<std::string> clean = CleanTrajectory(c, bad);
   cv::Mat small(kHeight / 2, kWidth / 2, CV_8UC1, cv::Scalar(128));
   ASSERT_TRUE(cv::imwrite(ImagePath(c, bad).string(), small));
   ExpectStopsAtFrame(c, bad, clean,

@@ -176,13 +176,16 @@ TEST(RunE2E, FastGlobalShutterTracksEveryFrame) {
 // if a later change stops that, the test says so rather than passing without the case.
 TEST(RunE2E, RelocalisingOntoAnOlderKeyframeRunsToTheEnd) {
   const fs::path dir = testing::ScratchDir("run_e2e_reloc_old_keyframe");
-  // Fast motion, rolling shutter left uncorrected: tracking is lost often (the slow sequence
-  // with rectify-rotation did this until the velocity window of three frames fixed that mode).
+  // Fast motion, rolling shutter left uncorrected, and the random-depth start without the
+  // two-pass bootstrap: tracking is lost often (the slow sequence with rectify-rotation did this
+  // until the velocity window of three frames fixed that mode; with the two-pass bootstrap this
+  // sequence relocalises onto the newest keyframe only).
   const CliResult sim =
       RunCli("simulate --preset fast --frames 80 --seed 5 --quiet --out " + (dir / "seq").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.all();
-  const CliResult run = RunCli("run --dataset " + (dir / "seq" / "rs").string() + " --out " +
-                               (dir / "out").string() + " --quiet --seed 1 --rolling-shutter off");
+  const CliResult run =
+      RunCli("run --dataset " + (dir / "seq" / "rs").string() + " --out " + (dir / "out").string() +
+             " --quiet --seed 1 --rolling-shutter off --bootstrap-replay 0");
   ASSERT_EQ(run.exit_code, 0) << run.all();
   EXPECT_EQ(ReadJson(dir / "out" / "summary.json")["frames"], 80);
   // frames.csv: index,t_s,state,keyframe_id,...
