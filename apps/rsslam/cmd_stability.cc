@@ -66,6 +66,10 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
     j["rs_aware_motion_prior_w"] = f.system.rs_aware_motion_prior_w;
     j["rs_aware_motion_window"] = f.system.rs_aware_motion_window;
     j["rs_aware_rectify_depth"] = f.system.rs_aware_rectify_depth;
+    // Only when not the default, so that aware folders written before this option resume.
+    if (f.system.rs_aware_keyframe != "rectified") {
+      j["rs_aware_keyframe"] = f.system.rs_aware_keyframe;
+    }
   }
   return j;
 }

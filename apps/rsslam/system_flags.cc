@@ -51,6 +51,11 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: the depth update searches the frame rectified with the tracked "
                   "motion (rectified) or the raw frame with the pose of each match's row (rows)")
       ->capture_default_str();
+  sub->add_option("--rs-aware-keyframe", flags->rs_aware_keyframe,
+                  "Aware mode: new keyframes are the frame rectified with the tracked motion "
+                  "(rectified) or the raw frame with its tracked velocity, each pixel seen from "
+                  "its row's camera (raw)")
+      ->capture_default_str();
   sub->add_option("--rs-aware-motion-prior-v", flags->rs_aware_motion_prior_v,
                   "Aware mode: weight of the prior tying the translational velocity to the "
                   "motion from the anchor frame to the pose being tracked, per (keyframe unit/s)^2")
@@ -113,6 +118,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_prior_weight_v = flags.rs_aware_prior_v;
   options.rolling_shutter.aware_prior_weight_w = flags.rs_aware_prior_w;
   options.rolling_shutter.aware_depth = system::ParseRsAwareDepth(flags.rs_aware_depth);
+  options.rolling_shutter.aware_keyframe = system::ParseRsAwareKeyframe(flags.rs_aware_keyframe);
   options.rolling_shutter.aware_motion_prior_weight_v = flags.rs_aware_motion_prior_v;
   options.rolling_shutter.aware_motion_prior_weight_w = flags.rs_aware_motion_prior_w;
   options.rolling_shutter.aware_motion_window_s = flags.rs_aware_motion_window;

@@ -27,6 +27,8 @@ struct SystemFlags {
   double rs_aware_prior_w = system::RollingShutterOptions().aware_prior_weight_w;
   // Aware mode's depth update: rectified | rows (RollingShutterOptions::aware_depth).
   std::string rs_aware_depth = system::ToString(system::RollingShutterOptions().aware_depth);
+  // Aware mode's new keyframes: rectified | raw (RollingShutterOptions::aware_keyframe).
+  std::string rs_aware_keyframe = system::ToString(system::RollingShutterOptions().aware_keyframe);
   // Its motion prior coupled to the pose (RollingShutterOptions::aware_motion_*).
   double rs_aware_motion_prior_v = system::RollingShutterOptions().aware_motion_prior_weight_v;
   double rs_aware_motion_prior_w = system::RollingShutterOptions().aware_motion_prior_weight_w;

@@ -80,6 +80,18 @@ class TestSequence {
     const sim::Renderer renderer(scene_, camera_, ro);
     return renderer.RenderRows(T_w_c_rows, sim::FrameEffects()).image;
   }
+  // The same with its depth (each row's z-depth in that row's camera) as view k's frame.
+  RenderedView ViewRows(int k, const std::vector<SE3>& T_w_c_rows) const {
+    sim::RenderOptions ro;
+    ro.num_threads = 1;
+    const sim::Renderer renderer(scene_, camera_, ro);
+    sim::RenderedFrame f = renderer.RenderRows(T_w_c_rows, sim::FrameEffects());
+    RenderedView v;
+    v.z_depth = std::move(f.depth);
+    v.frame = Frame::Build(k, k / kFrameRateHz, f.image, camera_, 3);
+    v.frame.T_w_c = T_w_c_rows.front();
+    return v;
+  }
 
   // Pose of view b relative to view a (a → b), translation in normalised units.
   SE3 T_b_a(int b, int a) const {

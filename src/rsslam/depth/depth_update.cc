@@ -182,6 +182,10 @@ UpdateStats ObserveWith(const ImageF& f_image, const SE3& T_f_kf, const DepthOpt
 
 UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
                          Keyframe* kf) {
+  // A raw rolling-shutter keyframe: its rows' cameras against the frame's one pose.
+  if (kf->rows.moving()) {
+    return ObserveDepthRows(frame.image(0), {T_f_kf.Inverse(), Vec6::Zero(), {}}, options, kf);
+  }
   const ImageF& kf_image = kf->frame.image(0);
   const ImageF& f_image = frame.image(0);
   const StereoGeometry geo = StereoGeometry::Make(kf->frame.camera, T_f_kf);
@@ -199,7 +203,7 @@ UpdateStats ObserveDepthRows(const ImageF& raw_image, const RowMotion& motion,
   const ImageF& kf_image = kf->frame.image(0);
   // The baseline test with the first row's pose, as the rectified frame's (rectified to t_f).
   const SE3 T_f_kf = motion.T_kf_f.Inverse();
-  const RowStereoGeometry geo = RowStereoGeometry::Make(kf->frame.camera, motion);
+  const RowStereoGeometry geo = RowStereoGeometry::Make(kf->frame.camera, motion, kf->rows);
   const StereoOptions& so = options.stereo;
   return ObserveWith(raw_image, T_f_kf, options, kf,
                      [&](float gx, float gy, int x, int y, float d_min, float d_max, float d_ref,

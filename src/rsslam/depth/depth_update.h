@@ -37,9 +37,10 @@ bool HasEnoughBaseline(const SE3& T_f_kf, float mean_idepth, const PinholeCamera
 int ChooseStereoReference(const std::vector<SE3>& T_f_kf, float mean_idepth,
                           const PinholeCamera& camera, const DepthOptions& options);
 
-// One stereo update of kf->depth from `frame` (T_f_kf: keyframe → frame, in keyframe units),
-// followed by hole filling and regularisation when options.regularize says so. Deterministic for
-// any options.num_threads.
+// One stereo update of kf->depth from `frame` (T_f_kf: keyframe → frame, in keyframe units; a
+// raw rolling-shutter keyframe, Keyframe::rows, is searched from its row cameras), followed by hole
+// filling and regularisation when options.regularize says so. Deterministic for any
+// options.num_threads.
 UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
                         Keyframe* kf);
 
@@ -49,7 +50,8 @@ UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptio
 
 // UpdateDepth from a raw rolling-shutter frame (level-0 image of the keyframe's size) with the
 // motion over its readout: each pixel's search uses the pose of the row of its match
-// (row_stereo.h). The keyframe image stays global-shutter (rectified).
+// (row_stereo.h). The keyframe is a global-shutter (rectified) image, or a raw one whose pixels
+// look from their row cameras (Keyframe::rows, map/keyframe_rows.h).
 UpdateStats UpdateDepthRows(const ImageF& raw_image, const RowMotion& motion,
                             const DepthOptions& options, Keyframe* kf);
 UpdateStats ObserveDepthRows(const ImageF& raw_image, const RowMotion& motion,

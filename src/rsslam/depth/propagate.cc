@@ -20,6 +20,11 @@ PropagateStats PropagateDepth(const Keyframe& old_kf, const SE3& T_new_old,
   const Eigen::Matrix3f R = T_new_old.rotationMatrix().cast<float>();
   const Eigen::Vector3f t = T_new_old.translation().cast<float>();
   const float fx = cam.fx, fy = cam.fy, cx = cam.cx, cy = cam.cy;
+  // Raw rolling-shutter keyframes (map/keyframe_rows.h): each pixel has its row's camera.
+  const KeyframeRows old_rows(old_kf.rows, old_kf.frame.camera, old_kf.frame.camera);
+  const KeyframeRows new_rows(new_kf->rows, cam, cam);
+  using RowProjection = KeyframeRows::Projection;
+  const bool raw = old_rows.moving() || new_rows.moving();
   PropagateStats st;
   // Sequential on purpose: collisions make the result depend on visiting order, which is fixed.
   for (int y = 0; y < src.height; ++y) {
@@ -27,12 +32,24 @@ PropagateStats PropagateDepth(const Keyframe& old_kf, const SE3& T_new_old,
       const int i = src.index(x, y);
       if (!src.valid[i]) continue;
       const float d0 = src.idepth[i];
-      const Eigen::Vector3f ray((x - cx) / fx, (y - cy) / fy, 1.0f);
-      // p_new / z_old = R ray + d0 t, so d1 = d0 / z-component.
-      const Eigen::Vector3f q = R * ray + d0 * t;
-      if (!(q.z() > 0)) continue;
-      const float d1 = d0 / q.z();
-      const float u = fx * q.x() / q.z() + cx, v = fy * q.y() / q.z() + cy;
+      float d1, u, v;
+      if (raw) {
+        // The old pixel's point from its row camera (R2), seen by the new keyframe's row camera
+        // of the row it lands in (R3); d1 along that camera's ray.
+        const RowProjection p = new_rows.Project(T_new_old * old_rows.BackProject(x, y, d0));
+        if (!p.in_front) continue;
+        d1 = static_cast<float>(p.idepth);
+        u = static_cast<float>(p.u);
+        v = static_cast<float>(p.v);
+      } else {
+        const Eigen::Vector3f ray((x - cx) / fx, (y - cy) / fy, 1.0f);
+        // p_new / z_old = R ray + d0 t, so d1 = d0 / z-component.
+        const Eigen::Vector3f q = R * ray + d0 * t;
+        if (!(q.z() > 0)) continue;
+        d1 = d0 / q.z();
+        u = fx * q.x() / q.z() + cx;
+        v = fy * q.y() / q.z() + cy;
+      }
       const int xn = static_cast<int>(std::lround(u)), yn = static_cast<int>(std::lround(v));
       if (xn < 0 || yn < 0 || xn >= dst.width || yn >= dst.height) continue;
       ++st.propagated;
@@ -105,7 +122,9 @@ float MakeKeyframeDepth(const Keyframe& old_kf, const SE3& T_new_old, const Dept
               options.fusion.blacklist_min, options.num_threads, &new_kf->depth);
   }
   Regularize(options.regularize, /*remove_occlusions=*/true, options.num_threads, &new_kf->depth);
-  return NormaliseMeanIdepth(&new_kf->depth);
+  const float s = NormaliseMeanIdepth(&new_kf->depth);
+  new_kf->rows.velocity.head<3>() /= s;  // lengths in the new units: old ones / s
+  return s;
 }
 
 }  // namespace rsslam::depth

@@ -20,6 +20,10 @@ struct PropagateStats {
 // Forward-warps every valid estimate of `old_kf` into new_kf->depth (which is reset), with
 // T_new_old mapping old-keyframe points to the new keyframe (old keyframe units). Variance:
 // σ1² = (d1/d0)⁴ σ0² + σ_p² (LSD-SLAM's propagation). No regularisation or normalisation.
+// Raw rolling-shutter keyframes (Keyframe::rows, set on new_kf before, in old keyframe units):
+// an old pixel's point is that of its row camera and it lands where the new keyframe's row
+// camera of its row sees it, with the inverse depth along that camera's ray
+// (map/keyframe_rows.h, R2 and R3).
 PropagateStats PropagateDepth(const Keyframe& old_kf, const SE3& T_new_old,
                               const PropagateOptions& options, Keyframe* new_kf);
 
@@ -30,7 +34,8 @@ float NormaliseMeanIdepth(DepthMap* depth);
 Sim3 ApplyIdepthScale(const Sim3& S_w_kf, float idepth_scale);
 
 // The whole keyframe change: propagate, fill holes, regularise with occlusion removal, normalise.
-// Returns the scale s of NormaliseMeanIdepth (new_kf->S_w_kf is left to the caller).
+// Returns the scale s of NormaliseMeanIdepth (new_kf->S_w_kf is left to the caller); the
+// translational velocity of new_kf->rows, given in old keyframe units, is scaled with it.
 float MakeKeyframeDepth(const Keyframe& old_kf, const SE3& T_new_old, const DepthOptions& options,
                         Keyframe* new_kf, PropagateStats* stats = nullptr);
 

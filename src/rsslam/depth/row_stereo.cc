@@ -7,7 +7,8 @@
 
 namespace rsslam::depth {
 
-RowStereoGeometry RowStereoGeometry::Make(const PinholeCamera& camera, const RowMotion& motion) {
+RowStereoGeometry RowStereoGeometry::Make(const PinholeCamera& camera, const RowMotion& motion,
+                                          const KeyframeRowMotion& keyframe_rows) {
   RowStereoGeometry g;
   g.rows_.reserve(camera.height);
   const Vec3 v = motion.velocity.head<3>(), w = motion.velocity.tail<3>();
@@ -17,6 +18,22 @@ RowStereoGeometry RowStereoGeometry::Make(const PinholeCamera& camera, const Row
     const SE3 T_kf_c = motion.T_kf_f * SE3(SO3::Exp(tau * w), tau * v);
     g.rows_.push_back(StereoGeometry::Make(camera, T_kf_c.Inverse()));
   }
+  g.kf_moving_ = keyframe_rows.moving();
+  if (g.kf_moving_) {
+    const KeyframeRows kf(keyframe_rows, camera, camera);
+    const Mat3 K = camera.K(), Kinv = camera.Kinv();
+    g.kf_rows_.reserve(camera.height);
+    for (int y = 0; y < camera.height; ++y) {
+      const SE3 T = kf.RowPose(y);  // R1
+      const Mat3 R = T.rotationMatrix();
+      KeyframeRowCamera k;
+      k.KRKinv = (K * R * Kinv).cast<float>();
+      k.Rt = R.transpose().cast<float>();
+      k.Kt = (K * T.translation()).cast<float>();
+      k.t = T.translation().cast<float>();
+      g.kf_rows_.push_back(k);
+    }
+  }
   return g;
 }
 
@@ -24,7 +41,7 @@ int RowStereoGeometry::RowOf(int x, int y, float d) const {
   const int h = height();
   const Eigen::Vector3f p(static_cast<float>(x), static_cast<float>(y), 1.0f);
   auto row_of = [&](int r) {
-    const StereoGeometry& g = rows_[r];
+    const StereoGeometry g = For(y, r);
     const Eigen::Vector3f q = g.KRKinv * p + d * g.Kt;
     if (!(q.z() > 0)) return r;  // behind this row's camera: no better guess
     const float v = std::clamp(q.y() / q.z(), 0.0f, static_cast<float>(h - 1));
@@ -49,8 +66,8 @@ StereoStatus SearchEpipolarRows(const ImageF& kf_image, float gx, float gy,
   StereoStatus status = StereoStatus::kNotUsable;
   int n = 0;
   while (n < max_searches) {
-    status = SearchEpipolar(kf_image, gx, gy, frame_image, geo.row(row), x, y, d_min, d_max, d_ref,
-                            options, obs);
+    status = SearchEpipolar(kf_image, gx, gy, frame_image, geo.For(y, row), x, y, d_min, d_max,
+                            d_ref, options, obs);
     ++n;
     if (status != StereoStatus::kOk) break;
     const int match_row =

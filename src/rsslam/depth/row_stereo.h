@@ -15,6 +15,14 @@
 // rows (up to max_search_px rows away on a vertical line) and are compared on the searched row's
 // line, t_r · |Δrow| / H of motion from their own (sub-pixel at the presets' rates for the
 // default 30 px).
+//
+// The keyframe may be a raw rolling-shutter image too (Keyframe::rows, map/keyframe_rows.h):
+// its pixel in row y then looks along the ray of its row camera T_kf_row(τ_y) (R1, R2) and its
+// inverse depth is along that ray, so the pair searched is (keyframe row camera, frame row
+// camera), T_c_row = T_kf_c(τ_r')⁻¹ · T_kf_row(τ_y), and the observation's inverse depth and
+// variance (eqs. 2.18–2.21: the epipolar direction, the parallax, the geometric error) are those
+// of that pair. The 5-sample SSD's keyframe samples, ±2 px along the line, are read from rows
+// up to 2 rows away at the searched row's pose (2 t_r / H of motion, negligible).
 #pragma once
 
 #include <vector>
@@ -23,6 +31,7 @@
 #include "rsslam/camera/rolling_shutter.h"
 #include "rsslam/depth/stereo.h"
 #include "rsslam/geometry/se3.h"
+#include "rsslam/map/keyframe_rows.h"
 
 namespace rsslam::depth {
 
@@ -35,25 +44,48 @@ struct RowMotion {
   RollingShutterTiming timing;
 };
 
-// StereoGeometry of every row of the frame (level 0), computed once per frame.
+// StereoGeometry of every row of the frame (level 0), computed once per frame, and of the
+// keyframe's row cameras when it is a raw rolling-shutter keyframe.
 class RowStereoGeometry {
  public:
-  static RowStereoGeometry Make(const PinholeCamera& camera, const RowMotion& motion);
+  static RowStereoGeometry Make(const PinholeCamera& camera, const RowMotion& motion,
+                                const KeyframeRowMotion& keyframe_rows = {});
 
   int height() const { return static_cast<int>(rows_.size()); }
+  // The frame row's geometry against the keyframe's first-row camera.
   const StereoGeometry& row(int r) const { return rows_[r]; }
+  // Keyframe row y's camera against frame row r's: row(r) for a global-shutter keyframe, else
+  // composed with T_kf_row(τ_y): K R K⁻¹ = (K R_c K⁻¹)(K R_y K⁻¹), K t = (K R_c K⁻¹) K t_y + K t_c,
+  // and the frame centre in the row camera R_yᵀ (c − t_y).
+  StereoGeometry For(int kf_row, int r) const {
+    if (!kf_moving_) return rows_[r];
+    const StereoGeometry& f = rows_[r];
+    const KeyframeRowCamera& k = kf_rows_[kf_row];
+    StereoGeometry g = f;
+    g.KRKinv = f.KRKinv * k.KRKinv;
+    g.Kt = f.KRKinv * k.Kt + f.Kt;
+    g.c_kf = k.Rt * (f.c_kf - k.t);
+    return g;
+  }
 
   // The frame row keyframe pixel (x, y) at inverse depth d lands in (the fixed point of
   // row ↦ the row of its pose's projection, clamped to the image; a few steps suffice as the
   // map contracts by the rows the image moves per row of readout, ≈ 0.1).
   int RowOf(int x, int y, float d) const;
 
-  // False when every row has the first row's pose (no velocity or a global shutter).
+  // False when every frame row has the first row's pose (no velocity or a global shutter).
   bool moving() const { return moving_; }
+  // True when the keyframe's rows have their own poses.
+  bool keyframe_moving() const { return kf_moving_; }
 
  private:
+  struct KeyframeRowCamera {
+    Eigen::Matrix3f KRKinv, Rt;  // K R_y K⁻¹ and R_yᵀ of T_kf_row(τ_y) = [R_y | t_y]
+    Eigen::Vector3f Kt, t;       // K t_y and t_y
+  };
   std::vector<StereoGeometry> rows_;
-  bool moving_ = false;
+  std::vector<KeyframeRowCamera> kf_rows_;  // per keyframe row (keyframe_moving only)
+  bool moving_ = false, kf_moving_ = false;
 };
 
 // SearchEpipolar (stereo.h) with the pose of the row of the match; *searches (may be null) gets

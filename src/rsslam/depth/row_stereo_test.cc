@@ -13,6 +13,7 @@
 #include "rsslam/depth/depth_test_util.h"
 #include "rsslam/depth/depth_update.h"
 #include "rsslam/depth/gradient.h"
+#include "rsslam/depth/propagate.h"
 #include "rsslam/depth/stereo.h"
 #include "rsslam/geometry/so3.h"
 
@@ -74,9 +75,26 @@ class RowStereo : public ::testing::Test {
     kf.depth.Reset(kW, kH);
     return kf;
   }
-  static double TrueIdepth(int x, int y) {
-    const float z = kf_view_->z_depth(x, y);
+  static double TrueIdepth(int x, int y, const ImageF& z_depth) {
+    const float z = z_depth(x, y);
     return z > 0 ? seq_->unit_m() / z : 0.0;
+  }
+  static double TrueIdepth(int x, int y) { return TrueIdepth(x, y, kf_view_->z_depth); }
+  // Rows r of view k's pose T_w_c(k) [Exp(τ_r ω) | τ_r v] (velocity in metres).
+  static std::vector<SE3> RowPoses(int k, const Vec3& v_m_per_s, const Vec3& w_rad_per_s) {
+    std::vector<SE3> rows;
+    for (int r = 0; r < kH; ++r) {
+      const double tau = Timing().RowTime(0.0, r, kH);
+      rows.push_back(seq_->T_w_c(k) * SE3(SO3::Exp(tau * w_rad_per_s), tau * v_m_per_s));
+    }
+    return rows;
+  }
+  // The same motion as a keyframe's (velocity in the sequence's units).
+  static KeyframeRowMotion KeyframeMotion(const Vec3& v_m_per_s, const Vec3& w_rad_per_s) {
+    KeyframeRowMotion m;
+    m.velocity << v_m_per_s / seq_->unit_m(), w_rad_per_s;
+    m.timing = Timing();
+    return m;
   }
 
   struct Errors {
@@ -86,9 +104,12 @@ class RowStereo : public ::testing::Test {
   };
   // Searches every candidate pixel with the exact inverse depth as prior (±20 %); `search` is
   // SearchEpipolar with some geometry.
+  // `kf`: the keyframe's image and (per-row) z-depth (default: the global-shutter view 0).
   template <typename Search>
-  static Errors Measure(const Search& search) {
-    const ImageF& kf_image = kf_view_->frame.image(0);
+  static Errors Measure(const Search& search, const testing::RenderedView* kf = nullptr) {
+    if (kf == nullptr) kf = kf_view_;
+    const ImageF& kf_image = kf->frame.image(0);
+    const auto TrueIdepth = [&](int x, int y) { return RowStereo::TrueIdepth(x, y, kf->z_depth); };
     const StereoOptions so = ExactPoseOptions().stereo;
     std::vector<double> rel, abs_rel;
     Errors e;
@@ -126,6 +147,17 @@ class RowStereo : public ::testing::Test {
                        float ref, const StereoOptions& so, StereoObservation* obs) {
       return SearchEpipolar(kf, gx, gy, frame, geo, x, y, lo, hi, ref, so, obs);
     });
+  }
+  // Measure with the per-row search in the raw frame.
+  static Errors MeasureRows(const ImageF& frame, const RowStereoGeometry& geo,
+                            const testing::RenderedView* kf = nullptr) {
+    return Measure(
+        [&](const ImageF& kf_image, float gx, float gy, int x, int y, float lo, float hi, float ref,
+            const StereoOptions& so, StereoObservation* obs) {
+          return SearchEpipolarRows(kf_image, gx, gy, frame, geo, x, y, lo, hi, ref, so, obs,
+                                    nullptr);
+        },
+        kf);
   }
   static void Print(const char* what, const Errors& e) {
     std::printf("%s: %d of %d matched, median error %.4f (signed %.4f)\n", what, e.ok, e.tried,
@@ -243,6 +275,107 @@ TEST_F(RowStereo, UpdateOfAnEmptyKeyframeFromARawFrame) {
   EXPECT_GT(a_rows.valid, 0.9 * a_gs.valid);
   EXPECT_LT(a_rows.median_rel, 1.3 * a_gs.median_rel + 0.003);
   EXPECT_TRUE(a_first.valid < 0.7 * a_gs.valid || a_first.median_rel > 2 * a_gs.median_rel + 0.01);
+}
+
+// A raw rolling-shutter keyframe (its rows rendered along a velocity, map/keyframe_rows.h) and a
+// raw frame: with the pairs of row cameras (row_stereo.h) the search recovers the inverse depth
+// of each keyframe row's camera about as well as the global-shutter pair; reading the keyframe
+// as a global-shutter image (every row at its first row's pose) bends its rays and does not.
+TEST_F(RowStereo, RawKeyframeSearchedFromItsRowCameras) {
+  const Vec3 kf_v(-0.2, 0.05, 0.1), kf_w(0.2, -0.7, 0.1);  // the keyframe's own motion
+  const testing::RenderedView raw_kf = seq_->ViewRows(0, RowPoses(0, kf_v, kf_w));
+  const ImageF raw = RenderRs(kV, kW_rad);
+  const RowMotion motion = Motion(kV, kW_rad);
+  const RowStereoGeometry rows =
+      RowStereoGeometry::Make(seq_->camera(), motion, KeyframeMotion(kf_v, kf_w));
+  const RowStereoGeometry frame_rows_only = RowStereoGeometry::Make(seq_->camera(), motion);
+  ASSERT_TRUE(rows.keyframe_moving());
+  const ImageF gs = seq_->RenderRows(std::vector<SE3>(kH, seq_->T_w_c(kFrame)));
+  const Errors e_gs =
+      MeasureOnePose(gs, StereoGeometry::Make(seq_->camera(), motion.T_kf_f.Inverse()));
+  const Errors e_raw = MeasureRows(raw, rows, &raw_kf);
+  const Errors e_kf_as_gs = MeasureRows(raw, frame_rows_only, &raw_kf);
+  Print("global-shutter keyframe and frame", e_gs);
+  Print("raw keyframe and frame, row cameras", e_raw);
+  Print("raw keyframe read as global shutter", e_kf_as_gs);
+  ASSERT_GT(e_gs.tried, 1000);
+  EXPECT_GT(e_raw.ok, 0.9 * e_gs.ok);
+  EXPECT_LT(e_raw.median_abs, 1.5 * e_gs.median_abs + 0.002);
+  EXPECT_LT(std::abs(e_raw.median_signed), 0.005);
+  EXPECT_TRUE(e_kf_as_gs.ok < 0.7 * e_gs.ok || e_kf_as_gs.median_abs > 3 * e_gs.median_abs + 0.01);
+  // The whole update of an empty raw keyframe (UpdateDepthRows reads Keyframe::rows).
+  Keyframe k_raw, k_as_gs;
+  k_raw.frame = k_as_gs.frame = raw_kf.frame;
+  k_raw.depth.Reset(kW, kH);
+  k_as_gs.depth.Reset(kW, kH);
+  k_raw.rows = KeyframeMotion(kf_v, kf_w);
+  const DepthOptions o = ExactPoseOptions();
+  ObserveDepthRows(raw, motion, o, &k_raw);
+  ObserveDepthRows(raw, motion, o, &k_as_gs);
+  const float min_g = o.stereo.min_gradient;
+  const testing::Accuracy a_raw = testing::Evaluate(k_raw, raw_kf.z_depth, seq_->unit_m(), min_g);
+  const testing::Accuracy a_as_gs =
+      testing::Evaluate(k_as_gs, raw_kf.z_depth, seq_->unit_m(), min_g);
+  std::printf("update of an empty raw keyframe: row cameras %d (median %.4f), as GS %d (%.4f)\n",
+              a_raw.valid, a_raw.median_rel, a_as_gs.valid, a_as_gs.median_rel);
+  EXPECT_GT(a_raw.valid, 1000);
+  EXPECT_TRUE(a_as_gs.valid < 0.7 * a_raw.valid ||
+              a_as_gs.median_rel > 2 * a_raw.median_rel + 0.01);
+}
+
+// Propagation between raw keyframes (propagate.h): the old keyframe's exact depth, each pixel
+// from its row camera, lands where the new raw keyframe's row cameras see it, with their inverse
+// depth, about as accurately as between global-shutter keyframes; read as global-shutter
+// images the two readouts' motions misplace the points.
+TEST_F(RowStereo, PropagationBetweenRawKeyframes) {
+  const Vec3 a_v(-0.2, 0.05, 0.1), a_w(0.2, -0.7, 0.1);
+  const testing::RenderedView a_view = seq_->ViewRows(0, RowPoses(0, a_v, a_w));
+  const testing::RenderedView b_view = seq_->ViewRows(kFrame, RowPoses(kFrame, kV, kW_rad));
+  const testing::RenderedView b_gs = seq_->View(kFrame);
+  const SE3 T_b_a = seq_->T_b_a(kFrame, 0);
+  const PropagateOptions po;
+  // Every textured pixel of the old keyframe with its exact inverse depth.
+  auto exact = [&](const testing::RenderedView& v) {
+    Keyframe kf;
+    kf.frame = v.frame;
+    kf.depth.Reset(kW, kH);
+    for (int y = 2; y < kH - 2; ++y) {
+      for (int x = 2; x < kW - 2; ++x) {
+        const double d = TrueIdepth(x, y, v.z_depth);
+        if (!(d > 0) || GradientNorm2At(v.frame.image(0), x, y) < 25.0f) continue;
+        const int i = kf.depth.index(x, y);
+        kf.depth.valid[i] = 1;
+        kf.depth.idepth[i] = kf.depth.idepth_smoothed[i] = static_cast<float>(d);
+        kf.depth.idepth_var[i] = 1e-4f;
+        kf.depth.validity[i] = 20;
+      }
+    }
+    return kf;
+  };
+  auto propagate = [&](const Keyframe& old_kf, const testing::RenderedView& to,
+                       const KeyframeRowMotion& to_rows) {
+    Keyframe kf;
+    kf.frame = to.frame;
+    kf.rows = to_rows;
+    PropagateDepth(old_kf, T_b_a, po, &kf);
+    return testing::Evaluate(kf, to.z_depth, seq_->unit_m(), 0.0f);
+  };
+  Keyframe a_raw = exact(a_view);
+  a_raw.rows = KeyframeMotion(a_v, a_w);
+  const Keyframe a_as_gs = exact(a_view);
+  const testing::Accuracy e_gs = propagate(exact(*kf_view_), b_gs, {});
+  const testing::Accuracy e_raw = propagate(a_raw, b_view, KeyframeMotion(kV, kW_rad));
+  const testing::Accuracy e_as_gs = propagate(a_as_gs, b_view, {});
+  std::printf(
+      "propagated: GS %d (median %.4f, p95 %.4f), raw with row cameras %d (%.4f, %.4f), raw "
+      "as GS %d (%.4f, %.4f)\n",
+      e_gs.valid, e_gs.median_rel, e_gs.p95_rel, e_raw.valid, e_raw.median_rel, e_raw.p95_rel,
+      e_as_gs.valid, e_as_gs.median_rel, e_as_gs.p95_rel);
+  ASSERT_GT(e_gs.valid, 1000);
+  EXPECT_GT(e_raw.valid, 0.9 * e_gs.valid);
+  EXPECT_LT(e_raw.median_rel, 1.5 * e_gs.median_rel + 0.002);
+  EXPECT_LT(e_raw.p95_rel, 1.5 * e_gs.p95_rel + 0.01);
+  EXPECT_TRUE(e_as_gs.valid < 0.8 * e_raw.valid || e_as_gs.p95_rel > 2 * e_raw.p95_rel + 0.01);
 }
 
 }  // namespace

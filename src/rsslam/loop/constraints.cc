@@ -53,7 +53,9 @@ void ConstraintOptions::Check() const {
 bool ScaleFreeGuess(const KeyframeAlignmentData& a, const KeyframeAlignmentData& b,
                     const Sim3& S_a_b_guess, const ScaleFreeInitOptions& options, Sim3* S_a_b) {
   SE3Tracker tracker(options.tracker);
-  const SE3 T_guess(S_a_b_guess.so3(), S_a_b_guess.translation());  // a's units
+  // b's middle-row camera for a raw keyframe b (constraints.h).
+  const Sim3 S_a_bmid_guess = b.ToMiddleRow(S_a_b_guess);
+  const SE3 T_guess(S_a_bmid_guess.so3(), S_a_bmid_guess.translation());  // a's units
   // "Previous pose" identity: the recovery then also tries no relative motion at all (a return
   // to the same place) and half the graph's relative motion.
   const RecoveryOutcome out = TrackWithRecovery(tracker, *a.reference, b.image, T_guess, SE3(),
@@ -83,7 +85,7 @@ bool ScaleFreeGuess(const KeyframeAlignmentData& a, const KeyframeAlignmentData&
   std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
   const double s = ratios[ratios.size() / 2];
   if (!(s > 0) || !std::isfinite(s)) return false;
-  *S_a_b = Sim3(T_a_b.so3(), s, T_a_b.translation());
+  *S_a_b = b.FromMiddleRow(Sim3(T_a_b.so3(), s, T_a_b.translation()));
   return true;
 }
 
@@ -94,12 +96,17 @@ KeyframeAlignmentData BuildAlignmentData(const Keyframe& keyframe, const Pinhole
   const ImageF& image = keyframe.frame.image(0);
   if (!reference) {
     reference = std::make_shared<const TrackingReference>(
-        TrackingReference::Build(image, keyframe.depth, camera, reference_options));
+        TrackingReference::Build(image, keyframe.depth, camera, reference_options, keyframe.rows));
   }
   KeyframeAlignmentData d{
       std::move(reference),
       TrackingFrame::Build(image, camera, reference_options.num_levels, first_level),
-      DepthPyramid::Build(keyframe.depth, reference_options.num_levels)};
+      DepthPyramid::Build(keyframe.depth, reference_options.num_levels), SE3(),
+      keyframe.rows.moving()};
+  if (d.raw_rows) {
+    const KeyframeRows rows(keyframe.rows, camera, camera);
+    d.T_kf_mid = rows.PoseAtTau(rows.TauOfRow(camera.cy));  // R1 at the middle row
+  }
   // The levels below the finest used are not read: a kept copy need not hold them (level 0 is
   // the full-size depth map, 16 bytes per pixel).
   for (int l = 0; l < first_level && l < static_cast<int>(d.depth.levels.size()); ++l) {
@@ -221,6 +228,19 @@ Sim3Constraint ComputeConstraint(int id_a, const KeyframeAlignmentData& a, int i
                                  const ConstraintOptions& options, bool scale_free_init) {
   const Sim3Tracker tracker(options.tracker);
   const ReciprocalOptions& r = options.reciprocal;
+  // The current keyframe's image is seen at its middle row's pose (constraints.h): S_ref_cur is
+  // tracked as S_ref_cur · T_cur_mid and moved back.
+  const auto track = [&](const KeyframeAlignmentData& ref, const KeyframeAlignmentData& cur,
+                         const Sim3& S_ref_cur_guess) {
+    Sim3TrackingResult res =
+        tracker.Track(*ref.reference, cur.image, cur.depth, cur.ToMiddleRow(S_ref_cur_guess));
+    res.S_ref_cur = cur.FromMiddleRow(res.S_ref_cur);
+    return res;
+  };
+  const auto information_at = [&](const KeyframeAlignmentData& ref,
+                                  const KeyframeAlignmentData& cur, const Sim3& S_ref_cur) {
+    return InformationAt(tracker, ref, cur, cur.ToMiddleRow(S_ref_cur));
+  };
   Sim3Constraint c;
   Sim3 fwd_guess = S_a_b_guess, bwd_guess;
   if (scale_free_init) {
@@ -233,7 +253,7 @@ Sim3Constraint ComputeConstraint(int id_a, const KeyframeAlignmentData& a, int i
     }
   }
   // Forward: a's points into b's image and depth give S_a_b; backward the other way round.
-  c.forward = tracker.Track(*a.reference, b.image, b.depth, fwd_guess);
+  c.forward = track(a, b, fwd_guess);
   if (!scale_free_init) {
     if (c.forward.lost) {
       c.rejection = std::string("forward alignment lost: ") + ToString(c.forward.loss);
@@ -241,7 +261,7 @@ Sim3Constraint ComputeConstraint(int id_a, const KeyframeAlignmentData& a, int i
     }
     bwd_guess = c.forward.S_ref_cur.Inverse();
   }
-  c.backward = tracker.Track(*b.reference, a.image, a.depth, bwd_guess);
+  c.backward = track(b, a, bwd_guess);
   Disagreement sim3_dis{INFINITY, INFINITY, INFINITY};
   if (!c.forward.lost && !c.backward.lost) {
     sim3_dis = Measure(c.forward.S_ref_cur, c.backward.S_ref_cur, &c.reciprocal_error);
@@ -273,8 +293,8 @@ Sim3Constraint ComputeConstraint(int id_a, const KeyframeAlignmentData& a, int i
   c.reciprocal_error = log_sf;
   c.forward.S_ref_cur = fwd_guess;
   c.backward.S_ref_cur = bwd_guess;
-  c.edge = MakeEdge(id_a, id_b, fwd_guess, InformationAt(tracker, a, b, fwd_guess), bwd_guess,
-                    InformationAt(tracker, b, a, bwd_guess), r.information_scale);
+  c.edge = MakeEdge(id_a, id_b, fwd_guess, information_at(a, b, fwd_guess), bwd_guess,
+                    information_at(b, a, bwd_guess), r.information_scale);
   c.scale_free_measurement = true;
   c.accepted = true;
   return c;

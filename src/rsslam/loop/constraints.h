@@ -7,6 +7,15 @@
 // pose-graph edge only when the two results agree (reciprocal check): a wrong pairing or a
 // converged-to-the-wrong-minimum alignment rarely gives the same relative pose both ways.
 //
+// A raw rolling-shutter keyframe (Keyframe::rows) is exact as the reference (its points come
+// from its row cameras, map/keyframe_rows.h) but the Sim(3) alignment sees its image, as the
+// current one, with one pose. Approximation: that pose is the middle row's, T_kf_mid (a single
+// pose fitted to rows whose poses change linearly over the readout is about that at the points'
+// mean row time); the alignment runs from the guess moved to it, S_ref_cur · T_kf_mid, and its
+// estimate is moved back, S_ref_mid · T_kf_mid⁻¹ (a constant on the right: the left-perturbation
+// information is unchanged). The depth residual reads the raw keyframe's inverse depth, along
+// its row cameras' rays, as the middle row's (millimetres over a readout).
+//
 // Distances are in the new keyframe's units (its depth is normalised to mean inverse depth 1,
 // so one unit ≈ the mean scene depth it sees): scale-free, like every other threshold here.
 #pragma once
@@ -34,6 +43,18 @@ struct KeyframeAlignmentData {
   std::shared_ptr<const TrackingReference> reference;  // its semi-dense points
   TrackingFrame image;                                 // its image pyramid with gradients
   DepthPyramid depth;                                  // its inverse-depth pyramid
+  // Its middle row's camera in its first-row frame (identity but for a raw rolling-shutter
+  // keyframe): the one pose an alignment against its image sees (above).
+  SE3 T_kf_mid;
+  bool raw_rows = false;  // a raw rolling-shutter keyframe (T_kf_mid not the identity)
+  // S_ref_cur (this keyframe as the current one) moved to its middle row, S_ref_cur · T_kf_mid,
+  // and back (unchanged for a global-shutter keyframe).
+  Sim3 ToMiddleRow(const Sim3& S_ref_cur) const {
+    return raw_rows ? S_ref_cur * Sim3(T_kf_mid) : S_ref_cur;
+  }
+  Sim3 FromMiddleRow(const Sim3& S_ref_mid) const {
+    return raw_rows ? S_ref_mid * Sim3(T_kf_mid.Inverse()) : S_ref_mid;
+  }
   size_t MemoryBytes() const;  // heap bytes held (the reference counted in full)
 };
 

@@ -61,6 +61,16 @@ RsAwareDepth ParseRsAwareDepth(const std::string& s) {
   throw InputError("", 0, "--rs-aware-depth: expected rectified or rows, found '" + s + "'");
 }
 
+const char* ToString(RsAwareKeyframe keyframe) {
+  return keyframe == RsAwareKeyframe::kRectified ? "rectified" : "raw";
+}
+
+RsAwareKeyframe ParseRsAwareKeyframe(const std::string& s) {
+  if (s == "rectified") return RsAwareKeyframe::kRectified;
+  if (s == "raw") return RsAwareKeyframe::kRaw;
+  throw InputError("", 0, "--rs-aware-keyframe: expected rectified or raw, found '" + s + "'");
+}
+
 void RollingShutterOptions::Check() const {
   if (extra_iterations < 0 || extra_iterations > 10)
     throw InputError("", 0, "rolling shutter: extra iterations must be in [0, 10]");

@@ -45,13 +45,23 @@ enum class RsTranslationDepth {
 const char* ToString(RsTranslationDepth depth);
 RsTranslationDepth ParseRsTranslationDepth(const std::string& s);  // "plane" | "keyframe"
 
-// What aware mode's depth update searches in (new keyframes are rectified either way).
+// What aware mode's depth update searches in (new keyframes: RsAwareKeyframe).
 enum class RsAwareDepth {
   kRectified,  // the frame rectified with the tracked motion and one plane depth (eq. 3.5)
   kRows,       // the raw frame, each pixel with the pose of its match's row (depth/row_stereo.h)
 };
 const char* ToString(RsAwareDepth depth);
 RsAwareDepth ParseRsAwareDepth(const std::string& s);  // "rectified" | "rows"
+
+// What image and geometry aware mode's new keyframes have.
+enum class RsAwareKeyframe {
+  kRectified,  // the frame rectified with the tracked motion (a global-shutter view at t_f)
+  // The raw frame with its tracked velocity: each pixel and its inverse depth belong to the
+  // camera of its row (map/keyframe_rows.h; Kim, Cadena & Reid 2016).
+  kRaw,
+};
+const char* ToString(RsAwareKeyframe keyframe);
+RsAwareKeyframe ParseRsAwareKeyframe(const std::string& s);  // "rectified" | "raw"
 
 struct RollingShutterOptions {
   RollingShutterMode mode = RollingShutterMode::kOff;
@@ -257,6 +267,12 @@ struct RollingShutterOptions {
   // and the keyframe grid above, rows: slow 150 s1 0.0088/0, fast 150 s5 0.3600/0, fast 150 s6
   // 0.0710/0, medium 240 s1 0.1388/0 (rectify 0.0067/0, 0.2165/1, 0.1012/0, 0.1493/1).
   RsAwareDepth aware_depth = RsAwareDepth::kRows;
+  // Aware mode's new keyframes: rectified with the tracked motion, or raw with the tracked
+  // velocity (every consumer of a keyframe's pixels and depth then uses its row cameras:
+  // tracking reference, depth update, propagation, point cloud; the Sim(3) alignment between
+  // keyframes sees a raw current keyframe at its middle row's pose, loop/constraints.h).
+  // Rectified by default until measured better (numbers in the notes of the change).
+  RsAwareKeyframe aware_keyframe = RsAwareKeyframe::kRectified;
   rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };

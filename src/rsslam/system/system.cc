@@ -15,6 +15,7 @@
 #include "rsslam/rs/invalid_region.h"
 #include "rsslam/rs/motion.h"
 #include "rsslam/rs/rectifier.h"
+#include "rsslam/system/global_shutter_keyframe.h"
 #include "rsslam/tracking/rs_projection.h"
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/tracking/tracking_recovery.h"
@@ -80,7 +81,9 @@ struct System::KeyframeSlot {
   int odometry_edge = -1;  // optimisation: index into edges_ of the edge parent → this (-1: none)
   bool finished = false;   // optimisation: its Sim(3) constraints were searched
   int depth_updates = 0;   // mapping: frames that refined its depth
-  bool rectified = false;  // its image was rectified (RS modes)
+  // Its rolling shutter was handled (RS modes): the image rectified, or raw with its row
+  // cameras (Keyframe::rows, RollingShutterOptions::aware_keyframe).
+  bool rectified = false;
 };
 
 // What tracking needs of the current keyframe, immutable once made: the threaded runner's
@@ -100,6 +103,7 @@ struct System::KeyframeView {
   float idepth_scale = 1;
   int depth_updates = 0;   // as in KeyframeSlot (the keyframe decision during the bootstrap)
   bool rectified = false;  // as in KeyframeSlot
+  KeyframeRowMotion rows;  // the keyframe's (Keyframe::rows; no motion unless raw)
 };
 
 // A tracked frame for the mapping stage.
@@ -120,7 +124,11 @@ struct System::MappingJob {
   // tracked motion over its readout (depth/row_stereo.h) instead of `frame`.
   bool raw_rows = false;
   ImageF raw_image;
-  Vec6 velocity = Vec6::Zero();  // first-row camera coordinates, keyframe_id's units per second
+  // Aware mode with RsAwareKeyframe::kRaw: `image` is the raw frame, a keyframe with `velocity`.
+  bool raw_keyframe = false;
+  // Aware mode: the tracked velocity, first-row camera coordinates, keyframe_id's units per
+  // second (the raw-rows depth update, a raw new keyframe's Keyframe::rows).
+  Vec6 velocity = Vec6::Zero();
   // Rectify mode with RollingShutterOptions::delayed_depth_rectification: the raw frame, while
   // the delayed depth rectification holds the job (else empty).
   ImageF delayed_raw;
@@ -213,7 +221,7 @@ const TrackingReference& System::Reference(KeyframeSlot& slot) {
   if (slot.reference_dirty || !slot.reference) {
     // From the keyframe's own image pyramid: only its depth changed since the last build.
     slot.reference = std::make_shared<const TrackingReference>(TrackingReference::Build(
-        slot.kf.frame.pyramid, slot.kf.depth, options_.camera, options_.reference));
+        slot.kf.frame.pyramid, slot.kf.depth, options_.camera, options_.reference, slot.kf.rows));
     slot.reference_dirty = false;
   }
   return *slot.reference;
@@ -253,6 +261,7 @@ std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot,
   view->idepth_scale = slot.idepth_scale;
   view->depth_updates = slot.depth_updates;
   view->rectified = slot.rectified;
+  view->rows = slot.kf.rows;
   return view;
 }
 
@@ -276,7 +285,7 @@ std::shared_ptr<const System::KeyframeView> System::WithReference(const Keyframe
   Stopwatch watch;
   auto view = std::make_shared<KeyframeView>(snapshot);
   view->reference = std::make_shared<const TrackingReference>(TrackingReference::Build(
-      *snapshot.images, *snapshot.depth, options_.camera, options_.reference));
+      *snapshot.images, *snapshot.depth, options_.camera, options_.reference, snapshot.rows));
   stats_.times.view_s += watch.ElapsedSeconds();
   return view;
 }
@@ -689,7 +698,7 @@ void System::AcceptPose(double t_s, const SE3& T_kf_f) {
 
 void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
                           const SE3TrackingResult& tracking, bool rectified,
-                          const std::vector<uint8_t>& valid) {
+                          const std::vector<uint8_t>& valid, const KeyframeRowMotion& rows) {
   Stopwatch watch;
   KeyframeSlot& old = *keyframes_[current_];
   const Sim3 S_w_old = PoseOf(current_);
@@ -700,6 +709,7 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
                                 options_.reference.num_levels, /*gradients=*/false);
   // The rectifier's border fill is no scene: no depth there (rs/invalid_region.h).
   const int margin_px = options_.rolling_shutter.invalid_margin_px;
+  slot->kf.rows = rows;  // in the old keyframe's units: MakeKeyframeDepth scales it
   const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), mapping_depth_, &slot->kf);
   rs::DropInvalidDepth(valid, margin_px, &slot->kf.depth);
   slot->kf.S_w_kf = depth::ApplyIdepthScale(S_w_old * Sim3(T_kf_f), s);
@@ -1016,6 +1026,9 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   SE3TrackingResult tracking;
   // Aware mode: the tracked velocity, for a depth update in the raw frame.
   const bool raw_rows_depth = aware && options_.rolling_shutter.aware_depth == RsAwareDepth::kRows;
+  // Aware mode: new keyframes keep the raw image and the tracked velocity.
+  const bool raw_keyframes =
+      aware && options_.rolling_shutter.aware_keyframe == RsAwareKeyframe::kRaw;
   Vec6 aware_velocity = Vec6::Zero();
   if (aware) {
     const TrackingFrame raw = TrackingFrame::Build(
@@ -1024,7 +1037,10 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     tracking = TrackAware(reference, raw, T_kf_pred, MotionAnchor(t_s), &velocity);
     aware_velocity = velocity;
     stats_.times.track_s += watch.ElapsedSeconds();
-    if (!tracking.lost) {
+    if (!tracking.lost && raw_keyframes && raw_rows_depth) {
+      // Raw keyframes and the raw-rows depth update: nothing needs a rectified image.
+      processed = image;
+    } else if (!tracking.lost) {
       // Depth and keyframes work on global-shutter geometry: the frame rectified with the
       // tracked pose and velocity (its pyramid is the depth update's).
       watch.Restart();
@@ -1150,10 +1166,9 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   job->T_kf_f = T_kf_f;
   job->frame = std::move(frame);
   job->raw_rows = raw_rows_depth;
-  if (raw_rows_depth) {
-    job->raw_image = image;
-    job->velocity = aware_velocity;
-  }
+  if (raw_rows_depth) job->raw_image = image;
+  if (aware) job->velocity = aware_velocity;
+  job->raw_keyframe = raw_keyframes;
   job->droppable = !bootstrap && !job->new_keyframe;
   job->rectified = rectify || aware;
   if (options_.rolling_shutter.delayed_depth_rectification && rectify && !known_T_w_c_at_ &&
@@ -1162,8 +1177,8 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   }
   if (job->new_keyframe) {
     job->tracking = tracking;
-    job->image = std::move(processed);
-    job->rect_valid = MaskIfUsed(valid);
+    job->image = raw_keyframes ? image : std::move(processed);
+    job->rect_valid = raw_keyframes ? std::vector<uint8_t>() : MaskIfUsed(valid);
     requested_from_ = view.id;
     r.new_keyframe = true;
   }
@@ -1185,7 +1200,9 @@ int System::MapStage(MappingJob& job) {
     job.velocity.head<3>() /= slot.idepth_scale;
   }
   if (job.new_keyframe) {
-    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified, job.rect_valid);
+    KeyframeRowMotion rows;
+    if (job.raw_keyframe) rows = {job.velocity, options_.timing};
+    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified, job.rect_valid, rows);
     return keyframes_[current_]->id;
   }
   if (slot.retired) {
@@ -1309,9 +1326,24 @@ std::shared_ptr<const loop::KeyframeAlignmentData> System::AlignmentData(
     alignment_cache_.emplace_back(slot.id, data);
     return data;
   }
-  auto data = std::make_shared<const loop::KeyframeAlignmentData>(loop::BuildAlignmentData(
-      slot.kf, options_.camera, options_.reference, options_.loop.constraints.tracker.finest_level,
-      std::move(reference)));
+  std::shared_ptr<const loop::KeyframeAlignmentData> data;
+  if (slot.kf.rows.moving()) {
+    // A raw keyframe is aligned as its global-shutter twin (global_shutter_keyframe.h): the
+    // Sim(3) alignment sees the current keyframe's image with one pose.
+    GlobalShutterTwinOptions to;
+    to.rectifier = options_.rolling_shutter.rectifier;
+    to.depth_grid = options_.rolling_shutter.depth_grid;
+    to.propagate = options_.depth.propagate;
+    to.invalid_margin_px = options_.rolling_shutter.invalid_margin_px;
+    to.num_levels = options_.reference.num_levels;
+    data = std::make_shared<const loop::KeyframeAlignmentData>(loop::BuildAlignmentData(
+        GlobalShutterTwin(slot.kf, options_.camera, to), options_.camera, options_.reference,
+        options_.loop.constraints.tracker.finest_level));
+  } else {
+    data = std::make_shared<const loop::KeyframeAlignmentData>(loop::BuildAlignmentData(
+        slot.kf, options_.camera, options_.reference,
+        options_.loop.constraints.tracker.finest_level, std::move(reference)));
+  }
   const int capacity = options_.loop.alignment_cache_keyframes;
   if (capacity > 0) {
     if (static_cast<int>(alignment_cache_.size()) >= capacity) alignment_cache_.pop_front();
@@ -1390,6 +1422,7 @@ std::vector<PlyPoint> System::PointCloud(float max_idepth_var, int min_validity)
   for (const auto& slot : keyframes_) {
     const DepthMap& d = slot->kf.depth;
     const ImageF& img = slot->kf.frame.image(0);
+    const KeyframeRows rows(slot->kf.rows, options_.camera, options_.camera);
     for (int y = 0; y < d.height; ++y) {
       for (int x = 0; x < d.width; ++x) {
         const int i = d.index(x, y);
@@ -1397,7 +1430,10 @@ std::vector<PlyPoint> System::PointCloud(float max_idepth_var, int min_validity)
             d.validity[i] < min_validity) {
           continue;
         }
-        const Vec3 p_kf = options_.camera.Unproject({double(x), double(y)}) / d.idepth[i];
+        // A raw keyframe's pixel from its row's camera (map/keyframe_rows.h, R2).
+        const Vec3 p_kf =
+            rows.moving() ? rows.BackProject(x, y, d.idepth[i])
+                          : Vec3(options_.camera.Unproject({double(x), double(y)}) / d.idepth[i]);
         const Vec3 p_w = slot->kf.S_w_kf * p_kf;
         PlyPoint p;
         p.x = static_cast<float>(p_w.x());

@@ -10,7 +10,9 @@
 // lost is reported lost, never written as tracked; the following frames try to relocalise
 // against nearby keyframes. In aware mode (RollingShutterMode::kAware) the raw rolling-shutter
 // frame is tracked with the first-row pose and the velocity (RsSE3Tracker, the row in the
-// residual) and then rectified with that motion for the depth update and new keyframes.
+// residual) and then rectified with that motion for the depth update and new keyframes (or,
+// with RollingShutterOptions::aware_keyframe raw, made a keyframe as it is, with its velocity:
+// its pixels are then seen from their rows' cameras, map/keyframe_rows.h).
 //
 // That work is three stages (RunnerOptions chooses how they run):
 //   tracking      TrackStage: prediction, rectification, tracking, the keyframe decision; it
@@ -256,9 +258,11 @@ class System {
   // --- Mapping stage ---
   // Returns the id of the keyframe the frame is now expressed in (a new one if made).
   int MapStage(MappingJob& job);
+  // `rows`: a raw keyframe's rolling-shutter motion (velocity in the current keyframe's units;
+  // no motion: a global-shutter or rectified image).
   void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
                     const SE3TrackingResult& tracking, bool rectified,
-                    const std::vector<uint8_t>& valid);
+                    const std::vector<uint8_t>& valid, const KeyframeRowMotion& rows = {});
   // A view of the slot. Synchronous (`snapshot` false): with its tracking reference (built if
   // stale), pointing into the slot's depth. Threaded: a snapshot, a copy of the depth arrays the
   // reference and the keyframe decision need and no reference yet: the tracking thread builds

@@ -29,21 +29,12 @@
 #include "rsslam/camera/rolling_shutter.h"
 #include "rsslam/geometry/se3.h"
 #include "rsslam/geometry/so3.h"
+#include "rsslam/map/keyframe_rows.h"
 
 namespace rsslam {
 
-// τ = a + b y_n for a frame of the given timing and level-0 camera (row = fy y_n + cy).
-struct RowTimeModel {
-  double a = 0, b = 0;  // seconds, seconds per unit of y_n
-
-  static RowTimeModel From(const RollingShutterTiming& timing, const PinholeCamera& camera0) {
-    // RowTime(0, row, H) = α + β row (linear in the row for either order).
-    const double alpha = timing.RowTime(0.0, 0.0, camera0.height);
-    const double beta = timing.RowTime(0.0, 1.0, camera0.height) - alpha;
-    return {alpha + beta * camera0.cy, beta * camera0.fy};
-  }
-  double Tau(double yn) const { return a + b * yn; }
-};
+// RowTimeModel (τ = a + b y_n) and PoseAtRowTime are map/keyframe_rows.h's: a raw keyframe's rows
+// follow the same model.
 
 struct RsProjectedPoint {
   Vec3 q;  // point in the camera of its row
@@ -129,11 +120,6 @@ inline AnchoredVelocity VelocityFromAnchor(const SE3& T_a_kf, double dt_s, const
   out.d_nu_d_delta.block<3, 3>(0, 3) = -Hat(u) / dt_s;
   out.d_nu_d_delta.block<3, 3>(3, 3) = -SO3LeftJacobianInverse<double>(-theta) / dt_s;
   return out;
-}
-
-// The camera-to-reference pose at τ after the first row, T_ref_f · [Exp(τ ω) | τ v].
-inline SE3 PoseAtRowTime(const SE3& T_ref_f, const Vec6& velocity, double tau_s) {
-  return T_ref_f * SE3(SO3::Exp(tau_s * velocity.tail<3>()), tau_s * velocity.head<3>());
 }
 
 }  // namespace rsslam

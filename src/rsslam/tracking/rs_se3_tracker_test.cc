@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -580,6 +581,81 @@ TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
       100 * RelativeError(data.aware.velocity.head<3>(), nu_true.head<3>()),
       100 * RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
       (data.aware.velocity - data_nu_cv).norm());
+}
+
+// A raw rolling-shutter keyframe (map/keyframe_rows.h): its rows rendered along a constant
+// velocity and its exact depth of each row's camera. With its row cameras (R2) its points are
+// where the scene is, and a rolling-shutter frame of the fast preset is tracked as well as
+// against a global-shutter keyframe; read as a global-shutter image (every row at the first
+// row's pose) its points are bent by the keyframe's own readout and the pose is far off.
+TEST(RsSE3TrackerTest, RawKeyframeTrackedWithItsRowCameras) {
+  const FastSequence seq;
+  const double t_f = 3.233, t_kf = t_f - seq.dt;
+  const Vec6 nu_true = seq.ReadoutVelocity(t_f);
+  const SE3 T_w_f = seq.traj.T_w_c(t_f);
+  auto T_w_c = [&](double t) { return PoseAtRowTime(T_w_f, nu_true, t - t_f); };
+  sim::RenderOptions ro;
+  ro.supersample = 2;
+  ro.num_threads = 1;
+  const sim::Renderer renderer(seq.scene, seq.cam, ro);
+  const RollingShutterTiming timing = Readout(seq.t_r);
+  std::vector<SE3> kf_rows;
+  for (int r = 0; r < seq.cam.height; ++r) {
+    kf_rows.push_back(T_w_c(timing.RowTime(t_kf, r, seq.cam.height)));
+  }
+  const sim::RenderedFrame raw_kf = renderer.RenderRows(kf_rows, sim::FrameEffects());
+  const sim::RenderedFrame gs_kf = renderer.RenderGlobalShutter(T_w_c(t_kf));
+  // The keyframe's velocity in its first-row camera: the model's motion over its readout.
+  const SE3 T_kf_end = T_w_c(t_kf).Inverse() * T_w_c(t_kf + seq.t_r);
+  KeyframeRowMotion rows;
+  rows.velocity << T_kf_end.translation() / seq.t_r, T_kf_end.so3().Log() / seq.t_r;
+  rows.timing = timing;
+  // Depth along each row camera's ray (the renderer's per-row z-depth).
+  const DepthMap raw_dm = testing::SemiDenseDepth(raw_kf.image, raw_kf.depth, 6.0f);
+  const TrackingReference with_rows =
+      TrackingReference::Build(raw_kf.image, raw_dm, seq.cam, TrackingReference::Options(), rows);
+  const TrackingReference as_gs = TrackingReference::Build(raw_kf.image, raw_dm, seq.cam);
+  const TrackingReference gs = TrackingReference::Build(
+      gs_kf.image, testing::SemiDenseDepth(gs_kf.image, gs_kf.depth, 6.0f), seq.cam);
+  // Level 0's points are the row cameras' back-projections (R2) and project back onto their
+  // pixels with the row-time fixed point (R3).
+  const KeyframeRows level0(rows, seq.cam, seq.cam);
+  const TrackingReferenceLevel& l0 = with_rows.level(0);
+  ASSERT_GT(l0.num_points, 1000);
+  double max_px = 0;
+  for (int i = 0; i < l0.num_points; i += 37) {
+    const KeyframeRows::Projection p = level0.Project(Vec3(l0.x[i], l0.y[i], l0.z[i]), 6);
+    const double u = seq.cam.fx * as_gs.level(0).x[i] / as_gs.level(0).z[i] + seq.cam.cx;
+    const double v = seq.cam.fy * as_gs.level(0).y[i] / as_gs.level(0).z[i] + seq.cam.cy;
+    max_px = std::max(max_px, std::hypot(p.u - u, p.v - v));
+  }
+  EXPECT_LT(max_px, 1e-2);
+
+  const TrackingFrame frame =
+      TrackingFrame::Build(renderer.RenderRollingShutter(T_w_c, t_f, seq.t_r), seq.cam, 5);
+  const SE3 T_kf_f_true = T_w_c(t_kf).Inverse() * T_w_f;
+  const SE3 guess = T_kf_f_true * SE3(SO3::Exp(Vec3(0.01, -0.005, 0.0)), Vec3(0.004, 0.0, -0.003));
+  Vec6 nu_guess = nu_true;
+  nu_guess.head<3>() *= 1.15;
+  nu_guess.tail<3>() *= 0.9;
+  RsSE3Tracker tracker;
+  struct Error {
+    double t_mm, r_deg;
+  };
+  auto track = [&](const TrackingReference& ref) {
+    const RsTrackingResult r = tracker.Track(ref, frame, timing, guess, nu_guess, nu_guess);
+    EXPECT_FALSE(r.tracking.lost);
+    return Error{1e3 * TranslationError(r.tracking.T_kf_f, T_kf_f_true),
+                 RotationErrorDeg(r.tracking.T_kf_f, T_kf_f_true)};
+  };
+  const Error e_rows = track(with_rows), e_as_gs = track(as_gs), e_gs = track(gs);
+  std::printf(
+      "raw keyframe with row cameras %.3f mm %.4f deg; read as global shutter %.3f mm %.4f "
+      "deg; global-shutter keyframe %.3f mm %.4f deg\n",
+      e_rows.t_mm, e_rows.r_deg, e_as_gs.t_mm, e_as_gs.r_deg, e_gs.t_mm, e_gs.r_deg);
+  EXPECT_LT(e_rows.t_mm, 2 * e_gs.t_mm + 0.2);
+  EXPECT_LT(e_rows.r_deg, 2 * e_gs.r_deg + 0.01);
+  EXPECT_GT(e_as_gs.t_mm, 5 * e_rows.t_mm);
 }
 
 }  // namespace

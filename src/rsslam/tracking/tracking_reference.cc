@@ -10,8 +10,9 @@ namespace rsslam {
 
 void TrackingReference::Options::Check() const {
   if (num_levels < 1 || num_levels > 8) {
-    throw InputError("", 0, "tracking reference: num_levels must be in [1, 8], got " +
-                                std::to_string(num_levels));
+    throw InputError(
+        "", 0,
+        "tracking reference: num_levels must be in [1, 8], got " + std::to_string(num_levels));
   }
 }
 
@@ -98,7 +99,9 @@ LevelDepth Downsample(const LevelDepth& in) {
 // The points of one level: the usable pixels in row-major order, with the image's grey value and
 // its central-difference gradient there (the values Gradients() gives, computed at the points
 // only: a semi-dense map uses a fraction of the pixels).
-void FillLevel(const ImageF& img, const LevelDepth& dm, TrackingReferenceLevel* lv) {
+// `rows`: the level's row cameras (map/keyframe_rows.h).
+void FillLevel(const ImageF& img, const LevelDepth& dm, const KeyframeRows& rows,
+               TrackingReferenceLevel* lv) {
   std::vector<int> pixels;
   pixels.reserve(static_cast<size_t>(dm.width) * dm.height / 4);
   for (int i = 0; i < dm.width * dm.height; ++i) {
@@ -118,10 +121,17 @@ void FillLevel(const ImageF& img, const LevelDepth& dm, TrackingReferenceLevel* 
   for (const int i : pixels) {
     const int y = i / dm.width, x = i - y * dm.width;
     const float d = dm.idepth[i];
-    const float z = 1.0f / d;
-    lv->x.push_back((x - cx) * ifx * z);
-    lv->y.push_back((y - cy) * ify * z);
-    lv->z.push_back(z);
+    if (rows.moving()) {
+      const Vec3 p = rows.BackProject(x, y, d);  // R2
+      lv->x.push_back(static_cast<float>(p.x()));
+      lv->y.push_back(static_cast<float>(p.y()));
+      lv->z.push_back(static_cast<float>(p.z()));
+    } else {
+      const float z = 1.0f / d;
+      lv->x.push_back((x - cx) * ifx * z);
+      lv->y.push_back((y - cy) * ify * z);
+      lv->z.push_back(z);
+    }
     lv->idepth.push_back(d);
     lv->idepth_var.push_back(dm.idepth_var[i]);
     const float* r = img.row(y);
@@ -140,8 +150,8 @@ void FillLevel(const ImageF& img, const LevelDepth& dm, TrackingReferenceLevel* 
   }
   // Padding points sit at z = 1 on the optical axis with zero weightable content; the trackers
   // never read past num_points, the padding only keeps vector loads in bounds.
-  for (AlignedFloats* a : {&lv->x, &lv->y, &lv->idepth_var, &lv->intensity, &lv->grad_x,
-                           &lv->grad_y}) {
+  for (AlignedFloats* a :
+       {&lv->x, &lv->y, &lv->idepth_var, &lv->intensity, &lv->grad_x, &lv->grad_y}) {
     a->resize(padded, 0.0f);
   }
   lv->z.resize(padded, 1.0f);
@@ -153,19 +163,23 @@ void FillLevel(const ImageF& img, const LevelDepth& dm, TrackingReferenceLevel* 
 
 TrackingReference TrackingReference::Build(const Keyframe& keyframe, const Options& options) {
   if (keyframe.frame.num_levels() >= options.num_levels || keyframe.frame.num_levels() == 0) {
-    return Build(keyframe.frame.pyramid, keyframe.depth, keyframe.frame.camera, options);
+    return Build(keyframe.frame.pyramid, keyframe.depth, keyframe.frame.camera, options,
+                 keyframe.rows);
   }
-  return Build(keyframe.frame.image(0), keyframe.depth, keyframe.frame.camera, options);
+  return Build(keyframe.frame.image(0), keyframe.depth, keyframe.frame.camera, options,
+               keyframe.rows);
 }
 
 TrackingReference TrackingReference::Build(const ImageF& image, const DepthMap& depth,
-                                           const PinholeCamera& camera, const Options& options) {
+                                           const PinholeCamera& camera, const Options& options,
+                                           const KeyframeRowMotion& rows) {
   options.Check();
-  return Build(ImagePyramid::Build(image, options.num_levels), depth, camera, options);
+  return Build(ImagePyramid::Build(image, options.num_levels), depth, camera, options, rows);
 }
 
 TrackingReference TrackingReference::Build(const ImagePyramid& images, const DepthMap& depth,
-                                           const PinholeCamera& camera, const Options& options) {
+                                           const PinholeCamera& camera, const Options& options,
+                                           const KeyframeRowMotion& rows) {
   options.Check();
   if (const std::string p = camera.Problem(); !p.empty()) {
     throw InputError("", 0, "tracking reference: camera: " + p);
@@ -177,7 +191,8 @@ TrackingReference TrackingReference::Build(const ImagePyramid& images, const Dep
       depth.idepth_var.size() != depth.idepth.size() || depth.valid.size() != depth.idepth.size()) {
     throw InputError("", 0,
                      "tracking reference: image, depth map and camera must have the same size "
-                     "(image " + std::to_string(image ? image->width() : 0) + "x" +
+                     "(image " +
+                         std::to_string(image ? image->width() : 0) + "x" +
                          std::to_string(image ? image->height() : 0) + ", depth " +
                          std::to_string(depth.width) + "x" + std::to_string(depth.height) +
                          ", camera " + std::to_string(camera.width) + "x" +
@@ -185,13 +200,15 @@ TrackingReference TrackingReference::Build(const ImagePyramid& images, const Dep
   }
   if ((camera.width >> (options.num_levels - 1)) < 4 ||
       (camera.height >> (options.num_levels - 1)) < 4) {
-    throw InputError("", 0, "tracking reference: image too small for " +
-                                std::to_string(options.num_levels) + " pyramid levels");
+    throw InputError("", 0,
+                     "tracking reference: image too small for " +
+                         std::to_string(options.num_levels) + " pyramid levels");
   }
   if (static_cast<int>(images.levels.size()) < options.num_levels) {
-    throw InputError("", 0, "tracking reference: image pyramid has " +
-                                std::to_string(images.levels.size()) + " levels, " +
-                                std::to_string(options.num_levels) + " needed");
+    throw InputError("", 0,
+                     "tracking reference: image pyramid has " +
+                         std::to_string(images.levels.size()) + " levels, " +
+                         std::to_string(options.num_levels) + " needed");
   }
 
   TrackingReference ref;
@@ -202,7 +219,7 @@ TrackingReference TrackingReference::Build(const ImagePyramid& images, const Dep
     TrackingReferenceLevel& lv = ref.levels_[l];
     lv.camera = camera.AtLevel(l);
     RSSLAM_CHECK(images.levels[l].width() == dm.width && images.levels[l].height() == dm.height);
-    FillLevel(images.levels[l], dm, &lv);
+    FillLevel(images.levels[l], dm, KeyframeRows(rows, camera, lv.camera), &lv);
   }
   return ref;
 }
@@ -215,8 +232,8 @@ TrackingReference TrackingReference::Build(const ImageF& image, const DepthMap& 
 size_t TrackingReference::MemoryBytes() const {
   size_t bytes = levels_.capacity() * sizeof(TrackingReferenceLevel);
   for (const TrackingReferenceLevel& lv : levels_) {
-    for (const AlignedFloats* a : {&lv.x, &lv.y, &lv.z, &lv.idepth, &lv.idepth_var,
-                                   &lv.intensity, &lv.grad_x, &lv.grad_y}) {
+    for (const AlignedFloats* a :
+         {&lv.x, &lv.y, &lv.z, &lv.idepth, &lv.idepth_var, &lv.intensity, &lv.grad_x, &lv.grad_y}) {
       bytes += a->capacity() * sizeof(float);
     }
   }
