@@ -70,6 +70,9 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
     if (f.system.rs_aware_keyframe != "rectified") {
       j["rs_aware_keyframe"] = f.system.rs_aware_keyframe;
     }
+    if (f.system.rs_raw_keyframe_velocity_dt != 0.0) {
+      j["rs_raw_keyframe_velocity_dt"] = f.system.rs_raw_keyframe_velocity_dt;
+    }
   }
   return j;
 }

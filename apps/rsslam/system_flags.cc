@@ -56,6 +56,10 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "(rectified) or the raw frame with its tracked velocity, each pixel seen from "
                   "its row's camera (raw)")
       ->capture_default_str();
+  sub->add_option("--rs-raw-keyframe-velocity-dt", flags->rs_raw_keyframe_velocity_dt,
+                  "Aware mode, raw keyframes: replace a keyframe's tracked velocity by the motion "
+                  "to the next frame when it comes at most this many seconds later (0: off)")
+      ->capture_default_str();
   sub->add_option("--rs-aware-motion-prior-v", flags->rs_aware_motion_prior_v,
                   "Aware mode: weight of the prior tying the translational velocity to the "
                   "motion from the anchor frame to the pose being tracked, per (keyframe unit/s)^2")
@@ -119,6 +123,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_prior_weight_w = flags.rs_aware_prior_w;
   options.rolling_shutter.aware_depth = system::ParseRsAwareDepth(flags.rs_aware_depth);
   options.rolling_shutter.aware_keyframe = system::ParseRsAwareKeyframe(flags.rs_aware_keyframe);
+  options.rolling_shutter.raw_keyframe_velocity_max_dt_s = flags.rs_raw_keyframe_velocity_dt;
   options.rolling_shutter.aware_motion_prior_weight_v = flags.rs_aware_motion_prior_v;
   options.rolling_shutter.aware_motion_prior_weight_w = flags.rs_aware_motion_prior_w;
   options.rolling_shutter.aware_motion_window_s = flags.rs_aware_motion_window;

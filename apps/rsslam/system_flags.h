@@ -29,6 +29,10 @@ struct SystemFlags {
   std::string rs_aware_depth = system::ToString(system::RollingShutterOptions().aware_depth);
   // Aware mode's new keyframes: rectified | raw (RollingShutterOptions::aware_keyframe).
   std::string rs_aware_keyframe = system::ToString(system::RollingShutterOptions().aware_keyframe);
+  // Raw keyframes' velocity from the next frame (RollingShutterOptions::
+  // raw_keyframe_velocity_max_dt_s; 0: as tracked).
+  double rs_raw_keyframe_velocity_dt =
+      system::RollingShutterOptions().raw_keyframe_velocity_max_dt_s;
   // Its motion prior coupled to the pose (RollingShutterOptions::aware_motion_*).
   double rs_aware_motion_prior_v = system::RollingShutterOptions().aware_motion_prior_weight_v;
   double rs_aware_motion_prior_w = system::RollingShutterOptions().aware_motion_prior_weight_w;

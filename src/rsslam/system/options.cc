@@ -89,6 +89,8 @@ void RollingShutterOptions::Check() const {
     throw InputError("", 0, "rolling shutter: aware motion prior weights must be finite and >= 0");
   if (!(aware_motion_window_s >= 0) || !std::isfinite(aware_motion_window_s))
     throw InputError("", 0, "rolling shutter: aware_motion_window_s must be finite and >= 0");
+  if (!std::isfinite(raw_keyframe_velocity_max_dt_s))
+    throw InputError("", 0, "rolling shutter: raw_keyframe_velocity_max_dt_s must be finite");
   rectifier.Check();
 }
 

@@ -271,8 +271,26 @@ struct RollingShutterOptions {
   // velocity (every consumer of a keyframe's pixels and depth then uses its row cameras:
   // tracking reference, depth update, propagation, point cloud; the Sim(3) alignment between
   // keyframes sees a raw current keyframe at its middle row's pose, loop/constraints.h).
-  // Rectified by default until measured better (numbers in the notes of the change).
+  // Measured (ATE m / frames lost, run seeds 0, 1, 2, sync, 640×480, t_r 30 ms; rectified →
+  // raw): fast 150 s5 0.3600/0, 0.2673/1, 0.2689/0 → 0.2436/0, 0.2341/0, 0.2390/0; fast 150 s6
+  // 0.0710/0, 0.0714/0, 0.0773/0 → 0.1093/0, 0.1083/0, 0.1117/0; slow 150 s1 0.0088, 0.0099,
+  // 0.0086 → 0.0101, 0.0112, 0.0098 (none lost); medium 240 s1 (seed 0) 0.1388/0 → 0.1634/0;
+  // TUM fr3 teddy (first 200, --readout 0.02, seed 0) 0.0525/0 → 0.2252/0 (GS off: fast s5
+  // 0.0026, s6 0.0110, slow 0.0056). Without loop closure (fast, seed 0): s5 0.3555 → 0.2462,
+  // s6 0.0844 → 0.1140. The keyframes' velocity is that of one tracked readout, 8–12°/s off at
+  // median on the fast preset (see raw_keyframe_velocity_max_dt_s): the row cameras carry that
+  // error. Better on fast s5 only: rectified by default.
   RsAwareKeyframe aware_keyframe = RsAwareKeyframe::kRectified;
+  // Raw keyframes: their velocity, first the one they were tracked with, is replaced by the
+  // motion from their first row to the next frame's first row when that frame comes at most
+  // this long after (≤ 0: kept as tracked). The tracked velocity of one readout is off by a
+  // median 8–12°/s on the fast preset (up to 26°/s in bursts of 150–190°/s; run seed 0, against
+  // the simulator's 1 kHz ground truth), enough to bend a keyframe's rows by a few pixels; the
+  // motion to the next frame spans the readout. Measured with 0.05 (run seed 0, sync): the
+  // keyframes' angular velocity error fell to 2–3°/s outside the bursts but not in them, and
+  // ATE got worse, fast 150 s5 0.2436 → 0.3622, fast 150 s6 0.1093 → 0.3278 (no frame lost;
+  // the keyframe's pixels keep the inverse depth propagated with the tracked velocity). Off.
+  double raw_keyframe_velocity_max_dt_s = 0.0;
   rs::RectifierOptions rectifier;  // plane depth 1 = the keyframe's mean depth (keyframe units)
   void Check() const;
 };

@@ -130,6 +130,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
       {"aware_prior_weight_w", o.rolling_shutter.aware_prior_weight_w},
       {"aware_depth", ToString(o.rolling_shutter.aware_depth)},
       {"aware_keyframe", ToString(o.rolling_shutter.aware_keyframe)},
+      {"raw_keyframe_velocity_max_dt_s", o.rolling_shutter.raw_keyframe_velocity_max_dt_s},
       {"aware_motion_prior_weight_v", o.rolling_shutter.aware_motion_prior_weight_v},
       {"aware_motion_prior_weight_w", o.rolling_shutter.aware_motion_prior_weight_w},
       {"aware_motion_window_s", o.rolling_shutter.aware_motion_window_s},

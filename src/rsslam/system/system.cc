@@ -84,6 +84,8 @@ struct System::KeyframeSlot {
   // Its rolling shutter was handled (RS modes): the image rectified, or raw with its row
   // cameras (Keyframe::rows, RollingShutterOptions::aware_keyframe).
   bool rectified = false;
+  // Mapping: a raw keyframe's velocity waits for the next frame's pose (RefineKeyframeVelocity).
+  bool velocity_pending = false;
 };
 
 // What tracking needs of the current keyframe, immutable once made: the threaded runner's
@@ -710,6 +712,8 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   // The rectifier's border fill is no scene: no depth there (rs/invalid_region.h).
   const int margin_px = options_.rolling_shutter.invalid_margin_px;
   slot->kf.rows = rows;  // in the old keyframe's units: MakeKeyframeDepth scales it
+  slot->velocity_pending =
+      rows.moving() && options_.rolling_shutter.raw_keyframe_velocity_max_dt_s > 0;
   const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), mapping_depth_, &slot->kf);
   rs::DropInvalidDepth(valid, margin_px, &slot->kf.depth);
   slot->kf.S_w_kf = depth::ApplyIdepthScale(S_w_old * Sim3(T_kf_f), s);
@@ -1185,6 +1189,23 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   return r;
 }
 
+void System::RefineKeyframeVelocity(const SE3& T_kf_f, double t_s, KeyframeSlot* slot) {
+  const double dt = t_s - slot->t_s;
+  if (!(dt > 0)) return;
+  slot->velocity_pending = false;
+  if (dt > options_.rolling_shutter.raw_keyframe_velocity_max_dt_s) return;
+  // The motion from the keyframe's first row to the next frame's, T_kf_f = [R | t] over dt, in
+  // the model T_kf_row(τ) = [Exp(τ ω) | τ v] (map/keyframe_rows.h, R1): ν = (t / dt, Log R / dt).
+  // Its interval [0, dt] is centred within half a row-interval of the readout's [0, t_r], so it
+  // is the readout's mean velocity but for the acceleration's share over (dt − t_r) / 2, while
+  // the tracked velocity comes from one readout's rows (and a prior over earlier frames, which
+  // lags the bursts). The keyframe's (pixel, inverse depth) pairs are kept: on smooth surfaces
+  // the row cameras' corrected rays find about the same inverse depth (the depth updates then
+  // refine it).
+  slot->kf.rows.velocity << T_kf_f.translation() / dt, T_kf_f.so3().Log() / dt;
+  slot->reference_dirty = true;
+}
+
 int System::MapStage(MappingJob& job) {
   KeyframeSlot& slot = *keyframes_[current_];
   SE3 T_kf_f = job.T_kf_f;
@@ -1199,6 +1220,7 @@ int System::MapStage(MappingJob& job) {
     // The velocity is in the frame's own coordinates: only its length unit changes.
     job.velocity.head<3>() /= slot.idepth_scale;
   }
+  if (slot.velocity_pending && !slot.retired) RefineKeyframeVelocity(T_kf_f, job.t_s, &slot);
   if (job.new_keyframe) {
     KeyframeRowMotion rows;
     if (job.raw_keyframe) rows = {job.velocity, options_.timing};

@@ -258,6 +258,9 @@ class System {
   // --- Mapping stage ---
   // Returns the id of the keyframe the frame is now expressed in (a new one if made).
   int MapStage(MappingJob& job);
+  // A raw keyframe's velocity from its first frame after it (tracked at T_kf_f, first row at
+  // t_s; RollingShutterOptions::raw_keyframe_velocity_max_dt_s).
+  void RefineKeyframeVelocity(const SE3& T_kf_f, double t_s, KeyframeSlot* slot);
   // `rows`: a raw keyframe's rolling-shutter motion (velocity in the current keyframe's units;
   // no motion: a global-shutter or rectified image).
   void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
