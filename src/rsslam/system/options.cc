@@ -61,6 +61,16 @@ RsAwareDepth ParseRsAwareDepth(const std::string& s) {
   throw InputError("", 0, "--rs-aware-depth: expected rectified or rows, found '" + s + "'");
 }
 
+const char* ToString(RsAwareKeyframe keyframe) {
+  return keyframe == RsAwareKeyframe::kRectified ? "rectified" : "raw";
+}
+
+RsAwareKeyframe ParseRsAwareKeyframe(const std::string& s) {
+  if (s == "rectified") return RsAwareKeyframe::kRectified;
+  if (s == "raw") return RsAwareKeyframe::kRaw;
+  throw InputError("", 0, "--rs-aware-keyframe: expected rectified or raw, found '" + s + "'");
+}
+
 void RollingShutterOptions::Check() const {
   if (extra_iterations < 0 || extra_iterations > 10)
     throw InputError("", 0, "rolling shutter: extra iterations must be in [0, 10]");
@@ -79,6 +89,8 @@ void RollingShutterOptions::Check() const {
     throw InputError("", 0, "rolling shutter: aware motion prior weights must be finite and >= 0");
   if (!(aware_motion_window_s >= 0) || !std::isfinite(aware_motion_window_s))
     throw InputError("", 0, "rolling shutter: aware_motion_window_s must be finite and >= 0");
+  if (!std::isfinite(raw_keyframe_velocity_max_dt_s))
+    throw InputError("", 0, "rolling shutter: raw_keyframe_velocity_max_dt_s must be finite");
   rectifier.Check();
 }
 
