@@ -66,6 +66,15 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
     j["rs_aware_motion_prior_w"] = f.system.rs_aware_motion_prior_w;
     j["rs_aware_motion_window"] = f.system.rs_aware_motion_window;
     j["rs_aware_rectify_depth"] = f.system.rs_aware_rectify_depth;
+    // Written only when used, so that aware folders written before these options resume.
+    if (f.system.rs_aware_motion_trend > 0) {
+      j["rs_aware_motion_trend"] = f.system.rs_aware_motion_trend;
+      j["rs_aware_motion_trend_window"] = f.system.rs_aware_motion_trend_window;
+    }
+    if (f.system.rs_aware_motion_huber_v > 0 || f.system.rs_aware_motion_huber_w > 0) {
+      j["rs_aware_motion_huber_v"] = f.system.rs_aware_motion_huber_v;
+      j["rs_aware_motion_huber_w"] = f.system.rs_aware_motion_huber_w;
+    }
   }
   return j;
 }

@@ -62,6 +62,22 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: the motion prior's anchor is the oldest tracked frame at most this "
                   "many seconds back (0: the last tracked frame)")
       ->capture_default_str();
+  sub->add_option("--rs-aware-motion-trend", flags->rs_aware_motion_trend,
+                  "Aware mode: gain of the motion prior's trend (1: its target is extrapolated "
+                  "linearly to the middle of the readout from the mean velocities since the "
+                  "anchor and before it; 0: the mean velocity since the anchor)")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-motion-trend-window", flags->rs_aware_motion_trend_window,
+                  "Aware mode: the trend's earlier frame is the oldest tracked frame at most this "
+                  "many seconds before the anchor (0: the last one before it)")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-motion-huber-v", flags->rs_aware_motion_huber_v,
+                  "Aware mode: Huber threshold of the motion prior on the translational velocity, "
+                  "keyframe unit/s (0: quadratic)")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-motion-huber-w", flags->rs_aware_motion_huber_w,
+                  "Aware mode: the same on the angular velocity, rad/s")
+      ->capture_default_str();
   sub->add_option("--rs-aware-rectify-depth", flags->rs_aware_rectify_depth,
                   "Aware mode: depth of the translation model when the tracked frame is "
                   "rectified for depth and keyframes: keyframe (per pixel) | plane (eq. 3.5)")
@@ -116,6 +132,10 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_motion_prior_weight_v = flags.rs_aware_motion_prior_v;
   options.rolling_shutter.aware_motion_prior_weight_w = flags.rs_aware_motion_prior_w;
   options.rolling_shutter.aware_motion_window_s = flags.rs_aware_motion_window;
+  options.rolling_shutter.aware_motion_trend = flags.rs_aware_motion_trend;
+  options.rolling_shutter.aware_motion_trend_window_s = flags.rs_aware_motion_trend_window;
+  options.rolling_shutter.aware_motion_huber_v = flags.rs_aware_motion_huber_v;
+  options.rolling_shutter.aware_motion_huber_w = flags.rs_aware_motion_huber_w;
   if (flags.rs_aware_rectify_depth != "keyframe" && flags.rs_aware_rectify_depth != "plane")
     throw InputError("", 0,
                      "--rs-aware-rectify-depth: expected keyframe or plane, found '" +

@@ -24,7 +24,10 @@ struct FrameResult {
   double good_fraction = 0.0;
   double final_cost = 0.0;
   double residual_to_contrast = 0.0;  // SE3TrackingResult::residual_to_contrast
-  std::string loss_reason;            // why it was lost (empty otherwise)
+  // Aware mode: the tracked velocity (v, ω) in the first-row camera per second, v in the
+  // keyframe's units (RsTrackingResult::velocity); zero otherwise.
+  Vec6 velocity = Vec6::Zero();
+  std::string loss_reason;  // why it was lost (empty otherwise)
   bool tracked() const { return state != FrameState::kLost; }
 };
 

@@ -79,6 +79,13 @@ void RollingShutterOptions::Check() const {
     throw InputError("", 0, "rolling shutter: aware motion prior weights must be finite and >= 0");
   if (!(aware_motion_window_s >= 0) || !std::isfinite(aware_motion_window_s))
     throw InputError("", 0, "rolling shutter: aware_motion_window_s must be finite and >= 0");
+  if (!(aware_motion_trend >= 0) || !std::isfinite(aware_motion_trend) ||
+      !(aware_motion_trend_window_s >= 0) || !std::isfinite(aware_motion_trend_window_s))
+    throw InputError("", 0,
+                     "rolling shutter: aware_motion_trend and its window must be finite and >= 0");
+  if (!(aware_motion_huber_v >= 0) || !(aware_motion_huber_w >= 0) ||
+      !std::isfinite(aware_motion_huber_v) || !std::isfinite(aware_motion_huber_w))
+    throw InputError("", 0, "rolling shutter: aware motion Huber thresholds must be finite, >= 0");
   rectifier.Check();
 }
 

@@ -237,6 +237,17 @@ struct RollingShutterOptions {
   double aware_motion_prior_weight_v = 1e6;  // per (keyframe unit / s)²
   double aware_motion_prior_weight_w = 1e6;  // per (rad / s)²
   double aware_motion_window_s = 0.11;       // 0: the last tracked frame
+  // Aware mode: the motion prior's target follows the acceleration
+  // (RsSE3Tracker::Options::motion_prior_trend, its gain; 0: off): extrapolated to the middle of
+  // the readout from the mean velocities since the anchor frame and over the interval before it,
+  // from the oldest tracked frame at most aware_motion_trend_window_s before the anchor (else
+  // the last one before it) to the anchor.
+  double aware_motion_trend = 0.0;
+  double aware_motion_trend_window_s = 0.11;  // 0: the last tracked frame before the anchor
+  // Aware mode: Huber thresholds of the motion prior (RsSE3Tracker::Options::motion_prior_huber_*;
+  // 0: quadratic).
+  double aware_motion_huber_v = 0.0;  // keyframe unit / s
+  double aware_motion_huber_w = 0.0;  // rad / s
   // Aware mode: the depth of the translation model when the tracked frame is rectified for the
   // depth update and keyframes (as translation_depth for rectify mode). The raw frames are
   // tracked against keyframes made from such images, so, unlike rectify mode's frames, they do

@@ -24,7 +24,7 @@ RunOutputWriter::RunOutputWriter(const std::string& out_dir) : dir_(out_dir) {
   if (!frames_) throw InputError(frames_path, 0, "cannot write the output folder");
   std::fprintf(frames_,
                "index,t_s,state,keyframe_id,new_keyframe,good_fraction,final_cost,residual_to_"
-               "contrast,loss_reason\n");
+               "contrast,v_x,v_y,v_z,w_x,w_y,w_z,loss_reason\n");
   std::fflush(frames_);
 }
 
@@ -34,9 +34,11 @@ RunOutputWriter::~RunOutputWriter() {
 }
 
 void RunOutputWriter::OnFrame(const FrameResult& r) {
-  std::fprintf(frames_, "%lld,%.9f,%s,%d,%d,%.4f,%.4f,%.4f,%s\n", static_cast<long long>(r.index),
-               r.t_s, ToString(r.state), r.keyframe_id, r.new_keyframe ? 1 : 0, r.good_fraction,
-               r.final_cost, r.residual_to_contrast, r.loss_reason.c_str());
+  const Vec6& nu = r.velocity;
+  std::fprintf(frames_, "%lld,%.9f,%s,%d,%d,%.4f,%.4f,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%s\n",
+               static_cast<long long>(r.index), r.t_s, ToString(r.state), r.keyframe_id,
+               r.new_keyframe ? 1 : 0, r.good_fraction, r.final_cost, r.residual_to_contrast, nu(0),
+               nu(1), nu(2), nu(3), nu(4), nu(5), r.loss_reason.c_str());
   std::fflush(frames_);
   if (!r.tracked()) {
     lost_frames_.push_back(r.index);

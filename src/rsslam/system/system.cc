@@ -53,6 +53,9 @@ RsSE3Tracker::Options AwareTrackerOptions(const SystemOptions& o) {
   r.velocity_prior_weight_w = o.rolling_shutter.aware_prior_weight_w;
   r.motion_prior_weight_v = o.rolling_shutter.aware_motion_prior_weight_v;
   r.motion_prior_weight_w = o.rolling_shutter.aware_motion_prior_weight_w;
+  r.motion_prior_trend = o.rolling_shutter.aware_motion_trend;
+  r.motion_prior_huber_v = o.rolling_shutter.aware_motion_huber_v;
+  r.motion_prior_huber_w = o.rolling_shutter.aware_motion_huber_w;
   return r;
 }
 
@@ -621,9 +624,25 @@ ImageF System::RectifyWithVelocity(const ImageF& raw, double t_s, const SE3& T_k
 }
 
 RsMotionAnchor System::MotionAnchor(double t_s) const {
-  const StampedPose* a = VelocityAnchor(t_s, options_.rolling_shutter.aware_motion_window_s);
+  const RollingShutterOptions& rso = options_.rolling_shutter;
+  const StampedPose* a = VelocityAnchor(t_s, rso.aware_motion_window_s);
   if (a == nullptr) return {};
-  return {(PoseOf(view_->id).Inverse() * Sim3(a->T_w_c)).ToSE3(), t_s - a->t};
+  const Sim3 S_kf_w = PoseOf(view_->id).Inverse();
+  RsMotionAnchor anchor;
+  anchor.T_kf_a = (S_kf_w * Sim3(a->T_w_c)).ToSE3();
+  anchor.dt_s = t_s - a->t;
+  // The trend's earlier frame b (RollingShutterOptions::aware_motion_trend); the target is the
+  // middle of the readout, where the mean velocity over it is the velocity under constant
+  // acceleration.
+  if (rso.aware_motion_trend > 0) {
+    const StampedPose* b = VelocityAnchor(a->t, rso.aware_motion_trend_window_s);
+    if (b != nullptr) {
+      anchor.T_kf_b = (S_kf_w * Sim3(b->T_w_c)).ToSE3();
+      anchor.dt_b_s = t_s - b->t;
+      anchor.target_s = 0.5 * options_.timing.readout_s;
+    }
+  }
+  return anchor;
 }
 
 SE3TrackingResult System::TrackAware(const TrackingReference& reference, const TrackingFrame& raw,
@@ -1075,6 +1094,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   r.good_fraction = tracking.good_fraction;
   r.final_cost = tracking.final_cost;
   r.residual_to_contrast = tracking.residual_to_contrast;
+  r.velocity = aware_velocity;
   r.keyframe_id = view.id;
   if (lost && bootstrap && num_keyframes() == 1) {
     // The random initial depth has not converged and tracking diverged: start again from this

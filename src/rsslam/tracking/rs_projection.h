@@ -131,6 +131,31 @@ inline AnchoredVelocity VelocityFromAnchor(const SE3& T_a_kf, double dt_s, const
   return out;
 }
 
+// The same with the trend of the motion (RsSE3Tracker::Options::motion_prior_trend): ν_af =
+// VelocityFromAnchor(T_a_kf, Δt_a, T_f_kf) is the mean velocity over [t_f − Δt_a, t_f], which
+// under constant acceleration is the velocity at its middle, t_f − Δt_a/2; the mean velocity over
+// an earlier interval [t_f − Δt_b, t_f − Δt_a], ν_ba = VelocityBetween(b → a) in a's camera,
+// describes t_f − Δt_b/2 after rotating it into f's camera (R_f_a = R_f_kf R_kf_a). The line
+// through both, at t_f + t*, is
+//   ν_tgt = ν_af + κ (ν_af − R_f_a ν_ba),  κ = gain (t* + Δt_a/2) / (Δt_b/2)
+// (gain 1: the linear extrapolation; less damps it). With R_f_a' = Exp(φ) R_f_a,
+//   ∂ν_tgt/∂δ = (1 + κ) ∂ν_af/∂δ + κ [0, [R_f_a v_ba]×; 0, [R_f_a ω_ba]×].
+inline AnchoredVelocity TrendVelocityFromAnchors(const SE3& T_a_kf, double dt_a_s,
+                                                 const SE3& T_b_kf, double dt_b_s, double target_s,
+                                                 double gain, const SE3& T_f_kf) {
+  AnchoredVelocity out = VelocityFromAnchor(T_a_kf, dt_a_s, T_f_kf);
+  const Vec6 nu_ba = VelocityBetween(-dt_b_s, T_b_kf.Inverse(), -dt_a_s, T_a_kf.Inverse());
+  const SO3 R_f_a = T_f_kf.so3() * T_a_kf.so3().Inverse();
+  const Vec3 v_ba = R_f_a * Vec3(nu_ba.head<3>()), w_ba = R_f_a * Vec3(nu_ba.tail<3>());
+  const double kappa = gain * (target_s + 0.5 * dt_a_s) / (0.5 * dt_b_s);
+  out.nu.head<3>() += kappa * (out.nu.head<3>() - v_ba);
+  out.nu.tail<3>() += kappa * (out.nu.tail<3>() - w_ba);
+  out.d_nu_d_delta *= 1.0 + kappa;
+  out.d_nu_d_delta.block<3, 3>(0, 3) += kappa * Hat(v_ba);
+  out.d_nu_d_delta.block<3, 3>(3, 3) += kappa * Hat(w_ba);
+  return out;
+}
+
 // The camera-to-reference pose at τ after the first row, T_ref_f · [Exp(τ ω) | τ v].
 inline SE3 PoseAtRowTime(const SE3& T_ref_f, const Vec6& velocity, double tau_s) {
   return T_ref_f * SE3(SO3::Exp(tau_s * velocity.tail<3>()), tau_s * velocity.head<3>());

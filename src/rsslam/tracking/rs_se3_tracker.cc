@@ -36,6 +36,12 @@ void RsSE3Tracker::Options::Check() const {
   if (!(motion_prior_weight_v >= 0) || !(motion_prior_weight_w >= 0)) {
     throw InputError("", 0, "RS tracker: motion prior weights must be >= 0");
   }
+  if (!(motion_prior_trend >= 0) || !std::isfinite(motion_prior_trend)) {
+    throw InputError("", 0, "RS tracker: motion_prior_trend must be finite and >= 0");
+  }
+  if (!(motion_prior_huber_v >= 0) || !(motion_prior_huber_w >= 0)) {
+    throw InputError("", 0, "RS tracker: motion prior Huber thresholds must be >= 0");
+  }
   if (row_iterations < 1 || row_iterations > 20) {
     throw InputError("", 0, "RS tracker: row_iterations must be in [1, 20]");
   }
@@ -323,11 +329,30 @@ RsSE3Tracker::PriorTerms RsSE3Tracker::Priors(const SE3& T_f_kf, const Vec6& vel
     Vec6 wm;
     wm << Vec3::Constant(options_.motion_prior_weight_v),
         Vec3::Constant(options_.motion_prior_weight_w);
-    const AnchoredVelocity cv = VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
+    const bool trend = options_.motion_prior_trend > 0 && anchor.dt_b_s > anchor.dt_s;
+    const AnchoredVelocity cv =
+        trend ? TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s,
+                                         anchor.T_kf_b.Inverse(), anchor.dt_b_s, anchor.target_s,
+                                         options_.motion_prior_trend, T_f_kf)
+              : VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
     const Vec6 em = velocity - cv.nu;
     Eigen::Matrix<double, 6, 12> J;
     J << -cv.d_nu_d_delta, Mat6::Identity();
-    p.cost += 0.5 * (wm.array() * em.array().square()).sum();
+    // Huber per block (Options::motion_prior_huber_*): cost w (k |e| − k²/2) beyond k, whose
+    // gradient is the quadratic one scaled by ψ = k / |e|; the information is scaled alike.
+    const double huber[2] = {options_.motion_prior_huber_v, options_.motion_prior_huber_w};
+    for (int blk = 0; blk < 2; ++blk) {
+      const double e_norm = em.segment<3>(3 * blk).norm();
+      const double k = huber[blk];
+      double psi = 1.0;
+      if (k > 0 && e_norm > k) {
+        psi = k / e_norm;
+        p.cost += wm(3 * blk) * (k * e_norm - 0.5 * k * k);
+      } else {
+        p.cost += 0.5 * wm(3 * blk) * e_norm * e_norm;
+      }
+      wm.segment<3>(3 * blk) *= psi;
+    }
     p.H += J.transpose() * wm.asDiagonal() * J;
     p.g += J.transpose() * wm.cwiseProduct(em);
   }

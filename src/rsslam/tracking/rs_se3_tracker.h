@@ -45,10 +45,16 @@ struct RsRowTimes {
 
 // An earlier tracked frame a for the motion prior (RsSE3Tracker::Options::motion_prior_weight_*):
 // its first-row pose in keyframe coordinates and its first-row time before the frame's, Δt > 0.
-// dt_s = 0: no anchor (the motion prior is off).
+// dt_s = 0: no anchor (the motion prior is off). For the prior's trend
+// (Options::motion_prior_trend) a frame b before a, Δt_b > Δt before the frame (dt_b_s = 0: none,
+// the trend is off), and the time after the frame's first row the velocity is meant for
+// (target_s: the middle of the readout, t_r / 2).
 struct RsMotionAnchor {
   SE3 T_kf_a;
   double dt_s = 0;
+  SE3 T_kf_b;
+  double dt_b_s = 0;
+  double target_s = 0;
 };
 
 class RsSE3Tracker {
@@ -75,6 +81,21 @@ class RsSE3Tracker {
     // without an anchor).
     double motion_prior_weight_v = 0.0;
     double motion_prior_weight_w = 0.0;
+    // The motion prior's target follows the acceleration: the mean velocity from a to the frame
+    // describes the middle of that interval, Δt/2 before the frame, and lags the readout's
+    // velocity when the motion changes (the fast preset's bursts). With an anchor b
+    // (RsMotionAnchor::dt_b_s) the target is extrapolated linearly from the mean velocities
+    // b → a (fixed) and a → f (tied to the pose) to the anchor's target time (the middle of the
+    // readout): ν_tgt = ν_af + κ (ν_af − R_f_a ν_ba), κ = trend (target_s + Δt/2) / (Δt_b / 2)
+    // (rs_projection.h, TrendVelocityFromAnchors). 1: the full linear extrapolation; between 0
+    // and 1 damped (less noise from the tracked poses); 0: off, the mean velocity from a.
+    double motion_prior_trend = 0.0;
+    // A robust motion prior: Huber on each block's residual norm |e_v|, |e_ω| beyond these
+    // thresholds (keyframe unit/s, rad/s): the cost grows linearly there and its information
+    // is scaled by k / |e| (IRLS), so where the data clearly disagree with the target (a burst
+    // the target does not follow) the prior yields. 0: quadratic (no threshold).
+    double motion_prior_huber_v = 0.0;
+    double motion_prior_huber_w = 0.0;
     // Fixed-point steps on the row per point and evaluation; 3 are within 0.02 px of the fixed
     // point at 200°/s (rs_projection.h), far below the tracking noise.
     int row_iterations = 3;

@@ -119,6 +119,60 @@ TEST(RsProjectionTest, AnchoredVelocityAndJacobianMatchFiniteDifferences) {
   }
 }
 
+// The trend's target is exact for constant acceleration: rotation about a fixed axis at
+// ω(t) = ω₀ + α t and translation along that axis at v₀ + a t (the body-frame velocity keeps
+// its direction) make every mean velocity over an interval the velocity at its middle, so the
+// line through the means b → a and a → f at the middle of the readout is the mean over the
+// readout. Without the trend the target is the mean from a, which lags. Its derivative matches
+// central differences for random poses and gains.
+TEST(RsProjectionTest, TrendVelocityIsExactForConstantAccelerationAndMatchesDifferences) {
+  const Vec3 axis = Vec3(0.3, -0.8, 0.5).normalized();
+  const double w0 = 1.5, alpha = 40.0, v0 = 0.4, acc = 6.0;  // rad/s, rad/s², m/s, m/s²
+  const SE3 T_w_0(SO3::Exp(Vec3(0.1, 0.2, -0.3)), Vec3(0.5, -0.2, 1.0));
+  auto T_w_c = [&](double t) {  // the body frame's axis is `axis` too (rotation about it)
+    return T_w_0 * SE3(SO3::Exp((w0 * t + 0.5 * alpha * t * t) * axis),
+                       (v0 * t + 0.5 * acc * t * t) * axis);
+  };
+  const double t_f = 0.3, dt_a = 0.1, dt_b = 0.2, t_r = 0.03;
+  const SE3 T_w_kf = T_w_c(t_f - 0.05);
+  const SE3 T_a_kf = T_w_c(t_f - dt_a).Inverse() * T_w_kf;
+  const SE3 T_b_kf = T_w_c(t_f - dt_b).Inverse() * T_w_kf;
+  const SE3 T_f_kf = T_w_c(t_f).Inverse() * T_w_kf;
+  const Vec6 nu_readout = VelocityBetween(t_f, T_w_c(t_f), t_f + t_r, T_w_c(t_f + t_r));
+  const AnchoredVelocity trend =
+      TrendVelocityFromAnchors(T_a_kf, dt_a, T_b_kf, dt_b, 0.5 * t_r, 1.0, T_f_kf);
+  EXPECT_LT((trend.nu - nu_readout).norm(), 1e-9 * nu_readout.norm());
+  const Vec6 mean_from_a = VelocityFromAnchor(T_a_kf, dt_a, T_f_kf).nu;
+  EXPECT_GT((mean_from_a - nu_readout).norm(),
+            0.1 * nu_readout.norm());  // the lag: α (Δt + t_r) / 2
+  // Gain 0 is the mean from a.
+  const AnchoredVelocity off =
+      TrendVelocityFromAnchors(T_a_kf, dt_a, T_b_kf, dt_b, 0.5 * t_r, 0.0, T_f_kf);
+  EXPECT_LT((off.nu - mean_from_a).norm(), 1e-12);
+
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    auto random_pose = [&] {
+      return SE3(SO3::Exp(0.2 * Vec3(n(rng), n(rng), n(rng))), 0.2 * Vec3(n(rng), n(rng), n(rng)));
+    };
+    const SE3 a = random_pose(), b = random_pose(), f = random_pose();
+    const double da = 1.0 / 30.0 * (1 + trial % 3), db = da + 1.0 / 30.0 * (1 + trial % 4);
+    const double gain = 0.25 * (1 + trial % 4);
+    const AnchoredVelocity cv = TrendVelocityFromAnchors(a, da, b, db, 0.015, gain, f);
+    const double h = 1e-6;
+    for (int k = 0; k < 6; ++k) {
+      Vec6 d = Vec6::Zero();
+      d(k) = h;
+      const Vec6 plus = TrendVelocityFromAnchors(a, da, b, db, 0.015, gain, SE3::Exp(d) * f).nu;
+      const Vec6 minus = TrendVelocityFromAnchors(a, da, b, db, 0.015, gain, SE3::Exp(-d) * f).nu;
+      const Vec6 fd = (plus - minus) / (2 * h);
+      EXPECT_LT((cv.d_nu_d_delta.col(k) - fd).norm(), 1e-6 * (1.0 + fd.norm()))
+          << "parameter " << k << " trial " << trial;
+    }
+  }
+}
+
 // The priors' gradient is the derivative of their cost over all 12 parameters (pose and
 // velocity: the motion prior couples them), and their information the Gauss–Newton one, which
 // at a velocity that satisfies the motion prior is the cost's Hessian.
@@ -129,8 +183,9 @@ TEST(RsSE3TrackerTest, PriorTermsMatchFiniteDifferences) {
   o.motion_prior_weight_v = 50.0;
   o.motion_prior_weight_w = 70.0;
   const RsSE3Tracker tracker(o);
-  const RsMotionAnchor anchor{SE3(SO3::Exp(Vec3(0.05, -0.1, 0.02)), Vec3(-0.1, 0.03, 0.2)),
-                              1.0 / 30.0};
+  RsMotionAnchor anchor;
+  anchor.T_kf_a = SE3(SO3::Exp(Vec3(0.05, -0.1, 0.02)), Vec3(-0.1, 0.03, 0.2));
+  anchor.dt_s = 1.0 / 30.0;
   const SE3 T_f_kf(SO3::Exp(Vec3(-0.02, 0.04, 0.1)), Vec3(0.05, -0.08, 0.01));
   Vec6 nu_prior;
   nu_prior << 0.5, -0.3, 0.2, 1.0, -1.5, 0.4;
@@ -173,6 +228,71 @@ TEST(RsSE3TrackerTest, PriorTermsMatchFiniteDifferences) {
   const RsSE3Tracker::PriorTerms none = tracker.Priors(T_f_kf, nu, nu_prior, RsMotionAnchor{});
   EXPECT_LT(none.g.head<6>().norm(), 1e-12);
   EXPECT_NEAR(none.g(6), 2.0 * (nu(0) - nu_prior(0)), 1e-12);
+}
+
+// The same with the trend's target (Options::motion_prior_trend) and the Huber thresholds
+// (Options::motion_prior_huber_*): the gradient is the cost's derivative with both blocks beyond
+// their thresholds, with one inside, and with none; where the target is met the information is
+// the cost's Hessian. Beyond the thresholds the prior pulls with constant strength, below the
+// quadratic prior's.
+TEST(RsSE3TrackerTest, TrendAndHuberPriorTermsMatchFiniteDifferences) {
+  RsSE3Tracker::Options o;
+  o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
+  o.motion_prior_weight_v = 50.0;
+  o.motion_prior_weight_w = 70.0;
+  o.motion_prior_trend = 0.8;
+  RsMotionAnchor anchor;
+  anchor.T_kf_a = SE3(SO3::Exp(Vec3(0.05, -0.1, 0.02)), Vec3(-0.1, 0.03, 0.2));
+  anchor.dt_s = 2.0 / 30.0;
+  anchor.T_kf_b = SE3(SO3::Exp(Vec3(0.09, -0.2, 0.01)), Vec3(-0.2, 0.05, 0.35));
+  anchor.dt_b_s = 4.0 / 30.0;
+  anchor.target_s = 0.015;
+  const SE3 T_f_kf(SO3::Exp(Vec3(-0.02, 0.04, 0.1)), Vec3(0.05, -0.08, 0.01));
+  const Vec6 nu_cv =
+      TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.T_kf_b.Inverse(),
+                               anchor.dt_b_s, anchor.target_s, o.motion_prior_trend, T_f_kf)
+          .nu;
+  // The target differs from the mean velocity since a (the trend is in use).
+  EXPECT_GT((nu_cv - VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf).nu).norm(),
+            0.1);
+  Vec6 nu_off;
+  nu_off << 0.3, 0.2, -0.4, -0.5, 0.8, 0.3;  // |e_v| = 0.54, |e_ω| = 1.0
+  const double h = 1e-6;
+  struct Case {
+    double huber_v, huber_w;
+  };
+  for (const Case c : {Case{0.0, 0.0}, Case{0.2, 0.5}, Case{1.0, 0.5}}) {
+    RsSE3Tracker::Options oc = o;
+    oc.motion_prior_huber_v = c.huber_v;
+    oc.motion_prior_huber_w = c.huber_w;
+    const RsSE3Tracker tracker(oc);
+    auto at = [&](const Vec6& nu, const Vec12& theta) {
+      return tracker.Priors(SE3::Exp(theta.head<6>()) * T_f_kf, nu + theta.tail<6>(), Vec6::Zero(),
+                            anchor);
+    };
+    const RsSE3Tracker::PriorTerms p = at(nu_cv + nu_off, Vec12::Zero());
+    EXPECT_GT(p.g.head<6>().norm(), 1.0);
+    for (int k = 0; k < 12; ++k) {
+      Vec12 d = Vec12::Zero();
+      d(k) = h;
+      const double fd = (at(nu_cv + nu_off, d).cost - at(nu_cv + nu_off, -d).cost) / (2 * h);
+      EXPECT_NEAR(p.g(k), fd, 1e-5 * (1.0 + std::abs(fd)))
+          << "parameter " << k << " huber " << c.huber_v << " " << c.huber_w;
+    }
+    if (c.huber_w > 0) {  // ω beyond its threshold: pulled with k w, not |e| w
+      EXPECT_NEAR(p.g.tail<3>().norm(), c.huber_w * o.motion_prior_weight_w, 1e-9);
+    }
+    // At the target: no cost, no gradient, and the Gauss–Newton information is the Hessian.
+    const RsSE3Tracker::PriorTerms m = at(nu_cv, Vec12::Zero());
+    EXPECT_LT(m.cost, 1e-12);
+    EXPECT_LT(m.g.norm(), 1e-9);
+    for (int k = 0; k < 12; ++k) {
+      Vec12 d = Vec12::Zero();
+      d(k) = 1e-5;
+      const Vec12 fd = (at(nu_cv, d).g - at(nu_cv, -d).g) / 2e-5;
+      EXPECT_LT((m.H.col(k) - fd).norm(), 1e-5 * (1.0 + fd.norm())) << "parameter " << k;
+    }
+  }
 }
 
 // The row dependence matters: without it (treating τ as fixed) the y Jacobian differs by the
@@ -552,7 +672,8 @@ TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
   nu_guess.tail<3>() *= 0.7;
   const SE3 T_kf_f = T_w_c(t_f - seq.dt).Inverse() * T_w_f;
   const SE3 guess = T_kf_f * SE3(SO3::Exp(Vec3(0.01, -0.005, 0.0)), Vec3(0.004, 0.0, -0.003));
-  const RsMotionAnchor anchor{SE3(), seq.dt};  // the keyframe
+  RsMotionAnchor anchor;  // the keyframe
+  anchor.dt_s = seq.dt;
   RsSE3Tracker::Options motion;
   motion.velocity_prior_weight_v = motion.velocity_prior_weight_w = 0;
   motion.motion_prior_weight_v = motion.motion_prior_weight_w = 1e5;
@@ -580,6 +701,77 @@ TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
       100 * RelativeError(data.aware.velocity.head<3>(), nu_true.head<3>()),
       100 * RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
       (data.aware.velocity - data_nu_cv).norm());
+}
+
+// Where the fast preset's angular velocity changes fastest, the mean velocity from the frame
+// 0.1 s back (the system's anchor) lags the readout's: with the system's strong motion prior
+// (1e6) and exact depth the tracked velocity follows that target, not the data. The trend's
+// target (Options::motion_prior_trend, a second anchor 0.1 s before the first) follows the
+// change, and the tracked angular velocity is several times closer to the truth; so is the
+// Huber prior's (Options::motion_prior_huber_*), which lets the data speak where they disagree
+// with the lagging target.
+TEST(RsSE3TrackerTest, TrendAndHuberPriorsFollowAChangingVelocity) {
+  const FastSequence seq;
+  const double dt_a = 3 * seq.dt, dt_b = 6 * seq.dt;
+  auto T_w_c = [&](double t) { return seq.traj.T_w_c(t); };
+  // The frame whose readout velocity is furthest from the mean since the anchor.
+  double t_f = 0, worst = 0;
+  for (double t = dt_b + seq.dt; t + seq.t_r < seq.traj.duration_s(); t += seq.dt) {
+    const double lag = (seq.ReadoutVelocity(t).tail<3>() -
+                        VelocityBetween(t - dt_a, T_w_c(t - dt_a), t, T_w_c(t)).tail<3>())
+                           .norm();
+    if (lag > worst) worst = lag, t_f = t;
+  }
+  ASSERT_GT(worst, 20 * kDeg);
+  sim::RenderOptions ro;
+  ro.supersample = 2;
+  ro.num_threads = 1;
+  const sim::Renderer renderer(seq.scene, seq.cam, ro);
+  const SE3 T_w_kf = T_w_c(t_f - seq.dt);
+  const sim::RenderedFrame kv = renderer.RenderGlobalShutter(T_w_kf);
+  const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f);
+  const TrackingReference ref = TrackingReference::Build(kv.image, dm, seq.cam);
+  const TrackingFrame frame =
+      TrackingFrame::Build(renderer.RenderRollingShutter(T_w_c, t_f, seq.t_r), seq.cam, 5);
+  const SE3 T_kf_f_true = T_w_kf.Inverse() * T_w_c(t_f);
+  RsMotionAnchor anchor;
+  anchor.T_kf_a = T_w_kf.Inverse() * T_w_c(t_f - dt_a);
+  anchor.dt_s = dt_a;
+  anchor.T_kf_b = T_w_kf.Inverse() * T_w_c(t_f - dt_b);
+  anchor.dt_b_s = dt_b;
+  anchor.target_s = 0.5 * seq.t_r;
+  // The system's guesses: the pose and velocity of the constant motion from the anchor.
+  const Vec6 nu_pred = VelocityBetween(t_f - dt_a, T_w_c(t_f - dt_a), t_f - seq.dt, T_w_kf);
+  const SE3 guess = PoseAtRowTime(SE3(), nu_pred, seq.dt);
+  const Vec6 nu_true = seq.ReadoutVelocity(t_f);
+  RsSE3Tracker::Options base;
+  base.velocity_prior_weight_v = base.velocity_prior_weight_w = 0;
+  base.motion_prior_weight_v = base.motion_prior_weight_w = 1e6;
+  auto track = [&](const RsSE3Tracker::Options& o) {
+    return RsSE3Tracker(o).Track(ref, frame, Readout(seq.t_r), guess, nu_pred, nu_pred, {}, anchor);
+  };
+  RsSE3Tracker::Options trend = base;
+  trend.motion_prior_trend = 1.0;
+  RsSE3Tracker::Options huber = base;
+  huber.motion_prior_huber_v = 0.05;
+  huber.motion_prior_huber_w = 2 * kDeg;
+  const RsTrackingResult r_mean = track(base), r_trend = track(trend), r_huber = track(huber);
+  auto w_error = [&](const RsTrackingResult& r) {
+    return (r.velocity.tail<3>() - nu_true.tail<3>()).norm() / kDeg;
+  };
+  std::printf(
+      "t = %.3f s, |w| = %.0f deg/s, lag of the mean since the anchor %.1f deg/s; tracked w "
+      "error: mean %.2f, trend %.2f, Huber %.2f deg/s; pose errors %.2f / %.2f / %.2f mm\n",
+      t_f, nu_true.tail<3>().norm() / kDeg, worst / kDeg, w_error(r_mean), w_error(r_trend),
+      w_error(r_huber), 1e3 * TranslationError(r_mean.tracking.T_kf_f, T_kf_f_true),
+      1e3 * TranslationError(r_trend.tracking.T_kf_f, T_kf_f_true),
+      1e3 * TranslationError(r_huber.tracking.T_kf_f, T_kf_f_true));
+  ASSERT_FALSE(r_mean.tracking.lost);
+  ASSERT_FALSE(r_trend.tracking.lost);
+  ASSERT_FALSE(r_huber.tracking.lost);
+  EXPECT_GT(w_error(r_mean), 0.5 * worst / kDeg);  // the strong prior holds the lagging target
+  EXPECT_LT(w_error(r_trend), 0.3 * w_error(r_mean));
+  EXPECT_LT(w_error(r_huber), 0.3 * w_error(r_mean));
 }
 
 }  // namespace
