@@ -633,10 +633,13 @@ RsMotionAnchor System::MotionAnchor(double t_s) const {
   anchor.dt_s = t_s - a->t;
   // The trend's earlier frame b (RollingShutterOptions::aware_motion_trend); the target is the
   // middle of the readout, where the mean velocity over it is the velocity under constant
-  // acceleration.
-  if (rso.aware_motion_trend > 0) {
+  // acceleration. Only without a gap in the tracked frames (both anchors inside their windows,
+  // not the fallback to the last frame before): the line through means over a loss or a
+  // relocalisation would extrapolate their error.
+  auto inside = [](double dt, double window) { return window <= 0 || dt <= window; };
+  if (rso.aware_motion_trend > 0 && inside(anchor.dt_s, rso.aware_motion_window_s)) {
     const StampedPose* b = VelocityAnchor(a->t, rso.aware_motion_trend_window_s);
-    if (b != nullptr) {
+    if (b != nullptr && inside(a->t - b->t, rso.aware_motion_trend_window_s)) {
       anchor.T_kf_b = (S_kf_w * Sim3(b->T_w_c)).ToSE3();
       anchor.dt_b_s = t_s - b->t;
       anchor.target_s = 0.5 * options_.timing.readout_s;
