@@ -240,14 +240,43 @@ struct RollingShutterOptions {
   // Aware mode: the motion prior's target follows the acceleration
   // (RsSE3Tracker::Options::motion_prior_trend, its gain; 0: off): extrapolated to the middle of
   // the readout from the mean velocities since the anchor frame and over the interval before it,
-  // from the oldest tracked frame at most aware_motion_trend_window_s before the anchor (else
-  // the last one before it) to the anchor.
-  double aware_motion_trend = 0.0;
-  double aware_motion_trend_window_s = 0.11;  // 0: the last tracked frame before the anchor
+  // from the oldest tracked frame at most aware_motion_trend_window_s before the anchor to the
+  // anchor; not after a gap in the tracked frames (either anchor outside its window).
   // Aware mode: Huber thresholds of the motion prior (RsSE3Tracker::Options::motion_prior_huber_*;
   // 0: quadratic).
-  double aware_motion_huber_v = 0.0;  // keyframe unit / s
-  double aware_motion_huber_w = 0.0;  // rad / s
+  // With exact poses (the ground truth's) the target's angular velocity is off the readout's
+  // mean (median / 90th percentile over the frames, scripts/velocity_error.py --anchor 0.1):
+  // fast 150 s5 5.3 / 22.4°/s since the anchor, 1.9 / 8.6 with the trend; slow 150 s1 1.7 / 3.1
+  // → 0.2 / 0.4. Measured in the system (ATE m / frames lost, run seeds 0, 1, 2 on fast 150 s5,
+  // fast 150 s6, slow 150 s1, seed 0 on medium 240 s1 and on TUM fr3 teddy (first 200) with
+  // --readout 0.015, 0.020, 0.033; in brackets the tracked angular velocity's median error in
+  // °/s against the dense ground truth, from frames.csv):
+  //   defaults:        s5 0.3600/0 (12.4), 0.2673/1 (14.0), 0.2689/0 (13.8); s6 0.0710 (8.6),
+  //     0.0714 (8.6), 0.0773 (8.8); slow 0.0088 (2.6), 0.0099 (2.9), 0.0086 (2.5); medium
+  //     0.1388 (5.2); teddy 0.2465, 0.0525, 0.0539 (no frame lost)
+  //   trend 1:         s5 0.2626 (9.4), 0.2477 (8.9), 0.3187 (10.7); s6 0.0566 (6.6), 0.0610
+  //     (6.7), 0.0624 (6.1); slow 0.0085 (2.4), 0.0087 (2.7), 0.0079 (2.2); medium 0.1431 (2.7);
+  //     teddy 0.3077/1, 0.2688/4, 0.0668 (the same with and without the gap rule)
+  //   trend 0.5:       s5 0.3353 (14.5), 0.3281 (14.4), 0.3233 (10.8); s6 0.0527, 0.0529,
+  //     0.0655; slow 0.0081, 0.0089, 0.0082; medium 0.1418; teddy 0.1254/3, 0.0836, 0.0795
+  //   trend 1, window 0.07: s5 0.2608 (11.2), 0.2658 (9.8), 0.3599 (14.2); s6 0.0478 (5.1),
+  //     0.0463 (4.7), 0.0549 (5.3); slow 0.0085, 0.0080, 0.0078 (1.9–2.4); medium 0.1505 (2.5);
+  //     teddy 0.2529, 0.0713, 0.0706
+  //   Huber ω 0.035 rad/s (2°/s), v 0.05: s5 0.3574/1 (19.3), 0.3258 (22.0), 0.3480 (21.8); s6
+  //     0.0516 (17.8), 0.0562, 0.0541; slow 0.0164 (7.0), 0.0179, 0.0117; medium 0.1182;
+  //     teddy 0.2465, 0.0525, 0.0544 (where the prior yields, the data's velocity with the
+  //     estimated depth is further off than the target)
+  //   trend 1 + that Huber: s5 0.2807, 0.2784, 0.3731; s6 0.0463, 0.0615, 0.0603; slow 0.0096,
+  //     0.0131, 0.0090; medium 0.1231; teddy 0.0713, 0.6013/101, 0.0678/8
+  // The trend brings the tracked velocity closer to the truth on every simulated sequence and
+  // the ATE down on fast s6 and slow, but fast s5 stays behind rectify (its pose is off at steady
+  // rates too: run seed 0, the per-frame rotation is 5 % short at median), seed 2 and medium get
+  // worse, and so does teddy (global-shutter frames with an assumed readout); the Huber prior
+  // trades slow for medium and fast s6. Both stay off by default.
+  double aware_motion_trend = 0.0;
+  double aware_motion_trend_window_s = 0.11;  // 0: the last tracked frame before the anchor
+  double aware_motion_huber_v = 0.0;          // keyframe unit / s
+  double aware_motion_huber_w = 0.0;          // rad / s
   // Aware mode: the depth of the translation model when the tracked frame is rectified for the
   // depth update and keyframes (as translation_depth for rectify mode). The raw frames are
   // tracked against keyframes made from such images, so, unlike rectify mode's frames, they do
