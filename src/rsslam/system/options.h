@@ -262,12 +262,18 @@ struct RollingShutterOptions {
   //   trend 1, window 0.07: s5 0.2608 (11.2), 0.2658 (9.8), 0.3599 (14.2); s6 0.0478 (5.1),
   //     0.0463 (4.7), 0.0549 (5.3); slow 0.0085, 0.0080, 0.0078 (1.9–2.4); medium 0.1505 (2.5);
   //     teddy 0.2529, 0.0713, 0.0706
+  //   trend 1, trend window 0.2: s5 0.2701 (10.3), 0.3141 (13.0), 0.2202 (13.1); s6 0.0680,
+  //     0.0701, 0.0645; slow 0.0079, 0.0084, 0.0079; medium 0.1413 (2.5); teddy 0.2054/1,
+  //     0.2872, 0.0639
   //   Huber ω 0.035 rad/s (2°/s), v 0.05: s5 0.3574/1 (19.3), 0.3258 (22.0), 0.3480 (21.8); s6
   //     0.0516 (17.8), 0.0562, 0.0541; slow 0.0164 (7.0), 0.0179, 0.0117; medium 0.1182;
   //     teddy 0.2465, 0.0525, 0.0544 (where the prior yields, the data's velocity with the
   //     estimated depth is further off than the target)
   //   trend 1 + that Huber: s5 0.2807, 0.2784, 0.3731; s6 0.0463, 0.0615, 0.0603; slow 0.0096,
   //     0.0131, 0.0090; medium 0.1231; teddy 0.0713, 0.6013/101, 0.0678/8
+  //   trend 1 + Huber ω 0.17 rad/s (10°/s), v 0.2: s5 0.2742 (10.0), 0.2862 (12.1), 0.2693
+  //     (8.3); s6 0.0581, 0.0589, 0.0648; slow 0.0085, 0.0087, 0.0079; medium 0.1431; teddy
+  //     0.2361/1, 0.2654/33, 0.0670
   // The trend brings the tracked velocity closer to the truth on every simulated sequence and
   // the ATE down on fast s6 and slow, but fast s5 stays behind rectify (its pose is off at steady
   // rates too: run seed 0, the per-frame rotation is 5 % short at median), seed 2 and medium get
