@@ -274,6 +274,10 @@ struct RollingShutterOptions {
   //   trend 1 + Huber ω 0.17 rad/s (10°/s), v 0.2: s5 0.2742 (10.0), 0.2862 (12.1), 0.2693
   //     (8.3); s6 0.0581, 0.0589, 0.0648; slow 0.0085, 0.0087, 0.0079; medium 0.1431; teddy
   //     0.2361/1, 0.2654/33, 0.0670
+  // With the two-pass bootstrap (bootstrap_replay, run seed 0 unless said) defaults → trend 1:
+  //   s5 seeds 0/1/2 0.2766/1 (16.4), 0.2356/1 (15.3), 0.2756/1 (16.2) → 0.3063/0 (9.4),
+  //   0.3430/0 (12.6), 0.2728/1 (9.7); s6 0.0651 (7.6) → 0.0442 (5.3); slow 0.0095 (3.4) →
+  //   0.0072 (2.5); medium 0.0298 (4.4) → 0.1764 (2.9); teddy --readout 0.020 0.0293 → 0.0208.
   // The trend brings the tracked velocity closer to the truth on every simulated sequence and
   // the ATE down on fast s6 and slow, but fast s5 stays behind rectify (its pose is off at steady
   // rates too: run seed 0, the per-frame rotation is 5 % short at median), seed 2 and medium get
