@@ -54,7 +54,10 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
                       {"readout_s", f.data.readout_s},
                       {"start", f.data.start},
                       {"max_frames", f.data.max_frames},
-                      {"first_seed", f.stability.first_seed}};
+                      {"first_seed", f.stability.first_seed},
+                      // Always written: a folder made before the two-pass bootstrap (no key)
+                      // holds runs of another start and does not resume.
+                      {"bootstrap_replay", f.system.bootstrap_replay}};
   // Only in aware mode, so that folders of the other modes written before these options resume.
   if (f.system.rolling_shutter == "aware") {
     j["rs_aware_prior_v"] = f.system.rs_aware_prior_v;
@@ -72,6 +75,15 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
     }
     if (f.system.rs_raw_keyframe_velocity_dt != 0.0) {
       j["rs_raw_keyframe_velocity_dt"] = f.system.rs_raw_keyframe_velocity_dt;
+    }
+    // Written only when used, so that aware folders written before these options resume.
+    if (f.system.rs_aware_motion_trend > 0) {
+      j["rs_aware_motion_trend"] = f.system.rs_aware_motion_trend;
+      j["rs_aware_motion_trend_window"] = f.system.rs_aware_motion_trend_window;
+    }
+    if (f.system.rs_aware_motion_huber_v > 0 || f.system.rs_aware_motion_huber_w > 0) {
+      j["rs_aware_motion_huber_v"] = f.system.rs_aware_motion_huber_v;
+      j["rs_aware_motion_huber_w"] = f.system.rs_aware_motion_huber_w;
     }
   }
   return j;
