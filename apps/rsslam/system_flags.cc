@@ -62,6 +62,10 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: the motion prior's anchor is the oldest tracked frame at most this "
                   "many seconds back (0: the last tracked frame)")
       ->capture_default_str();
+  sub->add_option("--rs-aware-free-velocity-level", flags->rs_aware_free_velocity_level,
+                  "Aware mode: the pyramid levels coarser than this tie the velocity to the pose "
+                  "(the motion prior's limit; -1: every level, 4: none)")
+      ->capture_default_str();
   sub->add_option("--rs-aware-rectify-depth", flags->rs_aware_rectify_depth,
                   "Aware mode: depth of the translation model when the tracked frame is "
                   "rectified for depth and keyframes: keyframe (per pixel) | plane (eq. 3.5)")
@@ -116,6 +120,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_motion_prior_weight_v = flags.rs_aware_motion_prior_v;
   options.rolling_shutter.aware_motion_prior_weight_w = flags.rs_aware_motion_prior_w;
   options.rolling_shutter.aware_motion_window_s = flags.rs_aware_motion_window;
+  options.rolling_shutter.aware_free_velocity_coarsest_level = flags.rs_aware_free_velocity_level;
   if (flags.rs_aware_rectify_depth != "keyframe" && flags.rs_aware_rectify_depth != "plane")
     throw InputError("", 0,
                      "--rs-aware-rectify-depth: expected keyframe or plane, found '" +

@@ -31,6 +31,8 @@ struct SystemFlags {
   double rs_aware_motion_prior_v = system::RollingShutterOptions().aware_motion_prior_weight_v;
   double rs_aware_motion_prior_w = system::RollingShutterOptions().aware_motion_prior_weight_w;
   double rs_aware_motion_window = system::RollingShutterOptions().aware_motion_window_s;
+  int rs_aware_free_velocity_level =
+      system::RollingShutterOptions().aware_free_velocity_coarsest_level;
   std::string rs_aware_rectify_depth = "keyframe";  // keyframe | plane (aware_translation_depth)
   bool affine = false;                              // affine brightness in tracking
   bool no_loop_closure = false;  // odometry edges only, one pose-graph solve at the end

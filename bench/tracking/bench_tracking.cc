@@ -120,8 +120,10 @@ BENCHMARK(BM_TrackFrame)
     ->ArgNames({"affine", "predicted_stop", "avx2"})
     ->Unit(benchmark::kMillisecond);
 
-// The aware benchmarks' loop: one frame tracked per iteration (t_r 30 ms, zero velocity guess).
-void RunAwareTracking(benchmark::State& state, RsSE3Tracker tracker) {
+// The aware benchmarks' loop: one frame tracked per iteration (t_r 30 ms, zero velocity guess;
+// `anchor`: the motion prior's earlier frame).
+void RunAwareTracking(benchmark::State& state, RsSE3Tracker tracker,
+                      const RsMotionAnchor& anchor = {}) {
   const Scene& s = GetScene();
   RollingShutterTiming timing;
   timing.readout_s = 0.03;
@@ -129,7 +131,7 @@ void RunAwareTracking(benchmark::State& state, RsSE3Tracker tracker) {
   bool lost = false;
   for (auto _ : state) {
     const RsTrackingResult r =
-        tracker.Track(s.ref, s.frame, timing, s.Guess(), Vec6::Zero(), Vec6::Zero());
+        tracker.Track(s.ref, s.frame, timing, s.Guess(), Vec6::Zero(), Vec6::Zero(), {}, anchor);
     benchmark::DoNotOptimize(r.tracking.T_kf_f);
     counters.Add(r.tracking);
     lost = lost || r.tracking.lost;
@@ -172,6 +174,24 @@ void BM_TrackFrameAwareVelocityFrom(benchmark::State& state) {
 BENCHMARK(BM_TrackFrameAwareVelocityFrom)
     ->ArgsProduct({{0, 1}, {1, 0}})
     ->ArgNames({"velocity_level", "avx2"})
+    ->Unit(benchmark::kMillisecond);
+
+// The aware tracker as the system runs it: the motion prior (system/options.h's weights, 1e6) to
+// an anchor 0.1 s before the frame (the velocity window), here at the true pose (the frame is
+// global shutter: no motion), with the velocity tied to the pose at the levels coarser than
+// Options::free_velocity_coarsest_level (the first Arg; 4: never tied, −1: tied at every level).
+// Args: that level, Options::base.allow_avx2.
+void BM_TrackFrameAwareAnchored(benchmark::State& state) {
+  RsSE3Tracker::Options o;
+  o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
+  o.motion_prior_weight_v = o.motion_prior_weight_w = 1e6;
+  o.free_velocity_coarsest_level = static_cast<int>(state.range(0));
+  o.base.allow_avx2 = state.range(1) != 0;
+  RunAwareTracking(state, RsSE3Tracker(o), RsMotionAnchor{GetScene().T_kf_f, 0.1});
+}
+BENCHMARK(BM_TrackFrameAwareAnchored)
+    ->ArgsProduct({{4, 1, 0, -1}, {1, 0}})
+    ->ArgNames({"free_velocity_level", "avx2"})
     ->Unit(benchmark::kMillisecond);
 
 // One evaluation of the aware tracker per level (compare BM_EvaluateLevel); cold rows

@@ -79,6 +79,8 @@ void RollingShutterOptions::Check() const {
     throw InputError("", 0, "rolling shutter: aware motion prior weights must be finite and >= 0");
   if (!(aware_motion_window_s >= 0) || !std::isfinite(aware_motion_window_s))
     throw InputError("", 0, "rolling shutter: aware_motion_window_s must be finite and >= 0");
+  if (aware_free_velocity_coarsest_level < -1)
+    throw InputError("", 0, "rolling shutter: aware_free_velocity_coarsest_level must be >= -1");
   rectifier.Check();
 }
 

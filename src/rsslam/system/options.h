@@ -237,6 +237,12 @@ struct RollingShutterOptions {
   double aware_motion_prior_weight_v = 1e6;  // per (keyframe unit / s)²
   double aware_motion_prior_weight_w = 1e6;  // per (rad / s)²
   double aware_motion_window_s = 0.11;       // 0: the last tracked frame
+  // Aware mode: the levels coarser than this one tie the velocity to the pose (the motion
+  // prior's infinite-weight limit; RsSE3Tracker::Options::free_velocity_coarsest_level): 6
+  // parameters there instead of 12 under a 1e6 prior, which the coarse levels took up to 60
+  // steps to settle. −1: tied at every level; 4 (the coarsest level): never (the former
+  // behaviour). Measurements: README (aware-mode speed).
+  int aware_free_velocity_coarsest_level = 0;
   // Aware mode: the depth of the translation model when the tracked frame is rectified for the
   // depth update and keyframes (as translation_depth for rectify mode). The raw frames are
   // tracked against keyframes made from such images, so, unlike rectify mode's frames, they do

@@ -132,6 +132,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
       {"aware_motion_prior_weight_v", o.rolling_shutter.aware_motion_prior_weight_v},
       {"aware_motion_prior_weight_w", o.rolling_shutter.aware_motion_prior_weight_w},
       {"aware_motion_window_s", o.rolling_shutter.aware_motion_window_s},
+      {"aware_free_velocity_coarsest_level", o.rolling_shutter.aware_free_velocity_coarsest_level},
       {"aware_translation_depth", ToString(o.rolling_shutter.aware_translation_depth)},
       {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
       {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px},

@@ -53,6 +53,7 @@ RsSE3Tracker::Options AwareTrackerOptions(const SystemOptions& o) {
   r.velocity_prior_weight_w = o.rolling_shutter.aware_prior_weight_w;
   r.motion_prior_weight_v = o.rolling_shutter.aware_motion_prior_weight_v;
   r.motion_prior_weight_w = o.rolling_shutter.aware_motion_prior_weight_w;
+  r.free_velocity_coarsest_level = o.rolling_shutter.aware_free_velocity_coarsest_level;
   return r;
 }
 

@@ -175,6 +175,14 @@ RSSLAM_RS_KERNEL void ProjectChunk(const RsKernelInputs& in, int c0, int cn, Pro
     const IV o = __builtin_convertvector(
         __builtin_convertvector(iy, FV) * width_f + __builtin_convertvector(ix, FV), IV);
     std::memcpy(pc->off + i, &o, sizeof(o));
+    // Both rows of each cell are requested as soon as they are known: by phase B the whole
+    // chunk's samples are on their way (prefetching only a few points ahead within B leaves each
+    // chunk's first points to wait for memory; the frame pyramid is larger than the caches).
+    for (int k = 0; k < kLanes; ++k) {
+      const float* pf = in.igg + 4 * static_cast<size_t>(o[k]);
+      __builtin_prefetch(pf);
+      __builtin_prefetch(pf + 4 * static_cast<size_t>(in.width));
+    }
     Store(pc->in + i, Ones(ins));
     Store(pc->tau + i, Keep(ins, tau));
     Store(pc->xn + i, Keep(ins, xn));
@@ -197,14 +205,16 @@ RSSLAM_RS_FN void ProjectChunkOfDegree(const RsKernelInputs& in, int c0, int cn,
 
 // N parameters: 12 (pose, velocity), 14 (and affine), or, with the velocity held, 6 (pose) and
 // 8 (pose, affine): the same residuals and pose Jacobian, without the velocity's columns.
-template <int N>
+// kTied (N = 6, 8): the velocity follows the pose, ν(δ), and the pose columns take the velocity's
+// through the chain rule, J_δ + J_ν ∂ν/∂δ (RsKernelInputs::d_nu_d_delta).
+template <int N, bool kTied>
 RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out) {
   static_assert(N == 6 || N == 8 || N == 12 || N == 14, "pose [+ velocity] [+ affine]");
+  static_assert(!kTied || N <= 8, "a tied velocity has no columns of its own");
   constexpr bool kVelocity = N >= 12;
   constexpr int kGeometric = kVelocity ? 12 : 6;  // pose [+ velocity]; affine follows
   constexpr bool kAffine = N == kGeometric + 2;
   constexpr int kChunk = kRsChunk;
-  constexpr int kPrefetchAhead = 32;
   static_assert(kChunk % kLanes == 0, "chunks hold whole lane blocks");
   ProjectedChunk pc;
   const int* off = pc.off;
@@ -224,13 +234,9 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
 
     ProjectChunkOfDegree(in, c0, cn, &pc, std::make_integer_sequence<int, kRsMaxDegree>());
 
-    // B: bilinear (I, gx, gy) at the projected points: both pixels of a cell row in one load.
+    // B: bilinear (I, gx, gy) at the projected points (prefetched by phase A): both pixels of a
+    // cell row in one load.
     for (int i = 0; i < cn; ++i) {
-      if (i + kPrefetchAhead < cn) {
-        const float* pf = in.igg + 4 * static_cast<size_t>(off[i + kPrefetchAhead]);
-        __builtin_prefetch(pf);
-        __builtin_prefetch(pf + row4);
-      }
       const float* p0 = in.igg + 4 * static_cast<size_t>(off[i]);
       const float* p1 = p0 + row4;
       const F4 fy = F4{} + wy[i], fx = F4{} + wx[i];
@@ -303,12 +309,23 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       const FV w = Keep(valid, (k_huber / Max(en, k_huber)) * inv_var);
       cost += valid01 * (0.5f * ek * ek + k_huber * (en - ek));
       Store(c_r + i, r);
-      Store(c_j[0] + i, B.x);
-      Store(c_j[1] + i, B.y);
-      Store(c_j[2] + i, B.z);
-      Store(c_j[3] + i, rot.x);
-      Store(c_j[4] + i, rot.y);
-      Store(c_j[5] + i, rot.z);
+      if constexpr (kTied) {
+        // J'_δ + J'_ν ∂ν/∂δ with J'_ν = (−τ B, τ jl) as below.
+        const FV jp[6] = {B.x, B.y, B.z, rot.x, rot.y, rot.z};
+        const FV jn[6] = {-tau * B.x, -tau * B.y, -tau * B.z, tau * jl.x, tau * jl.y, tau * jl.z};
+        for (int p = 0; p < 6; ++p) {
+          FV je = jp[p];
+          for (int k = 0; k < 6; ++k) je += in.d_nu_d_delta[k][p] * jn[k];
+          Store(c_j[p] + i, je);
+        }
+      } else {
+        Store(c_j[0] + i, B.x);
+        Store(c_j[1] + i, B.y);
+        Store(c_j[2] + i, B.z);
+        Store(c_j[3] + i, rot.x);
+        Store(c_j[4] + i, rot.y);
+        Store(c_j[5] + i, rot.z);
+      }
       if constexpr (kVelocity) {
         Store(c_j[6] + i, -tau * B.x);
         Store(c_j[7] + i, -tau * B.y);

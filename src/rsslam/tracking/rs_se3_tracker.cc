@@ -21,6 +21,7 @@
 #include <utility>
 
 #include "rsslam/tracking/levenberg_marquardt.h"
+#include "rsslam/tracking/point_kernel_inputs.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam {
@@ -32,6 +33,9 @@ void RsSE3Tracker::Options::Check() const {
   }
   if (velocity_coarsest_level < 0) {
     throw InputError("", 0, "RS tracker: velocity_coarsest_level must be >= 0");
+  }
+  if (free_velocity_coarsest_level < -1) {
+    throw InputError("", 0, "RS tracker: free_velocity_coarsest_level must be >= -1");
   }
   if (!(motion_prior_weight_v >= 0) || !(motion_prior_weight_w >= 0)) {
     throw InputError("", 0, "RS tracker: motion prior weights must be >= 0");
@@ -61,12 +65,9 @@ constexpr double kMaxRowTheta = 1.0;
 constexpr double kRowPolynomialTolerance = 1e-6;
 constexpr int kRsChunk = 128;
 
-// Everything one evaluation of a level reads, in float.
-struct RsKernelInputs {
-  const float *x, *y, *z, *var, *intensity;  // reference SoA (z = 1/D), padded to lanes
-  int n;
-  const float* igg;  // frame (I, gx, gy, 0) per pixel
-  int width;
+// Everything one evaluation of a level reads, in float: the points, samples and photometric
+// model (PointKernelInputs) and the row-time warp.
+struct RsKernelInputs : PointKernelInputs {
   // The point in its row's camera as a polynomial in the row time τ (rs_projection.h's
   // q(τ) = Exp(−τω)(q₀ − τv), q₀ = R p + t, expanded in τ):
   //   q(τ) = Σ_k τ^k (A_k p + b_k),  A_0 = R, b_0 = t,
@@ -84,9 +85,8 @@ struct RsKernelInputs {
   int iterations;                // fixed-point steps on the row
   const float* tau_from;         // start rows (warm start), or nullptr: the zero-motion rows
   float* tau_to;                 // where the next step would go, or nullptr
-  float fx, fy, cx, cy, u_max, v_max;
-  float a, b_affine;  // affine brightness
-  float two_sigma_i_sq, var_weight, huber_k, diff_c, diff_g;
+  float d_nu_d_delta[6][6];      // ν tied to the pose (RunRsKernel's kTied): ∂ν/∂δ
+  float a, b_affine;             // affine brightness
 };
 
 template <int N>
@@ -146,13 +146,13 @@ RSSLAM_RS_FN FV RsSqrt(FV a) { return (FV)_mm256_sqrt_ps((__m256)a); }
 }  // namespace avx2
 #endif
 
-template <int N>
+template <int N, bool kTied>
 void RunRsKernel(bool use_avx2, const RsKernelInputs& in, RsKernelSums<N>* out) {
 #if RSSLAM_RS_AVX2
-  if (use_avx2) return avx2::RunRsKernel<N>(in, out);
+  if (use_avx2) return avx2::RunRsKernel<N, kTied>(in, out);
 #endif
   (void)use_avx2;
-  baseline::RunRsKernel<N>(in, out);
+  baseline::RunRsKernel<N, kTied>(in, out);
 }
 
 template <int N>
@@ -183,18 +183,11 @@ bool Finite(const SE3& T) {
 RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
     const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame, const RowTimeModel& rows,
     const SE3& T_f_kf, const Vec6& velocity, const AffineBrightness& affine,
-    const RowTimes& row_times, bool estimate_velocity) const {
+    const RowTimes& row_times, bool estimate_velocity, const Mat6* d_nu_d_delta) const {
   RSSLAM_CHECK(!frame.empty());
   const SE3Tracker::Options& o = options_.base;
   RsKernelInputs in;
-  in.x = ref.x.data();
-  in.y = ref.y.data();
-  in.z = ref.z.data();
-  in.var = ref.idepth_var.data();
-  in.intensity = ref.intensity.data();
-  in.n = ref.num_points;
-  in.igg = frame.igg.data();
-  in.width = frame.width;
+  SetPointKernelInputs(ref, frame, o, &in);
   const Mat3 R = T_f_kf.rotationMatrix();
   const Vec3 t = T_f_kf.translation();
   const Vec3 v = velocity.head<3>(), w = velocity.tail<3>();
@@ -258,41 +251,47 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
   in.tau_to = row_times.to;
   in.iterations = row_times.from != nullptr ? std::max(1, options_.warm_row_iterations)
                                             : options_.row_iterations;
-  in.fx = static_cast<float>(frame.camera.fx);
-  in.fy = static_cast<float>(frame.camera.fy);
-  in.cx = static_cast<float>(frame.camera.cx);
-  in.cy = static_cast<float>(frame.camera.cy);
-  in.u_max = frame.width - 2.0f;
-  in.v_max = frame.height - 2.0f;
   in.a = static_cast<float>(affine.a);
   in.b_affine = static_cast<float>(affine.b);
-  in.two_sigma_i_sq = static_cast<float>(o.two_sigma_i_sq);
-  in.var_weight = static_cast<float>(o.var_weight);
-  in.huber_k = static_cast<float>(o.huber_k);
-  in.diff_c = static_cast<float>(o.max_diff_constant);
-  in.diff_g = static_cast<float>(o.max_diff_grad_mult);
+
+  const bool tied = !estimate_velocity && d_nu_d_delta != nullptr;
+  if (tied) {
+    for (int r = 0; r < 6; ++r) {
+      for (int c = 0; c < 6; ++c) in.d_nu_d_delta[r][c] = static_cast<float>((*d_nu_d_delta)(r, c));
+    }
+  }
 
   double r2 = 0, i_sum = 0, i2_sum = 0;
   const bool use_avx2 = o.allow_avx2 && SE3Tracker::Avx2KernelAvailable();
-  auto run = [&](auto dim) {
+  auto run = [&](auto dim, auto tie) {
     constexpr int kDim = decltype(dim)::value;
+    constexpr bool kTied = decltype(tie)::value;
     RsKernelSums<kDim> s;
-    RunRsKernel<kDim>(use_avx2, in, &s);
+    RunRsKernel<kDim, kTied>(use_avx2, in, &s);
     ToNormalEquations(s, &ne);
     r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
   };
+  using Free = std::false_type;
   switch (ne.dim) {
     case 6:
-      run(std::integral_constant<int, 6>());
+      if (tied) {
+        run(std::integral_constant<int, 6>(), std::true_type());
+      } else {
+        run(std::integral_constant<int, 6>(), Free());
+      }
       break;
     case 8:
-      run(std::integral_constant<int, 8>());
+      if (tied) {
+        run(std::integral_constant<int, 8>(), std::true_type());
+      } else {
+        run(std::integral_constant<int, 8>(), Free());
+      }
       break;
     case 12:
-      run(std::integral_constant<int, 12>());
+      run(std::integral_constant<int, 12>(), Free());
       break;
     default:
-      run(std::integral_constant<int, 14>());
+      run(std::integral_constant<int, 14>(), Free());
       break;
   }
   const int m = ne.num_residuals;
@@ -340,7 +339,10 @@ namespace {
 // θ = (δ of T_f_kf, left perturbation; δν additive[; a, b]), and the priors
 // (RsSE3Tracker::Priors: towards ν_prior, and coupled to the pose through the anchor) added to
 // the data's normal equations and cost. Levels coarser than Options::velocity_coarsest_level hold
-// ν: θ = (δ[; a, b]) there, and only the priors' pose block enters.
+// ν: θ = (δ[; a, b]) there, and only the priors' pose block enters. With a motion anchor, levels
+// coarser than Options::free_velocity_coarsest_level tie ν to the pose instead, ν = ν_cv(T_f_kf):
+// θ = (δ[; a, b]) with the chain rule, the priors through M = [I; ∂ν_cv/∂δ] (H ← Mᵀ H M,
+// g ← Mᵀ g; the motion prior's residual is 0 there).
 class RsProblem {
  public:
   static constexpr int kMaxDim = 14;
@@ -359,6 +361,9 @@ class RsProblem {
     const PinholeCamera& cam = frame.level(0).camera;
     tau_max_ = std::max(std::abs(rows.Tau(-cam.cy / cam.fy)),
                         std::abs(rows.Tau((cam.height - cam.cy) / cam.fy)));
+    const RsSE3Tracker::Options& o = tracker.options();
+    anchored_ = anchor.dt_s > 0 && (o.motion_prior_weight_v > 0 || o.motion_prior_weight_w > 0);
+    if (anchored_) T_a_kf_ = anchor.T_kf_a.Inverse();
   }
 
   int Dim() const {
@@ -366,7 +371,9 @@ class RsProblem {
   }
   bool StartLevel(int lvl) {
     lvl_ = lvl;
-    velocity_level_ = lvl <= tracker_.options().velocity_coarsest_level;
+    tied_level_ = anchored_ && lvl > tracker_.options().free_velocity_coarsest_level;
+    velocity_level_ = !tied_level_ && lvl <= tracker_.options().velocity_coarsest_level;
+    if (tied_level_) Tie(T_f_kf_, &nu_, &d_nu_d_delta_);
     RsSE3Tracker::RowTimes cold;
     if (warm()) {
       const size_t n = PadToLanes(reference_.level(lvl).num_points);
@@ -375,7 +382,7 @@ class RsProblem {
       cold.to = tau_.data();
     }
     ne_ = tracker_.Evaluate(reference_.level(lvl), frame_.level(lvl), rows_, T_f_kf_, nu_, ab_,
-                            cold, estimates_velocity());
+                            cold, estimates_velocity(), tied_level_ ? &d_nu_d_delta_ : nullptr);
     return !TooFew(ne_);
   }
   template <class M, class V>
@@ -383,6 +390,13 @@ class RsProblem {
     *A = ne_.H.topLeftCorner(Dim(), Dim());
     *b = -ne_.g.head(Dim());
     const RsSE3Tracker::PriorTerms prior = Prior(T_f_kf_, nu_);
+    if (tied_level_) {  // ν = ν_cv(δ): the priors through M = [I; ∂ν_cv/∂δ]
+      Eigen::Matrix<double, 12, 6> tie;
+      tie << Mat6::Identity(), d_nu_d_delta_;
+      A->template topLeftCorner<6, 6>() += tie.transpose() * prior.H * tie;
+      b->template head<6>() -= tie.transpose() * prior.g;
+      return;
+    }
     if (!estimates_velocity()) {  // ν held: the priors still depend on the pose
       A->template topLeftCorner<6, 6>() += prior.H.topLeftCorner<6, 6>();
       b->template head<6>() -= prior.g.head<6>();
@@ -400,6 +414,7 @@ class RsProblem {
     T_new_ = SE3::Exp(delta.template head<6>()) * T_f_kf_;
     nu_new_ = nu_;
     if (estimates_velocity()) nu_new_ += delta.template segment<6>(6);
+    if (tied_level_) Tie(T_new_, &nu_new_, &d_nu_d_delta_new_);
     ab_new_ = ab_;
     if (tracker_.options().base.estimate_affine) {
       ab_new_.a += delta(Dim() - 2);
@@ -408,7 +423,8 @@ class RsProblem {
     RsSE3Tracker::RowTimes warm_start;
     if (warm()) warm_start = {tau_.data(), tau_new_.data()};
     ne_new_ = tracker_.Evaluate(reference_.level(lvl_), frame_.level(lvl_), rows_, T_new_, nu_new_,
-                                ab_new_, warm_start, estimates_velocity());
+                                ab_new_, warm_start, estimates_velocity(),
+                                tied_level_ ? &d_nu_d_delta_new_ : nullptr);
     return TooFew(ne_new_)
                ? INFINITY
                : (ne_new_.cost_sum + Prior(T_new_, nu_new_).cost) / ne_new_.num_residuals;
@@ -416,6 +432,7 @@ class RsProblem {
   void AcceptStep() {
     T_f_kf_ = T_new_;
     nu_ = nu_new_;
+    d_nu_d_delta_ = d_nu_d_delta_new_;
     ab_ = ab_new_;
     ne_ = std::move(ne_new_);
     tau_.swap(tau_new_);
@@ -444,6 +461,12 @@ class RsProblem {
   RsSE3Tracker::PriorTerms Prior(const SE3& T_f_kf, const Vec6& nu) const {
     return tracker_.Priors(T_f_kf, nu, nu_prior_, anchor_);
   }
+  // ν and ∂ν/∂δ of the velocity tied to the pose T_f_kf (the motion from the anchor).
+  void Tie(const SE3& T_f_kf, Vec6* nu, Mat6* d_nu_d_delta) const {
+    const AnchoredVelocity cv = VelocityFromAnchor(T_a_kf_, anchor_.dt_s, T_f_kf);
+    *nu = cv.nu;
+    *d_nu_d_delta = cv.d_nu_d_delta;
+  }
   bool TooFew(const RsSE3Tracker::NormalEquations& ne) const {
     return TooFewResiduals(tracker_.options().base, frame_.level(lvl_), ne.num_residuals,
                            ne.cost_sum);
@@ -455,6 +478,10 @@ class RsProblem {
   const RowTimeModel rows_;
   int lvl_ = 0;
   bool velocity_level_ = true;
+  bool anchored_ = false;    // an anchor and the motion prior on: levels may tie ν to the pose
+  bool tied_level_ = false;  // this level ties ν = ν_cv(T_f_kf)
+  SE3 T_a_kf_;
+  Mat6 d_nu_d_delta_ = Mat6::Zero(), d_nu_d_delta_new_ = Mat6::Zero();
   double tau_max_ = 0;  // s
   SE3 T_f_kf_, T_new_;
   Vec6 nu_, nu_new_, nu_prior_;

@@ -91,6 +91,16 @@ class RsSE3Tracker {
     // 0.11 → 0.24 m); 1–3 are no faster than estimating ν everywhere (freeing it late takes
     // more steps at the finer levels).
     int velocity_coarsest_level = kMaxTrackingLevels - 1;
+    // With a motion anchor and the motion prior on (motion_prior_weight_* > 0), the levels
+    // coarser than this one tie ν to the pose, ν = ν_cv(T_f_kf) (VelocityFromAnchor): the
+    // motion prior's infinite-weight limit, a 6-parameter (8 with affine) problem whose Jacobian
+    // is ∂r/∂δ + ∂r/∂ν ∂ν_cv/∂δ (chain rule). Unlike holding ν (velocity_coarsest_level) the
+    // velocity follows the pose; the finer levels then estimate ν from ν_cv of the coarse pose.
+    // −1: tied at every level; kMaxTrackingLevels − 1: never tied. Without an anchor this has
+    // no effect. The system's motion prior (1e6, system/options.h) ties ν to the pose within
+    // ~1e-3 rad/s anyway, so tying costs it nothing in accuracy (README: measurements) and saves
+    // the coarse levels' 12-parameter evaluations (bench_tracking, BM_TrackFrameAwareAnchored).
+    int free_velocity_coarsest_level = 0;
     void Check() const;  // throws InputError
   };
 
@@ -130,10 +140,13 @@ class RsSE3Tracker {
     double residual_to_contrast = 0;
   };
   using RowTimes = RsRowTimes;
+  // With `estimate_velocity` false and `d_nu_d_delta` given, ν is tied to the pose
+  // (Options::free_velocity_coarsest_level): θ = (δ, a, b) as when held, but the pose columns
+  // are J_δ + J_ν ∂ν/∂δ with `d_nu_d_delta` = ∂ν/∂δ at `T_f_kf` (`velocity` = ν(T_f_kf)).
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
                            const RowTimeModel& rows, const SE3& T_f_kf, const Vec6& velocity,
                            const AffineBrightness& affine, const RowTimes& row_times = {},
-                           bool estimate_velocity = true) const;
+                           bool estimate_velocity = true, const Mat6* d_nu_d_delta = nullptr) const;
 
   const Options& options() const { return options_; }
   void SetMaxFinalCost(double max_final_cost);  // > 0, InputError otherwise

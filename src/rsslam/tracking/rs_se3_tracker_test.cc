@@ -330,6 +330,57 @@ TEST(RsSE3TrackerTest, HeldVelocityNormalEquationsArePoseBlock) {
   }
 }
 
+// With the velocity tied to the pose (the levels coarser than
+// Options::free_velocity_coarsest_level, given an anchor), the normal equations are the full
+// ones through the chain rule: with M = [I; ∂ν/∂δ] on the pose (identity on affine a, b),
+// H = Mᵀ H_full M and g = Mᵀ g_full at ν = ν_cv(T_f_kf); the residuals are the same.
+TEST(RsSE3TrackerTest, TiedVelocityNormalEquationsAreChainRule) {
+  const EvaluationScene scene(160, 120);
+  const RowTimeModel& rows = scene.rows;
+  const SE3 T_f_kf = scene.T_kf_f.Inverse();
+  // An anchor one frame interval back whose motion to the pose is a fast hand-held one.
+  Vec6 nu_motion;
+  nu_motion << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
+  const double dt = 1.0 / 30;
+  const SE3 T_kf_a = PoseAtRowTime(scene.T_kf_f, nu_motion, -dt);
+  const AnchoredVelocity cv = VelocityFromAnchor(T_kf_a.Inverse(), dt, T_f_kf);
+  ASSERT_LT((cv.nu - nu_motion).norm(), 0.05 * nu_motion.norm());
+  for (const auto& [affine, avx2] : {std::pair{false, true}, std::pair{true, true},
+                                     std::pair{false, false}, std::pair{true, false}}) {
+    RsSE3Tracker::Options o;
+    o.base.estimate_affine = affine;
+    o.base.allow_avx2 = avx2;
+    const RsSE3Tracker tracker(o);
+    const AffineBrightness ab{1.05, -3.0};
+    const int dim = affine ? 8 : 6;
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(dim + 6, dim);
+    M.topLeftCorner(6, 6).setIdentity();
+    M.block(6, 0, 6, 6) = cv.d_nu_d_delta;
+    if (affine) M.bottomRightCorner(2, 2).setIdentity();
+    for (int lvl = 0; lvl < 3; ++lvl) {
+      const auto& rl = scene.ref.level(lvl);
+      const auto& fl = scene.frame.level(lvl);
+      const RsSE3Tracker::NormalEquations full =
+          tracker.Evaluate(rl, fl, rows, T_f_kf, cv.nu, ab, {}, true);
+      const RsSE3Tracker::NormalEquations tied =
+          tracker.Evaluate(rl, fl, rows, T_f_kf, cv.nu, ab, {}, false, &cv.d_nu_d_delta);
+      ASSERT_EQ(tied.dim, dim);
+      ASSERT_GT(tied.num_residuals, 100);
+      EXPECT_EQ(tied.num_residuals, full.num_residuals);
+      EXPECT_NEAR(tied.cost_sum, full.cost_sum, 1e-6 * full.cost_sum);
+      const Eigen::MatrixXd H_full = full.H.topLeftCorner(dim + 6, dim + 6);
+      const Eigen::VectorXd g_full = full.g.head(dim + 6);
+      const Eigen::MatrixXd H = M.transpose() * H_full * M;
+      const Eigen::VectorXd g = M.transpose() * g_full;
+      EXPECT_LT((tied.H.topLeftCorner(dim, dim) - H).norm(), 1e-4 * H.norm()) << lvl;
+      EXPECT_LT((tied.g.head(dim) - g).norm(), 1e-4 * g.norm()) << lvl;
+      // Not the held (pose-only) system: the velocity's columns change it.
+      const Eigen::MatrixXd H_held = H_full.topLeftCorner(6, 6);
+      EXPECT_GT((tied.H.topLeftCorner(6, 6) - H_held).norm(), 0.05 * H_held.norm()) << lvl;
+    }
+  }
+}
+
 // Warm start: one step from the rows an evaluation left behind reaches the fixed point as six
 // cold steps do (the rows of the previous evaluation are at the fixed point already), while one
 // cold step from the zero-motion rows is visibly off.
@@ -580,6 +631,50 @@ TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
       100 * RelativeError(data.aware.velocity.head<3>(), nu_true.head<3>()),
       100 * RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
       (data.aware.velocity - data_nu_cv).norm());
+}
+
+// Tying the velocity to the pose at the coarse levels (Options::free_velocity_coarsest_level,
+// the motion prior's infinite-weight limit) changes the steps, not the minimum: under the strong
+// motion prior of the test above, the coarse levels tied (l0 free), or never tied, converge to
+// the same pose and velocity; tied at every level, ν is exactly the anchor motion ν_cv of the
+// pose, and the pose is as close to the truth.
+TEST(RsSE3TrackerTest, TiedCoarseLevelsConvergeToTheSameEstimate) {
+  const FastSequence seq;
+  const double t_f = 3.233;
+  const Vec6 nu_true = seq.ReadoutVelocity(t_f);
+  const SE3 T_w_f = seq.traj.T_w_c(t_f);
+  auto T_w_c = [&](double t) { return PoseAtRowTime(T_w_f, nu_true, t - t_f); };
+  Vec6 nu_guess = nu_true;
+  nu_guess.head<3>() *= 1.4;
+  nu_guess.tail<3>() *= 0.7;
+  const SE3 T_kf_f = T_w_c(t_f - seq.dt).Inverse() * T_w_f;
+  const SE3 guess = T_kf_f * SE3(SO3::Exp(Vec3(0.01, -0.005, 0.0)), Vec3(0.004, 0.0, -0.003));
+  const RsMotionAnchor anchor{SE3(), seq.dt};  // the keyframe
+  RsSE3Tracker::Options o;
+  o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
+  o.motion_prior_weight_v = o.motion_prior_weight_w = 1e5;
+  auto track = [&](int free_level) {
+    RsSE3Tracker::Options t = o;
+    t.free_velocity_coarsest_level = free_level;
+    return TrackFrame(seq, T_w_c, t_f, guess, nu_guess, t, anchor);
+  };
+  const FrameTrack never = track(kMaxTrackingLevels - 1), coarse = track(0), every = track(-1);
+  for (const FrameTrack* ft : {&never, &coarse, &every}) {
+    ASSERT_FALSE(ft->aware.tracking.lost);
+    EXPECT_LT(TranslationError(ft->aware.tracking.T_kf_f, ft->T_kf_f_true), 0.5e-3);
+    EXPECT_LT(RotationErrorDeg(ft->aware.tracking.T_kf_f, ft->T_kf_f_true), 0.02);
+  }
+  const double d_t = TranslationError(coarse.aware.tracking.T_kf_f, never.aware.tracking.T_kf_f);
+  const double d_r = RotationErrorDeg(coarse.aware.tracking.T_kf_f, never.aware.tracking.T_kf_f);
+  const double d_nu = (coarse.aware.velocity - never.aware.velocity).norm() / nu_true.norm();
+  std::printf("coarse levels tied vs never tied: %.4f mm %.5f deg, velocity %.4f %%\n", 1e3 * d_t,
+              d_r, 100 * d_nu);
+  EXPECT_LT(d_t, 0.05e-3);
+  EXPECT_LT(d_r, 0.002);
+  EXPECT_LT(d_nu, 0.001);
+  const Vec6 nu_cv = VelocityBetween(0.0, SE3(), seq.dt, every.aware.tracking.T_kf_f);
+  EXPECT_LT((every.aware.velocity - nu_cv).norm(), 1e-9 * nu_true.norm());
+  EXPECT_LT(RelativeError(every.aware.velocity.tail<3>(), nu_true.tail<3>()), 0.001);
 }
 
 }  // namespace
