@@ -190,7 +190,7 @@ void BM_TrackFrameAwareAnchored(benchmark::State& state) {
   RunAwareTracking(state, RsSE3Tracker(o), RsMotionAnchor{GetScene().T_kf_f, 0.1});
 }
 BENCHMARK(BM_TrackFrameAwareAnchored)
-    ->ArgsProduct({{4, 1, 0, -1}, {1, 0}})
+    ->ArgsProduct({{4, 3, 2, 1, 0, -1}, {1, 0}})
     ->ArgNames({"free_velocity_level", "avx2"})
     ->Unit(benchmark::kMillisecond);
 

@@ -241,8 +241,9 @@ struct RollingShutterOptions {
   // prior's infinite-weight limit; RsSE3Tracker::Options::free_velocity_coarsest_level): 6
   // parameters there instead of 12 under a 1e6 prior, which the coarse levels took up to 60
   // steps to settle. −1: tied at every level; 4 (the coarsest level): never (the former
-  // behaviour). Measurements: README (aware-mode speed).
-  int aware_free_velocity_coarsest_level = 0;
+  // behaviour, the default: tied levels made fast 150 s6 1–2.5 % worse, seeds 0–2). Measurements
+  // (ATE, speed): README (aware-mode speed).
+  int aware_free_velocity_coarsest_level = 4;
   // Aware mode: the depth of the translation model when the tracked frame is rectified for the
   // depth update and keyframes (as translation_depth for rectify mode). The raw frames are
   // tracked against keyframes made from such images, so, unlike rectify mode's frames, they do

@@ -175,14 +175,6 @@ RSSLAM_RS_KERNEL void ProjectChunk(const RsKernelInputs& in, int c0, int cn, Pro
     const IV o = __builtin_convertvector(
         __builtin_convertvector(iy, FV) * width_f + __builtin_convertvector(ix, FV), IV);
     std::memcpy(pc->off + i, &o, sizeof(o));
-    // Both rows of each cell are requested as soon as they are known: by phase B the whole
-    // chunk's samples are on their way (prefetching only a few points ahead within B leaves each
-    // chunk's first points to wait for memory; the frame pyramid is larger than the caches).
-    for (int k = 0; k < kLanes; ++k) {
-      const float* pf = in.igg + 4 * static_cast<size_t>(o[k]);
-      __builtin_prefetch(pf);
-      __builtin_prefetch(pf + 4 * static_cast<size_t>(in.width));
-    }
     Store(pc->in + i, Ones(ins));
     Store(pc->tau + i, Keep(ins, tau));
     Store(pc->xn + i, Keep(ins, xn));
@@ -215,6 +207,7 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
   constexpr int kGeometric = kVelocity ? 12 : 6;  // pose [+ velocity]; affine follows
   constexpr bool kAffine = N == kGeometric + 2;
   constexpr int kChunk = kRsChunk;
+  constexpr int kPrefetchAhead = 32;
   static_assert(kChunk % kLanes == 0, "chunks hold whole lane blocks");
   ProjectedChunk pc;
   const int* off = pc.off;
@@ -234,9 +227,13 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
 
     ProjectChunkOfDegree(in, c0, cn, &pc, std::make_integer_sequence<int, kRsMaxDegree>());
 
-    // B: bilinear (I, gx, gy) at the projected points (prefetched by phase A): both pixels of a
-    // cell row in one load.
+    // B: bilinear (I, gx, gy) at the projected points: both pixels of a cell row in one load.
     for (int i = 0; i < cn; ++i) {
+      if (i + kPrefetchAhead < cn) {
+        const float* pf = in.igg + 4 * static_cast<size_t>(off[i + kPrefetchAhead]);
+        __builtin_prefetch(pf);
+        __builtin_prefetch(pf + row4);
+      }
       const float* p0 = in.igg + 4 * static_cast<size_t>(off[i]);
       const float* p1 = p0 + row4;
       const F4 fy = F4{} + wy[i], fx = F4{} + wx[i];

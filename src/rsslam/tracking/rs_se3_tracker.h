@@ -97,10 +97,12 @@ class RsSE3Tracker {
     // is ∂r/∂δ + ∂r/∂ν ∂ν_cv/∂δ (chain rule). Unlike holding ν (velocity_coarsest_level) the
     // velocity follows the pose; the finer levels then estimate ν from ν_cv of the coarse pose.
     // −1: tied at every level; kMaxTrackingLevels − 1: never tied. Without an anchor this has
-    // no effect. The system's motion prior (1e6, system/options.h) ties ν to the pose within
-    // ~1e-3 rad/s anyway, so tying costs it nothing in accuracy (README: measurements) and saves
-    // the coarse levels' 12-parameter evaluations (bench_tracking, BM_TrackFrameAwareAnchored).
-    int free_velocity_coarsest_level = 0;
+    // no effect. Under the system's motion prior (1e6, system/options.h) the 12-parameter
+    // problem is stiff and the coarse levels took up to 60 LM steps (level 3 of
+    // bench_tracking's BM_TrackFrameAwareAnchored); tied they take the pose-only alignment's.
+    // Default: never (the system's fast seed-6 ATE was 1–2.5 % worse with any tied levels, fast
+    // seed 5 went either way, slow seed 1 was as good or better; README, aware-mode speed).
+    int free_velocity_coarsest_level = kMaxTrackingLevels - 1;
     void Check() const;  // throws InputError
   };
 
