@@ -87,6 +87,10 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
   sub->add_option("--rs-aware-motion-huber-w", flags->rs_aware_motion_huber_w,
                   "Aware mode: the same on the angular velocity, rad/s")
       ->capture_default_str();
+  sub->add_option("--rs-aware-free-velocity-level", flags->rs_aware_free_velocity_level,
+                  "Aware mode: the pyramid levels coarser than this tie the velocity to the pose "
+                  "(the motion prior's limit; -1: every level, 4: none)")
+      ->capture_default_str();
   sub->add_option("--rs-aware-rectify-depth", flags->rs_aware_rectify_depth,
                   "Aware mode: depth of the translation model when the tracked frame is "
                   "rectified for depth and keyframes: keyframe (per pixel) | plane (eq. 3.5)")
@@ -152,6 +156,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_motion_trend_window_s = flags.rs_aware_motion_trend_window;
   options.rolling_shutter.aware_motion_huber_v = flags.rs_aware_motion_huber_v;
   options.rolling_shutter.aware_motion_huber_w = flags.rs_aware_motion_huber_w;
+  options.rolling_shutter.aware_free_velocity_coarsest_level = flags.rs_aware_free_velocity_level;
   if (flags.rs_aware_rectify_depth != "keyframe" && flags.rs_aware_rectify_depth != "plane")
     throw InputError("", 0,
                      "--rs-aware-rectify-depth: expected keyframe or plane, found '" +

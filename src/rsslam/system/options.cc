@@ -98,6 +98,8 @@ void RollingShutterOptions::Check() const {
   if (!(aware_motion_huber_v >= 0) || !(aware_motion_huber_w >= 0) ||
       !std::isfinite(aware_motion_huber_v) || !std::isfinite(aware_motion_huber_w))
     throw InputError("", 0, "rolling shutter: aware motion Huber thresholds must be finite, >= 0");
+  if (aware_free_velocity_coarsest_level < -1)
+    throw InputError("", 0, "rolling shutter: aware_free_velocity_coarsest_level must be >= -1");
   rectifier.Check();
 }
 

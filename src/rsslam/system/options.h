@@ -297,6 +297,13 @@ struct RollingShutterOptions {
   double aware_motion_trend_window_s = 0.11;  // 0: the last tracked frame before the anchor
   double aware_motion_huber_v = 0.0;          // keyframe unit / s
   double aware_motion_huber_w = 0.0;          // rad / s
+  // Aware mode: the levels coarser than this one tie the velocity to the pose (the motion
+  // prior's infinite-weight limit; RsSE3Tracker::Options::free_velocity_coarsest_level): 6
+  // parameters there instead of 12 under a 1e6 prior, which the coarse levels took up to 60
+  // steps to settle. −1: tied at every level; 4 (the coarsest level): never (the former
+  // behaviour, the default: tied levels made fast 150 s6 1–2.5 % worse, seeds 0–2). Measurements
+  // (ATE, speed): README (aware-mode speed).
+  int aware_free_velocity_coarsest_level = 4;
   // Aware mode: the depth of the translation model when the tracked frame is rectified for the
   // depth update and keyframes (as translation_depth for rectify mode). The raw frames are
   // tracked against keyframes made from such images, so, unlike rectify mode's frames, they do

@@ -57,6 +57,7 @@ RsSE3Tracker::Options AwareTrackerOptions(const SystemOptions& o) {
   r.motion_prior_trend = o.rolling_shutter.aware_motion_trend;
   r.motion_prior_huber_v = o.rolling_shutter.aware_motion_huber_v;
   r.motion_prior_huber_w = o.rolling_shutter.aware_motion_huber_w;
+  r.free_velocity_coarsest_level = o.rolling_shutter.aware_free_velocity_coarsest_level;
   return r;
 }
 

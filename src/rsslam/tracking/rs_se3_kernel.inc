@@ -197,9 +197,12 @@ RSSLAM_RS_FN void ProjectChunkOfDegree(const RsKernelInputs& in, int c0, int cn,
 
 // N parameters: 12 (pose, velocity), 14 (and affine), or, with the velocity held, 6 (pose) and
 // 8 (pose, affine): the same residuals and pose Jacobian, without the velocity's columns.
-template <int N>
+// kTied (N = 6, 8): the velocity follows the pose, ν(δ), and the pose columns take the velocity's
+// through the chain rule, J_δ + J_ν ∂ν/∂δ (RsKernelInputs::d_nu_d_delta).
+template <int N, bool kTied>
 RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out) {
   static_assert(N == 6 || N == 8 || N == 12 || N == 14, "pose [+ velocity] [+ affine]");
+  static_assert(!kTied || N <= 8, "a tied velocity has no columns of its own");
   constexpr bool kVelocity = N >= 12;
   constexpr int kGeometric = kVelocity ? 12 : 6;  // pose [+ velocity]; affine follows
   constexpr bool kAffine = N == kGeometric + 2;
@@ -303,12 +306,23 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       const FV w = Keep(valid, (k_huber / Max(en, k_huber)) * inv_var);
       cost += valid01 * (0.5f * ek * ek + k_huber * (en - ek));
       Store(c_r + i, r);
-      Store(c_j[0] + i, B.x);
-      Store(c_j[1] + i, B.y);
-      Store(c_j[2] + i, B.z);
-      Store(c_j[3] + i, rot.x);
-      Store(c_j[4] + i, rot.y);
-      Store(c_j[5] + i, rot.z);
+      if constexpr (kTied) {
+        // J'_δ + J'_ν ∂ν/∂δ with J'_ν = (−τ B, τ jl) as below.
+        const FV jp[6] = {B.x, B.y, B.z, rot.x, rot.y, rot.z};
+        const FV jn[6] = {-tau * B.x, -tau * B.y, -tau * B.z, tau * jl.x, tau * jl.y, tau * jl.z};
+        for (int p = 0; p < 6; ++p) {
+          FV je = jp[p];
+          for (int k = 0; k < 6; ++k) je += in.d_nu_d_delta[k][p] * jn[k];
+          Store(c_j[p] + i, je);
+        }
+      } else {
+        Store(c_j[0] + i, B.x);
+        Store(c_j[1] + i, B.y);
+        Store(c_j[2] + i, B.z);
+        Store(c_j[3] + i, rot.x);
+        Store(c_j[4] + i, rot.y);
+        Store(c_j[5] + i, rot.z);
+      }
       if constexpr (kVelocity) {
         Store(c_j[6] + i, -tau * B.x);
         Store(c_j[7] + i, -tau * B.y);
