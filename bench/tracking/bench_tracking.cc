@@ -187,7 +187,10 @@ void BM_TrackFrameAwareAnchored(benchmark::State& state) {
   o.motion_prior_weight_v = o.motion_prior_weight_w = 1e6;
   o.free_velocity_coarsest_level = static_cast<int>(state.range(0));
   o.base.allow_avx2 = state.range(1) != 0;
-  RunAwareTracking(state, RsSE3Tracker(o), RsMotionAnchor{GetScene().T_kf_f, 0.1});
+  RsMotionAnchor anchor;
+  anchor.T_kf_a = GetScene().T_kf_f;
+  anchor.dt_s = 0.1;
+  RunAwareTracking(state, RsSE3Tracker(o), anchor);
 }
 BENCHMARK(BM_TrackFrameAwareAnchored)
     ->ArgsProduct({{4, 3, 2, 1, 0, -1}, {1, 0}})

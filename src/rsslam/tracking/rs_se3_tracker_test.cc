@@ -917,7 +917,8 @@ TEST(RsSE3TrackerTest, TiedCoarseLevelsConvergeToTheSameEstimate) {
   nu_guess.tail<3>() *= 0.7;
   const SE3 T_kf_f = T_w_c(t_f - seq.dt).Inverse() * T_w_f;
   const SE3 guess = T_kf_f * SE3(SO3::Exp(Vec3(0.01, -0.005, 0.0)), Vec3(0.004, 0.0, -0.003));
-  const RsMotionAnchor anchor{SE3(), seq.dt};  // the keyframe
+  RsMotionAnchor anchor;  // the keyframe
+  anchor.dt_s = seq.dt;
   RsSE3Tracker::Options o;
   o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
   o.motion_prior_weight_v = o.motion_prior_weight_w = 1e5;
