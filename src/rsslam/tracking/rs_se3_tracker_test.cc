@@ -713,45 +713,61 @@ TEST(RsSE3TrackerTest, RecoversExactConstantVelocityMotion) {
 // agrees with its pose several times better than the data alone make it. (How close the data
 // alone come to the true velocity depends on float rounding: ω 0.14 % off with GCC, 0.036 % with
 // Clang, so it is not compared.)
+// Exact constant-velocity motion through a fast frame, a velocity guess 40 % / 30 % off, a pose
+// guess 0.6° / 5 mm off, the keyframe (one frame interval back) as the motion anchor, and a strong
+// motion prior (1e5) with no prior towards the guess.
+struct AnchoredCase {
+  FastSequence seq;
+  double t_f = 3.233;
+  Vec6 nu_true = seq.ReadoutVelocity(t_f);
+  SE3 T_w_f = seq.traj.T_w_c(t_f);
+  std::function<SE3(double)> T_w_c = [this](double t) {
+    return PoseAtRowTime(T_w_f, nu_true, t - t_f);
+  };
+  Vec6 nu_guess = (Vec6() << 1.4 * nu_true.head<3>(), 0.7 * nu_true.tail<3>()).finished();
+  SE3 guess = T_w_c(t_f - seq.dt).Inverse() * T_w_f *
+              SE3(SO3::Exp(Vec3(0.01, -0.005, 0.0)), Vec3(0.004, 0.0, -0.003));
+  RsMotionAnchor anchor = [this] {
+    RsMotionAnchor a;  // the keyframe
+    a.dt_s = seq.dt;
+    return a;
+  }();
+  RsSE3Tracker::Options options = [] {
+    RsSE3Tracker::Options o;
+    o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
+    o.motion_prior_weight_v = o.motion_prior_weight_w = 1e5;
+    return o;
+  }();
+  FrameTrack Track(const RsSE3Tracker::Options& o) const {
+    return TrackFrame(seq, T_w_c, t_f, guess, nu_guess, o, anchor);
+  }
+};
+
 TEST(RsSE3TrackerTest, MotionPriorTiesVelocityToPose) {
-  const FastSequence seq;
-  const double t_f = 3.233;
-  const Vec6 nu_true = seq.ReadoutVelocity(t_f);
-  const SE3 T_w_f = seq.traj.T_w_c(t_f);
-  auto T_w_c = [&](double t) { return PoseAtRowTime(T_w_f, nu_true, t - t_f); };
-  Vec6 nu_guess = nu_true;
-  nu_guess.head<3>() *= 1.4;
-  nu_guess.tail<3>() *= 0.7;
-  const SE3 T_kf_f = T_w_c(t_f - seq.dt).Inverse() * T_w_f;
-  const SE3 guess = T_kf_f * SE3(SO3::Exp(Vec3(0.01, -0.005, 0.0)), Vec3(0.004, 0.0, -0.003));
-  RsMotionAnchor anchor;  // the keyframe
-  anchor.dt_s = seq.dt;
-  RsSE3Tracker::Options motion;
-  motion.velocity_prior_weight_v = motion.velocity_prior_weight_w = 0;
-  motion.motion_prior_weight_v = motion.motion_prior_weight_w = 1e5;
-  const FrameTrack ft = TrackFrame(seq, T_w_c, t_f, guess, nu_guess, motion, anchor);
+  const AnchoredCase c;
+  const FrameTrack ft = c.Track(c.options);
   ASSERT_FALSE(ft.aware.tracking.lost);
   EXPECT_LT(TranslationError(ft.aware.tracking.T_kf_f, ft.T_kf_f_true), 0.5e-3);
   EXPECT_LT(RotationErrorDeg(ft.aware.tracking.T_kf_f, ft.T_kf_f_true), 0.02);
   // Below what the data alone reach (0.86 % / 0.14 % when measured).
-  EXPECT_LT(RelativeError(ft.aware.velocity.head<3>(), nu_true.head<3>()), 0.005);
-  EXPECT_LT(RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()), 0.0008);
-  const Vec6 nu_cv = VelocityBetween(0.0, SE3(), seq.dt, ft.aware.tracking.T_kf_f);
-  EXPECT_LT((ft.aware.velocity - nu_cv).norm(), 1e-3 * nu_true.norm());
+  EXPECT_LT(RelativeError(ft.aware.velocity.head<3>(), c.nu_true.head<3>()), 0.005);
+  EXPECT_LT(RelativeError(ft.aware.velocity.tail<3>(), c.nu_true.tail<3>()), 0.0008);
+  const Vec6 nu_cv = VelocityBetween(0.0, SE3(), c.seq.dt, ft.aware.tracking.T_kf_f);
+  EXPECT_LT((ft.aware.velocity - nu_cv).norm(), 1e-3 * c.nu_true.norm());
   // The data alone (the default weak prior towards the guess) leave velocity and pose further
   // apart: |ν − ν_cv| 1.66e-2 against 2.15e-3 with GCC, 5.40e-3 against 1.74e-3 with Clang.
-  const FrameTrack data = TrackFrame(seq, T_w_c, t_f, guess, nu_guess);
+  const FrameTrack data = TrackFrame(c.seq, c.T_w_c, c.t_f, c.guess, c.nu_guess);
   ASSERT_FALSE(data.aware.tracking.lost);
-  const Vec6 data_nu_cv = VelocityBetween(0.0, SE3(), seq.dt, data.aware.tracking.T_kf_f);
+  const Vec6 data_nu_cv = VelocityBetween(0.0, SE3(), c.seq.dt, data.aware.tracking.T_kf_f);
   EXPECT_GT((data.aware.velocity - data_nu_cv).norm(), 2 * (ft.aware.velocity - nu_cv).norm());
   std::printf(
       "velocity errors with the motion prior: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e; "
       "data alone: v %.3f %% w %.3f %%, |nu - nu_cv| %.2e\n",
-      100 * RelativeError(ft.aware.velocity.head<3>(), nu_true.head<3>()),
-      100 * RelativeError(ft.aware.velocity.tail<3>(), nu_true.tail<3>()),
+      100 * RelativeError(ft.aware.velocity.head<3>(), c.nu_true.head<3>()),
+      100 * RelativeError(ft.aware.velocity.tail<3>(), c.nu_true.tail<3>()),
       (ft.aware.velocity - nu_cv).norm(),
-      100 * RelativeError(data.aware.velocity.head<3>(), nu_true.head<3>()),
-      100 * RelativeError(data.aware.velocity.tail<3>(), nu_true.tail<3>()),
+      100 * RelativeError(data.aware.velocity.head<3>(), c.nu_true.head<3>()),
+      100 * RelativeError(data.aware.velocity.tail<3>(), c.nu_true.tail<3>()),
       (data.aware.velocity - data_nu_cv).norm());
 }
 
@@ -907,25 +923,11 @@ TEST(RsSE3TrackerTest, TrendAndHuberPriorsFollowAChangingVelocity) {
 // the same pose and velocity; tied at every level, ν is exactly the anchor motion ν_cv of the
 // pose, and the pose is as close to the truth.
 TEST(RsSE3TrackerTest, TiedCoarseLevelsConvergeToTheSameEstimate) {
-  const FastSequence seq;
-  const double t_f = 3.233;
-  const Vec6 nu_true = seq.ReadoutVelocity(t_f);
-  const SE3 T_w_f = seq.traj.T_w_c(t_f);
-  auto T_w_c = [&](double t) { return PoseAtRowTime(T_w_f, nu_true, t - t_f); };
-  Vec6 nu_guess = nu_true;
-  nu_guess.head<3>() *= 1.4;
-  nu_guess.tail<3>() *= 0.7;
-  const SE3 T_kf_f = T_w_c(t_f - seq.dt).Inverse() * T_w_f;
-  const SE3 guess = T_kf_f * SE3(SO3::Exp(Vec3(0.01, -0.005, 0.0)), Vec3(0.004, 0.0, -0.003));
-  RsMotionAnchor anchor;  // the keyframe
-  anchor.dt_s = seq.dt;
-  RsSE3Tracker::Options o;
-  o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
-  o.motion_prior_weight_v = o.motion_prior_weight_w = 1e5;
+  const AnchoredCase c;
   auto track = [&](int free_level) {
-    RsSE3Tracker::Options t = o;
+    RsSE3Tracker::Options t = c.options;
     t.free_velocity_coarsest_level = free_level;
-    return TrackFrame(seq, T_w_c, t_f, guess, nu_guess, t, anchor);
+    return c.Track(t);
   };
   const FrameTrack never = track(kMaxTrackingLevels - 1), coarse = track(0), every = track(-1);
   for (const FrameTrack* ft : {&never, &coarse, &every}) {
@@ -935,15 +937,15 @@ TEST(RsSE3TrackerTest, TiedCoarseLevelsConvergeToTheSameEstimate) {
   }
   const double d_t = TranslationError(coarse.aware.tracking.T_kf_f, never.aware.tracking.T_kf_f);
   const double d_r = RotationErrorDeg(coarse.aware.tracking.T_kf_f, never.aware.tracking.T_kf_f);
-  const double d_nu = (coarse.aware.velocity - never.aware.velocity).norm() / nu_true.norm();
+  const double d_nu = (coarse.aware.velocity - never.aware.velocity).norm() / c.nu_true.norm();
   std::printf("coarse levels tied vs never tied: %.4f mm %.5f deg, velocity %.4f %%\n", 1e3 * d_t,
               d_r, 100 * d_nu);
   EXPECT_LT(d_t, 0.05e-3);
   EXPECT_LT(d_r, 0.002);
   EXPECT_LT(d_nu, 0.001);
-  const Vec6 nu_cv = VelocityBetween(0.0, SE3(), seq.dt, every.aware.tracking.T_kf_f);
-  EXPECT_LT((every.aware.velocity - nu_cv).norm(), 1e-9 * nu_true.norm());
-  EXPECT_LT(RelativeError(every.aware.velocity.tail<3>(), nu_true.tail<3>()), 0.001);
+  const Vec6 nu_cv = VelocityBetween(0.0, SE3(), c.seq.dt, every.aware.tracking.T_kf_f);
+  EXPECT_LT((every.aware.velocity - nu_cv).norm(), 1e-9 * c.nu_true.norm());
+  EXPECT_LT(RelativeError(every.aware.velocity.tail<3>(), c.nu_true.tail<3>()), 0.001);
 }
 
 }  // namespace
