@@ -129,17 +129,19 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
     return undistorted;
   };
   // Frames read and not yet given to the run; the next one is read when this is empty.
+  // ReadNext appends the dataset's next frame and says whether there was one.
   std::deque<DatasetFrame> pending;
   const auto ReadNext = [&] {
     DatasetFrame next;
     try {
-      if (dataset.frames->Next(&next)) pending.push_back(std::move(next));
+      if (!dataset.frames->Next(&next)) return false;
     } catch (const InputError& e) {
       // A frame that cannot be read ends the run; everything before it is kept and written.
       outcome.error = e.what();
       return false;
     }
-    return !pending.empty();
+    pending.push_back(std::move(next));
+    return true;
   };
   if (have_frame) pending.push_back(std::move(frame));
 

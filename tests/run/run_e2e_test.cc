@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rsslam/io/trajectory_io.h"
@@ -78,6 +79,24 @@ TEST(RunE2E, SameSeedGivesIdenticalTrajectoryBytes) {
   const RunMetrics b = RunAndEvaluate(dir / "slow" / "gs", dir / "det_b", "--seed 7");
   EXPECT_FALSE(a.traj_bytes.empty());
   EXPECT_EQ(a.traj_bytes, b.traj_bytes);
+}
+
+// A sequence shorter than the two-pass bootstrap's probe: the probe takes each frame once (not
+// the last one again until its frame budget is spent), and the run then takes every frame once.
+TEST(RunE2E, SequenceShorterThanTheProbeIsProbedOnceAndRunToTheEnd) {
+  const fs::path dir = Simulate("short_probe", 20);
+  for (const auto& [flags, probed] :
+       {std::pair<std::string, int>{"--seed 1", 20},
+        std::pair<std::string, int>{"--seed 1 --bootstrap-replay 8", 8}}) {
+    const fs::path out = dir / ("run_" + std::to_string(probed));
+    const RunMetrics m = RunAndEvaluate(dir / "slow" / "gs", out, flags);
+    const auto summary = ReadJson(out / "summary.json");
+    EXPECT_EQ(summary["bootstrap_replay"]["probe_frames"], probed) << flags;
+    EXPECT_TRUE(summary["bootstrap_replay"]["seeded"].get<bool>()) << flags;
+    EXPECT_EQ(m.frames, 20) << flags;
+    EXPECT_EQ(m.lost, 0) << flags;
+    EXPECT_EQ(summary["trajectory_lines"], 20) << flags;
+  }
 }
 
 // The threaded runner (tracking, mapping and graph optimisation in three threads) on the same
