@@ -177,7 +177,8 @@ class System {
   // pose (propagation, hole filling, regularisation, as a new keyframe). The newest keyframe whose
   // carried estimates number at least `min_coverage` times the first keyframe's own is used; the
   // first keyframe's own depth when none does. Nullopt before the first frame or after a
-  // re-initialisation (the first keyframe is then no longer where the run starts).
+  // re-initialisation (the first keyframe is then no longer where the run starts). It reads the
+  // current keyframe's depth: call it with the synchronous runner or after Finish().
   struct CarriedDepth {
     DepthMap depth;
     int from_keyframe = 0;  // id of the keyframe it comes from

@@ -598,12 +598,14 @@ struct FrameTrack {
 };
 
 // A global-shutter keyframe at t_f − Δt with exact depth and a rolling-shutter frame at t_f,
-// both rendered along T_w_c(t); tracked from `guess` with the velocity guess and prior `nu`
-// (and the motion prior's `anchor`) by a tracker of `options`.
-FrameTrack TrackFrame(const FastSequence& seq, const std::function<SE3(double)>& T_w_c, double t_f,
-                      const SE3& guess, const Vec6& nu,
-                      const RsSE3Tracker::Options& options = RsSE3Tracker::Options(),
-                      const RsMotionAnchor& anchor = {}) {
+// both rendered along T_w_c(t).
+struct KeyframeAndFrame {
+  SE3 T_w_kf, T_kf_f_true;
+  TrackingReference ref;
+  TrackingFrame frame;
+};
+KeyframeAndFrame Render(const FastSequence& seq, const std::function<SE3(double)>& T_w_c,
+                        double t_f) {
   sim::RenderOptions ro;
   ro.supersample = 2;
   ro.num_threads = 1;
@@ -611,11 +613,21 @@ FrameTrack TrackFrame(const FastSequence& seq, const std::function<SE3(double)>&
   const SE3 T_w_kf = T_w_c(t_f - seq.dt);
   const sim::RenderedFrame kv = renderer.RenderGlobalShutter(T_w_kf);
   const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f);
-  const TrackingReference ref = TrackingReference::Build(kv.image, dm, seq.cam);
-  const TrackingFrame frame =
-      TrackingFrame::Build(renderer.RenderRollingShutter(T_w_c, t_f, seq.t_r), seq.cam, 5);
+  return {T_w_kf, T_w_kf.Inverse() * T_w_c(t_f), TrackingReference::Build(kv.image, dm, seq.cam),
+          TrackingFrame::Build(renderer.RenderRollingShutter(T_w_c, t_f, seq.t_r), seq.cam, 5)};
+}
+
+// That pair tracked from `guess` with the velocity guess and prior `nu` (and the motion prior's
+// `anchor`) by a tracker of `options`.
+FrameTrack TrackFrame(const FastSequence& seq, const std::function<SE3(double)>& T_w_c, double t_f,
+                      const SE3& guess, const Vec6& nu,
+                      const RsSE3Tracker::Options& options = RsSE3Tracker::Options(),
+                      const RsMotionAnchor& anchor = {}) {
+  const KeyframeAndFrame pair = Render(seq, T_w_c, t_f);
+  const TrackingReference& ref = pair.ref;
+  const TrackingFrame& frame = pair.frame;
   FrameTrack out;
-  out.T_kf_f_true = T_w_kf.Inverse() * T_w_c(t_f);
+  out.T_kf_f_true = pair.T_kf_f_true;
   RsSE3Tracker tracker(options);
   out.aware = tracker.Track(ref, frame, Readout(seq.t_r), guess, nu, nu, {}, anchor);
   RsSE3Tracker::Options cold = options;
@@ -866,17 +878,9 @@ TEST(RsSE3TrackerTest, TrendAndHuberPriorsFollowAChangingVelocity) {
     if (lag > worst) worst = lag, t_f = t;
   }
   ASSERT_GT(worst, 20 * kDeg);
-  sim::RenderOptions ro;
-  ro.supersample = 2;
-  ro.num_threads = 1;
-  const sim::Renderer renderer(seq.scene, seq.cam, ro);
-  const SE3 T_w_kf = T_w_c(t_f - seq.dt);
-  const sim::RenderedFrame kv = renderer.RenderGlobalShutter(T_w_kf);
-  const DepthMap dm = testing::SemiDenseDepth(kv.image, kv.depth, 6.0f);
-  const TrackingReference ref = TrackingReference::Build(kv.image, dm, seq.cam);
-  const TrackingFrame frame =
-      TrackingFrame::Build(renderer.RenderRollingShutter(T_w_c, t_f, seq.t_r), seq.cam, 5);
-  const SE3 T_kf_f_true = T_w_kf.Inverse() * T_w_c(t_f);
+  const KeyframeAndFrame pair = Render(seq, T_w_c, t_f);
+  const SE3& T_w_kf = pair.T_w_kf;
+  const SE3& T_kf_f_true = pair.T_kf_f_true;
   RsMotionAnchor anchor;
   anchor.T_kf_a = T_w_kf.Inverse() * T_w_c(t_f - dt_a);
   anchor.dt_s = dt_a;
@@ -891,7 +895,8 @@ TEST(RsSE3TrackerTest, TrendAndHuberPriorsFollowAChangingVelocity) {
   base.velocity_prior_weight_v = base.velocity_prior_weight_w = 0;
   base.motion_prior_weight_v = base.motion_prior_weight_w = 1e6;
   auto track = [&](const RsSE3Tracker::Options& o) {
-    return RsSE3Tracker(o).Track(ref, frame, Readout(seq.t_r), guess, nu_pred, nu_pred, {}, anchor);
+    return RsSE3Tracker(o).Track(pair.ref, pair.frame, Readout(seq.t_r), guess, nu_pred, nu_pred,
+                                 {}, anchor);
   };
   RsSE3Tracker::Options trend = base;
   trend.motion_prior_trend = 1.0;
