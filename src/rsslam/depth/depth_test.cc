@@ -324,6 +324,34 @@ TEST_F(DepthMapping, ChoosesTheNewestFrameWithBaseline) {
   EXPECT_EQ(ChooseStereoReference({SE3(), SE3()}, 1.0f, seq_->camera(), o), -1);
 }
 
+// An exposure change between keyframe and frames (frame = 1.35 · keyframe − 12, as an auto-
+// exposure camera's): with the frames' brightness the SSD compares like intensities and the map
+// is as good as at constant exposure; without it most searches find no match under max_ssd.
+TEST_F(DepthMapping, ExposureChangeIsMatchedInTheFramesBrightness) {
+  const StereoBrightness brightness{1.35f, -12.0f};
+  auto map = [&](bool with_brightness) {
+    Keyframe kf = EmptyKeyframe();
+    for (int k = 1; k <= 30; ++k) {
+      ImageF image = View(k).frame.image(0);
+      for (int y = 0; y < image.height(); ++y) {
+        for (int x = 0; x < image.width(); ++x) {
+          image(x, y) = brightness.gain * image(x, y) + brightness.offset;
+        }
+      }
+      const Frame frame = Frame::Build(k, View(k).frame.timestamp_s, image, seq_->camera(), 3);
+      UpdateDepth(frame, seq_->T_b_a(k, 0), ExactPoseOptions(), &kf,
+                  with_brightness ? brightness : StereoBrightness{});
+    }
+    return Eval(kf);
+  };
+  const Accuracy with = map(true), without = map(false), constant = Eval(Kf30());
+  Print("exposure change, in the frames' brightness", with);
+  Print("exposure change, ignored", without);
+  EXPECT_GT(with.coverage, 0.9 * constant.coverage);
+  EXPECT_LT(with.median_rel, 1.2 * constant.median_rel + 0.002);
+  EXPECT_LT(without.coverage, 0.5 * with.coverage);
+}
+
 PinholeCamera SmallCamera() { return testing::TestCamera(40, 30); }
 
 Keyframe SmallKeyframe() {

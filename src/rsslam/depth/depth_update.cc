@@ -181,14 +181,16 @@ UpdateStats ObserveWith(const ImageF& f_image, const SE3& T_f_kf, const DepthOpt
 }  // namespace
 
 UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
-                         Keyframe* kf) {
+                         Keyframe* kf, const StereoBrightness& brightness) {
   // A raw rolling-shutter keyframe: its rows' cameras against the frame's one pose.
   if (kf->rows.moving()) {
-    return ObserveDepthRows(frame.image(0), {T_f_kf.Inverse(), Vec6::Zero(), {}}, options, kf);
+    return ObserveDepthRows(frame.image(0), {T_f_kf.Inverse(), Vec6::Zero(), {}}, options, kf,
+                            brightness);
   }
   const ImageF& kf_image = kf->frame.image(0);
   const ImageF& f_image = frame.image(0);
-  const StereoGeometry geo = StereoGeometry::Make(kf->frame.camera, T_f_kf);
+  StereoGeometry geo = StereoGeometry::Make(kf->frame.camera, T_f_kf);
+  geo.brightness = brightness;
   const StereoOptions& so = options.stereo;
   return ObserveWith(f_image, T_f_kf, options, kf,
                      [&](float gx, float gy, int x, int y, float d_min, float d_max, float d_ref,
@@ -199,11 +201,13 @@ UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptio
 }
 
 UpdateStats ObserveDepthRows(const ImageF& raw_image, const RowMotion& motion,
-                             const DepthOptions& options, Keyframe* kf) {
+                             const DepthOptions& options, Keyframe* kf,
+                             const StereoBrightness& brightness) {
   const ImageF& kf_image = kf->frame.image(0);
   // The baseline test with the first row's pose, as the rectified frame's (rectified to t_f).
   const SE3 T_f_kf = motion.T_kf_f.Inverse();
-  const RowStereoGeometry geo = RowStereoGeometry::Make(kf->frame.camera, motion, kf->rows);
+  const RowStereoGeometry geo =
+      RowStereoGeometry::Make(kf->frame.camera, motion, kf->rows, brightness);
   const StereoOptions& so = options.stereo;
   return ObserveWith(raw_image, T_f_kf, options, kf,
                      [&](float gx, float gy, int x, int y, float d_min, float d_max, float d_ref,
@@ -232,13 +236,14 @@ UpdateStats Finish(UpdateStats st, const DepthOptions& options, Keyframe* kf) {
 }  // namespace
 
 UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
-                        Keyframe* kf) {
-  return Finish(ObserveDepth(frame, T_f_kf, options, kf), options, kf);
+                        Keyframe* kf, const StereoBrightness& brightness) {
+  return Finish(ObserveDepth(frame, T_f_kf, options, kf, brightness), options, kf);
 }
 
 UpdateStats UpdateDepthRows(const ImageF& raw_image, const RowMotion& motion,
-                            const DepthOptions& options, Keyframe* kf) {
-  return Finish(ObserveDepthRows(raw_image, motion, options, kf), options, kf);
+                            const DepthOptions& options, Keyframe* kf,
+                            const StereoBrightness& brightness) {
+  return Finish(ObserveDepthRows(raw_image, motion, options, kf, brightness), options, kf);
 }
 
 }  // namespace rsslam::depth

@@ -42,19 +42,21 @@ int ChooseStereoReference(const std::vector<SE3>& T_f_kf, float mean_idepth,
 // filling and regularisation when options.regularize says so. Deterministic for any
 // options.num_threads.
 UpdateStats UpdateDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
-                        Keyframe* kf);
+                        Keyframe* kf, const StereoBrightness& brightness = {});
 
 // The stereo and fusion step alone (what the benchmark times).
 UpdateStats ObserveDepth(const Frame& frame, const SE3& T_f_kf, const DepthOptions& options,
-                         Keyframe* kf);
+                         Keyframe* kf, const StereoBrightness& brightness = {});
 
 // UpdateDepth from a raw rolling-shutter frame (level-0 image of the keyframe's size) with the
 // motion over its readout: each pixel's search uses the pose of the row of its match
 // (row_stereo.h). The keyframe is a global-shutter (rectified) image, or a raw one whose pixels
 // look from their row cameras (Keyframe::rows, map/keyframe_rows.h).
 UpdateStats UpdateDepthRows(const ImageF& raw_image, const RowMotion& motion,
-                            const DepthOptions& options, Keyframe* kf);
+                            const DepthOptions& options, Keyframe* kf,
+                            const StereoBrightness& brightness = {});
 UpdateStats ObserveDepthRows(const ImageF& raw_image, const RowMotion& motion,
-                             const DepthOptions& options, Keyframe* kf);
+                             const DepthOptions& options, Keyframe* kf,
+                             const StereoBrightness& brightness = {});
 
 }  // namespace rsslam::depth

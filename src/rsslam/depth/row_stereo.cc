@@ -8,7 +8,8 @@
 namespace rsslam::depth {
 
 RowStereoGeometry RowStereoGeometry::Make(const PinholeCamera& camera, const RowMotion& motion,
-                                          const KeyframeRowMotion& keyframe_rows) {
+                                          const KeyframeRowMotion& keyframe_rows,
+                                          const StereoBrightness& brightness) {
   RowStereoGeometry g;
   g.rows_.reserve(camera.height);
   const Vec3 v = motion.velocity.head<3>(), w = motion.velocity.tail<3>();
@@ -17,6 +18,7 @@ RowStereoGeometry RowStereoGeometry::Make(const PinholeCamera& camera, const Row
     const double tau = motion.timing.RowTime(0.0, r, camera.height);
     const SE3 T_kf_c = motion.T_kf_f * SE3(SO3::Exp(tau * w), tau * v);
     g.rows_.push_back(StereoGeometry::Make(camera, T_kf_c.Inverse()));
+    g.rows_.back().brightness = brightness;
   }
   g.kf_moving_ = keyframe_rows.moving();
   if (g.kf_moving_) {

@@ -49,7 +49,8 @@ struct RowMotion {
 class RowStereoGeometry {
  public:
   static RowStereoGeometry Make(const PinholeCamera& camera, const RowMotion& motion,
-                                const KeyframeRowMotion& keyframe_rows = {});
+                                const KeyframeRowMotion& keyframe_rows = {},
+                                const StereoBrightness& brightness = {});
 
   int height() const { return static_cast<int>(rows_.size()); }
   // The frame row's geometry against the keyframe's first-row camera.

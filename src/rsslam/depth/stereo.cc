@@ -145,7 +145,11 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
   }
   const Sampler kf_at(kf_image), frame_at(frame_image);
   float kv[5];
-  for (int k = 0; k < 5; ++k) kv[k] = kf_at(x + (k - 2) * sx, y + (k - 2) * sy);
+  // In the frame's brightness (StereoBrightness): the gradient term of eq. 2.20 then has the
+  // frame's contrast too.
+  const StereoBrightness& br = geo.brightness;
+  for (int k = 0; k < 5; ++k)
+    kv[k] = br.gain * kf_at(x + (k - 2) * sx, y + (k - 2) * sy) + br.offset;
   // Invalid keyframe pixels (NaN, e.g. outside a rectified image) give no information.
   if (!std::isfinite(kv[0] + kv[1] + kv[2] + kv[3] + kv[4])) return StereoStatus::kNotUsable;
   // eq. 2.20's g_p² (intensity per frame pixel along the line), summed over the window: the

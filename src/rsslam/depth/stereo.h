@@ -13,6 +13,15 @@
 
 namespace rsslam::depth {
 
+// The frame's brightness against the keyframe's, frame ≈ gain · keyframe + offset (the tracker's
+// affine estimate, AffineBrightness): the SSD compares the keyframe's samples mapped so. Without
+// it an exposure change of 20–30 % leaves no match under StereoOptions::max_ssd and the keyframe
+// stops gaining depth while tracking (which estimates the affine pair) still follows.
+struct StereoBrightness {
+  float gain = 1.0f;
+  float offset = 0.0f;  // grey levels
+};
+
 // What the keyframe–frame pair contributes to every pixel's search, computed once per frame.
 // With p = (x, y, 1) and inverse depth d, the frame pixel is π(A + d b): A = K R K⁻¹ p, b = K t.
 struct StereoGeometry {
@@ -21,6 +30,7 @@ struct StereoGeometry {
   Eigen::Vector3f c_kf;  // frame's optical centre in keyframe coordinates (keyframe units)
   float fx = 0, fy = 0, cx = 0, cy = 0;
   int width = 0, height = 0;
+  StereoBrightness brightness;
   static StereoGeometry Make(const PinholeCamera& camera, const SE3& T_f_kf);
 };
 

@@ -6,6 +6,8 @@
 #include <ceres/solver.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 
 #include "rsslam/optim/sim3_manifold.h"
 #include "rsslam/util/error.h"
@@ -30,6 +32,20 @@ struct RelativeSim3Cost {
   Sim3 S_j_i_meas_;
   Mat7 sqrt_information_;
 };
+
+// An information matrix made of float-accumulated tracking Hessians can come out slightly
+// indefinite where a direction is barely observed: e.g. an odometry edge onto a keyframe with
+// little depth, translation information 1e-5 against the rotation's 3e4 (after the 1e4 / trace
+// normalisation, below the sums' rounding). Those eigenvalues are raised to 1e-9 of the largest,
+// a valid near-zero weight, instead of failing the whole optimisation.
+Mat7 PositiveDefinite(const Mat7& information) {
+  const Mat7 sym = 0.5 * (information + information.transpose());
+  const Eigen::SelfAdjointEigenSolver<Mat7> eig(sym);
+  const double floor = 1e-9 * std::max(eig.eigenvalues().maxCoeff(), 1e-12);
+  const Mat7 fixed = eig.eigenvectors() * eig.eigenvalues().cwiseMax(floor).asDiagonal() *
+                     eig.eigenvectors().transpose();
+  return 0.5 * (fixed + fixed.transpose());
+}
 
 }  // namespace
 
@@ -63,14 +79,20 @@ PoseGraphSummary OptimisePoseGraph(const std::vector<PoseGraphEdge>& edges,
   for (const PoseGraphEdge& e : edges) {
     RSSLAM_CHECK_MSG(params.count(e.from) && params.count(e.to),
                      "edge " << e.from << "->" << e.to << " names a missing vertex");
+    RSSLAM_CHECK_MSG(e.information.allFinite(),
+                     "edge " << e.from << "->" << e.to << ": information matrix not finite");
     // sqrt-information: upper factor U with UᵀU = information.
-    const Eigen::LLT<Mat7> llt(e.information);
-    RSSLAM_CHECK_MSG(llt.info() == Eigen::Success, "information matrix not positive definite");
+    Eigen::LLT<Mat7> llt(e.information);
+    if (llt.info() != Eigen::Success) llt.compute(PositiveDefinite(e.information));
+    RSSLAM_CHECK_MSG(llt.info() == Eigen::Success,
+                     "edge " << e.from << "->" << e.to
+                             << ": information matrix not positive definite (diagonal "
+                             << e.information.diagonal().transpose() << ")");
     const Mat7 sqrt_info = llt.matrixU();
     auto* cost = new ceres::AutoDiffCostFunction<RelativeSim3Cost, 7, kSim3Ambient, kSim3Ambient>(
         new RelativeSim3Cost(e.S_from_to, sqrt_info));
-    problem.AddResidualBlock(cost, new ceres::HuberLoss(options.huber_delta),
-                             params[e.from].data(), params[e.to].data());
+    problem.AddResidualBlock(cost, new ceres::HuberLoss(options.huber_delta), params[e.from].data(),
+                             params[e.to].data());
   }
   for (auto& [id, p] : params) {
     if (!problem.HasParameterBlock(p.data())) continue;

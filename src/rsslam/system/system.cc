@@ -90,6 +90,11 @@ struct System::KeyframeSlot {
   bool rectified = false;
   // Mapping: a raw keyframe's velocity waits for the next frame's pose (RefineKeyframeVelocity).
   bool velocity_pending = false;
+  // Its image's brightness against its parent's (the tracked affine pair of the frame it was
+  // made from, identity unless SE3Tracker::Options::estimate_affine) and against the first
+  // keyframe's, composed along the parents: a frame's brightness against any keyframe follows
+  // (relocalisation's guess).
+  AffineBrightness brightness_parent, brightness_first;
 };
 
 // What tracking needs of the current keyframe, immutable once made: the threaded runner's
@@ -110,6 +115,7 @@ struct System::KeyframeView {
   int depth_updates = 0;   // as in KeyframeSlot (the keyframe decision during the bootstrap)
   bool rectified = false;  // as in KeyframeSlot
   KeyframeRowMotion rows;  // the keyframe's (Keyframe::rows; no motion unless raw)
+  AffineBrightness brightness_parent;  // as in KeyframeSlot
 };
 
 // A tracked frame for the mapping stage.
@@ -135,6 +141,9 @@ struct System::MappingJob {
   // Aware mode: the tracked velocity, first-row camera coordinates, keyframe_id's units per
   // second (the raw-rows depth update, a raw new keyframe's Keyframe::rows).
   Vec6 velocity = Vec6::Zero();
+  // The frame's brightness against keyframe_id's (tracked; identity without affine estimation):
+  // the depth update's SSD compares in it, and a new keyframe keeps it.
+  AffineBrightness affine;
   // Rectify mode with RollingShutterOptions::delayed_depth_rectification: the raw frame, while
   // the delayed depth rectification holds the job (else empty).
   ImageF delayed_raw;
@@ -268,6 +277,7 @@ std::shared_ptr<const System::KeyframeView> System::MakeView(KeyframeSlot& slot,
   view->depth_updates = slot.depth_updates;
   view->rectified = slot.rectified;
   view->rows = slot.kf.rows;
+  view->brightness_parent = slot.brightness_parent;
   return view;
 }
 
@@ -332,6 +342,10 @@ void System::SyncView() {
       };
       prev_T_kf_f_ = to_new(prev_T_kf_f_);
       last_T_kf_f_ = last_t_s_ == next->t_s ? SE3() : to_new(last_T_kf_f_);
+      // The brightness guess too: against the new keyframe, the frame it was made from has
+      // identity (keeping the old keyframe's pair started every frame after a keyframe change
+      // off by the exposure change since the old one).
+      affine_ = Compose(affine_, Inverse(next->brightness_parent));
     }
     requested_from_ = -1;
   }
@@ -696,6 +710,14 @@ SE3TrackingResult System::TrackAware(const TrackingReference& reference, const T
   return r.tracking;
 }
 
+AffineBrightness System::BrightnessGuess(const KeyframeSlot& slot) const {
+  if (!options_.tracking.estimate_affine || !view_) return AffineBrightness{};
+  // The last tracked frame against its keyframe, that against the first, the first against
+  // `slot`: the exposure may have drifted far from the candidate's since it was made.
+  const KeyframeSlot& from = *keyframes_[view_->id];
+  return Compose(Compose(affine_, from.brightness_first), Inverse(slot.brightness_first));
+}
+
 double System::CostLimit() const {
   double limit = options_.tracking.max_final_cost;
   if (recent_costs_.empty()) return limit;
@@ -729,7 +751,8 @@ void System::AcceptPose(double t_s, const SE3& T_kf_f) {
 }
 
 void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                          const SE3TrackingResult& tracking, bool rectified,
+                          const SE3TrackingResult& tracking,
+                          const AffineBrightness& brightness_old_f, bool rectified,
                           const std::vector<uint8_t>& valid, const KeyframeRowMotion& rows) {
   Stopwatch watch;
   KeyframeSlot& old = *keyframes_[current_];
@@ -751,6 +774,8 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
   slot->T_parent_kf = T_kf_f;
   slot->idepth_scale = s;
   slot->rectified = rectified;
+  slot->brightness_parent = brightness_old_f;
+  slot->brightness_first = Compose(brightness_old_f, old.brightness_first);
 
   // Odometry edge old → new for the pose graph, weighted by the tracking Hessian (translation and
   // rotation) and a scale weight of the same order as the translation's.
@@ -828,8 +853,9 @@ bool System::TryRelocalise(int64_t index, double t_s, const ImageF& image, Frame
       previous = last_T_kf_f_;
     }
     const RecoveryOutcome out = TrackWithRecovery(tracker_, Reference(slot), frame, guess, previous,
-                                                  AffineBrightness{}, options_.recovery);
+                                                  BrightnessGuess(slot), options_.recovery);
     if (out.result.lost) continue;
+    if (options_.tracking.estimate_affine) affine_ = out.result.affine;
     current_ = i;  // the other stages are idle here (WaitIdle)
     if (threaded()) {
       PublishView(slot);
@@ -1199,6 +1225,7 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   job->t_s = t_s;
   job->keyframe_id = view.id;
   job->T_kf_f = T_kf_f;
+  job->affine = tracking.affine;
   job->frame = std::move(frame);
   job->raw_rows = raw_rows_depth;
   if (raw_rows_depth) job->raw_image = image;
@@ -1250,12 +1277,14 @@ int System::MapStage(MappingJob& job) {
     T_kf_f.translation() /= slot.idepth_scale;
     // The velocity is in the frame's own coordinates: only its length unit changes.
     job.velocity.head<3>() /= slot.idepth_scale;
+    job.affine = Compose(job.affine, Inverse(slot.brightness_parent));
   }
   if (slot.velocity_pending && !slot.retired) RefineKeyframeVelocity(T_kf_f, job.t_s, &slot);
   if (job.new_keyframe) {
     KeyframeRowMotion rows;
     if (job.raw_keyframe) rows = {job.velocity, options_.timing};
-    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.rectified, job.rect_valid, rows);
+    MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.affine, job.rectified,
+                 job.rect_valid, rows);
     return keyframes_[current_]->id;
   }
   if (slot.retired) {
@@ -1266,10 +1295,13 @@ int System::MapStage(MappingJob& job) {
     return slot.id;
   }
   Stopwatch watch;
+  const depth::StereoBrightness brightness{static_cast<float>(job.affine.a),
+                                           static_cast<float>(job.affine.b)};
   const depth::UpdateStats us =
-      job.raw_rows ? depth::UpdateDepthRows(job.raw_image, {T_kf_f, job.velocity, options_.timing},
-                                            mapping_depth_, &slot.kf)
-                   : depth::UpdateDepth(job.frame, T_kf_f.Inverse(), mapping_depth_, &slot.kf);
+      job.raw_rows
+          ? depth::UpdateDepthRows(job.raw_image, {T_kf_f, job.velocity, options_.timing},
+                                   mapping_depth_, &slot.kf, brightness)
+          : depth::UpdateDepth(job.frame, T_kf_f.Inverse(), mapping_depth_, &slot.kf, brightness);
   stats_.times.depth_s += watch.ElapsedSeconds();  // the view: view_s, snapshot_s
   if (us.skipped_no_baseline) {
     ++stats_.depth_skipped;

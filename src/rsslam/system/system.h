@@ -263,6 +263,8 @@ class System {
   void AcceptPose(double t_s, const SE3& T_kf_f);
   // The tracker's cost limit for the next frame (LossOptions), from recent_costs_.
   double CostLimit() const;
+  // Relocalisation's brightness guess for a frame like the last tracked one against `slot`.
+  AffineBrightness BrightnessGuess(const KeyframeSlot& slot) const;
   void RememberCost(double final_cost);
   void Notify(const FrameResult& r);
   // Remembers a written frame relative to its keyframe (for FrameTrajectory).
@@ -281,11 +283,13 @@ class System {
   // A raw keyframe's velocity from its first frame after it (tracked at T_kf_f, first row at
   // t_s; RollingShutterOptions::raw_keyframe_velocity_max_dt_s).
   void RefineKeyframeVelocity(const SE3& T_kf_f, double t_s, KeyframeSlot* slot);
-  // `rows`: a raw keyframe's rolling-shutter motion (velocity in the current keyframe's units;
-  // no motion: a global-shutter or rectified image).
+  // `brightness_old_f`: the image's brightness against the current keyframe's. `rows`: a raw
+  // keyframe's rolling-shutter motion (velocity in the current keyframe's units; no motion: a
+  // global-shutter or rectified image).
   void MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                    const SE3TrackingResult& tracking, bool rectified,
-                    const std::vector<uint8_t>& valid, const KeyframeRowMotion& rows = {});
+                    const SE3TrackingResult& tracking, const AffineBrightness& brightness_old_f,
+                    bool rectified, const std::vector<uint8_t>& valid,
+                    const KeyframeRowMotion& rows = {});
   // A view of the slot. Synchronous (`snapshot` false): with its tracking reference (built if
   // stale), pointing into the slot's depth. Threaded: a snapshot, a copy of the depth arrays the
   // reference and the keyframe decision need and no reference yet: the tracking thread builds

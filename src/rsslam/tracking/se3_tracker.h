@@ -30,6 +30,15 @@ struct AffineBrightness {
   double b = 0.0;  // offset, grey levels
 };
 
+// Chains of brightness: with x_y meaning I_x ≈ a · I_y + b, Compose(x_y, y_z) = x_z
+// (I_x ≈ a₁ a₂ I_z + a₁ b₂ + b₁) and Inverse(x_y) = y_x (I_y ≈ I_x / a − b / a).
+inline AffineBrightness Compose(const AffineBrightness& x_y, const AffineBrightness& y_z) {
+  return {x_y.a * y_z.a, x_y.a * y_z.b + x_y.b};
+}
+inline AffineBrightness Inverse(const AffineBrightness& x_y) {
+  return {1.0 / x_y.a, -x_y.b / x_y.a};
+}
+
 enum class TrackingLoss {
   kNone,
   kDiverged,         // non-finite pose/cost, or too few points left inside the image
@@ -124,7 +133,17 @@ class SE3Tracker {
     // (640×480, 48.8k points: level-0 evaluation 646 → 316 µs CPU, tracked frame 4.2 → 2.2 ms).
     // false forces the SSE2 kernel (the tests compare both with the double model).
     bool allow_avx2 = true;
-    bool estimate_affine = false;  // estimate (a, b) jointly with the pose
+    // Estimate (a, b) jointly with the pose (--affine). The system keeps each keyframe's pair
+    // against its parent, re-bases the guess at a keyframe change and compares the depth
+    // update's intensities in the frame's brightness (depth::StereoBrightness). Measured (ATE m /
+    // lost of 150, run seed 0, GS): slow s1 with --exposure-change 0.3 0.0110/0 (0.0657/52
+    // before the chain and the stereo brightness; without --affine 0.0476/1). Off by default: on
+    // constant exposure the estimated gain settles at 0.94–0.98 (the frame is sampled
+    // bilinearly at sub-pixel positions, the keyframe at its pixels: the frame's contrast is
+    // lower) and the pose pays for it: slow s1 0.0097 vs 0.0054 without, fast s6 0.0213 vs
+    // 0.0041, fast s5 0.1036 vs 0.0024; TUM fr3_teddy seeds 0/1 0.0702/21 lost, 0.0440 vs
+    // 0.0269, 0.0186.
+    bool estimate_affine = false;
     // With affine estimation a featureless frame is "explained" by a → 0, b = its grey value;
     // a gain outside this range is reported lost.
     double min_affine_gain = 1.0 / 3.0;

@@ -1,0 +1,109 @@
+// Affine brightness (SE3Tracker::Options::estimate_affine) through the whole system on simulated
+// frames whose exposure falls steadily, as an auto-exposure camera's does when the scene brightens:
+// tracking estimates each frame's brightness against its keyframe, a new keyframe keeps its
+// brightness against its parent, and the depth update compares intensities in the frame's
+// brightness (depth::StereoBrightness).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <utility>
+#include <vector>
+
+#include "rsslam/eval/evaluate.h"
+#include "rsslam/sim/sim.h"
+#include "rsslam/system/system.h"
+
+namespace rsslam::system {
+namespace {
+
+struct Sequence {
+  PinholeCamera camera;
+  std::vector<double> t_s;
+  std::vector<ImageF> images;
+  Trajectory ground_truth;
+};
+
+constexpr int kFrames = 90;
+
+// Global-shutter frames of the slow preset at 320×240; the gain falls linearly from 1 to
+// `final_gain` over the sequence.
+Sequence Frames(double final_gain) {
+  Sequence s;
+  sim::SceneOptions so;
+  so.seed = 2;
+  so.texels_per_m = 80;
+  s.camera = PinholeCamera::Centred(320, 240, 250);
+  sim::RenderOptions ro;
+  ro.supersample = 2;
+  const sim::Renderer renderer(sim::Scene::Build(so), s.camera, ro);
+  sim::MotionOptions mo;
+  mo.preset = sim::MotionPreset::kSlow;
+  mo.seed = 3;
+  const sim::ContinuousTrajectory traj = sim::MakeTrajectory(mo, renderer.scene());
+  for (int k = 0; k < kFrames; ++k) {
+    const double t = 1.0 + k / 30.0;
+    sim::FrameEffects effects;
+    effects.gain = 1.0 + (final_gain - 1.0) * k / (kFrames - 1);
+    sim::RenderedFrame f = renderer.RenderGlobalShutter(traj.T_w_c(t), effects);
+    s.t_s.push_back(t);
+    s.images.push_back(std::move(f.image));
+    s.ground_truth.push_back({t, traj.T_w_c(t)});
+  }
+  return s;
+}
+
+struct RunResult {
+  double ate_m = 0;
+  int64_t lost = 0;
+  int64_t depth_updates = 0;
+};
+
+RunResult RunSystem(const Sequence& seq, bool estimate_affine) {
+  SystemOptions o;
+  o.camera = seq.camera;
+  o.seed = 1;
+  o.tracking.estimate_affine = estimate_affine;
+  System slam(o);
+  for (size_t k = 0; k < seq.images.size(); ++k) slam.Feed(k, seq.t_s[k], seq.images[k]);
+  slam.Finish();
+  RunResult r;
+  r.ate_m = eval::AteRmseM(seq.ground_truth, slam.FrameTrajectory());
+  r.lost = slam.stats().lost;
+  r.depth_updates = slam.stats().depth_updates;
+  return r;
+}
+
+TEST(AffineBrightness, ComposeAndInverseChainFrameKeyframeAndParent) {
+  const AffineBrightness f_kf{0.8, 5.0}, kf_parent{1.25, -10.0};
+  const AffineBrightness f_parent = Compose(f_kf, kf_parent);
+  const double i_parent = 97.0;
+  const double i_kf = kf_parent.a * i_parent + kf_parent.b;
+  EXPECT_NEAR(f_parent.a * i_parent + f_parent.b, f_kf.a * i_kf + f_kf.b, 1e-12);
+  const AffineBrightness identity = Compose(f_kf, Inverse(f_kf));
+  EXPECT_NEAR(identity.a, 1.0, 1e-12);
+  EXPECT_NEAR(identity.b, 0.0, 1e-12);
+}
+
+// The exposure falls to 60 % over 3 s. With the affine pair the run keeps every frame and stays
+// within a few times the accuracy at constant exposure; without it tracking has no model of the
+// change (the run loses frames, and relocalising onto an older keyframe once made an odometry
+// edge whose information was indefinite: the pose graph's check then ended the run).
+TEST(AffineBrightness, FallingExposureIsTrackedAndMapped) {
+  const RunResult constant = RunSystem(Frames(1.0), /*estimate_affine=*/true);
+  const Sequence falling = Frames(0.6);
+  const RunResult with = RunSystem(falling, /*estimate_affine=*/true);
+  const RunResult without = RunSystem(falling, /*estimate_affine=*/false);
+  std::printf(
+      "ATE m / lost / depth updates: constant exposure %.4f / %lld / %lld, falling with affine "
+      "%.4f / %lld / %lld, without %.4f / %lld / %lld\n",
+      constant.ate_m, static_cast<long long>(constant.lost),
+      static_cast<long long>(constant.depth_updates), with.ate_m, static_cast<long long>(with.lost),
+      static_cast<long long>(with.depth_updates), without.ate_m,
+      static_cast<long long>(without.lost), static_cast<long long>(without.depth_updates));
+  EXPECT_EQ(with.lost, 0);
+  EXPECT_LT(with.ate_m, 3.0 * constant.ate_m);
+  EXPECT_LT(with.ate_m, 0.3 * without.ate_m);
+}
+
+}  // namespace
+}  // namespace rsslam::system
