@@ -80,6 +80,10 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
     if (f.system.rs_aware_motion_trend > 0) {
       j["rs_aware_motion_trend"] = f.system.rs_aware_motion_trend;
       j["rs_aware_motion_trend_window"] = f.system.rs_aware_motion_trend_window;
+      if (f.system.rs_aware_motion_trend_fit_window > 0) {
+        j["rs_aware_motion_trend_fit_window"] = f.system.rs_aware_motion_trend_fit_window;
+        j["rs_aware_motion_trend_fit_max_rms"] = f.system.rs_aware_motion_trend_fit_max_rms;
+      }
     }
     if (f.system.rs_aware_motion_huber_v > 0 || f.system.rs_aware_motion_huber_w > 0) {
       j["rs_aware_motion_huber_v"] = f.system.rs_aware_motion_huber_v;

@@ -80,6 +80,14 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: the trend's earlier frame is the oldest tracked frame at most this "
                   "many seconds before the anchor (0: the last one before it)")
       ->capture_default_str();
+  sub->add_option("--rs-aware-motion-trend-fit-window", flags->rs_aware_motion_trend_fit_window,
+                  "Aware mode: the trend's acceleration is fitted to the tracked frames at most "
+                  "this many seconds before the frame (0: the line through two anchors' means)")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-motion-trend-fit-max-rms", flags->rs_aware_motion_trend_fit_max_rms,
+                  "Aware mode: the fitted trend only where the fit's rotation residual (RMS, rad) "
+                  "is at most this, else the mean since the anchor (0: no limit)")
+      ->capture_default_str();
   sub->add_option("--rs-aware-motion-huber-v", flags->rs_aware_motion_huber_v,
                   "Aware mode: Huber threshold of the motion prior on the translational velocity, "
                   "keyframe unit/s (0: quadratic)")
@@ -154,6 +162,9 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_motion_window_s = flags.rs_aware_motion_window;
   options.rolling_shutter.aware_motion_trend = flags.rs_aware_motion_trend;
   options.rolling_shutter.aware_motion_trend_window_s = flags.rs_aware_motion_trend_window;
+  options.rolling_shutter.aware_motion_trend_fit_window_s = flags.rs_aware_motion_trend_fit_window;
+  options.rolling_shutter.aware_motion_trend_fit_max_rms_rad =
+      flags.rs_aware_motion_trend_fit_max_rms;
   options.rolling_shutter.aware_motion_huber_v = flags.rs_aware_motion_huber_v;
   options.rolling_shutter.aware_motion_huber_w = flags.rs_aware_motion_huber_w;
   options.rolling_shutter.aware_free_velocity_coarsest_level = flags.rs_aware_free_velocity_level;

@@ -39,6 +39,10 @@ struct SystemFlags {
   double rs_aware_motion_window = system::RollingShutterOptions().aware_motion_window_s;
   double rs_aware_motion_trend = system::RollingShutterOptions().aware_motion_trend;
   double rs_aware_motion_trend_window = system::RollingShutterOptions().aware_motion_trend_window_s;
+  double rs_aware_motion_trend_fit_window =
+      system::RollingShutterOptions().aware_motion_trend_fit_window_s;
+  double rs_aware_motion_trend_fit_max_rms =
+      system::RollingShutterOptions().aware_motion_trend_fit_max_rms_rad;
   double rs_aware_motion_huber_v = system::RollingShutterOptions().aware_motion_huber_v;
   double rs_aware_motion_huber_w = system::RollingShutterOptions().aware_motion_huber_w;
   int rs_aware_free_velocity_level =

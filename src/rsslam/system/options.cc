@@ -95,6 +95,12 @@ void RollingShutterOptions::Check() const {
       !(aware_motion_trend_window_s >= 0) || !std::isfinite(aware_motion_trend_window_s))
     throw InputError("", 0,
                      "rolling shutter: aware_motion_trend and its window must be finite and >= 0");
+  if (!(aware_motion_trend_fit_window_s >= 0) || !std::isfinite(aware_motion_trend_fit_window_s) ||
+      !(aware_motion_trend_fit_max_rms_rad >= 0) ||
+      !std::isfinite(aware_motion_trend_fit_max_rms_rad))
+    throw InputError("", 0,
+                     "rolling shutter: aware_motion_trend_fit_window_s and _max_rms_rad must be "
+                     "finite and >= 0");
   if (!(aware_motion_huber_v >= 0) || !(aware_motion_huber_w >= 0) ||
       !std::isfinite(aware_motion_huber_v) || !std::isfinite(aware_motion_huber_w))
     throw InputError("", 0, "rolling shutter: aware motion Huber thresholds must be finite, >= 0");

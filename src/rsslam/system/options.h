@@ -295,8 +295,14 @@ struct RollingShutterOptions {
   // trades slow for medium and fast s6. Both stay off by default.
   double aware_motion_trend = 0.0;
   double aware_motion_trend_window_s = 0.11;  // 0: the last tracked frame before the anchor
-  double aware_motion_huber_v = 0.0;          // keyframe unit / s
-  double aware_motion_huber_w = 0.0;          // rad / s
+  // Aware mode: the trend's acceleration fitted to the tracked frames at most this long before
+  // the frame (tracking/motion_trend.h; RsMotionAnchor::accel_valid) instead of the line through
+  // two anchors' means; 0: the two anchors. With at least 4 frames and the fit's rotation
+  // residual at most aware_motion_trend_fit_max_rms_rad (0: no limit), else the mean.
+  double aware_motion_trend_fit_window_s = 0.0;
+  double aware_motion_trend_fit_max_rms_rad = 0.0;
+  double aware_motion_huber_v = 0.0;  // keyframe unit / s
+  double aware_motion_huber_w = 0.0;  // rad / s
   // Aware mode: the levels coarser than this one tie the velocity to the pose (the motion
   // prior's infinite-weight limit; RsSE3Tracker::Options::free_velocity_coarsest_level): 6
   // parameters there instead of 12 under a 1e6 prior, which the coarse levels took up to 60

@@ -16,6 +16,7 @@
 #include "rsslam/rs/motion.h"
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/system/global_shutter_keyframe.h"
+#include "rsslam/tracking/motion_trend.h"
 #include "rsslam/tracking/rs_projection.h"
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/tracking/tracking_recovery.h"
@@ -656,6 +657,28 @@ RsMotionAnchor System::MotionAnchor(double t_s) const {
   // not the fallback to the last frame before): the line through means over a loss or a
   // relocalisation would extrapolate their error.
   auto inside = [](double dt, double window) { return window <= 0 || dt <= window; };
+  if (rso.aware_motion_trend > 0 && rso.aware_motion_trend_fit_window_s > 0 &&
+      inside(anchor.dt_s, rso.aware_motion_window_s)) {
+    // The acceleration fitted to the frames of the fit window (tracking/motion_trend.h): only
+    // frames already tracked, so the frame's own pose does not feed the trend.
+    std::vector<double> t_fit;
+    std::vector<SE3> T_kf_fit;
+    for (const StampedPose& p : recent_T_w_c_) {
+      if (p.t < t_s && t_s - p.t <= rso.aware_motion_trend_fit_window_s) {
+        t_fit.push_back(p.t);
+        T_kf_fit.push_back((S_kf_w * Sim3(p.T_w_c)).ToSE3());
+      }
+    }
+    const std::optional<MotionAcceleration> fit = FitAcceleration(t_fit, T_kf_fit);
+    if (fit && (rso.aware_motion_trend_fit_max_rms_rad <= 0 ||
+                fit->rms_rotation_rad <= rso.aware_motion_trend_fit_max_rms_rad)) {
+      anchor.accel_valid = true;
+      anchor.accel_p = fit->accel_p;
+      anchor.R_kf_p = fit->R_kf_p;
+      anchor.target_s = 0.5 * options_.timing.readout_s;
+    }
+    return anchor;
+  }
   if (rso.aware_motion_trend > 0 && inside(anchor.dt_s, rso.aware_motion_window_s)) {
     const StampedPose* b = VelocityAnchor(a->t, rso.aware_motion_trend_window_s);
     if (b != nullptr && inside(a->t - b->t, rso.aware_motion_trend_window_s)) {

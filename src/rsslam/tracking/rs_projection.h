@@ -147,4 +147,25 @@ inline AnchoredVelocity TrendVelocityFromAnchors(const SE3& T_a_kf, double dt_a_
   return out;
 }
 
+// The trend from a fitted acceleration instead (motion_trend.h, FitAcceleration; RsMotionAnchor's
+// accel_*): the mean velocity since a describes t_f − Δt_a/2, and the acceleration (a, α),
+// fitted in the camera of an earlier frame p and rotated into f's (R_f_p = R_f_kf R_kf_p),
+// carries it to t_f + t*:
+//   ν_tgt = ν_af + g (t* + Δt_a/2) R_f_p (a, α)
+// (gain g 1: exact under constant acceleration). Only ν_af depends on f's translation; with
+// R_f_p' = Exp(φ) R_f_p,  ∂ν_tgt/∂δ = ∂ν_af/∂δ − g (t* + Δt_a/2) [0, [R_f_p a]×; 0, [R_f_p α]×].
+inline AnchoredVelocity FittedTrendVelocity(const SE3& T_a_kf, double dt_a_s, const Vec6& accel_p,
+                                            const SO3& R_kf_p, double target_s, double gain,
+                                            const SE3& T_f_kf) {
+  AnchoredVelocity out = VelocityFromAnchor(T_a_kf, dt_a_s, T_f_kf);
+  const SO3 R_f_p = T_f_kf.so3() * R_kf_p;
+  const double lever = gain * (target_s + 0.5 * dt_a_s);
+  const Vec3 a = R_f_p * Vec3(accel_p.head<3>()), alpha = R_f_p * Vec3(accel_p.tail<3>());
+  out.nu.head<3>() += lever * a;
+  out.nu.tail<3>() += lever * alpha;
+  out.d_nu_d_delta.block<3, 3>(0, 3) -= lever * Hat(a);
+  out.d_nu_d_delta.block<3, 3>(3, 3) -= lever * Hat(alpha);
+  return out;
+}
+
 }  // namespace rsslam

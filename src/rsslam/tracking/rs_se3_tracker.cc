@@ -328,12 +328,17 @@ RsSE3Tracker::PriorTerms RsSE3Tracker::Priors(const SE3& T_f_kf, const Vec6& vel
     Vec6 wm;
     wm << Vec3::Constant(options_.motion_prior_weight_v),
         Vec3::Constant(options_.motion_prior_weight_w);
-    const bool trend = options_.motion_prior_trend > 0 && anchor.dt_b_s > anchor.dt_s;
+    const bool trend = options_.motion_prior_trend > 0;
     const AnchoredVelocity cv =
-        trend ? TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s,
-                                         anchor.T_kf_b.Inverse(), anchor.dt_b_s, anchor.target_s,
-                                         options_.motion_prior_trend, T_f_kf)
-              : VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
+        trend && anchor.accel_valid
+            ? FittedTrendVelocity(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.accel_p,
+                                  anchor.R_kf_p, anchor.target_s, options_.motion_prior_trend,
+                                  T_f_kf)
+        : trend && anchor.dt_b_s > anchor.dt_s
+            ? TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s,
+                                       anchor.T_kf_b.Inverse(), anchor.dt_b_s, anchor.target_s,
+                                       options_.motion_prior_trend, T_f_kf)
+            : VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
     const Vec6 em = velocity - cv.nu;
     Eigen::Matrix<double, 6, 12> J;
     J << -cv.d_nu_d_delta, Mat6::Identity();

@@ -49,12 +49,18 @@ struct RsRowTimes {
 // (Options::motion_prior_trend) a frame b before a, Δt_b > Δt before the frame (dt_b_s = 0: none,
 // the trend is off), and the time after the frame's first row the velocity is meant for
 // (target_s: the middle of the readout, t_r / 2).
+// Or, with accel_valid, the trend from a fitted acceleration (motion_trend.h): accel_p in the
+// camera of an earlier frame p whose orientation in the keyframe is R_kf_p (rs_projection.h,
+// FittedTrendVelocity); it is used instead of b.
 struct RsMotionAnchor {
   SE3 T_kf_a;
   double dt_s = 0;
   SE3 T_kf_b;
   double dt_b_s = 0;
   double target_s = 0;
+  bool accel_valid = false;
+  Vec6 accel_p = Vec6::Zero();
+  SO3 R_kf_p;
 };
 
 class RsSE3Tracker {
@@ -88,7 +94,9 @@ class RsSE3Tracker {
     // b → a (fixed) and a → f (tied to the pose) to the anchor's target time (the middle of the
     // readout): ν_tgt = ν_af + κ (ν_af − R_f_a ν_ba), κ = trend (target_s + Δt/2) / (Δt_b / 2)
     // (rs_projection.h, TrendVelocityFromAnchors). 1: the full linear extrapolation; between 0
-    // and 1 damped (less noise from the tracked poses); 0: off, the mean velocity from a.
+    // and 1 damped (less noise from the tracked poses); 0: off, the mean velocity from a. With a
+    // fitted acceleration (RsMotionAnchor::accel_valid) instead ν_tgt = ν_af + trend (t* + Δt/2)
+    // R_f_p (a, α) (FittedTrendVelocity: the frame's own pose enters only through ν_af).
     double motion_prior_trend = 0.0;
     // A robust motion prior: Huber on each block's residual norm |e_v|, |e_ω| beyond these
     // thresholds (keyframe unit/s, rad/s): the cost grows linearly there and its information
