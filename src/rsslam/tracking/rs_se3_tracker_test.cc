@@ -10,11 +10,13 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <random>
 #include <utility>
 #include <vector>
 
 #include "rsslam/sim/sim.h"
+#include "rsslam/tracking/motion_trend.h"
 #include "rsslam/tracking/rs_projection.h"
 #include "rsslam/tracking/se3_test_support.h"
 #include "rsslam/tracking/test_scene.h"
@@ -293,6 +295,46 @@ TEST(RsSE3TrackerTest, TrendAndHuberPriorTermsMatchFiniteDifferences) {
       const Vec12 fd = (at(nu_cv, d).g - at(nu_cv, -d).g) / 2e-5;
       EXPECT_LT((m.H.col(k) - fd).norm(), 1e-5 * (1.0 + fd.norm())) << "parameter " << k;
     }
+  }
+}
+
+// With a fitted acceleration (RsMotionAnchor::accel_valid) the prior's target is
+// FittedTrendVelocity's, also where a second anchor b is set, and its gradient is the cost's
+// derivative over pose and velocity.
+TEST(RsSE3TrackerTest, FittedTrendPriorTermsMatchFiniteDifferences) {
+  RsSE3Tracker::Options o;
+  o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
+  o.motion_prior_weight_v = 50.0;
+  o.motion_prior_weight_w = 70.0;
+  o.motion_prior_trend = 0.8;
+  const RsSE3Tracker tracker(o);
+  RsMotionAnchor anchor;
+  anchor.T_kf_a = SE3(SO3::Exp(Vec3(0.05, -0.1, 0.02)), Vec3(-0.1, 0.03, 0.2));
+  anchor.dt_s = 2.0 / 30.0;
+  anchor.T_kf_b = SE3(SO3::Exp(Vec3(0.09, -0.2, 0.01)), Vec3(-0.2, 0.05, 0.35));
+  anchor.dt_b_s = 4.0 / 30.0;
+  anchor.target_s = 0.015;
+  anchor.accel_valid = true;
+  anchor.accel_p << 2.0, -1.0, 0.5, 20.0, -10.0, 5.0;
+  anchor.R_kf_p = SO3::Exp(Vec3(0.03, -0.07, 0.01));
+  const SE3 T_f_kf(SO3::Exp(Vec3(-0.02, 0.04, 0.1)), Vec3(0.05, -0.08, 0.01));
+  const Vec6 target = FittedTrendVelocity(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.accel_p,
+                                          anchor.R_kf_p, anchor.target_s, 0.8, T_f_kf)
+                          .nu;
+  EXPECT_LT(tracker.Priors(T_f_kf, target, Vec6::Zero(), anchor).cost, 1e-12);
+  Vec6 nu_off;
+  nu_off << 0.3, 0.2, -0.4, -0.5, 0.8, 0.3;
+  auto at = [&](const Vec12& theta) {
+    return tracker.Priors(SE3::Exp(theta.head<6>()) * T_f_kf, target + nu_off + theta.tail<6>(),
+                          Vec6::Zero(), anchor);
+  };
+  const RsSE3Tracker::PriorTerms p = at(Vec12::Zero());
+  EXPECT_GT(p.g.head<6>().norm(), 1.0);
+  for (int k = 0; k < 12; ++k) {
+    Vec12 d = Vec12::Zero();
+    d(k) = 1e-6;
+    const double fd = (at(d).cost - at(-d).cost) / 2e-6;
+    EXPECT_NEAR(p.g(k), fd, 1e-5 * (1.0 + std::abs(fd))) << "parameter " << k;
   }
 }
 
@@ -866,7 +908,9 @@ TEST(RsSE3TrackerTest, RawKeyframeTrackedWithItsRowCameras) {
 // Huber prior's (Options::motion_prior_huber_*), which lets the data speak where they disagree
 // with the lagging target. Tracked ω error for the mean / trend / Huber target, °/s, against a
 // lag of 28.6: 15.69 / 1.54 / 3.93 with GCC, 13.29 / 1.52 / 4.54 with Clang (sanitizer build),
-// so the bounds leave room for the compiler's rounding.
+// so the bounds leave room for the compiler's rounding. The trend from the acceleration fitted
+// to the six frames before (motion_trend.h, RsMotionAnchor::accel_valid) follows it as well:
+// 2.01°/s with GCC.
 TEST(RsSE3TrackerTest, TrendAndHuberPriorsFollowAChangingVelocity) {
   const FastSequence seq;
   const double dt_a = 3 * seq.dt, dt_b = 6 * seq.dt;
@@ -906,14 +950,30 @@ TEST(RsSE3TrackerTest, TrendAndHuberPriorsFollowAChangingVelocity) {
   huber.motion_prior_huber_v = 0.05;
   huber.motion_prior_huber_w = 2 * kDeg;
   const RsTrackingResult r_mean = track(base), r_trend = track(trend), r_huber = track(huber);
+  std::vector<double> t_fit;
+  std::vector<SE3> T_kf_fit;
+  for (int k = 6; k >= 1; --k) {
+    t_fit.push_back(t_f - k * seq.dt);
+    T_kf_fit.push_back(T_w_kf.Inverse() * T_w_c(t_f - k * seq.dt));
+  }
+  const std::optional<MotionAcceleration> fit = FitAcceleration(t_fit, T_kf_fit);
+  ASSERT_TRUE(fit.has_value());
+  RsMotionAnchor fitted_anchor = anchor;  // b is left in: the fitted acceleration is used instead
+  fitted_anchor.accel_valid = true;
+  fitted_anchor.accel_p = fit->accel_p;
+  fitted_anchor.R_kf_p = fit->R_kf_p;
+  const RsTrackingResult r_fitted = RsSE3Tracker(trend).Track(
+      pair.ref, pair.frame, Readout(seq.t_r), guess, nu_pred, nu_pred, {}, fitted_anchor);
   auto w_error = [&](const RsTrackingResult& r) {
     return (r.velocity.tail<3>() - nu_true.tail<3>()).norm() / kDeg;
   };
   std::printf(
       "t = %.3f s, |w| = %.0f deg/s, lag of the mean since the anchor %.1f deg/s; tracked w "
-      "error: mean %.2f, trend %.2f, Huber %.2f deg/s; pose errors %.2f / %.2f / %.2f mm\n",
+      "error: mean %.2f, trend %.2f, Huber %.2f, fitted trend %.2f deg/s; pose errors %.2f / "
+      "%.2f / %.2f mm\n",
       t_f, nu_true.tail<3>().norm() / kDeg, worst / kDeg, w_error(r_mean), w_error(r_trend),
-      w_error(r_huber), 1e3 * TranslationError(r_mean.tracking.T_kf_f, T_kf_f_true),
+      w_error(r_huber), w_error(r_fitted),
+      1e3 * TranslationError(r_mean.tracking.T_kf_f, T_kf_f_true),
       1e3 * TranslationError(r_trend.tracking.T_kf_f, T_kf_f_true),
       1e3 * TranslationError(r_huber.tracking.T_kf_f, T_kf_f_true));
   ASSERT_FALSE(r_mean.tracking.lost);
@@ -922,6 +982,8 @@ TEST(RsSE3TrackerTest, TrendAndHuberPriorsFollowAChangingVelocity) {
   EXPECT_GT(w_error(r_mean), 0.4 * worst / kDeg);  // the strong prior holds the lagging target
   EXPECT_LT(w_error(r_trend), 0.3 * w_error(r_mean));
   EXPECT_LT(w_error(r_huber), 0.5 * w_error(r_mean));
+  ASSERT_FALSE(r_fitted.tracking.lost);
+  EXPECT_LT(w_error(r_fitted), 0.3 * w_error(r_mean));
 }
 
 // Tying the velocity to the pose at the coarse levels (Options::free_velocity_coarsest_level,
