@@ -299,6 +299,40 @@ struct RollingShutterOptions {
   // the frame (tracking/motion_trend.h; RsMotionAnchor::accel_valid) instead of the line through
   // two anchors' means; 0: the two anchors. With at least 4 frames and the fit's rotation
   // residual at most aware_motion_trend_fit_max_rms_rad (0: no limit), else the mean.
+  // Why medium broke with the two-anchor trend (run seed 0, frames.csv against the dense truth):
+  // frames 9–11, the last against keyframe 1, drift in rotation about x (the mean since the
+  // anchor 16–35°/s off the truth's with the trend, 16–22°/s without); the two-anchor target,
+  // in which the frame's own pose enters with 1 + κ ≈ 1.65, took that for an acceleration
+  // (18–28°/s of trend where the true one is < 1°/s), the tracked velocity went 55–62°/s off,
+  // keyframe 2 was rectified with it from frame 11, and frames 22–35 tracked a v pointing 90°
+  // off (cosine ≈ 0). Not a gap, a relocalisation or a wrong anchor. The fit takes the
+  // acceleration from frames already tracked only; without the residual gate it still carried
+  // frame 10's jump into frame 11 (medium 0.0998 with a 0.2 s window, 0.0457 with 0.27 s; the
+  // rotation residual is 3–12e-3 rad over frames 5–15 of medium, ≤ 2.8e-3 on fast s6, ≤ 1.1e-3
+  // on slow). Measured (ATE m / lost, run seeds 0/1/2, sync; teddy = TUM fr3 teddy first 200
+  // --readout 0.02; in brackets the tracked ω median error °/s, seed 0), trend 1, max rms 0.003:
+  //   defaults (no trend): s5 0.2766/1, 0.2356/1, 0.2756/1 (16.4); s6 0.0651, 0.0762, 0.0806
+  //     (7.6); slow 0.0095, 0.0102, 0.0084 (3.4); medium 0.0298, 0.0319, 0.0366 (4.4); teddy
+  //     0.0293, 0.0332/1, 0.0165
+  //   window 0.2 (5 or 6 frames: the 6th lies on the window's edge): s5 0.1687, 0.1741, 0.1685
+  //     (8.9), none lost; s6 0.0435, 0.0437, 0.0650 (4.8); slow 0.0093, 0.0108, 0.0070 (2.9);
+  //     medium 0.0288, 0.0315, 0.0273 (2.3); teddy 0.0250, 0.0273, 0.0192 (none lost); max rms
+  //     0.002: s5 0.1687, s6 0.0491, slow 0.0093/0.0108/0.0070, medium 0.0275/0.0313/0.0277,
+  //     teddy 0.0259
+  //   window 0.21 (6 frames): s5 0.1840, 0.2011, 0.2972 (9.4); s6 0.0540, 0.0544, 0.0589 (5.3);
+  //     slow 0.0061, 0.0086, 0.0072 (2.7); medium 0.0282, 0.0314, 0.0266 (2.2); teddy 0.0390,
+  //     0.0408, 0.0168
+  //   window 0.18 (5 frames): s5 0.3330, 0.2648, 0.1942; s6 0.0427, 0.0447, 0.0588; slow 0.0077,
+  //     0.0097, 0.0073; medium 0.0287, 0.0317, 0.0285; teddy 0.0236, 0.0217/2, 0.0700
+  //   window 0.21 with raw keyframes (aware_keyframe): s5 0.1250, 0.1185, 0.1217; s6 0.0922,
+  //     0.0666, 0.0684; slow 0.0068, 0.0107, 0.0079; medium 0.0342, 0.0357, 0.0346; teddy 0.0363,
+  //     0.0415/2, 0.0155
+  //   without the gate, window 0.2, seed 0: s6 0.0488, slow 0.0093, medium 0.0998
+  // The gated fit never broke medium, lost no frame on the fast preset and brought the velocity
+  // closer to the truth everywhere; with the 0.2 s window it is better than the defaults on the
+  // mean of the seeds of every sequence, but not on every seed (slow seed 1, teddy seed 2), and
+  // the windows of fixed frame counts either side of it scatter as much (fast s5 seed 2, teddy):
+  // the runs' seed-to-seed spread is of the size of the differences. Off by default.
   double aware_motion_trend_fit_window_s = 0.0;
   double aware_motion_trend_fit_max_rms_rad = 0.0;
   double aware_motion_huber_v = 0.0;  // keyframe unit / s
