@@ -83,6 +83,7 @@ nlohmann::json SetupJson(const StabilityFlags& f) {
       if (f.system.rs_aware_motion_trend_fit_window > 0) {
         j["rs_aware_motion_trend_fit_window"] = f.system.rs_aware_motion_trend_fit_window;
         j["rs_aware_motion_trend_fit_max_rms"] = f.system.rs_aware_motion_trend_fit_max_rms;
+        j["rs_aware_motion_trend_fit_target"] = f.system.rs_aware_motion_trend_fit_target;
       }
     }
     if (f.system.rs_aware_motion_huber_v > 0 || f.system.rs_aware_motion_huber_w > 0) {

@@ -88,6 +88,10 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: the fitted trend only where the fit's rotation residual (RMS, rad) "
                   "is at most this, else the mean since the anchor (0: no limit)")
       ->capture_default_str();
+  sub->add_option("--rs-aware-motion-trend-fit-target", flags->rs_aware_motion_trend_fit_target,
+                  "Aware mode, with a fit window: the trend from the fitted acceleration (1), or "
+                  "the two anchors' trend where the fit passes the residual gate (0)")
+      ->capture_default_str();
   sub->add_option("--rs-aware-motion-huber-v", flags->rs_aware_motion_huber_v,
                   "Aware mode: Huber threshold of the motion prior on the translational velocity, "
                   "keyframe unit/s (0: quadratic)")
@@ -165,6 +169,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_motion_trend_fit_window_s = flags.rs_aware_motion_trend_fit_window;
   options.rolling_shutter.aware_motion_trend_fit_max_rms_rad =
       flags.rs_aware_motion_trend_fit_max_rms;
+  options.rolling_shutter.aware_motion_trend_fit_target = flags.rs_aware_motion_trend_fit_target;
   options.rolling_shutter.aware_motion_huber_v = flags.rs_aware_motion_huber_v;
   options.rolling_shutter.aware_motion_huber_w = flags.rs_aware_motion_huber_w;
   options.rolling_shutter.aware_free_velocity_coarsest_level = flags.rs_aware_free_velocity_level;

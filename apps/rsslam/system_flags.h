@@ -43,6 +43,8 @@ struct SystemFlags {
       system::RollingShutterOptions().aware_motion_trend_fit_window_s;
   double rs_aware_motion_trend_fit_max_rms =
       system::RollingShutterOptions().aware_motion_trend_fit_max_rms_rad;
+  bool rs_aware_motion_trend_fit_target =
+      system::RollingShutterOptions().aware_motion_trend_fit_target;
   double rs_aware_motion_huber_v = system::RollingShutterOptions().aware_motion_huber_v;
   double rs_aware_motion_huber_w = system::RollingShutterOptions().aware_motion_huber_w;
   int rs_aware_free_velocity_level =

@@ -335,6 +335,9 @@ struct RollingShutterOptions {
   // the runs' seed-to-seed spread is of the size of the differences. Off by default.
   double aware_motion_trend_fit_window_s = 0.0;
   double aware_motion_trend_fit_max_rms_rad = 0.0;
+  // Aware mode, with a fit window: the target from the fitted acceleration (true), or the
+  // two-anchor trend where the fit's residual passes the gate and the mean elsewhere (false).
+  bool aware_motion_trend_fit_target = true;
   double aware_motion_huber_v = 0.0;  // keyframe unit / s
   double aware_motion_huber_w = 0.0;  // rad / s
   // Aware mode: the levels coarser than this one tie the velocity to the pose (the motion

@@ -670,14 +670,17 @@ RsMotionAnchor System::MotionAnchor(double t_s) const {
       }
     }
     const std::optional<MotionAcceleration> fit = FitAcceleration(t_fit, T_kf_fit);
-    if (fit && (rso.aware_motion_trend_fit_max_rms_rad <= 0 ||
-                fit->rms_rotation_rad <= rso.aware_motion_trend_fit_max_rms_rad)) {
+    const bool smooth = fit && (rso.aware_motion_trend_fit_max_rms_rad <= 0 ||
+                                fit->rms_rotation_rad <= rso.aware_motion_trend_fit_max_rms_rad);
+    if (!smooth) return anchor;  // the mean since the anchor
+    if (rso.aware_motion_trend_fit_target) {
       anchor.accel_valid = true;
       anchor.accel_p = fit->accel_p;
       anchor.R_kf_p = fit->R_kf_p;
       anchor.target_s = 0.5 * options_.timing.readout_s;
+      return anchor;
     }
-    return anchor;
+    // Otherwise the fit only gates the two anchors' trend below.
   }
   if (rso.aware_motion_trend > 0 && inside(anchor.dt_s, rso.aware_motion_window_s)) {
     const StampedPose* b = VelocityAnchor(a->t, rso.aware_motion_trend_window_s);
