@@ -327,12 +327,25 @@ struct RollingShutterOptions {
   //   window 0.21 with raw keyframes (aware_keyframe): s5 0.1250, 0.1185, 0.1217; s6 0.0922,
   //     0.0666, 0.0684; slow 0.0068, 0.0107, 0.0079; medium 0.0342, 0.0357, 0.0346; teddy 0.0363,
   //     0.0415/2, 0.0155
+  //   window 0.2, gain (aware_motion_trend) 0.7: s5 0.1393, 0.2723/1, 0.3295; s6 0.0451, 0.0525,
+  //     0.0580; slow 0.0081, 0.0086, 0.0076; medium 0.0260, 0.0289, 0.0278; teddy 0.0236,
+  //     0.0153, 0.0198
+  //   the two anchors' trend gated by the fit (aware_motion_trend_fit_target false, window
+  //     0.21): s5 0.3063, 0.3424, 0.2729/1 (as ungated: the gate passes there); s6 0.0568,
+  //     0.0449, 0.0539; slow 0.0072, 0.0083, 0.0078 (as ungated); medium 0.0259, 0.0285, 0.0276;
+  //     teddy 0.0160, 0.0169, 0.0230
+  //   window 0.2 with raw keyframes: s5 0.1481, 0.1170, 0.1266; s6 0.0860, 0.0857, 0.0601; slow
+  //     0.0092, 0.0092, 0.0068; medium 0.0345, 0.0354, 0.0342; teddy 0.0143/2, 0.0147/3, 0.0230
   //   without the gate, window 0.2, seed 0: s6 0.0488, slow 0.0093, medium 0.0998
-  // The gated fit never broke medium, lost no frame on the fast preset and brought the velocity
-  // closer to the truth everywhere; with the 0.2 s window it is better than the defaults on the
-  // mean of the seeds of every sequence, but not on every seed (slow seed 1, teddy seed 2), and
-  // the windows of fixed frame counts either side of it scatter as much (fast s5 seed 2, teddy):
-  // the runs' seed-to-seed spread is of the size of the differences. Off by default.
+  // The gate alone mends medium, with either target. The fitted target with the 0.2 s window is
+  // the only setting better than the defaults on the mean of the seeds of every sequence (fast
+  // s5 0.170 vs 0.263 with no frame lost, s6 0.051 vs 0.074, slow 0.0090 vs 0.0094, medium
+  // 0.0292 vs 0.0328, teddy 0.0238 vs 0.0263) and it brought the velocity closer to the truth
+  // everywhere, but it is not better on every seed (slow seed 1, teddy seed 2), and the windows
+  // of fixed frame counts either side of it scatter as much (fast s5, teddy): the seed-to-seed
+  // spread of the runs is of the size of the differences. The gated two anchors are best on
+  // slow and medium but leave fast s5 behind the defaults; raw keyframes bring fast s5 to
+  // rectify's level but lose teddy frames and are worse on s6 and medium. Off by default.
   double aware_motion_trend_fit_window_s = 0.0;
   double aware_motion_trend_fit_max_rms_rad = 0.0;
   // Aware mode, with a fit window: the target from the fitted acceleration (true), or the
