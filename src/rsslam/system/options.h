@@ -295,8 +295,64 @@ struct RollingShutterOptions {
   // trades slow for medium and fast s6. Both stay off by default.
   double aware_motion_trend = 0.0;
   double aware_motion_trend_window_s = 0.11;  // 0: the last tracked frame before the anchor
-  double aware_motion_huber_v = 0.0;          // keyframe unit / s
-  double aware_motion_huber_w = 0.0;          // rad / s
+  // Aware mode: the trend's acceleration fitted to the tracked frames at most this long before
+  // the frame (tracking/motion_trend.h; RsMotionAnchor::accel_valid) instead of the line through
+  // two anchors' means; 0: the two anchors. With at least 4 frames and the fit's rotation
+  // residual at most aware_motion_trend_fit_max_rms_rad (0: no limit), else the mean.
+  // Why medium broke with the two-anchor trend (run seed 0, frames.csv against the dense truth):
+  // frames 9–11, the last against keyframe 1, drift in rotation about x (the mean since the
+  // anchor 16–35°/s off the truth's with the trend, 16–22°/s without); the two-anchor target,
+  // in which the frame's own pose enters with 1 + κ ≈ 1.65, took that for an acceleration
+  // (18–28°/s of trend where the true one is < 1°/s), the tracked velocity went 55–62°/s off,
+  // keyframe 2 was rectified with it from frame 11, and frames 22–35 tracked a v pointing 90°
+  // off (cosine ≈ 0). Not a gap, a relocalisation or a wrong anchor. The fit takes the
+  // acceleration from frames already tracked only; without the residual gate it still carried
+  // frame 10's jump into frame 11 (medium 0.0998 with a 0.2 s window, 0.0457 with 0.27 s; the
+  // rotation residual is 3–12e-3 rad over frames 5–15 of medium, ≤ 2.8e-3 on fast s6, ≤ 1.1e-3
+  // on slow). Measured (ATE m / lost, run seeds 0/1/2, sync; teddy = TUM fr3 teddy first 200
+  // --readout 0.02; in brackets the tracked ω median error °/s, seed 0), trend 1, max rms 0.003:
+  //   defaults (no trend): s5 0.2766/1, 0.2356/1, 0.2756/1 (16.4); s6 0.0651, 0.0762, 0.0806
+  //     (7.6); slow 0.0095, 0.0102, 0.0084 (3.4); medium 0.0298, 0.0319, 0.0366 (4.4); teddy
+  //     0.0293, 0.0332/1, 0.0165
+  //   window 0.2 (5 or 6 frames: the 6th lies on the window's edge): s5 0.1687, 0.1741, 0.1685
+  //     (8.9), none lost; s6 0.0435, 0.0437, 0.0650 (4.8); slow 0.0093, 0.0108, 0.0070 (2.9);
+  //     medium 0.0288, 0.0315, 0.0273 (2.3); teddy 0.0250, 0.0273, 0.0192 (none lost); max rms
+  //     0.002: s5 0.1687, s6 0.0491, slow 0.0093/0.0108/0.0070, medium 0.0275/0.0313/0.0277,
+  //     teddy 0.0259
+  //   window 0.21 (6 frames): s5 0.1840, 0.2011, 0.2972 (9.4); s6 0.0540, 0.0544, 0.0589 (5.3);
+  //     slow 0.0061, 0.0086, 0.0072 (2.7); medium 0.0282, 0.0314, 0.0266 (2.2); teddy 0.0390,
+  //     0.0408, 0.0168
+  //   window 0.18 (5 frames): s5 0.3330, 0.2648, 0.1942; s6 0.0427, 0.0447, 0.0588; slow 0.0077,
+  //     0.0097, 0.0073; medium 0.0287, 0.0317, 0.0285; teddy 0.0236, 0.0217/2, 0.0700
+  //   window 0.21 with raw keyframes (aware_keyframe): s5 0.1250, 0.1185, 0.1217; s6 0.0922,
+  //     0.0666, 0.0684; slow 0.0068, 0.0107, 0.0079; medium 0.0342, 0.0357, 0.0346; teddy 0.0363,
+  //     0.0415/2, 0.0155
+  //   window 0.2, gain (aware_motion_trend) 0.7: s5 0.1393, 0.2723/1, 0.3295; s6 0.0451, 0.0525,
+  //     0.0580; slow 0.0081, 0.0086, 0.0076; medium 0.0260, 0.0289, 0.0278; teddy 0.0236,
+  //     0.0153, 0.0198
+  //   the two anchors' trend gated by the fit (aware_motion_trend_fit_target false, window
+  //     0.21): s5 0.3063, 0.3424, 0.2729/1 (as ungated: the gate passes there); s6 0.0568,
+  //     0.0449, 0.0539; slow 0.0072, 0.0083, 0.0078 (as ungated); medium 0.0259, 0.0285, 0.0276;
+  //     teddy 0.0160, 0.0169, 0.0230
+  //   window 0.2 with raw keyframes: s5 0.1481, 0.1170, 0.1266; s6 0.0860, 0.0857, 0.0601; slow
+  //     0.0092, 0.0092, 0.0068; medium 0.0345, 0.0354, 0.0342; teddy 0.0143/2, 0.0147/3, 0.0230
+  //   without the gate, window 0.2, seed 0: s6 0.0488, slow 0.0093, medium 0.0998
+  // The gate alone mends medium, with either target. The fitted target with the 0.2 s window is
+  // the only setting better than the defaults on the mean of the seeds of every sequence (fast
+  // s5 0.170 vs 0.263 with no frame lost, s6 0.051 vs 0.074, slow 0.0090 vs 0.0094, medium
+  // 0.0292 vs 0.0328, teddy 0.0238 vs 0.0263) and it brought the velocity closer to the truth
+  // everywhere, but it is not better on every seed (slow seed 1, teddy seed 2), and the windows
+  // of fixed frame counts either side of it scatter as much (fast s5, teddy): the seed-to-seed
+  // spread of the runs is of the size of the differences. The gated two anchors are best on
+  // slow and medium but leave fast s5 behind the defaults; raw keyframes bring fast s5 to
+  // rectify's level but lose teddy frames and are worse on s6 and medium. Off by default.
+  double aware_motion_trend_fit_window_s = 0.0;
+  double aware_motion_trend_fit_max_rms_rad = 0.0;
+  // Aware mode, with a fit window: the target from the fitted acceleration (true), or the
+  // two-anchor trend where the fit's residual passes the gate and the mean elsewhere (false).
+  bool aware_motion_trend_fit_target = true;
+  double aware_motion_huber_v = 0.0;  // keyframe unit / s
+  double aware_motion_huber_w = 0.0;  // rad / s
   // Aware mode: the levels coarser than this one tie the velocity to the pose (the motion
   // prior's infinite-weight limit; RsSE3Tracker::Options::free_velocity_coarsest_level): 6
   // parameters there instead of 12 under a 1e6 prior, which the coarse levels took up to 60
