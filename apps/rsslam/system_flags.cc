@@ -91,6 +91,11 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: the pyramid levels coarser than this tie the velocity to the pose "
                   "(the motion prior's limit; -1: every level, 4: none)")
       ->capture_default_str();
+  sub->add_option("--rs-aware-velocity-relative", flags->rs_aware_velocity_relative,
+                  "Aware mode: 1 estimates the velocity relative to the motion prior's target "
+                  "(better-scaled steps, the same cost), 0 the velocity itself")
+      ->check(CLI::IsMember({0, 1}))
+      ->capture_default_str();
   sub->add_option("--rs-aware-rectify-depth", flags->rs_aware_rectify_depth,
                   "Aware mode: depth of the translation model when the tracked frame is "
                   "rectified for depth and keyframes: keyframe (per pixel) | plane (eq. 3.5)")
@@ -157,6 +162,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_motion_huber_v = flags.rs_aware_motion_huber_v;
   options.rolling_shutter.aware_motion_huber_w = flags.rs_aware_motion_huber_w;
   options.rolling_shutter.aware_free_velocity_coarsest_level = flags.rs_aware_free_velocity_level;
+  options.rolling_shutter.aware_velocity_relative_to_target = flags.rs_aware_velocity_relative != 0;
   if (flags.rs_aware_rectify_depth != "keyframe" && flags.rs_aware_rectify_depth != "plane")
     throw InputError("", 0,
                      "--rs-aware-rectify-depth: expected keyframe or plane, found '" +

@@ -43,6 +43,8 @@ struct SystemFlags {
   double rs_aware_motion_huber_w = system::RollingShutterOptions().aware_motion_huber_w;
   int rs_aware_free_velocity_level =
       system::RollingShutterOptions().aware_free_velocity_coarsest_level;
+  int rs_aware_velocity_relative =
+      system::RollingShutterOptions().aware_velocity_relative_to_target ? 1 : 0;
   std::string rs_aware_rectify_depth = "keyframe";  // keyframe | plane (aware_translation_depth)
   bool affine = false;                              // affine brightness in tracking
   bool no_loop_closure = false;  // odometry edges only, one pose-graph solve at the end

@@ -304,6 +304,10 @@ struct RollingShutterOptions {
   // behaviour, the default: tied levels made fast 150 s6 1–2.5 % worse, seeds 0–2). Measurements
   // (ATE, speed): README (aware-mode speed).
   int aware_free_velocity_coarsest_level = 4;
+  // Aware mode: the levels that estimate the velocity do so relative to the motion prior's
+  // target, ν = ν_tgt(T) + Δ (RsSE3Tracker::Options::velocity_relative_to_target): the same
+  // cost, better-scaled LM steps.
+  bool aware_velocity_relative_to_target = true;
   // Aware mode: the depth of the translation model when the tracked frame is rectified for the
   // depth update and keyframes (as translation_depth for rectify mode). The raw frames are
   // tracked against keyframes made from such images, so, unlike rectify mode's frames, they do

@@ -58,6 +58,7 @@ RsSE3Tracker::Options AwareTrackerOptions(const SystemOptions& o) {
   r.motion_prior_huber_v = o.rolling_shutter.aware_motion_huber_v;
   r.motion_prior_huber_w = o.rolling_shutter.aware_motion_huber_w;
   r.free_velocity_coarsest_level = o.rolling_shutter.aware_free_velocity_coarsest_level;
+  r.velocity_relative_to_target = o.rolling_shutter.aware_velocity_relative_to_target;
   return r;
 }
 

@@ -310,6 +310,15 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
   return ne;
 }
 
+AnchoredVelocity RsSE3Tracker::MotionTarget(const SE3& T_f_kf,
+                                            const RsMotionAnchor& anchor) const {
+  const bool trend = options_.motion_prior_trend > 0 && anchor.dt_b_s > anchor.dt_s;
+  return trend ? TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s,
+                                          anchor.T_kf_b.Inverse(), anchor.dt_b_s, anchor.target_s,
+                                          options_.motion_prior_trend, T_f_kf)
+               : VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
+}
+
 RsSE3Tracker::PriorTerms RsSE3Tracker::Priors(const SE3& T_f_kf, const Vec6& velocity,
                                               const Vec6& velocity_prior,
                                               const RsMotionAnchor& anchor) const {
@@ -328,12 +337,7 @@ RsSE3Tracker::PriorTerms RsSE3Tracker::Priors(const SE3& T_f_kf, const Vec6& vel
     Vec6 wm;
     wm << Vec3::Constant(options_.motion_prior_weight_v),
         Vec3::Constant(options_.motion_prior_weight_w);
-    const bool trend = options_.motion_prior_trend > 0 && anchor.dt_b_s > anchor.dt_s;
-    const AnchoredVelocity cv =
-        trend ? TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s,
-                                         anchor.T_kf_b.Inverse(), anchor.dt_b_s, anchor.target_s,
-                                         options_.motion_prior_trend, T_f_kf)
-              : VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
+    const AnchoredVelocity cv = MotionTarget(T_f_kf, anchor);
     const Vec6 em = velocity - cv.nu;
     Eigen::Matrix<double, 6, 12> J;
     J << -cv.d_nu_d_delta, Mat6::Identity();
@@ -398,7 +402,10 @@ class RsProblem {
     lvl_ = lvl;
     tied_level_ = anchored_ && lvl > tracker_.options().free_velocity_coarsest_level;
     velocity_level_ = !tied_level_ && lvl <= tracker_.options().velocity_coarsest_level;
+    relative_level_ =
+        velocity_level_ && anchored_ && tracker_.options().velocity_relative_to_target;
     if (tied_level_) Tie(T_f_kf_, &nu_, &d_nu_d_delta_);
+    if (relative_level_) target_ = tracker_.MotionTarget(T_f_kf_, anchor_);
     RsSE3Tracker::RowTimes cold;
     if (warm()) {
       const size_t n = PadToLanes(reference_.level(lvl).num_points);
@@ -429,6 +436,13 @@ class RsProblem {
     }
     A->template topLeftCorner<12, 12>() += prior.H;
     b->template head<12>() -= prior.g;
+    if (relative_level_) {  // ν = ν_tgt(δ) + Δ: A ← Mᵀ A M, b ← Mᵀ b, M = [I, 0; ∂ν_tgt/∂δ, I]
+      const Mat6& D = target_.d_nu_d_delta;
+      // Columns first (A M: the pose columns take the velocity's through D), then rows.
+      A->leftCols(6) += A->middleCols(6, 6) * D;
+      A->topRows(6) += D.transpose() * A->middleRows(6, 6);
+      b->template head<6>() += D.transpose() * b->template segment<6>(6);
+    }
   }
   // Acceptance compares the data cost plus the prior.
   double CostSum() const { return ne_.cost_sum + Prior(T_f_kf_, nu_).cost; }
@@ -438,6 +452,10 @@ class RsProblem {
   double TryStep(const V& delta) {
     T_new_ = SE3::Exp(delta.template head<6>()) * T_f_kf_;
     nu_new_ = nu_;
+    if (relative_level_) {  // the deviation from the target is kept, and stepped by Δ
+      target_new_ = tracker_.MotionTarget(T_new_, anchor_);
+      nu_new_ += target_new_.nu - target_.nu;
+    }
     if (estimates_velocity()) nu_new_ += delta.template segment<6>(6);
     if (tied_level_) Tie(T_new_, &nu_new_, &d_nu_d_delta_new_);
     ab_new_ = ab_;
@@ -458,6 +476,7 @@ class RsProblem {
     T_f_kf_ = T_new_;
     nu_ = nu_new_;
     d_nu_d_delta_ = d_nu_d_delta_new_;
+    target_ = target_new_;
     ab_ = ab_new_;
     ne_ = std::move(ne_new_);
     tau_.swap(tau_new_);
@@ -466,11 +485,14 @@ class RsProblem {
   // the frame), so it counts with that weight against the pose step's size: near convergence
   // the rejected steps are mostly velocity, and |δν|² in (rad/s)² would keep the damping loop
   // evaluating steps that move no row pose measurably. t_r = 0: ν does not count at all.
+  // Relative to the target (Options::velocity_relative_to_target) the velocity's change is
+  // ∂ν_tgt/∂δ δ + Δ to first order.
   template <class V>
   double StepSizeSq(const V& delta) const {
     if (!estimates_velocity()) return delta.squaredNorm();
-    return delta.template head<6>().squaredNorm() +
-           tau_max_ * tau_max_ * delta.template segment<6>(6).squaredNorm() +
+    Vec6 d_nu = delta.template segment<6>(6);
+    if (relative_level_) d_nu += target_.d_nu_d_delta * delta.template head<6>();
+    return delta.template head<6>().squaredNorm() + tau_max_ * tau_max_ * d_nu.squaredNorm() +
            delta.tail(Dim() - 12).squaredNorm();  // affine a, b
   }
 
@@ -505,6 +527,9 @@ class RsProblem {
   bool velocity_level_ = true;
   bool anchored_ = false;    // an anchor and the motion prior on: levels may tie ν to the pose
   bool tied_level_ = false;  // this level ties ν = ν_cv(T_f_kf)
+  // This level estimates ν relative to the motion prior's target (velocity_relative_to_target).
+  bool relative_level_ = false;
+  AnchoredVelocity target_, target_new_;  // ν_tgt at the accepted estimate, at the candidate
   SE3 T_a_kf_;
   Mat6 d_nu_d_delta_ = Mat6::Zero(), d_nu_d_delta_new_ = Mat6::Zero();
   double tau_max_ = 0;  // s

@@ -124,6 +124,16 @@ class RsSE3Tracker {
     // Default: never (the system's fast seed-6 ATE was 1–2.5 % worse with any tied levels, fast
     // seed 5 went either way, slow seed 1 was as good or better; README, aware-mode speed).
     int free_velocity_coarsest_level = kMaxTrackingLevels - 1;
+    // With a motion anchor and the motion prior on, the levels that estimate ν do so as the
+    // deviation from the prior's target, ν = ν_tgt(T_f_kf) + Δ (motion_prior_trend's target
+    // where on, VelocityFromAnchor's otherwise), θ = (δ, Δ[, a, b]): the same cost and minimum,
+    // the Jacobian and the priors through the chain rule, M = [I, 0; ∂ν_tgt/∂δ, I] (H ← Mᵀ H M,
+    // g ← Mᵀ g), and after a step the velocity follows the pose exactly. Under the system's
+    // strong prior (1e6) the pose and ν in the original variables form a stiff, strongly coupled
+    // pair: Marquardt's damping on their diagonal and the prior's curvature of ν_tgt's
+    // nonlinearity kept level 3 of bench_tracking's BM_TrackFrameAwareAnchored at 62 steps.
+    // In (δ, Δ) the prior is a diagonal term on Δ alone. false: ν itself (the former scheme).
+    bool velocity_relative_to_target = true;
     void Check() const;  // throws InputError
   };
 
@@ -149,6 +159,10 @@ class RsSE3Tracker {
   };
   PriorTerms Priors(const SE3& T_f_kf, const Vec6& velocity, const Vec6& velocity_prior,
                     const RsMotionAnchor& anchor) const;
+  // The motion prior's target ν_tgt(T_f_kf) and ∂ν_tgt/∂δ: TrendVelocityFromAnchors where
+  // Options::motion_prior_trend and the anchor's second frame say so, VelocityFromAnchor
+  // otherwise. `anchor.dt_s` > 0.
+  AnchoredVelocity MotionTarget(const SE3& T_f_kf, const RsMotionAnchor& anchor) const;
 
   // Normal equations of one level over θ = (δ of T_f_kf, v, ω, a, b): dim 12 or 14; the prior
   // is not included. With `estimate_velocity` false, ν is held: θ = (δ, a, b), dim 6 or 8.
