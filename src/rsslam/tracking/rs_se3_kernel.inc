@@ -31,8 +31,8 @@ RSSLAM_RS_FN FV Load(const float* p) {
   return v;
 }
 RSSLAM_RS_FN void Store(float* p, FV v) { std::memcpy(p, &v, sizeof(v)); }
-RSSLAM_RS_FN F4 Load4(const float* p) {
-  F4 v;
+RSSLAM_RS_FN F8 Load8(const float* p) {
+  F8 v;
   std::memcpy(&v, p, sizeof(v));
   return v;
 }
@@ -116,12 +116,61 @@ RSSLAM_RS_FN void AccumulateTile(const float (*wj)[kRsChunk], const float (*j)[k
   }
 }
 
+// Phase B's samples (I, gx, gy, 0), 4 floats per point, are stored so that a lane block's
+// transposition to (I, gx, gy) lanes (ToLanes) needs only in-lane shuffles: with 8 lanes, point
+// j of a block at slot 2j (j < 4) or 2(j − 4) + 1, so that one 8-float load holds points m and
+// m + 4, the two 128-bit halves' points; with 4 lanes in order.
+template <int L = kLanes>  // a template: the other lane count's branch is discarded
+RSSLAM_RS_FN int SampleSlot(int i) {  // i: a point's index within its lane block
+  if constexpr (L == 8) {
+    return i < 4 ? 2 * i : 2 * (i - 4) + 1;
+  } else {
+    return i;
+  }
+}
+// (A template on the vector type V = FV: the other lane count's branch is discarded.)
+template <class V>
+RSSLAM_RS_FN V LoadV(const float* p) {
+  V v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+template <class V>
+RSSLAM_RS_FN void ToLanes(const float* smp, V* s, V* su, V* sv) {
+  constexpr int kL = sizeof(V) / sizeof(float);
+  const V t0 = LoadV<V>(smp), t1 = LoadV<V>(smp + kL), t2 = LoadV<V>(smp + 2 * kL),
+          t3 = LoadV<V>(smp + 3 * kL);
+  if constexpr (kL == 8) {
+    const V u0 = __builtin_shufflevector(t0, t1, 0, 8, 1, 9, 4, 12, 5, 13);  // unpacklo
+    const V u1 = __builtin_shufflevector(t0, t1, 2, 10, 3, 11, 6, 14, 7, 15);  // unpackhi
+    const V u2 = __builtin_shufflevector(t2, t3, 0, 8, 1, 9, 4, 12, 5, 13);
+    const V u3 = __builtin_shufflevector(t2, t3, 2, 10, 3, 11, 6, 14, 7, 15);
+    *s = __builtin_shufflevector(u0, u2, 0, 1, 8, 9, 4, 5, 12, 13);
+    *su = __builtin_shufflevector(u0, u2, 2, 3, 10, 11, 6, 7, 14, 15);
+    *sv = __builtin_shufflevector(u1, u3, 0, 1, 8, 9, 4, 5, 12, 13);
+  } else {
+    static_assert(kL == 4, "4 or 8 lanes");
+    const V u0 = __builtin_shufflevector(t0, t1, 0, 4, 1, 5);
+    const V u1 = __builtin_shufflevector(t0, t1, 2, 6, 3, 7);
+    const V u2 = __builtin_shufflevector(t2, t3, 0, 4, 1, 5);
+    const V u3 = __builtin_shufflevector(t2, t3, 2, 6, 3, 7);
+    *s = __builtin_shufflevector(u0, u2, 0, 1, 4, 5);
+    *su = __builtin_shufflevector(u0, u2, 2, 3, 6, 7);
+    *sv = __builtin_shufflevector(u1, u3, 0, 1, 4, 5);
+  }
+}
+
 // A chunk's points projected (phase A): bilinear cells and weights, and what phase C reads.
 struct ProjectedChunk {
   alignas(32) int off[kRsChunk];
   alignas(32) float wx[kRsChunk], wy[kRsChunk];
   alignas(32) float in[kRsChunk], tau[kRsChunk], xn[kRsChunk], yn[kRsChunk], iz[kRsChunk];
   alignas(32) float q[3][kRsChunk], q0[3][kRsChunk];
+  // ∂r/∂D = g_x dd[0] + g_y dd[1] (eq. 2.16's weight, G = (fx g_u, fy g_v)): with the row
+  // camera's translation t_c = Exp(−τω)(t − τv) = Σ_k τ^k b_k (the row polynomial's constant
+  // part), dd = ((t_c,x − t_c,z x_n), (t_c,y − t_c,z y_n)) / (q_z D), the row dependence
+  // neglected; 1/D is the reference point's z.
+  alignas(32) float dd[2][kRsChunk];
 };
 
 // Phase A for points c0..c0+cn of a row polynomial of degree K (a compile-time degree keeps the
@@ -161,6 +210,11 @@ RSSLAM_RS_KERNEL void ProjectChunk(const RsKernelInputs& in, int c0, int cn, Pro
       yn = q.y * iz;
     }
     const FV xn = q.x * iz;
+    V3 tc = {Splat(in.b[K][0]), Splat(in.b[K][1]), Splat(in.b[K][2])};
+    for (int k = K - 1; k >= 0; --k) {
+      tc = {in.b[k][0] + tau * tc.x, in.b[k][1] + tau * tc.y, in.b[k][2] + tau * tc.z};
+    }
+    const FV iz_d = iz * z;
     // The next step's row: where the following evaluation starts. Finite in every lane (the
     // clamp maps NaN to a bound).
     if (in.tau_to != nullptr) Store(in.tau_to + gi, RowTime(in, yn));
@@ -186,6 +240,8 @@ RSSLAM_RS_KERNEL void ProjectChunk(const RsKernelInputs& in, int c0, int cn, Pro
     Store(pc->q0[0] + i, Keep(ins, q0.x));
     Store(pc->q0[1] + i, Keep(ins, q0.y));
     Store(pc->q0[2] + i, Keep(ins, q0.z));
+    Store(pc->dd[0] + i, Keep(ins, (tc.x - tc.z * xn) * iz_d));
+    Store(pc->dd[1] + i, Keep(ins, (tc.y - tc.z * yn) * iz_d));
   }
 }
 
@@ -212,8 +268,9 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
   ProjectedChunk pc;
   const int* off = pc.off;
   const float *wx = pc.wx, *wy = pc.wy;
-  alignas(32) float s_i[kChunk], s_gx[kChunk], s_gy[kChunk];
-  alignas(32) float c_j[N][kChunk], c_wj[N][kChunk], c_r[kChunk];  // J', w J', r
+  alignas(32) float smp[4 * kChunk];  // (I, gx, gy, 0) per point, at SampleSlot
+  // √w J', √w r: Σ w J'J'ᵀ and Σ w J' r are their products (one array instead of J' and w J').
+  alignas(32) float c_j[N][kChunk], c_r[kChunk];
   const size_t row4 = 4 * static_cast<size_t>(in.width);
   const FV k_huber = Splat(in.huber_k);
   const FV inf = Splat(std::numeric_limits<float>::infinity());
@@ -227,29 +284,34 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
 
     ProjectChunkOfDegree(in, c0, cn, &pc, std::make_integer_sequence<int, kRsMaxDegree>());
 
-    // B: bilinear (I, gx, gy) at the projected points: both pixels of a cell row in one load.
-    for (int i = 0; i < cn; ++i) {
-      if (i + kPrefetchAhead < cn) {
-        const float* pf = in.igg + 4 * static_cast<size_t>(off[i + kPrefetchAhead]);
-        __builtin_prefetch(pf);
-        __builtin_prefetch(pf + row4);
+    // B: bilinear (I, gx, gy) at the projected points: both pixels of a cell row in one load,
+    // a lane block at a time (the sample slots are constants).
+    for (int i = 0; i < cn; i += kLanes) {
+      const bool prefetch = i + kPrefetchAhead < cn;
+#pragma GCC unroll 8
+      for (int j = 0; j < kLanes; ++j) {
+        if (prefetch) {
+          const float* pf = in.igg + 4 * static_cast<size_t>(off[i + j + kPrefetchAhead]);
+          __builtin_prefetch(pf);
+          __builtin_prefetch(pf + row4);
+        }
+        const float* p0 = in.igg + 4 * static_cast<size_t>(off[i + j]);
+        const float* p1 = p0 + row4;
+        const F8 top = Load8(p0);
+        const F8 rows = top + wy[i + j] * (Load8(p1) - top);
+        const F4 left = __builtin_shufflevector(rows, rows, 0, 1, 2, 3);
+        const F4 right = __builtin_shufflevector(rows, rows, 4, 5, 6, 7);
+        const F4 sample = left + wx[i + j] * (right - left);
+        std::memcpy(smp + 4 * (i + SampleSlot(j)), &sample, sizeof(sample));
       }
-      const float* p0 = in.igg + 4 * static_cast<size_t>(off[i]);
-      const float* p1 = p0 + row4;
-      const F4 fy = F4{} + wy[i], fx = F4{} + wx[i];
-      const F4 left = Load4(p0) + fy * (Load4(p1) - Load4(p0));
-      const F4 right = Load4(p0 + 4) + fy * (Load4(p1 + 4) - Load4(p0 + 4));
-      const F4 sample = left + fx * (right - left);
-      s_i[i] = sample[0];
-      s_gx[i] = sample[1];
-      s_gy[i] = sample[2];
     }
 
     // C: residuals, weights, Jacobians.
     FV cost = FV{}, r2 = FV{}, isum = FV{}, i2sum = FV{}, num = FV{}, good = FV{};
     for (int i = 0; i < cn; i += kLanes) {
       const int gi = c0 + i;
-      const FV s = Load(s_i + i), su = Load(s_gx + i), sv = Load(s_gy + i);
+      FV s, su, sv;
+      ToLanes(smp + 4 * i, &s, &su, &sv);
       // Invalid pixels (non-finite samples) are dropped like points outside the image.
       const IV valid = (Load(pc.in + i) > 0.5f) & (Abs(s + su + sv) < inf);
       const FV valid01 = Ones(valid);
@@ -289,23 +351,17 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       const V3 e = Cross(Bq, q);
       const V3 we = Cross(in.w, e);
       const V3 jl = Combine(e, tau * rc.s2, we, tau2 * rc.s3, Cross(in.w, we));
-      // ∂r/∂D (eq. 2.16's weight) with the row camera's translation Exp(−τω)(t − τ v), the row
-      // dependence neglected; ω×(t − τv) and ω×(ω×(t − τv)) are linear in τ with constant
-      // vectors. 1/D is the reference point's z.
-      const V3 ut = Line(in.t, -tau, in.v);
-      const V3 wut = Line(in.w_x_t, -tau, in.w_x_v);
-      const V3 wwut = Line(in.w_x_w_x_t, -tau, in.w_x_w_x_v);
-      const V3 te = Combine(ut, -a1, wut, a2, wwut);
-      const FV drdd = (gx * (te.x - te.z * xn) + gy * (te.y - te.z * yn)) * iz * Load(in.z + gi);
+      const FV drdd = gx * Load(pc.dd[0] + i) + gy * Load(pc.dd[1] + i);  // ProjectedChunk::dd
       const FV inv_var =
           1.0f / (in.two_sigma_i_sq + in.var_weight * Load(in.var + gi) * (drdd * drdd));
-      const FV en = Abs(r) * RsSqrt(inv_var);  // eq. 2.15
+      const FV inv_sigma = RsSqrt(inv_var);
+      const FV en = Abs(r) * inv_sigma;  // eq. 2.15
       // Huber without branches: weight min(1, k/e) = k / max(e, k), cost ½ min(e, k)² +
-      // k (e − min(e, k)).
+      // k (e − min(e, k)); √w = √(k / max(e, k)) / σ.
       const FV ek = Min(en, k_huber);
-      const FV w = Keep(valid, (k_huber / Max(en, k_huber)) * inv_var);
+      const FV sw = Keep(valid, RsSqrt(k_huber / Max(en, k_huber)) * inv_sigma);
       cost += valid01 * (0.5f * ek * ek + k_huber * (en - ek));
-      Store(c_r + i, r);
+      Store(c_r + i, sw * r);
       if constexpr (kTied) {
         // J'_δ + J'_ν ∂ν/∂δ with J'_ν = (−τ B, τ jl) as below.
         const FV jp[6] = {B.x, B.y, B.z, rot.x, rot.y, rot.z};
@@ -313,31 +369,32 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
         for (int p = 0; p < 6; ++p) {
           FV je = jp[p];
           for (int k = 0; k < 6; ++k) je += in.d_nu_d_delta[k][p] * jn[k];
-          Store(c_j[p] + i, je);
+          Store(c_j[p] + i, sw * je);
         }
       } else {
-        Store(c_j[0] + i, B.x);
-        Store(c_j[1] + i, B.y);
-        Store(c_j[2] + i, B.z);
-        Store(c_j[3] + i, rot.x);
-        Store(c_j[4] + i, rot.y);
-        Store(c_j[5] + i, rot.z);
-      }
-      if constexpr (kVelocity) {
-        Store(c_j[6] + i, -tau * B.x);
-        Store(c_j[7] + i, -tau * B.y);
-        Store(c_j[8] + i, -tau * B.z);
-        Store(c_j[9] + i, tau * jl.x);  // τ J_l(−τω)ᵀ (B_q × q)
-        Store(c_j[10] + i, tau * jl.y);
-        Store(c_j[11] + i, tau * jl.z);
-      } else {
-        (void)jl;
+        const V3 sB{sw * B.x, sw * B.y, sw * B.z};
+        Store(c_j[0] + i, sB.x);
+        Store(c_j[1] + i, sB.y);
+        Store(c_j[2] + i, sB.z);
+        Store(c_j[3] + i, sw * rot.x);
+        Store(c_j[4] + i, sw * rot.y);
+        Store(c_j[5] + i, sw * rot.z);
+        if constexpr (kVelocity) {
+          const FV stau = sw * tau;
+          Store(c_j[6] + i, -tau * sB.x);
+          Store(c_j[7] + i, -tau * sB.y);
+          Store(c_j[8] + i, -tau * sB.z);
+          Store(c_j[9] + i, stau * jl.x);  // τ J_l(−τω)ᵀ (B_q × q)
+          Store(c_j[10] + i, stau * jl.y);
+          Store(c_j[11] + i, stau * jl.z);
+        } else {
+          (void)jl;
+        }
       }
       if constexpr (kAffine) {
-        Store(c_j[kGeometric] + i, -ikf);
-        Store(c_j[kGeometric + 1] + i, Splat(-1.0f));
+        Store(c_j[kGeometric] + i, -sw * ikf);
+        Store(c_j[kGeometric + 1] + i, -sw);
       }
-      for (int p = 0; p < N; ++p) Store(c_wj[p] + i, w * Load(c_j[p] + i));
     }
     out->cost += Sum(cost);
     out->r2 += Sum(r2);
@@ -348,20 +405,20 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
 
     // D: Σ w J Jᵀ (upper triangle) by tiles, Σ w J r.
     for (int p0 = 0; p0 < kGeometric; p0 += 3) {
-      AccumulateTile<N, 3, 3, true>(c_wj, c_j, cn, p0, p0, h);
+      AccumulateTile<N, 3, 3, true>(c_j, c_j, cn, p0, p0, h);
       for (int q0 = p0 + 3; q0 < kGeometric; q0 += 3) {
-        AccumulateTile<N, 3, 3, false>(c_wj, c_j, cn, p0, q0, h);
+        AccumulateTile<N, 3, 3, false>(c_j, c_j, cn, p0, q0, h);
       }
-      if constexpr (kAffine) AccumulateTile<N, 3, 2, false>(c_wj, c_j, cn, p0, kGeometric, h);
+      if constexpr (kAffine) AccumulateTile<N, 3, 2, false>(c_j, c_j, cn, p0, kGeometric, h);
     }
     if constexpr (kAffine) {
-      AccumulateTile<N, 2, 2, true>(c_wj, c_j, cn, kGeometric, kGeometric, h);
+      AccumulateTile<N, 2, 2, true>(c_j, c_j, cn, kGeometric, kGeometric, h);
     }
     FV gg[N];
     for (FV& e : gg) e = FV{};
     for (int i = 0; i < cn; i += kLanes) {
       const FV r = Load(c_r + i);
-      for (int p = 0; p < N; ++p) gg[p] += r * Load(c_wj[p] + i);
+      for (int p = 0; p < N; ++p) gg[p] += r * Load(c_j[p] + i);
     }
     for (int p = 0; p < N; ++p) g[p] += __builtin_convertvector(gg[p], DV);
   }
