@@ -96,6 +96,11 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "(better-scaled steps, the same cost), 0 the velocity itself")
       ->check(CLI::IsMember({0, 1}))
       ->capture_default_str();
+  sub->add_option("--rs-aware-hessian-per-level", flags->rs_aware_hessian_per_level,
+                  "Aware mode: 1 keeps each pyramid level's first normal-equation matrix for its "
+                  "later steps (each step's gradient; cheaper evaluations), 0 forms it each step")
+      ->check(CLI::IsMember({0, 1}))
+      ->capture_default_str();
   sub->add_option("--rs-aware-rectify-depth", flags->rs_aware_rectify_depth,
                   "Aware mode: depth of the translation model when the tracked frame is "
                   "rectified for depth and keyframes: keyframe (per pixel) | plane (eq. 3.5)")
@@ -163,6 +168,7 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_motion_huber_w = flags.rs_aware_motion_huber_w;
   options.rolling_shutter.aware_free_velocity_coarsest_level = flags.rs_aware_free_velocity_level;
   options.rolling_shutter.aware_velocity_relative_to_target = flags.rs_aware_velocity_relative != 0;
+  options.rolling_shutter.aware_hessian_per_level = flags.rs_aware_hessian_per_level != 0;
   if (flags.rs_aware_rectify_depth != "keyframe" && flags.rs_aware_rectify_depth != "plane")
     throw InputError("", 0,
                      "--rs-aware-rectify-depth: expected keyframe or plane, found '" +

@@ -45,6 +45,7 @@ struct SystemFlags {
       system::RollingShutterOptions().aware_free_velocity_coarsest_level;
   int rs_aware_velocity_relative =
       system::RollingShutterOptions().aware_velocity_relative_to_target ? 1 : 0;
+  int rs_aware_hessian_per_level = system::RollingShutterOptions().aware_hessian_per_level ? 1 : 0;
   std::string rs_aware_rectify_depth = "keyframe";  // keyframe | plane (aware_translation_depth)
   bool affine = false;                              // affine brightness in tracking
   bool no_loop_closure = false;  // odometry edges only, one pose-graph solve at the end

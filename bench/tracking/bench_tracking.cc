@@ -181,7 +181,7 @@ BENCHMARK(BM_TrackFrameAwareVelocityFrom)
 // global shutter: no motion), with the velocity tied to the pose at the levels coarser than
 // Options::free_velocity_coarsest_level (the first Arg; 4: never tied, −1: tied at every level).
 // Args: that level, Options::base.allow_avx2, Options::velocity_relative_to_target (0: the
-// velocity itself is the parameter, the former scheme).
+// velocity itself is the parameter, the former scheme), Options::hessian_per_level.
 void BM_TrackFrameAwareAnchored(benchmark::State& state) {
   RsSE3Tracker::Options o;
   o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
@@ -189,16 +189,20 @@ void BM_TrackFrameAwareAnchored(benchmark::State& state) {
   o.free_velocity_coarsest_level = static_cast<int>(state.range(0));
   o.base.allow_avx2 = state.range(1) != 0;
   o.velocity_relative_to_target = state.range(2) != 0;
+  o.hessian_per_level = state.range(3) != 0;
   RsMotionAnchor anchor;
   anchor.T_kf_a = GetScene().T_kf_f;
   anchor.dt_s = 0.1;
   RunAwareTracking(state, RsSE3Tracker(o), anchor);
 }
 BENCHMARK(BM_TrackFrameAwareAnchored)
-    ->ArgsProduct({{4, 3, 2, 1, 0, -1}, {1, 0}, {1}})
-    ->Args({4, 1, 0})
-    ->Args({4, 0, 0})
-    ->ArgNames({"free_velocity_level", "avx2", "relative"})
+    ->ArgsProduct({{4, 3, 2, 1, 0, -1}, {1, 0}, {1}, {0}})
+    ->Args({4, 1, 1, 1})
+    ->Args({4, 0, 1, 1})
+    ->Args({0, 1, 1, 1})
+    ->Args({4, 1, 0, 0})
+    ->Args({4, 0, 0, 0})
+    ->ArgNames({"free_velocity_level", "avx2", "relative", "hessian_per_level"})
     ->Unit(benchmark::kMillisecond);
 
 // One evaluation of the aware tracker per level (compare BM_EvaluateLevel); cold rows

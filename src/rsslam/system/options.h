@@ -308,6 +308,10 @@ struct RollingShutterOptions {
   // target, ν = ν_tgt(T) + Δ (RsSE3Tracker::Options::velocity_relative_to_target): the same
   // cost, better-scaled LM steps.
   bool aware_velocity_relative_to_target = true;
+  // Aware mode: the LM steps after a level's first evaluation keep its H and take each
+  // evaluation's gradient (RsSE3Tracker::Options::hessian_per_level): the same minimum, cheaper
+  // evaluations.
+  bool aware_hessian_per_level = false;
   // Aware mode: the depth of the translation model when the tracked frame is rectified for the
   // depth update and keyframes (as translation_depth for rectify mode). The raw frames are
   // tracked against keyframes made from such images, so, unlike rectify mode's frames, they do

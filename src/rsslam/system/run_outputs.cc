@@ -138,6 +138,7 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
       {"aware_motion_window_s", o.rolling_shutter.aware_motion_window_s},
       {"aware_free_velocity_coarsest_level", o.rolling_shutter.aware_free_velocity_coarsest_level},
       {"aware_velocity_relative_to_target", o.rolling_shutter.aware_velocity_relative_to_target},
+      {"aware_hessian_per_level", o.rolling_shutter.aware_hessian_per_level},
       {"aware_translation_depth", ToString(o.rolling_shutter.aware_translation_depth)},
       {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
       {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px},

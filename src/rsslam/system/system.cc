@@ -59,6 +59,7 @@ RsSE3Tracker::Options AwareTrackerOptions(const SystemOptions& o) {
   r.motion_prior_huber_w = o.rolling_shutter.aware_motion_huber_w;
   r.free_velocity_coarsest_level = o.rolling_shutter.aware_free_velocity_coarsest_level;
   r.velocity_relative_to_target = o.rolling_shutter.aware_velocity_relative_to_target;
+  r.hessian_per_level = o.rolling_shutter.aware_hessian_per_level;
   return r;
 }
 

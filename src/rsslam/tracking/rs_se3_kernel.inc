@@ -327,6 +327,19 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       isum += ikf_v;
       i2sum += ikf_v * ikf;
 
+      // The weight first: √w scales the Jacobian, which is linear in G (√w J' below).
+      const FV drdd = gx * Load(pc.dd[0] + i) + gy * Load(pc.dd[1] + i);  // ProjectedChunk::dd
+      const FV inv_var =
+          1.0f / (in.two_sigma_i_sq + in.var_weight * Load(in.var + gi) * (drdd * drdd));
+      const FV inv_sigma = RsSqrt(inv_var);
+      const FV en = Abs(r) * inv_sigma;  // eq. 2.15
+      // Huber without branches: weight min(1, k/e) = k / max(e, k), cost ½ min(e, k)² +
+      // k (e − min(e, k)); √w = √(k / max(e, k)) / σ.
+      const FV ek = Min(en, k_huber);
+      const FV sw = Keep(valid, RsSqrt(k_huber / Max(en, k_huber)) * inv_sigma);
+      cost += valid01 * (0.5f * ek * ek + k_huber * (en - ek));
+      Store(c_r + i, sw * r);
+
       const FV tau = Load(pc.tau + i);
       const FV xn = Load(pc.xn + i), yn = Load(pc.yn + i), iz = Load(pc.iz + i);
       const V3 q{Load(pc.q[0] + i), Load(pc.q[1] + i), Load(pc.q[2] + i)};
@@ -342,26 +355,16 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       const FV dx_dtau = iz * (dqx - xn * dqz), dy_dtau = iz * (dqy - yn * dqz);
       const FV inv_denom = 1.0f / (1.0f - in.rb * dy_dtau);
       // J' = G_x dx + G_y dy with dy = ∂y/∂θ / denom, dx = ∂x/∂θ + ∂x/∂τ b dy: the weight of
-      // ∂y/∂θ, then (G ∂n/∂q) at fixed τ as B_q and through the rotation as B.
-      const FV cyw = (gy + gx * dx_dtau * in.rb) * inv_denom;
-      const V3 Bq{gx * iz, cyw * iz, -(gx * xn + cyw * yn) * iz};
+      // ∂y/∂θ, then (G ∂n/∂q) at fixed τ as B_q and through the rotation as B; all scaled by √w.
+      const FV sgx = sw * gx;
+      const FV cyw = (sw * gy + sgx * dx_dtau * in.rb) * inv_denom;
+      const V3 Bq{sgx * iz, cyw * iz, -(sgx * xn + cyw * yn) * iz};
       const V3 wB = Cross(in.w, Bq);
       const V3 B = Combine(Bq, a1, wB, a2, Cross(in.w, wB));  // Exp(−τω)ᵀ B_q
       const V3 rot = Cross(q0, B);                            // −B [q₀]×
       const V3 e = Cross(Bq, q);
       const V3 we = Cross(in.w, e);
       const V3 jl = Combine(e, tau * rc.s2, we, tau2 * rc.s3, Cross(in.w, we));
-      const FV drdd = gx * Load(pc.dd[0] + i) + gy * Load(pc.dd[1] + i);  // ProjectedChunk::dd
-      const FV inv_var =
-          1.0f / (in.two_sigma_i_sq + in.var_weight * Load(in.var + gi) * (drdd * drdd));
-      const FV inv_sigma = RsSqrt(inv_var);
-      const FV en = Abs(r) * inv_sigma;  // eq. 2.15
-      // Huber without branches: weight min(1, k/e) = k / max(e, k), cost ½ min(e, k)² +
-      // k (e − min(e, k)); √w = √(k / max(e, k)) / σ.
-      const FV ek = Min(en, k_huber);
-      const FV sw = Keep(valid, RsSqrt(k_huber / Max(en, k_huber)) * inv_sigma);
-      cost += valid01 * (0.5f * ek * ek + k_huber * (en - ek));
-      Store(c_r + i, sw * r);
       if constexpr (kTied) {
         // J'_δ + J'_ν ∂ν/∂δ with J'_ν = (−τ B, τ jl) as below.
         const FV jp[6] = {B.x, B.y, B.z, rot.x, rot.y, rot.z};
@@ -369,24 +372,22 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
         for (int p = 0; p < 6; ++p) {
           FV je = jp[p];
           for (int k = 0; k < 6; ++k) je += in.d_nu_d_delta[k][p] * jn[k];
-          Store(c_j[p] + i, sw * je);
+          Store(c_j[p] + i, je);
         }
       } else {
-        const V3 sB{sw * B.x, sw * B.y, sw * B.z};
-        Store(c_j[0] + i, sB.x);
-        Store(c_j[1] + i, sB.y);
-        Store(c_j[2] + i, sB.z);
-        Store(c_j[3] + i, sw * rot.x);
-        Store(c_j[4] + i, sw * rot.y);
-        Store(c_j[5] + i, sw * rot.z);
+        Store(c_j[0] + i, B.x);
+        Store(c_j[1] + i, B.y);
+        Store(c_j[2] + i, B.z);
+        Store(c_j[3] + i, rot.x);
+        Store(c_j[4] + i, rot.y);
+        Store(c_j[5] + i, rot.z);
         if constexpr (kVelocity) {
-          const FV stau = sw * tau;
-          Store(c_j[6] + i, -tau * sB.x);
-          Store(c_j[7] + i, -tau * sB.y);
-          Store(c_j[8] + i, -tau * sB.z);
-          Store(c_j[9] + i, stau * jl.x);  // τ J_l(−τω)ᵀ (B_q × q)
-          Store(c_j[10] + i, stau * jl.y);
-          Store(c_j[11] + i, stau * jl.z);
+          Store(c_j[6] + i, -tau * B.x);
+          Store(c_j[7] + i, -tau * B.y);
+          Store(c_j[8] + i, -tau * B.z);
+          Store(c_j[9] + i, tau * jl.x);  // τ J_l(−τω)ᵀ (B_q × q)
+          Store(c_j[10] + i, tau * jl.y);
+          Store(c_j[11] + i, tau * jl.z);
         } else {
           (void)jl;
         }
@@ -404,14 +405,14 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
     out->good += static_cast<int>(Sum(good));
 
     // D: Σ w J Jᵀ (upper triangle) by tiles, Σ w J r.
-    for (int p0 = 0; p0 < kGeometric; p0 += 3) {
+    for (int p0 = 0; p0 < (in.hessian ? kGeometric : 0); p0 += 3) {
       AccumulateTile<N, 3, 3, true>(c_j, c_j, cn, p0, p0, h);
       for (int q0 = p0 + 3; q0 < kGeometric; q0 += 3) {
         AccumulateTile<N, 3, 3, false>(c_j, c_j, cn, p0, q0, h);
       }
       if constexpr (kAffine) AccumulateTile<N, 3, 2, false>(c_j, c_j, cn, p0, kGeometric, h);
     }
-    if constexpr (kAffine) {
+    if (kAffine && in.hessian) {
       AccumulateTile<N, 2, 2, true>(c_j, c_j, cn, kGeometric, kGeometric, h);
     }
     FV gg[N];

@@ -93,6 +93,7 @@ struct RsKernelInputs : PointKernelInputs {
   float* tau_to;                 // where the next step would go, or nullptr
   float d_nu_d_delta[6][6];      // ν tied to the pose (RunRsKernel's kTied): ∂ν/∂δ
   float a, b_affine;             // affine brightness
+  bool hessian;                  // form Σ w J Jᵀ (else only Σ w J r)
 };
 
 template <int N>
@@ -189,7 +190,8 @@ bool Finite(const SE3& T) {
 RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
     const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame, const RowTimeModel& rows,
     const SE3& T_f_kf, const Vec6& velocity, const AffineBrightness& affine,
-    const RowTimes& row_times, bool estimate_velocity, const Mat6* d_nu_d_delta) const {
+    const RowTimes& row_times, bool estimate_velocity, const Mat6* d_nu_d_delta,
+    bool hessian) const {
   RSSLAM_CHECK(!frame.empty());
   const SE3Tracker::Options& o = options_.base;
   RsKernelInputs in;
@@ -259,6 +261,7 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
                                             : options_.row_iterations;
   in.a = static_cast<float>(affine.a);
   in.b_affine = static_cast<float>(affine.b);
+  in.hessian = hessian;
 
   const bool tied = !estimate_velocity && d_nu_d_delta != nullptr;
   if (tied) {
@@ -415,7 +418,7 @@ class RsProblem {
     }
     ne_ = tracker_.Evaluate(reference_.level(lvl), frame_.level(lvl), rows_, T_f_kf_, nu_, ab_,
                             cold, estimates_velocity(), tied_level_ ? &d_nu_d_delta_ : nullptr);
-    return !TooFew(ne_);
+    return !TooFew(ne_);  // ne_.H is the level's (Options::hessian_per_level)
   }
   template <class M, class V>
   void System(M* A, V* b) const {
@@ -467,7 +470,8 @@ class RsProblem {
     if (warm()) warm_start = {tau_.data(), tau_new_.data()};
     ne_new_ = tracker_.Evaluate(reference_.level(lvl_), frame_.level(lvl_), rows_, T_new_, nu_new_,
                                 ab_new_, warm_start, estimates_velocity(),
-                                tied_level_ ? &d_nu_d_delta_new_ : nullptr);
+                                tied_level_ ? &d_nu_d_delta_new_ : nullptr,
+                                !tracker_.options().hessian_per_level);
     return TooFew(ne_new_)
                ? INFINITY
                : (ne_new_.cost_sum + Prior(T_new_, nu_new_).cost) / ne_new_.num_residuals;
@@ -478,6 +482,7 @@ class RsProblem {
     d_nu_d_delta_ = d_nu_d_delta_new_;
     target_ = target_new_;
     ab_ = ab_new_;
+    if (tracker_.options().hessian_per_level) ne_new_.H = ne_.H;
     ne_ = std::move(ne_new_);
     tau_.swap(tau_new_);
   }

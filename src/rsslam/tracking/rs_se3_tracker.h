@@ -134,6 +134,11 @@ class RsSE3Tracker {
     // nonlinearity kept level 3 of bench_tracking's BM_TrackFrameAwareAnchored at 62 steps.
     // In (δ, Δ) the prior is a diagonal term on Δ alone. false: ν itself (the former scheme).
     bool velocity_relative_to_target = true;
+    // The steps after a level's first evaluation keep its H (the data's Σ w J Jᵀ) and take each
+    // evaluation's gradient and cost: the minimum (g = 0) is the same, the kernel skips the
+    // normal equations' 78 products per point (pose and velocity), and the steps are quasi-Newton
+    // ones, near the minimum as good as fresh ones. false: H at every evaluation.
+    bool hessian_per_level = false;
     void Check() const;  // throws InputError
   };
 
@@ -177,13 +182,15 @@ class RsSE3Tracker {
     double residual_to_contrast = 0;
   };
   using RowTimes = RsRowTimes;
+  // `hessian` false: H is left zero (g, cost and counts as always).
   // With `estimate_velocity` false and `d_nu_d_delta` given, ν is tied to the pose
   // (Options::free_velocity_coarsest_level): θ = (δ, a, b) as when held, but the pose columns
   // are J_δ + J_ν ∂ν/∂δ with `d_nu_d_delta` = ∂ν/∂δ at `T_f_kf` (`velocity` = ν(T_f_kf)).
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
                            const RowTimeModel& rows, const SE3& T_f_kf, const Vec6& velocity,
                            const AffineBrightness& affine, const RowTimes& row_times = {},
-                           bool estimate_velocity = true, const Mat6* d_nu_d_delta = nullptr) const;
+                           bool estimate_velocity = true, const Mat6* d_nu_d_delta = nullptr,
+                           bool hessian = true) const;
 
   const Options& options() const { return options_; }
   void SetMaxFinalCost(double max_final_cost);  // > 0, InputError otherwise

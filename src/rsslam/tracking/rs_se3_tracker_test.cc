@@ -957,12 +957,13 @@ TEST(RsSE3TrackerTest, TiedCoarseLevelsConvergeToTheSameEstimate) {
 
 // Estimating the velocity relative to the motion prior's target
 // (Options::velocity_relative_to_target, ν = ν_tgt(T) + Δ) changes the variables LM steps and
-// damps, not the cost: under the anchored case's prior (1e5) and the system's (1e6), with and
-// without the trend's second anchor, it converges to the pose and velocity of the steps on ν
-// itself (measured: within 0.009 mm, 0.0002°, 0.009 % of the velocity). From this case's
-// consistent guesses both take 24–30 evaluations (the same at levels 0 and 1); from a velocity
-// guess far from the target's (bench_tracking, BM_TrackFrameAwareAnchored) the steps on ν take
-// 86, relative 32.
+// damps, not the cost, and so does keeping each level's first H (Options::hessian_per_level:
+// the gradient is each step's): under the anchored case's prior (1e5) and the system's (1e6),
+// with and without the trend's second anchor, both converge to the pose and velocity of the
+// steps on ν itself (measured: within 0.009 mm, 0.0002°, 0.009 % of the velocity). From this
+// case's consistent guesses all take 24–30 evaluations (the same at levels 0 and 1); from a
+// velocity guess far from the target's (bench_tracking, BM_TrackFrameAwareAnchored) the steps on
+// ν take 86, relative 32.
 TEST(RsSE3TrackerTest, VelocityRelativeToTargetConvergesToTheSameEstimate) {
   const AnchoredCase c;
   RsMotionAnchor with_trend = c.anchor;
@@ -970,6 +971,11 @@ TEST(RsSE3TrackerTest, VelocityRelativeToTargetConvergesToTheSameEstimate) {
   with_trend.T_kf_b = T_w_kf.Inverse() * c.T_w_c(c.t_f - 2 * c.seq.dt);  // one more interval back
   with_trend.dt_b_s = 2 * c.seq.dt;
   with_trend.target_s = 0.5 * c.seq.t_r;
+  auto evaluations = [](const FrameTrack& ft) {
+    int n = 0;
+    for (const SE3TrackingLevelStats& l : ft.aware.tracking.levels) n += l.evaluations;
+    return n;
+  };
   for (const double weight : {1e5, 1e6}) {
     for (const bool trend : {false, true}) {
       RsSE3Tracker::Options o = c.options;
@@ -978,30 +984,29 @@ TEST(RsSE3TrackerTest, VelocityRelativeToTargetConvergesToTheSameEstimate) {
       const RsMotionAnchor& anchor = trend ? with_trend : c.anchor;
       o.velocity_relative_to_target = false;
       const FrameTrack absolute = TrackFrame(c.seq, c.T_w_c, c.t_f, c.guess, c.nu_guess, o, anchor);
-      o.velocity_relative_to_target = true;
-      const FrameTrack relative = TrackFrame(c.seq, c.T_w_c, c.t_f, c.guess, c.nu_guess, o, anchor);
       ASSERT_FALSE(absolute.aware.tracking.lost);
-      ASSERT_FALSE(relative.aware.tracking.lost);
-      const SE3& T_rel = relative.aware.tracking.T_kf_f;
-      const SE3& T_abs = absolute.aware.tracking.T_kf_f;
-      const double d_t = TranslationError(T_rel, T_abs), d_r = RotationErrorDeg(T_rel, T_abs);
-      const double d_nu =
-          (relative.aware.velocity - absolute.aware.velocity).norm() / c.nu_true.norm();
-      auto evaluations = [](const FrameTrack& ft) {
-        int n = 0;
-        for (const SE3TrackingLevelStats& l : ft.aware.tracking.levels) n += l.evaluations;
-        return n;
-      };
-      std::printf(
-          "prior %.0e trend %d: relative vs absolute velocity %.4f mm %.5f deg, velocity %.4f "
-          "%%; evaluations %d vs %d; pose error %.3f mm\n",
-          weight, trend, 1e3 * d_t, d_r, 100 * d_nu, evaluations(relative), evaluations(absolute),
-          1e3 * TranslationError(T_rel, relative.T_kf_f_true));
-      EXPECT_LT(d_t, 0.05e-3);
-      EXPECT_LT(d_r, 0.002);
-      EXPECT_LT(d_nu, 0.001);
-      EXPECT_LT(TranslationError(T_rel, relative.T_kf_f_true), 0.5e-3);
-      EXPECT_LT(RotationErrorDeg(T_rel, relative.T_kf_f_true), 0.02);
+      for (const bool hessian_per_level : {false, true}) {
+        o.velocity_relative_to_target = true;
+        o.hessian_per_level = hessian_per_level;
+        const FrameTrack relative =
+            TrackFrame(c.seq, c.T_w_c, c.t_f, c.guess, c.nu_guess, o, anchor);
+        ASSERT_FALSE(relative.aware.tracking.lost);
+        const SE3& T_rel = relative.aware.tracking.T_kf_f;
+        const SE3& T_abs = absolute.aware.tracking.T_kf_f;
+        const double d_t = TranslationError(T_rel, T_abs), d_r = RotationErrorDeg(T_rel, T_abs);
+        const double d_nu =
+            (relative.aware.velocity - absolute.aware.velocity).norm() / c.nu_true.norm();
+        std::printf(
+            "prior %.0e trend %d H per level %d: relative vs absolute velocity %.4f mm %.5f deg, "
+            "velocity %.4f %%; evaluations %d vs %d; pose error %.3f mm\n",
+            weight, trend, hessian_per_level, 1e3 * d_t, d_r, 100 * d_nu, evaluations(relative),
+            evaluations(absolute), 1e3 * TranslationError(T_rel, relative.T_kf_f_true));
+        EXPECT_LT(d_t, 0.05e-3);
+        EXPECT_LT(d_r, 0.002);
+        EXPECT_LT(d_nu, 0.001);
+        EXPECT_LT(TranslationError(T_rel, relative.T_kf_f_true), 0.5e-3);
+        EXPECT_LT(RotationErrorDeg(T_rel, relative.T_kf_f_true), 0.02);
+      }
     }
   }
 }
