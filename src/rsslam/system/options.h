@@ -305,12 +305,15 @@ struct RollingShutterOptions {
   // (ATE, speed): README (aware-mode speed).
   int aware_free_velocity_coarsest_level = 4;
   // Aware mode: the levels that estimate the velocity do so relative to the motion prior's
-  // target, ν = ν_tgt(T) + Δ (RsSE3Tracker::Options::velocity_relative_to_target): the same
-  // cost, better-scaled LM steps.
+  // target, ν = ν_tgt(T) + Δ (RsSE3Tracker::Options::velocity_relative_to_target, which has the
+  // numbers): the same cost, better-scaled LM steps; tracking 3.5× → 2.2× the global-shutter
+  // tracker's time in bench_tracking, ATE as good or better except fast s5, which moves with
+  // float rounding alone.
   bool aware_velocity_relative_to_target = true;
   // Aware mode: the LM steps after a level's first evaluation keep its H and take each
   // evaluation's gradient (RsSE3Tracker::Options::hessian_per_level): the same minimum, cheaper
-  // evaluations.
+  // evaluations (2.2× → 2.0×), but slow s1 and medium got worse (0.0069 → 0.0111, 0.0291 →
+  // 0.0342): off.
   bool aware_hessian_per_level = false;
   // Aware mode: the depth of the translation model when the tracked frame is rectified for the
   // depth update and keyframes (as translation_depth for rectify mode). The raw frames are

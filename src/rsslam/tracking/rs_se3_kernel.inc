@@ -12,14 +12,17 @@
 //  A  keyframe point → first-row camera → its row's camera by the fixed point on the row
 //     (rs_projection.h). The row's point is a polynomial in the row time τ with per-evaluation
 //     vector coefficients, q(τ) = Σ_k τ^k (A_k p + b_k) (RsKernelInputs::A, b), so a fixed-point
-//     step is one Horner sweep and a division, no rotation per step;
-//  B  bilinear (I, gx, gy) of the frame at the projected points (scalar gathers, prefetched);
+//     step is one Horner sweep and a division, no rotation per step; the row camera's
+//     translation for eq. 2.16's ∂r/∂D is the polynomial's constant part, Σ_k τ^k b_k;
+//  B  bilinear (I, gx, gy) of the frame at the projected points (gathers, prefetched), one
+//     4-float store per point, transposed to lanes in registers by C (ToLanes);
 //  C  residual, weight (eq. 2.16 + Huber), the 12 (14) Jacobian entries (rs_projection.h, the
-//     implicit row dependence included) and their products with the weight, stored per chunk;
-//     6 (8) with the velocity held;
-//  D  the upper triangle of Σ w J Jᵀ by 3×3 register tiles over the chunk (all accumulators in
-//     registers; per point and entry one FMA instead of a load, an FMA and a store), Σ w J r,
-//     in float per chunk and added lane-wise into double per chunk.
+//     implicit row dependence included) scaled by √w (the Jacobian is linear in the image
+//     gradient, so √w scales G once), stored per chunk; 6 (8) with the velocity held;
+//  D  the upper triangle of Σ (√w J)(√w J)ᵀ by 3×3 register tiles over the chunk (all
+//     accumulators in registers; per point and entry one FMA instead of a load, an FMA and a
+//     store), Σ (√w J)(√w r), in float per chunk and added lane-wise into double per chunk;
+//     the tiles only where RsKernelInputs::hessian asks for H.
 // Points outside the frame, behind the camera, or with a non-finite sample get weight 0 through
 // `valid`, their values replaced by zeros before any arithmetic (bitwise selects: a NaN in the
 // lane not taken never leaks).
@@ -90,21 +93,20 @@ RSSLAM_RS_FN RowCoefficients RowCoefficientsAt(FV x) {
 }
 
 // Σ_i w_i j_p,i j_q,i over a chunk for a P×Q tile of parameters p0.., q0.. (Q ≤ 3) from the
-// stored w J (`wj`) and J (`j`), added lane-wise into the double upper triangle `h`; a diagonal
-// tile (p0 = q0) forms only its upper triangle. The lanes are summed once per evaluation.
+// stored √w J (`sj`), added lane-wise into the double upper triangle `h`; a diagonal tile
+// (p0 = q0) forms only its upper triangle. The lanes are summed once per evaluation.
 template <int N, int P, int Q, bool kDiagonal>
-RSSLAM_RS_FN void AccumulateTile(const float (*wj)[kRsChunk], const float (*j)[kRsChunk], int cn,
-                                 int p0, int q0, DV* h) {
+RSSLAM_RS_FN void AccumulateTile(const float (*sj)[kRsChunk], int cn, int p0, int q0, DV* h) {
   FV acc[P][Q];
   for (int a = 0; a < P; ++a) {
     for (int b = 0; b < Q; ++b) acc[a][b] = FV{};
   }
   for (int i = 0; i < cn; i += kLanes) {
-    FV wp[P], jq[Q];
-    for (int a = 0; a < P; ++a) wp[a] = Load(wj[p0 + a] + i);
-    for (int b = 0; b < Q; ++b) jq[b] = Load(j[q0 + b] + i);
+    FV jp[P], jq[Q];
+    for (int a = 0; a < P; ++a) jp[a] = Load(sj[p0 + a] + i);
+    for (int b = 0; b < Q; ++b) jq[b] = kDiagonal ? jp[b] : Load(sj[q0 + b] + i);
     for (int a = 0; a < P; ++a) {
-      for (int b = kDiagonal ? a : 0; b < Q; ++b) acc[a][b] += wp[a] * jq[b];
+      for (int b = kDiagonal ? a : 0; b < Q; ++b) acc[a][b] += jp[a] * jq[b];
     }
   }
   for (int a = 0; a < P; ++a) {
@@ -120,9 +122,8 @@ RSSLAM_RS_FN void AccumulateTile(const float (*wj)[kRsChunk], const float (*j)[k
 // transposition to (I, gx, gy) lanes (ToLanes) needs only in-lane shuffles: with 8 lanes, point
 // j of a block at slot 2j (j < 4) or 2(j − 4) + 1, so that one 8-float load holds points m and
 // m + 4, the two 128-bit halves' points; with 4 lanes in order.
-template <int L = kLanes>  // a template: the other lane count's branch is discarded
 RSSLAM_RS_FN int SampleSlot(int i) {  // i: a point's index within its lane block
-  if constexpr (L == 8) {
+  if constexpr (kLanes == 8) {
     return i < 4 ? 2 * i : 2 * (i - 4) + 1;
   } else {
     return i;
@@ -141,7 +142,7 @@ RSSLAM_RS_FN void ToLanes(const float* smp, V* s, V* su, V* sv) {
   const V t0 = LoadV<V>(smp), t1 = LoadV<V>(smp + kL), t2 = LoadV<V>(smp + 2 * kL),
           t3 = LoadV<V>(smp + 3 * kL);
   if constexpr (kL == 8) {
-    const V u0 = __builtin_shufflevector(t0, t1, 0, 8, 1, 9, 4, 12, 5, 13);  // unpacklo
+    const V u0 = __builtin_shufflevector(t0, t1, 0, 8, 1, 9, 4, 12, 5, 13);    // unpacklo
     const V u1 = __builtin_shufflevector(t0, t1, 2, 10, 3, 11, 6, 14, 7, 15);  // unpackhi
     const V u2 = __builtin_shufflevector(t2, t3, 0, 8, 1, 9, 4, 12, 5, 13);
     const V u3 = __builtin_shufflevector(t2, t3, 2, 10, 3, 11, 6, 14, 7, 15);
@@ -404,16 +405,16 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
     out->num += static_cast<int>(Sum(num));
     out->good += static_cast<int>(Sum(good));
 
-    // D: Σ w J Jᵀ (upper triangle) by tiles, Σ w J r.
+    // D: Σ w J Jᵀ (upper triangle) by tiles, Σ w J r (as the √w-scaled products).
     for (int p0 = 0; p0 < (in.hessian ? kGeometric : 0); p0 += 3) {
-      AccumulateTile<N, 3, 3, true>(c_j, c_j, cn, p0, p0, h);
+      AccumulateTile<N, 3, 3, true>(c_j, cn, p0, p0, h);
       for (int q0 = p0 + 3; q0 < kGeometric; q0 += 3) {
-        AccumulateTile<N, 3, 3, false>(c_j, c_j, cn, p0, q0, h);
+        AccumulateTile<N, 3, 3, false>(c_j, cn, p0, q0, h);
       }
-      if constexpr (kAffine) AccumulateTile<N, 3, 2, false>(c_j, c_j, cn, p0, kGeometric, h);
+      if constexpr (kAffine) AccumulateTile<N, 3, 2, false>(c_j, cn, p0, kGeometric, h);
     }
     if (kAffine && in.hessian) {
-      AccumulateTile<N, 2, 2, true>(c_j, c_j, cn, kGeometric, kGeometric, h);
+      AccumulateTile<N, 2, 2, true>(c_j, cn, kGeometric, kGeometric, h);
     }
     FV gg[N];
     for (FV& e : gg) e = FV{};

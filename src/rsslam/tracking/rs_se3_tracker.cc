@@ -313,8 +313,7 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
   return ne;
 }
 
-AnchoredVelocity RsSE3Tracker::MotionTarget(const SE3& T_f_kf,
-                                            const RsMotionAnchor& anchor) const {
+AnchoredVelocity RsSE3Tracker::MotionTarget(const SE3& T_f_kf, const RsMotionAnchor& anchor) const {
   const bool trend = options_.motion_prior_trend > 0 && anchor.dt_b_s > anchor.dt_s;
   return trend ? TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s,
                                           anchor.T_kf_b.Inverse(), anchor.dt_b_s, anchor.target_s,

@@ -132,12 +132,26 @@ class RsSE3Tracker {
     // strong prior (1e6) the pose and ν in the original variables form a stiff, strongly coupled
     // pair: Marquardt's damping on their diagonal and the prior's curvature of ν_tgt's
     // nonlinearity kept level 3 of bench_tracking's BM_TrackFrameAwareAnchored at 62 steps.
-    // In (δ, Δ) the prior is a diagonal term on Δ alone. false: ν itself (the former scheme).
+    // In (δ, Δ) the prior is a diagonal term on Δ alone: that frame takes 3/4/5/8/12 evaluations
+    // (levels 0–4) instead of 3/4/4/63/12, the global-shutter tracker's 3/4/5/8/10 (CPU time
+    // 3.5× → 2.2× the global-shutter tracker's with the AVX2 kernel). The same minimum: within
+    // 0.01 mm of the former estimate (test). Measured in the system (ATE m / lost of 150, run
+    // seeds 0/1/2; with this kernel's float rounding, relative vs former): fast s6 0.0658,
+    // 0.0704, 0.0709 vs 0.0651, 0.0762, 0.0806; fast s5 0.3609/0, 0.2764/1, 0.2728/1 vs
+    // 0.3619/0, 0.2862/1, 0.2798/1 (fast s5 moves between 0.24 and 0.38 with the kernel's float
+    // rounding alone: 0.2766/1, 0.2356/1, 0.2756/1 before it); slow s1 0.0069 vs 0.0095, medium
+    // 240 s1 0.0291 vs 0.0298 (seed 0, no frame lost). false: ν itself (the former scheme).
     bool velocity_relative_to_target = true;
     // The steps after a level's first evaluation keep its H (the data's Σ w J Jᵀ) and take each
     // evaluation's gradient and cost: the minimum (g = 0) is the same, the kernel skips the
     // normal equations' 78 products per point (pose and velocity), and the steps are quasi-Newton
-    // ones, near the minimum as good as fresh ones. false: H at every evaluation.
+    // ones. BM_TrackFrameAwareAnchored: 2.2× → 2.0× the global-shutter tracker's CPU time (AVX2),
+    // 3/5/5/9/11 evaluations; the same estimate within 0.009 mm on the tests' fast frame. But in
+    // the system (ATE m / lost, seeds 0/1/2, with velocity_relative_to_target): fast s6 0.0652,
+    // 0.0763, 0.0723 (off: 0.0658, 0.0704, 0.0709), fast s5 0.2480/1, 0.2689/1, 0.3404/0,
+    // slow s1 0.0111 (0.0069), medium 240 s1 0.0342 (0.0291): the stopping points move (the
+    // level's tests of the cost decrease see other steps), so it stays off. false: H at every
+    // evaluation.
     bool hessian_per_level = false;
     void Check() const;  // throws InputError
   };

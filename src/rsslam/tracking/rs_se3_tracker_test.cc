@@ -960,7 +960,7 @@ TEST(RsSE3TrackerTest, TiedCoarseLevelsConvergeToTheSameEstimate) {
 // damps, not the cost, and so does keeping each level's first H (Options::hessian_per_level:
 // the gradient is each step's): under the anchored case's prior (1e5) and the system's (1e6),
 // with and without the trend's second anchor, both converge to the pose and velocity of the
-// steps on ν itself (measured: within 0.009 mm, 0.0002°, 0.009 % of the velocity). From this
+// steps on ν itself (measured: within 0.009 mm, 0.0002°, 0.011 % of the velocity). From this
 // case's consistent guesses all take 24–30 evaluations (the same at levels 0 and 1); from a
 // velocity guess far from the target's (bench_tracking, BM_TrackFrameAwareAnchored) the steps on
 // ν take 86, relative 32.
