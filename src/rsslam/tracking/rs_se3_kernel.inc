@@ -63,13 +63,10 @@ RSSLAM_RS_FN V3 Cross(const V3& a, const V3& b) {
 RSSLAM_RS_FN V3 Combine(const V3& a, FV s, const V3& b, FV t, const V3& c) {
   return {a.x + s * b.x + t * c.x, a.y + s * b.y + t * c.y, a.z + s * b.z + t * c.z};
 }
-// c0 + s c1 + t c2, c0 + s c1 with constant vectors
+// c0 + s c1 + t c2 with constant vectors
 RSSLAM_RS_FN V3 Combine(const float c0[3], FV s, const float c1[3], FV t, const float c2[3]) {
   return {c0[0] + s * c1[0] + t * c2[0], c0[1] + s * c1[1] + t * c2[1],
           c0[2] + s * c1[2] + t * c2[2]};
-}
-RSSLAM_RS_FN V3 Line(const float c0[3], FV s, const float c1[3]) {
-  return {c0[0] + s * c1[0], c0[1] + s * c1[1], c0[2] + s * c1[2]};
 }
 
 // τ = a + b y_n clamped to the rows from −½ to 1½ image heights (NaN → a bound).

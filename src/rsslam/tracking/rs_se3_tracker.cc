@@ -81,10 +81,8 @@ struct RsKernelInputs : PointKernelInputs {
   // truncated at `degree` (Evaluate picks it from the largest |τ ω| of the level's rows).
   float A[kRsMaxDegree + 1][3][3], b[kRsMaxDegree + 1][3];
   int degree;
-  float t[3];                    // T_f_kf's translation
   float v[3], w[3];              // velocity ν = (v, ω)
   float w_x_v[3], w_x_w_x_v[3];  // ω × v, ω × (ω × v)
-  float w_x_t[3], w_x_w_x_t[3];  // ω × t, ω × (ω × t)
   float w_sq;                    // |ω|²
   float ra, rb;                  // τ = ra + rb y_n
   float tau_lo, tau_hi;          // τ is clamped to the rows from −½ to 1½ image heights
@@ -200,15 +198,11 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
   const Vec3 t = T_f_kf.translation();
   const Vec3 v = velocity.head<3>(), w = velocity.tail<3>();
   const Vec3 w_x_v = w.cross(v), w_x_w_x_v = w.cross(w_x_v);
-  const Vec3 w_x_t = w.cross(t), w_x_w_x_t = w.cross(w_x_t);
   for (int r = 0; r < 3; ++r) {
-    in.t[r] = static_cast<float>(t(r));
     in.v[r] = static_cast<float>(v(r));
     in.w[r] = static_cast<float>(w(r));
     in.w_x_v[r] = static_cast<float>(w_x_v(r));
     in.w_x_w_x_v[r] = static_cast<float>(w_x_w_x_v(r));
-    in.w_x_t[r] = static_cast<float>(w_x_t(r));
-    in.w_x_w_x_t[r] = static_cast<float>(w_x_w_x_t(r));
   }
   in.w_sq = static_cast<float>(w.squaredNorm());
   in.ra = static_cast<float>(rows.a);
