@@ -144,6 +144,8 @@ nlohmann::json OptionsToJson(const SystemOptions& o) {
       {"aware_motion_huber_v", o.rolling_shutter.aware_motion_huber_v},
       {"aware_motion_huber_w", o.rolling_shutter.aware_motion_huber_w},
       {"aware_free_velocity_coarsest_level", o.rolling_shutter.aware_free_velocity_coarsest_level},
+      {"aware_velocity_relative_to_target", o.rolling_shutter.aware_velocity_relative_to_target},
+      {"aware_hessian_per_level", o.rolling_shutter.aware_hessian_per_level},
       {"aware_translation_depth", ToString(o.rolling_shutter.aware_translation_depth)},
       {"plane_depth", o.rolling_shutter.rectifier.plane_depth},
       {"grid_step_px", o.rolling_shutter.rectifier.grid_step_px},

@@ -81,10 +81,8 @@ struct RsKernelInputs : PointKernelInputs {
   // truncated at `degree` (Evaluate picks it from the largest |τ ω| of the level's rows).
   float A[kRsMaxDegree + 1][3][3], b[kRsMaxDegree + 1][3];
   int degree;
-  float t[3];                    // T_f_kf's translation
   float v[3], w[3];              // velocity ν = (v, ω)
   float w_x_v[3], w_x_w_x_v[3];  // ω × v, ω × (ω × v)
-  float w_x_t[3], w_x_w_x_t[3];  // ω × t, ω × (ω × t)
   float w_sq;                    // |ω|²
   float ra, rb;                  // τ = ra + rb y_n
   float tau_lo, tau_hi;          // τ is clamped to the rows from −½ to 1½ image heights
@@ -93,6 +91,7 @@ struct RsKernelInputs : PointKernelInputs {
   float* tau_to;                 // where the next step would go, or nullptr
   float d_nu_d_delta[6][6];      // ν tied to the pose (RunRsKernel's kTied): ∂ν/∂δ
   float a, b_affine;             // affine brightness
+  bool hessian;                  // form Σ w J Jᵀ (else only Σ w J r)
 };
 
 template <int N>
@@ -189,7 +188,8 @@ bool Finite(const SE3& T) {
 RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
     const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame, const RowTimeModel& rows,
     const SE3& T_f_kf, const Vec6& velocity, const AffineBrightness& affine,
-    const RowTimes& row_times, bool estimate_velocity, const Mat6* d_nu_d_delta) const {
+    const RowTimes& row_times, bool estimate_velocity, const Mat6* d_nu_d_delta,
+    bool hessian) const {
   RSSLAM_CHECK(!frame.empty());
   const SE3Tracker::Options& o = options_.base;
   RsKernelInputs in;
@@ -198,15 +198,11 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
   const Vec3 t = T_f_kf.translation();
   const Vec3 v = velocity.head<3>(), w = velocity.tail<3>();
   const Vec3 w_x_v = w.cross(v), w_x_w_x_v = w.cross(w_x_v);
-  const Vec3 w_x_t = w.cross(t), w_x_w_x_t = w.cross(w_x_t);
   for (int r = 0; r < 3; ++r) {
-    in.t[r] = static_cast<float>(t(r));
     in.v[r] = static_cast<float>(v(r));
     in.w[r] = static_cast<float>(w(r));
     in.w_x_v[r] = static_cast<float>(w_x_v(r));
     in.w_x_w_x_v[r] = static_cast<float>(w_x_w_x_v(r));
-    in.w_x_t[r] = static_cast<float>(w_x_t(r));
-    in.w_x_w_x_t[r] = static_cast<float>(w_x_w_x_t(r));
   }
   in.w_sq = static_cast<float>(w.squaredNorm());
   in.ra = static_cast<float>(rows.a);
@@ -259,6 +255,7 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
                                             : options_.row_iterations;
   in.a = static_cast<float>(affine.a);
   in.b_affine = static_cast<float>(affine.b);
+  in.hessian = hessian;
 
   const bool tied = !estimate_velocity && d_nu_d_delta != nullptr;
   if (tied) {
@@ -310,6 +307,20 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
   return ne;
 }
 
+AnchoredVelocity RsSE3Tracker::MotionTarget(const SE3& T_f_kf, const RsMotionAnchor& anchor) const {
+  const bool trend = options_.motion_prior_trend > 0;
+  if (trend && anchor.accel_valid) {
+    return FittedTrendVelocity(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.accel_p, anchor.R_kf_p,
+                               anchor.target_s, options_.motion_prior_trend, T_f_kf);
+  }
+  if (trend && anchor.dt_b_s > anchor.dt_s) {
+    return TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.T_kf_b.Inverse(),
+                                    anchor.dt_b_s, anchor.target_s, options_.motion_prior_trend,
+                                    T_f_kf);
+  }
+  return VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
+}
+
 RsSE3Tracker::PriorTerms RsSE3Tracker::Priors(const SE3& T_f_kf, const Vec6& velocity,
                                               const Vec6& velocity_prior,
                                               const RsMotionAnchor& anchor) const {
@@ -328,17 +339,7 @@ RsSE3Tracker::PriorTerms RsSE3Tracker::Priors(const SE3& T_f_kf, const Vec6& vel
     Vec6 wm;
     wm << Vec3::Constant(options_.motion_prior_weight_v),
         Vec3::Constant(options_.motion_prior_weight_w);
-    const bool trend = options_.motion_prior_trend > 0;
-    const AnchoredVelocity cv =
-        trend && anchor.accel_valid
-            ? FittedTrendVelocity(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.accel_p,
-                                  anchor.R_kf_p, anchor.target_s, options_.motion_prior_trend,
-                                  T_f_kf)
-        : trend && anchor.dt_b_s > anchor.dt_s
-            ? TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s,
-                                       anchor.T_kf_b.Inverse(), anchor.dt_b_s, anchor.target_s,
-                                       options_.motion_prior_trend, T_f_kf)
-            : VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
+    const AnchoredVelocity cv = MotionTarget(T_f_kf, anchor);
     const Vec6 em = velocity - cv.nu;
     Eigen::Matrix<double, 6, 12> J;
     J << -cv.d_nu_d_delta, Mat6::Identity();
@@ -403,7 +404,10 @@ class RsProblem {
     lvl_ = lvl;
     tied_level_ = anchored_ && lvl > tracker_.options().free_velocity_coarsest_level;
     velocity_level_ = !tied_level_ && lvl <= tracker_.options().velocity_coarsest_level;
+    relative_level_ =
+        velocity_level_ && anchored_ && tracker_.options().velocity_relative_to_target;
     if (tied_level_) Tie(T_f_kf_, &nu_, &d_nu_d_delta_);
+    if (relative_level_) target_ = tracker_.MotionTarget(T_f_kf_, anchor_);
     RsSE3Tracker::RowTimes cold;
     if (warm()) {
       const size_t n = PadToLanes(reference_.level(lvl).num_points);
@@ -413,7 +417,7 @@ class RsProblem {
     }
     ne_ = tracker_.Evaluate(reference_.level(lvl), frame_.level(lvl), rows_, T_f_kf_, nu_, ab_,
                             cold, estimates_velocity(), tied_level_ ? &d_nu_d_delta_ : nullptr);
-    return !TooFew(ne_);
+    return !TooFew(ne_);  // ne_.H is the level's (Options::hessian_per_level)
   }
   template <class M, class V>
   void System(M* A, V* b) const {
@@ -434,6 +438,13 @@ class RsProblem {
     }
     A->template topLeftCorner<12, 12>() += prior.H;
     b->template head<12>() -= prior.g;
+    if (relative_level_) {  // ν = ν_tgt(δ) + Δ: A ← Mᵀ A M, b ← Mᵀ b, M = [I, 0; ∂ν_tgt/∂δ, I]
+      const Mat6& D = target_.d_nu_d_delta;
+      // Columns first (A M: the pose columns take the velocity's through D), then rows.
+      A->leftCols(6) += A->middleCols(6, 6) * D;
+      A->topRows(6) += D.transpose() * A->middleRows(6, 6);
+      b->template head<6>() += D.transpose() * b->template segment<6>(6);
+    }
   }
   // Acceptance compares the data cost plus the prior.
   double CostSum() const { return ne_.cost_sum + Prior(T_f_kf_, nu_).cost; }
@@ -443,6 +454,10 @@ class RsProblem {
   double TryStep(const V& delta) {
     T_new_ = SE3::Exp(delta.template head<6>()) * T_f_kf_;
     nu_new_ = nu_;
+    if (relative_level_) {  // the deviation from the target is kept, and stepped by Δ
+      target_new_ = tracker_.MotionTarget(T_new_, anchor_);
+      nu_new_ += target_new_.nu - target_.nu;
+    }
     if (estimates_velocity()) nu_new_ += delta.template segment<6>(6);
     if (tied_level_) Tie(T_new_, &nu_new_, &d_nu_d_delta_new_);
     ab_new_ = ab_;
@@ -454,7 +469,8 @@ class RsProblem {
     if (warm()) warm_start = {tau_.data(), tau_new_.data()};
     ne_new_ = tracker_.Evaluate(reference_.level(lvl_), frame_.level(lvl_), rows_, T_new_, nu_new_,
                                 ab_new_, warm_start, estimates_velocity(),
-                                tied_level_ ? &d_nu_d_delta_new_ : nullptr);
+                                tied_level_ ? &d_nu_d_delta_new_ : nullptr,
+                                !tracker_.options().hessian_per_level);
     return TooFew(ne_new_)
                ? INFINITY
                : (ne_new_.cost_sum + Prior(T_new_, nu_new_).cost) / ne_new_.num_residuals;
@@ -463,7 +479,9 @@ class RsProblem {
     T_f_kf_ = T_new_;
     nu_ = nu_new_;
     d_nu_d_delta_ = d_nu_d_delta_new_;
+    target_ = target_new_;
     ab_ = ab_new_;
+    if (tracker_.options().hessian_per_level) ne_new_.H = ne_.H;
     ne_ = std::move(ne_new_);
     tau_.swap(tau_new_);
   }
@@ -471,11 +489,14 @@ class RsProblem {
   // the frame), so it counts with that weight against the pose step's size: near convergence
   // the rejected steps are mostly velocity, and |δν|² in (rad/s)² would keep the damping loop
   // evaluating steps that move no row pose measurably. t_r = 0: ν does not count at all.
+  // Relative to the target (Options::velocity_relative_to_target) the velocity's change is
+  // ∂ν_tgt/∂δ δ + Δ to first order.
   template <class V>
   double StepSizeSq(const V& delta) const {
     if (!estimates_velocity()) return delta.squaredNorm();
-    return delta.template head<6>().squaredNorm() +
-           tau_max_ * tau_max_ * delta.template segment<6>(6).squaredNorm() +
+    Vec6 d_nu = delta.template segment<6>(6);
+    if (relative_level_) d_nu += target_.d_nu_d_delta * delta.template head<6>();
+    return delta.template head<6>().squaredNorm() + tau_max_ * tau_max_ * d_nu.squaredNorm() +
            delta.tail(Dim() - 12).squaredNorm();  // affine a, b
   }
 
@@ -510,6 +531,9 @@ class RsProblem {
   bool velocity_level_ = true;
   bool anchored_ = false;    // an anchor and the motion prior on: levels may tie ν to the pose
   bool tied_level_ = false;  // this level ties ν = ν_cv(T_f_kf)
+  // This level estimates ν relative to the motion prior's target (velocity_relative_to_target).
+  bool relative_level_ = false;
+  AnchoredVelocity target_, target_new_;  // ν_tgt at the accepted estimate, at the candidate
   SE3 T_a_kf_;
   Mat6 d_nu_d_delta_ = Mat6::Zero(), d_nu_d_delta_new_ = Mat6::Zero();
   double tau_max_ = 0;  // s

@@ -132,6 +132,35 @@ class RsSE3Tracker {
     // Default: never (the system's fast seed-6 ATE was 1–2.5 % worse with any tied levels, fast
     // seed 5 went either way, slow seed 1 was as good or better; README, aware-mode speed).
     int free_velocity_coarsest_level = kMaxTrackingLevels - 1;
+    // With a motion anchor and the motion prior on, the levels that estimate ν do so as the
+    // deviation from the prior's target, ν = ν_tgt(T_f_kf) + Δ (motion_prior_trend's target
+    // where on, VelocityFromAnchor's otherwise), θ = (δ, Δ[, a, b]): the same cost and minimum,
+    // the Jacobian and the priors through the chain rule, M = [I, 0; ∂ν_tgt/∂δ, I] (H ← Mᵀ H M,
+    // g ← Mᵀ g), and after a step the velocity follows the pose exactly. Under the system's
+    // strong prior (1e6) the pose and ν in the original variables form a stiff, strongly coupled
+    // pair: Marquardt's damping on their diagonal and the prior's curvature of ν_tgt's
+    // nonlinearity kept level 3 of bench_tracking's BM_TrackFrameAwareAnchored at 62 steps.
+    // In (δ, Δ) the prior is a diagonal term on Δ alone: that frame takes 3/4/5/8/12 evaluations
+    // (levels 0–4) instead of 3/4/4/63/12, the global-shutter tracker's 3/4/5/8/10 (CPU time
+    // 3.5× → 2.2× the global-shutter tracker's with the AVX2 kernel). The same minimum: within
+    // 0.01 mm of the former estimate (test). Measured in the system (ATE m / lost of 150, run
+    // seeds 0/1/2; with this kernel's float rounding, relative vs former): fast s6 0.0658,
+    // 0.0704, 0.0709 vs 0.0651, 0.0762, 0.0806; fast s5 0.3609/0, 0.2764/1, 0.2728/1 vs
+    // 0.3619/0, 0.2862/1, 0.2798/1 (fast s5 moves between 0.24 and 0.38 with the kernel's float
+    // rounding alone: 0.2766/1, 0.2356/1, 0.2756/1 before it); slow s1 0.0069 vs 0.0095, medium
+    // 240 s1 0.0291 vs 0.0298 (seed 0, no frame lost). false: ν itself (the former scheme).
+    bool velocity_relative_to_target = true;
+    // The steps after a level's first evaluation keep its H (the data's Σ w J Jᵀ) and take each
+    // evaluation's gradient and cost: the minimum (g = 0) is the same, the kernel skips the
+    // normal equations' 78 products per point (pose and velocity), and the steps are quasi-Newton
+    // ones. BM_TrackFrameAwareAnchored: 2.2× → 2.0× the global-shutter tracker's CPU time (AVX2),
+    // 3/5/5/9/11 evaluations; the same estimate within 0.009 mm on the tests' fast frame. But in
+    // the system (ATE m / lost, seeds 0/1/2, with velocity_relative_to_target): fast s6 0.0652,
+    // 0.0763, 0.0723 (off: 0.0658, 0.0704, 0.0709), fast s5 0.2480/1, 0.2689/1, 0.3404/0,
+    // slow s1 0.0111 (0.0069), medium 240 s1 0.0342 (0.0291): the stopping points move (the
+    // level's tests of the cost decrease see other steps), so it stays off. false: H at every
+    // evaluation.
+    bool hessian_per_level = false;
     void Check() const;  // throws InputError
   };
 
@@ -158,6 +187,12 @@ class RsSE3Tracker {
   PriorTerms Priors(const SE3& T_f_kf, const Vec6& velocity, const Vec6& velocity_prior,
                     const RsMotionAnchor& anchor) const;
 
+  // The motion prior's target ν_tgt(T_f_kf) and ∂ν_tgt/∂δ: FittedTrendVelocity where
+  // Options::motion_prior_trend and the anchor's fitted acceleration say so, else
+  // TrendVelocityFromAnchors where the anchor's second frame does, else VelocityFromAnchor.
+  // `anchor.dt_s` > 0.
+  AnchoredVelocity MotionTarget(const SE3& T_f_kf, const RsMotionAnchor& anchor) const;
+
   // Normal equations of one level over θ = (δ of T_f_kf, v, ω, a, b): dim 12 or 14; the prior
   // is not included. With `estimate_velocity` false, ν is held: θ = (δ, a, b), dim 6 or 8.
   // Exposed for tests.
@@ -171,13 +206,15 @@ class RsSE3Tracker {
     double residual_to_contrast = 0;
   };
   using RowTimes = RsRowTimes;
+  // `hessian` false: H is left zero (g, cost and counts as always).
   // With `estimate_velocity` false and `d_nu_d_delta` given, ν is tied to the pose
   // (Options::free_velocity_coarsest_level): θ = (δ, a, b) as when held, but the pose columns
   // are J_δ + J_ν ∂ν/∂δ with `d_nu_d_delta` = ∂ν/∂δ at `T_f_kf` (`velocity` = ν(T_f_kf)).
   NormalEquations Evaluate(const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame,
                            const RowTimeModel& rows, const SE3& T_f_kf, const Vec6& velocity,
                            const AffineBrightness& affine, const RowTimes& row_times = {},
-                           bool estimate_velocity = true, const Mat6* d_nu_d_delta = nullptr) const;
+                           bool estimate_velocity = true, const Mat6* d_nu_d_delta = nullptr,
+                           bool hessian = true) const;
 
   const Options& options() const { return options_; }
   void SetMaxFinalCost(double max_final_cost);  // > 0, InputError otherwise
