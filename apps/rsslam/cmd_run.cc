@@ -68,6 +68,24 @@ void AddRunCommand(CLI::App& app, Action* action) {
                   "Experiments: with --rs-known-motion, the translation model's depth from this "
                   "simulator folder's depth/ (e.g. SEQ/gs after `simulate --write-depth`; "
                   "metres, so the trajectory must be the simulator's)");
+  sub->add_option("--rs-oracle-truth", flags->request.oracle_truth,
+                  "Experiments: the simulator dataset (SEQ with gs/ and rs/, `simulate "
+                  "--write-depth`) whose ground truth the --rs-oracle-* flags put into the loop "
+                  "(synchronous runner)");
+  sub->add_flag("--rs-oracle-keyframe-depth", flags->request.oracle_keyframe_depth,
+                "Experiments: new keyframes' inverse depth := the true one, scaled to the "
+                "estimate's median");
+  sub->add_flag("--rs-oracle-depth-always", flags->request.oracle_depth_after_updates,
+                "Experiments: as --rs-oracle-keyframe-depth, and again after every depth update");
+  sub->add_option("--rs-oracle-depth-until", flags->request.oracle_depth_until_s,
+                  "Experiments: the oracle depth only for keyframes made up to this time (s)");
+  sub->add_flag("--rs-oracle-keyframe-image", flags->request.oracle_keyframe_image,
+                "Experiments: new keyframes' image := the global-shutter image at their time");
+  sub->add_flag("--rs-oracle-keyframe-motion", flags->request.oracle_keyframe_motion,
+                "Experiments, aware mode: new keyframes rectified with the true motion and depth");
+  sub->add_flag("--rs-oracle-velocity", flags->request.oracle_velocity,
+                "Experiments, aware mode: the velocity := the true one over the readout, held "
+                "while the pose is tracked (then rectification and the depth update use it)");
   sub->add_flag("--quiet", flags->request.quiet, "No progress output");
   sub->callback([flags, action] {
     *action = [flags] {

@@ -42,9 +42,10 @@ std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s
 
 namespace {
 
-// z-depth in metres of the frame at time t_s of a simulator dataset folder (depth/NNNNNN.png,
-// 16-bit, 5000 = 1 m; NNNNNN the frame's index in times.txt).
-std::function<ImageF(double)> KnownDepthSource(const std::string& folder) {
+// The path of the file `subfolder`/NNNNNN.png of the frame at time t_s of a simulator dataset
+// folder (NNNNNN the frame's index in times.txt).
+std::function<std::string(double)> FramePathAt(const std::string& folder,
+                                               const std::string& subfolder) {
   const std::string times_path = folder + "/times.txt";
   std::ifstream in(times_path);
   if (!in) throw InputError(times_path, 0, "cannot read the frame times");
@@ -60,7 +61,7 @@ std::function<ImageF(double)> KnownDepthSource(const std::string& folder) {
     frames.emplace_back(t, index);
   }
   if (frames.empty()) throw InputError(times_path, 0, "expected at least one frame");
-  return [folder, frames](double t_s) {
+  return [folder, subfolder, frames](double t_s) {
     auto best = frames.begin();
     for (auto it = frames.begin(); it != frames.end(); ++it) {
       if (std::abs(it->first - t_s) < std::abs(best->first - t_s)) best = it;
@@ -68,9 +69,19 @@ std::function<ImageF(double)> KnownDepthSource(const std::string& folder) {
     if (std::abs(best->first - t_s) > 1e-4)
       throw InputError(folder + "/times.txt", 0, "no frame at time " + std::to_string(t_s));
     char name[32];
-    std::snprintf(name, sizeof(name), "/depth/%06lld.png", best->second);
-    const LoadedImage loaded = LoadImageGrey(folder + name);
-    if (loaded.bit_depth != 16) throw InputError(folder + name, 0, "expected a 16-bit depth PNG");
+    std::snprintf(name, sizeof(name), "/%06lld.png", best->second);
+    return folder + "/" + subfolder + name;
+  };
+}
+
+// z-depth in metres of the frame at time t_s of a simulator dataset folder (depth/NNNNNN.png,
+// 16-bit, 5000 = 1 m).
+std::function<ImageF(double)> KnownDepthSource(const std::string& folder) {
+  const auto path_at = FramePathAt(folder, "depth");
+  return [path_at](double t_s) {
+    const std::string path = path_at(t_s);
+    const LoadedImage loaded = LoadImageGrey(path);
+    if (loaded.bit_depth != 16) throw InputError(path, 0, "expected a 16-bit depth PNG");
     ImageF z = loaded.grey;
     // LoadImageGrey scales 16-bit values by 255 / 65535.
     const float to_m = static_cast<float>(65535.0 / 255.0 / 5000.0);
@@ -80,6 +91,36 @@ std::function<ImageF(double)> KnownDepthSource(const std::string& folder) {
     }
     return z;
   };
+}
+
+// The grey image of the frame at time t_s of a simulator dataset folder (images/NNNNNN.png).
+std::function<ImageF(double)> KnownImageSource(const std::string& folder) {
+  const auto path_at = FramePathAt(folder, "images");
+  return [path_at](double t_s) { return LoadImageGrey(path_at(t_s)).grey; };
+}
+
+// The experiments' ground truth (RunRequest::oracle_*).
+system::OracleInputs OracleFromRequest(const RunRequest& request) {
+  system::OracleInputs o;
+  if (!request.oracle_truth.empty()) {
+    const std::string gs = request.oracle_truth + "/gs";
+    o.z_at = KnownDepthSource(gs);
+    Trajectory known = ReadTumTrajectory(request.oracle_truth + "/rs/groundtruth_dense.txt").poses;
+    if (known.empty()) throw InputError(request.oracle_truth, 0, "expected a dense ground truth");
+    o.T_w_c_at = [known](double t_s) { return rs::PoseAt(known, t_s); };
+    if (request.oracle_keyframe_image) o.keyframe_image_at = KnownImageSource(gs);
+  } else if (request.oracle_keyframe_depth || request.oracle_depth_after_updates ||
+             request.oracle_keyframe_image || request.oracle_keyframe_motion ||
+             request.oracle_velocity) {
+    throw InputError("", 0, "the --rs-oracle-* experiments need --rs-oracle-truth SEQ");
+  }
+  o.keyframe_depth = request.oracle_keyframe_depth || request.oracle_depth_after_updates;
+  o.depth_after_updates = request.oracle_depth_after_updates;
+  o.depth_until_s = request.oracle_depth_until_s;
+  o.keyframe_motion = request.oracle_keyframe_motion;
+  o.velocity = request.oracle_velocity;
+  o.record_depth_error = !request.oracle_truth.empty();
+  return o;
 }
 
 }  // namespace
@@ -179,6 +220,14 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
       throw InputError("", 0, "--rs-known-depth needs --rs-known-motion (the same units)");
     slam.SetKnownDepth(KnownDepthSource(request.known_depth));
   }
+  {
+    system::OracleInputs oracle = OracleFromRequest(request);
+    if (oracle.any() || oracle.record_depth_error) {
+      if (slam.options().runner.mode != system::RunnerMode::kSynchronous)
+        throw InputError("", 0, "the --rs-oracle-* experiments need --runner sync");
+      slam.SetOracle(std::move(oracle));
+    }
+  }
 
   const auto total = dataset.frames->frame_count();
   Progress progress("frames", total ? static_cast<long>(*total) : 0,
@@ -222,6 +271,16 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
                                {"from_keyframe", carried ? carried->from_keyframe : -1},
                                {"coverage", carried ? carried->coverage : 0.0}};
   writer.WriteFinal(slam, extra);
+  if (!slam.oracle_depth_records().empty()) {
+    std::ofstream csv(request.out_dir + "/oracle_depth.csv");
+    csv << "keyframe,t_s,final,points,scale,median_abs_log,p90_abs_log,mean_log,slope_x,slope_y\n";
+    for (const system::OracleDepthRecord& r : slam.oracle_depth_records()) {
+      const system::TrueDepthError& e = r.error;
+      csv << r.keyframe_id << ',' << r.t_s << ',' << (r.final ? 1 : 0) << ',' << e.points << ','
+          << e.scale << ',' << e.median_abs << ',' << e.p90_abs << ',' << e.mean << ',' << e.slope_x
+          << ',' << e.slope_y << '\n';
+    }
+  }
   return outcome;
 }
 

@@ -16,11 +16,11 @@
 namespace rsslam::app {
 
 struct RunRequest {
-  std::string dataset;               // path (any layout OpenDataset knows)
-  std::string calibration;           // empty: the one the dataset carries
-  std::string out_dir;               // where the run's files go
+  std::string dataset;      // path (any layout OpenDataset knows)
+  std::string calibration;  // empty: the one the dataset carries
+  std::string out_dir;      // where the run's files go
   DatasetOptions dataset_options;
-  std::optional<double> readout_s;   // overrides the calibration's rolling-shutter readout
+  std::optional<double> readout_s;  // overrides the calibration's rolling-shutter readout
   // Experiments: rectify with this trajectory's motion (TUM file, camera-to-world, e.g. the
   // simulator's groundtruth_dense.txt) instead of the system's prediction; the translation
   // model's plane depth is then `known_motion_plane_depth` in that trajectory's units.
@@ -31,6 +31,17 @@ struct RunRequest {
   // folder's depth/ (16-bit PNG, 5000 = 1 m, indexed as its times.txt; the global-shutter
   // sequence's depth is the depth in the camera at each frame's first-row time).
   std::string known_depth;
+  // Experiments (system/oracle.h): ground truth from the simulator dataset folder
+  // `oracle_truth` (with gs/ and rs/, written with `simulate --write-depth`) in one place of the
+  // loop: new keyframes' depth (and after every depth update), their image (the global-shutter
+  // one), their rectification (the true motion), the aware tracker's velocity.
+  std::string oracle_truth;
+  bool oracle_keyframe_depth = false;
+  bool oracle_depth_after_updates = false;
+  double oracle_depth_until_s = 1e300;
+  bool oracle_keyframe_image = false;
+  bool oracle_keyframe_motion = false;
+  bool oracle_velocity = false;
   bool quiet = false;
   // Called with every frame's result besides the run's file writer (not owned; must outlive
   // the run).

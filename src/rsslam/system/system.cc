@@ -16,6 +16,7 @@
 #include "rsslam/rs/motion.h"
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/system/global_shutter_keyframe.h"
+#include "rsslam/system/oracle.h"
 #include "rsslam/tracking/rs_projection.h"
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/tracking/tracking_recovery.h"
@@ -405,6 +406,7 @@ FrameResult System::Initialise(int64_t index, double t_s, const ImageF& image, b
   // No random depth on the rectifier's border fill (rs/invalid_region.h). Keyframes carry no
   // gradient images (the depth update computes its own), so the depth itself is dropped there.
   rs::DropInvalidDepth(valid, options_.rolling_shutter.invalid_margin_px, &slot->kf.depth);
+  if (seeded && oracle_.keyframe_depth) ApplyOracleDepth(slot.get());
   // The first keyframe defines the world frame (at the last written pose after a re-init).
   slot->kf.S_w_kf = Sim3(last_T_w_c_);
   slot->rectified = rectified;
@@ -467,6 +469,69 @@ void System::SetKnownDepth(std::function<ImageF(double)> z_depth_at) {
   known_z_at_ = std::move(z_depth_at);
 }
 
+void System::SetOracle(OracleInputs oracle) {
+  RSSLAM_CHECK_MSG(!threaded() || !(oracle.any() || oracle.record_depth_error),
+                   "the oracle experiments need the sync runner");
+  RSSLAM_CHECK_MSG(
+      !(oracle.keyframe_depth || oracle.depth_after_updates || oracle.velocity) || oracle.z_at,
+      "the oracle's depth and velocity need the true depth");
+  RSSLAM_CHECK_MSG(!(oracle.keyframe_motion || oracle.velocity) || oracle.T_w_c_at,
+                   "the oracle's motion and velocity need the true motion");
+  oracle_ = std::move(oracle);
+  oracle_z_keyframe_ = -1;
+  if (oracle_.velocity) {
+    // The velocity held at the truth: a prior far stiffer than the data (σ 1e-4 unit/s, rad/s)
+    // and no motion prior.
+    RsSE3Tracker::Options o = AwareTrackerOptions(options_);
+    o.velocity_prior_weight_v = o.velocity_prior_weight_w = 1e8;
+    o.motion_prior_weight_v = o.motion_prior_weight_w = 0.0;
+    oracle_tracker_ = std::make_unique<RsSE3Tracker>(o);
+  }
+}
+
+const ImageF& System::OracleZ(int keyframe_id, double keyframe_t_s) const {
+  if (oracle_z_keyframe_ != keyframe_id) {
+    oracle_z_ = oracle_.z_at(keyframe_t_s);
+    RSSLAM_CHECK(oracle_z_.width() == options_.camera.width &&
+                 oracle_z_.height() == options_.camera.height);
+    oracle_z_keyframe_ = keyframe_id;
+  }
+  return oracle_z_;
+}
+
+void System::RecordOracleDepth(const KeyframeSlot& slot, bool final) {
+  if (!oracle_.record_depth_error || !oracle_.z_at) return;
+  OracleDepthRecord rec;
+  rec.keyframe_id = slot.id;
+  rec.t_s = slot.t_s;
+  rec.final = final;
+  rec.error = MeasureTrueDepthError(slot.kf.depth, OracleZ(slot.id, slot.t_s));
+  oracle_depth_records_.push_back(rec);
+}
+
+void System::ApplyOracleDepth(KeyframeSlot* slot) {
+  if (slot->t_s > oracle_.depth_until_s) return;
+  const ImageF& z = OracleZ(slot->id, slot->t_s);
+  const float s = TrueDepthScale(slot->kf.depth, z);
+  if (s > 0) ReplaceWithTrueDepth(z, s, &slot->kf.depth);
+  slot->reference_dirty = true;
+}
+
+ImageF System::RectifyWithTrueMotion(const ImageF& raw, double t_s,
+                                     std::vector<uint8_t>* valid) const {
+  rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
+  ro.model = rs::RectifyModel::kRotationTranslation;
+  const double plane_depth_m = 2.0;
+  ro.plane_depth = plane_depth_m;
+  rs::InverseDepthGrid grid;
+  if (oracle_.z_at) grid = TrueDepthGrid(oracle_.z_at(t_s), ro.grid_step_px, plane_depth_m);
+  const rs::RowWarp warp(options_.camera, options_.timing, oracle_.T_w_c_at, t_s, ro,
+                         std::move(grid));
+  ImageF out;
+  rs::RectifyImage(raw, warp, &out, valid);
+  return out;
+}
+
 ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s, std::vector<uint8_t>* valid,
                                       const SE3* T_kf_f) const {
   rs::RectifierOptions ro = options_.rolling_shutter.rectifier;
@@ -482,15 +547,7 @@ ImageF System::RectifyWithKnownMotion(const ImageF& raw, double t_s, std::vector
     // The scene's own depth at each node (the plane where it has none).
     const ImageF z = known_z_at_(t_s);
     RSSLAM_CHECK(z.width() == options_.camera.width && z.height() == options_.camera.height);
-    grid.grid = rs::RectifyGrid::For(z.width(), z.height(), ro.grid_step_px);
-    grid.idepth.resize(grid.grid.size());
-    for (int j = 0; j < grid.grid.nodes_y; ++j) {
-      for (int i = 0; i < grid.grid.nodes_x; ++i) {
-        const float zn = z(grid.grid.NodeX(i), grid.grid.NodeY(j));
-        grid.idepth[static_cast<size_t>(j) * grid.grid.nodes_x + i] =
-            zn > 0 ? 1.0f / zn : static_cast<float>(1.0 / known_plane_depth_);
-      }
-    }
+    grid = TrueDepthGrid(z, ro.grid_step_px, known_plane_depth_);
   } else if (T_kf_f != nullptr && view_ && ro.model == rs::RectifyModel::kRotationTranslation) {
     grid =
         KeyframeDepthGrid(*T_kf_f, 1.0 / (known_plane_depth_ * std::max(1e-3f, view_->mean_idepth)),
@@ -746,6 +803,9 @@ void System::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
       rows.moving() && options_.rolling_shutter.raw_keyframe_velocity_max_dt_s > 0;
   const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), mapping_depth_, &slot->kf);
   rs::DropInvalidDepth(valid, margin_px, &slot->kf.depth);
+  RecordOracleDepth(old, /*final=*/true);
+  RecordOracleDepth(*slot, /*final=*/false);
+  if (oracle_.keyframe_depth) ApplyOracleDepth(slot.get());
   slot->kf.S_w_kf = depth::ApplyIdepthScale(S_w_old * Sim3(T_kf_f), s);
   slot->parent = old.id;
   slot->T_parent_kf = T_kf_f;
@@ -1068,7 +1128,20 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     const TrackingFrame raw = TrackingFrame::Build(
         image, options_.camera, options_.reference.num_levels, options_.tracking.finest_level);
     Vec6 velocity = PredictVelocity(t_s, T_kf_pred);
-    tracking = TrackAware(reference, raw, T_kf_pred, MotionAnchor(t_s), &velocity);
+    // SetOracle's velocity: the true one, in keyframe units (lengths are metres / s,
+    // TrueDepthScale), held by a stiff prior while the pose is tracked.
+    const float oracle_s =
+        oracle_.velocity ? TrueDepthScale(*view.depth, OracleZ(view.id, view.t_s)) : 0.0f;
+    if (oracle_s > 0) {
+      velocity = TrueReadoutVelocity(oracle_.T_w_c_at, t_s, options_.timing.readout_s, oracle_s);
+      oracle_tracker_->SetMaxFinalCost(CostLimit());
+      const RsTrackingResult pinned = oracle_tracker_->Track(
+          reference, raw, options_.timing, T_kf_pred, velocity, velocity, affine_, {});
+      tracking = pinned.tracking;
+    }
+    if (oracle_s <= 0 || tracking.lost) {
+      tracking = TrackAware(reference, raw, T_kf_pred, MotionAnchor(t_s), &velocity);
+    }
     aware_velocity = velocity;
     stats_.times.track_s += watch.ElapsedSeconds();
     if (!tracking.lost && raw_keyframes && raw_rows_depth) {
@@ -1214,6 +1287,14 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     job->tracking = tracking;
     job->image = raw_keyframes ? image : std::move(processed);
     job->rect_valid = raw_keyframes ? std::vector<uint8_t>() : MaskIfUsed(valid);
+    if (oracle_.keyframe_image_at) {
+      job->image = oracle_.keyframe_image_at(t_s);
+      job->rect_valid.clear();
+    } else if (oracle_.keyframe_motion && aware && !raw_keyframes) {
+      std::vector<uint8_t> true_valid;
+      job->image = RectifyWithTrueMotion(image, t_s, &true_valid);
+      job->rect_valid = MaskIfUsed(true_valid);
+    }
     requested_from_ = view.id;
     r.new_keyframe = true;
   }
@@ -1277,6 +1358,7 @@ int System::MapStage(MappingJob& job) {
     ++stats_.depth_updates;
     ++slot.depth_updates;
     slot.reference_dirty = true;
+    if (oracle_.depth_after_updates) ApplyOracleDepth(&slot);
     // A view after every update: tracking then tracks against depth at most one update older
     // than the synchronous runner's. (Skipping the view while the next update waited, when a
     // tracking reference cost ~10× what it costs now, left frames two or three updates behind:

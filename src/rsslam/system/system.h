@@ -74,6 +74,7 @@
 #include "rsslam/rs/motion.h"
 #include "rsslam/system/observer.h"
 #include "rsslam/system/options.h"
+#include "rsslam/system/oracle.h"
 #include "rsslam/tracking/rs_se3_tracker.h"
 #include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/tracking_reference.h"
@@ -172,6 +173,14 @@ class System {
   // there). Empty: back to the plane or the keyframe's depth.
   void SetKnownDepth(std::function<ImageF(double)> z_depth_at);
 
+  // Experiments (oracle.h): ground truth in one place of the loop at a time. Synchronous runner
+  // only (the oracle's cached true depth is not shared between threads). Call before the first
+  // frame.
+  void SetOracle(OracleInputs oracle);
+  const std::vector<OracleDepthRecord>& oracle_depth_records() const {
+    return oracle_depth_records_;
+  }
+
   // Bootstrap replay (bootstrap_replay.h): the depth of the newest keyframe that still sees the
   // first keyframe's view, carried into the first keyframe's image through their relative Sim(3)
   // pose (propagation, hole filling, regularisation, as a new keyframe). The newest keyframe whose
@@ -239,6 +248,13 @@ class System {
   // times `idepth_scale`; empty with the plane model or too little depth (rs/depth_grid.h).
   rs::InverseDepthGrid KeyframeDepthGrid(const SE3& T_kf_f, double idepth_scale,
                                          RsTranslationDepth depth) const;
+  // SetOracle's: the raw frame rectified with the true motion (every row's pose; the true depth
+  // when the oracle has it).
+  ImageF RectifyWithTrueMotion(const ImageF& raw, double t_s, std::vector<uint8_t>* valid) const;
+  // SetOracle's true z-depth of a keyframe (cached for the newest keyframe asked for).
+  const ImageF& OracleZ(int keyframe_id, double keyframe_t_s) const;
+  // SetOracle's keyframe_depth: the slot's estimates replaced by the true depth in its scale.
+  void ApplyOracleDepth(KeyframeSlot* slot);
   // A lost frame rectified for relocalisation (RollingShutterOptions::rectify_relocalisation).
   ImageF RectifyForRelocalisation(const ImageF& raw, double t_s) const;
   // Aware mode: rectifies with the tracked first-row pose and velocity (keyframe units).
@@ -384,6 +400,12 @@ class System {
   bool known_every_row_ = false;              // SetKnownMotion
   std::function<ImageF(double)> known_z_at_;  // SetKnownDepth
   std::deque<StampedPose> recent_T_w_c_;      // last tracked poses, oldest first (velocity source)
+  OracleInputs oracle_;                       // SetOracle
+  mutable int oracle_z_keyframe_ = -1;        // the keyframe oracle_z_ belongs to
+  mutable ImageF oracle_z_;
+  std::unique_ptr<RsSE3Tracker> oracle_tracker_;  // SetOracle's velocity
+  std::vector<OracleDepthRecord> oracle_depth_records_;
+  void RecordOracleDepth(const KeyframeSlot& slot, bool final);
 };
 
 }  // namespace rsslam::system
