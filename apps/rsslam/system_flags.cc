@@ -47,6 +47,18 @@ void AddSystemFlags(CLI::App* sub, SystemFlags* flags) {
                   "Aware mode: weight of the constant-velocity prior on the angular velocity, "
                   "per (rad/s)^2")
       ->capture_default_str();
+  sub->add_flag("--rs-aware-next-velocity,!--no-rs-aware-next-velocity",
+                flags->rs_aware_next_velocity,
+                "Aware mode: the depth update and new keyframes use the motion between the "
+                "frame's tracked pose and the next frame's as the velocity (the mapping work waits "
+                "one frame)");
+  sub->add_option("--rs-aware-next-velocity-max-dt", flags->rs_aware_next_velocity_max_dt,
+                  "Aware mode, --rs-aware-next-velocity: the longest gap to the next frame (s; "
+                  "0: the mapping work waits, but with the tracked velocity)")
+      ->capture_default_str();
+  sub->add_option("--rs-aware-next-velocity-for", flags->rs_aware_next_velocity_for,
+                  "Aware mode, --rs-aware-next-velocity: all | depth (updates only) | keyframes")
+      ->capture_default_str();
   sub->add_option("--rs-aware-depth", flags->rs_aware_depth,
                   "Aware mode: the depth update searches the frame rectified with the tracked "
                   "motion (rectified) or the raw frame with the pose of each match's row (rows)")
@@ -147,6 +159,15 @@ system::SystemOptions ToSystemOptions(const SystemFlags& flags, uint64_t seed) {
   options.rolling_shutter.aware_prior_weight_v = flags.rs_aware_prior_v;
   options.rolling_shutter.aware_prior_weight_w = flags.rs_aware_prior_w;
   options.rolling_shutter.aware_depth = system::ParseRsAwareDepth(flags.rs_aware_depth);
+  options.rolling_shutter.aware_next_velocity = flags.rs_aware_next_velocity;
+  options.rolling_shutter.aware_next_velocity_max_dt_s = flags.rs_aware_next_velocity_max_dt;
+  {
+    const std::string& f = flags.rs_aware_next_velocity_for;
+    if (f != "all" && f != "depth" && f != "keyframes")
+      throw InputError("", 0, "--rs-aware-next-velocity-for: expected all, depth or keyframes");
+    options.rolling_shutter.aware_next_velocity_depth = f != "keyframes";
+    options.rolling_shutter.aware_next_velocity_keyframes = f != "depth";
+  }
   options.rolling_shutter.aware_keyframe = system::ParseRsAwareKeyframe(flags.rs_aware_keyframe);
   options.rolling_shutter.raw_keyframe_velocity_max_dt_s = flags.rs_raw_keyframe_velocity_dt;
   options.rolling_shutter.aware_motion_prior_weight_v = flags.rs_aware_motion_prior_v;

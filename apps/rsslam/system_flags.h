@@ -27,6 +27,10 @@ struct SystemFlags {
   double rs_aware_prior_w = system::RollingShutterOptions().aware_prior_weight_w;
   // Aware mode's depth update: rectified | rows (RollingShutterOptions::aware_depth).
   std::string rs_aware_depth = system::ToString(system::RollingShutterOptions().aware_depth);
+  bool rs_aware_next_velocity = system::RollingShutterOptions().aware_next_velocity;
+  double rs_aware_next_velocity_max_dt =
+      system::RollingShutterOptions().aware_next_velocity_max_dt_s;
+  std::string rs_aware_next_velocity_for = "depth";
   // Aware mode's new keyframes: rectified | raw (RollingShutterOptions::aware_keyframe).
   std::string rs_aware_keyframe = system::ToString(system::RollingShutterOptions().aware_keyframe);
   // Raw keyframes' velocity from the next frame (RollingShutterOptions::

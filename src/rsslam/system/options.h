@@ -338,6 +338,42 @@ struct RollingShutterOptions {
   // median on the fast preset (see raw_keyframe_velocity_max_dt_s): the row cameras carry that
   // error. Better on fast s5 only: rectified by default.
   RsAwareKeyframe aware_keyframe = RsAwareKeyframe::kRectified;
+  // Aware mode: each tracked frame's mapping work (its depth update, and/or the new keyframe
+  // made from it) waits for the next frame's tracking, and then uses the motion between the two
+  // frames' tracked middle-row poses (T_kf_f [Exp(τ ω) | τ v] at τ = t_r / 2,
+  // tracking/rs_projection.h) as the velocity, ν = ((T_mid_next).t / Δt, Log(R_mid_next) / Δt),
+  // with the first-row pose moved so that the middle row stays where it was tracked (the middle
+  // of the readout is where pose and velocity are determined together; a velocity error moves
+  // the first-row pose by about the error times t_r / 2). Why (system/oracle.h experiments, fast
+  // 150, run seed 0): the keyframe depth limits aware mode (the true depth in every new keyframe:
+  // s5 0.277 → 0.027 m, s6 0.065 → 0.033), and its error grows from the velocity (with the true
+  // depth up to 0.1 s and the velocity held at the truth the depth stays within 1–3 % at median;
+  // without the true velocity it grows to 10–12 % in s5's bursts), while the tracked velocity,
+  // held by the motion prior, lags the bursts (ω 16.4°/s off at median on s5, 7.6 on s6) and the
+  // motion between consecutive tracked poses is closer (9.6 and 1.6°/s from the same run's poses;
+  // 1.8 vs 4.0°/s in the run with this option on s6). The frame after it then tracks against
+  // depth without this frame's update; a keyframe requested by frame f is made after frame f+1
+  // was tracked against its parent (MapStage re-expresses f+1). Not after a loss, a keyframe
+  // change or a gap longer than aware_next_velocity_max_dt_s (0: the work waits but keeps the
+  // tracker's velocity). Measured (ATE m / frames lost, sync; fast run seeds 0/1/2, the others
+  // seed 0; off → depth updates only (aware_next_velocity_keyframes false) → both):
+  //   fast 150 s5: 0.2766/1, 0.2356/1, 0.2756/1 → 0.1945/0, 0.1921/0, 0.2446/0 → 0.2550/0 (s0)
+  //   fast 150 s6: 0.0651, 0.0762, 0.0806 → 0.0360, 0.0433, 0.0572 → 0.4750/15 (s0)
+  //   slow 150 s1 0.0095 → 0.0161; medium 240 s1 0.0298 → 0.0616; TUM fr3 teddy (first 200,
+  //   --readout 0.02) 0.0293 → 0.0171 (none lost)
+  //   the wait alone (max dt 0): fast s5 0.2066/0, s6 0.0721, slow 0.0077, medium 0.0460
+  //   keyframes only: fast s6 0.2254; the velocity between first-row poses instead of middle
+  //   rows (depth only): s5 0.2565, s6 0.1069, slow 0.0350, medium 0.0385; only its ω (v from the
+  //   tracker): s5 0.2362, s6 0.0526, slow 0.0204, medium 0.0584.
+  // Keyframes keep the tracker's velocity best: the frames after are tracked with it, and a
+  // keyframe image rectified with another velocity than theirs disagrees with them (the true
+  // velocity for the mapping alone, with the tracked pose, made s6 worse too: 0.12). Better on
+  // the fast preset and teddy, worse on slow and medium (the wait costs medium 0.030 → 0.046 by
+  // itself): off by default.
+  bool aware_next_velocity = false;
+  double aware_next_velocity_max_dt_s = 0.07;
+  bool aware_next_velocity_depth = true;       // ... for the depth updates
+  bool aware_next_velocity_keyframes = false;  // ... for the new keyframes
   // Raw keyframes: their velocity, first the one they were tracked with, is replaced by the
   // motion from their first row to the next frame's first row when that frame comes at most
   // this long after (≤ 0: kept as tracked). The tracked velocity of one readout is off by a

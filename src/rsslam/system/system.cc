@@ -139,6 +139,9 @@ struct System::MappingJob {
   // Rectify mode with RollingShutterOptions::delayed_depth_rectification: the raw frame, while
   // the delayed depth rectification holds the job (else empty).
   ImageF delayed_raw;
+  // Aware mode with RollingShutterOptions::aware_next_velocity: the held job's velocity comes
+  // from the next frame's pose (System::ApplyNextFrameVelocity).
+  bool next_velocity = false;
 };
 
 // A new keyframe for the optimisation stage: its odometry edge and the keyframe it finished.
@@ -947,6 +950,10 @@ void System::RerectifyHeldJob(MappingJob* job, const FrameResult& next) {
       next.keyframe_id != job->keyframe_id || !(next.t_s > job->t_s)) {
     return;
   }
+  if (job->next_velocity) {
+    ApplyNextFrameVelocity(raw, next, job);
+    return;
+  }
   Stopwatch watch;
   const SE3 T_kf_next = (PoseOf(job->keyframe_id).Inverse() * Sim3(next.T_w_c)).ToSE3();
   // The two tracked poses bracket the readout (t_r < 1/f): the motion between them is centred
@@ -964,6 +971,41 @@ void System::RerectifyHeldJob(MappingJob* job, const FrameResult& next) {
   stats_.times.track_s += watch.ElapsedSeconds();
   ++stats_.depth_rerectified;
   last_rerectified_ = processed;
+}
+
+void System::ApplyNextFrameVelocity(const ImageF& raw, const FrameResult& next, MappingJob* job) {
+  const double dt = next.t_s - job->t_s;
+  if (!have_last_ || !(dt <= options_.rolling_shutter.aware_next_velocity_max_dt_s)) return;
+  if (job->new_keyframe ? !options_.rolling_shutter.aware_next_velocity_keyframes
+                        : !options_.rolling_shutter.aware_next_velocity_depth) {
+    return;
+  }
+  Stopwatch watch;
+  // The motion model's last pose is the next frame's, in the job's keyframe (checked by the
+  // caller: the view has not changed since).
+  const MidReadoutMotion motion = MidReadoutVelocity(job->T_kf_f, job->velocity, last_T_kf_f_,
+                                                     next.velocity, dt, options_.timing.readout_s);
+  const Vec6& velocity = motion.velocity;
+  job->T_kf_f = motion.T_ref_f;
+  job->velocity = velocity;
+  const bool oracle_image = oracle_.keyframe_image_at || oracle_.keyframe_motion;
+  if (job->new_keyframe && !oracle_image) {
+    std::vector<uint8_t> valid;
+    job->image = RectifyWithVelocity(raw, job->t_s, job->T_kf_f, velocity, &valid);
+    job->rect_valid =
+        options_.rolling_shutter.suppress_invalid ? std::move(valid) : std::vector<uint8_t>();
+  } else if (!job->new_keyframe && !job->raw_rows) {
+    // The depth update searches the rectified frame: rectified again with this velocity.
+    std::vector<uint8_t> valid;
+    const ImageF processed = RectifyWithVelocity(raw, job->t_s, job->T_kf_f, velocity, &valid);
+    job->frame = Frame::Build(static_cast<int>(job->index), job->t_s, processed, options_.camera,
+                              options_.reference.num_levels);
+    if (options_.rolling_shutter.suppress_invalid) {
+      rs::SuppressInvalidPixels(valid, options_.rolling_shutter.invalid_margin_px, &job->frame);
+    }
+  }
+  stats_.times.rectify_s += watch.ElapsedSeconds();
+  ++stats_.depth_rerectified;
 }
 
 void System::DispatchJob(MappingJob job, FrameResult* r) {
@@ -1282,6 +1324,11 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
   if (options_.rolling_shutter.delayed_depth_rectification && rectify && !known_T_w_c_at_ &&
       job->droppable) {
     job->delayed_raw = image;
+  }
+  // RollingShutterOptions::aware_next_velocity: the job waits for the next frame's pose.
+  if (options_.rolling_shutter.aware_next_velocity && aware && !raw_keyframes) {
+    job->delayed_raw = image;
+    job->next_velocity = true;
   }
   if (job->new_keyframe) {
     job->tracking = tracking;

@@ -224,6 +224,10 @@ class System {
   // and rebuilds its frame; leaves it as it is when the next frame was not tracked against the
   // same keyframe.
   void RerectifyHeldJob(MappingJob* job, const FrameResult& next);
+  // RollingShutterOptions::aware_next_velocity: the held job's velocity from its tracked pose to
+  // the next frame's (the motion model's last pose, in the same keyframe), and its new keyframe
+  // image (or rectified depth-update frame) rectified with it.
+  void ApplyNextFrameVelocity(const ImageF& raw, const FrameResult& next, MappingJob* job);
   // Fills `job` (job->valid) with the mapping work the frame gives.
   FrameResult TrackStage(int64_t index, double t_s, const ImageF& image, MappingJob* job);
   // `rectified`: the image is rectified (known motion), so later rectified frames match it.

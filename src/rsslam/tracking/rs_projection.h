@@ -97,6 +97,29 @@ inline Vec6 VelocityBetween(double t_a_s, const SE3& T_ref_a, double t_b_s, cons
   return nu;
 }
 
+// The motion between two frames' middle-of-readout poses: frames f and n (first rows Δt apart,
+// t_n > t_f), each with its tracked first-row pose T_ref_· and velocity ν_· in the model above.
+// The middle row (τ = t_r / 2) is where a tracked pose and velocity are determined together (a
+// velocity error moves the first-row pose by about the error times t_r / 2), so the velocity is
+// taken between the two middle-row poses, ν = ((T_mid_f⁻¹ T_mid_n).t / Δt, Log(R) / Δt), and
+// f's first-row pose is moved so that its middle row keeps its pose under ν. For a constant
+// twist the rotation is exact; the translation is off by the model's second order (about
+// |ω| Δt / 2 of |v|).
+struct MidReadoutMotion {
+  SE3 T_ref_f;  // frame f's first-row pose under `velocity`
+  Vec6 velocity;
+};
+inline MidReadoutMotion MidReadoutVelocity(const SE3& T_ref_f, const Vec6& nu_f, const SE3& T_ref_n,
+                                           const Vec6& nu_n, double dt_s, double readout_s) {
+  const double tau_mid = 0.5 * readout_s;
+  const SE3 T_ref_mid_f = PoseAtRowTime(T_ref_f, nu_f, tau_mid);
+  const SE3 T_mid_f_mid_n = T_ref_mid_f.Inverse() * PoseAtRowTime(T_ref_n, nu_n, tau_mid);
+  MidReadoutMotion out;
+  out.velocity << T_mid_f_mid_n.translation() / dt_s, T_mid_f_mid_n.so3().Log() / dt_s;
+  out.T_ref_f = T_ref_mid_f * PoseAtRowTime(SE3(), out.velocity, tau_mid).Inverse();
+  return out;
+}
+
 // The constant-velocity model's velocity of frame f as a function of its pose: the motion from
 // an earlier tracked frame a, Δt before f's first row, continued over f's readout,
 // ν_cv = VelocityBetween(t_f − Δt, T_kf_a, t_f, T_f_kf⁻¹), with its derivative with respect to the

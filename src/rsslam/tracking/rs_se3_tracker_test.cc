@@ -177,6 +177,34 @@ TEST(RsProjectionTest, TrendVelocityIsExactForConstantAccelerationAndMatchesDiff
 // The priors' gradient is the derivative of their cost over all 12 parameters (pose and
 // velocity: the motion prior couples them), and their information the Gauss–Newton one, which
 // at a velocity that satisfies the motion prior is the cost's Hessian.
+// A constant twist ξ = (v, ω): frames f and n tracked with velocities 25 % off (and the
+// first-row poses that keep their middle rows exact, as a tracker trading velocity against pose
+// does): the velocity between the middle rows is the twist's (ω exactly, v to the model's second
+// order), and f's first-row pose moves onto the truth.
+TEST(RsProjectionTest, MidReadoutVelocityRecoversTheTwistFromTheMiddleRows) {
+  Vec6 xi;
+  xi << 0.4, -0.1, 0.2, 0.3, 1.2, -0.2;  // v (units/s), ω (rad/s): ~73°/s
+  const SE3 T_w_0(SO3::Exp(Vec3(0.2, -0.1, 0.05)), Vec3(0.5, -0.3, 1.0));
+  const auto T_w_c = [&](double t) { return T_w_0 * SE3::Exp(t * xi); };
+  const double t_r = 0.03, dt = 1.0 / 30.0, t_f = 0.2, tau_mid = 0.5 * t_r;
+  const Vec6 nu_wrong = 0.75 * xi;
+  // The tracked first-row pose that puts the middle row at its true pose under nu_wrong.
+  const auto tracked = [&](double t) {
+    return T_w_c(t + tau_mid) * PoseAtRowTime(SE3(), nu_wrong, tau_mid).Inverse();
+  };
+  const MidReadoutMotion m =
+      MidReadoutVelocity(tracked(t_f), nu_wrong, tracked(t_f + dt), nu_wrong, dt, t_r);
+  EXPECT_LT((m.velocity.tail<3>() - xi.tail<3>()).norm(), 1e-9);
+  // SE3::Exp's translation bends with the rotation: |ω| Δt / 2 ≈ 2 % of |v| between the rows.
+  EXPECT_LT((m.velocity.head<3>() - xi.head<3>()).norm(), 0.03 * xi.head<3>().norm());
+  const SE3 truth = T_w_c(t_f);
+  const double rot_err = (m.T_ref_f.so3().Inverse() * truth.so3()).Log().norm();
+  const double rot_err_tracked = (tracked(t_f).so3().Inverse() * truth.so3()).Log().norm();
+  EXPECT_LT(rot_err, 1e-9);
+  EXPECT_GT(rot_err_tracked, 0.004);  // 0.25 · 1.24 rad/s · 15 ms
+  EXPECT_LT((m.T_ref_f.translation() - truth.translation()).norm(), 1e-4);
+}
+
 TEST(RsSE3TrackerTest, PriorTermsMatchFiniteDifferences) {
   RsSE3Tracker::Options o;
   o.velocity_prior_weight_v = 2.0;
