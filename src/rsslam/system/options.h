@@ -359,12 +359,16 @@ struct RollingShutterOptions {
   // seed 0; off → depth updates only (aware_next_velocity_keyframes false) → both):
   //   fast 150 s5: 0.2766/1, 0.2356/1, 0.2756/1 → 0.1945/0, 0.1921/0, 0.2446/0 → 0.2550/0 (s0)
   //   fast 150 s6: 0.0651, 0.0762, 0.0806 → 0.0360, 0.0433, 0.0572 → 0.4750/15 (s0)
-  //   slow 150 s1 0.0095 → 0.0161; medium 240 s1 0.0298 → 0.0616; TUM fr3 teddy (first 200,
-  //   --readout 0.02) 0.0293 → 0.0171 (none lost)
+  //   slow 150 s1 0.0095, 0.0102, 0.0084 → 0.0161, 0.0101, 0.0155; medium 240 s1 0.0298,
+  //   0.0319 (run seeds 0, 1) → 0.0616, 0.0557; TUM fr3 teddy (first 200, --readout 0.02)
+  //   0.0293/0, 0.0332/1, 0.0165/0 → 0.0171/0, 0.0243/18, 0.0320/0
   //   the wait alone (max dt 0): fast s5 0.2066/0, s6 0.0721, slow 0.0077, medium 0.0460
   //   keyframes only: fast s6 0.2254; the velocity between first-row poses instead of middle
   //   rows (depth only): s5 0.2565, s6 0.1069, slow 0.0350, medium 0.0385; only its ω (v from the
   //   tracker): s5 0.2362, s6 0.0526, slow 0.0204, medium 0.0584.
+  //   depth updates waiting but new keyframes made at once (not held): fast s5 0.0479 with 123
+  //   frames lost (from frame 27), s6 0.1033, slow 0.0310, medium 0.0410 (so the keyframe's
+  //   one-frame wait is part of what helps; not understood).
   // Keyframes keep the tracker's velocity best: the frames after are tracked with it, and a
   // keyframe image rectified with another velocity than theirs disagrees with them (the true
   // velocity for the mapping alone, with the tracked pose, made s6 worse too: 0.12). Better on
