@@ -105,6 +105,7 @@ system::OracleInputs OracleFromRequest(const RunRequest& request) {
   if (!request.oracle_truth.empty()) {
     const std::string gs = request.oracle_truth + "/gs";
     o.z_at = KnownDepthSource(gs);
+    o.raw_z_at = KnownDepthSource(request.oracle_truth + "/rs");
     Trajectory known = ReadTumTrajectory(request.oracle_truth + "/rs/groundtruth_dense.txt").poses;
     if (known.empty()) throw InputError(request.oracle_truth, 0, "expected a dense ground truth");
     o.T_w_c_at = [known](double t_s) { return rs::PoseAt(known, t_s); };

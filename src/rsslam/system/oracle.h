@@ -17,6 +17,10 @@ struct OracleInputs {
   // z-depth in metres of every pixel of the camera at first-row time t_s (the simulator's
   // global-shutter depth), 0 where none. Needed by keyframe_depth and velocity (the map's scale).
   std::function<ImageF(double)> z_at;
+  // The same for a raw rolling-shutter keyframe (RollingShutterOptions::aware_keyframe raw),
+  // whose pixels belong to their rows' cameras: each row's z-depth in the camera of that row's
+  // pose (the simulator's rolling-shutter depth). Empty: z_at.
+  std::function<ImageF(double)> raw_z_at;
   // New keyframes' inverse depth replaced by the true one in the keyframe's scale (TrueDepthScale,
   // ReplaceWithTrueDepth), at the pixels that have an estimate; the depth updates then refine it.
   bool keyframe_depth = false;

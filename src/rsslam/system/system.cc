@@ -492,9 +492,11 @@ void System::SetOracle(OracleInputs oracle) {
   }
 }
 
-const ImageF& System::OracleZ(int keyframe_id, double keyframe_t_s) const {
-  if (oracle_z_keyframe_ != keyframe_id) {
-    oracle_z_ = oracle_.z_at(keyframe_t_s);
+const ImageF& System::OracleZ(int keyframe_id, double keyframe_t_s, bool raw) const {
+  raw = raw && oracle_.raw_z_at;
+  if (oracle_z_keyframe_ != keyframe_id || oracle_z_raw_ != raw) {
+    oracle_z_ = raw ? oracle_.raw_z_at(keyframe_t_s) : oracle_.z_at(keyframe_t_s);
+    oracle_z_raw_ = raw;
     RSSLAM_CHECK(oracle_z_.width() == options_.camera.width &&
                  oracle_z_.height() == options_.camera.height);
     oracle_z_keyframe_ = keyframe_id;
@@ -508,13 +510,14 @@ void System::RecordOracleDepth(const KeyframeSlot& slot, bool final) {
   rec.keyframe_id = slot.id;
   rec.t_s = slot.t_s;
   rec.final = final;
-  rec.error = MeasureTrueDepthError(slot.kf.depth, OracleZ(slot.id, slot.t_s));
+  rec.error =
+      MeasureTrueDepthError(slot.kf.depth, OracleZ(slot.id, slot.t_s, slot.kf.rows.moving()));
   oracle_depth_records_.push_back(rec);
 }
 
 void System::ApplyOracleDepth(KeyframeSlot* slot) {
   if (slot->t_s > oracle_.depth_until_s) return;
-  const ImageF& z = OracleZ(slot->id, slot->t_s);
+  const ImageF& z = OracleZ(slot->id, slot->t_s, slot->kf.rows.moving());
   const float s = TrueDepthScale(slot->kf.depth, z);
   if (s > 0) ReplaceWithTrueDepth(z, s, &slot->kf.depth);
   slot->reference_dirty = true;
@@ -1173,7 +1176,9 @@ FrameResult System::TrackStage(int64_t index, double t_s, const ImageF& image, M
     // SetOracle's velocity: the true one, in keyframe units (lengths are metres / s,
     // TrueDepthScale), held by a stiff prior while the pose is tracked.
     const float oracle_s =
-        oracle_.velocity ? TrueDepthScale(*view.depth, OracleZ(view.id, view.t_s)) : 0.0f;
+        oracle_.velocity
+            ? TrueDepthScale(*view.depth, OracleZ(view.id, view.t_s, view.rows.moving()))
+            : 0.0f;
     if (oracle_s > 0) {
       velocity = TrueReadoutVelocity(oracle_.T_w_c_at, t_s, options_.timing.readout_s, oracle_s);
       oracle_tracker_->SetMaxFinalCost(CostLimit());

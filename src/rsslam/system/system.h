@@ -256,7 +256,8 @@ class System {
   // when the oracle has it).
   ImageF RectifyWithTrueMotion(const ImageF& raw, double t_s, std::vector<uint8_t>* valid) const;
   // SetOracle's true z-depth of a keyframe (cached for the newest keyframe asked for).
-  const ImageF& OracleZ(int keyframe_id, double keyframe_t_s) const;
+  // `raw`: a raw keyframe's (OracleInputs::raw_z_at).
+  const ImageF& OracleZ(int keyframe_id, double keyframe_t_s, bool raw = false) const;
   // SetOracle's keyframe_depth: the slot's estimates replaced by the true depth in its scale.
   void ApplyOracleDepth(KeyframeSlot* slot);
   // A lost frame rectified for relocalisation (RollingShutterOptions::rectify_relocalisation).
@@ -406,6 +407,7 @@ class System {
   std::deque<StampedPose> recent_T_w_c_;      // last tracked poses, oldest first (velocity source)
   OracleInputs oracle_;                       // SetOracle
   mutable int oracle_z_keyframe_ = -1;        // the keyframe oracle_z_ belongs to
+  mutable bool oracle_z_raw_ = false;         // ... and whether it is its raw depth
   mutable ImageF oracle_z_;
   std::unique_ptr<RsSE3Tracker> oracle_tracker_;  // SetOracle's velocity
   std::vector<OracleDepthRecord> oracle_depth_records_;
