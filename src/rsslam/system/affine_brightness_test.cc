@@ -12,44 +12,21 @@
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/sim/sim.h"
 #include "rsslam/system/system.h"
+#include "rsslam/system/system_test_sequence.h"
 
 namespace rsslam::system {
 namespace {
 
-struct Sequence {
-  PinholeCamera camera;
-  std::vector<double> t_s;
-  std::vector<ImageF> images;
-  Trajectory ground_truth;
-};
+using testing::TestSequence;
 
 constexpr int kFrames = 90;
 
-// Global-shutter frames of the slow preset at 320×240; the gain falls linearly from 1 to
+// The slow preset's frames (system_test_sequence.h); the gain falls linearly from 1 to
 // `final_gain` over the sequence.
-Sequence Frames(double final_gain) {
-  Sequence s;
-  sim::SceneOptions so;
-  so.seed = 2;
-  so.texels_per_m = 80;
-  s.camera = PinholeCamera::Centred(320, 240, 250);
-  sim::RenderOptions ro;
-  ro.supersample = 2;
-  const sim::Renderer renderer(sim::Scene::Build(so), s.camera, ro);
-  sim::MotionOptions mo;
-  mo.preset = sim::MotionPreset::kSlow;
-  mo.seed = 3;
-  const sim::ContinuousTrajectory traj = sim::MakeTrajectory(mo, renderer.scene());
-  for (int k = 0; k < kFrames; ++k) {
-    const double t = 1.0 + k / 30.0;
-    sim::FrameEffects effects;
-    effects.gain = 1.0 + (final_gain - 1.0) * k / (kFrames - 1);
-    sim::RenderedFrame f = renderer.RenderGlobalShutter(traj.T_w_c(t), effects);
-    s.t_s.push_back(t);
-    s.images.push_back(std::move(f.image));
-    s.ground_truth.push_back({t, traj.T_w_c(t)});
-  }
-  return s;
+TestSequence Frames(double final_gain) {
+  return testing::RenderTestSequence(sim::MotionPreset::kSlow, kFrames, [final_gain](int k) {
+    return 1.0 + (final_gain - 1.0) * k / (kFrames - 1);
+  });
 }
 
 struct RunResult {
@@ -58,7 +35,7 @@ struct RunResult {
   int64_t depth_updates = 0;
 };
 
-RunResult RunSystem(const Sequence& seq, bool estimate_affine) {
+RunResult RunSystem(const TestSequence& seq, bool estimate_affine) {
   SystemOptions o;
   o.camera = seq.camera;
   o.seed = 1;
@@ -90,7 +67,7 @@ TEST(AffineBrightness, ComposeAndInverseChainFrameKeyframeAndParent) {
 // edge whose information was indefinite: the pose graph's check then ended the run).
 TEST(AffineBrightness, FallingExposureIsTrackedAndMapped) {
   const RunResult constant = RunSystem(Frames(1.0), /*estimate_affine=*/true);
-  const Sequence falling = Frames(0.6);
+  const TestSequence falling = Frames(0.6);
   const RunResult with = RunSystem(falling, /*estimate_affine=*/true);
   const RunResult without = RunSystem(falling, /*estimate_affine=*/false);
   std::printf(

@@ -14,44 +14,17 @@
 
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/sim/sim.h"
+#include "rsslam/system/system_test_sequence.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam::system {
 namespace {
 
-struct Sequence {
-  PinholeCamera camera;
-  std::vector<double> t_s;
-  std::vector<ImageF> images;
-  ImageF first_z_m;  // the first frame's true z-depth
-  Trajectory ground_truth;
-};
+using testing::TestSequence;
 
 // Global-shutter frames of the slow preset at 320×240.
-const Sequence& Frames() {
-  static const Sequence seq = [] {
-    Sequence s;
-    sim::SceneOptions so;
-    so.seed = 2;
-    so.texels_per_m = 80;
-    s.camera = PinholeCamera::Centred(320, 240, 250);
-    sim::RenderOptions ro;
-    ro.supersample = 2;
-    const sim::Renderer renderer(sim::Scene::Build(so), s.camera, ro);
-    sim::MotionOptions mo;
-    mo.preset = sim::MotionPreset::kSlow;
-    mo.seed = 3;
-    const sim::ContinuousTrajectory traj = sim::MakeTrajectory(mo, renderer.scene());
-    for (int k = 0; k < 60; ++k) {
-      const double t = 1.0 + k / 30.0;
-      sim::RenderedFrame f = renderer.RenderGlobalShutter(traj.T_w_c(t));
-      if (k == 0) s.first_z_m = f.depth;
-      s.t_s.push_back(t);
-      s.images.push_back(std::move(f.image));
-      s.ground_truth.push_back({t, traj.T_w_c(t)});
-    }
-    return s;
-  }();
+const TestSequence& Frames() {
+  static const TestSequence seq = testing::RenderTestSequence(sim::MotionPreset::kSlow, 60);
   return seq;
 }
 
@@ -71,7 +44,7 @@ struct ProbeResult {
 // The probe over the sequence with the default options (run once, shared by the tests).
 const ProbeResult& Probe() {
   static const ProbeResult result = [] {
-    const Sequence& seq = Frames();
+    const TestSequence& seq = Frames();
     BootstrapProbe probe(Options());
     size_t k = 0;
     while (k < seq.images.size() && probe.Feed(k, seq.t_s[k], seq.images[k])) ++k;
@@ -113,7 +86,7 @@ double AteOfFirstFrames(const Trajectory& est, int n) {
 }
 
 Trajectory RunFrom(const SystemOptions& options, const DepthMap* seed) {
-  const Sequence& seq = Frames();
+  const TestSequence& seq = Frames();
   System slam(options);
   if (seed) slam.SetInitialDepth(*seed);
   for (size_t k = 0; k < seq.images.size(); ++k) slam.Feed(k, seq.t_s[k], seq.images[k]);
@@ -123,7 +96,7 @@ Trajectory RunFrom(const SystemOptions& options, const DepthMap* seed) {
 }
 
 TEST(BootstrapReplay, CarriedDepthMatchesTheFirstFramesTrueDepth) {
-  const Sequence& seq = Frames();
+  const TestSequence& seq = Frames();
   ASSERT_TRUE(Probe().has_value);
   const System::CarriedDepth& carried = Probe().carried;
   const int frames = Probe().frames;

@@ -15,40 +15,18 @@
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/sim/sim.h"
 #include "rsslam/system/system.h"
+#include "rsslam/system/system_test_sequence.h"
 
 namespace rsslam::system {
 namespace {
 
-struct Sequence {
-  PinholeCamera camera;
-  std::vector<double> t_s;
-  std::vector<ImageF> images;
-  Trajectory ground_truth;
-};
+using Sequence = testing::TestSequence;
 
 // Global-shutter frames of a simulator preset at 320×240 (cheap enough for a test).
 const Sequence& Frames(sim::MotionPreset preset, int frames) {
   static std::map<std::pair<int, int>, Sequence> cache;
   Sequence& seq = cache[{static_cast<int>(preset), frames}];
-  if (!seq.images.empty()) return seq;
-  sim::SceneOptions so;
-  so.seed = 2;
-  so.texels_per_m = 80;
-  const PinholeCamera cam = PinholeCamera::Centred(320, 240, 250);
-  sim::RenderOptions ro;
-  ro.supersample = 2;
-  const sim::Renderer renderer(sim::Scene::Build(so), cam, ro);
-  sim::MotionOptions mo;
-  mo.preset = preset;
-  mo.seed = 3;
-  const sim::ContinuousTrajectory traj = sim::MakeTrajectory(mo, renderer.scene());
-  seq.camera = cam;
-  for (int k = 0; k < frames; ++k) {
-    const double t = 1.0 + k / 30.0;
-    seq.t_s.push_back(t);
-    seq.images.push_back(renderer.RenderGlobalShutter(traj.T_w_c(t)).image);
-    seq.ground_truth.push_back({t, traj.T_w_c(t)});
-  }
+  if (seq.images.empty()) seq = testing::RenderTestSequence(preset, frames);
   return seq;
 }
 
