@@ -394,7 +394,6 @@ class RsProblem {
                         std::abs(rows.Tau((cam.height - cam.cy) / cam.fy)));
     const RsSE3Tracker::Options& o = tracker.options();
     anchored_ = anchor.dt_s > 0 && (o.motion_prior_weight_v > 0 || o.motion_prior_weight_w > 0);
-    if (anchored_) T_a_kf_ = anchor.T_kf_a.Inverse();
   }
 
   int Dim() const {
@@ -512,9 +511,10 @@ class RsProblem {
   RsSE3Tracker::PriorTerms Prior(const SE3& T_f_kf, const Vec6& nu) const {
     return tracker_.Priors(T_f_kf, nu, nu_prior_, anchor_);
   }
-  // ν and ∂ν/∂δ of the velocity tied to the pose T_f_kf (the motion from the anchor).
+  // ν and ∂ν/∂δ of the velocity tied to the pose T_f_kf: the motion prior's target (its
+  // infinite-weight limit, the trend's target where the trend is on, as Priors uses).
   void Tie(const SE3& T_f_kf, Vec6* nu, Mat6* d_nu_d_delta) const {
-    const AnchoredVelocity cv = VelocityFromAnchor(T_a_kf_, anchor_.dt_s, T_f_kf);
+    const AnchoredVelocity cv = tracker_.MotionTarget(T_f_kf, anchor_);
     *nu = cv.nu;
     *d_nu_d_delta = cv.d_nu_d_delta;
   }
@@ -534,7 +534,6 @@ class RsProblem {
   // This level estimates ν relative to the motion prior's target (velocity_relative_to_target).
   bool relative_level_ = false;
   AnchoredVelocity target_, target_new_;  // ν_tgt at the accepted estimate, at the candidate
-  SE3 T_a_kf_;
   Mat6 d_nu_d_delta_ = Mat6::Zero(), d_nu_d_delta_new_ = Mat6::Zero();
   double tau_max_ = 0;  // s
   SE3 T_f_kf_, T_new_;
