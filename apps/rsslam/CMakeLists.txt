@@ -8,13 +8,15 @@ list(REMOVE_ITEM RSSLAM_APP_SOURCES ${RSSLAM_CMD_SOURCES})
 add_library(rsslam_app STATIC ${RSSLAM_APP_SOURCES})
 target_include_directories(rsslam_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Every module the subcommands use; a module that is not there yet is simply not linked.
-set(RSSLAM_APP_MODULES util geometry camera image map io eval sim tracking depth rs optim loop system)
+set(RSSLAM_APP_MODULES util geometry camera image map io eval sim tracking depth rs optim loop system
+    experiments)
 foreach(m ${RSSLAM_APP_MODULES})
   if(TARGET rsslam_${m})
     target_link_libraries(rsslam_app PUBLIC rsslam_${m})
   endif()
 endforeach()
-target_link_libraries(rsslam_app PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(rsslam_app PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json yaml-cpp
+                      Threads::Threads)
 
 add_executable(rsslam ${RSSLAM_CMD_SOURCES})
 target_link_libraries(rsslam PRIVATE rsslam_app)

@@ -22,8 +22,8 @@
 #include "interrupt.h"
 #include "rsslam/rs/readout_search.h"
 #include "rsslam/util/error.h"
+#include "option_table.h"
 #include "run_pipeline.h"
-#include "system_flags.h"
 
 namespace rsslam::app {
 namespace {
@@ -31,15 +31,13 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CalibrateReadoutFlags {
-  RunRequest request;
-  SystemFlags system;
-  DatasetFlags data;  // --start, --max-frames (the readout is what is estimated)
+  std::shared_ptr<OptionFlags> options;  // all but --readout (what is estimated) and --runner
+  std::string out;
   double min_s = 0.0;
   // 1/30 s: the longest readout a 30 Hz camera can have (the frame interval).
   double max_s = 1.0 / 30.0;
   int steps = 7;
   int jobs = 2;
-  uint64_t seed = 0;
 };
 
 // Mean tracking cost of the frames tracked after the first `skip_frames` (the bootstrap, which
@@ -85,13 +83,17 @@ std::string RunDirName(double readout_s) {
 
 int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
   if (f.jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
-  system::SystemOptions base = ToSystemOptions(f.system, f.seed);
-  if (base.rolling_shutter.mode == system::RollingShutterMode::kOff)
+  RunConfig base = f.options->Config("");
+  if (base.input.dataset.empty()) throw InputError("", 0, "--dataset is required");
+  // A rectifying mode by default: the readout is what rectification needs.
+  if (!f.options->Given("--rolling-shutter"))
+    base.system.rolling_shutter.mode = system::RollingShutterMode::kRectify;
+  if (base.system.rolling_shutter.mode == system::RollingShutterMode::kOff)
     throw InputError("", 0, "--rolling-shutter must be a rectifying mode (rectify-rotation or rectify)");
-  base.runner.mode = system::RunnerMode::kSynchronous;  // runs differ only in t_r
+  base.system.runner.mode = system::RunnerMode::kSynchronous;  // runs differ only in t_r
   const std::vector<double> grid = rs::ReadoutGrid(f.min_s, f.max_s, f.steps);
 
-  const fs::path out(f.request.out_dir);
+  const fs::path out(f.out);
   std::error_code ec;
   fs::create_directories(out / "runs", ec);
   if (ec) throw InputError(out.string(), 0, "cannot create output folder (" + ec.message() + ")");
@@ -101,7 +103,7 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
 
   std::printf("== calibrate-readout: %zu candidate readouts from %.1f to %.1f ms, %s, %d job%s\n",
               grid.size(), 1000 * f.min_s, 1000 * f.max_s,
-              system::ToString(base.rolling_shutter.mode), f.jobs, f.jobs == 1 ? "" : "s");
+              system::ToString(base.system.rolling_shutter.mode), f.jobs, f.jobs == 1 ? "" : "s");
   std::fflush(stdout);
 
   std::vector<CandidateRun> runs(grid.size());
@@ -113,14 +115,14 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
     for (size_t i = next++; i < grid.size(); i = next++) {
       if (stop->load()) return;
       try {
-        RunRequest request = f.request;
-        ApplyDatasetFlags(f.data, &request);
-        request.readout_s = grid[i];
+        RunRequest request;
+        request.config = base;
+        request.config.input.readout_s = grid[i];
         request.out_dir = (out / "runs" / RunDirName(grid[i])).string();
         request.quiet = true;
-        CostCollector costs(base.bootstrap_frames);
+        CostCollector costs(base.system.bootstrap.frames);
         request.observers = {&costs};
-        const RunOutcome o = RunOnDataset(request, base, stop);
+        const RunOutcome o = RunOnDataset(request, stop);
         if (o.interrupted) return;
         CandidateRun& r = runs[i];
         r.candidate = {grid[i], costs.MeanCost(), costs.lost()};
@@ -160,9 +162,9 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
   const rs::ReadoutEstimate e = rs::ChooseReadout(finished);
   const bool flat = e.contrast > 0.97;
   nlohmann::json j;
-  j["dataset"] = f.request.dataset;
-  j["rolling_shutter"] = system::ToString(base.rolling_shutter.mode);
-  j["seed"] = f.seed;
+  j["dataset"] = base.input.dataset;
+  j["rolling_shutter"] = system::ToString(base.system.rolling_shutter.mode);
+  j["seed"] = base.system.seed;
   j["readout_s"] = e.readout_s;
   j["refined"] = e.refined;
   j["at_grid_edge"] = e.at_grid_edge;
@@ -198,17 +200,12 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
 
 void AddCalibrateReadoutCommand(CLI::App& app, Action* action) {
   auto f = std::make_shared<CalibrateReadoutFlags>();
-  f->system.rolling_shutter = "rectify";
   CLI::App* sub = app.add_subcommand(
       "calibrate-readout",
       "Estimate the rolling-shutter readout time of a sequence (the one whose rectified frames "
       "track with the lowest residual)");
-  sub->add_option("--dataset", f->request.dataset, "Dataset folder or video (as for run)")
-      ->required();
-  sub->add_option("--calib", f->request.calibration,
-                  "Calibration file; default: the dataset's own (its readout is ignored)");
-  sub->add_option("--out", f->request.out_dir, "Output folder (readout.csv, readout.json, runs/)")
-      ->required();
+  f->options = std::make_shared<OptionFlags>(sub, std::vector<std::string>{"--readout", "--runner"});
+  sub->add_option("--out", f->out, "Output folder (readout.csv, readout.json, runs/)")->required();
   sub->add_option("--min", f->min_s, "Shortest candidate readout (s)")->capture_default_str();
   sub->add_option("--max", f->max_s,
                   "Longest candidate readout (s); at most the frame interval")
@@ -217,10 +214,6 @@ void AddCalibrateReadoutCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   sub->add_option("--jobs", f->jobs, "Runs at once (threads, each its own System)")
       ->capture_default_str();
-  sub->add_option("--seed", f->seed, "Seed of the random initial depth (the same for every run)")
-      ->capture_default_str();
-  AddFrameSelectionFlags(sub, &f->data, &f->request);
-  AddSystemFlags(sub, &f->system);
   sub->callback([f, action] { *action = [f] { return RunCalibrateReadout(*f); }; });
 }
 

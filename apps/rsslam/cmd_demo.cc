@@ -34,8 +34,8 @@
 #include "rsslam/util/text.h"
 #include "rsslam/util/timer.h"
 #include "simulate.h"
+#include "option_table.h"
 #include "stability_runner.h"
-#include "system_flags.h"
 
 namespace rsslam::app {
 namespace {
@@ -56,8 +56,8 @@ struct DemoFlags {
   int jobs = 2;
   // A user's sequence instead.
   std::string dataset, calib, gt;
-  DatasetFlags data;
-  RunRequest request;               // only its dataset options are used (--allow-missing-tail)
+  // --readout, --start, --max-frames, --allow-missing-tail for --dataset.
+  std::shared_ptr<OptionFlags> input;
   std::vector<std::string> setups;  // subset by name
   bool resume = false;
 };
@@ -199,14 +199,11 @@ std::vector<DemoSetup> ChooseSetups(const DemoFlags& f, bool simulated) {
 
 // On a user's dataset whose calibration has no readout time (and no --readout), every RS/rectify
 // setup equals RS/off; say so once, before the runs, rather than print identical rows silently.
-void WarnIfNoReadout(const DemoFlags& f, const std::vector<DemoSetup>& setups) {
-  RunRequest request = f.request;
-  request.dataset = f.dataset;
-  request.calibration = f.calib;
-  ApplyDatasetFlags(f.data, &request);
-  const Dataset dataset = OpenDataset(request.dataset, request.dataset_options);
-  const Calibration calib = LoadRunCalibration(request, dataset);
-  const double readout_s = request.readout_s ? *request.readout_s : calib.rolling_shutter.readout_s;
+void WarnIfNoReadout(const InputOptions& input, const std::vector<DemoSetup>& setups) {
+  const Dataset dataset = OpenDataset(input.dataset, ToDatasetOptions(input));
+  const Calibration calib = LoadRunCalibration(input, dataset);
+  const double readout_s =
+      input.readout_s >= 0 ? input.readout_s : calib.rolling_shutter.readout_s;
   for (const DemoSetup& s : setups) {
     const std::string warning = ZeroReadoutWarning(
         system::ParseRollingShutterMode(s.rolling_shutter), readout_s, calib.path);
@@ -234,6 +231,9 @@ int RunDemo(DemoFlags f) {
   if (!simulated && !f.calib.empty() && !fs::exists(f.calib))
     throw InputError(f.calib, 0, "calibration file not found");
   const std::vector<DemoSetup> setups = ChooseSetups(f, simulated);
+  RunConfig base = f.input->Config("");
+  base.input.dataset = f.dataset;
+  base.input.calibration = f.calib;
 
   const fs::path out(f.out), report = out / "report", runs = out / "runs";
   std::error_code ec;
@@ -249,17 +249,15 @@ int RunDemo(DemoFlags f) {
   }
   std::optional<eval::TrajectoryInput> gt;
   if (!gt_path.empty()) gt = LoadGroundTruth(gt_path);
-  if (!simulated) WarnIfNoReadout(f, setups);
+  if (!simulated) WarnIfNoReadout(base.input, setups);
 
   if (!f.resume) fs::remove_all(runs, ec);
   std::vector<StabilityExperiment> experiments;
   for (const DemoSetup& s : setups) {
     SeededRunSpec spec;
-    spec.request = f.request;
-    spec.request.dataset = simulated ? (seq / s.sequence).string() : f.dataset;
-    spec.request.calibration = f.calib;
-    ApplyDatasetFlags(f.data, &spec.request);
-    spec.system.rolling_shutter = s.rolling_shutter;
+    spec.config = base;
+    if (simulated) spec.config.input.dataset = (seq / s.sequence).string();
+    spec.config.system.rolling_shutter.mode = system::ParseRollingShutterMode(s.rolling_shutter);
     spec.runs_dir = (runs / SetupSlug(s.name) / "runs").string();
     spec.gt = gt;
     if (f.jobs > 1) spec.depth_threads = 1;  // the jobs share the cores
@@ -417,7 +415,9 @@ void AddDemoCommand(CLI::App& app, Action* action) {
                   "Your own sequence instead of the simulated one (rolling-shutter setups)");
   sub->add_option("--calib", f->calib, "Calibration of --dataset; default: the dataset's own");
   sub->add_option("--gt", f->gt, "Ground truth of --dataset (TUM, KITTI or EuRoC csv)");
-  AddDatasetFlags(sub, &f->data, &f->request);
+  f->input = std::make_shared<OptionFlags>(
+      sub, std::vector<std::string>{},
+      std::vector<std::string>{"--readout", "--start", "--max-frames", "--allow-missing-tail"});
   sub->add_option("--setups", f->setups, "Only these setups (e.g. RS/off RS/rectify)")
       ->delimiter(',');
   sub->add_flag("--resume", f->resume,

@@ -23,6 +23,7 @@
 #include "rsslam/rs/trajectory_motion.h"
 #include "rsslam/util/error.h"
 #include "rsslam/util/progress.h"
+#include "option_table.h"
 #include "run_pipeline.h"
 
 namespace fs = std::filesystem;
@@ -31,11 +32,11 @@ namespace rsslam::app {
 namespace {
 
 struct RectifyFlags {
-  std::string dataset, calibration, trajectory, out, model = "full";
-  double readout_s = -1.0;
+  // --dataset, --calib, --readout, --start, --max-frames, --allow-missing-tail
+  std::shared_ptr<OptionFlags> input;
+  std::string trajectory, out, model = "full";
   double plane_depth = 2.0;
-  int64_t start = 0, max_frames = -1;
-  bool allow_missing_tail = false, quiet = false;
+  bool quiet = false;
 };
 
 std::string Num(double v) {
@@ -73,20 +74,12 @@ int RunRectify(const RectifyFlags& f) {
   if (!(f.plane_depth > 0) || !std::isfinite(f.plane_depth))
     throw InputError("", 0, "--plane-depth: expected a positive depth, got " + Num(f.plane_depth));
 
-  RunRequest request;
-  request.dataset = f.dataset;
-  request.calibration = f.calibration;
-  request.dataset_options.allow_missing_tail = f.allow_missing_tail;
-  request.dataset_options.selection.start_index = f.start;
-  request.dataset_options.selection.max_frames = f.max_frames;
-  Dataset dataset = OpenDataset(request.dataset, request.dataset_options);
-  const Calibration calib = LoadRunCalibration(request, dataset);
+  const InputOptions input = f.input->Config("").input;
+  if (input.dataset.empty()) throw InputError("", 0, "--dataset is required");
+  Dataset dataset = OpenDataset(input.dataset, ToDatasetOptions(input));
+  const Calibration calib = LoadRunCalibration(input, dataset);
   RollingShutterTiming timing = calib.rolling_shutter;
-  if (f.readout_s != -1.0) {
-    if (!(f.readout_s >= 0.0) || f.readout_s > 1.0)
-      throw InputError("", 0, "--readout: expected a time in [0, 1] s, got " + Num(f.readout_s));
-    timing.readout_s = f.readout_s;
-  }
+  if (input.readout_s >= 0) timing.readout_s = input.readout_s;
   const Trajectory traj = ReadTumTrajectory(f.trajectory).poses;
   if (traj.size() < 2) throw InputError(f.trajectory, 0, "expected at least two poses");
   // A gap is a missing stretch longer than three typical sample intervals.
@@ -178,9 +171,10 @@ void AddRectifyCommand(CLI::App& app, Action* action) {
   auto flags = std::make_shared<RectifyFlags>();
   CLI::App* sub = app.add_subcommand(
       "rectify", "Write rolling-shutter-rectified images of a dataset, given its trajectory");
-  sub->add_option("--dataset", flags->dataset, "Dataset folder or video (any layout `run` reads)")
-      ->required();
-  sub->add_option("--calib", flags->calibration, "Calibration file; default: the dataset's own");
+  flags->input = std::make_shared<OptionFlags>(
+      sub, std::vector<std::string>{},
+      std::vector<std::string>{"--dataset", "--calib", "--readout", "--start", "--max-frames",
+                               "--allow-missing-tail"});
   sub->add_option("--trajectory", flags->trajectory,
                   "TUM trajectory (camera-to-world, first-row times): ground truth or "
                   "`rsslam run`'s trajectory.txt")
@@ -194,14 +188,6 @@ void AddRectifyCommand(CLI::App& app, Action* action) {
                   "Depth of the fronto-parallel plane the full model assumes, in the "
                   "trajectory's units")
       ->capture_default_str();
-  sub->add_option("--readout", flags->readout_s,
-                  "Readout time of the whole frame in seconds (overrides the calibration)");
-  sub->add_option("--start", flags->start, "First frame (listing position)")->capture_default_str();
-  sub->add_option("--max-frames", flags->max_frames, "At most this many frames (-1: all)")
-      ->capture_default_str();
-  sub->add_flag("--allow-missing-tail", flags->allow_missing_tail,
-                "End the sequence at the first missing listed image when all later ones are "
-                "missing too");
   sub->add_flag("--quiet", flags->quiet, "No progress output");
   sub->callback([flags, action] { *action = [flags] { return RunRectify(*flags); }; });
 }

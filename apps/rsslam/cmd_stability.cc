@@ -18,8 +18,8 @@
 #include "commands.h"
 #include "interrupt.h"
 #include "rsslam/util/error.h"
+#include "option_table.h"
 #include "stability_runner.h"
-#include "system_flags.h"
 
 namespace rsslam::app {
 namespace {
@@ -27,11 +27,9 @@ namespace {
 namespace fs = std::filesystem;
 
 struct StabilityFlags {
-  RunRequest request;
-  SystemFlags system;
-  DatasetFlags data;
+  std::unique_ptr<OptionFlags> options;
+  std::string config, out, gt;
   StabilityOptions stability;
-  std::string gt;
   int jobs = 1;
 };
 
@@ -42,55 +40,12 @@ std::string Fixed(const std::optional<double>& v, const char* format) {
   return buf;
 }
 
-nlohmann::json SetupJson(const StabilityFlags& f) {
-  nlohmann::json j = {{"dataset", fs::absolute(f.request.dataset).lexically_normal().string()},
-                      {"calibration", f.request.calibration},
-                      {"rolling_shutter", f.system.rolling_shutter},
-                      {"rs_motion", f.system.rs_motion},
-                      {"rs_iterations", f.system.rs_iterations},
-                      {"rs_depth", f.system.rs_depth},
-                      {"rs_relocalise", f.system.rs_relocalise},
-                      {"affine", f.system.affine},
-                      {"readout_s", f.data.readout_s},
-                      {"start", f.data.start},
-                      {"max_frames", f.data.max_frames},
-                      {"first_seed", f.stability.first_seed},
-                      // Always written: a folder made before the two-pass bootstrap (no key)
-                      // holds runs of another start and does not resume.
-                      {"bootstrap_replay", f.system.bootstrap_replay}};
-  // Only in aware mode, so that folders of the other modes written before these options resume.
-  if (f.system.rolling_shutter == "aware") {
-    j["rs_aware_prior_v"] = f.system.rs_aware_prior_v;
-    j["rs_aware_prior_w"] = f.system.rs_aware_prior_w;
-    // An aware folder written before this option (the rectified search, no key) does not
-    // resume: its runs would mix with another depth update.
-    j["rs_aware_depth"] = f.system.rs_aware_depth;
-    j["rs_aware_motion_prior_v"] = f.system.rs_aware_motion_prior_v;
-    j["rs_aware_motion_prior_w"] = f.system.rs_aware_motion_prior_w;
-    j["rs_aware_motion_window"] = f.system.rs_aware_motion_window;
-    j["rs_aware_rectify_depth"] = f.system.rs_aware_rectify_depth;
-    // Only when not the default, so that aware folders written before this option resume.
-    if (f.system.rs_aware_keyframe != "rectified") {
-      j["rs_aware_keyframe"] = f.system.rs_aware_keyframe;
-    }
-    if (f.system.rs_raw_keyframe_velocity_dt != 0.0) {
-      j["rs_raw_keyframe_velocity_dt"] = f.system.rs_raw_keyframe_velocity_dt;
-    }
-    // Written only when used, so that aware folders written before these options resume.
-    if (f.system.rs_aware_motion_trend > 0) {
-      j["rs_aware_motion_trend"] = f.system.rs_aware_motion_trend;
-      j["rs_aware_motion_trend_window"] = f.system.rs_aware_motion_trend_window;
-      if (f.system.rs_aware_motion_trend_fit_window > 0) {
-        j["rs_aware_motion_trend_fit_window"] = f.system.rs_aware_motion_trend_fit_window;
-        j["rs_aware_motion_trend_fit_max_rms"] = f.system.rs_aware_motion_trend_fit_max_rms;
-        j["rs_aware_motion_trend_fit_target"] = f.system.rs_aware_motion_trend_fit_target;
-      }
-    }
-    if (f.system.rs_aware_motion_huber_v > 0 || f.system.rs_aware_motion_huber_w > 0) {
-      j["rs_aware_motion_huber_v"] = f.system.rs_aware_motion_huber_v;
-      j["rs_aware_motion_huber_w"] = f.system.rs_aware_motion_huber_w;
-    }
-  }
+// What the runs are made with: every option but the seed, which the experiment chooses.
+nlohmann::json SetupJson(const RunConfig& config, const StabilityOptions& stability) {
+  nlohmann::json j = ConfigToJson(config);
+  j.erase("seed");
+  j["input"]["dataset"] = fs::absolute(config.input.dataset).lexically_normal().string();
+  j["first_seed"] = stability.first_seed;
   return j;
 }
 
@@ -106,13 +61,11 @@ void CheckOrWriteSetup(const fs::path& out, const nlohmann::json& setup) {
     } catch (const nlohmann::json::exception& e) {
       throw InputError(path.string(), 0, std::string("not valid JSON: ") + e.what());
     }
-    for (const auto& [key, value] : setup.items()) {
-      if (!old.contains(key) || old[key] != value) {
-        throw InputError(path.string(), 0,
-                         "the runs in this folder were made with " + key + " = " +
-                             (old.contains(key) ? old[key].dump() : "(unset)") + ", not " +
-                             value.dump() + "; use another --out to start a new experiment");
-      }
+    const std::string key = FirstDifference(old, setup);
+    if (!key.empty()) {
+      throw InputError(path.string(), 0,
+                       "the runs in this folder were made with another value of option " + key +
+                           "; use another --out to start a new experiment");
     }
     return;
   }
@@ -133,24 +86,25 @@ void PrintRun(const StabilityRun& r) {
 int RunStability(const StabilityFlags& f) {
   f.stability.Check();
   if (f.jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
-  const fs::path out(f.request.out_dir);
+  const RunConfig config = f.options->Config(f.config);
+  if (config.input.dataset.empty())
+    throw InputError("", 0, "--dataset is required (or input.dataset in --config)");
+  const fs::path out(f.out);
   std::error_code ec;
   fs::create_directories(out / "runs", ec);
   if (ec) throw InputError(out.string(), 0, "cannot create output folder (" + ec.message() + ")");
 
   SeededRunSpec spec;
-  spec.request = f.request;
-  ApplyDatasetFlags(f.data, &spec.request);
-  spec.system = f.system;
-  ToSystemOptions(f.system, 0).rolling_shutter.Check();  // a bad mode fails before any run
+  spec.config = config;
   spec.runs_dir = (out / "runs").string();
   if (!f.gt.empty()) spec.gt = LoadGroundTruth(f.gt);
   // J runs share the cores: one depth thread each (the result does not depend on it).
   if (f.jobs > 1) spec.depth_threads = 1;
-  CheckOrWriteSetup(out, SetupJson(f));
+  const nlohmann::json setup = SetupJson(config, f.stability);
+  CheckOrWriteSetup(out, setup);
 
   StabilityExperiment ex;
-  ex.name = f.request.dataset;
+  ex.name = config.input.dataset;
   ex.csv_path = (out / "stability.csv").string();
   ex.options = f.stability;
   ex.run = [spec](uint64_t seed, const std::atomic<bool>* stop) {
@@ -161,7 +115,8 @@ int RunStability(const StabilityFlags& f) {
   std::printf(
       "stability of %s, rolling shutter %s: %d successes wanted, at most %d runs from "
       "seed %llu, %d job%s\n",
-      f.request.dataset.c_str(), f.system.rolling_shutter.c_str(), f.stability.successes,
+      config.input.dataset.c_str(), system::ToString(config.system.rolling_shutter.mode),
+      f.stability.successes,
       f.stability.max_runs, static_cast<unsigned long long>(f.stability.first_seed), f.jobs,
       f.jobs == 1 ? "" : "s");
   if (!previous.empty()) {
@@ -176,7 +131,7 @@ int RunStability(const StabilityFlags& f) {
   const eval::StabilityStats& s = res.stats;
 
   nlohmann::json summary = StabilitySummaryJson(res, f.stability);
-  summary["setup"] = SetupJson(f);
+  summary["setup"] = setup;
   summary["ground_truth"] = f.gt;
   WriteJsonFile((out / "stability.json").string(), summary);
 
@@ -218,14 +173,12 @@ void AddStabilityCommand(CLI::App& app, Action* action) {
   auto f = std::make_shared<StabilityFlags>();
   CLI::App* sub = app.add_subcommand(
       "stability", "Repeat runs with seeds 0, 1, … and measure tracking stability (eqs. 3.6-3.7)");
-  sub->add_option("--dataset", f->request.dataset, "Dataset folder or video (as for run)")
-      ->required();
-  sub->add_option("--calib", f->request.calibration,
-                  "Calibration file; default: the dataset's own");
+  f->options = std::make_unique<OptionFlags>(sub, std::vector<std::string>{"--seed"});
+  sub->add_option("--config", f->config, "Options from a YAML file or a run's summary.json");
   sub->add_option("--gt", f->gt,
                   "Ground-truth trajectory (TUM, KITTI or EuRoC csv): per-run ATE "
                   "and Hedborg error");
-  sub->add_option("--out", f->request.out_dir,
+  sub->add_option("--out", f->out,
                   "Output folder (stability.csv, stability.json, runs/); an unfinished "
                   "experiment in it is resumed")
       ->required();
@@ -237,8 +190,6 @@ void AddStabilityCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   sub->add_option("--jobs", f->jobs, "Runs at once (threads, each with its own system)")
       ->capture_default_str();
-  AddSystemFlags(sub, &f->system);
-  AddDatasetFlags(sub, &f->data, &f->request);
   sub->callback([f, action] { *action = [f] { return RunStability(*f); }; });
 }
 

@@ -432,14 +432,15 @@ std::string SeedRunDir(const std::string& runs_dir, uint64_t seed) {
 
 std::optional<StabilityRun> RunSeed(const SeededRunSpec& spec, uint64_t seed,
                                     const std::atomic<bool>* stop) {
-  RunRequest request = spec.request;
+  RunRequest request;
+  request.config = spec.config;
+  request.config.system.seed = seed;
+  if (spec.depth_threads > 0) request.config.system.depth.num_threads = spec.depth_threads;
   request.out_dir = SeedRunDir(spec.runs_dir, seed);
   request.quiet = true;
-  system::SystemOptions options = ToSystemOptions(spec.system, seed);
-  if (spec.depth_threads > 0) options.depth.num_threads = spec.depth_threads;
-  const RunOutcome out = RunOnDataset(request, options, stop);
+  const RunOutcome out = RunOnDataset(request, stop);
   if (out.interrupted) return std::nullopt;
-  if (!out.error.empty()) throw InputError(request.dataset, 0, out.error);
+  if (!out.error.empty()) throw InputError(spec.config.input.dataset, 0, out.error);
   StabilityRun r;
   r.seed = seed;
   r.frames = out.stats.frames;

@@ -23,7 +23,6 @@
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/eval/stability.h"
 #include "run_pipeline.h"
-#include "system_flags.h"
 
 namespace rsslam::app {
 
@@ -92,8 +91,7 @@ void WriteJsonFile(const std::string& path, const nlohmann::json& j);
 // --- one run of the system for an experiment ---
 
 struct SeededRunSpec {
-  RunRequest request;  // dataset, calibration, selection; out_dir is replaced per seed
-  SystemFlags system;
+  RunConfig config;                         // the input and options; the seed is set per run
   std::string runs_dir;                     // each seed writes <runs_dir>/seed_<s>/
   std::optional<eval::TrajectoryInput> gt;  // ground truth for ATE / Hedborg
   int depth_threads = 0;                    // > 0: overrides the depth update's thread count

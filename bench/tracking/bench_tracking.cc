@@ -90,7 +90,7 @@ void BM_TrackFrame(benchmark::State& state) {
   const Scene& s = GetScene();
   SE3Tracker::Options o;
   o.estimate_affine = state.range(0) != 0;
-  o.predicted_convergence = state.range(1) != 0;
+  o.schedule.predicted_convergence = state.range(1) != 0;
   o.allow_avx2 = state.range(2) != 0;
   SE3Tracker tracker(o);
   LevelCounters counters;
@@ -144,12 +144,12 @@ void RunAwareTracking(benchmark::State& state, RsSE3Tracker tracker,
 // 30 ms readout, from the same pose guess and a zero velocity (the frame is global shutter, so
 // the velocity it converges to is ~0; the cost per frame does not depend on the image's
 // content). Compare with BM_TrackFrame/affine:0 — the budget is 1.5× of it. Args:
-// Options::row_iterations (cold steps), Options::warm_row_iterations (0: no warm start),
+// RsSE3TrackerParams::row_iterations (cold steps), warm_row_iterations (0: no warm start),
 // Options::base.allow_avx2.
 void BM_TrackFrameAware(benchmark::State& state) {
   RsSE3Tracker::Options o;
-  o.row_iterations = static_cast<int>(state.range(0));
-  o.warm_row_iterations = static_cast<int>(state.range(1));
+  o.rs.row_iterations = static_cast<int>(state.range(0));
+  o.rs.warm_row_iterations = static_cast<int>(state.range(1));
   o.base.allow_avx2 = state.range(2) != 0;
   RunAwareTracking(state, RsSE3Tracker(o));
   state.counters["avx2_kernel"] = o.base.allow_avx2 && SE3Tracker::Avx2KernelAvailable() ? 1 : 0;
@@ -162,47 +162,23 @@ BENCHMARK(BM_TrackFrameAware)
     ->ArgNames({"row_its", "warm_its", "avx2"})
     ->Unit(benchmark::kMillisecond);
 
-// BM_TrackFrameAware (3 cold, 1 warm row steps) with the velocity estimated only from level
-// Options::velocity_coarsest_level down, the coarser levels holding it. Args: that level,
-// Options::base.allow_avx2.
-void BM_TrackFrameAwareVelocityFrom(benchmark::State& state) {
-  RsSE3Tracker::Options o;
-  o.velocity_coarsest_level = static_cast<int>(state.range(0));
-  o.base.allow_avx2 = state.range(1) != 0;
-  RunAwareTracking(state, RsSE3Tracker(o));
-}
-BENCHMARK(BM_TrackFrameAwareVelocityFrom)
-    ->ArgsProduct({{0, 1}, {1, 0}})
-    ->ArgNames({"velocity_level", "avx2"})
-    ->Unit(benchmark::kMillisecond);
-
 // The aware tracker as the system runs it: the motion prior (system/options.h's weights, 1e6) to
 // an anchor 0.1 s before the frame (the velocity window), here at the true pose (the frame is
-// global shutter: no motion), with the velocity tied to the pose at the levels coarser than
-// Options::free_velocity_coarsest_level (the first Arg; 4: never tied, −1: tied at every level).
-// Args: that level, Options::base.allow_avx2, Options::velocity_relative_to_target (0: the
-// velocity itself is the parameter, the former scheme), Options::hessian_per_level.
+// global shutter: no motion). Arg: Options::base.allow_avx2.
 void BM_TrackFrameAwareAnchored(benchmark::State& state) {
   RsSE3Tracker::Options o;
-  o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
-  o.motion_prior_weight_v = o.motion_prior_weight_w = 1e6;
-  o.free_velocity_coarsest_level = static_cast<int>(state.range(0));
-  o.base.allow_avx2 = state.range(1) != 0;
-  o.velocity_relative_to_target = state.range(2) != 0;
-  o.hessian_per_level = state.range(3) != 0;
+  o.rs.velocity_prior_weight_v = o.rs.velocity_prior_weight_w = 0;
+  o.rs.motion_prior_weight_v = o.rs.motion_prior_weight_w = 1e6;
+  o.base.allow_avx2 = state.range(0) != 0;
   RsMotionAnchor anchor;
   anchor.T_kf_a = GetScene().T_kf_f;
   anchor.dt_s = 0.1;
   RunAwareTracking(state, RsSE3Tracker(o), anchor);
 }
 BENCHMARK(BM_TrackFrameAwareAnchored)
-    ->ArgsProduct({{4, 3, 2, 1, 0, -1}, {1, 0}, {1}, {0}})
-    ->Args({4, 1, 1, 1})
-    ->Args({4, 0, 1, 1})
-    ->Args({0, 1, 1, 1})
-    ->Args({4, 1, 0, 0})
-    ->Args({4, 0, 0, 0})
-    ->ArgNames({"free_velocity_level", "avx2", "relative", "hessian_per_level"})
+    ->Arg(1)
+    ->Arg(0)
+    ->ArgName("avx2")
     ->Unit(benchmark::kMillisecond);
 
 // One evaluation of the aware tracker per level (compare BM_EvaluateLevel); cold rows
@@ -236,7 +212,7 @@ BENCHMARK(BM_EvaluateLevelAware)
 void BM_TrackFrameToLevel1(benchmark::State& state) {
   const Scene& s = GetScene();
   SE3Tracker::Options o;
-  o.finest_level = 1;
+  o.schedule.finest_level = 1;
   SE3Tracker tracker(o);
   for (auto _ : state) benchmark::DoNotOptimize(tracker.Track(s.ref, s.frame, s.Guess()).T_kf_f);
 }

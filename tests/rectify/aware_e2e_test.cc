@@ -63,38 +63,28 @@ TEST(AwareE2E, SlowRollingShutterTracksEveryFrameCloserToGlobalShutterThanOff) {
   EXPECT_EQ(aware.frames, 100);
   EXPECT_EQ(aware.lost, 0);
   EXPECT_EQ(aware.summary["options"]["rolling_shutter"]["mode"], "aware");
-  EXPECT_GT(
-      aware.summary["options"]["rolling_shutter"]["aware_motion_prior_weight_w"].get<double>(), 0);
+  EXPECT_GT(aware.summary["options"]["rolling_shutter"]["aware"]["tracker"]["motion_prior_weight_w"]
+                .get<double>(),
+            0);
   // The rolling shutter costs plain tracking ~3.7× the global-shutter error here; the aware mode
   // must remove a good part of it.
   EXPECT_GT(off.ate_m, 2.0 * gs.ate_m);  // the sequence shows the effect
   EXPECT_LT(aware.ate_m, 0.8 * off.ate_m);
   EXPECT_LT(aware.ate_m, 3.5 * gs.ate_m);
 
-  EXPECT_EQ(aware.summary["options"]["rolling_shutter"]["aware_depth"], "rows");
-
-  // The depth update in the rectified frame, and the raw frame's (depth/row_stereo.h) with the
-  // threaded runner: the raw frame and its tracked motion reach the mapping thread. Measured
-  // (ATE m, none lost): aware (depth in the raw rows) 0.0089, rectified 0.0066, threaded 0.0131
-  // (RS off 0.0185, GS off 0.0062). The threaded run depends on the machine's timing (how far
-  // tracking runs ahead of mapping): 0.0079, 0.0084, 0.0131, and once 0.0153 under a parallel test
-  // load, so it is held to beating plain tracking rather than to the synchronous 0.8× margin.
-  const struct {
-    const char *name, *flags, *depth;
-    double max_of_off;
-  } others[] = {{"rectified", "--rs-aware-depth rectified", "rectified", 0.8},
-                {"threaded", "--runner threaded", "rows", 1.0}};
-  for (const auto& o : others) {
-    const ModeRun other =
-        RunMode(dir / "seq" / "rs", dir / (std::string("rs_aware_") + o.name), "aware", o.flags);
-    EXPECT_EQ(other.summary["options"]["rolling_shutter"]["aware_depth"], o.depth);
-    std::printf("RS aware %s: ATE %.4f m (lost %lld)\n", o.flags, other.ate_m,
-                static_cast<long long>(other.lost));
-    EXPECT_EQ(other.frames, 100);
-    EXPECT_EQ(other.lost, 0);
-    EXPECT_LT(other.ate_m, o.max_of_off * off.ate_m);
-    EXPECT_LT(other.ate_m, 3.5 * gs.ate_m);
-  }
+  // The raw frame's depth update (depth/row_stereo.h) with the threaded runner: the raw frame
+  // and its tracked motion reach the mapping thread. The threaded run depends on the machine's
+  // timing (how far tracking runs ahead of mapping), so it is held to beating plain tracking
+  // rather than to the synchronous margin (docs/experiments.md has the figures).
+  const ModeRun threaded =
+      RunMode(dir / "seq" / "rs", dir / "rs_aware_threaded", "aware", "--runner threaded");
+  std::printf("RS aware threaded: ATE %.4f m (lost %lld)\n", threaded.ate_m,
+              static_cast<long long>(threaded.lost));
+  EXPECT_EQ(threaded.summary["options"]["runner"]["mode"], "threaded");
+  EXPECT_EQ(threaded.frames, 100);
+  EXPECT_EQ(threaded.lost, 0);
+  EXPECT_LT(threaded.ate_m, off.ate_m);
+  EXPECT_LT(threaded.ate_m, 3.5 * gs.ate_m);
 }
 
 }  // namespace

@@ -217,7 +217,7 @@ TEST(RectifyTeddy, EveryModeRunsToTheEnd) {
     ASSERT_EQ(RunCli("run --dataset " + data.string() + " --calib " + calib.string() +
                          " --allow-missing-tail --max-frames 30 --readout 0.022 --quiet "
                          "--rolling-shutter " +
-                         mode + " --rs-motion velocity --out " + out.string(),
+                         mode + " --out " + out.string(),
                      &log),
               0)
         << mode << ": " << log;

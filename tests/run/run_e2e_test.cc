@@ -124,16 +124,6 @@ TEST(RunE2E, ThreadedRunnerOnSlowLosesNoFrameWithinOneAndAHalfTimesTheSyncAte) {
   ExpectThreadedCloseToSync("slow", 150);
 }
 
-// --deterministic forces the synchronous runner whatever --runner says.
-TEST(RunE2E, DeterministicOverridesTheThreadedRunner) {
-  const fs::path dir = Simulate("deterministic_runner", 40);
-  const RunMetrics a =
-      RunAndEvaluate(dir / "slow" / "gs", dir / "a", "--seed 2 --runner threaded --deterministic");
-  const RunMetrics b = RunAndEvaluate(dir / "slow" / "gs", dir / "b", "--seed 2");
-  EXPECT_EQ(ReadJson(dir / "a" / "summary.json")["runner"], "sync");
-  EXPECT_EQ(a.traj_bytes, b.traj_bytes);
-}
-
 // Real rolling-shutter data (Kinect, TUM fr3_teddy, first 200 frames): the run must reach the
 // end without losing track; its accuracy is recorded (time association with the 100 Hz
 // motion-capture ground truth, Sim(3) alignment).
@@ -235,11 +225,11 @@ TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
                                     (dir / "y").string() + " --rolling-shutter sideways");
   EXPECT_NE(bad_mode.exit_code, 0);
   EXPECT_NE(bad_mode.err.find("rolling-shutter"), std::string::npos) << bad_mode.all();
-  const CliResult bad_depth =
-      RunCli("run --dataset " + dir.string() + " --out " + (dir / "z").string() +
-             " --rolling-shutter aware --rs-aware-rectify-depth deep");
-  EXPECT_NE(bad_depth.exit_code, 0);
-  EXPECT_NE(bad_depth.err.find("--rs-aware-rectify-depth"), std::string::npos) << bad_depth.all();
+  const CliResult bad_readout = RunCli("run --dataset " + dir.string() + " --out " +
+                                       (dir / "z").string() + " --readout soon");
+  EXPECT_NE(bad_readout.exit_code, 0);
+  EXPECT_NE(bad_readout.err.find("--readout: expected a number"), std::string::npos)
+      << bad_readout.all();
 }
 
 // A rolling-shutter mode on a calibration without a readout time would silently equal `off`;

@@ -34,9 +34,9 @@ void Print(const char* what, const Accuracy& a) {
 // are finer than at 320×240 (smoother images per pixel).
 DepthOptions ExactPoseOptions() {
   DepthOptions o;
-  o.stereo.sigma_line_px = 0.05f;
-  o.stereo.sigma_intensity = 1.0f;
-  o.stereo.var_subpixel_px2 = 0.005f;
+  o.stereo.noise.sigma_line_px = 0.05f;
+  o.stereo.noise.sigma_intensity = 1.0f;
+  o.stereo.noise.var_subpixel_px2 = 0.005f;
   return o;
 }
 

@@ -40,9 +40,9 @@ void Print(const char* what, const Accuracy& a) {
 // LSD-SLAM's, meant for tracked poses and real sensors.
 DepthOptions ExactPoseOptions() {
   DepthOptions o;
-  o.stereo.sigma_line_px = 0.05f;
-  o.stereo.sigma_intensity = 1.0f;
-  o.stereo.var_subpixel_px2 = 0.01f;  // sub-pixel matching on band-limited, noise-free images
+  o.stereo.noise.sigma_line_px = 0.05f;
+  o.stereo.noise.sigma_intensity = 1.0f;
+  o.stereo.noise.var_subpixel_px2 = 0.01f;  // sub-pixel matching on band-limited, noise-free images
   return o;
 }
 

@@ -5,7 +5,36 @@
 
 #include <cstdint>
 
+#include "rsslam/util/option_spec.h"
+
 namespace rsslam::depth {
+
+// The observation variance of a stereo match (eqs. 2.19–2.21).
+struct StereoNoise {
+  float sigma_line_px = 0.25f;       // σ_l: epipolar-line positioning error from the pose (2.19)
+  float sigma_intensity = 2.0f;      // σ_i: image noise (2.20)
+  float var_subpixel_px2 = 0.05f;    // discretisation error after sub-pixel refinement
+  float var_no_subpixel_px2 = 0.5f;  // ... and without it (match at the end of the line)
+  template <class V>
+  void Visit(V& v) {
+    v(sigma_line_px, Opt("sigma_line_px", "Epipolar-line error (eq. 2.19)").Unit("px").Min(0));
+    v(sigma_intensity, Opt("sigma_intensity", "Image noise (eq. 2.20)").Unit("grey").Above(0));
+    v(var_subpixel_px2, Opt("var_subpixel_px2", "Sub-pixel match variance").Unit("px^2").Min(0));
+    v(var_no_subpixel_px2,
+      Opt("var_no_subpixel_px2", "Variance without refinement").Unit("px^2").Min(0));
+  }
+};
+
+// Rolling-shutter frames: the match's row is found by a fixed point (row_stereo.h).
+struct RowSearchOptions {
+  float row_tolerance = 1.0f;  // rows: the search stops when the match row moves less
+  int row_max_searches = 3;    // searches per pixel at most
+  template <class V>
+  void Visit(V& v) {
+    v(row_tolerance, Opt("row_tolerance", "Stop when the match row moves less").Unit("px").Min(0));
+    v(row_max_searches, Opt("row_max_searches", "Searches per pixel at most").Min(1));
+  }
+};
 
 struct StereoOptions {
   float min_gradient = 5.0f;         // candidate pixels: |∇I_kf| at least this (grey/px)
@@ -18,23 +47,31 @@ struct StereoOptions {
   float min_search_px = 3.0f;        // pad shorter ones symmetrically
   float min_magnification = 0.7f;    // accepted range of the keyframe-to-frame pixel scale
   float max_magnification = 1.4f;
-  // A converged pixel (search line shorter than min_search_px) skips this many following frames
-  // before its next search, so its next observation has more baseline (LSD-SLAM).
   int short_line_skip_frames = 3;
   float max_ssd = 1000.0f;  // 5-sample SSD at the sub-pixel minimum must be below
   float best_ratio = 1.5f;  // a non-adjacent second best must be this much worse
-  // Observation variance (eqs. 2.18–2.21).
-  float sigma_line_px = 0.25f;       // σ_l: epipolar-line positioning error from the pose (2.19)
-  float sigma_intensity = 2.0f;      // σ_i: image noise (2.20)
-  float var_subpixel_px2 = 0.05f;    // discretisation error after sub-pixel refinement
-  float var_no_subpixel_px2 = 0.5f;  // ... and without it (match at the end of the line)
-  // Raw rolling-shutter frames (row_stereo.h): the search is repeated with the pose of the row
-  // its match lies in while that row is more than row_tolerance rows from the row searched, at
-  // most row_max_searches searches in all. One row of readout moves the line by well under a
-  // pixel (t_r / H of the motion), so the match of the last search is kept.
-  float row_tolerance = 1.0f;
-  int row_max_searches = 3;
+  StereoNoise noise;
+  RowSearchOptions rows;
   void Check() const;  // throws InputError
+  template <class V>
+  void Visit(V& v) {
+    v(min_gradient, Opt("min_gradient", "Candidate pixels' gradient").Unit("grey/px").Above(0));
+    v(min_grad_along_line,
+      Opt("min_grad_along_line", "Gradient along the line").Unit("grey/px").Min(0));
+    v(min_grad_line_cos, Opt("min_grad_line_cos", "|cos| gradient to line").Min(0).Below(1));
+    v(min_parallax_px, Opt("min_parallax_px", "Epipolar line length at least").Unit("px").Min(0));
+    v(prior_sigmas, Opt("prior_sigmas", "Search the prior's +-k sigma").Above(0));
+    v(new_max_idepth, Opt("new_max_idepth", "Search up to this x mean idepth").Above(0));
+    v(max_search_px, Opt("max_search_px", "Longest search").Unit("px").Range(1, 200));
+    v(min_search_px, Opt("min_search_px", "Shortest search").Unit("px").Range(1, 200));
+    v(min_magnification, Opt("min_magnification", "Pixel scale at least").Above(0));
+    v(max_magnification, Opt("max_magnification", "Pixel scale at most").Above(0));
+    v(short_line_skip_frames, Opt("short_line_skip_frames", "Skip after a short line").Range(0, 255));
+    v(max_ssd, Opt("max_ssd", "5-sample SSD below").Above(0));
+    v(best_ratio, Opt("best_ratio", "Second best this much worse").Min(1));
+    v.Group(noise, "noise");
+    v.Group(rows, "rows");
+  }
 };
 
 struct FusionOptions {
@@ -47,6 +84,17 @@ struct FusionOptions {
   uint8_t validity_max = 25;            // cap (5 + 20 as LSD-SLAM's VALIDITY_COUNTER_MAX(+VAR))
   int8_t blacklist_min = -1;            // no new estimates where blacklist < this
   void Check() const;
+  template <class V>
+  void Visit(V& v) {
+    v(diff_sigmas2, Opt("diff_sigmas2", "Observation differs above this x variance").Above(0));
+    v(success_var_inflation, Opt("success_var_inflation", "Variance x this before fusing").Min(1));
+    v(fail_var_inflation, Opt("fail_var_inflation", "Variance x this on a failed match").Min(1));
+    v(max_var, Opt("max_var", "Drop estimates above this variance").Above(0));
+    v(validity_initial, Opt("validity_initial", "Validity of a new estimate"));
+    v(validity_increment, Opt("validity_increment", "Added per fused observation").Min(1));
+    v(validity_max, Opt("validity_max", "Validity cap"));
+    v(blacklist_min, Opt("blacklist_min", "No new estimates below this blacklist count"));
+  }
 };
 
 struct RegularizeOptions {
@@ -60,6 +108,16 @@ struct RegularizeOptions {
   // 4 (SSE2). Both give the plain per-pixel loop's results bit for bit; false is for the tests.
   bool allow_avx2 = true;
   void Check() const;
+  template <class V>
+  void Visit(V& v) {
+    v(radius, Opt("radius", "Window radius").Unit("px").Range(1, 5));
+    v(compatible_sigmas2, Opt("compatible_sigmas2", "Neighbour used below this").Above(0));
+    v(keep_min_validity_sum, Opt("keep_min_validity_sum", "Drop below this sum").Min(0));
+    v(fill_holes, Opt("fill_holes", "Fill holes"));
+    v(fill_min_validity_sum, Opt("fill_min_validity_sum", "Fill at this sum").Min(0));
+    v(fill_var, Opt("fill_var", "Variance of a filled hole").Above(0));
+    v(allow_avx2, Opt("allow_avx2", "Use the AVX2 kernel where the CPU has it"));
+  }
 };
 
 struct PropagateOptions {
@@ -68,6 +126,13 @@ struct PropagateOptions {
   float max_color_diff2 = 1600.0f;     // |I_old − I_new|² must stay below this + k |∇I_new|²
   float max_color_diff2_grad = 0.25f;  // k
   void Check() const;
+  template <class V>
+  void Visit(V& v) {
+    v(var_prediction, Opt("var_prediction", "Prediction variance added").Min(0));
+    v(occlusion_sigmas2, Opt("occlusion_sigmas2", "Collision above this").Above(0));
+    v(max_color_diff2, Opt("max_color_diff2", "Colour difference^2 below").Above(0));
+    v(max_color_diff2_grad, Opt("max_color_diff2_grad", "... plus this x |grad|^2").Min(0));
+  }
 };
 
 struct InitOptions {
@@ -87,6 +152,14 @@ struct InitOptions {
   // percentile grows (21 % -> 41 %): random values no frame confirms or rejects stay valid.
   uint8_t initial_validity = 20;
   void Check() const;
+  template <class V>
+  void Visit(V& v) {
+    v(random_min, Opt("random_min", "Random inverse depth from").Above(0));
+    v(random_max, Opt("random_max", "... to").Above(0));
+    v(random_var, Opt("random_var", "Its variance").Above(0));
+    v(ground_truth_var, Opt("ground_truth_var", "Variance of given depth").Above(0));
+    v(initial_validity, Opt("initial_validity", "Validity of the random depth"));
+  }
 };
 
 struct DepthOptions {
@@ -99,6 +172,17 @@ struct DepthOptions {
   int num_threads = 2;  // rows of the stereo update are split over this many threads (1 = none);
                         // the result does not depend on it (pixels are independent)
   void Check() const;
+  template <class V>
+  void Visit(V& v) {
+    v.Group(stereo, "stereo");
+    v.Group(fusion, "fusion");
+    v.Group(regularize, "regularize");
+    v.Group(propagate, "propagate");
+    v.Group(init, "init");
+    v(min_mean_parallax_px,
+      Opt("min_mean_parallax_px", "Skip frames with less parallax").Unit("px").Min(0));
+    v(num_threads, Opt("num_threads", "Threads of the depth update").Range(1, 64));
+  }
 };
 
 struct KeyframeSelectionOptions {
@@ -106,6 +190,12 @@ struct KeyframeSelectionOptions {
   float usage_weight = 3.0f;  // weight of (1 − usage)
   float threshold = 1.0f;     // new keyframe when (w_d d)² + (w_u (1−u))² exceeds this
   void Check() const;
+  template <class V>
+  void Visit(V& v) {
+    v(dist_weight, Opt("dist_weight", "Weight of the distance").Min(0));
+    v(usage_weight, Opt("usage_weight", "Weight of 1 - usage").Min(0));
+    v(threshold, Opt("threshold", "New keyframe above this").Above(0));
+  }
 };
 
 }  // namespace rsslam::depth

@@ -64,7 +64,7 @@ StereoStatus SearchEpipolarRows(const ImageF& kf_image, float gx, float gy,
                                 const StereoOptions& options, StereoObservation* obs,
                                 int* searches) {
   int row = geo.moving() ? geo.RowOf(x, y, d_ref) : 0;
-  const int max_searches = geo.moving() ? options.row_max_searches : 1;
+  const int max_searches = geo.moving() ? options.rows.row_max_searches : 1;
   StereoStatus status = StereoStatus::kNotUsable;
   int n = 0;
   while (n < max_searches) {
@@ -74,7 +74,7 @@ StereoStatus SearchEpipolarRows(const ImageF& kf_image, float gx, float gy,
     if (status != StereoStatus::kOk) break;
     const int match_row =
         static_cast<int>(std::clamp(obs->v, 0.0f, static_cast<float>(geo.height() - 1)) + 0.5f);
-    if (std::abs(match_row - row) <= options.row_tolerance) break;
+    if (std::abs(match_row - row) <= options.rows.row_tolerance) break;
     row = match_row;
   }
   if (searches != nullptr) *searches = n;

@@ -7,7 +7,7 @@
 // The curve is followed piecewise: the search runs along the epipolar line of one row's pose
 // (stereo.h, unchanged), starting with the row the expected inverse depth projects into (a
 // fixed point, as the aware tracker finds a point's row), and is repeated with the row of its
-// match while that row differs from the row searched by more than StereoOptions::row_tolerance.
+// match while that row differs from the row searched by more than RowSearchOptions::row_tolerance.
 // The match kept was found on the line of (within the tolerance) the row it lies in, so its
 // inverse depth and its variance (eqs. 2.18–2.21, with that row's geometry) are those of the
 // row's pose. Approximation: within one search the line stays that of one row; the other

@@ -28,9 +28,9 @@ constexpr int kFrame = 8;  // the frame's first-row pose is the slow path's pose
 // As depth_test.cc: exact poses and noise-free images.
 DepthOptions ExactPoseOptions() {
   DepthOptions o;
-  o.stereo.sigma_line_px = 0.05f;
-  o.stereo.sigma_intensity = 1.0f;
-  o.stereo.var_subpixel_px2 = 0.01f;
+  o.stereo.noise.sigma_line_px = 0.05f;
+  o.stereo.noise.sigma_intensity = 1.0f;
+  o.stereo.noise.var_subpixel_px2 = 0.01f;
   return o;
 }
 

@@ -222,10 +222,10 @@ StereoStatus SearchEpipolar(const ImageF& kf_image, float gx, float gy, const Im
   const float jv = (b.y() * A.z() - A.y() * b.z()) * iz * iz;
   const float alpha2 = 1.0f / (ju * ju + jv * jv);
   const float cos2 = g_line * g_line / g2;                         // ⟨g, l⟩² of unit vectors
-  const float var_geo = o.sigma_line_px * o.sigma_line_px / cos2;  // eq. 2.19
+  const float var_geo = o.noise.sigma_line_px * o.noise.sigma_line_px / cos2;  // eq. 2.19
   const float var_photo =
-      2.0f * o.sigma_intensity * o.sigma_intensity / (grad_line2 + 1e-6f);  // eq. 2.20
-  const float var_disc = subpixel ? o.var_subpixel_px2 : o.var_no_subpixel_px2;
+      2.0f * o.noise.sigma_intensity * o.noise.sigma_intensity / (grad_line2 + 1e-6f);  // eq. 2.20
+  const float var_disc = subpixel ? o.noise.var_subpixel_px2 : o.noise.var_no_subpixel_px2;
   obs->idepth = d;
   obs->var = alpha2 * (var_geo + var_photo + var_disc);  // eq. 2.18
   obs->ssd = e_min;

@@ -44,18 +44,21 @@ class ListedFrameSource : public FrameSource {
     if (yielded_ >= count_) return false;
     const int64_t source_index = selection_.start_index + yielded_ * selection_.stride;
     const ListedImage& li = images_[source_index];
+    const int64_t index = yielded_++;  // a bad frame is passed over too
     LoadedImage loaded;
     try {
       loaded = LoadImageGrey(li.path);
     } catch (const InputError& e) {
-      if (li.listing_file.empty()) throw;
+      if (li.listing_file.empty()) throw BadFrameError(e, index, li.t_s);
       // Say where the image was listed too: the listing is what the user edits.
       std::string what = e.what();
       const std::string prefix = e.file() + ": ";
       if (what.compare(0, prefix.size(), prefix) == 0) what = what.substr(prefix.size());
-      throw InputError(
-          e.file(), e.line(),
-          what + " (listed at " + li.listing_file + ":" + std::to_string(li.listing_line) + ")");
+      throw BadFrameError(
+          InputError(e.file(), e.line(),
+                     what + " (listed at " + li.listing_file + ":" +
+                         std::to_string(li.listing_line) + ")"),
+          index, li.t_s);
     }
     if (first_path_.empty()) {
       first_path_ = li.path;
@@ -65,12 +68,13 @@ class ListedFrameSource : public FrameSource {
       std::string where = li.listing_file.empty() ? std::string()
                                                   : " (listed at " + li.listing_file + ":" +
                                                         std::to_string(li.listing_line) + ")";
-      throw InputError(li.path, 0,
-                       "expected an image of " + std::to_string(first_width_) + "x" +
-                           std::to_string(first_height_) + " as the first frame " + first_path_ +
-                           ", found " + SizeText(loaded.grey) + where);
+      throw BadFrameError(InputError(li.path, 0,
+                                     "expected an image of " + std::to_string(first_width_) + "x" +
+                                         std::to_string(first_height_) + " as the first frame " +
+                                         first_path_ + ", found " + SizeText(loaded.grey) + where),
+                          index, li.t_s);
     }
-    frame->index = yielded_;
+    frame->index = index;
     frame->source_index = source_index;
     frame->t_s = li.t_s;
     frame->image = std::move(loaded.grey);
@@ -78,7 +82,6 @@ class ListedFrameSource : public FrameSource {
     frame->exposure_ms = li.exposure_ms;
     frame->channels = loaded.channels;
     frame->bit_depth = loaded.bit_depth;
-    ++yielded_;
     return true;
   }
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "rsslam/image/image.h"
+#include "rsslam/util/error.h"
 
 namespace rsslam {
 
@@ -41,10 +42,21 @@ struct FrameSelection {
   void Check() const;       // throws InputError
 };
 
+// A listed frame that cannot be used (unreadable, empty, of another size than the first): the
+// source has moved past it, so the caller may skip it and read on.
+class BadFrameError : public InputError {
+ public:
+  BadFrameError(const InputError& e, int64_t index, double t_s)
+      : InputError(e), index(index), t_s(t_s) {}
+  int64_t index;  // as DatasetFrame::index
+  double t_s;
+};
+
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
-  // Decodes the next frame into `frame`; false at the end of the sequence.
+  // Decodes the next frame into `frame`; false at the end of the sequence. BadFrameError for a
+  // frame that cannot be used (the next call goes on with the one after it).
   virtual bool Next(DatasetFrame* frame) = 0;
   // How many frames Next() yields in total (after the selection): exact for listed sources; for
   // video the container's count, which some codecs only estimate; nullopt when unknown.

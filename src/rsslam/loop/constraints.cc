@@ -16,29 +16,14 @@ constexpr double kDeg = M_PI / 180.0;
 Vec3 ViewDirection(const Sim3& S_w_kf) { return S_w_kf.so3() * Vec3(0, 0, 1); }
 }  // namespace
 
-void CandidateOptions::Check() const {
-  if (!(max_distance > 0)) throw InputError("", 0, "loop candidates: max_distance must be > 0");
-  if (!(max_view_angle_deg > 0 && max_view_angle_deg <= 180))
-    throw InputError("", 0, "loop candidates: max_view_angle_deg must be in (0, 180]");
-  if (num_recent_excluded < 1)
-    throw InputError("", 0, "loop candidates: num_recent_excluded must be >= 1 (the parent)");
-  if (max_candidates < 0) throw InputError("", 0, "loop candidates: max_candidates must be >= 0");
-  if (max_near_candidates < -1)
-    throw InputError("", 0, "loop candidates: max_near_candidates must be >= -1");
-}
+void CandidateOptions::Check() const { CheckOptionRanges(*this, "candidates."); }
 
-void ReciprocalOptions::Check() const {
-  if (!(max_translation > 0) || !(max_rotation_deg > 0) || !(max_log_scale > 0) ||
-      !(loop_max_translation > 0) || !(loop_max_rotation_deg > 0) || !(loop_max_log_scale > 0))
-    throw InputError("", 0, "reciprocal check: thresholds must be > 0");
-  if (!(information_scale > 0))
-    throw InputError("", 0, "reciprocal check: information_scale must be > 0");
-}
+void ReciprocalOptions::Check() const { CheckOptionRanges(*this, "reciprocal."); }
 
 void ScaleFreeInitOptions::Check() const {
   tracker.Check();
   recovery.Check();
-  if (min_depth_pairs < 8) throw InputError("", 0, "scale-free init: min_depth_pairs must be >= 8");
+  CheckOptionRanges(*this, "scale_free_init.");
 }
 
 void ConstraintOptions::Check() const {
@@ -46,7 +31,7 @@ void ConstraintOptions::Check() const {
   reciprocal.Check();
   tracker.Check();
   scale_free_init.Check();
-  if (scale_free_init.tracker.finest_level < tracker.finest_level)
+  if (scale_free_init.tracker.schedule.finest_level < tracker.schedule.finest_level)
     throw InputError("", 0, "scale-free init: its finest level must not be below the Sim(3) one");
 }
 
@@ -64,7 +49,7 @@ bool ScaleFreeGuess(const KeyframeAlignmentData& a, const KeyframeAlignmentData&
   const SE3& T_a_b = out.result.T_kf_f;  // b's camera in a, translation in a's units
   // Each of a's points, moved into b's camera (a's units), against b's inverse depth at its
   // pixel (b's units): s = q_z · D_b, the length of one b unit in a units.
-  const int l = options.tracker.finest_level;
+  const int l = options.tracker.schedule.finest_level;
   const TrackingReferenceLevel& ref = a.reference->level(l);
   const DepthMap& db = b.depth.levels[l];
   const PinholeCamera& cam = ref.camera;
@@ -185,7 +170,7 @@ Disagreement Measure(const Sim3& S_a_b, const Sim3& S_b_a, Vec7* log) {
 // transported to the left perturbation of S_ref_cur as in Sim3Tracker::Track).
 Mat7 InformationAt(const Sim3Tracker& tracker, const KeyframeAlignmentData& ref,
                    const KeyframeAlignmentData& cur, const Sim3& S_ref_cur) {
-  const int l = tracker.options().finest_level;
+  const int l = tracker.options().schedule.finest_level;
   const Sim3 S_cur_ref = S_ref_cur.Inverse();
   const Sim3Tracker::NormalEquations ne =
       tracker.Evaluate(ref.reference->level(l), cur.image.level(l), cur.depth.levels[l], S_cur_ref);

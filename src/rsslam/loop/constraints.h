@@ -33,6 +33,7 @@
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/tracking/tracking_recovery.h"
 #include "rsslam/tracking/tracking_reference.h"
+#include "rsslam/util/option_spec.h"
 
 namespace rsslam::loop {
 
@@ -83,6 +84,14 @@ struct CandidateOptions {
   // than one adds little but costs as much as a loop candidate (-1: no separate limit).
   int max_near_candidates = 1;
   void Check() const;  // throws InputError
+  template <class V>
+  void Visit(V& v) {
+    v(max_distance, Opt("max_distance", "Candidates within this x mean depth").Above(0));
+    v(max_view_angle_deg, Opt("max_view_angle_deg", "... and view angle").Unit("deg").Above(0).Max(180));
+    v(num_recent_excluded, Opt("num_recent_excluded", "Newest keyframes left out").Min(1));
+    v(max_candidates, Opt("max_candidates", "Candidates per keyframe").Min(0));
+    v(max_near_candidates, Opt("max_near_candidates", "... of them near in id (-1: any)").Min(-1));
+  }
 };
 
 struct KeyframePose {
@@ -114,6 +123,16 @@ struct ReciprocalOptions {
   // on whitened residuals, so this sets where it starts to down-weight).
   double information_scale = 1e-3;
   void Check() const;  // throws InputError
+  template <class V>
+  void Visit(V& v) {
+    v(max_translation, Opt("max_translation", "Reciprocal check: translation").Above(0));
+    v(max_rotation_deg, Opt("max_rotation_deg", "... rotation").Unit("deg").Above(0));
+    v(max_log_scale, Opt("max_log_scale", "... log scale").Above(0));
+    v(loop_max_translation, Opt("loop_max_translation", "Loops: translation").Above(0));
+    v(loop_max_rotation_deg, Opt("loop_max_rotation_deg", "... rotation").Unit("deg").Above(0));
+    v(loop_max_log_scale, Opt("loop_max_log_scale", "... log scale").Above(0));
+    v(information_scale, Opt("information_scale", "Edge information scale").Above(0));
+  }
 };
 
 // For pairs far apart in the graph (loops) the graph's relative pose has drifted, in scale most
@@ -124,7 +143,7 @@ struct ReciprocalOptions {
 struct ScaleFreeInitOptions {
   SE3Tracker::Options tracker = [] {
     SE3Tracker::Options o;
-    o.finest_level = 1;  // the alignment data has no level-0 image
+    o.schedule.finest_level = 1;  // the alignment data has no level-0 image
     return o;
   }();
   // Rotational drift over a loop reaches ten degrees and more: guesses out to 4 × 4°.
@@ -136,6 +155,12 @@ struct ScaleFreeInitOptions {
   }();
   int min_depth_pairs = 100;  // fewer points seen with depth in both maps: no guess
   void Check() const;         // throws InputError
+  template <class V>
+  void Visit(V& v) {
+    v.Group(tracker, "tracker", /*flags=*/false);
+    v.Group(recovery, "recovery");
+    v(min_depth_pairs, Opt("min_depth_pairs", "Points with depth in both maps").Min(8));
+  }
 };
 
 struct ConstraintOptions {
@@ -144,6 +169,13 @@ struct ConstraintOptions {
   Sim3Tracker::Options tracker;
   ScaleFreeInitOptions scale_free_init;
   void Check() const;  // throws InputError
+  template <class V>
+  void Visit(V& v) {
+    v.Group(candidates, "candidates");
+    v.Group(reciprocal, "reciprocal");
+    v.Group(tracker, "tracker");
+    v.Group(scale_free_init, "scale_free_init");
+  }
 };
 
 struct Sim3Constraint {

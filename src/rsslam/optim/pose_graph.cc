@@ -49,11 +49,7 @@ Mat7 PositiveDefinite(const Mat7& information) {
 
 }  // namespace
 
-void PoseGraphOptions::Check() const {
-  if (max_iterations < 1) throw InputError("", 0, "pose graph: max_iterations must be >= 1");
-  if (!(huber_delta > 0)) throw InputError("", 0, "pose graph: huber_delta must be > 0");
-  if (num_threads < 1) throw InputError("", 0, "pose graph: num_threads must be >= 1");
-}
+void PoseGraphOptions::Check() const { CheckOptionRanges(*this, "pose_graph."); }
 
 Vec7 EdgeError(const PoseGraphEdge& edge, const Sim3& S_w_i, const Sim3& S_w_j) {
   return (edge.S_from_to.Inverse() * S_w_i.Inverse() * S_w_j).Log();

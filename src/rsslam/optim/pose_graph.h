@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "rsslam/geometry/sim3.h"
+#include "rsslam/util/option_spec.h"
 
 namespace rsslam::optim {
 
@@ -22,6 +23,13 @@ struct PoseGraphOptions {
   double function_tolerance = 1e-9;
   int num_threads = 1;          // Ceres threads (graph solves are small; 1 keeps runs repeatable)
   void Check() const;
+  template <class V>
+  void Visit(V& v) {
+    v(max_iterations, Opt("max_iterations", "Iterations per solve").Min(1));
+    v(huber_delta, Opt("huber_delta", "Robust loss scale on whitened residuals").Above(0));
+    v(function_tolerance, Opt("function_tolerance", "Solver's relative cost tolerance").Above(0));
+    v(num_threads, Opt("num_threads", "Solver threads").Min(1));
+  }
 };
 
 struct PoseGraphEdge {

@@ -18,17 +18,7 @@ float MedianOf(std::vector<float>* v) {
 
 }  // namespace
 
-void DepthGridOptions::Check() const {
-  if (sample_stride_px < 1 || sample_stride_px > 16)
-    throw InputError("", 0, "depth grid: sample_stride_px must be in [1, 16]");
-  if (!(max_idepth_var > 0)) throw InputError("", 0, "depth grid: max_idepth_var must be positive");
-  if (fill_rings < 0 || fill_rings > 100)
-    throw InputError("", 0, "depth grid: fill_rings must be in [0, 100]");
-  if (!(min_valid_fraction >= 0) || min_valid_fraction > 1)
-    throw InputError("", 0, "depth grid: min_valid_fraction must be in [0, 1]");
-  if (!(max_ratio_to_median >= 1) || !std::isfinite(max_ratio_to_median))
-    throw InputError("", 0, "depth grid: max_ratio_to_median must be a finite number >= 1");
-}
+void DepthGridOptions::Check() const { CheckOptionRanges(*this, "depth_grid."); }
 
 InverseDepthGrid WarpKeyframeDepthToGrid(const DepthMap& kf_depth, const PinholeCamera& camera,
                                          const SE3& T_f_kf, int grid_step_px,

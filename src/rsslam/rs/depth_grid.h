@@ -22,6 +22,7 @@
 #include "rsslam/geometry/se3.h"
 #include "rsslam/map/depth_map.h"
 #include "rsslam/rs/rectifier.h"
+#include "rsslam/util/option_spec.h"
 
 namespace rsslam::rs {
 
@@ -44,6 +45,14 @@ struct DepthGridOptions {
   // would shift its neighbourhood by the whole readout's translation at that depth.
   double max_ratio_to_median = 4.0;
   void Check() const;  // throws InputError
+  template <class V>
+  void Visit(V& v) {
+    v(sample_stride_px, Opt("sample_stride_px", "Keyframe pixels moved").Unit("px").Range(1, 16));
+    v(max_idepth_var, Opt("max_idepth_var", "Only estimates this certain").Above(0));
+    v(fill_rings, Opt("fill_rings", "Rings of empty nodes filled").Range(0, 100));
+    v(min_valid_fraction, Opt("min_valid_fraction", "No grid below this node fraction").Range(0, 1));
+    v(max_ratio_to_median, Opt("max_ratio_to_median", "Node values clamped to this").Min(1));
+  }
 };
 
 struct DepthGridStats {

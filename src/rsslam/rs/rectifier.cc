@@ -8,14 +8,7 @@
 
 namespace rsslam::rs {
 
-void RectifierOptions::Check() const {
-  if (!(plane_depth > 0) || !std::isfinite(plane_depth))
-    throw InputError("", 0, "rectifier: plane_depth must be a positive finite number");
-  if (fixed_point_iterations < 1 || fixed_point_iterations > 50)
-    throw InputError("", 0, "rectifier: fixed_point_iterations must be in [1, 50]");
-  if (grid_step_px < 1 || grid_step_px > 64)
-    throw InputError("", 0, "rectifier: grid_step_px must be in [1, 64]");
-}
+void RectifierOptions::Check() const { CheckOptionRanges(*this, "rectifier."); }
 
 RectifyGrid RectifyGrid::For(int width, int height, int step_px) {
   RSSLAM_CHECK(width > 1 && height > 1 && step_px >= 1);

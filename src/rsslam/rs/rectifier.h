@@ -50,6 +50,7 @@
 #include "rsslam/camera/rolling_shutter.h"
 #include "rsslam/image/image.h"
 #include "rsslam/rs/motion.h"
+#include "rsslam/util/option_spec.h"
 
 namespace rsslam::rs {
 
@@ -76,6 +77,13 @@ struct RectifierOptions {
   // interpolation error below 1e-3 px for hand-held motion and the cost ~1 ms per VGA frame.
   int grid_step_px = 8;
   void Check() const;  // throws InputError
+  template <class V>
+  void Visit(V& v) {
+    v(plane_depth, Opt("plane_depth", "Plane of the translation model (eq. 3.5), x mean depth")
+                       .Above(0));
+    v(fixed_point_iterations, Opt("fixed_point_iterations", "Steps on the row").Range(1, 50));
+    v(grid_step_px, Opt("grid_step_px", "Grid of exact inverse-map nodes").Unit("px").Range(1, 64));
+  }
 };
 
 // The nodes on which RectifyImage solves the inverse map exactly: every step_px pixels along both

@@ -2,14 +2,7 @@ file(GLOB SYSTEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 file(GLOB SYSTEM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 list(REMOVE_ITEM SYSTEM_SOURCES ${SYSTEM_TESTS})
 rsslam_module(system SOURCES ${SYSTEM_SOURCES}
-  PUBLIC_DEPS rsslam_tracking rsslam_depth rsslam_rs rsslam_optim rsslam_loop rsslam_map rsslam_io
-              nlohmann_json::nlohmann_json)
-# Unit tests of their own (the rest are end to end).
-list(REMOVE_ITEM SYSTEM_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/global_shutter_keyframe_test.cc)
-rsslam_test(global_shutter_keyframe_test SOURCES global_shutter_keyframe_test.cc
-  LIBS rsslam_system rsslam_sim)
-list(REMOVE_ITEM SYSTEM_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/oracle_test.cc)
-rsslam_test(oracle_test SOURCES oracle_test.cc LIBS rsslam_system)
+  PUBLIC_DEPS rsslam_tracking rsslam_depth rsslam_rs rsslam_optim rsslam_loop rsslam_map)
 if(SYSTEM_TESTS)
   rsslam_test(system_test SOURCES ${SYSTEM_TESTS} LIBS rsslam_system rsslam_sim rsslam_eval LABELS e2e)
 endif()

@@ -39,7 +39,7 @@ RunResult RunSystem(const TestSequence& seq, bool estimate_affine) {
   SystemOptions o;
   o.camera = seq.camera;
   o.seed = 1;
-  o.tracking.estimate_affine = estimate_affine;
+  o.tracking.tracker.estimate_affine = estimate_affine;
   System slam(o);
   for (size_t k = 0; k < seq.images.size(); ++k) slam.Feed(k, seq.t_s[k], seq.images[k]);
   slam.Finish();

@@ -27,8 +27,8 @@ class BootstrapProbe {
   explicit BootstrapProbe(const SystemOptions& options);
 
   // Feeds the next frame. Returns false once the probe has what it needs (after
-  // BootstrapReplayOptions::frames frames, or when it has made one keyframe more than
-  // max_keyframes, so that the last of those has had its refinement): later frames are not
+  // BootstrapOptions::replay_frames frames, or when it has made one keyframe more than
+  // replay_max_keyframes, so that the last of those has had its refinement): later frames are not
   // wanted.
   bool Feed(int64_t index, double t_s, const ImageF& image);
   int frames() const { return frames_; }
@@ -38,7 +38,7 @@ class BootstrapProbe {
   std::optional<System::CarriedDepth> Result() const;
 
  private:
-  BootstrapReplayOptions options_;
+  BootstrapOptions options_;
   std::unique_ptr<System> probe_;
   int frames_ = 0;
   bool done_ = false;

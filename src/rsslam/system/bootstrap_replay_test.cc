@@ -105,7 +105,7 @@ TEST(BootstrapReplay, CarriedDepthMatchesTheFirstFramesTrueDepth) {
   std::printf("probe %d frames, from keyframe %d, coverage %.3f, %d estimates, median error %.4f\n",
               frames, carried.from_keyframe, carried.coverage, compared, error);
   EXPECT_GE(carried.from_keyframe, 1);  // carried back from a later keyframe
-  EXPECT_GE(carried.coverage, Options().bootstrap_replay.min_coverage);
+  EXPECT_GE(carried.coverage, Options().bootstrap.replay_min_coverage);
   EXPECT_GT(compared, 2000);
   EXPECT_LT(error, 0.05);
 }
@@ -129,7 +129,7 @@ TEST(BootstrapReplay, NothingBeforeTheFirstFrameAndADepthOfAnotherSizeIsRefused)
   wrong.Reset(100, 80);
   EXPECT_THROW(slam.SetInitialDepth(wrong), InputError);
   SystemOptions off = Options();
-  off.bootstrap_replay.max_keyframes = 0;
+  off.bootstrap.replay_max_keyframes = 0;
   EXPECT_THROW(off.Check(), InputError);
 }
 

@@ -6,9 +6,11 @@
 // run (within 1.5× the synchronous ATE) is checked on 640×480 sequences in tests/run.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -53,7 +55,16 @@ struct RunResult {
 
 double Ate(const Trajectory& gt, const Trajectory& est) { return eval::AteRmseM(gt, est); }
 
-RunResult RunSystem(const Sequence& seq, SystemOptions options) {
+// Holds the mapping thread for a while after each keyframe it makes (OnKeyframe comes from it):
+// tracking, never waiting with an unbounded lag, meanwhile fills the mapping queue.
+class SlowMapping : public Observer {
+ public:
+  void OnKeyframe(int id, double, const Sim3&) override {
+    if (id > 0) std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  }
+};
+
+RunResult RunSystem(const Sequence& seq, SystemOptions options, Observer* extra = nullptr) {
   options.camera = seq.camera;
   options.seed = 1;
   CountingObserver observer;
@@ -61,6 +72,7 @@ RunResult RunSystem(const Sequence& seq, SystemOptions options) {
   {
     System slam(options);
     slam.AddObserver(&observer);
+    if (extra) slam.AddObserver(extra);
     for (size_t k = 0; k < seq.images.size(); ++k) slam.Feed(k, seq.t_s[k], seq.images[k]);
     slam.Finish();
     out.stats = slam.stats();
@@ -127,10 +139,14 @@ TEST(ThreadedRunner, DefaultRunnerLosesNoFrame) {
 }
 
 TEST(ThreadedRunner, UnboundedLagDropsOldUpdatesButNoFrame) {
-  // A one-place queue and no waiting: mapping falls behind and old depth updates make room.
+  // A one-place queue and no waiting: mapping falls behind (held after each keyframe) and old
+  // depth updates make room, while every frame is still tracked and written.
   const Sequence& seq = Frames(sim::MotionPreset::kMedium, 60);
-  const RunResult threaded = RunSystem(seq, Threaded(-1, 1));
+  SlowMapping slow;
+  const RunResult threaded = RunSystem(seq, Threaded(-1, 1), &slow);
   Print("threaded, unbounded lag", threaded);
+  EXPECT_GT(threaded.stats.keyframes, 1);
+  EXPECT_GT(threaded.stats.depth_dropped_queue_full, 0);
   ExpectNoFrameLost(threaded, 60);
 }
 
@@ -150,35 +166,6 @@ TEST(ThreadedRunner, LockstepWithoutLoopClosureReproducesTheSynchronousTrajector
     EXPECT_EQ(sync.trajectory[i].t, threaded.trajectory[i].t);
     EXPECT_EQ(sync.trajectory[i].T_w_c.matrix(), threaded.trajectory[i].T_w_c.matrix()) << i;
   }
-}
-
-TEST(ThreadedRunner, BootstrapInLockstepReproducesTheSynchronousBootstrap) {
-  // The first frame and the bootstrap's frames only: with RunnerOptions::lockstep_bootstrap the
-  // threaded runner tracks each of them against the map of every update before it, as the
-  // synchronous one does (the depth update on one thread, the synchronous one on two).
-  SystemOptions sync_options;
-  sync_options.loop.enabled = false;
-  const Sequence& seq = Frames(sim::MotionPreset::kSlow, sync_options.bootstrap_frames + 1);
-  SystemOptions threaded = Threaded(1, 2);
-  threaded.loop.enabled = false;
-  threaded.runner.lockstep_bootstrap = true;
-  ASSERT_EQ(threaded.runner.mapping_depth_threads, 1);
-  ASSERT_EQ(sync_options.depth.num_threads, 2);
-  const RunResult sync = RunSystem(seq, sync_options);
-  const RunResult lockstep = RunSystem(seq, threaded);
-  threaded.runner.lockstep_bootstrap = false;
-  const RunResult lagging = RunSystem(seq, threaded);
-  ASSERT_EQ(sync.trajectory.size(), seq.images.size());
-  ASSERT_EQ(lockstep.trajectory.size(), seq.images.size());
-  ASSERT_EQ(lagging.trajectory.size(), seq.images.size());
-  bool lagging_differs = false;
-  for (size_t i = 0; i < sync.trajectory.size(); ++i) {
-    EXPECT_EQ(sync.trajectory[i].T_w_c.matrix(), lockstep.trajectory[i].T_w_c.matrix()) << i;
-    lagging_differs |= sync.trajectory[i].T_w_c.matrix() != lagging.trajectory[i].T_w_c.matrix();
-  }
-  // Tracked against the map of one update before, the bootstrap's poses are not the same: the
-  // comparison above sees the difference the option makes.
-  EXPECT_TRUE(lagging_differs);
 }
 
 TEST(ThreadedRunner, DestroyingWithoutFinishJoinsTheThreads) {

@@ -1,5 +1,5 @@
 rsslam_module(tracking
-  SOURCES depth_pyramid.cc tracking_reference.cc tracking_frame.cc se3_tracker.cc tracking_recovery.cc sim3_tracker.cc rs_se3_tracker.cc motion_trend.cc
+  SOURCES tracker_options.cc depth_pyramid.cc tracking_reference.cc tracking_frame.cc se3_tracker.cc tracking_recovery.cc sim3_tracker.cc rs_se3_tracker.cc
   PUBLIC_DEPS rsslam_map rsslam_image rsslam_camera rsslam_geometry rsslam_util)
 rsslam_test(se3_tracker_test SOURCES se3_tracker_test.cc se3_test_support.cc LIBS rsslam_tracking rsslam_sim)
 rsslam_test(se3_tracker_basin_test SOURCES se3_tracker_basin_test.cc se3_test_support.cc
@@ -8,4 +8,3 @@ rsslam_test(tracking_jacobian_test SOURCES tracking_jacobian_test.cc LIBS rsslam
 rsslam_test(sim3_tracker_test SOURCES sim3_tracker_test.cc se3_test_support.cc LIBS rsslam_tracking rsslam_sim)
 rsslam_test(tracking_reference_test SOURCES tracking_reference_test.cc LIBS rsslam_tracking rsslam_sim)
 rsslam_test(rs_se3_tracker_test SOURCES rs_se3_tracker_test.cc se3_test_support.cc LIBS rsslam_tracking rsslam_sim)
-rsslam_test(motion_trend_test SOURCES motion_trend_test.cc LIBS rsslam_tracking)

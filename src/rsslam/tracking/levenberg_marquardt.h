@@ -43,14 +43,14 @@ namespace rsslam {
 // naming `who` otherwise.
 inline void CheckTrackingInputs(const SE3Tracker::Options& o, const TrackingReference& reference,
                                 const TrackingFrame& frame, const std::string& who) {
-  if (reference.num_levels() <= o.coarsest_level || frame.num_levels() <= o.coarsest_level) {
+  if (reference.num_levels() <= o.schedule.coarsest_level || frame.num_levels() <= o.schedule.coarsest_level) {
     throw InputError("", 0, who + ": the pyramids have fewer levels than coarsest_level + 1");
   }
   if (frame.level(0).width != reference.camera().width ||
       frame.level(0).height != reference.camera().height) {
     throw InputError("", 0, who + ": frame and keyframe differ in size");
   }
-  for (int l = o.finest_level; l <= o.coarsest_level; ++l) {
+  for (int l = o.schedule.finest_level; l <= o.schedule.coarsest_level; ++l) {
     if (frame.level(l).empty()) {
       throw InputError("", 0, who + ": frame pyramid lacks level " + std::to_string(l));
     }
@@ -61,8 +61,8 @@ inline void CheckTrackingInputs(const SE3Tracker::Options& o, const TrackingRefe
 // non-finite cost.
 inline bool TooFewResiduals(const SE3Tracker::Options& o, const TrackingFrameLevel& level,
                             int num_residuals, double cost_sum) {
-  const double need = std::max<double>(o.min_in_image_absolute,
-                                       o.min_in_image_per_pixel * level.width * level.height);
+  const double need = std::max<double>(o.loss.min_in_image_absolute,
+                                       o.loss.min_in_image_per_pixel * level.width * level.height);
   return num_residuals < need || !std::isfinite(cost_sum);
 }
 
@@ -73,7 +73,7 @@ template <class O, class P>
 bool RunLevenbergMarquardt(const O& o, P* p, std::vector<SE3TrackingLevelStats>* levels) {
   using MatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, P::kMaxDim, P::kMaxDim>;
   using VecX = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, P::kMaxDim, 1>;
-  for (int lvl = o.coarsest_level; lvl >= o.finest_level; --lvl) {
+  for (int lvl = o.schedule.coarsest_level; lvl >= o.schedule.finest_level; --lvl) {
     const Stopwatch level_time;
     const double level_cpu0 = ThreadCpuSeconds();
     SE3TrackingLevelStats st;
@@ -86,11 +86,11 @@ bool RunLevenbergMarquardt(const O& o, P* p, std::vector<SE3TrackingLevelStats>*
     const int dim = p->Dim();  // may differ per level
     double last_cost = p->CostSum() / p->current().num_residuals;
     st.initial_cost = p->DataCost();
-    double lambda = o.lambda_initial;
+    double lambda = o.schedule.lambda_initial;
     bool converged = false;
     MatX A0(dim, dim);
     VecX b(dim);
-    for (int it = 0; it < o.max_iterations[lvl] && !converged; ++it) {
+    for (int it = 0; it < o.schedule.max_iterations[lvl] && !converged; ++it) {
       p->System(&A0, &b);  // the current estimate's: fixed until a step is accepted
       for (int tries = 1;; ++tries) {
         MatX A = A0;
@@ -104,8 +104,8 @@ bool RunLevenbergMarquardt(const O& o, P* p, std::vector<SE3TrackingLevelStats>*
         }
         // Options::predicted_convergence: the Gauss–Newton model predicts the decrease
         // bᵀδ − ½ δᵀA₀δ; below the convergence test's margin the step is not evaluated.
-        if (o.predicted_convergence && b.dot(delta) - 0.5 * delta.dot(A0 * delta) <=
-                                           (1.0 - o.convergence_eps[lvl]) * p->CostSum()) {
+        if (o.schedule.predicted_convergence && b.dot(delta) - 0.5 * delta.dot(A0 * delta) <=
+                                           (1.0 - o.schedule.convergence_eps[lvl]) * p->CostSum()) {
           converged = true;
           break;
         }
@@ -114,16 +114,16 @@ bool RunLevenbergMarquardt(const O& o, P* p, std::vector<SE3TrackingLevelStats>*
         const double cost_new = p->TryStep(delta);
         if (cost_new < last_cost) {
           p->AcceptStep();
-          converged = cost_new / last_cost > o.convergence_eps[lvl];
+          converged = cost_new / last_cost > o.schedule.convergence_eps[lvl];
           last_cost = cost_new;
-          lambda = lambda <= o.lambda_restart ? 0.0 : lambda * o.lambda_success_factor;
+          lambda = lambda <= o.schedule.lambda_restart ? 0.0 : lambda * o.schedule.lambda_success_factor;
           break;
         }
-        if (!(p->StepSizeSq(delta) > o.step_size_min_sq) || tries >= 30) {
+        if (!(p->StepSizeSq(delta) > o.schedule.step_size_min_sq) || tries >= 30) {
           converged = true;
           break;
         }
-        lambda = lambda == 0.0 ? o.lambda_restart : lambda * std::pow(o.lambda_fail_factor, tries);
+        lambda = lambda == 0.0 ? o.schedule.lambda_restart : lambda * std::pow(o.schedule.lambda_fail_factor, tries);
       }
     }
     st.final_cost = p->DataCost();
@@ -143,11 +143,11 @@ bool RunLevenbergMarquardt(const O& o, P* p, std::vector<SE3TrackingLevelStats>*
 template <class NE>
 void FinishTrackingResult(const SE3Tracker::Options& o, const TrackingReference& reference,
                           const TrackingFrame& frame, const NE& ne, SE3TrackingResult* result) {
-  const TrackingFrameLevel& fine = frame.level(o.finest_level);
+  const TrackingFrameLevel& fine = frame.level(o.schedule.finest_level);
   result->good = ne.good;
   result->bad = ne.bad;
   result->good_fraction = ne.num_residuals > 0 ? double(ne.good) / ne.num_residuals : 0.0;
-  const int ref_points = reference.level(o.finest_level).num_points;
+  const int ref_points = reference.level(o.schedule.finest_level).num_points;
   result->point_usage = ref_points > 0 ? double(ne.num_residuals) / ref_points : 0.0;
   result->final_cost = result->levels.back().final_cost;
   result->residual_to_contrast = ne.residual_to_contrast;

@@ -40,11 +40,11 @@ void SetPointKernelInputs(const TrackingReferenceLevel& ref, const TrackingFrame
   in->cy = static_cast<float>(frame.camera.cy);
   in->u_max = frame.width - 2.0f;
   in->v_max = frame.height - 2.0f;
-  in->two_sigma_i_sq = static_cast<float>(o.two_sigma_i_sq);
-  in->var_weight = static_cast<float>(o.var_weight);
-  in->huber_k = static_cast<float>(o.huber_k);
-  in->diff_c = static_cast<float>(o.max_diff_constant);
-  in->diff_g = static_cast<float>(o.max_diff_grad_mult);
+  in->two_sigma_i_sq = static_cast<float>(o.weights.two_sigma_i_sq);
+  in->var_weight = static_cast<float>(o.weights.var_weight);
+  in->huber_k = static_cast<float>(o.weights.huber_k);
+  in->diff_c = static_cast<float>(o.weights.max_diff_constant);
+  in->diff_g = static_cast<float>(o.weights.max_diff_grad_mult);
 }
 
 // A linear map and offset (a rotation or a scaled rotation, a translation) as the kernels' floats.

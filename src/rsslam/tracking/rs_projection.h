@@ -97,29 +97,6 @@ inline Vec6 VelocityBetween(double t_a_s, const SE3& T_ref_a, double t_b_s, cons
   return nu;
 }
 
-// The motion between two frames' middle-of-readout poses: frames f and n (first rows Δt apart,
-// t_n > t_f), each with its tracked first-row pose T_ref_· and velocity ν_· in the model above.
-// The middle row (τ = t_r / 2) is where a tracked pose and velocity are determined together (a
-// velocity error moves the first-row pose by about the error times t_r / 2), so the velocity is
-// taken between the two middle-row poses, ν = ((T_mid_f⁻¹ T_mid_n).t / Δt, Log(R) / Δt), and
-// f's first-row pose is moved so that its middle row keeps its pose under ν. For a constant
-// twist the rotation is exact; the translation is off by the model's second order (about
-// |ω| Δt / 2 of |v|).
-struct MidReadoutMotion {
-  SE3 T_ref_f;  // frame f's first-row pose under `velocity`
-  Vec6 velocity;
-};
-inline MidReadoutMotion MidReadoutVelocity(const SE3& T_ref_f, const Vec6& nu_f, const SE3& T_ref_n,
-                                           const Vec6& nu_n, double dt_s, double readout_s) {
-  const double tau_mid = 0.5 * readout_s;
-  const SE3 T_ref_mid_f = PoseAtRowTime(T_ref_f, nu_f, tau_mid);
-  const SE3 T_mid_f_mid_n = T_ref_mid_f.Inverse() * PoseAtRowTime(T_ref_n, nu_n, tau_mid);
-  MidReadoutMotion out;
-  out.velocity << T_mid_f_mid_n.translation() / dt_s, T_mid_f_mid_n.so3().Log() / dt_s;
-  out.T_ref_f = T_ref_mid_f * PoseAtRowTime(SE3(), out.velocity, tau_mid).Inverse();
-  return out;
-}
-
 // The constant-velocity model's velocity of frame f as a function of its pose: the motion from
 // an earlier tracked frame a, Δt before f's first row, continued over f's readout,
 // ν_cv = VelocityBetween(t_f − Δt, T_kf_a, t_f, T_f_kf⁻¹), with its derivative with respect to the
@@ -142,52 +119,6 @@ inline AnchoredVelocity VelocityFromAnchor(const SE3& T_a_kf, double dt_s, const
   out.d_nu_d_delta.block<3, 3>(0, 0) = -Mat3::Identity() / dt_s;
   out.d_nu_d_delta.block<3, 3>(0, 3) = -Hat(u) / dt_s;
   out.d_nu_d_delta.block<3, 3>(3, 3) = -SO3LeftJacobianInverse<double>(-theta) / dt_s;
-  return out;
-}
-
-// The same with the trend of the motion (RsSE3Tracker::Options::motion_prior_trend): ν_af =
-// VelocityFromAnchor(T_a_kf, Δt_a, T_f_kf) is the mean velocity over [t_f − Δt_a, t_f], which
-// under constant acceleration is the velocity at its middle, t_f − Δt_a/2; the mean velocity over
-// an earlier interval [t_f − Δt_b, t_f − Δt_a], ν_ba = VelocityBetween(b → a) in a's camera,
-// describes t_f − Δt_b/2 after rotating it into f's camera (R_f_a = R_f_kf R_kf_a). The line
-// through both, at t_f + t*, is
-//   ν_tgt = ν_af + κ (ν_af − R_f_a ν_ba),  κ = gain (t* + Δt_a/2) / (Δt_b/2)
-// (gain 1: the linear extrapolation; less damps it). With R_f_a' = Exp(φ) R_f_a,
-//   ∂ν_tgt/∂δ = (1 + κ) ∂ν_af/∂δ + κ [0, [R_f_a v_ba]×; 0, [R_f_a ω_ba]×].
-inline AnchoredVelocity TrendVelocityFromAnchors(const SE3& T_a_kf, double dt_a_s,
-                                                 const SE3& T_b_kf, double dt_b_s, double target_s,
-                                                 double gain, const SE3& T_f_kf) {
-  AnchoredVelocity out = VelocityFromAnchor(T_a_kf, dt_a_s, T_f_kf);
-  const Vec6 nu_ba = VelocityBetween(-dt_b_s, T_b_kf.Inverse(), -dt_a_s, T_a_kf.Inverse());
-  const SO3 R_f_a = T_f_kf.so3() * T_a_kf.so3().Inverse();
-  const Vec3 v_ba = R_f_a * Vec3(nu_ba.head<3>()), w_ba = R_f_a * Vec3(nu_ba.tail<3>());
-  const double kappa = gain * (target_s + 0.5 * dt_a_s) / (0.5 * dt_b_s);
-  out.nu.head<3>() += kappa * (out.nu.head<3>() - v_ba);
-  out.nu.tail<3>() += kappa * (out.nu.tail<3>() - w_ba);
-  out.d_nu_d_delta *= 1.0 + kappa;
-  out.d_nu_d_delta.block<3, 3>(0, 3) += kappa * Hat(v_ba);
-  out.d_nu_d_delta.block<3, 3>(3, 3) += kappa * Hat(w_ba);
-  return out;
-}
-
-// The trend from a fitted acceleration instead (motion_trend.h, FitAcceleration; RsMotionAnchor's
-// accel_*): the mean velocity since a describes t_f − Δt_a/2, and the acceleration (a, α),
-// fitted in the camera of an earlier frame p and rotated into f's (R_f_p = R_f_kf R_kf_p),
-// carries it to t_f + t*:
-//   ν_tgt = ν_af + g (t* + Δt_a/2) R_f_p (a, α)
-// (gain g 1: exact under constant acceleration). Only ν_af depends on f's translation; with
-// R_f_p' = Exp(φ) R_f_p,  ∂ν_tgt/∂δ = ∂ν_af/∂δ − g (t* + Δt_a/2) [0, [R_f_p a]×; 0, [R_f_p α]×].
-inline AnchoredVelocity FittedTrendVelocity(const SE3& T_a_kf, double dt_a_s, const Vec6& accel_p,
-                                            const SO3& R_kf_p, double target_s, double gain,
-                                            const SE3& T_f_kf) {
-  AnchoredVelocity out = VelocityFromAnchor(T_a_kf, dt_a_s, T_f_kf);
-  const SO3 R_f_p = T_f_kf.so3() * R_kf_p;
-  const double lever = gain * (target_s + 0.5 * dt_a_s);
-  const Vec3 a = R_f_p * Vec3(accel_p.head<3>()), alpha = R_f_p * Vec3(accel_p.tail<3>());
-  out.nu.head<3>() += lever * a;
-  out.nu.tail<3>() += lever * alpha;
-  out.d_nu_d_delta.block<3, 3>(0, 3) -= lever * Hat(a);
-  out.d_nu_d_delta.block<3, 3>(3, 3) -= lever * Hat(alpha);
   return out;
 }
 

@@ -18,11 +18,10 @@
 //     4-float store per point, transposed to lanes in registers by C (ToLanes);
 //  C  residual, weight (eq. 2.16 + Huber), the 12 (14) Jacobian entries (rs_projection.h, the
 //     implicit row dependence included) scaled by √w (the Jacobian is linear in the image
-//     gradient, so √w scales G once), stored per chunk; 6 (8) with the velocity held;
+//     gradient, so √w scales G once), stored per chunk;
 //  D  the upper triangle of Σ (√w J)(√w J)ᵀ by 3×3 register tiles over the chunk (all
 //     accumulators in registers; per point and entry one FMA instead of a load, an FMA and a
-//     store), Σ (√w J)(√w r), in float per chunk and added lane-wise into double per chunk;
-//     the tiles only where RsKernelInputs::hessian asks for H.
+//     store), Σ (√w J)(√w r), in float per chunk and added lane-wise into double per chunk.
 // Points outside the frame, behind the camera, or with a non-finite sample get weight 0 through
 // `valid`, their values replaced by zeros before any arithmetic (bitwise selects: a NaN in the
 // lane not taken never leaks).
@@ -249,16 +248,11 @@ RSSLAM_RS_FN void ProjectChunkOfDegree(const RsKernelInputs& in, int c0, int cn,
   ((in.degree == K + 1 ? ProjectChunk<K + 1>(in, c0, cn, pc) : void()), ...);
 }
 
-// N parameters: 12 (pose, velocity), 14 (and affine), or, with the velocity held, 6 (pose) and
-// 8 (pose, affine): the same residuals and pose Jacobian, without the velocity's columns.
-// kTied (N = 6, 8): the velocity follows the pose, ν(δ), and the pose columns take the velocity's
-// through the chain rule, J_δ + J_ν ∂ν/∂δ (RsKernelInputs::d_nu_d_delta).
-template <int N, bool kTied>
+// N parameters: 12 (pose, velocity) or 14 (and affine).
+template <int N>
 RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out) {
-  static_assert(N == 6 || N == 8 || N == 12 || N == 14, "pose [+ velocity] [+ affine]");
-  static_assert(!kTied || N <= 8, "a tied velocity has no columns of its own");
-  constexpr bool kVelocity = N >= 12;
-  constexpr int kGeometric = kVelocity ? 12 : 6;  // pose [+ velocity]; affine follows
+  static_assert(N == 12 || N == 14, "pose, velocity [+ affine]");
+  constexpr int kGeometric = 12;  // pose, velocity; affine follows
   constexpr bool kAffine = N == kGeometric + 2;
   constexpr int kChunk = kRsChunk;
   constexpr int kPrefetchAhead = 32;
@@ -363,33 +357,18 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
       const V3 e = Cross(Bq, q);
       const V3 we = Cross(in.w, e);
       const V3 jl = Combine(e, tau * rc.s2, we, tau2 * rc.s3, Cross(in.w, we));
-      if constexpr (kTied) {
-        // J'_δ + J'_ν ∂ν/∂δ with J'_ν = (−τ B, τ jl) as below.
-        const FV jp[6] = {B.x, B.y, B.z, rot.x, rot.y, rot.z};
-        const FV jn[6] = {-tau * B.x, -tau * B.y, -tau * B.z, tau * jl.x, tau * jl.y, tau * jl.z};
-        for (int p = 0; p < 6; ++p) {
-          FV je = jp[p];
-          for (int k = 0; k < 6; ++k) je += in.d_nu_d_delta[k][p] * jn[k];
-          Store(c_j[p] + i, je);
-        }
-      } else {
-        Store(c_j[0] + i, B.x);
-        Store(c_j[1] + i, B.y);
-        Store(c_j[2] + i, B.z);
-        Store(c_j[3] + i, rot.x);
-        Store(c_j[4] + i, rot.y);
-        Store(c_j[5] + i, rot.z);
-        if constexpr (kVelocity) {
-          Store(c_j[6] + i, -tau * B.x);
-          Store(c_j[7] + i, -tau * B.y);
-          Store(c_j[8] + i, -tau * B.z);
-          Store(c_j[9] + i, tau * jl.x);  // τ J_l(−τω)ᵀ (B_q × q)
-          Store(c_j[10] + i, tau * jl.y);
-          Store(c_j[11] + i, tau * jl.z);
-        } else {
-          (void)jl;
-        }
-      }
+      Store(c_j[0] + i, B.x);
+      Store(c_j[1] + i, B.y);
+      Store(c_j[2] + i, B.z);
+      Store(c_j[3] + i, rot.x);
+      Store(c_j[4] + i, rot.y);
+      Store(c_j[5] + i, rot.z);
+      Store(c_j[6] + i, -tau * B.x);
+      Store(c_j[7] + i, -tau * B.y);
+      Store(c_j[8] + i, -tau * B.z);
+      Store(c_j[9] + i, tau * jl.x);  // τ J_l(−τω)ᵀ (B_q × q)
+      Store(c_j[10] + i, tau * jl.y);
+      Store(c_j[11] + i, tau * jl.z);
       if constexpr (kAffine) {
         Store(c_j[kGeometric] + i, -sw * ikf);
         Store(c_j[kGeometric + 1] + i, -sw);
@@ -403,14 +382,14 @@ RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out
     out->good += static_cast<int>(Sum(good));
 
     // D: Σ w J Jᵀ (upper triangle) by tiles, Σ w J r (as the √w-scaled products).
-    for (int p0 = 0; p0 < (in.hessian ? kGeometric : 0); p0 += 3) {
+    for (int p0 = 0; p0 < kGeometric; p0 += 3) {
       AccumulateTile<N, 3, 3, true>(c_j, cn, p0, p0, h);
       for (int q0 = p0 + 3; q0 < kGeometric; q0 += 3) {
         AccumulateTile<N, 3, 3, false>(c_j, cn, p0, q0, h);
       }
       if constexpr (kAffine) AccumulateTile<N, 3, 2, false>(c_j, cn, p0, kGeometric, h);
     }
-    if (kAffine && in.hessian) {
+    if constexpr (kAffine) {
       AccumulateTile<N, 2, 2, true>(c_j, cn, kGeometric, kGeometric, h);
     }
     FV gg[N];

@@ -28,27 +28,7 @@ namespace rsslam {
 
 void RsSE3Tracker::Options::Check() const {
   base.Check();
-  if (!(velocity_prior_weight_v >= 0) || !(velocity_prior_weight_w >= 0)) {
-    throw InputError("", 0, "RS tracker: velocity prior weights must be >= 0");
-  }
-  if (velocity_coarsest_level < 0) {
-    throw InputError("", 0, "RS tracker: velocity_coarsest_level must be >= 0");
-  }
-  if (free_velocity_coarsest_level < -1) {
-    throw InputError("", 0, "RS tracker: free_velocity_coarsest_level must be >= -1");
-  }
-  if (!(motion_prior_weight_v >= 0) || !(motion_prior_weight_w >= 0)) {
-    throw InputError("", 0, "RS tracker: motion prior weights must be >= 0");
-  }
-  if (!(motion_prior_trend >= 0) || !std::isfinite(motion_prior_trend)) {
-    throw InputError("", 0, "RS tracker: motion_prior_trend must be finite and >= 0");
-  }
-  if (!(motion_prior_huber_v >= 0) || !(motion_prior_huber_w >= 0)) {
-    throw InputError("", 0, "RS tracker: motion prior Huber thresholds must be >= 0");
-  }
-  if (row_iterations < 1 || row_iterations > 20) {
-    throw InputError("", 0, "RS tracker: row_iterations must be in [1, 20]");
-  }
+  CheckOptionRanges(rs, "rs.");
 }
 
 RsSE3Tracker::RsSE3Tracker() : RsSE3Tracker(Options()) {}
@@ -56,7 +36,7 @@ RsSE3Tracker::RsSE3Tracker(const Options& options) : options_(options) { options
 
 void RsSE3Tracker::SetMaxFinalCost(double max_final_cost) {
   if (!(max_final_cost > 0)) throw InputError("", 0, "max_final_cost must be > 0");
-  options_.base.max_final_cost = max_final_cost;
+  options_.base.loss.max_final_cost = max_final_cost;
 }
 
 namespace {
@@ -89,9 +69,7 @@ struct RsKernelInputs : PointKernelInputs {
   int iterations;                // fixed-point steps on the row
   const float* tau_from;         // start rows (warm start), or nullptr: the zero-motion rows
   float* tau_to;                 // where the next step would go, or nullptr
-  float d_nu_d_delta[6][6];      // ν tied to the pose (RunRsKernel's kTied): ∂ν/∂δ
   float a, b_affine;             // affine brightness
-  bool hessian;                  // form Σ w J Jᵀ (else only Σ w J r)
 };
 
 template <int N>
@@ -151,13 +129,13 @@ RSSLAM_RS_FN FV RsSqrt(FV a) { return (FV)_mm256_sqrt_ps((__m256)a); }
 }  // namespace avx2
 #endif
 
-template <int N, bool kTied>
+template <int N>
 void RunRsKernel(bool use_avx2, const RsKernelInputs& in, RsKernelSums<N>* out) {
 #if RSSLAM_RS_AVX2
-  if (use_avx2) return avx2::RunRsKernel<N, kTied>(in, out);
+  if (use_avx2) return avx2::RunRsKernel<N>(in, out);
 #endif
   (void)use_avx2;
-  baseline::RunRsKernel<N, kTied>(in, out);
+  baseline::RunRsKernel<N>(in, out);
 }
 
 template <int N>
@@ -188,8 +166,7 @@ bool Finite(const SE3& T) {
 RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
     const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame, const RowTimeModel& rows,
     const SE3& T_f_kf, const Vec6& velocity, const AffineBrightness& affine,
-    const RowTimes& row_times, bool estimate_velocity, const Mat6* d_nu_d_delta,
-    bool hessian) const {
+    const RowTimes& row_times) const {
   RSSLAM_CHECK(!frame.empty());
   const SE3Tracker::Options& o = options_.base;
   RsKernelInputs in;
@@ -217,7 +194,7 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
   const double tau_abs = std::max(std::abs(tau_a), std::abs(tau_b));
   const double theta = tau_abs * w.norm();
   NormalEquations ne;
-  ne.dim = (estimate_velocity ? 12 : 6) + (o.estimate_affine ? 2 : 0);
+  ne.dim = o.estimate_affine ? 14 : 12;
   if (!(theta <= kMaxRowTheta) || !v.allFinite()) {
     ne.cost_sum = std::numeric_limits<double>::infinity();
     return ne;
@@ -251,51 +228,24 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
   }
   in.tau_from = row_times.from;
   in.tau_to = row_times.to;
-  in.iterations = row_times.from != nullptr ? std::max(1, options_.warm_row_iterations)
-                                            : options_.row_iterations;
+  in.iterations = row_times.from != nullptr ? std::max(1, options_.rs.warm_row_iterations)
+                                            : options_.rs.row_iterations;
   in.a = static_cast<float>(affine.a);
   in.b_affine = static_cast<float>(affine.b);
-  in.hessian = hessian;
-
-  const bool tied = !estimate_velocity && d_nu_d_delta != nullptr;
-  if (tied) {
-    for (int r = 0; r < 6; ++r) {
-      for (int c = 0; c < 6; ++c) in.d_nu_d_delta[r][c] = static_cast<float>((*d_nu_d_delta)(r, c));
-    }
-  }
 
   double r2 = 0, i_sum = 0, i2_sum = 0;
   const bool use_avx2 = o.allow_avx2 && SE3Tracker::Avx2KernelAvailable();
-  auto run = [&](auto dim, auto tie) {
+  auto run = [&](auto dim) {
     constexpr int kDim = decltype(dim)::value;
-    constexpr bool kTied = decltype(tie)::value;
     RsKernelSums<kDim> s;
-    RunRsKernel<kDim, kTied>(use_avx2, in, &s);
+    RunRsKernel<kDim>(use_avx2, in, &s);
     ToNormalEquations(s, &ne);
     r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
   };
-  using Free = std::false_type;
-  switch (ne.dim) {
-    case 6:
-      if (tied) {
-        run(std::integral_constant<int, 6>(), std::true_type());
-      } else {
-        run(std::integral_constant<int, 6>(), Free());
-      }
-      break;
-    case 8:
-      if (tied) {
-        run(std::integral_constant<int, 8>(), std::true_type());
-      } else {
-        run(std::integral_constant<int, 8>(), Free());
-      }
-      break;
-    case 12:
-      run(std::integral_constant<int, 12>(), Free());
-      break;
-    default:
-      run(std::integral_constant<int, 14>(), Free());
-      break;
+  if (ne.dim == 12) {
+    run(std::integral_constant<int, 12>());
+  } else {
+    run(std::integral_constant<int, 14>());
   }
   const int m = ne.num_residuals;
   if (m > 1) {
@@ -308,16 +258,6 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
 }
 
 AnchoredVelocity RsSE3Tracker::MotionTarget(const SE3& T_f_kf, const RsMotionAnchor& anchor) const {
-  const bool trend = options_.motion_prior_trend > 0;
-  if (trend && anchor.accel_valid) {
-    return FittedTrendVelocity(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.accel_p, anchor.R_kf_p,
-                               anchor.target_s, options_.motion_prior_trend, T_f_kf);
-  }
-  if (trend && anchor.dt_b_s > anchor.dt_s) {
-    return TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.T_kf_b.Inverse(),
-                                    anchor.dt_b_s, anchor.target_s, options_.motion_prior_trend,
-                                    T_f_kf);
-  }
   return VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf);
 }
 
@@ -327,36 +267,26 @@ RsSE3Tracker::PriorTerms RsSE3Tracker::Priors(const SE3& T_f_kf, const Vec6& vel
   PriorTerms p;
   // Towards the fixed prediction: e = ν − ν_prior, ∂e/∂θ = [0, I].
   Vec6 w;
-  w << Vec3::Constant(options_.velocity_prior_weight_v),
-      Vec3::Constant(options_.velocity_prior_weight_w);
+  w << Vec3::Constant(options_.rs.velocity_prior_weight_v),
+      Vec3::Constant(options_.rs.velocity_prior_weight_w);
   const Vec6 e = velocity - velocity_prior;
   p.cost = 0.5 * (w.array() * e.array().square()).sum();
   p.H.diagonal().tail<6>() = w;
   p.g.tail<6>() = w.cwiseProduct(e);
   // Coupled to the pose: e = ν − ν_cv(T_f_kf), ∂e/∂θ = [−∂ν_cv/∂δ, I].
-  const bool motion = options_.motion_prior_weight_v > 0 || options_.motion_prior_weight_w > 0;
+  const bool motion =
+      options_.rs.motion_prior_weight_v > 0 || options_.rs.motion_prior_weight_w > 0;
   if (anchor.dt_s > 0 && motion) {
     Vec6 wm;
-    wm << Vec3::Constant(options_.motion_prior_weight_v),
-        Vec3::Constant(options_.motion_prior_weight_w);
+    wm << Vec3::Constant(options_.rs.motion_prior_weight_v),
+        Vec3::Constant(options_.rs.motion_prior_weight_w);
     const AnchoredVelocity cv = MotionTarget(T_f_kf, anchor);
     const Vec6 em = velocity - cv.nu;
     Eigen::Matrix<double, 6, 12> J;
     J << -cv.d_nu_d_delta, Mat6::Identity();
-    // Huber per block (Options::motion_prior_huber_*): cost w (k |e| − k²/2) beyond k, whose
-    // gradient is the quadratic one scaled by ψ = k / |e|; the information is scaled alike.
-    const double huber[2] = {options_.motion_prior_huber_v, options_.motion_prior_huber_w};
     for (int blk = 0; blk < 2; ++blk) {
       const double e_norm = em.segment<3>(3 * blk).norm();
-      const double k = huber[blk];
-      double psi = 1.0;
-      if (k > 0 && e_norm > k) {
-        psi = k / e_norm;
-        p.cost += wm(3 * blk) * (k * e_norm - 0.5 * k * k);
-      } else {
-        p.cost += 0.5 * wm(3 * blk) * e_norm * e_norm;
-      }
-      wm.segment<3>(3 * blk) *= psi;
+      p.cost += 0.5 * wm(3 * blk) * e_norm * e_norm;
     }
     p.H += J.transpose() * wm.asDiagonal() * J;
     p.g += J.transpose() * wm.cwiseProduct(em);
@@ -369,11 +299,9 @@ namespace {
 // RsSE3Tracker's parameters for the shared Levenberg–Marquardt driver (levenberg_marquardt.h):
 // θ = (δ of T_f_kf, left perturbation; δν additive[; a, b]), and the priors
 // (RsSE3Tracker::Priors: towards ν_prior, and coupled to the pose through the anchor) added to
-// the data's normal equations and cost. Levels coarser than Options::velocity_coarsest_level hold
-// ν: θ = (δ[; a, b]) there, and only the priors' pose block enters. With a motion anchor, levels
-// coarser than Options::free_velocity_coarsest_level tie ν to the pose instead, ν = ν_cv(T_f_kf):
-// θ = (δ[; a, b]) with the chain rule, the priors through M = [I; ∂ν_cv/∂δ] (H ← Mᵀ H M,
-// g ← Mᵀ g; the motion prior's residual is 0 there).
+// the data's normal equations and cost. With a motion anchor the velocity is estimated relative
+// to the motion prior's target, ν = ν_tgt(T_f_kf) + Δ: the same minimum, better-scaled steps
+// under a stiff prior (H ← Mᵀ H M, g ← Mᵀ g, M = [I, 0; ∂ν_tgt/∂δ, I]).
 class RsProblem {
  public:
   static constexpr int kMaxDim = 14;
@@ -392,21 +320,14 @@ class RsProblem {
     const PinholeCamera& cam = frame.level(0).camera;
     tau_max_ = std::max(std::abs(rows.Tau(-cam.cy / cam.fy)),
                         std::abs(rows.Tau((cam.height - cam.cy) / cam.fy)));
-    const RsSE3Tracker::Options& o = tracker.options();
-    anchored_ = anchor.dt_s > 0 && (o.motion_prior_weight_v > 0 || o.motion_prior_weight_w > 0);
+    const RsSE3TrackerParams& o = tracker.options().rs;
+    relative_ = anchor.dt_s > 0 && (o.motion_prior_weight_v > 0 || o.motion_prior_weight_w > 0);
   }
 
-  int Dim() const {
-    return (estimates_velocity() ? 12 : 6) + (tracker_.options().base.estimate_affine ? 2 : 0);
-  }
+  int Dim() const { return tracker_.options().base.estimate_affine ? 14 : 12; }
   bool StartLevel(int lvl) {
     lvl_ = lvl;
-    tied_level_ = anchored_ && lvl > tracker_.options().free_velocity_coarsest_level;
-    velocity_level_ = !tied_level_ && lvl <= tracker_.options().velocity_coarsest_level;
-    relative_level_ =
-        velocity_level_ && anchored_ && tracker_.options().velocity_relative_to_target;
-    if (tied_level_) Tie(T_f_kf_, &nu_, &d_nu_d_delta_);
-    if (relative_level_) target_ = tracker_.MotionTarget(T_f_kf_, anchor_);
+    if (relative_) target_ = tracker_.MotionTarget(T_f_kf_, anchor_);
     RsSE3Tracker::RowTimes cold;
     if (warm()) {
       const size_t n = PadToLanes(reference_.level(lvl).num_points);
@@ -415,29 +336,17 @@ class RsProblem {
       cold.to = tau_.data();
     }
     ne_ = tracker_.Evaluate(reference_.level(lvl), frame_.level(lvl), rows_, T_f_kf_, nu_, ab_,
-                            cold, estimates_velocity(), tied_level_ ? &d_nu_d_delta_ : nullptr);
-    return !TooFew(ne_);  // ne_.H is the level's (Options::hessian_per_level)
+                            cold);
+    return !TooFew(ne_);
   }
   template <class M, class V>
   void System(M* A, V* b) const {
     *A = ne_.H.topLeftCorner(Dim(), Dim());
     *b = -ne_.g.head(Dim());
     const RsSE3Tracker::PriorTerms prior = Prior(T_f_kf_, nu_);
-    if (tied_level_) {  // ν = ν_cv(δ): the priors through M = [I; ∂ν_cv/∂δ]
-      Eigen::Matrix<double, 12, 6> tie;
-      tie << Mat6::Identity(), d_nu_d_delta_;
-      A->template topLeftCorner<6, 6>() += tie.transpose() * prior.H * tie;
-      b->template head<6>() -= tie.transpose() * prior.g;
-      return;
-    }
-    if (!estimates_velocity()) {  // ν held: the priors still depend on the pose
-      A->template topLeftCorner<6, 6>() += prior.H.topLeftCorner<6, 6>();
-      b->template head<6>() -= prior.g.head<6>();
-      return;
-    }
     A->template topLeftCorner<12, 12>() += prior.H;
     b->template head<12>() -= prior.g;
-    if (relative_level_) {  // ν = ν_tgt(δ) + Δ: A ← Mᵀ A M, b ← Mᵀ b, M = [I, 0; ∂ν_tgt/∂δ, I]
+    if (relative_) {  // ν = ν_tgt(δ) + Δ: A ← Mᵀ A M, b ← Mᵀ b, M = [I, 0; ∂ν_tgt/∂δ, I]
       const Mat6& D = target_.d_nu_d_delta;
       // Columns first (A M: the pose columns take the velocity's through D), then rows.
       A->leftCols(6) += A->middleCols(6, 6) * D;
@@ -453,12 +362,11 @@ class RsProblem {
   double TryStep(const V& delta) {
     T_new_ = SE3::Exp(delta.template head<6>()) * T_f_kf_;
     nu_new_ = nu_;
-    if (relative_level_) {  // the deviation from the target is kept, and stepped by Δ
+    if (relative_) {  // the deviation from the target is kept, and stepped by Δ
       target_new_ = tracker_.MotionTarget(T_new_, anchor_);
       nu_new_ += target_new_.nu - target_.nu;
     }
-    if (estimates_velocity()) nu_new_ += delta.template segment<6>(6);
-    if (tied_level_) Tie(T_new_, &nu_new_, &d_nu_d_delta_new_);
+    nu_new_ += delta.template segment<6>(6);
     ab_new_ = ab_;
     if (tracker_.options().base.estimate_affine) {
       ab_new_.a += delta(Dim() - 2);
@@ -467,9 +375,7 @@ class RsProblem {
     RsSE3Tracker::RowTimes warm_start;
     if (warm()) warm_start = {tau_.data(), tau_new_.data()};
     ne_new_ = tracker_.Evaluate(reference_.level(lvl_), frame_.level(lvl_), rows_, T_new_, nu_new_,
-                                ab_new_, warm_start, estimates_velocity(),
-                                tied_level_ ? &d_nu_d_delta_new_ : nullptr,
-                                !tracker_.options().hessian_per_level);
+                                ab_new_, warm_start);
     return TooFew(ne_new_)
                ? INFINITY
                : (ne_new_.cost_sum + Prior(T_new_, nu_new_).cost) / ne_new_.num_residuals;
@@ -477,10 +383,8 @@ class RsProblem {
   void AcceptStep() {
     T_f_kf_ = T_new_;
     nu_ = nu_new_;
-    d_nu_d_delta_ = d_nu_d_delta_new_;
     target_ = target_new_;
     ab_ = ab_new_;
-    if (tracker_.options().hessian_per_level) ne_new_.H = ne_.H;
     ne_ = std::move(ne_new_);
     tau_.swap(tau_new_);
   }
@@ -488,13 +392,11 @@ class RsProblem {
   // the frame), so it counts with that weight against the pose step's size: near convergence
   // the rejected steps are mostly velocity, and |δν|² in (rad/s)² would keep the damping loop
   // evaluating steps that move no row pose measurably. t_r = 0: ν does not count at all.
-  // Relative to the target (Options::velocity_relative_to_target) the velocity's change is
-  // ∂ν_tgt/∂δ δ + Δ to first order.
+  // Relative to the target the velocity's change is ∂ν_tgt/∂δ δ + Δ to first order.
   template <class V>
   double StepSizeSq(const V& delta) const {
-    if (!estimates_velocity()) return delta.squaredNorm();
     Vec6 d_nu = delta.template segment<6>(6);
-    if (relative_level_) d_nu += target_.d_nu_d_delta * delta.template head<6>();
+    if (relative_) d_nu += target_.d_nu_d_delta * delta.template head<6>();
     return delta.template head<6>().squaredNorm() + tau_max_ * tau_max_ * d_nu.squaredNorm() +
            delta.tail(Dim() - 12).squaredNorm();  // affine a, b
   }
@@ -504,19 +406,10 @@ class RsProblem {
   const AffineBrightness& affine() const { return ab_; }
 
  private:
-  // Whether the level estimates ν (Options::velocity_coarsest_level) or holds it.
-  bool estimates_velocity() const { return velocity_level_; }
-  // Steps start from the accepted estimate's rows (Options::warm_row_iterations).
-  bool warm() const { return tracker_.options().warm_row_iterations > 0; }
+  // Steps start from the accepted estimate's rows (RsSE3TrackerParams::warm_row_iterations).
+  bool warm() const { return tracker_.options().rs.warm_row_iterations > 0; }
   RsSE3Tracker::PriorTerms Prior(const SE3& T_f_kf, const Vec6& nu) const {
     return tracker_.Priors(T_f_kf, nu, nu_prior_, anchor_);
-  }
-  // ν and ∂ν/∂δ of the velocity tied to the pose T_f_kf: the motion prior's target (its
-  // infinite-weight limit, the trend's target where the trend is on, as Priors uses).
-  void Tie(const SE3& T_f_kf, Vec6* nu, Mat6* d_nu_d_delta) const {
-    const AnchoredVelocity cv = tracker_.MotionTarget(T_f_kf, anchor_);
-    *nu = cv.nu;
-    *d_nu_d_delta = cv.d_nu_d_delta;
   }
   bool TooFew(const RsSE3Tracker::NormalEquations& ne) const {
     return TooFewResiduals(tracker_.options().base, frame_.level(lvl_), ne.num_residuals,
@@ -528,14 +421,9 @@ class RsProblem {
   const TrackingFrame& frame_;
   const RowTimeModel rows_;
   int lvl_ = 0;
-  bool velocity_level_ = true;
-  bool anchored_ = false;    // an anchor and the motion prior on: levels may tie ν to the pose
-  bool tied_level_ = false;  // this level ties ν = ν_cv(T_f_kf)
-  // This level estimates ν relative to the motion prior's target (velocity_relative_to_target).
-  bool relative_level_ = false;
+  bool relative_ = false;  // an anchor and the motion prior: ν relative to its target
   AnchoredVelocity target_, target_new_;  // ν_tgt at the accepted estimate, at the candidate
-  Mat6 d_nu_d_delta_ = Mat6::Zero(), d_nu_d_delta_new_ = Mat6::Zero();
-  double tau_max_ = 0;  // s
+  double tau_max_ = 0;                    // s
   SE3 T_f_kf_, T_new_;
   Vec6 nu_, nu_new_, nu_prior_;
   AffineBrightness ab_, ab_new_;

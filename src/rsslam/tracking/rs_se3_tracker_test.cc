@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "rsslam/sim/sim.h"
-#include "rsslam/tracking/motion_trend.h"
 #include "rsslam/tracking/rs_projection.h"
 #include "rsslam/tracking/se3_test_support.h"
 #include "rsslam/tracking/test_scene.h"
@@ -122,97 +121,12 @@ TEST(RsProjectionTest, AnchoredVelocityAndJacobianMatchFiniteDifferences) {
   }
 }
 
-// The trend's target is exact for constant acceleration: rotation about a fixed axis at
-// ω(t) = ω₀ + α t and translation along that axis at v₀ + a t (the body-frame velocity keeps
-// its direction) make every mean velocity over an interval the velocity at its middle, so the
-// line through the means b → a and a → f at the middle of the readout is the mean over the
-// readout. Without the trend the target is the mean from a, which lags. Its derivative matches
-// central differences for random poses and gains.
-TEST(RsProjectionTest, TrendVelocityIsExactForConstantAccelerationAndMatchesDifferences) {
-  const Vec3 axis = Vec3(0.3, -0.8, 0.5).normalized();
-  const double w0 = 1.5, alpha = 40.0, v0 = 0.4, acc = 6.0;  // rad/s, rad/s², m/s, m/s²
-  const SE3 T_w_0(SO3::Exp(Vec3(0.1, 0.2, -0.3)), Vec3(0.5, -0.2, 1.0));
-  auto T_w_c = [&](double t) {  // the body frame's axis is `axis` too (rotation about it)
-    return T_w_0 * SE3(SO3::Exp((w0 * t + 0.5 * alpha * t * t) * axis),
-                       (v0 * t + 0.5 * acc * t * t) * axis);
-  };
-  const double t_f = 0.3, dt_a = 0.1, dt_b = 0.2, t_r = 0.03;
-  const SE3 T_w_kf = T_w_c(t_f - 0.05);
-  const SE3 T_a_kf = T_w_c(t_f - dt_a).Inverse() * T_w_kf;
-  const SE3 T_b_kf = T_w_c(t_f - dt_b).Inverse() * T_w_kf;
-  const SE3 T_f_kf = T_w_c(t_f).Inverse() * T_w_kf;
-  const Vec6 nu_readout = VelocityBetween(t_f, T_w_c(t_f), t_f + t_r, T_w_c(t_f + t_r));
-  const AnchoredVelocity trend =
-      TrendVelocityFromAnchors(T_a_kf, dt_a, T_b_kf, dt_b, 0.5 * t_r, 1.0, T_f_kf);
-  EXPECT_LT((trend.nu - nu_readout).norm(), 1e-9 * nu_readout.norm());
-  const Vec6 mean_from_a = VelocityFromAnchor(T_a_kf, dt_a, T_f_kf).nu;
-  EXPECT_GT((mean_from_a - nu_readout).norm(),
-            0.1 * nu_readout.norm());  // the lag: α (Δt + t_r) / 2
-  // Gain 0 is the mean from a.
-  const AnchoredVelocity off =
-      TrendVelocityFromAnchors(T_a_kf, dt_a, T_b_kf, dt_b, 0.5 * t_r, 0.0, T_f_kf);
-  EXPECT_LT((off.nu - mean_from_a).norm(), 1e-12);
-
-  std::mt19937 rng(7);
-  std::normal_distribution<double> n(0.0, 1.0);
-  for (int trial = 0; trial < 20; ++trial) {
-    auto random_pose = [&] {
-      return SE3(SO3::Exp(0.2 * Vec3(n(rng), n(rng), n(rng))), 0.2 * Vec3(n(rng), n(rng), n(rng)));
-    };
-    const SE3 a = random_pose(), b = random_pose(), f = random_pose();
-    const double da = 1.0 / 30.0 * (1 + trial % 3), db = da + 1.0 / 30.0 * (1 + trial % 4);
-    const double gain = 0.25 * (1 + trial % 4);
-    const AnchoredVelocity cv = TrendVelocityFromAnchors(a, da, b, db, 0.015, gain, f);
-    const double h = 1e-6;
-    for (int k = 0; k < 6; ++k) {
-      Vec6 d = Vec6::Zero();
-      d(k) = h;
-      const Vec6 plus = TrendVelocityFromAnchors(a, da, b, db, 0.015, gain, SE3::Exp(d) * f).nu;
-      const Vec6 minus = TrendVelocityFromAnchors(a, da, b, db, 0.015, gain, SE3::Exp(-d) * f).nu;
-      const Vec6 fd = (plus - minus) / (2 * h);
-      EXPECT_LT((cv.d_nu_d_delta.col(k) - fd).norm(), 1e-6 * (1.0 + fd.norm()))
-          << "parameter " << k << " trial " << trial;
-    }
-  }
-}
-
-// The priors' gradient is the derivative of their cost over all 12 parameters (pose and
-// velocity: the motion prior couples them), and their information the Gauss–Newton one, which
-// at a velocity that satisfies the motion prior is the cost's Hessian.
-// A constant twist ξ = (v, ω): frames f and n tracked with velocities 25 % off (and the
-// first-row poses that keep their middle rows exact, as a tracker trading velocity against pose
-// does): the velocity between the middle rows is the twist's (ω exactly, v to the model's second
-// order), and f's first-row pose moves onto the truth.
-TEST(RsProjectionTest, MidReadoutVelocityRecoversTheTwistFromTheMiddleRows) {
-  Vec6 xi;
-  xi << 0.4, -0.1, 0.2, 0.3, 1.2, -0.2;  // v (units/s), ω (rad/s): ~73°/s
-  const SE3 T_w_0(SO3::Exp(Vec3(0.2, -0.1, 0.05)), Vec3(0.5, -0.3, 1.0));
-  const auto T_w_c = [&](double t) { return T_w_0 * SE3::Exp(t * xi); };
-  const double t_r = 0.03, dt = 1.0 / 30.0, t_f = 0.2, tau_mid = 0.5 * t_r;
-  const Vec6 nu_wrong = 0.75 * xi;
-  // The tracked first-row pose that puts the middle row at its true pose under nu_wrong.
-  const auto tracked = [&](double t) {
-    return T_w_c(t + tau_mid) * PoseAtRowTime(SE3(), nu_wrong, tau_mid).Inverse();
-  };
-  const MidReadoutMotion m =
-      MidReadoutVelocity(tracked(t_f), nu_wrong, tracked(t_f + dt), nu_wrong, dt, t_r);
-  EXPECT_LT((m.velocity.tail<3>() - xi.tail<3>()).norm(), 1e-9);
-  // SE3::Exp's translation bends with the rotation: |ω| Δt / 2 ≈ 2 % of |v| between the rows.
-  EXPECT_LT((m.velocity.head<3>() - xi.head<3>()).norm(), 0.03 * xi.head<3>().norm());
-  const SE3 truth = T_w_c(t_f);
-  const double rot_err = (m.T_ref_f.so3().Inverse() * truth.so3()).Log().norm();
-  const double rot_err_tracked = (tracked(t_f).so3().Inverse() * truth.so3()).Log().norm();
-  EXPECT_LT(rot_err, 1e-9);
-  EXPECT_GT(rot_err_tracked, 0.004);  // 0.25 · 1.24 rad/s · 15 ms
-  EXPECT_LT((m.T_ref_f.translation() - truth.translation()).norm(), 1e-4);
-}
-
 TEST(RsSE3TrackerTest, PriorTermsMatchFiniteDifferences) {
   RsSE3Tracker::Options o;
-  o.velocity_prior_weight_v = 2.0;
-  o.velocity_prior_weight_w = 3.0;
-  o.motion_prior_weight_v = 50.0;
-  o.motion_prior_weight_w = 70.0;
+  o.rs.velocity_prior_weight_v = 2.0;
+  o.rs.velocity_prior_weight_w = 3.0;
+  o.rs.motion_prior_weight_v = 50.0;
+  o.rs.motion_prior_weight_w = 70.0;
   const RsSE3Tracker tracker(o);
   RsMotionAnchor anchor;
   anchor.T_kf_a = SE3(SO3::Exp(Vec3(0.05, -0.1, 0.02)), Vec3(-0.1, 0.03, 0.2));
@@ -240,7 +154,7 @@ TEST(RsSE3TrackerTest, PriorTermsMatchFiniteDifferences) {
   }
   // The Hessian with the motion prior satisfied and no fixed prior (its Hessian is constant).
   RsSE3Tracker::Options only_motion = o;
-  only_motion.velocity_prior_weight_v = only_motion.velocity_prior_weight_w = 0;
+  only_motion.rs.velocity_prior_weight_v = only_motion.rs.velocity_prior_weight_w = 0;
   const RsSE3Tracker motion_tracker(only_motion);
   auto motion_at = [&](const Vec12& theta) {
     return motion_tracker.Priors(SE3::Exp(theta.head<6>()) * T_f_kf, nu_cv + theta.tail<6>(),
@@ -259,111 +173,6 @@ TEST(RsSE3TrackerTest, PriorTermsMatchFiniteDifferences) {
   const RsSE3Tracker::PriorTerms none = tracker.Priors(T_f_kf, nu, nu_prior, RsMotionAnchor{});
   EXPECT_LT(none.g.head<6>().norm(), 1e-12);
   EXPECT_NEAR(none.g(6), 2.0 * (nu(0) - nu_prior(0)), 1e-12);
-}
-
-// The same with the trend's target (Options::motion_prior_trend) and the Huber thresholds
-// (Options::motion_prior_huber_*): the gradient is the cost's derivative with both blocks beyond
-// their thresholds, with one inside, and with none; where the target is met the information is
-// the cost's Hessian. Beyond the thresholds the prior pulls with constant strength, below the
-// quadratic prior's.
-TEST(RsSE3TrackerTest, TrendAndHuberPriorTermsMatchFiniteDifferences) {
-  RsSE3Tracker::Options o;
-  o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
-  o.motion_prior_weight_v = 50.0;
-  o.motion_prior_weight_w = 70.0;
-  o.motion_prior_trend = 0.8;
-  RsMotionAnchor anchor;
-  anchor.T_kf_a = SE3(SO3::Exp(Vec3(0.05, -0.1, 0.02)), Vec3(-0.1, 0.03, 0.2));
-  anchor.dt_s = 2.0 / 30.0;
-  anchor.T_kf_b = SE3(SO3::Exp(Vec3(0.09, -0.2, 0.01)), Vec3(-0.2, 0.05, 0.35));
-  anchor.dt_b_s = 4.0 / 30.0;
-  anchor.target_s = 0.015;
-  const SE3 T_f_kf(SO3::Exp(Vec3(-0.02, 0.04, 0.1)), Vec3(0.05, -0.08, 0.01));
-  const Vec6 nu_cv =
-      TrendVelocityFromAnchors(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.T_kf_b.Inverse(),
-                               anchor.dt_b_s, anchor.target_s, o.motion_prior_trend, T_f_kf)
-          .nu;
-  // The target differs from the mean velocity since a (the trend is in use).
-  EXPECT_GT((nu_cv - VelocityFromAnchor(anchor.T_kf_a.Inverse(), anchor.dt_s, T_f_kf).nu).norm(),
-            0.1);
-  Vec6 nu_off;
-  nu_off << 0.3, 0.2, -0.4, -0.5, 0.8, 0.3;  // |e_v| = 0.54, |e_ω| = 1.0
-  const double h = 1e-6;
-  struct Case {
-    double huber_v, huber_w;
-  };
-  for (const Case c : {Case{0.0, 0.0}, Case{0.2, 0.5}, Case{1.0, 0.5}}) {
-    RsSE3Tracker::Options oc = o;
-    oc.motion_prior_huber_v = c.huber_v;
-    oc.motion_prior_huber_w = c.huber_w;
-    const RsSE3Tracker tracker(oc);
-    auto at = [&](const Vec6& nu, const Vec12& theta) {
-      return tracker.Priors(SE3::Exp(theta.head<6>()) * T_f_kf, nu + theta.tail<6>(), Vec6::Zero(),
-                            anchor);
-    };
-    const RsSE3Tracker::PriorTerms p = at(nu_cv + nu_off, Vec12::Zero());
-    EXPECT_GT(p.g.head<6>().norm(), 1.0);
-    for (int k = 0; k < 12; ++k) {
-      Vec12 d = Vec12::Zero();
-      d(k) = h;
-      const double fd = (at(nu_cv + nu_off, d).cost - at(nu_cv + nu_off, -d).cost) / (2 * h);
-      EXPECT_NEAR(p.g(k), fd, 1e-5 * (1.0 + std::abs(fd)))
-          << "parameter " << k << " huber " << c.huber_v << " " << c.huber_w;
-    }
-    if (c.huber_w > 0) {  // ω beyond its threshold: pulled with k w, not |e| w
-      EXPECT_NEAR(p.g.tail<3>().norm(), c.huber_w * o.motion_prior_weight_w, 1e-9);
-    }
-    // At the target: no cost, no gradient, and the Gauss–Newton information is the Hessian.
-    const RsSE3Tracker::PriorTerms m = at(nu_cv, Vec12::Zero());
-    EXPECT_LT(m.cost, 1e-12);
-    EXPECT_LT(m.g.norm(), 1e-9);
-    for (int k = 0; k < 12; ++k) {
-      Vec12 d = Vec12::Zero();
-      d(k) = 1e-5;
-      const Vec12 fd = (at(nu_cv, d).g - at(nu_cv, -d).g) / 2e-5;
-      EXPECT_LT((m.H.col(k) - fd).norm(), 1e-5 * (1.0 + fd.norm())) << "parameter " << k;
-    }
-  }
-}
-
-// With a fitted acceleration (RsMotionAnchor::accel_valid) the prior's target is
-// FittedTrendVelocity's, also where a second anchor b is set, and its gradient is the cost's
-// derivative over pose and velocity.
-TEST(RsSE3TrackerTest, FittedTrendPriorTermsMatchFiniteDifferences) {
-  RsSE3Tracker::Options o;
-  o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
-  o.motion_prior_weight_v = 50.0;
-  o.motion_prior_weight_w = 70.0;
-  o.motion_prior_trend = 0.8;
-  const RsSE3Tracker tracker(o);
-  RsMotionAnchor anchor;
-  anchor.T_kf_a = SE3(SO3::Exp(Vec3(0.05, -0.1, 0.02)), Vec3(-0.1, 0.03, 0.2));
-  anchor.dt_s = 2.0 / 30.0;
-  anchor.T_kf_b = SE3(SO3::Exp(Vec3(0.09, -0.2, 0.01)), Vec3(-0.2, 0.05, 0.35));
-  anchor.dt_b_s = 4.0 / 30.0;
-  anchor.target_s = 0.015;
-  anchor.accel_valid = true;
-  anchor.accel_p << 2.0, -1.0, 0.5, 20.0, -10.0, 5.0;
-  anchor.R_kf_p = SO3::Exp(Vec3(0.03, -0.07, 0.01));
-  const SE3 T_f_kf(SO3::Exp(Vec3(-0.02, 0.04, 0.1)), Vec3(0.05, -0.08, 0.01));
-  const Vec6 target = FittedTrendVelocity(anchor.T_kf_a.Inverse(), anchor.dt_s, anchor.accel_p,
-                                          anchor.R_kf_p, anchor.target_s, 0.8, T_f_kf)
-                          .nu;
-  EXPECT_LT(tracker.Priors(T_f_kf, target, Vec6::Zero(), anchor).cost, 1e-12);
-  Vec6 nu_off;
-  nu_off << 0.3, 0.2, -0.4, -0.5, 0.8, 0.3;
-  auto at = [&](const Vec12& theta) {
-    return tracker.Priors(SE3::Exp(theta.head<6>()) * T_f_kf, target + nu_off + theta.tail<6>(),
-                          Vec6::Zero(), anchor);
-  };
-  const RsSE3Tracker::PriorTerms p = at(Vec12::Zero());
-  EXPECT_GT(p.g.head<6>().norm(), 1.0);
-  for (int k = 0; k < 12; ++k) {
-    Vec12 d = Vec12::Zero();
-    d(k) = 1e-6;
-    const double fd = (at(d).cost - at(-d).cost) / 2e-6;
-    EXPECT_NEAR(p.g(k), fd, 1e-5 * (1.0 + std::abs(fd))) << "parameter " << k;
-  }
 }
 
 // The row dependence matters: without it (treating τ as fixed) the y Jacobian differs by the
@@ -453,10 +262,10 @@ TEST(RsSE3TrackerTest, NormalEquationsMatchDoubleModel) {
           const double drdd =
               (gx * (t.x() - t.z() * pp.xn) + gy * (t.y() - t.z() * pp.yn)) * pp.iz / rl.idepth[i];
           const double var =
-              o.base.two_sigma_i_sq + o.base.var_weight * rl.idepth_var[i] * drdd * drdd;
+              o.base.weights.two_sigma_i_sq + o.base.weights.var_weight * rl.idepth_var[i] * drdd * drdd;
           const double e = std::abs(r) / std::sqrt(var);
-          const double w = (e < o.base.huber_k ? 1.0 : o.base.huber_k / e) / var;
-          cost += e < o.base.huber_k ? 0.5 * e * e : o.base.huber_k * (e - 0.5 * o.base.huber_k);
+          const double w = (e < o.base.weights.huber_k ? 1.0 : o.base.weights.huber_k / e) / var;
+          cost += e < o.base.weights.huber_k ? 0.5 * e * e : o.base.weights.huber_k * (e - 0.5 * o.base.weights.huber_k);
           H += w * J * J.transpose();
           g += w * J * r;
           ++count;
@@ -470,104 +279,6 @@ TEST(RsSE3TrackerTest, NormalEquationsMatchDoubleModel) {
         EXPECT_LT((ne.g.head(dim) - g).norm(), 1e-3 * (g.norm() + 1e-3 * std::sqrt(H.norm())))
             << "level " << lvl << " affine " << affine << " avx2 " << avx2;
       }
-    }
-  }
-}
-
-// With the velocity held (the levels coarser than Options::velocity_coarsest_level), the normal
-// equations are the pose and affine rows and columns of the full ones, and the cost is theirs.
-TEST(RsSE3TrackerTest, HeldVelocityNormalEquationsArePoseBlock) {
-  const EvaluationScene scene(160, 120);
-  const TrackingReference& ref = scene.ref;
-  const TrackingFrame& frame = scene.frame;
-  const RowTimeModel& rows = scene.rows;
-  const SE3& T_kf_f = scene.T_kf_f;
-  Vec6 nu;
-  nu << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
-  for (const auto& [affine, avx2] : {std::pair{false, true}, std::pair{true, true},
-                                     std::pair{false, false}, std::pair{true, false}}) {
-    RsSE3Tracker::Options o;
-    o.base.estimate_affine = affine;
-    o.base.allow_avx2 = avx2;
-    const RsSE3Tracker tracker(o);
-    const AffineBrightness ab{1.05, -3.0};
-    for (int lvl = 0; lvl < 3; ++lvl) {
-      const auto& rl = ref.level(lvl);
-      const auto& fl = frame.level(lvl);
-      const RsSE3Tracker::NormalEquations full =
-          tracker.Evaluate(rl, fl, rows, T_kf_f.Inverse(), nu, ab, {}, true);
-      const RsSE3Tracker::NormalEquations held =
-          tracker.Evaluate(rl, fl, rows, T_kf_f.Inverse(), nu, ab, {}, false);
-      const int dim = affine ? 8 : 6;
-      ASSERT_EQ(held.dim, dim);
-      ASSERT_EQ(full.dim, dim + 6);
-      // The full system's indices of the held one's parameters: pose 0–5, affine 12, 13.
-      std::vector<int> idx = {0, 1, 2, 3, 4, 5};
-      if (affine) idx.insert(idx.end(), {12, 13});
-      Eigen::MatrixXd H(dim, dim);
-      Eigen::VectorXd g(dim);
-      for (int a = 0; a < dim; ++a) {
-        g(a) = full.g(idx[a]);
-        for (int b = 0; b < dim; ++b) H(a, b) = full.H(idx[a], idx[b]);
-      }
-      ASSERT_GT(held.num_residuals, 100);
-      EXPECT_EQ(held.num_residuals, full.num_residuals);
-      EXPECT_EQ(held.good, full.good);
-      EXPECT_NEAR(held.cost_sum, full.cost_sum, 1e-6 * full.cost_sum);
-      EXPECT_LT((held.H.topLeftCorner(dim, dim) - H).norm(), 1e-6 * H.norm()) << lvl;
-      EXPECT_LT((held.g.head(dim) - g).norm(), 1e-6 * g.norm()) << lvl;
-      EXPECT_EQ(held.H.bottomRightCorner(14 - dim, 14 - dim).norm(), 0.0);
-    }
-  }
-}
-
-// With the velocity tied to the pose (the levels coarser than
-// Options::free_velocity_coarsest_level, given an anchor), the normal equations are the full
-// ones through the chain rule: with M = [I; ∂ν/∂δ] on the pose (identity on affine a, b),
-// H = Mᵀ H_full M and g = Mᵀ g_full at ν = ν_cv(T_f_kf); the residuals are the same.
-TEST(RsSE3TrackerTest, TiedVelocityNormalEquationsAreChainRule) {
-  const EvaluationScene scene(160, 120);
-  const RowTimeModel& rows = scene.rows;
-  const SE3 T_f_kf = scene.T_kf_f.Inverse();
-  // An anchor one frame interval back whose motion to the pose is a fast hand-held one.
-  Vec6 nu_motion;
-  nu_motion << 0.4, -0.2, 0.3, 1.5, -2.0, 0.7;
-  const double dt = 1.0 / 30;
-  const SE3 T_kf_a = PoseAtRowTime(scene.T_kf_f, nu_motion, -dt);
-  const AnchoredVelocity cv = VelocityFromAnchor(T_kf_a.Inverse(), dt, T_f_kf);
-  ASSERT_LT((cv.nu - nu_motion).norm(), 0.05 * nu_motion.norm());
-  for (const auto& [affine, avx2] : {std::pair{false, true}, std::pair{true, true},
-                                     std::pair{false, false}, std::pair{true, false}}) {
-    RsSE3Tracker::Options o;
-    o.base.estimate_affine = affine;
-    o.base.allow_avx2 = avx2;
-    const RsSE3Tracker tracker(o);
-    const AffineBrightness ab{1.05, -3.0};
-    const int dim = affine ? 8 : 6;
-    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(dim + 6, dim);
-    M.topLeftCorner(6, 6).setIdentity();
-    M.block(6, 0, 6, 6) = cv.d_nu_d_delta;
-    if (affine) M.bottomRightCorner(2, 2).setIdentity();
-    for (int lvl = 0; lvl < 3; ++lvl) {
-      const auto& rl = scene.ref.level(lvl);
-      const auto& fl = scene.frame.level(lvl);
-      const RsSE3Tracker::NormalEquations full =
-          tracker.Evaluate(rl, fl, rows, T_f_kf, cv.nu, ab, {}, true);
-      const RsSE3Tracker::NormalEquations tied =
-          tracker.Evaluate(rl, fl, rows, T_f_kf, cv.nu, ab, {}, false, &cv.d_nu_d_delta);
-      ASSERT_EQ(tied.dim, dim);
-      ASSERT_GT(tied.num_residuals, 100);
-      EXPECT_EQ(tied.num_residuals, full.num_residuals);
-      EXPECT_NEAR(tied.cost_sum, full.cost_sum, 1e-6 * full.cost_sum);
-      const Eigen::MatrixXd H_full = full.H.topLeftCorner(dim + 6, dim + 6);
-      const Eigen::VectorXd g_full = full.g.head(dim + 6);
-      const Eigen::MatrixXd H = M.transpose() * H_full * M;
-      const Eigen::VectorXd g = M.transpose() * g_full;
-      EXPECT_LT((tied.H.topLeftCorner(dim, dim) - H).norm(), 1e-4 * H.norm()) << lvl;
-      EXPECT_LT((tied.g.head(dim) - g).norm(), 1e-4 * g.norm()) << lvl;
-      // Not the held (pose-only) system: the velocity's columns change it.
-      const Eigen::MatrixXd H_held = H_full.topLeftCorner(6, 6);
-      EXPECT_GT((tied.H.topLeftCorner(6, 6) - H_held).norm(), 0.05 * H_held.norm()) << lvl;
     }
   }
 }
@@ -588,8 +299,8 @@ TEST(RsSE3TrackerTest, WarmStartedRowsReachTheFixedPoint) {
   const TrackingFrameLevel& fl = frame.level(0);
   auto tracker = [](int cold, int warm) {
     RsSE3Tracker::Options o;
-    o.row_iterations = cold;
-    o.warm_row_iterations = warm;
+    o.rs.row_iterations = cold;
+    o.rs.warm_row_iterations = warm;
     return RsSE3Tracker(o);
   };
   const RsSE3Tracker::NormalEquations exact = tracker(6, 0).Evaluate(rl, fl, rows, T_f_kf, nu, {});
@@ -701,8 +412,8 @@ FrameTrack TrackFrame(const FastSequence& seq, const std::function<SE3(double)>&
   RsSE3Tracker tracker(options);
   out.aware = tracker.Track(ref, frame, Readout(seq.t_r), guess, nu, nu, {}, anchor);
   RsSE3Tracker::Options cold = options;
-  cold.row_iterations = 6;
-  cold.warm_row_iterations = 0;
+  cold.rs.row_iterations = 6;
+  cold.rs.warm_row_iterations = 0;
   out.aware_cold =
       RsSE3Tracker(cold).Track(ref, frame, Readout(seq.t_r), guess, nu, nu, {}, anchor);
   SE3Tracker gs;
@@ -816,8 +527,8 @@ struct AnchoredCase {
   }();
   RsSE3Tracker::Options options = [] {
     RsSE3Tracker::Options o;
-    o.velocity_prior_weight_v = o.velocity_prior_weight_w = 0;
-    o.motion_prior_weight_v = o.motion_prior_weight_w = 1e5;
+    o.rs.velocity_prior_weight_v = o.rs.velocity_prior_weight_w = 0;
+    o.rs.motion_prior_weight_v = o.rs.motion_prior_weight_w = 1e5;
     return o;
   }();
   FrameTrack Track(const RsSE3Tracker::Options& o) const {
@@ -926,179 +637,6 @@ TEST(RsSE3TrackerTest, RawKeyframeTrackedWithItsRowCameras) {
   EXPECT_LT(e_rows.t_mm, 2 * e_gs.t_mm + 0.2);
   EXPECT_LT(e_rows.r_deg, 2 * e_gs.r_deg + 0.01);
   EXPECT_GT(e_as_gs.t_mm, 5 * e_rows.t_mm);
-}
-
-// Where the fast preset's angular velocity changes fastest, the mean velocity from the frame
-// 0.1 s back (the system's anchor) lags the readout's: with the system's strong motion prior
-// (1e6) and exact depth the tracked velocity follows that target, not the data. The trend's
-// target (Options::motion_prior_trend, a second anchor 0.1 s before the first) follows the
-// change, and the tracked angular velocity is several times closer to the truth; so is the
-// Huber prior's (Options::motion_prior_huber_*), which lets the data speak where they disagree
-// with the lagging target. Tracked ω error for the mean / trend / Huber target, °/s, against a
-// lag of 28.6: 15.69 / 1.54 / 3.93 with GCC, 13.29 / 1.52 / 4.54 with Clang (sanitizer build),
-// so the bounds leave room for the compiler's rounding. The trend from the acceleration fitted
-// to the six frames before (motion_trend.h, RsMotionAnchor::accel_valid) follows it as well:
-// 2.01°/s with GCC.
-TEST(RsSE3TrackerTest, TrendAndHuberPriorsFollowAChangingVelocity) {
-  const FastSequence seq;
-  const double dt_a = 3 * seq.dt, dt_b = 6 * seq.dt;
-  auto T_w_c = [&](double t) { return seq.traj.T_w_c(t); };
-  // The frame whose readout velocity is furthest from the mean since the anchor.
-  double t_f = 0, worst = 0;
-  for (double t = dt_b + seq.dt; t + seq.t_r < seq.traj.duration_s(); t += seq.dt) {
-    const double lag = (seq.ReadoutVelocity(t).tail<3>() -
-                        VelocityBetween(t - dt_a, T_w_c(t - dt_a), t, T_w_c(t)).tail<3>())
-                           .norm();
-    if (lag > worst) worst = lag, t_f = t;
-  }
-  ASSERT_GT(worst, 20 * kDeg);
-  const KeyframeAndFrame pair = Render(seq, T_w_c, t_f);
-  const SE3& T_w_kf = pair.T_w_kf;
-  const SE3& T_kf_f_true = pair.T_kf_f_true;
-  RsMotionAnchor anchor;
-  anchor.T_kf_a = T_w_kf.Inverse() * T_w_c(t_f - dt_a);
-  anchor.dt_s = dt_a;
-  anchor.T_kf_b = T_w_kf.Inverse() * T_w_c(t_f - dt_b);
-  anchor.dt_b_s = dt_b;
-  anchor.target_s = 0.5 * seq.t_r;
-  // The system's guesses: the pose and velocity of the constant motion from the anchor.
-  const Vec6 nu_pred = VelocityBetween(t_f - dt_a, T_w_c(t_f - dt_a), t_f - seq.dt, T_w_kf);
-  const SE3 guess = PoseAtRowTime(SE3(), nu_pred, seq.dt);
-  const Vec6 nu_true = seq.ReadoutVelocity(t_f);
-  RsSE3Tracker::Options base;
-  base.velocity_prior_weight_v = base.velocity_prior_weight_w = 0;
-  base.motion_prior_weight_v = base.motion_prior_weight_w = 1e6;
-  auto track = [&](const RsSE3Tracker::Options& o) {
-    return RsSE3Tracker(o).Track(pair.ref, pair.frame, Readout(seq.t_r), guess, nu_pred, nu_pred,
-                                 {}, anchor);
-  };
-  RsSE3Tracker::Options trend = base;
-  trend.motion_prior_trend = 1.0;
-  RsSE3Tracker::Options huber = base;
-  huber.motion_prior_huber_v = 0.05;
-  huber.motion_prior_huber_w = 2 * kDeg;
-  const RsTrackingResult r_mean = track(base), r_trend = track(trend), r_huber = track(huber);
-  std::vector<double> t_fit;
-  std::vector<SE3> T_kf_fit;
-  for (int k = 6; k >= 1; --k) {
-    t_fit.push_back(t_f - k * seq.dt);
-    T_kf_fit.push_back(T_w_kf.Inverse() * T_w_c(t_f - k * seq.dt));
-  }
-  const std::optional<MotionAcceleration> fit = FitAcceleration(t_fit, T_kf_fit);
-  ASSERT_TRUE(fit.has_value());
-  RsMotionAnchor fitted_anchor = anchor;  // b is left in: the fitted acceleration is used instead
-  fitted_anchor.accel_valid = true;
-  fitted_anchor.accel_p = fit->accel_p;
-  fitted_anchor.R_kf_p = fit->R_kf_p;
-  const RsTrackingResult r_fitted = RsSE3Tracker(trend).Track(
-      pair.ref, pair.frame, Readout(seq.t_r), guess, nu_pred, nu_pred, {}, fitted_anchor);
-  auto w_error = [&](const RsTrackingResult& r) {
-    return (r.velocity.tail<3>() - nu_true.tail<3>()).norm() / kDeg;
-  };
-  std::printf(
-      "t = %.3f s, |w| = %.0f deg/s, lag of the mean since the anchor %.1f deg/s; tracked w "
-      "error: mean %.2f, trend %.2f, Huber %.2f, fitted trend %.2f deg/s; pose errors %.2f / "
-      "%.2f / %.2f mm\n",
-      t_f, nu_true.tail<3>().norm() / kDeg, worst / kDeg, w_error(r_mean), w_error(r_trend),
-      w_error(r_huber), w_error(r_fitted),
-      1e3 * TranslationError(r_mean.tracking.T_kf_f, T_kf_f_true),
-      1e3 * TranslationError(r_trend.tracking.T_kf_f, T_kf_f_true),
-      1e3 * TranslationError(r_huber.tracking.T_kf_f, T_kf_f_true));
-  ASSERT_FALSE(r_mean.tracking.lost);
-  ASSERT_FALSE(r_trend.tracking.lost);
-  ASSERT_FALSE(r_huber.tracking.lost);
-  EXPECT_GT(w_error(r_mean), 0.4 * worst / kDeg);  // the strong prior holds the lagging target
-  EXPECT_LT(w_error(r_trend), 0.3 * w_error(r_mean));
-  EXPECT_LT(w_error(r_huber), 0.5 * w_error(r_mean));
-  ASSERT_FALSE(r_fitted.tracking.lost);
-  EXPECT_LT(w_error(r_fitted), 0.3 * w_error(r_mean));
-}
-
-// Tying the velocity to the pose at the coarse levels (Options::free_velocity_coarsest_level,
-// the motion prior's infinite-weight limit) changes the steps, not the minimum: under the strong
-// motion prior of the test above, the coarse levels tied (l0 free), or never tied, converge to
-// the same pose and velocity; tied at every level, ν is exactly the anchor motion ν_cv of the
-// pose, and the pose is as close to the truth.
-TEST(RsSE3TrackerTest, TiedCoarseLevelsConvergeToTheSameEstimate) {
-  const AnchoredCase c;
-  auto track = [&](int free_level) {
-    RsSE3Tracker::Options t = c.options;
-    t.free_velocity_coarsest_level = free_level;
-    return c.Track(t);
-  };
-  const FrameTrack never = track(kMaxTrackingLevels - 1), coarse = track(0), every = track(-1);
-  for (const FrameTrack* ft : {&never, &coarse, &every}) {
-    ASSERT_FALSE(ft->aware.tracking.lost);
-    EXPECT_LT(TranslationError(ft->aware.tracking.T_kf_f, ft->T_kf_f_true), 0.5e-3);
-    EXPECT_LT(RotationErrorDeg(ft->aware.tracking.T_kf_f, ft->T_kf_f_true), 0.02);
-  }
-  const double d_t = TranslationError(coarse.aware.tracking.T_kf_f, never.aware.tracking.T_kf_f);
-  const double d_r = RotationErrorDeg(coarse.aware.tracking.T_kf_f, never.aware.tracking.T_kf_f);
-  const double d_nu = (coarse.aware.velocity - never.aware.velocity).norm() / c.nu_true.norm();
-  std::printf("coarse levels tied vs never tied: %.4f mm %.5f deg, velocity %.4f %%\n", 1e3 * d_t,
-              d_r, 100 * d_nu);
-  EXPECT_LT(d_t, 0.05e-3);
-  EXPECT_LT(d_r, 0.002);
-  EXPECT_LT(d_nu, 0.001);
-  const Vec6 nu_cv = VelocityBetween(0.0, SE3(), c.seq.dt, every.aware.tracking.T_kf_f);
-  EXPECT_LT((every.aware.velocity - nu_cv).norm(), 1e-9 * c.nu_true.norm());
-  EXPECT_LT(RelativeError(every.aware.velocity.tail<3>(), c.nu_true.tail<3>()), 0.001);
-}
-
-// Estimating the velocity relative to the motion prior's target
-// (Options::velocity_relative_to_target, ν = ν_tgt(T) + Δ) changes the variables LM steps and
-// damps, not the cost, and so does keeping each level's first H (Options::hessian_per_level:
-// the gradient is each step's): under the anchored case's prior (1e5) and the system's (1e6),
-// with and without the trend's second anchor, both converge to the pose and velocity of the
-// steps on ν itself (measured: within 0.009 mm, 0.0002°, 0.011 % of the velocity). From this
-// case's consistent guesses all take 24–30 evaluations (the same at levels 0 and 1); from a
-// velocity guess far from the target's (bench_tracking, BM_TrackFrameAwareAnchored) the steps on
-// ν take 86, relative 32.
-TEST(RsSE3TrackerTest, VelocityRelativeToTargetConvergesToTheSameEstimate) {
-  const AnchoredCase c;
-  RsMotionAnchor with_trend = c.anchor;
-  const SE3 T_w_kf = c.T_w_c(c.t_f - c.seq.dt);
-  with_trend.T_kf_b = T_w_kf.Inverse() * c.T_w_c(c.t_f - 2 * c.seq.dt);  // one more interval back
-  with_trend.dt_b_s = 2 * c.seq.dt;
-  with_trend.target_s = 0.5 * c.seq.t_r;
-  auto evaluations = [](const FrameTrack& ft) {
-    int n = 0;
-    for (const SE3TrackingLevelStats& l : ft.aware.tracking.levels) n += l.evaluations;
-    return n;
-  };
-  for (const double weight : {1e5, 1e6}) {
-    for (const bool trend : {false, true}) {
-      RsSE3Tracker::Options o = c.options;
-      o.motion_prior_weight_v = o.motion_prior_weight_w = weight;
-      o.motion_prior_trend = trend ? 1.0 : 0.0;
-      const RsMotionAnchor& anchor = trend ? with_trend : c.anchor;
-      o.velocity_relative_to_target = false;
-      const FrameTrack absolute = TrackFrame(c.seq, c.T_w_c, c.t_f, c.guess, c.nu_guess, o, anchor);
-      ASSERT_FALSE(absolute.aware.tracking.lost);
-      for (const bool hessian_per_level : {false, true}) {
-        o.velocity_relative_to_target = true;
-        o.hessian_per_level = hessian_per_level;
-        const FrameTrack relative =
-            TrackFrame(c.seq, c.T_w_c, c.t_f, c.guess, c.nu_guess, o, anchor);
-        ASSERT_FALSE(relative.aware.tracking.lost);
-        const SE3& T_rel = relative.aware.tracking.T_kf_f;
-        const SE3& T_abs = absolute.aware.tracking.T_kf_f;
-        const double d_t = TranslationError(T_rel, T_abs), d_r = RotationErrorDeg(T_rel, T_abs);
-        const double d_nu =
-            (relative.aware.velocity - absolute.aware.velocity).norm() / c.nu_true.norm();
-        std::printf(
-            "prior %.0e trend %d H per level %d: relative vs absolute velocity %.4f mm %.5f deg, "
-            "velocity %.4f %%; evaluations %d vs %d; pose error %.3f mm\n",
-            weight, trend, hessian_per_level, 1e3 * d_t, d_r, 100 * d_nu, evaluations(relative),
-            evaluations(absolute), 1e3 * TranslationError(T_rel, relative.T_kf_f_true));
-        EXPECT_LT(d_t, 0.05e-3);
-        EXPECT_LT(d_r, 0.002);
-        EXPECT_LT(d_nu, 0.001);
-        EXPECT_LT(TranslationError(T_rel, relative.T_kf_f_true), 0.5e-3);
-        EXPECT_LT(RotationErrorDeg(T_rel, relative.T_kf_f_true), 0.02);
-      }
-    }
-  }
 }
 
 }  // namespace

@@ -45,53 +45,29 @@ const char* ToString(TrackingLoss loss) {
 }
 
 void SE3Tracker::Options::Check() const {
-  auto fail = [](const std::string& what) { throw InputError("", 0, "SE3 tracker: " + what); };
-  if (finest_level < 0 || coarsest_level < finest_level || coarsest_level >= kMaxTrackingLevels) {
-    fail("need 0 <= finest_level <= coarsest_level < " + std::to_string(kMaxTrackingLevels));
-  }
-  for (int l = finest_level; l <= coarsest_level; ++l) {
-    if (max_iterations[l] < 0) fail("max_iterations must be >= 0");
-    if (!(convergence_eps[l] > 0 && convergence_eps[l] <= 1)) fail("convergence_eps in (0, 1]");
-  }
-  if (!(step_size_min_sq >= 0)) fail("step_size_min_sq must be >= 0");
-  if (!(lambda_initial >= 0) || !(lambda_restart > 0))
-    fail("lambda_initial >= 0, lambda_restart > 0");
-  if (!(lambda_success_factor > 0 && lambda_success_factor <= 1))
-    fail("lambda_success_factor in (0, 1]");
-  if (!(lambda_fail_factor > 1)) fail("lambda_fail_factor must be > 1");
-  if (!(two_sigma_i_sq > 0)) fail("two_sigma_i_sq must be > 0");
-  if (!(var_weight >= 0)) fail("var_weight must be >= 0");
-  if (!(huber_k > 0)) fail("huber_k must be > 0");
-  if (!(max_diff_constant >= 0) || !(max_diff_grad_mult >= 0)) fail("max_diff_* must be >= 0");
-  if (!(min_in_image_per_pixel >= 0) || min_in_image_absolute < 8) {
-    fail("min_in_image_per_pixel >= 0 and min_in_image_absolute >= 8");
-  }
-  if (!(min_good_per_pixel >= 0) || !(min_good_fraction >= 0 && min_good_fraction <= 1)) {
-    fail("min_good_per_pixel >= 0 and min_good_fraction in [0, 1]");
-  }
-  if (!(max_final_cost > 0)) fail("max_final_cost must be > 0");
-  if (!(max_residual_to_contrast > 0)) fail("max_residual_to_contrast must be > 0");
-  if (!(min_affine_gain > 0 && max_affine_gain > min_affine_gain)) {
-    fail("need 0 < min_affine_gain < max_affine_gain");
+  CheckOptionRanges(*this);
+  schedule.Check();
+  if (!(max_affine_gain > min_affine_gain)) {
+    throw InputError("", 0, "SE3 tracker: expected min_affine_gain < max_affine_gain");
   }
 }
 
 void ClassifyTrackingLoss(const SE3Tracker::Options& o, int finest_width, int finest_height,
                           SE3TrackingResult* result) {
-  if (result->good < o.min_good_per_pixel * finest_width * finest_height) {
+  if (result->good < o.loss.min_good_per_pixel * finest_width * finest_height) {
     result->lost = true;
     result->loss = TrackingLoss::kTooFewGood;
-  } else if (result->good_fraction < o.min_good_fraction) {
+  } else if (result->good_fraction < o.loss.min_good_fraction) {
     result->lost = true;
     result->loss = TrackingLoss::kLowGoodFraction;
   } else if (o.estimate_affine &&
              !(result->affine.a >= o.min_affine_gain && result->affine.a <= o.max_affine_gain)) {
     result->lost = true;
     result->loss = TrackingLoss::kBadBrightness;
-  } else if (!(result->final_cost <= o.max_final_cost)) {
+  } else if (!(result->final_cost <= o.loss.max_final_cost)) {
     result->lost = true;
     result->loss = TrackingLoss::kHighCost;
-  } else if (!(result->residual_to_contrast <= o.max_residual_to_contrast)) {
+  } else if (!(result->residual_to_contrast <= o.loss.max_residual_to_contrast)) {
     result->lost = true;
     result->loss = TrackingLoss::kUnexplained;
   } else {
@@ -120,7 +96,7 @@ SE3Tracker::SE3Tracker(const Options& options) : options_(options) { options_.Ch
 
 void SE3Tracker::SetMaxFinalCost(double max_final_cost) {
   if (!(max_final_cost > 0)) throw InputError("", 0, "max_final_cost must be > 0");
-  options_.max_final_cost = max_final_cost;
+  options_.loss.max_final_cost = max_final_cost;
 }
 
 namespace {

@@ -18,12 +18,12 @@
 
 #include "rsslam/geometry/se3.h"
 #include "rsslam/tracking/aligned.h"
+#include "rsslam/tracking/tracker_options.h"
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/tracking/tracking_reference.h"
 
 namespace rsslam {
 
-inline constexpr int kMaxTrackingLevels = 8;
 
 struct AffineBrightness {
   double a = 1.0;  // gain:   frame ≈ a · keyframe + b
@@ -85,70 +85,30 @@ struct SE3TrackingResult {
 class SE3Tracker {
  public:
   struct Options {
-    int coarsest_level = 4;  // start here (LSD-SLAM: SE3TRACKING_MAX_LEVEL − 1 = 4)
-    int finest_level = 0;    // stop here (LSD-SLAM: 1; 0 uses full resolution for accuracy)
-    // LM iterations per level, index = level (LSD-SLAM's maxItsPerLvl).
-    std::array<int, kMaxTrackingLevels> max_iterations = {5, 20, 50, 100, 100, 100, 100, 100};
-    // Stop a level when cost_new / cost_old > this after an accepted step (LSD-SLAM's
-    // convergenceEps).
-    std::array<double, kMaxTrackingLevels> convergence_eps = {0.999,   0.9999,  0.99999, 0.99999,
-                                                              0.99999, 0.99999, 0.99999, 0.99999};
-    double step_size_min_sq = 1e-8;  // stop when a rejected step has |δ|² below this
-    // Stop a level, without evaluating the step, when the decrease of the cost that the
-    // Gauss–Newton model predicts for it is below (1 − convergence_eps) of the cost: the
-    // convergence test applied to the model. Saves the final evaluation of each level (and the
-    // rejected retries of a converged level) at the price of leaving out that one step.
-    // Off by default: on real data the model's prediction is too optimistic (TUM fr3_teddy,
-    // first 200 frames: ATE 0.246 m with it, 0.051 m without; the simulator did not show it),
-    // and it saves about a fifth of the tracking time (5.1 → 4.1 ms CPU per 640×480 frame).
-    bool predicted_convergence = false;
-    double lambda_initial = 0.0;         // LM damping at each level start (0 = Gauss–Newton)
-    double lambda_restart = 0.2;         // damping after the first rejection from λ = 0
-    double lambda_success_factor = 0.5;  // λ ← λ · this after an accepted step (→ 0 below 0.2)
-    double lambda_fail_factor = 2.0;     // λ ← λ · this^tries after a rejected one
-    // Photometric noise, eq. 2.16: 2σ_I² = two_sigma_i_sq (LSD-SLAM: cameraPixelNoise2 = 4²).
-    double two_sigma_i_sq = 16.0;
-    double var_weight = 1.0;  // weight of the depth-variance term of eq. 2.16
-    double huber_k = 1.5;     // Huber threshold on r/σ (LSD-SLAM: huber_d / 2, huber_d 3)
-    // A residual is "good" when r² < max_diff_constant + max_diff_grad_mult |∇I|²
-    // (LSD-SLAM: MAX_DIFF_CONSTANT = 40², MAX_DIFF_GRAD_MULT = 0.5²).
-    double max_diff_constant = 1600.0;
-    double max_diff_grad_mult = 0.25;
-    // Loss criteria (LSD-SLAM's defaults):
-    double min_in_image_per_pixel = 0.01;  // diverged below this × pixels (…_PIXEL_ABSMIN)
-    int min_in_image_absolute = 50;        // …or below this many points
-    double min_good_per_pixel = 0.04;      // lost below this × pixels of the finest level
-    double min_good_fraction = 0.5;        // lost below this good / (good + bad)
-    // Not in LSD-SLAM: LSD-SLAM's loose "good" test (|r| < 40 + …) accepts wrong local minima
-    // in strongly textured scenes (good fractions ~0.6 at tens of degrees of error). A final mean
-    // Huber cost above this (|r|/σ ≈ 3.4 on average) is reported lost; converged tracks of real
-    // sequences sit well below 2.
-    double max_final_cost = 4.0;
-    // Not in LSD-SLAM: lost when residual_to_contrast exceeds this. Low-contrast textures keep
-    // the cost and LSD-SLAM's good fraction low even for an unrelated image; this ratio does
-    // not (see SE3TrackingResult::residual_to_contrast).
-    double max_residual_to_contrast = 0.6;
-    // Evaluate with the AVX2+FMA kernel when the CPU has both (checked at run time; the build
-    // keeps the baseline x86-64 flags): the same sums up to float rounding, about twice as fast
-    // (640×480, 48.8k points: level-0 evaluation 646 → 316 µs CPU, tracked frame 4.2 → 2.2 ms).
-    // false forces the SSE2 kernel (the tests compare both with the double model).
-    bool allow_avx2 = true;
-    // Estimate (a, b) jointly with the pose (--affine). The system keeps each keyframe's pair
-    // against its parent, re-bases the guess at a keyframe change and compares the depth
-    // update's intensities in the frame's brightness (depth::StereoBrightness). Measured (ATE m /
-    // lost of 150, run seed 0, GS): slow s1 with --exposure-change 0.3 0.0110/0 (0.0657/52
-    // before the chain and the stereo brightness; without --affine 0.0476/1). Off by default: on
-    // constant exposure the estimated gain settles at 0.94–0.98 (the frame is sampled
-    // bilinearly at sub-pixel positions, the keyframe at its pixels: the frame's contrast is
-    // lower) and the pose pays for it: slow s1 0.0097 vs 0.0054 without, fast s6 0.0213 vs
-    // 0.0041, fast s5 0.1036 vs 0.0024; TUM fr3_teddy seeds 0/1 0.0702/21 lost, 0.0440 vs
-    // 0.0269, 0.0186.
+    LmSchedule schedule;
+    PhotometricWeights weights;
+    LossCriteria loss;
+    // Estimate affine brightness (a, b) jointly with the pose (auto-exposure cameras).
     bool estimate_affine = false;
-    // With affine estimation a featureless frame is "explained" by a → 0, b = its grey value;
-    // a gain outside this range is reported lost.
+    // With affine estimation a featureless frame is "explained" by a → 0: a gain outside this
+    // range is reported lost.
     double min_affine_gain = 1.0 / 3.0;
     double max_affine_gain = 3.0;
+    // The AVX2+FMA kernel where the CPU has it (the same sums up to float rounding, about twice
+    // as fast); false forces the SSE2 kernel.
+    bool allow_avx2 = true;
     void Check() const;  // throws InputError
+    template <class V>
+    void Visit(V& v) {
+      v.Group(schedule, "schedule");
+      v.Group(weights, "weights");
+      v.Group(loss, "loss");
+      v(estimate_affine, Opt("estimate_affine", "Estimate affine brightness changes while tracking")
+                             .Flag("--affine"));
+      v(min_affine_gain, Opt("min_affine_gain", "Lost below this brightness gain").Above(0));
+      v(max_affine_gain, Opt("max_affine_gain", "Lost above this brightness gain").Above(0));
+      v(allow_avx2, Opt("allow_avx2", "Use the AVX2 kernel where the CPU has it"));
+    }
   };
 
   SE3Tracker();

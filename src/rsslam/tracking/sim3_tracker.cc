@@ -26,25 +26,8 @@
 namespace rsslam {
 
 void Sim3Tracker::Options::Check() const {
-  auto fail = [](const std::string& what) { throw InputError("", 0, "Sim3 tracker: " + what); };
-  if (finest_level < 0 || coarsest_level < finest_level || coarsest_level >= kMaxTrackingLevels) {
-    fail("need 0 <= finest_level <= coarsest_level < " + std::to_string(kMaxTrackingLevels));
-  }
-  for (int l = finest_level; l <= coarsest_level; ++l) {
-    if (max_iterations[l] < 0) fail("max_iterations must be >= 0");
-    if (!(convergence_eps[l] > 0 && convergence_eps[l] <= 1)) fail("convergence_eps in (0, 1]");
-  }
-  if (!(step_size_min_sq >= 0) || !(lambda_initial >= 0) || !(lambda_restart > 0) ||
-      !(lambda_success_factor > 0 && lambda_success_factor <= 1) || !(lambda_fail_factor > 1)) {
-    fail("invalid Levenberg–Marquardt parameters");
-  }
-  if (!(two_sigma_i_sq > 0) || !(var_weight >= 0) || !(huber_k > 0)) {
-    fail("two_sigma_i_sq > 0, var_weight >= 0 and huber_k > 0 required");
-  }
-  if (min_depth_residuals < 8 || min_photometric_residuals < 8) fail("minimum counts must be >= 8");
-  if (!(min_good_fraction >= 0 && min_good_fraction <= 1) || !(max_final_cost > 0)) {
-    fail("min_good_fraction in [0, 1], max_final_cost > 0");
-  }
+  CheckOptionRanges(*this);
+  schedule.Check();
 }
 
 Sim3Tracker::Sim3Tracker() : Sim3Tracker(Options()) {}
@@ -246,12 +229,12 @@ Sim3TrackingResult Sim3Tracker::Track(const TrackingReference& reference,
                                       const DepthPyramid& current_depth,
                                       const Sim3& S_ref_cur_guess) const {
   const Options& o = options_;
-  const int need = o.coarsest_level + 1;
+  const int need = o.schedule.coarsest_level + 1;
   if (reference.num_levels() < need || current_image.num_levels() < need ||
       static_cast<int>(current_depth.levels.size()) < need) {
     throw InputError("", 0, "Sim3 tracker: the pyramids have fewer levels than coarsest_level + 1");
   }
-  for (int l = o.finest_level; l <= o.coarsest_level; ++l) {
+  for (int l = o.schedule.finest_level; l <= o.schedule.coarsest_level; ++l) {
     if (current_image.level(l).empty() ||
         current_depth.levels[l].width != current_image.level(l).width ||
         current_depth.levels[l].height != current_image.level(l).height ||

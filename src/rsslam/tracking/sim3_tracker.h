@@ -48,34 +48,33 @@ struct Sim3TrackingResult {
 class Sim3Tracker {
  public:
   struct Options {
-    int coarsest_level = 4;  // LSD-SLAM: SIM3TRACKING_MAX_LEVEL − 1
-    int finest_level = 1;    // LSD-SLAM: SIM3TRACKING_MIN_LEVEL
-    std::array<int, kMaxTrackingLevels> max_iterations = {5, 20, 50, 100, 100, 100, 100, 100};
-    std::array<double, kMaxTrackingLevels> convergence_eps = {
-        0.999, 0.9999, 0.99999, 0.99999, 0.99999, 0.99999, 0.99999, 0.99999};
-    double step_size_min_sq = 1e-8;
-    // The Levenberg–Marquardt schedule of the shared driver (levenberg_marquardt.h; the fields
-    // mean what they do in SE3Tracker::Options): LSD-SLAM's Sim3Tracker starts every level
-    // undamped and evaluates every step.
-    double lambda_initial = 0.0;
-    bool predicted_convergence = false;
-    double lambda_restart = 0.2;
-    double lambda_success_factor = 0.5;
-    double lambda_fail_factor = 2.0;
-    double two_sigma_i_sq = 16.0;  // eq. 2.16, as SE3Tracker
-    double var_weight = 1.0;
-    double huber_k = 1.5;               // on both normalised residuals
-    double max_diff_constant = 1600.0;  // "good" photometric residual test, as SE3Tracker
-    double max_diff_grad_mult = 0.25;
+    // LSD-SLAM's Sim3Tracker: levels 4..1, every level started undamped.
+    LmSchedule schedule = FinestLevel(1);
+    PhotometricWeights weights;    // the Huber threshold acts on both normalised residuals
     int min_depth_residuals = 50;  // lost (diverged) with fewer depth residuals
     int min_photometric_residuals = 50;
     double min_good_fraction = 0.5;
     double max_final_cost = 4.0;
     AffineBrightness affine;  // fixed brightness model cur ≈ a · ref + b
-    // Evaluate with 8 lanes (AVX2 + FMA) where the CPU has both (checked at run time), else 4
-    // (SSE2): the same sums up to float rounding. false is for the tests.
-    bool allow_avx2 = true;
-    void Check() const;  // throws InputError
+    bool allow_avx2 = true;   // as SE3Tracker::Options
+    void Check() const;       // throws InputError
+    template <class V>
+    void Visit(V& v) {
+      v.Group(schedule, "schedule");
+      v.Group(weights, "weights");
+      v(min_depth_residuals, Opt("min_depth_residuals", "Diverged below this many").Min(8));
+      v(min_photometric_residuals, Opt("min_photometric_residuals", "... or these").Min(8));
+      v(min_good_fraction, Opt("min_good_fraction", "Lost below this good fraction").Range(0, 1));
+      v(max_final_cost, Opt("max_final_cost", "Lost above this mean Huber cost").Above(0));
+      v(allow_avx2, Opt("allow_avx2", "Use the AVX2 kernel where the CPU has it"));
+    }
+
+   private:
+    static LmSchedule FinestLevel(int level) {
+      LmSchedule s;
+      s.finest_level = level;
+      return s;
+    }
   };
 
   Sim3Tracker();

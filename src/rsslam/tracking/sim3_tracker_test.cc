@@ -81,7 +81,7 @@ TEST(Sim3TrackerTest, InformationMatchesCostCurvature) {
   const Mat7& info = r.information;
   EXPECT_LT((info - info.transpose()).norm(), 1e-9 * info.norm());
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat7>(info).eigenvalues().minCoeff(), 0.0);
-  const int lvl = tracker.options().finest_level;
+  const int lvl = tracker.options().schedule.finest_level;
   auto cost = [&](const Sim3& S_ref_cur) {
     return tracker
         .Evaluate(ref.ref.level(lvl), cur.image.level(lvl), depth.levels[lvl], S_ref_cur.Inverse())

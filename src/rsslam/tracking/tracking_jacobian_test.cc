@@ -176,17 +176,17 @@ TEST(TrackingJacobianTest, VectorisedNormalEquationsMatchReference) {
         }
         const PhotometricTerm t = EvaluatePhotometric(
             fl.camera, T_f_kf.rotationMatrix(), T_f_kf.translation(), p, rl.idepth[i],
-            rl.idepth_var[i], rl.intensity[i], ab.a, ab.b, o.two_sigma_i_sq, o.var_weight,
+            rl.idepth_var[i], rl.intensity[i], ab.a, ab.b, o.weights.two_sigma_i_sq, o.weights.var_weight,
             sampler);
         const Sample3 s = sampler(pp.u, pp.v);
         good += t.residual * t.residual <
-                        o.max_diff_constant + o.max_diff_grad_mult * (s.d_u * s.d_u + s.d_v * s.d_v)
+                        o.weights.max_diff_constant + o.weights.max_diff_grad_mult * (s.d_u * s.d_u + s.d_v * s.d_v)
                     ? 1
                     : 0;
         const double e = std::abs(t.residual) / std::sqrt(t.variance);
-        const double wh = e < o.huber_k ? 1.0 : o.huber_k / e;
+        const double wh = e < o.weights.huber_k ? 1.0 : o.weights.huber_k / e;
         const double w = wh / t.variance;
-        cost += e < o.huber_k ? 0.5 * e * e : o.huber_k * (e - 0.5 * o.huber_k);
+        cost += e < o.weights.huber_k ? 0.5 * e * e : o.weights.huber_k * (e - 0.5 * o.weights.huber_k);
         const Eigen::VectorXd J = t.jacobian.head(dim).transpose();
         H += w * J * J.transpose();
         g += w * J * t.residual;
@@ -251,8 +251,8 @@ TEST(TrackingJacobianTest, VectorisedSim3NormalEquationsMatchReference) {
       };
       auto add = [&](double r, double var, const Vec7& J) {
         const double e = std::abs(r) / std::sqrt(var);
-        const double w = (e < o.huber_k ? 1.0 : o.huber_k / e) / var;
-        cost += e < o.huber_k ? 0.5 * e * e : o.huber_k * (e - 0.5 * o.huber_k);
+        const double w = (e < o.weights.huber_k ? 1.0 : o.weights.huber_k / e) / var;
+        cost += e < o.weights.huber_k ? 0.5 * e * e : o.weights.huber_k * (e - 0.5 * o.weights.huber_k);
         H += w * J * J.transpose();
         g += w * r * J;
       };
@@ -265,10 +265,10 @@ TEST(TrackingJacobianTest, VectorisedSim3NormalEquationsMatchReference) {
         }
         const PhotometricTerm ph = EvaluatePhotometric(
             fl.camera, sR, t, p, rl.idepth[i], rl.idepth_var[i], rl.intensity[i], o.affine.a,
-            o.affine.b, o.two_sigma_i_sq, o.var_weight, sampler);
+            o.affine.b, o.weights.two_sigma_i_sq, o.weights.var_weight, sampler);
         const Sample3 s = sampler(pp.u, pp.v);
         good += ph.residual * ph.residual <
-                        o.max_diff_constant + o.max_diff_grad_mult * (s.d_u * s.d_u + s.d_v * s.d_v)
+                        o.weights.max_diff_constant + o.weights.max_diff_grad_mult * (s.d_u * s.d_u + s.d_v * s.d_v)
                     ? 1
                     : 0;
         Vec7 Jp = Vec7::Zero();
@@ -294,7 +294,7 @@ TEST(TrackingJacobianTest, VectorisedSim3NormalEquationsMatchReference) {
         ds.d_v =
             (1 - fx) * (dl.idepth[i10] - dl.idepth[i00]) + fx * (dl.idepth[i11] - dl.idepth[i01]);
         const DepthTerm dt = EvaluateDepth(fl.camera, sR, t, p, rl.idepth[i], rl.idepth_var[i],
-                                           bilinear(dl.idepth_var), o.var_weight,
+                                           bilinear(dl.idepth_var), o.weights.var_weight,
                                            [&](double, double) { return ds; });
         add(dt.residual, dt.variance, dt.jacobian.transpose());
         ++depth_count;

@@ -9,16 +9,7 @@
 
 namespace rsslam {
 
-void RecoveryOptions::Check() const {
-  if (!(rotation_step_deg > 0 && rotation_step_deg < 45)) {
-    throw InputError("", 0, "tracking recovery: rotation_step_deg must be in (0, 45)");
-  }
-  if (rotation_rings < 0 || coarse_levels < 1 || max_full_tracks < 1) {
-    throw InputError("", 0,
-                     "tracking recovery: need rotation_rings >= 0, coarse_levels >= 1, "
-                     "max_full_tracks >= 1");
-  }
-}
+void RecoveryOptions::Check() const { CheckOptionRanges(*this, "recovery."); }
 
 std::vector<SE3> AlternativeGuesses(const SE3& T_kf_f_predicted, const SE3& T_kf_f_previous,
                                     const RecoveryOptions& options) {
@@ -57,12 +48,12 @@ RecoveryOutcome TrackWithRecovery(SE3Tracker& tracker, const TrackingReference& 
 
   const std::vector<SE3> guesses = AlternativeGuesses(T_kf_f_predicted, T_kf_f_previous, options);
   SE3Tracker::Options quick_options = tracker.options();
-  quick_options.finest_level =
-      std::max(quick_options.finest_level, quick_options.coarsest_level - options.coarse_levels + 1);
-  SE3Tracker quick(quick_options);
+  LmSchedule& quick = quick_options.schedule;
+  quick.finest_level = std::max(quick.finest_level, quick.coarsest_level - options.coarse_levels + 1);
+  SE3Tracker quick_tracker(quick_options);
   std::vector<double> cost(guesses.size(), INFINITY);
   for (size_t i = 1; i < guesses.size(); ++i) {
-    const SE3TrackingResult r = quick.Track(reference, frame, guesses[i], affine);
+    const SE3TrackingResult r = quick_tracker.Track(reference, frame, guesses[i], affine);
     if (r.loss != TrackingLoss::kDiverged) cost[i] = r.final_cost;
   }
   std::vector<size_t> order(guesses.size() - 1);

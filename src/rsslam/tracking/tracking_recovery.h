@@ -16,6 +16,16 @@ struct RecoveryOptions {
   int coarse_levels = 2;           // levels of the quick ranking alignment (from the coarsest)
   int max_full_tracks = 4;         // full alignments tried, best-ranked first
   void Check() const;              // throws InputError
+  template <class V>
+  void Visit(V& v) {
+    v(rotation_step_deg, Opt("rotation_step_deg", "Rotations tried around the prediction")
+                             .Unit("deg")
+                             .Above(0)
+                             .Below(45));
+    v(rotation_rings, Opt("rotation_rings", "... at 1..rings x step").Min(0));
+    v(coarse_levels, Opt("coarse_levels", "Levels of the quick ranking alignment").Min(1));
+    v(max_full_tracks, Opt("max_full_tracks", "Full alignments tried, best first").Min(1));
+  }
 };
 
 // The guesses, first the prediction itself. T_kf_f_previous is the previous frame's pose in the

@@ -8,13 +8,7 @@
 
 namespace rsslam {
 
-void TrackingReference::Options::Check() const {
-  if (num_levels < 1 || num_levels > 8) {
-    throw InputError(
-        "", 0,
-        "tracking reference: num_levels must be in [1, 8], got " + std::to_string(num_levels));
-  }
-}
+void TrackingReference::Options::Check() const { CheckOptionRanges(*this, "reference."); }
 
 namespace {
 

@@ -17,6 +17,7 @@
 #include "rsslam/map/depth_map.h"
 #include "rsslam/map/keyframe.h"
 #include "rsslam/tracking/aligned.h"
+#include "rsslam/util/option_spec.h"
 
 namespace rsslam {
 
@@ -41,6 +42,11 @@ class TrackingReference {
     // pixels whose smoothed value is not positive (or a map without one) fall back to idepth.
     bool use_smoothed_idepth = true;
     void Check() const;  // throws InputError
+    template <class V>
+    void Visit(V& v) {
+      v(num_levels, Opt("num_levels", "Pyramid levels").Range(1, 8));
+      v(use_smoothed_idepth, Opt("use_smoothed_idepth", "Track on the regularised depth"));
+    }
   };
 
   // `image` is the keyframe's grey image, `depth` its inverse-depth map of the same size and

@@ -1,2 +1,2 @@
-rsslam_module(util SOURCES text.cc progress.cc thread_priority.cc PUBLIC_DEPS Threads::Threads)
+rsslam_module(util SOURCES text.cc progress.cc thread_priority.cc option_spec.cc PUBLIC_DEPS Threads::Threads)
 rsslam_test(util_test SOURCES text_test.cc bounded_queue_test.cc progress_test.cc thread_priority_test.cc LIBS rsslam_util)

@@ -1,4 +1,4 @@
-#include "rsslam/system/oracle.h"
+#include "rsslam/experiments/truth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "rsslam/util/error.h"
 
-namespace rsslam::system {
+namespace rsslam::experiments {
 
 float TrueDepthScale(const DepthMap& depth, const ImageF& z_m) {
   RSSLAM_CHECK(z_m.width() == depth.width && z_m.height() == depth.height);
@@ -103,4 +103,4 @@ rs::InverseDepthGrid TrueDepthGrid(const ImageF& z_m, int grid_step_px, double p
   return grid;
 }
 
-}  // namespace rsslam::system
+}  // namespace rsslam::experiments

@@ -4,7 +4,8 @@
 //                   end rewritten with every frame re-expressed through its keyframe's pose after
 //                   the final pose-graph optimisation;
 //   frames.csv      one row per input frame: index, time, state, keyframe, tracking quality,
-//                   why it was lost — flushed per frame like the trajectory;
+//                   why it was lost (state "unreadable" for a frame that could not be read) —
+//                   flushed per frame like the trajectory;
 //   keyframes.txt   TUM, keyframe poses after the final optimisation;
 //   pointcloud.ply  binary PLY of the keyframes' semi-dense points (x y z, grey as r g b and
 //                   intensity), readable by Open3D, PCL, MeshLab and CloudCompare;
@@ -18,12 +19,11 @@
 #include <vector>
 
 #include "rsslam/system/observer.h"
-#include "rsslam/system/options.h"
 #include "rsslam/system/system.h"
 
-namespace rsslam::system {
+namespace rsslam::app {
 
-class RunOutputWriter : public Observer {
+class RunOutputWriter : public system::Observer {
  public:
   // Creates `out_dir` and opens trajectory.txt; InputError when the folder is not writable.
   explicit RunOutputWriter(const std::string& out_dir);
@@ -31,10 +31,14 @@ class RunOutputWriter : public Observer {
   RunOutputWriter(const RunOutputWriter&) = delete;
   RunOutputWriter& operator=(const RunOutputWriter&) = delete;
 
-  void OnFrame(const FrameResult& result) override;
+  void OnFrame(const system::FrameResult& result) override;
+  // A frame that could not be read: a row in frames.csv (it counts as lost).
+  void OnBadFrame(int64_t index, double t_s, const std::string& reason);
 
-  // Writes keyframes.txt, pointcloud.ply and summary.json (with `extra` merged into the summary).
-  void WriteFinal(const System& system, const nlohmann::json& extra);
+  // Writes keyframes.txt, pointcloud.ply and summary.json: the run's counts and timings, its
+  // `options` (a config that repeats the run) and `extra` merged in.
+  void WriteFinal(const system::System& system, const nlohmann::json& options,
+                  const nlohmann::json& extra);
 
   const std::string& dir() const { return dir_; }
   const std::vector<int64_t>& lost_frames() const { return lost_frames_; }
@@ -44,11 +48,9 @@ class RunOutputWriter : public Observer {
   std::FILE* trajectory_ = nullptr;
   std::FILE* frames_ = nullptr;
   std::vector<int64_t> lost_frames_;
+  int64_t unreadable_ = 0;
   std::map<std::string, int64_t> loss_reasons_;  // why frames were lost, with counts
   int64_t written_ = 0;
 };
 
-// Every option of the run, for summary.json.
-nlohmann::json OptionsToJson(const SystemOptions& options);
-
-}  // namespace rsslam::system
+}  // namespace rsslam::app

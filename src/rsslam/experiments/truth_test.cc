@@ -1,6 +1,6 @@
-// The experiments' ground-truth helpers (oracle.h): the keyframe's scale against the truth, the
+// The experiments' ground-truth helpers (truth.h): the keyframe's scale against the truth, the
 // true depth in that scale, and the true readout velocity in the aware tracker's model.
-#include "rsslam/system/oracle.h"
+#include "rsslam/experiments/truth.h"
 
 #include <gtest/gtest.h>
 
@@ -10,10 +10,10 @@
 #include "rsslam/geometry/so3.h"
 #include "rsslam/map/keyframe_rows.h"
 
-namespace rsslam::system {
+namespace rsslam::experiments {
 namespace {
 
-TEST(Oracle, TrueDepthInTheKeyframesScale) {
+TEST(Truth, TrueDepthInTheKeyframesScale) {
   constexpr int kW = 40, kH = 30;
   ImageF z(kW, kH);
   DepthMap depth;
@@ -51,7 +51,7 @@ TEST(Oracle, TrueDepthInTheKeyframesScale) {
   EXPECT_EQ(TrueDepthScale(empty, z), 0.0f);
 }
 
-TEST(Oracle, TrueReadoutVelocityReproducesTheLastRowPose) {
+TEST(Truth, TrueReadoutVelocityReproducesTheLastRowPose) {
   // A constant twist in the camera: T_w_c(t) = T_w_0 · Exp(t ξ).
   const SE3 T_w_0(SO3::Exp(Vec3(0.1, -0.2, 0.3)), Vec3(1.0, 2.0, -0.5));
   const Vec3 w(0.4, -1.3, 0.2), v_m(0.6, 0.1, -0.3);
@@ -68,7 +68,7 @@ TEST(Oracle, TrueReadoutVelocityReproducesTheLastRowPose) {
   EXPECT_NEAR((last.so3().Inverse() * T_w_c_at(t_r).so3()).Log().norm(), 0.0, 1e-9);
 }
 
-TEST(Oracle, TrueDepthGridAtTheNodes) {
+TEST(Truth, TrueDepthGridAtTheNodes) {
   ImageF z(33, 17, 2.5f);
   z(8, 8) = 0.0f;  // no depth: the plane
   const rs::InverseDepthGrid g = TrueDepthGrid(z, 8, 4.0);
@@ -80,4 +80,4 @@ TEST(Oracle, TrueDepthGridAtTheNodes) {
 }
 
 }  // namespace
-}  // namespace rsslam::system
+}  // namespace rsslam::experiments

@@ -1,0 +1,68 @@
+// Everything a run is made with, in one tree declared once (util/option_spec.h): the input (which
+// dataset, calibration, frames, readout) and the system's options. Flags, --config files,
+// summary.json's "options" block and the stability experiment's setup all come from it
+// (option_table.h); summary.json's block is itself a config that repeats the run.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "rsslam/system/options.h"
+#include "rsslam/util/option_spec.h"
+
+namespace rsslam::app {
+
+// What a frame that cannot be read (truncated, empty, of another size) does to a run.
+enum class BadFrame {
+  kSkip,  // dropped with a warning, marked in frames.csv; the run tracks across the gap
+  kStop,  // the run ends there (the frames before are kept and written)
+};
+EnumNames<BadFrame> BadFrameNames();
+
+struct InputOptions {
+  std::string dataset;      // any layout OpenDataset knows
+  std::string calibration;  // empty: the dataset's own
+  double readout_s = -1;    // whole-frame readout time; −1: the calibration's
+  int64_t start = 0;        // first frame (listing position)
+  int64_t max_frames = -1;  // −1: all
+  bool allow_missing_tail = false;
+  BadFrame on_bad_frame = BadFrame::kSkip;
+  template <class V>
+  void Visit(V& v) {
+    v(dataset, Opt("dataset",
+                   "Dataset folder or video (image folder + times.txt, TUM monoVO, TUM RGB-D, "
+                   "EuRoC/ASL, simulator output)")
+                   .Flag("--dataset"));
+    v(calibration, Opt("calibration",
+                       "Calibration file (camera.txt, Kalibr, OpenCV, EuRoC sensor.yaml or rsslam "
+                       "YAML); default: the dataset's own")
+                       .Flag("--calib"));
+    v(readout_s, Opt("readout_s", "Rolling-shutter readout time of the whole frame, overriding "
+                                  "the calibration's (-1: the calibration's)")
+                     .Unit("s")
+                     .Range(-1, 1)
+                     .Flag("--readout"));
+    v(start, Opt("start", "First frame (listing position)").Min(0).Flag("--start"));
+    v(max_frames, Opt("max_frames", "At most this many frames (-1: all)").Min(-1).Flag("--max-frames"));
+    v(allow_missing_tail,
+      Opt("allow_missing_tail", "End at the first missing listed image when all later ones are "
+                                "missing too (a cut-down copy of a longer sequence)")
+          .Flag("--allow-missing-tail"));
+    v.Enum(on_bad_frame,
+           Opt("on_bad_frame", "An unreadable or wrong-sized frame: skip (warn, mark it lost) | stop")
+               .Flag("--on-bad-frame"),
+           BadFrameNames());
+  }
+};
+
+struct RunConfig {
+  InputOptions input;
+  system::SystemOptions system;
+  template <class V>
+  void Visit(V& v) {
+    v.Group(input, "input");
+    system.Visit(v);  // the system's options at the top level
+  }
+};
+
+}  // namespace rsslam::app

@@ -1,0 +1,146 @@
+#include "rsslam/system/graph_stage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "rsslam/util/timer.h"
+
+namespace rsslam::system {
+
+GraphStage::GraphStage(const SystemOptions& options, KeyframeStore* store, SystemStats* stats)
+    : options_(options), store_(store), stats_(stats) {}
+
+void GraphStage::StartMap(int id) { newest_in_graph_ = std::max(newest_in_graph_, id); }
+
+void GraphStage::Reset() {
+  edges_.clear();
+  newest_in_graph_ = -1;
+  alignment_cache_.clear();  // keyframe ids start again from 0
+}
+
+void GraphStage::Process(const GraphJob& job) {
+  KeyframeSlot* made = store_->Slot(job.new_id);
+  made->odometry_edge = static_cast<int>(edges_.size());
+  edges_.push_back(job.odometry);
+  ++stats_->graph_edges;
+  newest_in_graph_ = std::max(newest_in_graph_, job.new_id);
+  FinishKeyframe(*store_->Slot(job.finished_id), job.finished_reference);
+}
+
+void GraphStage::Finish(int last_id, std::shared_ptr<const TrackingReference> last_reference) {
+  if (last_id >= 0) FinishKeyframe(*store_->Slot(last_id), std::move(last_reference));
+  Optimise();
+}
+
+void GraphStage::Optimise() {
+  if (edges_.empty()) return;
+  Stopwatch watch;
+  // The keyframes the graph knows; the threaded mapping stage may add newer ones meanwhile.
+  std::map<int, Sim3> poses;
+  const int gauge = store_->Locked([&](const auto& slots) {
+    for (const auto& slot : slots) {
+      if (slot->id <= newest_in_graph_) poses[slot->id] = slot->kf.S_w_kf;
+    }
+    return slots.front()->id;
+  });
+  const optim::PoseGraphSummary summary =
+      optim::OptimisePoseGraph(edges_, {gauge}, options_.loop.pose_graph, &poses);
+  if (summary.usable) {
+    store_->Locked([&](const auto& slots) {
+      std::map<int, Sim3> before;  // poses before this update
+      for (const auto& slot : slots) {
+        before[slot->id] = slot->kf.S_w_kf;
+        if (slot->id <= newest_in_graph_) {
+          slot->kf.S_w_kf = poses[slot->id];
+        } else if (before.count(slot->parent)) {
+          // Made during the solve: keeps its pose relative to its parent.
+          slot->kf.S_w_kf = slots[slot->parent]->kf.S_w_kf *
+                            (before[slot->parent].Inverse() * slot->kf.S_w_kf);
+        }
+      }
+      return 0;
+    });
+  }
+  ++stats_->graph_optimisations;
+  finished_since_optimisation_ = 0;
+  stats_->times.graph_s += watch.ElapsedSeconds();
+}
+
+void GraphStage::AddConstraint(KeyframeSlot& a, KeyframeSlot& b,
+                               const loop::KeyframeAlignmentData& db, bool to_parent,
+                               bool* loop_closed) {
+  const loop::ConstraintOptions& co = options_.loop.constraints;
+  const std::shared_ptr<const loop::KeyframeAlignmentData> da = AlignmentData(a);
+  const Sim3 guess = store_->PoseOf(a.id).Inverse() * store_->PoseOf(b.id);  // the graph's
+  // Far apart in the graph: its relative scale may have drifted beyond the alignment's basin.
+  const bool far = std::abs(a.id - b.id) > options_.loop.min_loop_id_gap;
+  const loop::Sim3Constraint c = loop::ComputeConstraint(a.id, *da, b.id, db, guess, co, far);
+  if (!c.accepted) {
+    ++stats_->rejected_constraints;
+    return;
+  }
+  ++stats_->sim3_constraints;
+  if (to_parent && b.odometry_edge >= 0 && !options_.loop.keep_odometry_edge) {
+    edges_[b.odometry_edge] = c.edge;  // replaces the odometry edge parent → b
+  } else {
+    edges_.push_back(c.edge);
+    ++stats_->graph_edges;
+  }
+  if (far) {
+    ++stats_->loop_constraints;
+    *loop_closed = true;
+  }
+}
+
+std::shared_ptr<const loop::KeyframeAlignmentData> GraphStage::AlignmentData(
+    const KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference) {
+  for (auto it = alignment_cache_.begin(); it != alignment_cache_.end(); ++it) {
+    if (it->first != slot.id) continue;
+    auto data = it->second;
+    alignment_cache_.erase(it);
+    alignment_cache_.emplace_back(slot.id, data);
+    return data;
+  }
+  auto data = std::make_shared<const loop::KeyframeAlignmentData>(loop::BuildAlignmentData(
+      slot.kf, options_.camera, options_.tracking.reference,
+      options_.loop.constraints.tracker.schedule.finest_level, std::move(reference)));
+  const int capacity = options_.loop.alignment_cache_keyframes;
+  if (capacity > 0) {
+    if (static_cast<int>(alignment_cache_.size()) >= capacity) alignment_cache_.pop_front();
+    alignment_cache_.emplace_back(slot.id, data);
+  }
+  return data;
+}
+
+void GraphStage::FinishKeyframe(KeyframeSlot& slot,
+                                std::shared_ptr<const TrackingReference> reference) {
+  if (!options_.loop.enabled || slot.finished) return;
+  slot.finished = true;
+  Stopwatch watch;
+  bool loop_closed = false;
+  const std::shared_ptr<const loop::KeyframeAlignmentData> data =
+      AlignmentData(slot, std::move(reference));
+  if (slot.parent >= 0) AddConstraint(*store_->Slot(slot.parent), slot, *data, true, &loop_closed);
+  // Candidates among the other finished keyframes, by the graph's current poses.
+  std::vector<loop::KeyframePose> poses;
+  const Sim3 S_w_slot = store_->Locked([&](const auto& slots) {
+    for (const auto& k : slots) {
+      if (k->finished && k->id != slot.id && k->id != slot.parent) {
+        poses.push_back({k->id, k->kf.S_w_kf});
+      }
+    }
+    return slot.kf.S_w_kf;
+  });
+  const std::vector<int> candidates =
+      loop::SelectCandidates(poses, {slot.id, S_w_slot}, options_.loop.constraints.candidates,
+                             options_.loop.min_loop_id_gap);
+  for (const int id : candidates) AddConstraint(*store_->Slot(id), slot, *data, false, &loop_closed);
+  stats_->times.constraints_s += watch.ElapsedSeconds();
+  ++finished_since_optimisation_;
+  if (loop_closed || finished_since_optimisation_ >= options_.loop.optimise_every_keyframes) {
+    Optimise();
+  }
+}
+
+}  // namespace rsslam::system

@@ -1,0 +1,54 @@
+// The graph stage (system.h): a finished keyframe's Sim(3) constraints to its parent and to
+// nearby keyframes (loop closures; loop/constraints.h), and the pose-graph solve, which moves
+// keyframe world poses in the store (optim/pose_graph.h).
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "rsslam/loop/constraints.h"
+#include "rsslam/optim/pose_graph.h"
+#include "rsslam/system/keyframe_store.h"
+#include "rsslam/system/options.h"
+#include "rsslam/system/stage_types.h"
+
+namespace rsslam::system {
+
+class GraphStage {
+ public:
+  GraphStage(const SystemOptions& options, KeyframeStore* store, SystemStats* stats);
+
+  // A map started with keyframe `id` (the gauge).
+  void StartMap(int id);
+  // A new keyframe: its odometry edge, then the finished keyframe's constraints and (maybe) a
+  // solve.
+  void Process(const GraphJob& job);
+  // End of the run: the last keyframe's constraints (a return to the start is found here at the
+  // latest), then the final solve.
+  void Finish(int last_id, std::shared_ptr<const TrackingReference> last_reference);
+  void Reset();  // a new map (re-initialisation)
+
+ private:
+  // `reference`: the slot's clean tracking reference when the caller has one (else built).
+  void FinishKeyframe(KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference);
+  void AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::KeyframeAlignmentData& db,
+                     bool to_parent, bool* loop_closed);
+  // A finished keyframe's alignment data, from the cache or built (and cached).
+  std::shared_ptr<const loop::KeyframeAlignmentData> AlignmentData(
+      const KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference = nullptr);
+  void Optimise();
+
+  const SystemOptions& options_;
+  KeyframeStore* store_;
+  SystemStats* stats_;
+  std::vector<optim::PoseGraphEdge> edges_;
+  int newest_in_graph_ = -1;  // newest keyframe id the graph has an edge or the gauge for
+  int finished_since_optimisation_ = 0;
+  // Alignment data of recently used finished keyframes, most recent last
+  // (LoopOptions::alignment_cache_keyframes).
+  std::deque<std::pair<int, std::shared_ptr<const loop::KeyframeAlignmentData>>> alignment_cache_;
+};
+
+}  // namespace rsslam::system

@@ -1,0 +1,84 @@
+// The map the stages share: every keyframe in a slot (its image, depth, pose in the graph and
+// bookkeeping), and the views of the current keyframe that tracking aligns against.
+//
+// Who writes what: the mapping stage makes keyframes and refines the current one's depth; the
+// graph stage moves world poses (S_w_kf) and marks keyframes finished; tracking reads views.
+// The slot list and every world pose are guarded by the store's mutex; a finished keyframe's
+// depth and image are immutable, and so is a published view.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "rsslam/map/keyframe.h"
+#include "rsslam/tracking/se3_tracker.h"
+#include "rsslam/tracking/tracking_reference.h"
+
+namespace rsslam::system {
+
+struct KeyframeSlot {
+  int id = 0;
+  double t_s = 0;
+  Keyframe kf;                                         // kf.S_w_kf under the store's mutex
+  std::shared_ptr<const TrackingReference> reference;  // rebuilt lazily after depth changes
+  bool reference_dirty = true;
+  int parent = -1;         // id of the keyframe it was made from (-1: the first)
+  SE3 T_parent_kf;         // the pose it was tracked at in its parent, parent units
+  float idepth_scale = 1;  // its depth normalisation (lengths in parent units / this scale)
+  bool retired = false;    // mapping: replaced as the current keyframe once (its depth is final)
+  int odometry_edge = -1;  // graph: index of the edge parent → this (-1: none)
+  bool finished = false;   // graph: its Sim(3) constraints were searched
+  int depth_updates = 0;   // mapping: frames that refined its depth
+  bool rectified = false;  // its image is rectified (rolling-shutter modes)
+  // Its image's brightness against its parent's (the tracked affine pair of the frame it was
+  // made from) and against the first keyframe's, composed along the parents (relocalisation's
+  // guess against any keyframe).
+  AffineBrightness brightness_parent, brightness_first;
+
+  // Its tracking reference from its own pyramid (only the depth changes), built when stale.
+  const TrackingReference& Reference(const PinholeCamera& camera,
+                                     const TrackingReference::Options& options);
+};
+
+// What tracking needs of the current keyframe, immutable once made: the synchronous runner
+// points it into the slot; the threaded runner publishes snapshots of the depth after every
+// update, and the tracking thread builds their reference.
+struct KeyframeView {
+  int id = -1;
+  double t_s = 0;
+  std::shared_ptr<const TrackingReference> reference;  // threaded snapshot: null until built
+  // idepth, idepth_var, idepth_smoothed and valid: the reference, point usage and the per-pixel
+  // rectification depth read these (a snapshot leaves the mapping state out).
+  std::shared_ptr<const DepthMap> depth;
+  const ImagePyramid* images = nullptr;  // the keyframe's pyramid (immutable, in its slot)
+  float mean_idepth = 0;
+  int parent = -1;  // as in KeyframeSlot: moves the motion model into this keyframe
+  SE3 T_parent_kf;
+  float idepth_scale = 1;
+  int depth_updates = 0;   // the keyframe decision during the bootstrap
+  bool rectified = false;  // as in KeyframeSlot
+  AffineBrightness brightness_parent;
+};
+
+class KeyframeStore {
+ public:
+  int size() const;
+  KeyframeSlot* Slot(int id) const;  // ids are indices
+  Sim3 PoseOf(int id) const;
+  SE3 WorldPose(int id, const SE3& T_kf_f) const;  // (S_w_kf · T_kf_f) without the scale
+  int Add(std::unique_ptr<KeyframeSlot> slot);     // its id
+  void Clear();
+  // Runs f(slots) under the mutex (graph solves, trajectories, the point cloud).
+  template <class F>
+  auto Locked(F f) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return f(slots_);
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::unique_ptr<KeyframeSlot>> slots_;  // index == id
+};
+
+}  // namespace rsslam::system
