@@ -223,7 +223,10 @@ class ConfigReader {
 
 // ---- command-line flags ----
 
-// Visits the options, calling f(flag, key, help, is_bool, default text) for every option with a
+// The kind of value a flag takes, for its help line.
+enum class FlagKind { kBool, kNumber, kInteger, kText, kChoice };
+
+// Visits the options, calling f(spec, dotted key, kind, default text) for every option with a
 // flag (in groups that lend their flags).
 template <class F>
 class FlagLister {
@@ -232,19 +235,19 @@ class FlagLister {
   template <class T>
   void operator()(T& field, const OptionSpec& spec) {
     if (!spec.flag || !flags_) return;
-    std::string text;
     if constexpr (std::is_same_v<T, bool>) {
-      text = field ? "true" : "false";
+      f_(spec, prefix_ + spec.key, FlagKind::kBool, field ? "true" : "false");
     } else if constexpr (std::is_same_v<T, std::string>) {
-      text = field;
+      f_(spec, prefix_ + spec.key, FlagKind::kText, field);
+    } else if constexpr (std::is_integral_v<T>) {
+      f_(spec, prefix_ + spec.key, FlagKind::kInteger, Number(static_cast<double>(field)));
     } else if constexpr (std::is_arithmetic_v<T>) {
-      text = Number(static_cast<double>(field));
+      f_(spec, prefix_ + spec.key, FlagKind::kNumber, Number(static_cast<double>(field)));
     }
-    f_(spec, prefix_ + spec.key, std::is_same_v<T, bool>, text, "");
   }
   template <class E>
   void Enum(E& field, const OptionSpec& spec, EnumNames<E> names) {
-    if (spec.flag && flags_) f_(spec, prefix_ + spec.key, false, EnumName(field, names), "");
+    if (spec.flag && flags_) f_(spec, prefix_ + spec.key, FlagKind::kChoice, EnumName(field, names));
   }
   template <class S>
   void Group(S& group, const char* key, bool flags = true) {
@@ -345,29 +348,45 @@ struct OptionFlags::Binding {
   std::string flag, key;
   bool is_bool = false;
   std::string text;
-  bool value = false;
+  bool default_on = false, set_off_or_on = false, set_opposite = false;
   CLI::Option* option = nullptr;
+  CLI::Option* opposite = nullptr;  // a bool's other flag
+  bool given() const { return option->count() > 0 || (opposite && opposite->count() > 0); }
+  // A bool's value: the listed flag flips the default, the opposite one restores it.
+  std::string value() const {
+    if (!is_bool) return text;
+    if (option->count() > 0 && opposite->count() > 0) {
+      throw InputError("", 0, flag + ": given both on and off");
+    }
+    return (option->count() > 0) != default_on ? "true" : "false";
+  }
 };
 
 OptionFlags::OptionFlags(CLI::App* app, const std::vector<std::string>& skip,
                          const std::vector<std::string>& only) {
   RunConfig defaults;
-  auto add = [&](const OptionSpec& spec, const std::string& key, bool is_bool,
-                 const std::string& default_text, const std::string&) {
+  auto add = [&](const OptionSpec& spec, const std::string& key, FlagKind kind,
+                 const std::string& default_text) {
     if (std::find(skip.begin(), skip.end(), spec.flag) != skip.end()) return;
     if (!only.empty() && std::find(only.begin(), only.end(), spec.flag) == only.end()) return;
     auto b = std::make_shared<Binding>();
     b->flag = spec.flag;
     b->key = key;
-    b->is_bool = is_bool;
-    std::string help = spec.help;
-    if (*spec.unit) help += std::string(" (") + spec.unit + ")";
-    if (is_bool) {
-      const std::string name = std::string(spec.flag).substr(2);
-      b->option = app->add_flag(std::string(spec.flag) + ",!--no-" + name, b->value, help);
+    b->is_bool = kind == FlagKind::kBool;
+    const std::string help = spec.help + (*spec.unit ? std::string(" [") + spec.unit + "]" : "");
+    if (b->is_bool) {
+      // The flag that changes the default is listed (--affine, --no-loop-closure); its opposite
+      // works too (after a --config that changed it) but is not listed.
+      const std::string on = spec.flag, off = "--no-" + on.substr(2);
+      const bool default_on = default_text == "true";
+      b->option = app->add_flag(default_on ? off : on, b->set_off_or_on, help);
+      b->opposite = app->add_flag(default_on ? on : off, b->set_opposite)->group("");
+      b->default_on = default_on;
     } else {
-      b->option = app->add_option(spec.flag, b->text, help);
-      if (!default_text.empty()) b->option->default_str(default_text);
+      static const char* const kTypes[] = {"", "NUM", "INT", "TEXT", "MODE"};
+      b->option = app->add_option(spec.flag, b->text, help)
+                      ->type_name(kTypes[static_cast<int>(kind)])
+                      ->default_str(default_text);
     }
     bindings_.push_back(b);
   };
@@ -377,8 +396,8 @@ OptionFlags::OptionFlags(CLI::App* app, const std::vector<std::string>& skip,
 
 void OptionFlags::Apply(RunConfig* config) const {
   for (const auto& b : bindings_) {
-    if (b->option->count() == 0) continue;
-    KeySetter setter(b->key, b->is_bool ? (b->value ? "true" : "false") : b->text);
+    if (!b->given()) continue;
+    KeySetter setter(b->key, b->value());
     config->Visit(setter);
     RSSLAM_CHECK(setter.found());
     if (!setter.error().empty()) throw InputError("", 0, b->flag + ": " + setter.error());
@@ -394,7 +413,7 @@ RunConfig OptionFlags::Config(const std::string& config_path) const {
 
 bool OptionFlags::Given(const std::string& flag) const {
   for (const auto& b : bindings_) {
-    if (b->flag == flag) return b->option->count() > 0;
+    if (b->flag == flag) return b->given();
   }
   return false;
 }

@@ -292,12 +292,12 @@ std::vector<std::string> CleanTrajectory(const Case& c, int frames) {
   return ReadAllLines(out / "trajectory.txt");
 }
 
-// Runs `c` with frame `bad` broken and checks the error names it, the frames before it were
+// Runs `c` with frame `bad` broken and --on-bad-frame stop, and checks the error names it, the frames before it were
 // processed and their outputs are intact: trajectory.txt holds exactly the lines a run of the
 // intact frames before it wrote (the runs are deterministic for a seed).
 void ExpectStopsAtFrame(const Case& c, int bad, const std::vector<std::string>& clean,
                         const std::vector<std::string>& needles) {
-  const CliResult r = RunCli(RunArgs(c));
+  const CliResult r = RunCli(RunArgs(c, "--on-bad-frame stop"));
   ExpectOneLineError(r, needles);
   ExpectOutputsIntact(c.out, bad);
   const nlohmann::json s = ReadSummary(c.out);
@@ -312,7 +312,7 @@ void ExpectStopsAtFrame(const Case& c, int bad, const std::vector<std::string>& 
   for (size_t i = 0; i < lines.size(); ++i) EXPECT_EQ(lines[i], clean[i]) << "line " << i + 1;
 }
 
-TEST(CorruptedInput, TruncatedPngStopsTheRunWithOutputsOfEarlierFramesIntact) {
+TEST(CorruptedInput, TruncatedPngWithStopEndsTheRunWithOutputsOfEarlierFramesIntact) {
   const Case c = MakeCase("truncated_png");
   const int bad = 17;
   const std::vector<std::string> clean = CleanTrajectory(c, bad);
@@ -321,7 +321,7 @@ TEST(CorruptedInput, TruncatedPngStopsTheRunWithOutputsOfEarlierFramesIntact) {
   ExpectStopsAtFrame(c, bad, clean, {"000017.png", "times.txt:18"});
 }
 
-TEST(CorruptedInput, ZeroBytePngStopsTheRunWithOutputsOfEarlierFramesIntact) {
+TEST(CorruptedInput, ZeroBytePngWithStopEndsTheRunWithOutputsOfEarlierFramesIntact) {
   const Case c = MakeCase("zero_byte_png");
   const int bad = 11;
   const std::vector<std::string> clean = CleanTrajectory(c, bad);
@@ -329,7 +329,7 @@ TEST(CorruptedInput, ZeroBytePngStopsTheRunWithOutputsOfEarlierFramesIntact) {
   ExpectStopsAtFrame(c, bad, clean, {"000011.png", "times.txt:12"});
 }
 
-TEST(CorruptedInput, TextFileNamedPngStopsTheRun) {
+TEST(CorruptedInput, TextFileNamedPngWithStopEndsTheRun) {
   const Case c = MakeCase("text_png");
   const int bad = 9;
   const std::vector<std::string> clean = CleanTrajectory(c, bad);
@@ -337,7 +337,7 @@ TEST(CorruptedInput, TextFileNamedPngStopsTheRun) {
   ExpectStopsAtFrame(c, bad, clean, {"000009.png", "times.txt:10"});
 }
 
-TEST(CorruptedInput, ImageOfAnotherSizeMidSequenceStopsTheRun) {
+TEST(CorruptedInput, ImageOfAnotherSizeMidSequenceWithStopEndsTheRun) {
   const Case c = MakeCase("other_size");
   const int bad = 14;
   const std::vector<std::string> clean = CleanTrajectory(c, bad);
@@ -346,6 +346,56 @@ TEST(CorruptedInput, ImageOfAnotherSizeMidSequenceStopsTheRun) {
   ExpectStopsAtFrame(c, bad, clean,
                      {"000014.png", std::to_string(kWidth / 2) + "x" + std::to_string(kHeight / 2),
                       std::to_string(kWidth) + "x" + std::to_string(kHeight)});
+}
+
+// By default a bad frame is dropped: a warning naming its file, a frames.csv row marking it, and
+// the run tracks across the gap to the end with every other frame written.
+void ExpectSkipped(const Case& c, int bad, const std::string& file_needle) {
+  const CliResult r = RunCli(RunArgs(c));
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(file_needle), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("skipped"), std::string::npos) << r.err;
+  const nlohmann::json s = ReadSummary(c.out);
+  EXPECT_EQ(s["unreadable_frames"].get<int64_t>(), 1);
+  EXPECT_EQ(s["frames"].get<int64_t>(), kFrames - 1);  // fed to the system
+  EXPECT_EQ(s["lost"].get<int64_t>(), 0);
+  EXPECT_EQ(s["trajectory_lines"].get<int64_t>(), kFrames - 1);
+  const std::vector<std::string> rows = ReadAllLines(c.out / "frames.csv");
+  ASSERT_EQ(static_cast<int>(rows.size()), kFrames + 1);  // header + one row per input frame
+  const std::string prefix = std::to_string(bad) + ",";
+  EXPECT_EQ(rows[bad + 1].rfind(prefix, 0), 0u) << rows[bad + 1];
+  EXPECT_NE(rows[bad + 1].find(",unreadable,"), std::string::npos) << rows[bad + 1];
+  EXPECT_NE(rows[bad + 2].find(",tracked,"), std::string::npos) << rows[bad + 2];
+}
+
+TEST(CorruptedInput, TruncatedPngMidSequenceIsSkipped) {
+  const Case c = MakeCase("skip_truncated");
+  fs::resize_file(ImagePath(c, 17), fs::file_size(ImagePath(c, 17)) / 2);
+  ExpectSkipped(c, 17, "000017.png");
+}
+
+TEST(CorruptedInput, EmptyPngMidSequenceIsSkipped) {
+  const Case c = MakeCase("skip_empty");
+  fs::resize_file(ImagePath(c, 11), 0);
+  ExpectSkipped(c, 11, "000011.png");
+}
+
+TEST(CorruptedInput, ImageOfAnotherSizeMidSequenceIsSkipped) {
+  const Case c = MakeCase("skip_other_size");
+  cv::Mat small(kHeight / 2, kWidth / 2, CV_8UC1, cv::Scalar(128));
+  ASSERT_TRUE(cv::imwrite(ImagePath(c, 14).string(), small));
+  ExpectSkipped(c, 14, "000014.png");
+}
+
+// Most frames unreadable: the run still ends, with a clear error and a non-zero exit.
+TEST(CorruptedInput, MostFramesUnreadableIsAnError) {
+  const Case c = MakeCase("mostly_unreadable");
+  for (int k = 3; k < kFrames; ++k) fs::resize_file(ImagePath(c, k), 0);
+  const CliResult r = RunCli(RunArgs(c));
+  EXPECT_EQ(r.exit_code, 2) << r.all();
+  EXPECT_NE(r.err.find("most frames could not be read"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("000003.png"), std::string::npos) << r.err;
 }
 
 // --- odd but readable input: recovered, counted in summary.json -------------------------------

@@ -190,8 +190,8 @@ struct LoopOptions {
   void Check() const;  // InputError
   template <class V>
   void Visit(V& v) {
-    v(enabled, Opt("enabled", "Sim(3) constraints between keyframes and loop closure (off: "
-                              "odometry edges only, one pose-graph solve at the end)")
+    v(enabled, Opt("enabled", "Sim(3) constraints between keyframes and loop closure "
+                              "(--no-loop-closure: odometry edges only, one solve at the end)")
                    .Flag("--loop-closure"));
     v(keep_odometry_edge, Opt("keep_odometry_edge", "Keep odometry edges beside alignments"));
     v(optimise_every_keyframes, Opt("optimise_every_keyframes", "Solve every so many").Min(1));
