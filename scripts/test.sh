@@ -6,19 +6,23 @@
 #                                a few corrupted-input cases through the CLI
 #   scripts/test.sh --fuzz       also a fuzz smoke run (scripts/fuzz.sh, RSSLAM_FUZZ_SECONDS per
 #                                target, default 60)
+#   scripts/test.sh --tsan       also the ThreadSanitizer build of the threaded runner's tests and
+#                                a short threaded end-to-end run (scripts/tsan.sh)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitize=0
 fuzz=0
+tsan=0
 for a in "$@"; do
   case "$a" in
     --sanitize) sanitize=1 ;;
     --fuzz) fuzz=1 ;;
+    --tsan) tsan=1 ;;
     *) echo "test.sh: unknown option $a" >&2; exit 2 ;;
   esac
 done
 
-if [[ $sanitize == 1 || $fuzz == 1 ]]; then export RSSLAM_WITH_CLANG=1; fi
+if [[ $sanitize == 1 || $fuzz == 1 || $tsan == 1 ]]; then export RSSLAM_WITH_CLANG=1; fi
 bash scripts/install-deps.sh
 bash scripts/build.sh -DRSSLAM_WERROR=ON
 (cd build && ctest --output-on-failure --timeout 900 -j "$(nproc)")
@@ -45,6 +49,10 @@ if [[ $sanitize == 1 ]]; then
   (cd build-asan && ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
      ctest --output-on-failure --timeout 1800 -j "$(nproc)" -L e2e \
        -R 'CorruptedInput\.(TruncatedPng|ImageOfAnotherSize|CalibrationOfAnotherImageSize|FlatFramesMidSequence|NanAndInfInCalibration)')
+fi
+
+if [[ $tsan == 1 ]]; then
+  bash scripts/tsan.sh
 fi
 
 if [[ $fuzz == 1 ]]; then

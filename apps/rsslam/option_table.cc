@@ -59,10 +59,8 @@ std::string ParseScalar(const std::string& text, const OptionSpec& spec, T* fiel
       v = std::strtod(text.c_str(), &end);
       if (text.empty() || *end != '\0' || errno != 0) return "expected a number, found '" + text + "'";
     }
-    const bool unbounded = !std::isfinite(spec.min) && !std::isfinite(spec.max);
     if (!std::isfinite(v) || !spec.Contains(v)) {
-      return "expected " + (unbounded ? spec.RangeText() : "a value " + spec.RangeText()) +
-             ", found " + text;
+      return "expected a value " + spec.RangeText() + ", found " + text;
     }
     if constexpr (std::is_integral_v<T>) {
       if (v < static_cast<double>(std::numeric_limits<T>::min()) ||
@@ -139,10 +137,60 @@ size_t EditDistance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+// Every dotted key of a tree, groups included ("tracking", "tracking.tracker", ...).
+class KeyLister {
+ public:
+  template <class T>
+  void operator()(T&, const OptionSpec& spec) {
+    keys.push_back(prefix_ + spec.key);
+  }
+  template <class E>
+  void Enum(E&, const OptionSpec& spec, EnumNames<E>) {
+    keys.push_back(prefix_ + spec.key);
+  }
+  template <class S>
+  void Group(S& group, const char* key, bool = true) {
+    keys.push_back(prefix_ + key);
+    const std::string saved = prefix_;
+    prefix_ += std::string(key) + ".";
+    group.Visit(*this);
+    prefix_ = saved;
+  }
+  std::vector<std::string> keys;
+
+ private:
+  std::string prefix_;
+};
+
+std::string LastPart(const std::string& key) {
+  const size_t dot = key.rfind('.');
+  return dot == std::string::npos ? key : key.substr(dot + 1);
+}
+
+// The known key an unknown one most likely meant: its last part within two edits of the
+// unknown's, the nearest first, then the one that shares the longest prefix.
+std::string ClosestKey(const std::string& unknown, const std::vector<std::string>& keys) {
+  std::string best;
+  size_t best_d = 3, best_prefix = 0;
+  for (const std::string& k : keys) {
+    const size_t d = EditDistance(LastPart(unknown), LastPart(k));
+    size_t prefix = 0;
+    while (prefix < k.size() && prefix < unknown.size() && k[prefix] == unknown[prefix]) ++prefix;
+    if (d < best_d || (d == best_d && prefix > best_prefix)) {
+      best = k, best_d = d, best_prefix = prefix;
+    }
+  }
+  return best;
+}
+
 class ConfigReader {
  public:
-  ConfigReader(std::string path, YAML::Node node, std::string prefix)
-      : path_(std::move(path)), node_(std::move(node)), prefix_(std::move(prefix)) {}
+  ConfigReader(std::string path, YAML::Node node, std::string prefix,
+               const std::vector<std::string>* all_keys)
+      : path_(std::move(path)),
+        node_(std::move(node)),
+        prefix_(std::move(prefix)),
+        all_keys_(all_keys) {}
 
   template <class T>
   void operator()(T& field, const OptionSpec& spec) {
@@ -177,7 +225,7 @@ class ConfigReader {
     if (!child.IsMap()) {
       throw InputError(path_, child.Mark().line + 1, prefix_ + key + ": expected a mapping");
     }
-    ConfigReader reader(path_, child, prefix_ + key + ".");
+    ConfigReader reader(path_, child, prefix_ + key + ".", all_keys_);
     group.Visit(reader);
     reader.RejectUnknown();
   }
@@ -186,15 +234,10 @@ class ConfigReader {
     for (const auto& kv : node_) {
       const std::string key = kv.first.as<std::string>();
       if (known_.count(key)) continue;
-      std::string best;
-      size_t best_d = 4;  // suggestions within three edits
-      for (const std::string& k : known_) {
-        const size_t d = EditDistance(key, k);
-        if (d < best_d) best_d = d, best = k;
-      }
+      const std::string best = ClosestKey(prefix_ + key, *all_keys_);
       throw InputError(path_, kv.first.Mark().line + 1,
                        "unknown option '" + prefix_ + key + "'" +
-                           (best.empty() ? "" : "; did you mean '" + prefix_ + best + "'?"));
+                           (best.empty() ? "" : "; did you mean '" + best + "'?"));
     }
   }
 
@@ -218,6 +261,7 @@ class ConfigReader {
   std::string path_;
   YAML::Node node_;
   std::string prefix_;
+  const std::vector<std::string>* all_keys_;
   std::set<std::string> known_;
 };
 
@@ -324,7 +368,10 @@ void ReadConfigFile(const std::string& path, RunConfig* config) {
   // A run's summary.json: its options block is the config.
   if (root.IsMap() && root["options"] && root["options"].IsMap()) root = root["options"];
   if (!root.IsMap()) throw InputError(path, 0, "expected a mapping of options");
-  ConfigReader reader(path, root, "");
+  KeyLister lister;
+  RunConfig defaults;
+  defaults.Visit(lister);
+  ConfigReader reader(path, root, "", &lister.keys);
   config->Visit(reader);
   reader.RejectUnknown();
 }

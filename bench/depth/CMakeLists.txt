@@ -1,2 +1,2 @@
 add_executable(bench_depth bench_depth.cc)
-target_link_libraries(bench_depth PRIVATE rsslam_depth rsslam_depth_test_scene benchmark::benchmark)
+target_link_libraries(bench_depth PRIVATE rsslam_depth rsslam_testing benchmark::benchmark)

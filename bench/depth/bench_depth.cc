@@ -9,7 +9,7 @@
 #include <memory>
 #include <vector>
 
-#include "rsslam/depth/depth_test_util.h"
+#include "rsslam/testing/depth_util.h"
 #include "rsslam/depth/depth_update.h"
 #include "rsslam/depth/propagate.h"
 #include "rsslam/depth/regularize.h"

@@ -14,7 +14,7 @@
 #include "rsslam/tracking/rs_se3_tracker.h"
 #include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/sim3_tracker.h"
-#include "rsslam/tracking/test_scene.h"
+#include "rsslam/testing/tracking_scene.h"
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/tracking/tracking_reference.h"
 

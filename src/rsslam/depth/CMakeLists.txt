@@ -4,14 +4,10 @@ rsslam_module(depth
   PUBLIC_DEPS rsslam_map rsslam_image rsslam_camera rsslam_geometry rsslam_util
   PRIVATE_DEPS Threads::Threads)
 
-# Test-only: the simulator's scenes and paths (depth_test_util.h; also used by the benchmark).
-add_library(rsslam_depth_test_scene INTERFACE)
-target_link_libraries(rsslam_depth_test_scene INTERFACE rsslam_sim rsslam_depth)
-
 rsslam_test(depth_test SOURCES depth_test.cc
-  LIBS rsslam_depth rsslam_depth_test_scene)
+  LIBS rsslam_depth rsslam_testing)
 rsslam_test(regularize_test SOURCES regularize_test.cc LIBS rsslam_depth)
 rsslam_test(depth_e2e_test SOURCES depth_e2e_test.cc
-  LIBS rsslam_depth rsslam_depth_test_scene LABELS e2e)
+  LIBS rsslam_depth rsslam_testing LABELS e2e)
 rsslam_test(row_stereo_test SOURCES row_stereo_test.cc
-  LIBS rsslam_depth rsslam_depth_test_scene)
+  LIBS rsslam_depth rsslam_testing)

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <map>
 
-#include "rsslam/depth/depth_test_util.h"
+#include "rsslam/testing/depth_util.h"
 #include "rsslam/depth/depth_update.h"
 #include "rsslam/depth/init.h"
 #include "rsslam/depth/propagate.h"

@@ -9,7 +9,7 @@
 #include <map>
 #include <vector>
 
-#include "rsslam/depth/depth_test_util.h"
+#include "rsslam/testing/depth_util.h"
 #include "rsslam/depth/depth_update.h"
 #include "rsslam/depth/gradient.h"
 #include "rsslam/depth/init.h"

@@ -139,17 +139,8 @@ struct InitOptions {
   float random_min = 0.5f, random_max = 1.5f;  // uniform random inverse depth range
   float random_var = 0.125f;                   // its variance
   float ground_truth_var = 0.0001f;            // variance given to ground-truth inverse depth
-  // Validity count of every random and ground-truth estimate (LSD-SLAM gives both 20). With 0,
-  // the first regularisation (which drops estimates whose window validity sum is below
-  // regularize.keep_min_validity_sum) removed the whole random map after one depth update, and
-  // the bootstrap restarted every second frame (slow preset, 640×480: 7 restarts in the first
-  // 15 frames in every rolling-shutter mode).
-  // Measured (`rsslam simulate` slow/medium 240 frames seed 1, fast 150 seed 5; `rsslam run` GS,
-  // seeds 0-2, sync runner), 0 -> 20: slow reinitialisations 4/5/7 -> 0/0/0, ATE RMSE
-  // 0.058/0.072/0.066 -> 0.006/0.008/0.008 m; medium 0.011/0.015/0.009 -> 0.011/0.011/0.012;
-  // fast 0.012/0.012/0.015 -> 0.003/0.003/0.002; no tracking loss either way. With exact poses
-  // (depth_e2e_test, 640 × 480, 60 frames) the median stays (0.26 % -> 0.29 %) but the 95th
-  // percentile grows (21 % -> 41 %): random values no frame confirms or rejects stay valid.
+  // Validity count of every random and ground-truth estimate (LSD-SLAM gives both 20): with 0
+  // the first regularisation removes the whole random map (docs/experiments.md).
   uint8_t initial_validity = 20;
   void Check() const;
   template <class V>

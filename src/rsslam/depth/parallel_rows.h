@@ -1,6 +1,6 @@
 // Splits rows [0, height) over threads in interleaved bands of kBandRows rows (thread t takes bands
-// t, t + n, t + 2n, ...), so that texture-rich and empty parts of an image are shared evenly (with
-// two contiguous halves the steady depth update took 7.5 ms on two threads for 10.5 ms on one).
+// t, t + n, t + 2n, ...), so that texture-rich and empty parts of an image are shared evenly
+// (two contiguous halves leave one thread waiting on the other's textured half).
 // Callers only pass functions whose rows are independent (each row writes only its own pixels) and
 // that accumulate per thread, so the result is the same for any thread count: the split changes
 // scheduling, never arithmetic.

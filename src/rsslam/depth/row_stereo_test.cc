@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "rsslam/depth/depth_test_util.h"
+#include "rsslam/testing/depth_util.h"
 #include "rsslam/depth/depth_update.h"
 #include "rsslam/depth/gradient.h"
 #include "rsslam/depth/propagate.h"

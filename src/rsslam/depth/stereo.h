@@ -15,8 +15,8 @@ namespace rsslam::depth {
 
 // The frame's brightness against the keyframe's, frame ≈ gain · keyframe + offset (the tracker's
 // affine estimate, AffineBrightness): the SSD compares the keyframe's samples mapped so. Without
-// it an exposure change of 20–30 % leaves no match under StereoOptions::max_ssd and the keyframe
-// stops gaining depth while tracking (which estimates the affine pair) still follows.
+// it an exposure change leaves no match under StereoOptions::max_ssd and the keyframe stops
+// gaining depth while tracking (which estimates the affine pair) still follows.
 struct StereoBrightness {
   float gain = 1.0f;
   float offset = 0.0f;  // grey levels

@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "rsslam/image/image.h"
-#include "rsslam/sim/test_scene.h"
+#include "rsslam/testing/sim_scene.h"
 
 namespace rsslam::loop {
 namespace {

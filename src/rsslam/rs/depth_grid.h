@@ -32,9 +32,6 @@ struct DepthGridOptions {
   int sample_stride_px = 2;
   // Only estimates this certain are used (keyframe units²): the random initial depth and filled
   // holes start at 0.125 (depth/options.h) and stay valid until stereo confirms or drops them.
-  // Measured on the fast preset with the true motion (processed frame's RMS to GS, frames 24–32
-  // of seed 5): 0.001 gives 3.9–4.5 grey levels against 6–7 with the plane; 0.01 lets enough
-  // unconfirmed estimates in to be worse than the plane from frame 37 on.
   float max_idepth_var = 0.001f;
   // Empty nodes take the mean of their valid 8-neighbours, ring by ring, this many times (3 rings
   // of 8 px nodes: 24 px around the map's structure); the rest the median of all valid nodes.

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <vector>
 
-#include "rsslam/sim/test_scene.h"
+#include "rsslam/testing/sim_scene.h"
 #include "rsslam/sim/trajectory.h"
 
 namespace rsslam::sim {

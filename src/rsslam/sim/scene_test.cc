@@ -8,7 +8,7 @@
 #include <random>
 
 #include "rsslam/image/image_io.h"
-#include "rsslam/sim/test_scene.h"
+#include "rsslam/testing/sim_scene.h"
 #include "support/test_paths.h"
 
 namespace rsslam::sim {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "rsslam/sim/scene.h"
-#include "rsslam/sim/test_scene.h"
+#include "rsslam/testing/sim_scene.h"
 
 namespace rsslam::sim {
 namespace {

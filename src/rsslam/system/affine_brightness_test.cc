@@ -12,7 +12,7 @@
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/sim/sim.h"
 #include "rsslam/system/system.h"
-#include "rsslam/system/system_test_sequence.h"
+#include "rsslam/testing/system_sequence.h"
 
 namespace rsslam::system {
 namespace {
@@ -21,7 +21,7 @@ using testing::TestSequence;
 
 constexpr int kFrames = 90;
 
-// The slow preset's frames (system_test_sequence.h); the gain falls linearly from 1 to
+// The slow preset's frames (testing/system_sequence.h); the gain falls linearly from 1 to
 // `final_gain` over the sequence.
 TestSequence Frames(double final_gain) {
   return testing::RenderTestSequence(sim::MotionPreset::kSlow, kFrames, [final_gain](int k) {

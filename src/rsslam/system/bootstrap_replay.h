@@ -1,8 +1,6 @@
 // Two-pass bootstrap. Monocular LSD-SLAM starts from a random depth that converges over the first
-// frames, and the poses tracked meanwhile carry the scale of a depth that is still changing: on
-// TUM fr3_teddy the estimate's path over the first 20 frames was 1.45× that of the next 40 at the
-// same alignment, and those frames held most of the error (ATE 0.050 m over all 196 frames, 0.016
-// from frame 40 on). A probe run over the first frames converges the depth; that depth, carried
+// frames, and the poses tracked meanwhile carry the scale of a depth that is still changing (on
+// real sequences those frames hold most of the error: docs/experiments.md). A probe run over the first frames converges the depth; that depth, carried
 // back into the first frame (System::DepthInFirstKeyframe), is where the run proper then starts
 // (System::SetInitialDepth), so the first frames are tracked against a converged map. The probe
 // is the run's only source of randomness (its random initial depth), as before.

@@ -14,7 +14,7 @@
 
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/sim/sim.h"
-#include "rsslam/system/system_test_sequence.h"
+#include "rsslam/testing/system_sequence.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam::system {

@@ -17,7 +17,7 @@
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/sim/sim.h"
 #include "rsslam/system/system.h"
-#include "rsslam/system/system_test_sequence.h"
+#include "rsslam/testing/system_sequence.h"
 
 namespace rsslam::system {
 namespace {

@@ -17,8 +17,8 @@
 
 #include "rsslam/sim/sim.h"
 #include "rsslam/tracking/rs_projection.h"
-#include "rsslam/tracking/se3_test_support.h"
-#include "rsslam/tracking/test_scene.h"
+#include "rsslam/testing/se3_support.h"
+#include "rsslam/testing/tracking_scene.h"
 
 namespace rsslam {
 namespace {

@@ -2,7 +2,7 @@
 // least 95% converge to within 2 mm / 0.1°, and none of the others is reported tracked.
 #include <gtest/gtest.h>
 
-#include "rsslam/tracking/se3_test_support.h"
+#include "rsslam/testing/se3_support.h"
 
 namespace rsslam {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "rsslam/tracking/se3_test_support.h"
+#include "rsslam/testing/se3_support.h"
 #include "rsslam/tracking/tracking_recovery.h"
 
 namespace rsslam {

@@ -8,7 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "rsslam/tracking/se3_test_support.h"
+#include "rsslam/testing/se3_support.h"
 
 namespace rsslam {
 namespace {

@@ -11,7 +11,7 @@
 #include "rsslam/tracking/photometric_model.h"
 #include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/sim3_tracker.h"
-#include "rsslam/tracking/test_scene.h"
+#include "rsslam/testing/tracking_scene.h"
 
 namespace rsslam {
 namespace {

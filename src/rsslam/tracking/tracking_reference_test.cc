@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "rsslam/tracking/depth_pyramid.h"
-#include "rsslam/tracking/test_scene.h"
+#include "rsslam/testing/tracking_scene.h"
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/util/error.h"
 

@@ -17,20 +17,18 @@ std::string Number(double v) {
 std::string OptionSpec::RangeText() const {
   const bool lo = std::isfinite(min), hi = std::isfinite(max);
   if (lo && hi) {
-    return std::string(min_open ? "(" : "[") + Number(min) + ", " + Number(max) +
+    return std::string("in ") + (min_open ? "(" : "[") + Number(min) + ", " + Number(max) +
            (max_open ? ")" : "]");
   }
   if (lo) return std::string(min_open ? "> " : ">= ") + Number(min);
   if (hi) return std::string(max_open ? "< " : "<= ") + Number(max);
-  return "a finite number";
+  return "that is finite";
 }
 
 void OptionRangeChecker::Check(double v, const OptionSpec& spec) const {
-  const bool unbounded = !std::isfinite(spec.min) && !std::isfinite(spec.max);
   if (std::isfinite(v) && spec.Contains(v)) return;
   throw InputError("", 0,
-                   "option " + prefix_ + spec.key + ": expected " +
-                       (unbounded ? spec.RangeText() : "a finite value " + spec.RangeText()) +
+                   "option " + prefix_ + spec.key + ": expected a value " + spec.RangeText() +
                        ", found " + Number(v));
 }
 

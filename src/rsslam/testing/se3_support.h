@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "rsslam/tracking/test_scene.h"
+#include "rsslam/testing/tracking_scene.h"
 #include "rsslam/tracking/tracking_frame.h"
 #include "rsslam/tracking/tracking_reference.h"
 

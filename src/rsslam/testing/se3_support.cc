@@ -1,4 +1,4 @@
-#include "rsslam/tracking/se3_test_support.h"
+#include "rsslam/testing/se3_support.h"
 
 #include <cstdio>
 
