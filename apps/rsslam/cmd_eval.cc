@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "body_to_cam.h"
 #include "commands.h"
 #include "rsslam/eval/evaluate.h"
 #include "rsslam/eval/plot_svg.h"
@@ -38,29 +39,6 @@ struct EvalArgs {
   std::string json_path;
   std::string plot_path;
 };
-
-// "tx ty tz qx qy qz qw" or 12 / 16 numbers of a row-major matrix (EuRoC's sensor.yaml T_BS).
-SE3 ParseBodyToCamera(const std::string& text) {
-  const std::vector<std::string> f = SplitFields(text, /*commas=*/true);
-  std::vector<double> v;
-  for (const std::string& s : f) v.push_back(ParseFiniteDouble(s, "", 0, "--body-to-cam entry"));
-  if (v.size() == 7) {
-    const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-    if (!(q.norm() > 1e-6)) throw InputError("", 0, "--body-to-cam: zero quaternion");
-    return SE3(SO3(q), Vec3(v[0], v[1], v[2]));
-  }
-  if (v.size() == 12 || v.size() == 16) {
-    Eigen::Matrix<double, 3, 4> m;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 4; ++c) m(r, c) = v[4 * r + c];
-    }
-    return SE3::FromMatrix(m);
-  }
-  throw InputError("", 0,
-                   "--body-to-cam: expected 7 numbers (tx ty tz qx qy qz qw) or a 3x4 / 4x4 "
-                   "row-major matrix, found " +
-                       std::to_string(v.size()));
-}
 
 eval::TrajectoryInput Load(const std::string& path, const std::string& format,
                            const std::string& times, const SE3& T_b_c) {
@@ -283,8 +261,9 @@ void AddEvalCommand(CLI::App& app, Action* action) {
   sub->add_option("--gt-times", args->gt_times, "KITTI times file for --gt");
   sub->add_option("--est-times", args->est_times, "KITTI times files, one per --est");
   sub->add_option("--body-to-cam", args->body_to_cam,
-                  "EuRoC reference: T_b_c as 'tx ty tz qx qy qz qw' or a row-major 4x4; the "
-                  "reference becomes T_w_c = T_w_b * T_b_c");
+                  "EuRoC reference: T_b_c as 'tx ty tz qx qy qz qw', a row-major 4x4 or a "
+                  "calibration file with one (sensor.yaml); the reference becomes T_w_c = "
+                  "T_w_b * T_b_c");
   sub->add_option("--json", args->json_path, "Write every figure as JSON");
   sub->add_option("--plot", args->plot_path, "Write an SVG plot (top view + error over time)");
   sub->callback([args, action] { *action = [args] { return RunEval(*args); }; });

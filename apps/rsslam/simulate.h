@@ -12,6 +12,11 @@ struct SimulateArgs {
   std::string out;
   std::string preset = "slow";
   std::string scene = "room";
+  // A recorded camera trajectory to render along instead of the preset (TUM or EuRoC csv).
+  std::string trajectory;
+  std::string trajectory_format = "auto";
+  double start_s = -1.0;    // seconds after the recording's first sample; < 0: earliest
+  std::string body_to_cam;  // EuRoC: T_b_c (as eval's --body-to-cam)
   int frames = -1;           // -1: from --duration
   double duration_s = -1.0;  // -1: 10 s
   double fps = 30.0;
@@ -24,12 +29,13 @@ struct SimulateArgs {
   double noise_sigma = 0.0;
   double exposure_change = 0.0;
   int supersample = 2;
-  std::vector<std::string> textures;
+  std::vector<std::string> textures;  // {} or {"natural"}, {"procedural"}, or image files
   bool write_depth = false;
   bool quiet = false;
 };
 
-// Renders DIR/gs and DIR/rs (see cmd_simulate.cc for the layout); InputError on bad arguments.
+// Renders DIR/gs and DIR/rs and writes DIR/sequence.json (see cmd_simulate.cc for the layout);
+// InputError on bad arguments.
 int RunSimulate(const SimulateArgs& a);
 
 }  // namespace rsslam::app

@@ -20,6 +20,13 @@ void SceneOptions::Check() const {
   for (const std::string& f : texture_files) {
     if (f.empty()) throw InputError("", 0, "empty texture file name");
   }
+  if (textures == TextureSource::kPhotos && photo_files.empty())
+    throw InputError("", 0, "photo textures need at least one photo file");
+  if (layout == SceneLayout::kAroundPath) {
+    const Vec3 size = path_max_w - path_min_w;
+    if (!(size.minCoeff() >= 0.0 && size.maxCoeff() <= 100.0))
+      throw InputError("", 0, "the camera path must fit in a box of at most 100 m");
+  }
 }
 
 namespace {
@@ -146,7 +153,30 @@ Footprint BoxFootprint(const Vec3& c, const Vec3& h, double yaw) {
 struct LayoutParams {
   Vec3 room_min, room_max, free_min, free_max;
   int boxes, stacks, columns, panels;
+  double panel_y_lo = -0.6, panel_y_hi = 0.2;  // range of the panels' centre heights
 };
+
+// A room around a camera path: walls 2 m beyond it horizontally, the ceiling 1.25 m above and
+// the floor 1.15 m below (as the presets' room around their free region), furnished as densely
+// as the presets' room (6 boxes and 3 panels on ~20 m² of floor outside the clearance).
+LayoutParams AroundPath(const Vec3& path_min, const Vec3& path_max) {
+  const Vec3 margin(0.05, 0.05, 0.05);
+  LayoutParams p;
+  p.free_min = path_min - margin;
+  p.free_max = path_max + margin;
+  p.room_min = p.free_min - Vec3(2.0, 1.25, 2.0);
+  p.room_max = p.free_max + Vec3(2.0, 1.15, 2.0);
+  const Vec3 room = p.room_max - p.room_min, keep = p.free_max - p.free_min;
+  const double ring_m2 =
+      room.x() * room.z() - (keep.x() + 2 * kClearance) * (keep.z() + 2 * kClearance);
+  p.boxes = std::clamp(static_cast<int>(std::lround(6.0 * ring_m2 / 20.0)), 4, 20);
+  p.stacks = p.boxes / 3;
+  p.columns = 0;
+  p.panels = std::clamp(static_cast<int>(std::lround(3.0 * ring_m2 / 20.0)), 2, 8);
+  p.panel_y_lo = p.free_min.y() - 0.25;
+  p.panel_y_hi = p.free_max.y() - 0.05;
+  return p;
+}
 
 void BuildLayout(const LayoutParams& p, uint64_t seed, Scene::Impl* s,
                  std::vector<SurfacePlan>* plans) {
@@ -208,7 +238,7 @@ void BuildLayout(const LayoutParams& p, uint64_t seed, Scene::Impl* s,
     for (int attempt = 0; attempt < 400; ++attempt) {
       const double w = rng.Uniform(0.6, 1.2), hgt = rng.Uniform(0.5, 1.0);
       const Vec3 c(rng.Uniform(p.room_min.x(), p.room_max.x()),
-                   rng.Uniform(-0.6, std::min(0.2, floor_y - 0.5 * hgt - 0.05)),
+                   rng.Uniform(p.panel_y_lo, std::min(p.panel_y_hi, floor_y - 0.5 * hgt - 0.05)),
                    rng.Uniform(p.room_min.z(), p.room_max.z()));
       // Facing the centre, ±20°.
       const double facing = std::atan2(-c.x(), -c.z()) + rng.Uniform(-0.35, 0.35);
@@ -230,6 +260,17 @@ void BuildLayout(const LayoutParams& p, uint64_t seed, Scene::Impl* s,
     }
   }
   *plans = std::move(b.plans);
+}
+
+std::vector<MipTexture> LoadPhotos(const std::vector<std::string>& files) {
+  std::vector<MipTexture> photos;
+  for (const std::string& f : files) {
+    LoadedImage img = LoadImageGrey(f);
+    if (img.grey.width() < 8 || img.grey.height() < 8)
+      throw InputError(f, 0, "texture image must be at least 8×8 pixels");
+    photos.emplace_back(std::move(img.grey));
+  }
+  return photos;
 }
 
 // Resamples a user photo to cover a `width`×`height` texture (keeping its aspect, centre crop).
@@ -258,22 +299,20 @@ Scene Scene::Build(const SceneOptions& options) {
   LayoutParams p;
   if (options.layout == SceneLayout::kRoom) {
     p = {{-3.0, -1.6, -2.75}, {3.0, 1.4, 2.75}, {-1.0, -0.35, -0.8}, {1.0, 0.25, 0.8}, 6, 2, 0, 3};
-  } else {
+  } else if (options.layout == SceneLayout::kBoxes) {
     p = {{-3.5, -1.8, -3.0}, {3.5, 1.4, 3.0}, {-0.8, -0.35, -0.6}, {0.8, 0.25, 0.6}, 12, 4, 3, 4};
+  } else {
+    p = AroundPath(options.path_min_w, options.path_max_w);
   }
   BuildLayout(p, options.seed, impl.get(), &plans);
 
-  std::vector<MipTexture> photos;
-  for (const std::string& f : options.texture_files) {
-    LoadedImage img = LoadImageGrey(f);
-    if (img.grey.width() < 8 || img.grey.height() < 8)
-      throw InputError(f, 0, "texture image must be at least 8×8 pixels");
-    photos.emplace_back(std::move(img.grey));
-  }
+  const std::vector<MipTexture> photos = LoadPhotos(options.texture_files);
   if (!photos.empty()) {
     const int walls[4] = {0, 1, 4, 5};
     for (int i = 0; i < 4; ++i) plans[walls[i]].photo = i % static_cast<int>(photos.size());
   }
+  std::vector<MipTexture> mosaic_photos;
+  if (options.textures == TextureSource::kPhotos) mosaic_photos = LoadPhotos(options.photo_files);
 
   // Textures are independent per surface: generate them in parallel, each from its own seed
   // (the result does not depend on the thread count).
@@ -285,10 +324,15 @@ Scene Scene::Build(const SceneOptions& options) {
       const SceneSurface& s = impl->surfaces[i];
       const int w = std::max(2, static_cast<int>(std::ceil(s.size_u_m * options.texels_per_m)) + 1);
       const int h = std::max(2, static_cast<int>(std::ceil(s.size_v_m * options.texels_per_m)) + 1);
-      ImageF img = plans[i].photo >= 0
-                       ? CoverWithPhoto(photos[plans[i].photo], w, h)
-                       : GenerateTexture(w, h, options.texels_per_m,
-                                         HashWords(options.seed, 0x7e47u, i), plans[i].style);
+      const uint64_t seed = HashWords(options.seed, 0x7e47u, i);
+      ImageF img;
+      if (plans[i].photo >= 0) {
+        img = CoverWithPhoto(photos[plans[i].photo], w, h);
+      } else if (!mosaic_photos.empty() && !plans[i].style.low_texture) {
+        img = PhotoMosaic(w, h, options.texels_per_m, seed, mosaic_photos, plans[i].style);
+      } else {
+        img = GenerateTexture(w, h, options.texels_per_m, seed, plans[i].style);
+      }
       impl->textures[i] = MipTexture(std::move(img));
     }
   };

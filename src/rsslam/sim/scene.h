@@ -18,14 +18,26 @@
 namespace rsslam::sim {
 
 enum class SceneLayout {
-  kRoom,   // furnished room ~6 × 5.5 × 3 m: boxes along the walls, panels in front of them
-  kBoxes,  // larger room cluttered with many boxes (stacks, columns) at several depths
+  kRoom,        // furnished room ~6 × 5.5 × 3 m: boxes along the walls, panels in front of them
+  kBoxes,       // larger room cluttered with many boxes (stacks, columns) at several depths
+  kAroundPath,  // a furnished room built around SceneOptions::path_min_w .. path_max_w (a
+                // recorded camera path): walls 2 m beyond it, boxes and panels in between
+};
+
+// What the surfaces are covered with.
+enum class TextureSource {
+  kProcedural,  // generated (texture.h)
+  kPhotos,      // mosaics of SceneOptions::photo_files (photos.h), procedural where a surface
+                // is meant to be nearly uniform (whiteboards)
 };
 
 struct SceneOptions {
   SceneLayout layout = SceneLayout::kRoom;
   uint64_t seed = 0;                       // geometry jitter and textures are generated from it
   std::vector<std::string> texture_files;  // optional user photos for the walls (cycled)
+  TextureSource textures = TextureSource::kProcedural;
+  std::vector<std::string> photo_files;  // the photos of kPhotos (at least one)
+  Vec3 path_min_w = Vec3::Zero(), path_max_w = Vec3::Zero();  // kAroundPath: the camera's box
   // Texture resolution (≈ 2.5 px per texel at 1 m with f = 500). Building the default scene costs
   // ~0.3 s of CPU; unit tests with small images should use 60–80 (about 10× cheaper).
   double texels_per_m = 200.0;

@@ -197,4 +197,64 @@ ImageF GenerateTexture(int width, int height, double texels_per_m, uint64_t seed
   return out;
 }
 
+namespace {
+
+// Splits [0, length) into pieces of lo..hi texels (the last one takes the remainder).
+std::vector<int> Cuts(int length, double lo, double hi, Rng* rng) {
+  std::vector<int> cuts{0};
+  while (cuts.back() < length) {
+    const int next = cuts.back() + std::max(1, static_cast<int>(rng->Uniform(lo, hi)));
+    cuts.push_back(length - next < 0.5 * lo ? length : std::min(next, length));
+  }
+  return cuts;
+}
+
+float MeanOf(const ImageF& img) {
+  double sum = 0;
+  for (int y = 0; y < img.height(); ++y) {
+    const float* r = img.row(y);
+    for (int x = 0; x < img.width(); ++x) sum += r[x];
+  }
+  return static_cast<float>(sum / (static_cast<double>(img.width()) * img.height()));
+}
+
+}  // namespace
+
+ImageF PhotoMosaic(int width, int height, double texels_per_m, uint64_t seed,
+                   const std::vector<MipTexture>& photos, const TextureStyle& style) {
+  RSSLAM_CHECK(width >= 2 && height >= 2 && texels_per_m > 0 && !photos.empty());
+  Rng rng(seed);
+  std::vector<float> means;
+  for (const MipTexture& p : photos) means.push_back(MeanOf(p.level(0)));
+  const std::vector<int> xs = Cuts(width, 0.6 * texels_per_m, 1.4 * texels_per_m, &rng);
+  const std::vector<int> ys = Cuts(height, 0.6 * texels_per_m, 1.4 * texels_per_m, &rng);
+  ImageF out(width, height);
+  const float mean = static_cast<float>(style.mean);
+  const float contrast = static_cast<float>(style.contrast);
+  for (size_t cy = 0; cy + 1 < ys.size(); ++cy) {
+    for (size_t cx = 0; cx + 1 < xs.size(); ++cx) {
+      const int k = rng.UniformInt(0, static_cast<int>(photos.size()) - 1);
+      const MipTexture& photo = photos[k];
+      const int w = xs[cx + 1] - xs[cx], h = ys[cy + 1] - ys[cy];
+      // Photo pixels per texel: the photo covers the cell; the rest is cropped at random.
+      const double s = std::min(static_cast<double>(photo.width()) / w,
+                                static_cast<double>(photo.height()) / h);
+      const double ox = rng.Uniform(0.0, photo.width() - s * w);
+      const double oy = rng.Uniform(0.0, photo.height() - s * h);
+      const bool mirror = rng.Uniform() < 0.5;
+      for (int y = 0; y < h; ++y) {
+        float* o = out.row(ys[cy] + y) + xs[cx];
+        const float v = static_cast<float>(oy + (y + 0.5) * s - 0.5);
+        for (int x = 0; x < w; ++x) {
+          const int xm = mirror ? w - 1 - x : x;
+          const float u = static_cast<float>(ox + (xm + 0.5) * s - 0.5);
+          const float p = photo.Sample(u, v, static_cast<float>(s));
+          o[x] = std::clamp(mean + contrast * (p - means[k]), 4.0f, 251.0f);
+        }
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace rsslam::sim

@@ -72,8 +72,10 @@ struct ContinuousTrajectory::Impl {
   Channel yaw, pitch, roll;
   double time_scale = 1.0;  // the speed scale: T(t) = path(time_scale · t)
   double duration = 0.0;
+  std::shared_ptr<const PoseCurve> curve;  // if set, the pose comes from it instead
 
   SE3 At(double t_s) const {
+    if (curve) return curve->T_w_c(t_s);
     const double t = time_scale * t_s;
     const Vec3 p = center + Vec3(position[0].At(t), position[1].At(t), position[2].At(t));
     const Eigen::Quaterniond q = Eigen::AngleAxisd(yaw.At(t), Vec3::UnitY()) *
@@ -82,6 +84,16 @@ struct ContinuousTrajectory::Impl {
     return SE3(SO3(q), p);
   }
 };
+
+ContinuousTrajectory ContinuousTrajectory::FromCurve(std::shared_ptr<const PoseCurve> curve) {
+  RSSLAM_CHECK(curve != nullptr);
+  auto impl = std::make_shared<Impl>();
+  impl->duration = curve->duration_s();
+  impl->curve = std::move(curve);
+  ContinuousTrajectory t;
+  t.impl = std::move(impl);
+  return t;
+}
 
 SE3 ContinuousTrajectory::T_w_c(double t_s) const {
   RSSLAM_CHECK(impl != nullptr);
@@ -131,6 +143,31 @@ MotionStats MeasureMotion(const ContinuousTrajectory& trajectory, double step_s)
   return s;
 }
 
+RateStats StatsOf(std::vector<double> rates) {
+  RateStats s;
+  s.count = static_cast<int>(rates.size());
+  if (rates.empty()) return s;
+  for (double r : rates) s.mean += r;
+  s.mean /= static_cast<double>(rates.size());
+  // The nearest-rank 95th percentile.
+  const size_t k = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(rates.size()))) - 1;
+  std::nth_element(rates.begin(), rates.begin() + k, rates.end());
+  s.p95 = rates[k];
+  s.max = *std::max_element(rates.begin() + k, rates.end());
+  return s;
+}
+
+RateStats MeasureAngularRate(const ContinuousTrajectory& trajectory, double step_s) {
+  RSSLAM_CHECK(step_s > 0);
+  std::vector<double> rates;
+  const double h = 0.5 * step_s;
+  for (double t = h; t + h <= trajectory.duration_s(); t += step_s) {
+    const SO3 a = trajectory.T_w_c(t - h).so3(), b = trajectory.T_w_c(t + h).so3();
+    rates.push_back((a.Inverse() * b).Log().norm() / step_s / kDeg);
+  }
+  return StatsOf(std::move(rates));
+}
+
 namespace {
 
 // Mean speeds of a path over a long window at time scale 1 (to calibrate the presets).
@@ -146,6 +183,26 @@ MotionStats CalibrationStats(const ContinuousTrajectory::Impl& impl) {
 struct PresetSpeeds {
   double linear_mps, angular_dps;
 };
+
+// What a hand does on top of a smooth drift (recorded hand-held motion): turns of 15–45° about
+// the vertical at 60–110°/s peak every 1.5–4 s, often with a nod or a tilt, and 2–4 Hz wobble of
+// under a degree (the jerk of a hand, which mocap keeps after low-pass filtering at hand bandwidth).
+void AddHandheldTurns(double horizon_s, Rng* rng, ContinuousTrajectory::Impl* impl) {
+  for (double t0 = rng->Uniform(0.5, 2.0); t0 < horizon_s; t0 += rng->Uniform(1.5, 4.0)) {
+    const double angle = rng->Uniform(10, 30) * kDeg * rng->Sign();
+    const double peak = rng->Uniform(45, 80) * kDeg;
+    const double sigma = std::abs(angle) / (peak * std::sqrt(2 * kPi));
+    impl->yaw.steps.push_back({t0, sigma, angle});
+    if (rng->Uniform() < 0.6) impl->pitch.bumps.push_back({t0, 1.5 * sigma, rng->Uniform(-5, 5) * kDeg});
+    if (rng->Uniform() < 0.3) impl->roll.bumps.push_back({t0, 1.5 * sigma, rng->Uniform(-4, 4) * kDeg});
+  }
+  for (Channel* c : {&impl->yaw, &impl->pitch, &impl->roll}) {
+    for (int i = 0; i < 2; ++i) {
+      c->waves.push_back({rng->Uniform(0.2, 0.6) * kDeg, 2 * kPi * rng->Uniform(2, 4),
+                          rng->Uniform(0, 2 * kPi)});
+    }
+  }
+}
 
 }  // namespace
 
@@ -199,6 +256,9 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
     case MotionPreset::kShake:
       target = {0.2, 15.0};
       break;
+    case MotionPreset::kHandheld:
+      target = {0.27, 17.0};  // the base; the turns below add the rest of the rotation
+      break;
     case MotionPreset::kLoop:
       break;
   }
@@ -233,6 +293,7 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
       impl->pitch.bumps.push_back({t0, sigma, rng.Uniform(-6, 6) * kDeg});
     }
   }
+  if (options.preset == MotionPreset::kHandheld) AddHandheldTurns(horizon, &rng, impl.get());
   if (options.preset == MotionPreset::kShake) {
     // Hand shake: 5–12 Hz, a few tenths of a degree per axis and about a millimetre.
     for (Channel* c : {&impl->yaw, &impl->pitch, &impl->roll}) {

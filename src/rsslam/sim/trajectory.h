@@ -26,6 +26,9 @@ enum class MotionPreset {
   kShake,   // slow path (≈0.2 m/s) with 5–12 Hz hand shake of a few tenths of a degree
   kLoop,    // laps (~20 s) of an ellipse looking outwards; T_w_c(duration) == T_w_c(0) for
             // durations of at least 10 s / speed_scale
+  kHandheld,  // the statistics of recorded hand-held motion (TUM fr1_xyz, fr2_desk, fr3_teddy):
+              // ≈0.27 m/s, ≈25°/s mean with turns of 15–45° peaking at 60–110°/s every 1.5–4 s,
+              // so the angular rate's p95 is ≈2× its mean
 };
 
 struct MotionOptions {
@@ -36,9 +39,18 @@ struct MotionOptions {
   void Check() const;  // throws InputError
 };
 
+// A smooth pose curve other than the presets' (e.g. a recorded motion, recorded_trajectory.h).
+class PoseCurve {
+ public:
+  virtual ~PoseCurve() = default;
+  virtual SE3 T_w_c(double t_s) const = 0;  // t_s in [0, duration_s()]
+  virtual double duration_s() const = 0;
+};
+
 // Smooth (C² or better) camera-to-world trajectory, queryable at any time in [0, duration].
 class ContinuousTrajectory {
  public:
+  static ContinuousTrajectory FromCurve(std::shared_ptr<const PoseCurve> curve);
   SE3 T_w_c(double t_s) const;
   double duration_s() const;
   // Poses sampled every 1 / rate_hz seconds over [0, duration] (e.g. the 1 kHz ground truth).
@@ -55,5 +67,14 @@ struct MotionStats {
   double mean_angular_dps = 0, max_angular_dps = 0;
 };
 MotionStats MeasureMotion(const ContinuousTrajectory& trajectory, double step_s = 1e-3);
+
+// Mean, 95th percentile and maximum of a rate (e.g. the angular rate in °/s).
+struct RateStats {
+  double mean = 0, p95 = 0, max = 0;
+  int count = 0;
+};
+RateStats StatsOf(std::vector<double> rates);
+// The angular rate |ω| in °/s of a trajectory, by central differences every step_s.
+RateStats MeasureAngularRate(const ContinuousTrajectory& trajectory, double step_s = 1e-3);
 
 }  // namespace rsslam::sim
