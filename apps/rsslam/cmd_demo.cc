@@ -48,6 +48,7 @@ struct DemoFlags {
   std::string preset = "slow";
   int frames = 150;  // 5 s at 30 fps: long enough to build a map, short enough for 5 min
   uint64_t sequence_seed = 1;
+  std::string texture = "natural";  // as simulate's --texture
   double readout_s = 0.030;  // a typical phone / webcam CMOS at 30 fps
   // The stability experiment per setup.
   int successes = 3;  // short (--full: 10); with max_runs 5 the default demo stays under 5 min
@@ -72,6 +73,7 @@ SimulateArgs SequenceArgs(const DemoFlags& f, const fs::path& dir) {
   a.frames = f.frames;
   a.seed = f.sequence_seed;
   a.readout_s = f.readout_s;
+  a.textures = {f.texture};
   a.quiet = true;
   return a;
 }
@@ -79,18 +81,18 @@ SimulateArgs SequenceArgs(const DemoFlags& f, const fs::path& dir) {
 nlohmann::json SequenceJson(const SimulateArgs& a) {
   return {{"preset", a.preset},       {"frames", a.frames}, {"seed", a.seed},
           {"readout_s", a.readout_s}, {"fps", a.fps},       {"width", a.width},
-          {"height", a.height},       {"fx", a.fx}};
+          {"height", a.height},       {"fx", a.fx},         {"texture", a.textures}};
 }
 
-// The simulated pair: rendered once per parameter set; sequence.json is written last, so a
+// The simulated pair: rendered once per parameter set; demo_sequence.json is written last, so a
 // rendering cut short is rendered again.
 fs::path EnsureSequence(const DemoFlags& f, const fs::path& out) {
   char name[128];
-  std::snprintf(name, sizeof(name), "%s-%df-seed%llu-readout%.4f", f.preset.c_str(), f.frames,
-                static_cast<unsigned long long>(f.sequence_seed), f.readout_s);
+  std::snprintf(name, sizeof(name), "%s-%df-seed%llu-readout%.4f-%s", f.preset.c_str(), f.frames,
+                static_cast<unsigned long long>(f.sequence_seed), f.readout_s, f.texture.c_str());
   const fs::path dir = out / "cache" / name;
   SimulateArgs args = SequenceArgs(f, dir);
-  const fs::path marker = dir / "sequence.json";
+  const fs::path marker = dir / "demo_sequence.json";
   if (fs::exists(marker)) {
     std::ifstream in(marker);
     nlohmann::json old = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
@@ -402,6 +404,10 @@ void AddDemoCommand(CLI::App& app, Action* action) {
   sub->add_option("--frames", f->frames, "Frames of the simulated sequence")->capture_default_str();
   sub->add_option("--sequence-seed", f->sequence_seed, "Seed of the simulated scene and motion")
       ->capture_default_str();
+  sub->add_option("--texture", f->texture,
+                  "Textures of the simulated sequence: natural or procedural (as for simulate)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"natural", "procedural"}));
   sub->add_option("--sim-readout", f->readout_s,
                   "Rolling-shutter readout of the simulated sequence (s)")
       ->capture_default_str();

@@ -260,7 +260,9 @@ sim::RecordedMotion LoadRecorded(const SimulateArgs& a, double duration_s, Traje
 // The twin of a recorded motion: the smoothed recording placed in a room built around it.
 Motion RecordedTwin(const SimulateArgs& a, sim::SceneOptions so, int* frames) {
   Trajectory samples;
-  *frames = FrameCount(a, LoadRecorded(a, -1.0, &samples).duration_s());
+  // Without --frames / --duration: every frame of the rest of the recording.
+  const bool whole = a.frames == -1 && a.duration_s == -1.0;
+  *frames = FrameCount(a, whole ? LoadRecorded(a, -1.0, &samples).duration_s() : -1.0);
   const double interval = 1.0 / a.fps;
   auto curve = std::make_shared<sim::RecordedMotion>(
       LoadRecorded(a, std::max((*frames - 1) * interval + a.readout_s, interval), &samples));

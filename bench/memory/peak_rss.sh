@@ -24,7 +24,7 @@ cli=${RSSLAM_CLI:-build/apps/rsslam/rsslam}
 seq="$work/seq_${preset}_${frames}"
 if [[ ! -f $seq/gs/times.txt ]]; then
   echo "== simulating $frames frames ($preset) into $seq"
-  "$cli" simulate --preset "$preset" --frames "$frames" --seed 3 --quiet --out "$seq"
+  "$cli" simulate --texture procedural --preset "$preset" --frames "$frames" --seed 3 --quiet --out "$seq"
 fi
 for runner in $runners; do
   out="$work/run_${preset}_${frames}_${runner}"

@@ -74,7 +74,7 @@ Case MakeCase(const std::string& name, int frames = kFrames) {
   Case c;
   c.dir = testing::ScratchDir("corrupted_" + name);
   const CliResult r =
-      RunCli("simulate --preset slow --frames " + std::to_string(frames) + " --width " +
+      RunCli("simulate --texture procedural --preset slow --frames " + std::to_string(frames) + " --width " +
              std::to_string(kWidth) + " --height " + std::to_string(kHeight) + " --fx " +
              std::to_string(kFocal) + " --seed 5 --quiet --out " + (c.dir / "sim").string());
   EXPECT_EQ(r.exit_code, 0) << r.all();

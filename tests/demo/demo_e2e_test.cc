@@ -21,8 +21,9 @@ using testing::ReadJson;
 using testing::ReadText;
 using testing::RunCli;
 
-// 60 frames (2 s) of the slow hand-held motion: enough for a map, a few seconds per run.
-constexpr const char* kShort = " --frames 60 --jobs 2";
+// 60 frames (2 s) of the slow preset with procedural textures (the demo's sequence before the
+// hand-held default): enough for a map, a few seconds per run.
+constexpr const char* kShort = " --preset slow --texture procedural --frames 60 --jobs 2";
 
 TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
   const fs::path dir = testing::ScratchDir("demo_table");
@@ -75,16 +76,17 @@ TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
   EXPECT_NE(log.find("cached"), std::string::npos) << log;
 }
 
-// Issue 9's point of the demo: on the demo's own rolling-shutter sequence (the default 150 slow
-// frames; 60 are too few, since only the 40 after the bootstrap are rectified and the margin there
+// Issue 9's point of the demo: on the demo's rolling-shutter sequence of then (150 slow frames,
+// procedural textures; 60 are too few, since only the 40 after the bootstrap are rectified and the margin there
 // was within noise), rectification beats plain LSD-SLAM. Measured (run seed 0, sequence seeds
 // 1 / 2 / 3): off 0.0368 / 0.0501 / 0.0415 m, rectify 0.0072 / 0.0240 / 0.0077 m, none lost.
 // The bound of half keeps a margin of 2.5x on the default seed and fails if rectification does
 // nothing (both setups then track the same raw images: equal ATE).
-TEST(DemoTest, RectifyBeatsOffOnTheDefaultRollingShutterSequence) {
+TEST(DemoTest, RectifyBeatsOffOnTheSlowPresetSequence) {
   const fs::path dir = testing::ScratchDir("demo_rectify_vs_off");
   std::string log;
   ASSERT_EQ(RunCli("demo --out " + dir.string() +
+                       " --preset slow --texture procedural --frames 150 --sequence-seed 1"
                        " --jobs 2 --successes 1 --max-runs 1 --setups RS/off RS/rectify",
                    &log),
             0)

@@ -56,7 +56,7 @@ TEST(LoopClosureE2E, LoopPresetClosesTheLoopAndHalvesTheEndPointError) {
   const fs::path dir = testing::ScratchDir("loop_closure_e2e");
   // One lap in 10 s at a small image size (keeps the test well under a minute and a half).
   const CliResult sim = RunCli(
-      "simulate --preset loop --duration 10 --speed-scale 2 --width 320 --height 240 "
+      "simulate --texture procedural --preset loop --duration 10 --speed-scale 2 --width 320 --height 240 "
       "--fx 250 --seed 3 --quiet --out " +
       (dir / "loop").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.all();

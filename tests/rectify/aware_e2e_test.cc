@@ -49,7 +49,7 @@ ModeRun RunMode(const fs::path& seq, const fs::path& out, const std::string& mod
 TEST(AwareE2E, SlowRollingShutterTracksEveryFrameCloserToGlobalShutterThanOff) {
   const fs::path dir = testing::ScratchDir("aware_e2e_slow");
   std::string log;
-  ASSERT_EQ(RunCli("simulate --preset slow --frames 100 --seed 1 --width 320 --height 240 "
+  ASSERT_EQ(RunCli("simulate --texture procedural --preset slow --frames 100 --seed 1 --width 320 --height 240 "
                    "--fx 250 --quiet --out " +
                        (dir / "seq").string(),
                    &log),

@@ -34,7 +34,7 @@ std::string FrameName(int k) {
 fs::path SimulateFast(const std::string& name, int frames, int seed) {
   const fs::path dir = testing::ScratchDir("rectify_e2e_" + name);
   std::string log;
-  EXPECT_EQ(RunCli("simulate --preset fast --frames " + std::to_string(frames) + " --seed " +
+  EXPECT_EQ(RunCli("simulate --texture procedural --preset fast --frames " + std::to_string(frames) + " --seed " +
                        std::to_string(seed) + " --width 320 --height 240 --fx 250 --quiet --out " +
                        (dir / "seq").string(),
                    &log),
@@ -172,7 +172,7 @@ TEST(RectifyCli, FramesOutsideTheTrajectoryAreLeftOutAndBadInputIsOneLine) {
 TEST(CalibrateReadoutCli, RecoversTheSimulatedReadoutWithinTenPercent) {
   const fs::path dir = testing::ScratchDir("calibrate_readout");
   std::string log;
-  ASSERT_EQ(RunCli("simulate --preset fast --frames 100 --seed 6 --readout 0.020 --quiet --out " +
+  ASSERT_EQ(RunCli("simulate --texture procedural --preset fast --frames 100 --seed 6 --readout 0.020 --quiet --out " +
                        (dir / "seq").string(),
                    &log),
             0)

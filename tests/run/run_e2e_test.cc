@@ -51,7 +51,7 @@ RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::s
 // scratch folder of its own.
 fs::path Simulate(const std::string& name, int frames, const std::string& preset = "slow") {
   const fs::path dir = testing::ScratchDir("run_e2e_" + name);
-  const CliResult r = RunCli("simulate --preset " + preset + " --frames " + std::to_string(frames) +
+  const CliResult r = RunCli("simulate --texture procedural --preset " + preset + " --frames " + std::to_string(frames) +
                              " --seed 3 --quiet --out " + (dir / preset).string());
   EXPECT_EQ(r.exit_code, 0) << r.all();
   return dir;
@@ -176,7 +176,7 @@ TEST(RunE2E, RealTeddySequenceRunsToTheEnd) {
 TEST(RunE2E, FastGlobalShutterTracksEveryFrame) {
   const fs::path dir = testing::ScratchDir("run_e2e_fast_gs");
   std::string log;
-  ASSERT_EQ(RunCli("simulate --preset fast --frames 150 --seed 5 --quiet --out " +
+  ASSERT_EQ(RunCli("simulate --texture procedural --preset fast --frames 150 --seed 5 --quiet --out " +
                        (dir / "fast").string(),
                    &log),
             0)
@@ -200,7 +200,7 @@ TEST(RunE2E, RelocalisingOntoAnOlderKeyframeRunsToTheEnd) {
   // until the velocity window of three frames fixed that mode; with the two-pass bootstrap this
   // sequence relocalises onto the newest keyframe only).
   const CliResult sim =
-      RunCli("simulate --preset fast --frames 80 --seed 5 --quiet --out " + (dir / "seq").string());
+      RunCli("simulate --texture procedural --preset fast --frames 80 --seed 5 --quiet --out " + (dir / "seq").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.all();
   const CliResult run =
       RunCli("run --dataset " + (dir / "seq" / "rs").string() + " --out " + (dir / "out").string() +
@@ -246,7 +246,7 @@ TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
 // the run says so (one line naming the calibration) and still runs. With a readout, no warning.
 TEST(RunE2E, RollingShutterModeWithoutReadoutWarns) {
   const fs::path dir = testing::ScratchDir("run_e2e_no_readout");
-  ASSERT_EQ(RunCli("simulate --preset slow --frames 3 --width 320 --height 240 --quiet --out " +
+  ASSERT_EQ(RunCli("simulate --texture procedural --preset slow --frames 3 --width 320 --height 240 --quiet --out " +
                    (dir / "seq").string())
                 .exit_code,
             0);

@@ -34,7 +34,7 @@ std::string ReadAll(const fs::path& file) {
 TEST(SimulateOutput, WritesGlobalAndRollingShutterDatasetsOfTheSameMotion) {
   const auto dir = ScratchDir("simulate_out");
   const fs::path out = dir / "seq";
-  const CliResult r = RunCli("simulate --out '" + out.string() +
+  const CliResult r = RunCli("simulate --texture procedural --out '" + out.string() +
                              "' --frames 4 --fps 20 --readout 0.04 --width 160 --height 120 "
                              "--fx 125 --preset fast --seed 5 --write-depth");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -129,7 +129,7 @@ TEST(SimulateOutput, SameSeedSameBytesDifferentSeedDifferentImages) {
   const auto dir = ScratchDir("simulate_seed");
   auto run = [&](const std::string& name, int seed) {
     const CliResult r =
-        RunCli("simulate --quiet --frames 2 --width 96 --height 72 --fx 75 --noise 2 --seed " +
+        RunCli("simulate --texture procedural --quiet --frames 2 --width 96 --height 72 --fx 75 --noise 2 --seed " +
                std::to_string(seed) + " --out '" + (dir / name).string() + "'");
     EXPECT_EQ(r.exit_code, 0) << r.err;
   };

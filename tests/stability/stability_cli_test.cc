@@ -29,7 +29,7 @@ TEST(StabilityCli, RunsUntilNSuccessesWritesCsvJsonAndResumes) {
   const fs::path dir = testing::ScratchDir("stability_cli");
   std::string log;
   ASSERT_EQ(
-      RunCli("simulate --preset slow --frames 30 --seed 2 --quiet --out " + (dir / "seq").string(),
+      RunCli("simulate --texture procedural --preset slow --frames 30 --seed 2 --quiet --out " + (dir / "seq").string(),
              &log),
       0)
       << log;

@@ -236,9 +236,10 @@ ImageF PhotoMosaic(int width, int height, double texels_per_m, uint64_t seed,
       const int k = rng.UniformInt(0, static_cast<int>(photos.size()) - 1);
       const MipTexture& photo = photos[k];
       const int w = xs[cx + 1] - xs[cx], h = ys[cy + 1] - ys[cy];
-      // Photo pixels per texel: the photo covers the cell; the rest is cropped at random.
-      const double s = std::min(static_cast<double>(photo.width()) / w,
-                                static_cast<double>(photo.height()) / h);
+      // Photo pixels per texel: a random 40–100 % of the photo covers the cell (more variety
+      // than 8 photos give whole); the rest is cropped at random.
+      const double s = rng.Uniform(0.4, 1.0) * std::min(static_cast<double>(photo.width()) / w,
+                                                        static_cast<double>(photo.height()) / h);
       const double ox = rng.Uniform(0.0, photo.width() - s * w);
       const double oy = rng.Uniform(0.0, photo.height() - s * h);
       const bool mirror = rng.Uniform() < 0.5;
