@@ -49,6 +49,7 @@ fi
 [[ -n "$OUT" ]] || { echo "real-motion-twins: --out DIR is required" >&2; exit 2; }
 [[ -x "$CLI" ]] || { echo "real-motion-twins: no CLI at $CLI (build first)" >&2; exit 2; }
 mkdir -p "$OUT"
+failed=()
 for t in "${TWINS[@]}"; do
   IFS='|' read -r name needs args <<<"$t"
   if [[ -n "$ONLY" && ",$ONLY," != *",$name,"* ]]; then continue; fi
@@ -58,6 +59,12 @@ for t in "${TWINS[@]}"; do
   fi
   echo "real-motion-twins: $name"
   # shellcheck disable=SC2086  # the motion arguments are words
-  "$CLI" simulate $args --frames "$FRAMES" --width "$WIDTH" --height "$HEIGHT" --fx "$FX" \
-    --readout "$READOUT" --quiet --out "$OUT/$name"
+  if ! "$CLI" simulate $args --frames "$FRAMES" --width "$WIDTH" --height "$HEIGHT" --fx "$FX" \
+    --readout "$READOUT" --quiet --out "$OUT/$name"; then
+    failed+=("$name")
+  fi
 done
+if [[ ${#failed[@]} -gt 0 ]]; then
+  echo "real-motion-twins: failed: ${failed[*]}" >&2
+  exit 1
+fi

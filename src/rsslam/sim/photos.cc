@@ -9,9 +9,11 @@ namespace {
 // Debian's python3-skimage installs scikit-image's data here.
 constexpr const char* kFolder = "/usr/lib/python3/dist-packages/skimage/data";
 
-// Public domain or CC0 (scikit-image's skimage/data/_fetchers.py states each licence).
-constexpr const char* kPhotos[] = {"brick.png",  "gravel.png",    "grass.png",  "camera.png",
-                                   "coffee.png", "chelsea.png",   "rocket.jpg", "astronaut.png"};
+// Public domain or CC0 (scikit-image's skimage/data/_fetchers.py states each licence). Its
+// chelsea.png and astronaut.png (also CC0 / public domain) are left out: libpng warns about their
+// colour profile on every load.
+constexpr const char* kPhotos[] = {"brick.png",  "gravel.png", "grass.png",
+                                   "camera.png", "coffee.png", "rocket.jpg"};
 
 }  // namespace
 
