@@ -416,6 +416,7 @@ int RunSimulate(const SimulateArgs& a) {
   seq["fx"] = cam.fx;
   seq["seed"] = a.seed;
   seq["path_length_m"] = PathLength(frame_poses);
+  seq["angular_rate_dps"] = RateJson(sim::MeasureAngularRate(m.traj));  // what was rendered
   seq["render_frame_pairs_per_s"] = frames / std::max(1e-9, seconds);
   std::ofstream(out / "sequence.json") << seq.dump(2) << "\n";
 

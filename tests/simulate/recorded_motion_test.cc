@@ -209,7 +209,7 @@ TEST(RecordedMotionTwin, EveryTwinOfTheScriptRendersAndRunsInEveryMode) {
   const std::vector<std::string> twins = ReadLines((dir / "list.txt").string());
   ASSERT_GE(twins.size(), 7u);
   const std::string make = env + "bash '" + script + "' --out '" + (dir / "twins").string() +
-                           "' --frames 24 --width 128 --height 96 --fx 100 > '" +
+                           "' --frames 24 --width 192 --height 144 --fx 150 > '" +
                            (dir / "make.log").string() + "' 2>&1";
   EXPECT_EQ(std::system(make.c_str()), 0) << ReadText(dir / "make.log");
   for (const std::string& name : twins) {
