@@ -9,6 +9,9 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libceres-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # Photographs for the simulator's natural textures (scikit-image's public-domain / CC0 sample
+  # images; `rsslam simulate` falls back to procedural textures without them).
+  python3-skimage
 )
 # Extra packages for the sanitizer and fuzzing builds (scripts/test.sh --sanitize / --fuzz).
 if [[ "${RSSLAM_WITH_CLANG:-0}" == 1 ]]; then

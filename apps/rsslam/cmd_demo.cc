@@ -1,8 +1,9 @@
 // rsslam demo: the thesis' experiment (chapter 4) in one command. Simulates (and caches) one
-// hand-held motion through a synthetic room as a global-shutter and a rolling-shutter sequence,
-// runs every setup (GS/off, RS/off, RS/rectify-rotation, RS/rectify, RS/aware when the system
-// has it), each as a short stability experiment (eqs. 3.6–3.7) whose first run is evaluated
-// against the ground truth, and prints one table. Writes into --out:
+// hand-held motion (the `handheld` preset, photographs on the walls) through a synthetic room as
+// a global-shutter and a rolling-shutter sequence, runs every setup (GS/off, RS/off,
+// RS/rectify-rotation, RS/rectify, RS/aware when the system has it), each as a short stability
+// experiment (eqs. 3.6–3.7) whose first run is evaluated against the ground truth, and prints
+// one table. Writes into --out:
 //   cache/<sequence>/          the simulated pair (reused while its parameters stay the same)
 //   runs/<setup>/              each setup's stability.csv, stability.json and runs/seed_NNNN/
 //   report/table.md, table.json, table.txt   the table
@@ -45,14 +46,16 @@ namespace fs = std::filesystem;
 struct DemoFlags {
   std::string out = "demo-output";
   // The simulated sequence.
-  std::string preset = "slow";
-  int frames = 150;  // 5 s at 30 fps: long enough to build a map, short enough for 5 min
-  uint64_t sequence_seed = 1;
+  // Hand-held motion with the statistics of recorded motion (turns, jerk): unlike the gentle
+  // slow preset, the setups differ in stability as well as in accuracy.
+  std::string preset = "handheld";
+  int frames = 300;  // 10 s at 30 fps: several turns; with the runs below about 5 min at most
+  uint64_t sequence_seed = 0;
   std::string texture = "natural";  // as simulate's --texture
-  double readout_s = 0.030;  // a typical phone / webcam CMOS at 30 fps
+  double readout_s = 0.030;         // a typical phone / webcam CMOS at 30 fps
   // The stability experiment per setup.
-  int successes = 3;  // short (--full: 10); with max_runs 5 the default demo stays under 5 min
-  int max_runs = 5;
+  int successes = 3;  // short (--full: 10); enough for mu_runs +- sigma_runs
+  int max_runs = 8;   // room for a setup that loses frames on most seeds, within ~5 min
   bool full = false;
   int jobs = 2;
   // A user's sequence instead.

@@ -18,9 +18,8 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "body_to_cam.h"
 #include "commands.h"
@@ -286,7 +285,8 @@ Motion RecordedTwin(const SimulateArgs& a, sim::SceneOptions so, int* frames) {
               {"R_xyzw", {q.x(), q.y(), q.z(), q.w()}},
               {"t", {S.t.x(), S.t.y(), S.t.z()}}}},
             {"angular_rate_dps",
-             {{"raw_samples", RateJson(raw)}, {"raw_30hz", RateJson(raw30)},
+             {{"raw_samples", RateJson(raw)},
+              {"raw_30hz", RateJson(raw30)},
               {"smoothed", RateJson(smooth)}}}};
   if (!a.body_to_cam.empty()) m.json["body_to_cam"] = a.body_to_cam;
   if (!a.quiet) {
@@ -426,8 +426,8 @@ int RunSimulate(const SimulateArgs& a) {
                  "wrote %d frames to %s and %s (%.1f frames/s incl. PNG writing); motion '%s': "
                  "linear mean %.2f max %.2f m/s, angular mean %.0f max %.0f deg/s\n",
                  frames, gs.string().c_str(), rs.string().c_str(), frames / seconds,
-                 a.trajectory.empty() ? a.preset.c_str() : a.trajectory.c_str(),
-                 ms.mean_linear_mps, ms.max_linear_mps, ms.mean_angular_dps, ms.max_angular_dps);
+                 a.trajectory.empty() ? a.preset.c_str() : a.trajectory.c_str(), ms.mean_linear_mps,
+                 ms.max_linear_mps, ms.mean_angular_dps, ms.max_angular_dps);
   }
   return 0;
 }

@@ -15,8 +15,8 @@ struct SimulateArgs {
   // A recorded camera trajectory to render along instead of the preset (TUM or EuRoC csv).
   std::string trajectory;
   std::string trajectory_format = "auto";
-  double start_s = -1.0;    // seconds after the recording's first sample; < 0: earliest
-  std::string body_to_cam;  // EuRoC: T_b_c (as eval's --body-to-cam)
+  double start_s = -1.0;     // seconds after the recording's first sample; < 0: earliest
+  std::string body_to_cam;   // EuRoC: T_b_c (as eval's --body-to-cam)
   int frames = -1;           // -1: from --duration
   double duration_s = -1.0;  // -1: 10 s
   double fps = 30.0;

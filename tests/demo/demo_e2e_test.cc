@@ -77,11 +77,11 @@ TEST(DemoTest, ShortSequenceGivesTheTableWithEverySetupAndThePlots) {
 }
 
 // Issue 9's point of the demo: on the demo's rolling-shutter sequence of then (150 slow frames,
-// procedural textures; 60 are too few, since only the 40 after the bootstrap are rectified and the margin there
-// was within noise), rectification beats plain LSD-SLAM. Measured (run seed 0, sequence seeds
-// 1 / 2 / 3): off 0.0368 / 0.0501 / 0.0415 m, rectify 0.0072 / 0.0240 / 0.0077 m, none lost.
-// The bound of half keeps a margin of 2.5x on the default seed and fails if rectification does
-// nothing (both setups then track the same raw images: equal ATE).
+// sequence seed 1, procedural textures; 60 are too few, since only the 40 after the bootstrap
+// are rectified and the margin there was within noise), rectification beats plain LSD-SLAM.
+// Measured (run seed 0, sequence seeds 1 / 2 / 3): off 0.0368 / 0.0501 / 0.0415 m, rectify
+// 0.0072 / 0.0240 / 0.0077 m, none lost. The bound of half keeps a margin of 2.5x on seed 1 and
+// fails if rectification does nothing (both setups then track the same raw images: equal ATE).
 TEST(DemoTest, RectifyBeatsOffOnTheSlowPresetSequence) {
   const fs::path dir = testing::ScratchDir("demo_rectify_vs_off");
   std::string log;

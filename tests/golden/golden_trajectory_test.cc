@@ -39,7 +39,8 @@ std::string Hex(uint64_t v) {
 // simulates into its own folder (the simulator is deterministic).
 fs::path Simulate(const fs::path& dir) {
   const CliResult r = RunCli(
-      "simulate --texture procedural --preset fast --frames 80 --seed 5 --width 320 --height 240 --fx 250 --quiet "
+      "simulate --texture procedural --preset fast --frames 80 --seed 5 --width 320 --height 240 "
+      "--fx 250 --quiet "
       "--out " +
       (dir / "seq").string());
   EXPECT_EQ(r.exit_code, 0) << r.all();

@@ -42,8 +42,8 @@ fs::path WriteRecording(const fs::path& dir, Trajectory* samples) {
     const double t = i / 120.0;
     const SE3 T = truth.T_w_c(t);
     const Vec3 dp(noise(), noise(), noise()), dr(noise(), noise(), noise());
-    samples->push_back({50.0 + t, SE3(T.so3() * SO3::Exp(0.1 * kDeg * dr),
-                                      T.translation() + 0.5e-3 * dp)});
+    samples->push_back(
+        {50.0 + t, SE3(T.so3() * SO3::Exp(0.1 * kDeg * dr), T.translation() + 0.5e-3 * dp)});
   }
   const fs::path file = dir / "recording.txt";
   WriteTumTrajectory(file.string(), *samples);
@@ -84,8 +84,7 @@ TEST(RecordedMotionTwin, GroundTruthIsTheSmoothedRecordingMovedByTheStatedSimila
         const SE3 T_rec = smoothed.T_rec_c(start_stamp + p.t);
         const Vec3 p_expected = scale * (R * T_rec.translation()) + t;
         worst_m = std::max(worst_m, (p.T_w_c.translation() - p_expected).norm());
-        worst_rad =
-            std::max(worst_rad, (p.T_w_c.so3().Inverse() * (R * T_rec.so3())).Log().norm());
+        worst_rad = std::max(worst_rad, (p.T_w_c.so3().Inverse() * (R * T_rec.so3())).Log().norm());
       }
       EXPECT_LT(worst_m, 1e-6) << which << "/" << file;
       EXPECT_LT(worst_rad, 1e-6) << which << "/" << file;
@@ -110,8 +109,7 @@ TEST(RecordedMotionTwin, AStretchAcrossAGapIsRefusedNamingTheTime) {
                              " --start 2 --frames 60 --quiet --out " + (dir / "twin").string());
   EXPECT_EQ(r.exit_code, 2) << r.all();
   EXPECT_NE(r.all().find("gappy.txt"), std::string::npos) << r.all();
-  EXPECT_NE(r.all().find("gap: no sample from 3.208 s to 3.492 s"), std::string::npos)
-      << r.all();
+  EXPECT_NE(r.all().find("gap: no sample from 3.208 s to 3.492 s"), std::string::npos) << r.all();
   EXPECT_FALSE(fs::exists(dir / "twin" / "gs" / "groundtruth.txt"));
 }
 
@@ -182,10 +180,11 @@ TEST(RecordedMotionTwin, SmoothedTeddyKeepsTheAngularRateOfA30HzDifference) {
   const sim::RateStats raw30 = sim::RawAngularRate(samples, t0, t1, 30.0);
   const sim::RateStats smooth =
       sim::MeasureAngularRate(sim::ContinuousTrajectory::FromCurve(m), 1e-3);
-  std::printf("teddy angular rate mean / p95 / max: raw %.1f / %.1f / %.1f, 30 Hz %.1f / %.1f / "
-              "%.1f, smoothed %.1f / %.1f / %.1f deg/s\n",
-              raw.mean, raw.p95, raw.max, raw30.mean, raw30.p95, raw30.max, smooth.mean,
-              smooth.p95, smooth.max);
+  std::printf(
+      "teddy angular rate mean / p95 / max: raw %.1f / %.1f / %.1f, 30 Hz %.1f / %.1f / "
+      "%.1f, smoothed %.1f / %.1f / %.1f deg/s\n",
+      raw.mean, raw.p95, raw.max, raw30.mean, raw30.p95, raw30.max, smooth.mean, smooth.p95,
+      smooth.max);
   EXPECT_NEAR(smooth.mean, raw30.mean, 0.1 * raw30.mean);
   EXPECT_NEAR(smooth.p95, raw30.p95, 0.1 * raw30.p95);
   // The README's figures for the recording (28 / 55 deg/s).
@@ -199,13 +198,13 @@ TEST(RecordedMotionTwin, EveryTwinOfTheScriptRendersAndRunsInEveryMode) {
   RSSLAM_REQUIRE_DATA("trajectory-eval-data/evo-testdata");
   RSSLAM_REQUIRE_DATA("tum-fr3-teddy-first200/groundtruth.txt");
   const fs::path dir = ScratchDir("recorded_twin_set");
-  const std::string env = "RSSLAM_DATA_DIR='" + SharedDataDir().string() + "' RSSLAM_CLI='" +
-                          CliPath().string() + "' ";
+  const std::string env =
+      "RSSLAM_DATA_DIR='" + SharedDataDir().string() + "' RSSLAM_CLI='" + CliPath().string() + "' ";
   const std::string script = (SourceDir() / "scripts" / "real-motion-twins.sh").string();
-  ASSERT_EQ(std::system((env + "bash '" + script + "' --list > '" + (dir / "list.txt").string() +
-                         "'")
-                            .c_str()),
-            0);
+  ASSERT_EQ(
+      std::system(
+          (env + "bash '" + script + "' --list > '" + (dir / "list.txt").string() + "'").c_str()),
+      0);
   const std::vector<std::string> twins = ReadLines((dir / "list.txt").string());
   ASSERT_GE(twins.size(), 7u);
   const std::string make = env + "bash '" + script + "' --out '" + (dir / "twins").string() +

@@ -136,7 +136,8 @@ SE3 RecordedMotion::Spline(double t_rec_s) const {
   const double b3 = u3 / 6.0;
   const Vec3 p = p_[i - 1] + b1 * (p_[i] - p_[i - 1]) + b2 * (p_[i + 1] - p_[i]) +
                  b3 * (p_[i + 2] - p_[i + 1]);
-  const SO3 R = R_[i - 1] * SO3::Exp(b1 * d_[i - 1]) * SO3::Exp(b2 * d_[i]) * SO3::Exp(b3 * d_[i + 1]);
+  const SO3 R =
+      R_[i - 1] * SO3::Exp(b1 * d_[i - 1]) * SO3::Exp(b2 * d_[i]) * SO3::Exp(b3 * d_[i + 1]);
   return SE3(R, p);
 }
 

@@ -83,7 +83,8 @@ TEST(RecordedMotion, DoesNotOvershootASuddenStop) {
   Trajectory samples;
   for (int i = 0; i <= 400; ++i) {
     const double t = i / 100.0;
-    samples.push_back({t, SE3(SO3::Exp(Vec3(0, std::min(t, 2.0), 0)), Vec3(std::min(t, 2.0), 0, 0))});
+    samples.push_back(
+        {t, SE3(SO3::Exp(Vec3(0, std::min(t, 2.0), 0)), Vec3(std::min(t, 2.0), 0, 0))});
   }
   const RecordedMotion m(samples, Stretch(0.5, 3.0), "stop");
   for (double t = 0.5; t <= 3.5; t += 1e-3) {
@@ -178,7 +179,8 @@ TEST(RecordedMotion, PlacementIsOneRigidMotionThatLevelsTheCameraAndCentresThePa
   Vec3 bmin, bmax;
   m.PathBounds(&bmin, &bmax);
   EXPECT_LT((0.5 * (bmin + bmax)).norm(), 1e-9);
-  EXPECT_TRUE((lo.array() >= bmin.array() - 0.01).all() && (hi.array() <= bmax.array() + 0.01).all());
+  EXPECT_TRUE((lo.array() >= bmin.array() - 0.01).all() &&
+              (hi.array() <= bmax.array() + 0.01).all());
 }
 
 TEST(RecordedMotion, RollingShutterRowsAreTheGlobalShutterRenderAtTheRowTime) {
@@ -201,8 +203,7 @@ TEST(RecordedMotion, RollingShutterRowsAreTheGlobalShutterRenderAtTheRowTime) {
         renderer.RenderRollingShutter([&](double t) { return traj.T_w_c(t); }, t_k, t_r);
     const ImageF first_row_gs = renderer.RenderGlobalShutter(traj.T_w_c(t_k)).image;
     for (int r : {0, 37, 60, 119}) {
-      const ImageF gs =
-          renderer.RenderGlobalShutter(traj.T_w_c(t_k + r * t_r / cam.height)).image;
+      const ImageF gs = renderer.RenderGlobalShutter(traj.T_w_c(t_k + r * t_r / cam.height)).image;
       double se = 0, moved = 0;
       for (int x = 0; x < cam.width; ++x) {
         se += std::pow(rs(x, r) - gs(x, r), 2);

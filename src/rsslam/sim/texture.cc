@@ -231,9 +231,17 @@ ImageF PhotoMosaic(int width, int height, double texels_per_m, uint64_t seed,
   ImageF out(width, height);
   const float mean = static_cast<float>(style.mean);
   const float contrast = static_cast<float>(style.contrast);
+  const int n = static_cast<int>(photos.size());
+  std::vector<int> above(xs.size(), -1);  // the photo of each column's cell in the row above
   for (size_t cy = 0; cy + 1 < ys.size(); ++cy) {
+    int left = -1;
     for (size_t cx = 0; cx + 1 < xs.size(); ++cx) {
-      const int k = rng.UniformInt(0, static_cast<int>(photos.size()) - 1);
+      // Not the photo of the cell to the left or above (where there are enough photos): the
+      // same picture twice side by side is rare on a real wall.
+      int k = rng.UniformInt(0, n - 1);
+      for (int tries = 0; tries < 8 && n > 2 && (k == left || k == above[cx]); ++tries)
+        k = rng.UniformInt(0, n - 1);
+      left = above[cx] = k;
       const MipTexture& photo = photos[k];
       const int w = xs[cx + 1] - xs[cx], h = ys[cy + 1] - ys[cy];
       // Photo pixels per texel: a random 40–100 % of the photo covers the cell (more variety

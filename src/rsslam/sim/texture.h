@@ -49,8 +49,8 @@ ImageF GenerateTexture(int width, int height, double texels_per_m, uint64_t seed
 
 // A `width`×`height` texture at `texels_per_m` tiled with photographs, as posters or tiles
 // cover a wall: cells of 0.6–1.4 m, each a photo drawn from `photos` (seeded) scaled to cover
-// it (a random crop of 40–100 % of it, randomly mirrored), mip-filtered to the cell's scale, its grey levels moved to the
-// style's mean and scaled by its contrast. Values in [4, 251].
+// it (a random crop of 40–100 % of it, randomly mirrored), mip-filtered to the cell's scale, its
+// grey levels moved to the style's mean and scaled by its contrast. Values in [4, 251].
 ImageF PhotoMosaic(int width, int height, double texels_per_m, uint64_t seed,
                    const std::vector<MipTexture>& photos, const TextureStyle& style);
 

@@ -186,20 +186,23 @@ struct PresetSpeeds {
 
 // What a hand does on top of a smooth drift (recorded hand-held motion): turns of 15–45° about
 // the vertical at 60–110°/s peak every 1.5–4 s, often with a nod or a tilt, and 2–4 Hz wobble of
-// under a degree (the jerk of a hand, which mocap keeps after low-pass filtering at hand bandwidth).
+// under a degree (the jerk of a hand, which mocap keeps after low-pass filtering at hand
+// bandwidth).
 void AddHandheldTurns(double horizon_s, Rng* rng, ContinuousTrajectory::Impl* impl) {
   for (double t0 = rng->Uniform(0.5, 2.0); t0 < horizon_s; t0 += rng->Uniform(1.5, 4.0)) {
     const double angle = rng->Uniform(10, 30) * kDeg * rng->Sign();
     const double peak = rng->Uniform(45, 80) * kDeg;
     const double sigma = std::abs(angle) / (peak * std::sqrt(2 * kPi));
     impl->yaw.steps.push_back({t0, sigma, angle});
-    if (rng->Uniform() < 0.6) impl->pitch.bumps.push_back({t0, 1.5 * sigma, rng->Uniform(-5, 5) * kDeg});
-    if (rng->Uniform() < 0.3) impl->roll.bumps.push_back({t0, 1.5 * sigma, rng->Uniform(-4, 4) * kDeg});
+    if (rng->Uniform() < 0.6)
+      impl->pitch.bumps.push_back({t0, 1.5 * sigma, rng->Uniform(-5, 5) * kDeg});
+    if (rng->Uniform() < 0.3)
+      impl->roll.bumps.push_back({t0, 1.5 * sigma, rng->Uniform(-4, 4) * kDeg});
   }
   for (Channel* c : {&impl->yaw, &impl->pitch, &impl->roll}) {
     for (int i = 0; i < 2; ++i) {
-      c->waves.push_back({rng->Uniform(0.2, 0.6) * kDeg, 2 * kPi * rng->Uniform(2, 4),
-                          rng->Uniform(0, 2 * kPi)});
+      c->waves.push_back(
+          {rng->Uniform(0.2, 0.6) * kDeg, 2 * kPi * rng->Uniform(2, 4), rng->Uniform(0, 2 * kPi)});
     }
   }
 }

@@ -20,12 +20,12 @@ namespace rsslam::sim {
 class Scene;
 
 enum class MotionPreset {
-  kSlow,    // ≈0.3 m/s, ≈30°/s
-  kMedium,  // ≈0.6 m/s, ≈60°/s
-  kFast,    // ≈1 m/s, ≈70°/s with rotation bursts peaking at 120–200°/s every 1.5–3 s
-  kShake,   // slow path (≈0.2 m/s) with 5–12 Hz hand shake of a few tenths of a degree
-  kLoop,    // laps (~20 s) of an ellipse looking outwards; T_w_c(duration) == T_w_c(0) for
-            // durations of at least 10 s / speed_scale
+  kSlow,      // ≈0.3 m/s, ≈30°/s
+  kMedium,    // ≈0.6 m/s, ≈60°/s
+  kFast,      // ≈1 m/s, ≈70°/s with rotation bursts peaking at 120–200°/s every 1.5–3 s
+  kShake,     // slow path (≈0.2 m/s) with 5–12 Hz hand shake of a few tenths of a degree
+  kLoop,      // laps (~20 s) of an ellipse looking outwards; T_w_c(duration) == T_w_c(0) for
+              // durations of at least 10 s / speed_scale
   kHandheld,  // the statistics of recorded hand-held motion (TUM fr1_xyz, fr2_desk, fr3_teddy):
               // ≈0.27 m/s, ≈25°/s mean with turns of 15–45° peaking at 60–110°/s every 1.5–4 s,
               // so the angular rate's p95 is ≈2× its mean
