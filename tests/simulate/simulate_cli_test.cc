@@ -11,8 +11,8 @@ namespace rsslam::testing {
 namespace {
 
 struct BadCase {
-  const char* args;
-  const char* must_mention;
+  std::string args;
+  std::string must_mention;
 };
 
 TEST(SimulateCli, BadOptionsAreClearErrors) {
@@ -24,6 +24,15 @@ TEST(SimulateCli, BadOptionsAreClearErrors) {
   }
   const std::string under_file =
       "--quiet --frames 2 --out '" + (dir / "a_file" / "sub").string() + "'";
+  // A 3 s recording (TUM) and the same poses as KITTI (no times).
+  const std::string tum = (dir / "rec.txt").string(), kitti = (dir / "rec_kitti.txt").string();
+  {
+    std::ofstream t(tum), k(kitti);
+    for (int i = 0; i <= 300; ++i) {
+      t << 10 + i / 100.0 << " " << 0.001 * i << " 0 0 0 0 0 1\n";
+      k << "1 0 0 " << 0.001 * i << " 0 1 0 0 0 0 1 0\n";
+    }
+  }
   const BadCase cases[] = {
       {"--readout -0.01", "--readout"},
       {"--readout 0.05 --fps 30", "frame interval"},
@@ -36,6 +45,13 @@ TEST(SimulateCli, BadOptionsAreClearErrors) {
       {"--fx 0", "focal"},
       {"--width 0", "size"},
       {"--texture does_not_exist.png --frames 1", "does_not_exist.png"},
+      {"--trajectory does_not_exist.txt --frames 2", "does_not_exist.txt"},
+      {"--trajectory '" + kitti + "' --frames 2", "times"},
+      {"--trajectory '" + tum + "' --frames 2 --speed-scale 2", "--speed-scale"},
+      {"--trajectory '" + tum + "' --frames 2 --body-to-cam 0,0,0,0,0,0,1", "--body-to-cam"},
+      {"--trajectory '" + tum + "' --start 2.5 --frames 30", "recording ends at 3.000 s"},
+      {"--trajectory '" + tum + "' --start 0.01 --frames 2", "earliest start is 0.050 s"},
+      {"--start 1 --frames 2", "--trajectory"},
   };
   for (const BadCase& c : cases) {
     const CliResult r = RunCli("simulate " + out + c.args);
