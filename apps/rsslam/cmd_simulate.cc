@@ -418,7 +418,9 @@ int RunSimulate(const SimulateArgs& a) {
   seq["path_length_m"] = PathLength(frame_poses);
   seq["angular_rate_dps"] = RateJson(sim::MeasureAngularRate(m.traj));  // what was rendered
   seq["render_frame_pairs_per_s"] = frames / std::max(1e-9, seconds);
-  std::ofstream(out / "sequence.json") << seq.dump(2) << "\n";
+  std::ofstream json = OpenText(out / "sequence.json");
+  json << seq.dump(2) << "\n";
+  if (!json) throw InputError((out / "sequence.json").string(), 0, "cannot write file");
 
   if (!a.quiet) {
     const sim::MotionStats ms = sim::MeasureMotion(m.traj);

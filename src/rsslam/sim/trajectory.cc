@@ -184,8 +184,8 @@ struct PresetSpeeds {
   double linear_mps, angular_dps;
 };
 
-// What a hand does on top of a smooth drift (recorded hand-held motion): turns of 15–45° about
-// the vertical at 60–110°/s peak every 1.5–4 s, often with a nod or a tilt, and 2–4 Hz wobble of
+// What a hand does on top of a smooth drift (recorded hand-held motion): turns of 10–30° about
+// the vertical at 45–80°/s peak every 1.5–4 s, often with a nod or a tilt, and 2–4 Hz wobble of
 // under a degree (the jerk of a hand, which mocap keeps after low-pass filtering at hand
 // bandwidth).
 void AddHandheldTurns(double horizon_s, Rng* rng, ContinuousTrajectory::Impl* impl) {

@@ -26,9 +26,9 @@ enum class MotionPreset {
   kShake,     // slow path (≈0.2 m/s) with 5–12 Hz hand shake of a few tenths of a degree
   kLoop,      // laps (~20 s) of an ellipse looking outwards; T_w_c(duration) == T_w_c(0) for
               // durations of at least 10 s / speed_scale
-  kHandheld,  // the statistics of recorded hand-held motion (TUM fr1_xyz, fr2_desk, fr3_teddy):
-              // ≈0.27 m/s, ≈25°/s mean with turns of 15–45° peaking at 60–110°/s every 1.5–4 s,
-              // so the angular rate's p95 is ≈2× its mean
+  kHandheld,  // like recorded hand-held motion (TUM fr1_xyz, fr2_desk, fr3_teddy): ≈0.27 m/s,
+              // a smooth drift plus turns of 10–30° peaking at 45–80°/s every 1.5–4 s, so the
+              // angular rate comes in bursts (p95 about twice the mean)
 };
 
 struct MotionOptions {

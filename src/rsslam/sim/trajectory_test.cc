@@ -27,8 +27,8 @@ ContinuousTrajectory Make(MotionPreset preset, double duration, uint64_t seed = 
   return MakeTrajectory(o, scene);
 }
 
-const MotionPreset kAll[] = {MotionPreset::kSlow, MotionPreset::kMedium, MotionPreset::kFast,
-                             MotionPreset::kShake, MotionPreset::kLoop};
+const MotionPreset kAll[] = {MotionPreset::kSlow,  MotionPreset::kMedium, MotionPreset::kFast,
+                             MotionPreset::kShake, MotionPreset::kLoop,   MotionPreset::kHandheld};
 
 // Body angular velocity by central differences.
 Vec3 AngularVelocity(const ContinuousTrajectory& T, double t, double h) {
@@ -82,6 +82,29 @@ TEST(Trajectory, PresetSpeedsAreInTheirRanges) {
   const MotionStats loop = MeasureMotion(Make(MotionPreset::kLoop, d), 2e-3);
   EXPECT_GT(loop.mean_linear_mps, 0.15);
   EXPECT_LT(loop.mean_linear_mps, 0.5);
+}
+
+TEST(Trajectory, HandheldHasTheSpeedsAndBurstsOfRecordedHandHeldMotion) {
+  // TUM's hand-held recordings move 0.2–0.3 m/s and turn 12–28°/s on average, with a p95 about
+  // twice the mean (30 Hz differences; fr3_teddy 28 / 55°/s). Without its turns the preset's
+  // smooth drift alone turns 17°/s on average (its calibration target).
+  double ratio_sum = 0, mean_sum = 0;
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    const ContinuousTrajectory T = Make(MotionPreset::kHandheld, 60.0, seed);
+    const MotionStats m = MeasureMotion(T, 2e-3);
+    const RateStats w = MeasureAngularRate(T, 2e-3);
+    EXPECT_NEAR(m.mean_linear_mps, 0.27, 0.05) << seed;
+    EXPECT_GT(w.mean, 18.0) << seed;
+    EXPECT_LT(w.mean, 35.0) << seed;
+    EXPECT_GT(w.p95 / w.mean, 1.8) << seed;
+    EXPECT_LT(w.p95 / w.mean, 3.0) << seed;
+    EXPECT_LT(w.max, 200.0) << seed;
+    ratio_sum += w.p95 / w.mean;
+    mean_sum += w.mean;
+  }
+  EXPECT_GT(mean_sum / 5, 22.0);
+  EXPECT_LT(ratio_sum / 5, 2.5);
+  EXPECT_GT(ratio_sum / 5, 2.0);
 }
 
 TEST(Trajectory, ShakeHasHighFrequencyRotation) {
