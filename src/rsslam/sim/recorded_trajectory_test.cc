@@ -7,7 +7,7 @@
 
 #include "rsslam/sim/random.h"
 #include "rsslam/sim/sim.h"
-#include "rsslam/sim/test_scene.h"
+#include "rsslam/testing/sim_scene.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam::sim {
