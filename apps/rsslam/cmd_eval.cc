@@ -70,6 +70,7 @@ eval::TrajectoryInput Load(const std::string& path, const std::string& format,
     throw InputError(path, 0, "a times file only goes with KITTI poses");
   }
   TrajectoryFile f = ReadTrajectoryFile(path, fmt, times, T_b_c);
+  for (const std::string& w : f.warnings) std::cerr << "rsslam: warning: " << w << "\n";
   return eval::TrajectoryInput{path, std::move(f.poses), std::move(f.frame_index), f.has_times};
 }
 

@@ -92,16 +92,9 @@ TEST(EvalCli, BadFilesFailWithFileAndLine) {
   const fs::path dir = testing::ScratchDir("eval_cli_bad");
   WriteSynthetic(dir, 50);
   const std::string gt = (dir / "gt.txt").string();
-  const std::string dup = (dir / "dup.txt").string();
-  std::ofstream(dup) << "# c\n1 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n";
-  CliResult r = RunEval("--gt '" + gt + "' --est '" + dup + "'");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find(dup + ":3:"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("duplicated"), std::string::npos) << r.err;
-
   const std::string nan = (dir / "nan.txt").string();
   std::ofstream(nan) << "1 0 0 0 0 0 0 1\n2 nan 0 0 0 0 0 1\n";
-  r = RunEval("--gt '" + nan + "' --est '" + gt + "'");
+  CliResult r = RunEval("--gt '" + nan + "' --est '" + gt + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find(nan + ":2:"), std::string::npos) << r.err;
 
@@ -118,6 +111,55 @@ TEST(EvalCli, BadFilesFailWithFileAndLine) {
 
   r = RunEval("--gt '" + gt + "' --est '" + gt + "' --align affine");
   EXPECT_NE(r.exit_code, 0);
+}
+
+// A repeated reference stamp is a warning naming file and line; the first line is used.
+TEST(EvalCli, RepeatedStampWarnsAndKeepsTheFirstLine) {
+  const fs::path dir = testing::ScratchDir("eval_cli_dup");
+  WriteSynthetic(dir, 60);
+  const std::string gt = (dir / "gt.txt").string(), dup = (dir / "dup.txt").string();
+  // The reference with line 11 (the 10th pose) repeated, the copy displaced by 5 m.
+  std::istringstream in(ReadText(gt));
+  std::ofstream out(dup);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    out << line << "\n";
+    if (n == 11) {
+      std::istringstream f(line);
+      double t, x;
+      f >> t >> x;
+      std::string rest;
+      std::getline(f, rest);
+      out << std::setprecision(17) << t << ' ' << x + 5.0 << rest << "\n";
+    }
+  }
+  out.close();
+  const CliResult r = RunEval("--gt '" + dup + "' --est '" + (dir / "est.txt").string() +
+                              "' --json '" + (dir / "r.json").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("rsslam: warning: " + dup + ":12: timestamp"), std::string::npos) << r.err;
+  const auto res = nlohmann::json::parse(ReadText(dir / "r.json"))["results"][0];
+  EXPECT_EQ(res["pairs"], 60);
+  EXPECT_LT(res["ate_translation_m"]["max"].get<double>(), 1e-9);  // the displaced copy unused
+}
+
+// TUM's fr2_desk ground truth repeats a stamp at line 10863; eval reads it (with a warning) and
+// gives the Sim(3) ATE of the reference computation in eval_real_data_test.cc.
+TEST(EvalCli, Fr2DeskOrbKeyframesSim3AteThroughTheCommandLine) {
+  RSSLAM_REQUIRE_DATA("trajectory-eval-data/evo-testdata");
+  const fs::path dir = testing::ScratchDir("eval_cli_fr2_desk");
+  const fs::path data = testing::SharedDataDir() / "trajectory-eval-data" / "evo-testdata";
+  const CliResult r = RunEval("--gt '" + (data / "fr2_desk_groundtruth.txt").string() +
+                              "' --est '" + (data / "fr2_desk_ORB_kf_mono.txt").string() +
+                              "' --json '" + (dir / "r.json").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("fr2_desk_groundtruth.txt:10863: timestamp 1311868229.576 repeats"),
+            std::string::npos)
+      << r.err;
+  const auto res = nlohmann::json::parse(ReadText(dir / "r.json"))["results"][0];
+  EXPECT_EQ(res["pairs"], 122);
+  EXPECT_NEAR(res["alignment"]["scale"].get<double>(), 2.228343751, 1e-6);
+  EXPECT_NEAR(res["ate_translation_m"]["rmse"].get<double>(), 0.007899783, 1e-8);
 }
 
 TEST(EvalCli, EurocGroundTruthWithBodyToCamera) {

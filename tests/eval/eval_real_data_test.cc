@@ -64,6 +64,27 @@ TEST(RealData, Freiburg1XyzAteAndRpeMatchTumScripts) {
   EXPECT_NEAR(r.rpe->rot_deg.rmse, 0.934480, 1e-6);
 }
 
+// fr2_desk, ORB-SLAM's monocular keyframes against TUM's ground truth (which repeats one stamp),
+// Sim(3). Expected values from tests/eval/reference_ate_sim3.py, an independent pure-Python
+// computation: associate.py's pairing (|dt| < 0.02 s, smallest first, each stamp once) and
+// Umeyama's closed form with scale through an SVD, not Horn's quaternion: evaluate_ate.py's
+// arithmetic with a fitted scale (as ORB-SLAM's evaluate_ate_scale.py). It gives "pairs 122
+// scale 2.228343751 ate_rmse 0.007899783" with --keep first and last (the keyframe nearest the
+// repeated stamp pairs with the next ground-truth pose). With --no-scale it gives 0.013473468 on
+// freiburg1_xyz / rgbdslam, the TUM figure of the test above.
+TEST(RealData, Fr2DeskOrbKeyframesSim3AteMatchesTumArithmetic) {
+  RSSLAM_REQUIRE_DATA("trajectory-eval-data/evo-testdata");
+  const auto gt = ToInput(ReadTumTrajectory(DataPath("evo-testdata/fr2_desk_groundtruth.txt")));
+  const auto est = ToInput(ReadTumTrajectory(DataPath("evo-testdata/fr2_desk_ORB_kf_mono.txt")));
+  EvalOptions o;
+  o.alignment = AlignmentKind::kSim3;
+  o.compute_rpe = false;
+  const EvalResult r = Evaluate(gt, est, o);
+  EXPECT_EQ(r.pairs, 122u);
+  EXPECT_NEAR(r.S_ref_est.scale(), 2.228343751, 1e-6);
+  EXPECT_NEAR(r.ate_m.rmse, 0.007899783, 1e-8);
+}
+
 // kitti-odom-eval `eval_odom.py --align 7dof`: "ATE" is the RMSE of the position error after an
 // Umeyama Sim(3) fit of the positions of the frames the result file lists (example_0 starts at
 // frame 2 and lists a frame index per line).

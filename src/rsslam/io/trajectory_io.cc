@@ -1,5 +1,6 @@
 #include "rsslam/io/trajectory_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -47,6 +48,66 @@ void CheckIncreasing(double prev, double cur, bool have_prev, const std::string&
   }
 }
 
+// A pose as read, with its stamp as the file writes it (seconds, or EuRoC's integer
+// nanoseconds, which a double near 1.4e18 would round) and its line.
+template <typename Stamp>
+struct ReadPose {
+  Stamp stamp;
+  int line = 0;
+  StampedPose pose;
+};
+
+// Individual warnings per kind before they are summed up in one line.
+constexpr int kMaxWarningsPerKind = 5;
+
+void AddWarning(TrajectoryFile& result, int& count, int line, const std::string& what) {
+  ++count;
+  if (count <= kMaxWarningsPerKind) {
+    result.warnings.push_back(InputError(result.path, line, what).what());
+  }
+}
+
+void AddSummary(TrajectoryFile& result, int count, const std::string& what) {
+  if (count > kMaxWarningsPerKind) {
+    result.warnings.push_back(
+        InputError(result.path, 0, std::to_string(count) + " " + what).what());
+  }
+}
+
+// The header's policy: sort by stamp (stable, so equal stamps keep file order), keep the first
+// line of each stamp, one warning per line that was out of order or dropped.
+template <typename Stamp>
+void OrderByTime(std::vector<ReadPose<Stamp>> read, TrajectoryFile& result) {
+  int unsorted = 0, duplicated = 0;
+  for (size_t i = 1; i < read.size(); ++i) {
+    if (read[i].stamp < read[i - 1].stamp) {
+      std::ostringstream s;
+      s << std::setprecision(17) << "timestamp " << read[i].stamp << " comes before "
+        << read[i - 1].stamp << " (line " << read[i - 1].line
+        << "): poses are sorted by time (pairing by time does not depend on line order)";
+      AddWarning(result, unsorted, read[i].line, s.str());
+    }
+  }
+  AddSummary(result, unsorted, "lines out of time order, sorted by time");
+  std::stable_sort(read.begin(), read.end(),
+                   [](const auto& a, const auto& b) { return a.stamp < b.stamp; });
+  // Compared as the doubles returned: two EuRoC stamps a few ns apart can round to one.
+  int kept_line = 0;
+  for (const ReadPose<Stamp>& p : read) {
+    if (!result.poses.empty() && p.pose.t == result.poses.back().t) {
+      std::ostringstream s;
+      s << std::setprecision(17) << "timestamp " << p.stamp << " repeats line " << kept_line
+        << ": this line is ignored, the first is kept (as evo pairs them)";
+      AddWarning(result, duplicated, p.line, s.str());
+      continue;
+    }
+    kept_line = p.line;
+    result.frame_index.push_back(static_cast<long long>(result.poses.size()));
+    result.poses.push_back(p.pose);
+  }
+  AddSummary(result, duplicated, "repeated timestamps, the first line of each kept");
+}
+
 std::ofstream OpenForWriting(const std::string& path) {
   std::ofstream out(path);
   if (!out) throw InputError(path, 0, "cannot open file for writing");
@@ -60,6 +121,7 @@ TrajectoryFile ReadTumTrajectory(const std::string& path) {
   TrajectoryFile result;
   result.path = path;
   const std::vector<std::string> lines = ReadLines(path);
+  std::vector<ReadPose<double>> read;
   for (size_t i = 0; i < lines.size(); ++i) {
     const int line_no = static_cast<int>(i) + 1;
     if (IsBlankOrComment(lines[i])) continue;
@@ -72,15 +134,14 @@ TrajectoryFile ReadTumTrajectory(const std::string& path) {
     static const char* kNames[8] = {"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
     double v[8];
     for (int k = 0; k < 8; ++k) v[k] = ParseFiniteDouble(f[k], path, line_no, kNames[k]);
-    CheckIncreasing(result.poses.empty() ? 0.0 : result.poses.back().t, v[0], !result.poses.empty(),
-                    path, line_no, "timestamps");
-    StampedPose p;
-    p.t = v[0];
-    p.T_w_c = SE3(ParseQuaternion(v[7], v[4], v[5], v[6], path, line_no), Vec3(v[1], v[2], v[3]));
-    result.frame_index.push_back(static_cast<long long>(result.poses.size()));
-    result.poses.push_back(p);
+    ReadPose<double> p{v[0], line_no, {}};
+    p.pose.t = v[0];
+    p.pose.T_w_c =
+        SE3(ParseQuaternion(v[7], v[4], v[5], v[6], path, line_no), Vec3(v[1], v[2], v[3]));
+    read.push_back(p);
   }
-  if (result.poses.empty()) throw InputError(path, 0, "expected at least one pose, found none");
+  if (read.empty()) throw InputError(path, 0, "expected at least one pose, found none");
+  OrderByTime(std::move(read), result);
   return result;
 }
 
@@ -208,7 +269,7 @@ TrajectoryFile ReadEurocGroundTruth(const std::string& csv_path, const SE3& T_b_
   TrajectoryFile result;
   result.path = csv_path;
   const std::vector<std::string> lines = ReadLines(csv_path);
-  long long prev_ns = 0;
+  std::vector<ReadPose<long long>> read;
   for (size_t i = 0; i < lines.size(); ++i) {
     const int line_no = static_cast<int>(i) + 1;
     if (IsBlankOrComment(lines[i])) continue;
@@ -220,27 +281,21 @@ TrajectoryFile ReadEurocGroundTruth(const std::string& csv_path, const SE3& T_b_
               std::to_string(f.size()));
     }
     const long long ns = ParseInteger(f[0], csv_path, line_no, "timestamp [ns]");
-    if (!result.poses.empty() && ns <= prev_ns) {
-      throw InputError(
-          csv_path, line_no,
-          "expected timestamps to increase strictly, found " + std::to_string(ns) +
-              (ns == prev_ns ? " twice (duplicated)" : " after " + std::to_string(prev_ns)));
-    }
-    prev_ns = ns;
     static const char* kNames[7] = {"p_RS_R_x", "p_RS_R_y", "p_RS_R_z", "q_RS_w",
                                     "q_RS_x",   "q_RS_y",   "q_RS_z"};
     double v[7];
     for (int k = 0; k < 7; ++k) v[k] = ParseFiniteDouble(f[k + 1], csv_path, line_no, kNames[k]);
     const SE3 T_w_b(ParseQuaternion(v[3], v[4], v[5], v[6], csv_path, line_no),
                     Vec3(v[0], v[1], v[2]));
-    StampedPose p;
+    ReadPose<long long> p{ns, line_no, {}};
     // Whole seconds and the remainder separately: ns / 1e9 in one step loses ~100 ns.
-    p.t = static_cast<double>(ns / 1000000000LL) + static_cast<double>(ns % 1000000000LL) * 1e-9;
-    p.T_w_c = T_w_b * T_b_c;
-    result.frame_index.push_back(static_cast<long long>(result.poses.size()));
-    result.poses.push_back(p);
+    p.pose.t =
+        static_cast<double>(ns / 1000000000LL) + static_cast<double>(ns % 1000000000LL) * 1e-9;
+    p.pose.T_w_c = T_w_b * T_b_c;
+    read.push_back(p);
   }
-  if (result.poses.empty()) throw InputError(csv_path, 0, "expected at least one pose, found none");
+  if (read.empty()) throw InputError(csv_path, 0, "expected at least one pose, found none");
+  OrderByTime(std::move(read), result);
   return result;
 }
 

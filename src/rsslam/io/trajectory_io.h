@@ -1,9 +1,20 @@
 // Trajectory files: TUM (what `run` writes and the TUM / evo tools read), KITTI odometry poses
 // (+ an optional times file) and EuRoC / ASL ground-truth csv.
 //
-// Every reader returns camera-to-world poses T_w_c in file order and promises: stamps finite and
-// strictly increasing (no duplicates), quaternions normalised (a zero quaternion is rejected),
-// rotation matrices re-orthonormalised. Anything else is an InputError "file:line: what".
+// Every reader returns camera-to-world poses T_w_c and promises: stamps finite and strictly
+// increasing, quaternions normalised (a zero quaternion is rejected), rotation matrices
+// re-orthonormalised. Anything else is an InputError "file:line: what".
+//
+// Time-stamped files (TUM, EuRoC) are read as evo and the TUM benchmark tools read them, where
+// real files (TUM's own fr2_desk ground truth) repeat a stamp or step back in time:
+//  - TUM's associate.py keeps a file as a dict keyed by stamp, so line order does not matter
+//    (pairs are chosen by time difference) and a repeated stamp silently keeps the last line;
+//  - evo keeps the file's order and associates each pose with the argmin of |dt|, so of two
+//    equal stamps the first line is used.
+// We sort the poses by time (stably) and keep the first line of each repeated stamp, as evo's
+// pairs do, and say so: each such line becomes a warning "file:line: ..." in
+// TrajectoryFile::warnings, which apps/ prints. frame_index is then the order after sorting.
+// KITTI poses are ordered by frame and stay strict.
 #pragma once
 
 #include <string>
@@ -29,6 +40,8 @@ struct TrajectoryFile {
   // False for KITTI poses without a times file: then poses[i].t is the frame index in seconds'
   // place, useful for ordering only.
   bool has_times = true;
+  // "file:line: what" for each repeated or out-of-order stamp that was resolved (see above).
+  std::vector<std::string> warnings;
 };
 
 // TUM: comments ('#'), blank lines, and runs of spaces / tabs are accepted.

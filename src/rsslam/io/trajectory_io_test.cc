@@ -77,8 +77,6 @@ TEST(TumTrajectory, RejectsBadLinesNamingFileAndLine) {
     std::string needle;
   };
   const std::vector<Case> cases = {
-      {"1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", 2, "duplicated"},
-      {"2 0 0 0 0 0 0 1\n# c\n1 0 0 0 0 0 0 1\n", 3, "increase strictly"},
       {"1 0 0 nan 0 0 0 1\n", 1, "tz"},
       {"1 0 0 0 0 0 0 inf\n", 1, "qw"},
       {"1 0 0 0 0 0 0\n", 1, "expected 8 fields"},
@@ -93,6 +91,54 @@ TEST(TumTrajectory, RejectsBadLinesNamingFileAndLine) {
   }
   const std::string empty = WriteFile("tum_empty", "e.txt", "# nothing\n\n");
   ExpectInputError([&] { ReadTumTrajectory(empty); }, empty, 0, "at least one pose");
+}
+
+// As evo pairs them: a repeated stamp keeps its first line, out-of-order lines are sorted, and
+// each such line is a warning naming the file and line.
+TEST(TumTrajectory, RepeatedStampKeepsFirstLineAndWarns) {
+  const std::string path = WriteFile("tum_dup", "d.txt",
+                                     "# c\n"
+                                     "1 0 0 0 0 0 0 1\n"
+                                     "2 5 0 0 0 0 0 1\n"
+                                     "2 7 0 0 0 0 0 1\n"
+                                     "3 0 0 0 0 0 0 1\n");
+  const TrajectoryFile f = ReadTumTrajectory(path);
+  ASSERT_EQ(f.poses.size(), 3u);
+  EXPECT_EQ(f.poses[1].T_w_c.translation().x(), 5.0);
+  EXPECT_EQ(f.frame_index, (std::vector<long long>{0, 1, 2}));
+  ASSERT_EQ(f.warnings.size(), 1u);
+  EXPECT_EQ(f.warnings[0].rfind(path + ":4: timestamp 2 repeats line 3", 0), 0u) << f.warnings[0];
+}
+
+TEST(TumTrajectory, OutOfOrderLinesAreSortedAndWarned) {
+  const std::string path = WriteFile("tum_unsorted", "u.txt",
+                                     "3 3 0 0 0 0 0 1\n"
+                                     "1 1 0 0 0 0 0 1\n"
+                                     "# c\n"
+                                     "2 2 0 0 0 0 0 1\n"
+                                     "2 9 0 0 0 0 0 1\n");
+  const TrajectoryFile f = ReadTumTrajectory(path);
+  ASSERT_EQ(f.poses.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(f.poses[i].t, i + 1.0);
+    EXPECT_EQ(f.poses[i].T_w_c.translation().x(), i + 1.0);
+  }
+  // Line 2 steps back; line 5 repeats line 4 (the first of the two in the file).
+  ASSERT_EQ(f.warnings.size(), 2u);
+  EXPECT_EQ(f.warnings[0].rfind(path + ":2: timestamp 1 comes before 3 (line 1)", 0), 0u)
+      << f.warnings[0];
+  EXPECT_EQ(f.warnings[1].rfind(path + ":5: timestamp 2 repeats line 4", 0), 0u) << f.warnings[1];
+}
+
+TEST(TumTrajectory, ManyRepeatedStampsAreSummedUp) {
+  std::string text;
+  for (int i = 0; i < 20; ++i) text += std::to_string(i / 2) + " 0 0 0 0 0 0 1\n";
+  const std::string path = WriteFile("tum_many_dup", "m.txt", text);
+  const TrajectoryFile f = ReadTumTrajectory(path);
+  EXPECT_EQ(f.poses.size(), 10u);
+  ASSERT_EQ(f.warnings.size(), 6u);  // five lines, then the count
+  EXPECT_EQ(f.warnings[0].rfind(path + ":2:", 0), 0u) << f.warnings[0];
+  EXPECT_EQ(f.warnings[5], path + ": 10 repeated timestamps, the first line of each kept");
 }
 
 TEST(KittiPoses, ReadsPlainAndIndexedLinesWithTimes) {
@@ -164,10 +210,18 @@ TEST(EurocGroundTruth, ReadsNanosecondsAndAppliesBodyToCamera) {
   EXPECT_LT((f.poses[1].T_w_c.translation() - Vec3(1, 2.1, 3)).norm(), 1e-12);
 }
 
-TEST(EurocGroundTruth, RejectsDuplicatedStampsAndShortLines) {
-  const std::string dup =
-      WriteFile("euroc_bad", "dup.csv", "#t\n100,0,0,0,1,0,0,0\n100,0,0,0,1,0,0,0\n");
-  ExpectInputError([&] { ReadEurocGroundTruth(dup); }, dup, 3, "duplicated");
+TEST(EurocGroundTruth, SortsAndKeepsFirstOfRepeatedStampsAndRejectsShortLines) {
+  const std::string dup = WriteFile("euroc_dup", "dup.csv",
+                                    "#t\n200,2,0,0,1,0,0,0\n100,1,0,0,1,0,0,0\n"
+                                    "100,9,0,0,1,0,0,0\n");
+  const TrajectoryFile f = ReadEurocGroundTruth(dup);
+  ASSERT_EQ(f.poses.size(), 2u);
+  EXPECT_EQ(f.poses[0].T_w_c.translation().x(), 1.0);
+  EXPECT_EQ(f.poses[1].T_w_c.translation().x(), 2.0);
+  ASSERT_EQ(f.warnings.size(), 2u);
+  EXPECT_EQ(f.warnings[0].rfind(dup + ":3: timestamp 100 comes before 200", 0), 0u)
+      << f.warnings[0];
+  EXPECT_EQ(f.warnings[1].rfind(dup + ":4: timestamp 100 repeats line 3", 0), 0u) << f.warnings[1];
   const std::string shrt = WriteFile("euroc_bad2", "short.csv", "100,0,0,0,1,0,0\n");
   ExpectInputError([&] { ReadEurocGroundTruth(shrt); }, shrt, 1, "at least 8 fields");
 }
@@ -212,9 +266,18 @@ TEST(RealTrajectoryFiles, ReadEvoTestData) {
   const TrajectoryFile euroc = ReadEurocGroundTruth((dir / "V102_groundtruth.csv").string());
   EXPECT_GT(euroc.poses.size(), 1000u);
   EXPECT_NEAR(euroc.poses[0].T_w_c.translation().x(), 0.515356, 1e-12);
-  // evo's V102.txt repeats a few stamps (e.g. line 433): it must be refused, not silently merged.
-  ExpectInputError([&] { ReadTumTrajectory((dir / "V102.txt").string()); },
-                   (dir / "V102.txt").string(), 433, "duplicated");
+  // evo's V102.txt repeats four stamps (lines 433, 684, 736, 788): read, each one warned.
+  const TrajectoryFile v102 = ReadTumTrajectory((dir / "V102.txt").string());
+  ASSERT_EQ(v102.warnings.size(), 4u);
+  EXPECT_NE(v102.warnings[0].find("V102.txt:433: timestamp"), std::string::npos);
+  // TUM's own fr2_desk ground truth repeats 1311868229.576 (lines 10862 and 10863).
+  const std::string fr2 = (dir / "fr2_desk_groundtruth.txt").string();
+  const TrajectoryFile desk = ReadTumTrajectory(fr2);
+  ASSERT_EQ(desk.warnings.size(), 1u);
+  EXPECT_EQ(desk.warnings[0].rfind(fr2 + ":10863: timestamp 1311868229.576 repeats line 10862", 0),
+            0u)
+      << desk.warnings[0];
+  for (size_t i = 1; i < desk.poses.size(); ++i) ASSERT_LT(desk.poses[i - 1].t, desk.poses[i].t);
 }
 
 }  // namespace
