@@ -17,6 +17,7 @@ void AddStabilityCommand(CLI::App& app, Action* action);
 void AddDemoCommand(CLI::App& app, Action* action);
 void AddRectifyCommand(CLI::App& app, Action* action);
 void AddCalibrateReadoutCommand(CLI::App& app, Action* action);
+void AddViewCommand(CLI::App& app, Action* action);
 
 // For subcommands whose implementation has not landed yet: they say so and exit non-zero,
 // never printing made-up output.

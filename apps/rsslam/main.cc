@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   AddDemoCommand(app, &action);
   AddRectifyCommand(app, &action);
   AddCalibrateReadoutCommand(app, &action);
+  AddViewCommand(app, &action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "rs_frame_keeper.h"
 #include "rsslam/image/image_io.h"
 #include "rsslam/io/trajectory_io.h"
 #include "rsslam/rs/trajectory_motion.h"
@@ -234,7 +235,8 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
   Progress progress("frames", total ? static_cast<long>(*total) : 0,
                     request.quiet ? Progress::Mode::kQuiet : Progress::Mode::kAuto);
   int64_t done = 0;
-  int64_t colour_frames = 0, wide_frames = 0;  // converted to 8-bit grey on reading
+  int64_t colour_frames = 0, wide_frames = 0;        // converted to 8-bit grey on reading
+  RsFrameKeeper rs_frame(options.timing.readout_s);  // one raw / rectified pair for the report
   while (!pending.empty()) {
     const bool probed = static_cast<size_t>(done) < probe_frames;
     if (!probed && stop && stop->load()) {
@@ -245,7 +247,9 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
     pending.pop_front();
     colour_frames += f.channels > 1;
     wide_frames += f.bit_depth > 8;
-    const system::FrameResult r = slam.Feed(f.index, f.t_s, Undistorted(f));
+    const ImageF& image = Undistorted(f);
+    const system::FrameResult r = slam.Feed(f.index, f.t_s, image);
+    rs_frame.Offer(r, image);
     ++done;
     progress.Update(done, r.tracked() ? std::string("kf ") + std::to_string(r.keyframe_id)
                                       : std::string("LOST ") + r.loss_reason);
@@ -272,6 +276,7 @@ RunOutcome RunOnDataset(const RunRequest& request, system::SystemOptions options
                                {"from_keyframe", carried ? carried->from_keyframe : -1},
                                {"coverage", carried ? carried->coverage : 0.0}};
   writer.WriteFinal(slam, extra);
+  rs_frame.Write(request.out_dir, slam.FrameTrajectory(), options.camera, options.timing);
   if (!slam.oracle_depth_records().empty()) {
     std::ofstream csv(request.out_dir + "/oracle_depth.csv");
     csv << "keyframe,t_s,final,points,scale,median_abs_log,p90_abs_log,mean_log,slope_x,slope_y\n";

@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <limits>
 #include <locale>
+#include <sstream>
 
 #include "rsslam/util/error.h"
 #include "rsslam/util/text.h"
@@ -25,13 +26,17 @@ uint8_t GreyByte(float intensity) {
   return static_cast<uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
 }
 
-void PutFloatLittleEndian(std::ostream& out, float v) {
-  uint32_t bits;
-  std::memcpy(&bits, &v, sizeof(bits));
+void PutUint32LittleEndian(std::ostream& out, uint32_t bits) {
   const char bytes[4] = {static_cast<char>(bits & 0xff), static_cast<char>((bits >> 8) & 0xff),
                          static_cast<char>((bits >> 16) & 0xff),
                          static_cast<char>((bits >> 24) & 0xff)};
   out.write(bytes, 4);
+}
+
+void PutFloatLittleEndian(std::ostream& out, float v) {
+  uint32_t bits;
+  std::memcpy(&bits, &v, sizeof(bits));
+  PutUint32LittleEndian(out, bits);
 }
 
 // ---- reading ----
@@ -106,6 +111,17 @@ float ToFloat(double v, const std::string& file, int line, const std::string& na
   return static_cast<float>(v);
 }
 
+// The `keyframe` property: -1 or a pose index; anything else (or out of int32) is rejected rather
+// than cast (out-of-range double -> int is undefined).
+int32_t KeyframeIndex(double v, const std::string& file, int line) {
+  if (!(v >= -1.0 && v <= 2147483647.0) || v != std::floor(v)) {
+    std::ostringstream s;
+    s << "expected 'keyframe' to be -1 or a keyframe index, found " << v;
+    throw InputError(file, line, s.str());
+  }
+  return static_cast<int32_t>(v);
+}
+
 }  // namespace
 
 int64_t WritePly(std::ostream& out, const std::vector<PlyPoint>& points, PlyFormat format) {
@@ -119,7 +135,7 @@ int64_t WritePly(std::ostream& out, const std::vector<PlyPoint>& points, PlyForm
       << "element vertex " << n << "\n"
       << "property float x\nproperty float y\nproperty float z\n"
       << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-      << "property float intensity\n"
+      << "property float intensity\nproperty int keyframe\n"
       << "end_header\n";
   if (format == PlyFormat::kAscii)
     out << std::setprecision(std::numeric_limits<float>::max_digits10);
@@ -129,7 +145,7 @@ int64_t WritePly(std::ostream& out, const std::vector<PlyPoint>& points, PlyForm
     if (format == PlyFormat::kAscii) {
       const int gi = g;
       out << p.x << ' ' << p.y << ' ' << p.z << ' ' << gi << ' ' << gi << ' ' << gi << ' '
-          << p.intensity << '\n';
+          << p.intensity << ' ' << p.keyframe << '\n';
     } else {
       PutFloatLittleEndian(out, p.x);
       PutFloatLittleEndian(out, p.y);
@@ -137,6 +153,7 @@ int64_t WritePly(std::ostream& out, const std::vector<PlyPoint>& points, PlyForm
       const char rgb[3] = {static_cast<char>(g), static_cast<char>(g), static_cast<char>(g)};
       out.write(rgb, 3);
       PutFloatLittleEndian(out, p.intensity);
+      PutUint32LittleEndian(out, static_cast<uint32_t>(p.keyframe));
     }
   }
   return n;
@@ -240,7 +257,7 @@ PlyCloud ParsePly(std::istream& in, const std::string& file) {
   if (!ended) throw InputError(file, line_no, "expected 'end_header', the file ended first");
   if (!have_format) throw InputError(file, line_no, "expected a 'format' line in the header");
   if (!vertex_seen) throw InputError(file, line_no, "expected a vertex element");
-  int ix = -1, iy = -1, iz = -1, ii = -1, ir = -1, ig = -1, ib = -1;
+  int ix = -1, iy = -1, iz = -1, ii = -1, ir = -1, ig = -1, ib = -1, ik = -1;
   for (int k = 0; k < static_cast<int>(props.size()); ++k) {
     const std::string& n = props[k].name;
     if (n == "x") ix = k;
@@ -250,6 +267,7 @@ PlyCloud ParsePly(std::istream& in, const std::string& file) {
     if (n == "red") ir = k;
     if (n == "green") ig = k;
     if (n == "blue") ib = k;
+    if (n == "keyframe" && !props[k].type.is_float) ik = k;
   }
   if (ix < 0 || iy < 0 || iz < 0) {
     throw InputError(file, line_no, "expected vertex properties x, y and z");
@@ -297,6 +315,7 @@ PlyCloud ParsePly(std::istream& in, const std::string& file) {
       p.intensity = ToFloat(0.299 * values[ir] + 0.587 * values[ig] + 0.114 * values[ib], file,
                             line, "red/green/blue");
     }
+    if (ik >= 0) p.keyframe = KeyframeIndex(values[ik], file, line);
     cloud.points.push_back(p);
   }
   return cloud;

@@ -1,11 +1,13 @@
 // PLY point clouds: the `pointcloud.ply` output of `rsslam run`, and a reader for checking it.
 //
 // The writer emits one `vertex` element with
-//   float x, float y, float z, uchar red, uchar green, uchar blue, float intensity
-// which Open3D and MeshLab read as coloured points (they ignore `intensity`), PCL reads into
-// PointXYZI / PointXYZRGB, and CloudCompare reads as colours plus an "intensity" scalar field.
-// red = green = blue = the grey value rounded and clamped to [0, 255]; `intensity` keeps the
-// unclamped float. Binary files are little-endian whatever the host is.
+//   float x, float y, float z, uchar red, uchar green, uchar blue, float intensity, int keyframe
+// which Open3D and MeshLab read as coloured points (they ignore the scalars), PCL reads into
+// PointXYZI / PointXYZRGB, and CloudCompare reads as colours plus "intensity" and "keyframe"
+// scalar fields. red = green = blue = the grey value rounded and clamped to [0, 255];
+// `intensity` keeps the unclamped float; `keyframe` is the pose (0-based line) in the run's
+// keyframes.txt of the keyframe whose depth map holds the point, -1 when unknown. Binary files
+// are little-endian whatever the host is.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +21,7 @@ namespace rsslam {
 struct PlyPoint {
   float x = 0, y = 0, z = 0;  // world frame, metres (or the map's scale)
   float intensity = 0;        // grey value, nominally [0, 255]
+  int32_t keyframe = -1;      // host keyframe (see above), -1 when unknown
 };
 
 enum class PlyFormat { kBinaryLittleEndian, kAscii, kBinaryBigEndian /* read only */ };
@@ -35,7 +38,8 @@ struct PlyCloud {
   PlyFormat format = PlyFormat::kAscii;
   std::vector<std::string> header_lines;       // as in the file, without the line ends
   std::vector<std::string> vertex_properties;  // names, in file order
-  std::vector<PlyPoint> points;  // intensity from `intensity`, else from red/green/blue, else 0
+  // intensity from `intensity`, else from red/green/blue, else 0; keyframe from `keyframe`, else -1
+  std::vector<PlyPoint> points;
 };
 
 // Reads the `vertex` element (which must be the first element; later elements are ignored) of

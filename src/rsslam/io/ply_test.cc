@@ -28,14 +28,15 @@ const std::vector<std::string> kExpectedHeaderTail = {"comment rsslam semi-dense
                                                       "property uchar green",
                                                       "property uchar blue",
                                                       "property float intensity",
+                                                      "property int keyframe",
                                                       "end_header"};
 
 std::vector<PlyPoint> SamplePoints() {
-  return {{1.5f, -2.25f, 3.0f, 0.0f},   {0.1f, 0.2f, 0.3f, 127.4f},
-          {-1e-3f, 1e4f, 7.0f, 300.0f},   // colour clamps to 255, intensity kept
-          {NAN, 0.0f, 0.0f, 10.0f},       // dropped
-          {5.0f, 6.0f, 7.0f, -5.0f},      // colour clamps to 0
-          {1.0f, 1.0f, 1.0f, INFINITY}};  // dropped
+  return {{1.5f, -2.25f, 3.0f, 0.0f, 0},       {0.1f, 0.2f, 0.3f, 127.4f, 7},
+          {-1e-3f, 1e4f, 7.0f, 300.0f, 70000},  // colour clamps to 255, intensity kept
+          {NAN, 0.0f, 0.0f, 10.0f, 1},          // dropped
+          {5.0f, 6.0f, 7.0f, -5.0f},            // colour clamps to 0; keyframe unknown (-1)
+          {1.0f, 1.0f, 1.0f, INFINITY, 2}};     // dropped
 }
 
 void ExpectSameFinitePoints(const std::vector<PlyPoint>& read) {
@@ -47,6 +48,7 @@ void ExpectSameFinitePoints(const std::vector<PlyPoint>& read) {
     EXPECT_EQ(read[i].y, want[i].y) << i;
     EXPECT_EQ(read[i].z, want[i].z) << i;
     EXPECT_EQ(read[i].intensity, want[i].intensity) << i;
+    EXPECT_EQ(read[i].keyframe, want[i].keyframe) << i;
   }
 }
 
@@ -65,21 +67,26 @@ TEST(Ply, BinaryLittleEndianRoundTripAndLayout) {
   }
   ExpectSameFinitePoints(cloud.points);
 
-  // The raw bytes: header, then 4 x (3 floats + 3 uchar + 1 float) = 19 bytes per vertex.
+  // The raw bytes: header, then 4 x (3 floats + 3 uchar + 1 float + 1 int) = 23 bytes per vertex.
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const size_t data_start = bytes.find("end_header\n") + std::strlen("end_header\n");
-  ASSERT_EQ(bytes.size() - data_start, 4u * 19u);
+  ASSERT_EQ(bytes.size() - data_start, 4u * 23u);
   // x of the first vertex, 1.5f = 0x3FC00000, little-endian.
   EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 0]), 0x00);
   EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 2]), 0xC0);
   EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 3]), 0x3F);
   // Grey colours: vertex 1 -> 127, vertex 2 -> 255 (clamped), vertex 3 -> 0 (clamped).
   for (int c = 0; c < 3; ++c) {
-    EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 19 * 1 + 12 + c]), 127);
-    EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 19 * 2 + 12 + c]), 255);
-    EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 19 * 3 + 12 + c]), 0);
+    EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 23 * 1 + 12 + c]), 127);
+    EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 23 * 2 + 12 + c]), 255);
+    EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 23 * 3 + 12 + c]), 0);
   }
+  // keyframe 70000 = 0x00011170 little-endian after the intensity; -1 is 0xFFFFFFFF.
+  EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 23 * 2 + 19]), 0x70);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 23 * 2 + 20]), 0x11);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 23 * 2 + 21]), 0x01);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[data_start + 23 * 3 + 22]), 0xFF);
 }
 
 TEST(Ply, AsciiRoundTripAndText) {
@@ -87,15 +94,15 @@ TEST(Ply, AsciiRoundTripAndText) {
   EXPECT_EQ(WritePly(out, SamplePoints(), PlyFormat::kAscii), 4);
   const std::string text = out.str();
   EXPECT_THAT(text, HasSubstr("ply\nformat ascii 1.0\n"));
-  EXPECT_THAT(text, HasSubstr("end_header\n1.5 -2.25 3 0 0 0 0\n"));
-  EXPECT_THAT(text, HasSubstr(" 255 255 255 300\n"));
+  EXPECT_THAT(text, HasSubstr("end_header\n1.5 -2.25 3 0 0 0 0 0\n"));
+  EXPECT_THAT(text, HasSubstr(" 255 255 255 300 70000\n"));
   EXPECT_THAT(text, ::testing::Not(HasSubstr("nan")));
   EXPECT_THAT(text, ::testing::Not(HasSubstr("inf")));
   std::istringstream in(text);
   const PlyCloud cloud = ParsePly(in, "cloud.ply");
   EXPECT_EQ(cloud.format, PlyFormat::kAscii);
-  EXPECT_EQ(cloud.vertex_properties,
-            (std::vector<std::string>{"x", "y", "z", "red", "green", "blue", "intensity"}));
+  EXPECT_EQ(cloud.vertex_properties, (std::vector<std::string>{"x", "y", "z", "red", "green",
+                                                               "blue", "intensity", "keyframe"}));
   ExpectSameFinitePoints(cloud.points);
 }
 
@@ -170,6 +177,12 @@ TEST(Ply, RejectsBadFilesWithLine) {
   expect_error(head + "1 2 3\n1 2\n", 9, "expected 3 values per vertex, found 2");
   expect_error(head + "1 2 3\n1 nan 3\n", 9, "finite");
   expect_error(head + "1 2 3\n", 8, "ended after 1");
+  const std::string with_keyframe =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nproperty int keyframe\nend_header\n";
+  expect_error(with_keyframe + "1 2 3 1.5\n", 9, "keyframe index");
+  expect_error(with_keyframe + "1 2 3 -2\n", 9, "keyframe index");
+  expect_error(with_keyframe + "1 2 3 1e30\n", 9, "keyframe index");
   expect_error(
       "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
       "property float y\nproperty float z\nend_header\n" +

@@ -1720,6 +1720,7 @@ std::vector<PlyPoint> System::PointCloud(float max_idepth_var, int min_validity)
         p.y = static_cast<float>(p_w.y());
         p.z = static_cast<float>(p_w.z());
         p.intensity = img(x, y);
+        p.keyframe = slot->id;  // its pose's position in KeyframeTrajectory / keyframes.txt
         points.push_back(p);
       }
     }
