@@ -9,6 +9,8 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libceres-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # rsslam view: three.js, built into the report page; the report's browser tests run Chromium.
+  libjs-three chromium
 )
 # Extra packages for the sanitizer and fuzzing builds (scripts/test.sh --sanitize / --fuzz).
 if [[ "${RSSLAM_WITH_CLANG:-0}" == 1 ]]; then

@@ -25,6 +25,7 @@
 #include "commands.h"
 #include "demo_report.h"
 #include "interrupt.h"
+#include "report_pages.h"
 #include "rsslam/eval/plot_svg.h"
 #include "rsslam/image/image_io.h"
 #include "rsslam/io/calibration.h"
@@ -374,12 +375,14 @@ int RunDemo(DemoFlags f) {
         "%.2f, rectified with the true motion %.2f\n",
         ex.index, ex.rotation_during_readout_deg, ex.raw_vs_gs, ex.rectified_vs_gs);
   }
+  WriteDemoViewReport(report.string(), setups, runs.string(), results, rows, notes.str(), gt,
+                      simulated ? (report / "example_frame.png").string() : "");
   const double wall_s = clock.ElapsedSeconds();
   j["wall_s"] = wall_s;
   WriteJsonFile((report / "table.json").string(), j);
 
   std::printf("\n%s\n%s\n", table.c_str(), notes.str().c_str());
-  std::printf("report in %s (table.md, table.json, trajectories.svg%s); %.0f s\n",
+  std::printf("report in %s (index.html, table.md, table.json, trajectories.svg%s); %.0f s\n",
               report.string().c_str(), simulated ? ", example_frame.png" : "", wall_s);
   bool complete = true;
   for (const StabilityResult& r : results) complete = complete && r.complete;

@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "interrupt.h"
+#include "report_pages.h"
 #include "rsslam/util/error.h"
 #include "run_pipeline.h"
 #include "system_flags.h"
@@ -22,6 +23,7 @@ struct RunFlags {
   std::string runner = "sync";  // sync | threaded
   int mapping_lag = system::RunnerOptions{}.max_mapping_lag_frames;
   int mapping_queue = system::RunnerOptions{}.mapping_queue_frames;
+  bool view = false;  // write OUT/report/ (rsslam view) at the end
 };
 
 }  // namespace
@@ -87,6 +89,9 @@ void AddRunCommand(CLI::App& app, Action* action) {
                 "Experiments, aware mode: the velocity := the true one over the readout, held "
                 "while the pose is tracked (then rectification and the depth update use it)");
   sub->add_flag("--quiet", flags->request.quiet, "No progress output");
+  sub->add_flag("--view", flags->view,
+                "At the end, write the interactive report OUT/report/index.html (rsslam view), "
+                "with the dataset's ground truth when it has one");
   sub->callback([flags, action] {
     *action = [flags] {
       system::SystemOptions options = ToSystemOptions(flags->system, flags->seed);
@@ -103,6 +108,7 @@ void AddRunCommand(CLI::App& app, Action* action) {
                 << "  relocalised " << s.relocalised << "  keyframes " << s.keyframes << "  "
                 << out.frames_per_s << " frames/s\n"
                 << "outputs in " << request.out_dir << "\n";
+      if (flags->view) std::cout << "report: " << WriteRunViewReport(request) << "\n";
       if (!out.error.empty()) {
         std::cerr << "rsslam: error: " << out.error
                   << " (outputs of the frames before it were written)\n";

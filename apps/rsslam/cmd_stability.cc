@@ -17,6 +17,7 @@
 
 #include "commands.h"
 #include "interrupt.h"
+#include "report_pages.h"
 #include "rsslam/util/error.h"
 #include "stability_runner.h"
 #include "system_flags.h"
@@ -204,7 +205,10 @@ int RunStability(const StabilityFlags& f) {
     std::printf("  %zu finished run%s past the last needed seed not counted (kept in the CSV)\n",
                 res.ignored.size(), res.ignored.size() == 1 ? "" : "s");
   }
-  std::printf("outputs in %s (stability.csv, stability.json, runs/)\n", out.string().c_str());
+  WriteStabilityViewReport((out / "report").string(), spec.runs_dir, res, spec.gt,
+                           "rsslam stability " + f.request.dataset);
+  std::printf("outputs in %s (stability.csv, stability.json, runs/, report/index.html)\n",
+              out.string().c_str());
   if (!res.complete) {
     std::printf("run the same command again to resume\n");
     return 130;

@@ -100,6 +100,14 @@ std::string SetupSlug(const std::string& name) {
   return slug;
 }
 
+std::vector<std::string> DemoTableHeader() { return Header(); }
+
+std::vector<std::vector<std::string>> DemoTableCells(const std::vector<DemoRow>& rows) {
+  std::vector<std::vector<std::string>> cells;
+  for (const DemoRow& r : rows) cells.push_back(RowCells(r));
+  return cells;
+}
+
 std::string DemoTableText(const std::vector<DemoRow>& rows) {
   std::vector<std::vector<std::string>> table = {Header()};
   for (const DemoRow& r : rows) table.push_back(RowCells(r));

@@ -42,6 +42,10 @@ struct DemoRow {
   bool complete = true;
 };
 
+// The table's header and its cells, as the other forms below print them.
+std::vector<std::string> DemoTableHeader();
+std::vector<std::vector<std::string>> DemoTableCells(const std::vector<DemoRow>& rows);
+
 // The table as the demo prints it (fixed-width, ASCII), as Markdown, and as JSON.
 std::string DemoTableText(const std::vector<DemoRow>& rows);
 std::string DemoTableMarkdown(const std::vector<DemoRow>& rows);

@@ -1,5 +1,6 @@
 #include "view_report.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -147,6 +148,24 @@ std::vector<PreparedRun> PrepareRuns(const ViewReportRequest& request) {
   return runs;
 }
 
+// Each run's share of the point budget: equal shares, a run with fewer points leaving the rest
+// to the others.
+std::vector<int64_t> PointBudgets(const std::vector<PreparedRun>& runs, int64_t total) {
+  std::vector<size_t> order(runs.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return runs[a].run.points.size() < runs[b].run.points.size();
+  });
+  std::vector<int64_t> budget(runs.size(), 0);
+  int64_t left = std::max<int64_t>(total, 0);
+  for (size_t k = 0; k < order.size(); ++k) {
+    const int64_t share = left / static_cast<int64_t>(order.size() - k);
+    budget[order[k]] = std::min<int64_t>(share, runs[order[k]].run.points.size());
+    left -= budget[order[k]];
+  }
+  return budget;
+}
+
 nlohmann::json TableJson(const ViewTable& t) {
   return {{"title", t.title}, {"header", t.header}, {"rows", t.rows}, {"notes", t.notes}};
 }
@@ -171,9 +190,9 @@ std::string WriteViewReport(const ViewReportRequest& request) {
 
   nlohmann::json j = {{"title", request.title}, {"gt", nullptr}, {"runs", nlohmann::json::array()}};
   std::vector<Trajectory> aligned;
-  const int64_t budget = request.max_points / static_cast<int64_t>(runs.size());
+  const std::vector<int64_t> budgets = PointBudgets(runs, request.max_points);
   for (size_t i = 0; i < runs.size(); ++i) {
-    j["runs"].push_back(RunJson(runs[i], i, budget, out));
+    j["runs"].push_back(RunJson(runs[i], i, budgets[i], out));
     aligned.push_back(Transformed(runs[i].run.trajectory, runs[i].S));
     for (const std::string& note : runs[i].run.notes)
       std::cerr << "rsslam: view: " << runs[i].run.name << ": " << note << "\n";

@@ -89,28 +89,58 @@ window.RsslamScene = (function () {
     this.render();
   }
 
-  // Scene size from the trajectories (points may hold far outliers).
+  // Per-axis 5 % and 95 % quantiles of a prefix of the points (the order is shuffled, so a
+  // prefix is a uniform sample): the map's extent without its far outliers.
+  function robustBounds(xyzs) {
+    const axes = [[], [], []];
+    for (const xyz of xyzs) {
+      const n = Math.min(xyz.length / 3, 20000);
+      for (let i = 0; i < n; ++i) for (let k = 0; k < 3; ++k) axes[k].push(xyz[3 * i + k]);
+    }
+    if (axes[0].length < 20) return null;
+    const q = (a, f) => a[Math.floor(f * (a.length - 1))];
+    const lo = [], hi = [];
+    for (const a of axes) {
+      a.sort((x, y) => x - y);
+      lo.push(q(a, 0.05));
+      hi.push(q(a, 0.95));
+    }
+    return {lo: lo, hi: hi};
+  }
+
+  function union(a, b) {
+    if (!a) return b;
+    if (!b) return a;
+    return {lo: a.lo.map((v, k) => Math.min(v, b.lo[k])), hi: a.hi.map((v, k) => Math.max(v, b.hi[k]))};
+  }
+
+  const diagonal = b => Math.hypot(b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]);
+
+  // The view covers the trajectories and the bulk of the map; frusta scale with the paths.
   Scene.prototype.measure = function () {
     const arrays = [];
     for (const run of this.report.runs) arrays.push(run.trajectory.p, run.keyframes.p);
     if (this.report.gt) arrays.push(this.report.gt.p);
-    let b = bounds(arrays);
-    if (!b) {
-      b = bounds(this.report.runs.filter(r => r.points.embedded > 0)
-                     .map(r => decode(r.points.xyz, Float32Array)));
-    }
+    this.xyz = this.report.runs.map(r => (r.points.embedded > 0 ? decode(r.points.xyz, Float32Array)
+                                                                 : new Float32Array(0)));
+    const paths = bounds(arrays);
+    let b = union(paths, robustBounds(this.xyz));
     if (!b) b = {lo: [-1, -1, -1], hi: [1, 1, 1]};
-    this.centre = new THREE.Vector3((b.lo[0] + b.hi[0]) / 2, (b.lo[1] + b.hi[1]) / 2,
-                                    (b.lo[2] + b.hi[2]) / 2);
-    this.size = Math.max(Math.hypot(b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]), 1e-3);
-    this.frustumDepth = 0.06 * this.size;
+    const centre = x => new THREE.Vector3((x.lo[0] + x.hi[0]) / 2, (x.lo[1] + x.hi[1]) / 2,
+                                          (x.lo[2] + x.hi[2]) / 2);
+    // Looked at: between the paths and the map, nearer the paths (the path is what moved).
+    this.centre = paths ? centre(paths).lerp(centre(b), 0.3) : centre(b);
+    this.size = Math.max(diagonal(b), 1e-3);
+    const pathSize = paths ? diagonal(paths) : 0;
+    // Visible in the first view even when the path is short beside the map.
+    this.frustumDepth = Math.max(0.06 * pathSize, 0.03 * this.size);
   };
 
   Scene.prototype.buildRun = function (run, color) {
     const layer = {run: run, color: new THREE.Color(color)};
     const pts = run.points;
     const g = new THREE.BufferGeometry();
-    const xyz = pts.embedded > 0 ? decode(pts.xyz, Float32Array) : new Float32Array(0);
+    const xyz = this.xyz[this.layers.length];
     g.setAttribute('position', new THREE.BufferAttribute(xyz, 3));
     g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(xyz.length), 3));
     layer.grey = pts.embedded > 0 ? decode(pts.grey, Uint8Array) : new Uint8Array(0);
@@ -191,7 +221,7 @@ window.RsslamScene = (function () {
     this.camera.up.copy(up);
     this.home = {
       target: this.centre.clone(),
-      eye: this.centre.clone().addScaledVector(view, -1.1 * this.size).addScaledVector(up, 0.7 * this.size),
+      eye: this.centre.clone().addScaledVector(view, -0.35 * this.size).addScaledVector(up, 0.45 * this.size),
     };
     this.controls = new THREE.OrbitControls(this.camera, this.canvas);
     this.controls.screenSpacePanning = true;

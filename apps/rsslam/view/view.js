@@ -76,7 +76,7 @@
       const d = make('div', null, box, 'layer-run');
       const sw = make('span', null, d, 'swatch');
       sw.style.background = '#ffffff';
-      sw.style.border = '1px solid #607d8b';
+      sw.style.outline = '1px solid #607d8b';
       make('b', 'ground truth ' + (R.gt.name || ''), d);
       checkbox(d, 'trajectory', true, on => { scene.gt.visible = on; scene.requestRender(); });
     }
