@@ -1,5 +1,6 @@
 // rsslam run: SLAM on a dataset, writing trajectory.txt, keyframes.txt, pointcloud.ply and
-// summary.json into --out.
+// summary.json into --out (and, for a rolling-shutter camera, rs_frame_*: rs_frame_keeper.h);
+// with --view the report OUT/report/ (view_report.h).
 #include <atomic>
 #include <csignal>
 #include <iostream>

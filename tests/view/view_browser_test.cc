@@ -253,6 +253,18 @@ TEST(ViewBrowser, TwoRunsAndAGroundTruthShowThreeTrajectoriesAndEvalsErrors) {
   EXPECT_EQ(b.Evaluate("document.querySelectorAll('#plot-error polyline').length"), 2);
   const cv::Mat shot = CanvasOf(b, "two_runs_and_gt.png");
   EXPECT_GT(DrawnFraction(shot), 0.05);
+  // Keyframe colours and a larger point size change what is drawn.
+  b.Evaluate(
+      "(() => { const c = document.getElementById('point-colour'); c.value = 'keyframe'; "
+      "c.dispatchEvent(new Event('change')); })()");
+  Settle(b);
+  const cv::Mat coloured = CanvasOf(b, "two_runs_keyframe_colours.png");
+  EXPECT_GT(DifferentPixels(shot, coloured), 1000);
+  b.Evaluate(
+      "(() => { const s = document.getElementById('point-size'); s.value = 6; "
+      "s.dispatchEvent(new Event('input')); })()");
+  Settle(b);
+  EXPECT_GT(DrawnFraction(CanvasOf(b, "two_runs_large_points.png")), DrawnFraction(coloured));
   // The ground truth's toggle hides it.
   b.Evaluate(
       "(() => { const c = Array.from(document.querySelectorAll('#layers input')).pop(); "
