@@ -80,14 +80,15 @@ std::string WriteStabilityViewReport(const std::string& report_dir, const std::s
 
 std::string WriteRunViewReport(const RunRequest& run) {
   ViewReportRequest request;
-  request.title = "rsslam run " + fs::path(run.dataset).lexically_normal().string();
+  const InputOptions& input = run.config.input;
+  request.title = "rsslam run " + fs::path(input.dataset).lexically_normal().string();
   request.out_dir = (fs::path(run.out_dir) / "report").string();
   request.runs.push_back({run.out_dir, ""});
-  const Dataset dataset = OpenDataset(run.dataset, run.dataset_options);
+  const Dataset dataset = OpenDataset(input.dataset, ToDatasetOptions(input));
   if (dataset.ground_truth_kind == GroundTruthKind::kTumCamera) {
     request.gt = LoadViewGroundTruth(dataset.ground_truth_path);
   } else if (dataset.ground_truth_kind == GroundTruthKind::kAslBody) {
-    const Calibration calib = LoadRunCalibration(run, dataset);
+    const Calibration calib = LoadRunCalibration(input, dataset);
     TrajectoryFile f = ReadEurocGroundTruth(dataset.ground_truth_path,
                                             calib.T_body_cam ? *calib.T_body_cam : SE3());
     request.gt = eval::TrajectoryInput{f.path, f.poses, f.frame_index, f.has_times};
