@@ -28,7 +28,8 @@ int StateCode(const std::string& state) {
   if (state == "lost") return 1;
   if (state == "relocalised") return 2;
   if (state == "initialised") return 3;
-  return 4;
+  if (state == "unreadable") return 4;
+  return 5;
 }
 
 }  // namespace

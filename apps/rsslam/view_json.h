@@ -29,8 +29,8 @@ nlohmann::json PointsJson(const std::vector<PlyPoint>& points, const Sim3& S, in
                           uint64_t seed);
 
 // frames.csv for the time slider and the plots: {"t", "state" (0 tracked, 1 lost, 2 relocalised,
-// 3 initialised, 4 other), "keyframe" (row in keyframes), "good", "pose" (index into the
-// trajectory, -1 for a lost frame)}.
+// 3 initialised, 4 unreadable, 5 other), "keyframe" (row in keyframes), "good", "pose" (index
+// into the trajectory, -1 for a frame without pose)}.
 nlohmann::json FramesJson(const ViewRun& run);
 
 // ATE / RPE / Hedborg figures and the per-pair translation error over time.

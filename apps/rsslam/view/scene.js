@@ -301,7 +301,7 @@ window.RsslamScene = (function () {
                      pose, layer.bigCorners);
         layer.current.geometry.attributes.position.needsUpdate = true;
         layer.current.geometry.computeBoundingSphere();
-        layer.current.material.color.set(f.state[i] === 1 ? 0xff1744 : layer.color);
+        layer.current.material.color.set(f.state[i] === 1 || f.state[i] === 4 ? 0xff1744 : layer.color);
       }
       const kf = i >= 0 ? f.keyframe[i] : -1;
       layer.active.visible = kf >= 0 && kf < layer.run.keyframes.t.length && layer.frusta.visible;

@@ -5,7 +5,7 @@
   'use strict';
   const COLORS = ['#ff7043', '#29b6f6', '#9ccc65', '#ab47bc', '#ffca28', '#26a69a', '#ec407a',
                   '#8d6e63', '#5c6bc0', '#d4e157'];
-  const STATE_NAMES = ['tracked', 'LOST', 'relocalised', 'initialised', 'other'];
+  const STATE_NAMES = ['tracked', 'LOST', 'relocalised', 'initialised', 'UNREADABLE', 'other'];
   const $ = id => document.getElementById(id);
   const api = {ready: false, errors: window.rsslamErrors, scene: null};
   window.rsslamView = api;
@@ -103,12 +103,12 @@
     const f = layer.frames, n = f.t.length;
     svg.setAttribute('viewBox', '0 0 ' + Math.max(n, 1) + ' 1');
     for (let i = 0; i < n; ++i) {
-      if (f.state[i] !== 1) continue;
+      if (f.state[i] !== 1 && f.state[i] !== 4) continue;  // lost, unreadable
       const r = document.createElementNS('http://www.w3.org/2000/svg', 'rect');
       r.setAttribute('x', i);
       r.setAttribute('width', 1);
       r.setAttribute('height', 1);
-      r.setAttribute('fill', '#d32f2f');
+      r.setAttribute('fill', f.state[i] === 1 ? '#d32f2f' : '#ff9800');
       svg.appendChild(r);
     }
   }
