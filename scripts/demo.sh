@@ -7,7 +7,8 @@
 #      — and RS/aware once the system has it — each as a short stability experiment
 #      (eqs. 3.6–3.7), two runs at once;
 #   3. prints one table (ATE, Hedborg error, lost frames, frames/s, mu_runs +- sigma_runs) and
-#      writes demo-output/report/ (table.md / .json, trajectories.svg, example_frame.png).
+#      writes demo-output/report/ (index.html: the interactive report, rsslam view; table.md /
+#      .json, trajectories.svg, example_frame.png).
 # Any option is passed on to `rsslam demo`, e.g.
 #   scripts/demo.sh --preset fast --frames 240     another motion / length
 #   scripts/demo.sh --full                         the full stability experiment (slower)

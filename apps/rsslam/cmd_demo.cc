@@ -8,6 +8,7 @@
 //   report/table.md, table.json, table.txt   the table
 //   report/trajectories.svg    every setup's first run over the ground truth (Sim(3)-aligned)
 //   report/example_frame.png   one frame raw (rolling shutter) | rectified | global shutter
+//   report/index.html          the interactive report of every setup's first run (rsslam view)
 // With --dataset the same comparison runs on a user's sequence (rolling-shutter setups only; with
 // --gt the errors too).
 #include <algorithm>

@@ -6,6 +6,7 @@
 //   stability.json  the summary
 //   setup.json      what the runs were made with (a resume with other settings is refused)
 //   runs/seed_NNNN/ each run's trajectory.txt, summary.json, …
+//   report/         the interactive report of the counted runs (rsslam view)
 #include <atomic>
 #include <csignal>
 #include <cstdio>
