@@ -58,7 +58,10 @@ void AddRunCommand(CLI::App& app, Action* action) {
                 << "  relocalised " << s.relocalised << "  keyframes " << s.keyframes << "  "
                 << out.frames_per_s << " frames/s\n"
                 << "outputs in " << request.out_dir << "\n";
-      if (flags->view) std::cout << "report: " << WriteRunViewReport(request) << "\n";
+      if (flags->view) {
+        const std::string index = WriteRunViewReport(request);
+        std::cout << "report: " << index << "\n";
+      }
       if (!out.error.empty()) {
         std::cerr << "rsslam: error: " << out.error
                   << " (outputs of the frames before it were written)\n";

@@ -33,7 +33,8 @@ int RunView(const ViewFlags& f) {
   request.out_dir = f.out;
   request.title = f.title;
   request.max_points = f.max_points;
-  std::cout << "report: " << WriteViewReport(request) << "\n";
+  const std::string index = WriteViewReport(request);
+  std::cout << "report: " << index << "\n";
   return 0;
 }
 

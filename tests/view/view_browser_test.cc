@@ -6,6 +6,7 @@
 // Chromium is installed (scripts/install-deps.sh installs it).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -142,6 +143,22 @@ nlohmann::json SlideTo(HeadlessChromium& b, const std::string& where) {
   return b.Evaluate("(() => { const s = document.getElementById('time'); s.value = " + where +
                     "; s.dispatchEvent(new Event('input')); return rsslamView.currentCamera(0); "
                     "})()");
+}
+
+// Bad input: one line naming the file, exit 2, and nothing claimed as written.
+TEST(ViewCli, NotARunFolderOrAMissingGroundTruthFailsWithOneLine) {
+  const fs::path dir = testing::ScratchDir("view_cli_bad");
+  testing::CliResult r = RunCli("view '" + dir.string() + "' --out '" + (dir / "r").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "rsslam: error: " + (dir / "trajectory.txt").string() +
+                       ": missing: not a run folder of rsslam run?\n");
+  std::ofstream(dir / "trajectory.txt") << "0 0 0 0 0 0 0 1\n";
+  r = RunCli("view '" + dir.string() + "' --gt '" + (dir / "none.txt").string() + "' --out '" +
+             (dir / "r").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find((dir / "none.txt").string()), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
 TEST(ViewBrowser, RunWithViewDrawsTheMapShowsTheFilesCountsAndTheSliderMovesTheCamera) {
