@@ -272,11 +272,12 @@ std::string DecodeBase64(const std::string& text) {
     return -1;
   };
   std::string out;
-  int bits = 0, acc = 0;
+  int bits = 0;
+  uint32_t acc = 0;  // the last 24 bits read (no more are ever needed)
   for (char c : text) {
     const int v = value(c);
     if (v < 0) continue;  // '=' padding and line breaks
-    acc = (acc << 6) | v;
+    acc = ((acc << 6) | static_cast<uint32_t>(v)) & 0xffffff;
     bits += 6;
     if (bits >= 8) {
       bits -= 8;

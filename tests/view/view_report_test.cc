@@ -24,12 +24,13 @@ namespace fs = std::filesystem;
 
 std::string Decode64(const std::string& text) {
   std::string out;
-  int bits = 0, acc = 0;
+  int bits = 0;
+  uint32_t acc = 0;  // the last 24 bits read (no more are ever needed)
   for (char c : text) {
     const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     const char* p = std::strchr(digits, c);
     if (c == '=' || !p) continue;
-    acc = (acc << 6) | static_cast<int>(p - digits);
+    acc = ((acc << 6) | static_cast<uint32_t>(p - digits)) & 0xffffff;
     bits += 6;
     if (bits >= 8) {
       bits -= 8;
