@@ -12,6 +12,8 @@ PACKAGES=(
   # Photographs for the simulator's natural textures (scikit-image's public-domain / CC0 sample
   # images; `rsslam simulate` falls back to procedural textures without them).
   python3-skimage
+  # rsslam view: three.js, built into the report page; the report's browser tests run Chromium.
+  libjs-three chromium
 )
 # Extra packages for the sanitizer and fuzzing builds (scripts/test.sh --sanitize / --fuzz).
 if [[ "${RSSLAM_WITH_CLANG:-0}" == 1 ]]; then

@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   AddRectifyCommand(app, &action);
   AddCalibrateReadoutCommand(app, &action);
   AddLabCommand(app, &action);
+  AddViewCommand(app, &action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

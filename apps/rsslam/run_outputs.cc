@@ -85,7 +85,9 @@ void RunOutputWriter::WriteFinal(const system::System& system, const nlohmann::j
   std::filesystem::rename(tmp, dir / "trajectory.txt");
   WriteTumTrajectory((dir / "keyframes.txt").string(), system.KeyframeTrajectory());
   std::vector<PlyPoint> cloud;
-  for (const system::MapPoint& m : system.MapPoints()) cloud.push_back({m.x, m.y, m.z, m.intensity});
+  // keyframe_id is the keyframe's position in KeyframeTrajectory, hence in keyframes.txt.
+  for (const system::MapPoint& m : system.MapPoints())
+    cloud.push_back({m.x, m.y, m.z, m.intensity, m.keyframe_id});
   const int64_t points =
       WritePly((dir / "pointcloud.ply").string(), cloud, PlyFormat::kBinaryLittleEndian);
   const SystemStats& s = system.stats();
