@@ -14,6 +14,9 @@ PACKAGES=(
   python3-skimage
   # rsslam view: three.js, built into the report page; the report's browser tests run Chromium.
   libjs-three chromium
+  # Scale-out (docs/scale-out.md): the launchers' tests run GNU parallel and a one-node Slurm
+  # (scripts/slurm-local.sh: slurmctld + slurmd on localhost, munge for their authentication).
+  parallel slurm-wlm munge
 )
 # Extra packages for the sanitizer and fuzzing builds (scripts/test.sh --sanitize / --fuzz).
 if [[ "${RSSLAM_WITH_CLANG:-0}" == 1 ]]; then

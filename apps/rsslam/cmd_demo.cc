@@ -10,6 +10,8 @@
 //   report/trajectories.svg    every setup's first run over the ground truth (Sim(3)-aligned)
 //   report/example_frame.png   one frame raw (rolling shutter) | rectified | global shutter
 //   report/index.html          the interactive report of every setup's first run (rsslam view)
+// With --plan DIR the setups' runs are planned as jobs instead (stability_plan.h), collected by
+// `rsslam stability --collect DIR`.
 // With --dataset the same comparison runs on a user's sequence (rolling-shutter setups only; with
 // --gt the errors too).
 #include <algorithm>
@@ -38,6 +40,7 @@
 #include "rsslam/util/timer.h"
 #include "simulate.h"
 #include "option_table.h"
+#include "stability_plan.h"
 #include "stability_runner.h"
 
 namespace rsslam::app {
@@ -66,6 +69,7 @@ struct DemoFlags {
   std::shared_ptr<OptionFlags> input;
   std::vector<std::string> setups;  // subset by name
   bool resume = false;
+  std::string plan;  // a folder: plan the runs for a cluster instead
 };
 
 constexpr int kFullSuccesses = 10;  // N of DESIGN.md's stability example
@@ -221,6 +225,25 @@ void WarnIfNoReadout(const InputOptions& input, const std::vector<DemoSetup>& se
   }
 }
 
+RunConfig SetupConfig(const RunConfig& base, const fs::path& seq, const DemoSetup& s) {
+  RunConfig config = base;
+  if (!seq.empty()) config.input.dataset = (seq / s.sequence).string();
+  config.system.rolling_shutter.mode = system::ParseRollingShutterMode(s.rolling_shutter);
+  return config;
+}
+
+// --plan: every setup a stability experiment of the plan, on the cached sequence.
+int PlanDemo(const DemoFlags& f, const std::vector<DemoSetup>& setups, const RunConfig& base,
+             const fs::path& seq, const std::string& gt, const StabilityOptions& stability) {
+  Plan plan;
+  plan.kind = "demo";
+  plan.title = "rsslam demo";
+  plan.stability = stability;
+  for (const DemoSetup& s : setups) plan.setups.push_back({s.name, SetupSlug(s.name), SetupConfig(base, seq, s), gt});
+  WritePlan(f.plan, plan);
+  return 0;
+}
+
 int RunDemo(DemoFlags f) {
   Stopwatch clock;
   if (f.full) {
@@ -242,7 +265,7 @@ int RunDemo(DemoFlags f) {
   base.input.dataset = f.dataset;
   base.input.calibration = f.calib;
 
-  const fs::path out(f.out), report = out / "report", runs = out / "runs";
+  const fs::path out(f.plan.empty() ? f.out : f.plan), report = out / "report", runs = out / "runs";
   std::error_code ec;
   fs::create_directories(report, ec);
   if (ec) throw InputError(out.string(), 0, "cannot create output folder (" + ec.message() + ")");
@@ -258,13 +281,12 @@ int RunDemo(DemoFlags f) {
   if (!gt_path.empty()) gt = LoadGroundTruth(gt_path);
   if (!simulated) WarnIfNoReadout(base.input, setups);
 
+  if (!f.plan.empty()) return PlanDemo(f, setups, base, seq, gt_path, stability);
   if (!f.resume) fs::remove_all(runs, ec);
   std::vector<StabilityExperiment> experiments;
   for (const DemoSetup& s : setups) {
     SeededRunSpec spec;
-    spec.config = base;
-    if (simulated) spec.config.input.dataset = (seq / s.sequence).string();
-    spec.config.system.rolling_shutter.mode = system::ParseRollingShutterMode(s.rolling_shutter);
+    spec.config = SetupConfig(base, seq, s);
     spec.runs_dir = (runs / SetupSlug(s.name) / "runs").string();
     spec.gt = gt;
     if (f.jobs > 1) spec.depth_threads = 1;  // the jobs share the cores
@@ -435,6 +457,9 @@ void AddDemoCommand(CLI::App& app, Action* action) {
       ->delimiter(',');
   sub->add_flag("--resume", f->resume,
                 "Continue the runs in --out (after Ctrl-C) instead of starting them afresh");
+  sub->add_option("--plan", f->plan,
+                  "Plan the runs as jobs for GNU parallel or Slurm into this folder instead "
+                  "(collect: rsslam stability --collect; docs/scale-out.md)");
   sub->callback([f, action] { *action = [f] { return RunDemo(*f); }; });
 }
 

@@ -11,6 +11,7 @@ extern "C" void RsslamOnSigint(int) { g_interrupt.store(true); }
 
 std::atomic<bool>* InterruptFlag() {
   std::signal(SIGINT, RsslamOnSigint);
+  std::signal(SIGTERM, RsslamOnSigint);
   return &g_interrupt;
 }
 

@@ -395,12 +395,21 @@ struct OptionFlags::Binding {
   std::string flag, key;
   bool is_bool = false;
   std::string text;
+  std::vector<std::string> texts;  // a repeatable flag's values
+  bool repeatable = false;
   bool default_on = false, set_off_or_on = false, set_opposite = false;
   CLI::Option* option = nullptr;
   CLI::Option* opposite = nullptr;  // a bool's other flag
   bool given() const { return option->count() > 0 || (opposite && opposite->count() > 0); }
   // A bool's value: the listed flag flips the default, the opposite one restores it.
   std::string value() const {
+    if (repeatable) {
+      if (texts.size() != 1) {
+        throw InputError("", 0, flag + ": expected one value, found " +
+                                    std::to_string(texts.size()));
+      }
+      return texts.front();
+    }
     if (!is_bool) return text;
     if (option->count() > 0 && opposite->count() > 0) {
       throw InputError("", 0, flag + ": given both on and off");
@@ -410,12 +419,16 @@ struct OptionFlags::Binding {
 };
 
 OptionFlags::OptionFlags(CLI::App* app, const std::vector<std::string>& skip,
-                         const std::vector<std::string>& only) {
+                         const std::vector<std::string>& only,
+                         const std::vector<std::string>& repeatable) {
   RunConfig defaults;
+  auto listed = [](const std::vector<std::string>& list, const char* flag) {
+    return std::find(list.begin(), list.end(), flag) != list.end();
+  };
   auto add = [&](const OptionSpec& spec, const std::string& key, FlagKind kind,
                  const std::string& default_text) {
-    if (std::find(skip.begin(), skip.end(), spec.flag) != skip.end()) return;
-    if (!only.empty() && std::find(only.begin(), only.end(), spec.flag) == only.end()) return;
+    if (listed(skip, spec.flag)) return;
+    if (!only.empty() && !listed(only, spec.flag)) return;
     auto b = std::make_shared<Binding>();
     b->flag = spec.flag;
     b->key = key;
@@ -431,9 +444,12 @@ OptionFlags::OptionFlags(CLI::App* app, const std::vector<std::string>& skip,
       b->default_on = default_on;
     } else {
       static const char* const kTypes[] = {"", "NUM", "INT", "TEXT", "MODE"};
-      b->option = app->add_option(spec.flag, b->text, help)
-                      ->type_name(kTypes[static_cast<int>(kind)])
-                      ->default_str(default_text);
+      b->repeatable = listed(repeatable, spec.flag);
+      b->option = b->repeatable
+                      ? app->add_option(spec.flag, b->texts, help + " (several: a sweep)")
+                            ->delimiter(',')
+                      : app->add_option(spec.flag, b->text, help);
+      b->option->type_name(kTypes[static_cast<int>(kind)])->default_str(default_text);
     }
     bindings_.push_back(b);
   };
@@ -441,20 +457,22 @@ OptionFlags::OptionFlags(CLI::App* app, const std::vector<std::string>& skip,
   defaults.Visit(lister);
 }
 
-void OptionFlags::Apply(RunConfig* config) const {
+void OptionFlags::Apply(RunConfig* config, const std::map<std::string, std::string>& chosen) const {
   for (const auto& b : bindings_) {
-    if (!b->given()) continue;
-    KeySetter setter(b->key, b->value());
+    const auto pick = chosen.find(b->flag);
+    if (!b->given() && pick == chosen.end()) continue;
+    KeySetter setter(b->key, pick != chosen.end() ? pick->second : b->value());
     config->Visit(setter);
     RSSLAM_CHECK(setter.found());
     if (!setter.error().empty()) throw InputError("", 0, b->flag + ": " + setter.error());
   }
 }
 
-RunConfig OptionFlags::Config(const std::string& config_path) const {
+RunConfig OptionFlags::Config(const std::string& config_path,
+                              const std::map<std::string, std::string>& chosen) const {
   RunConfig config;
   if (!config_path.empty()) ReadConfigFile(config_path, &config);
-  Apply(&config);
+  Apply(&config, chosen);
   return config;
 }
 
@@ -463,6 +481,14 @@ bool OptionFlags::Given(const std::string& flag) const {
     if (b->flag == flag) return b->given();
   }
   return false;
+}
+
+std::vector<std::string> OptionFlags::Values(const std::string& flag) const {
+  for (const auto& b : bindings_) {
+    if (b->flag != flag || !b->given()) continue;
+    return b->repeatable ? b->texts : std::vector<std::string>{b->value()};
+  }
+  return {};
 }
 
 }  // namespace rsslam::app

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -30,14 +31,21 @@ std::string FirstDifference(const nlohmann::json& a, const nlohmann::json& b);
 class OptionFlags {
  public:
   // `skip`: flags left out (e.g. the commands that choose the seed themselves leave --seed out);
-  // `only`, if not empty: just these.
+  // `only`, if not empty: just these; `repeatable`: flags that take several values (repeated or
+  // as a comma list; a sweep), of which Apply and Config then need one chosen per flag.
   explicit OptionFlags(CLI::App* app, const std::vector<std::string>& skip = {},
-                       const std::vector<std::string>& only = {});
-  void Apply(RunConfig* config) const;  // InputError naming the flag on a bad value
+                       const std::vector<std::string>& only = {},
+                       const std::vector<std::string>& repeatable = {});
+  // `chosen`: the value of a repeatable flag (by flag) to use; one given value needs none.
+  // InputError naming the flag on a bad value, or on several values and none chosen.
+  void Apply(RunConfig* config, const std::map<std::string, std::string>& chosen = {}) const;
   // Whether the flag was given on the command line.
   bool Given(const std::string& flag) const;
+  // The values given for a flag, in order (empty when not given; a bool's as "true"/"false").
+  std::vector<std::string> Values(const std::string& flag) const;
   // Defaults, then the --config file (if `config_path` is not empty), then the flags given.
-  RunConfig Config(const std::string& config_path) const;
+  RunConfig Config(const std::string& config_path,
+                   const std::map<std::string, std::string>& chosen = {}) const;
 
  private:
   struct Binding;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -32,9 +33,12 @@ constexpr const char* kColumns[] = {
     "ate_rmse_m",  "hedborg_m2",        "hedborg_per_m"};
 constexpr size_t kColumnCount = sizeof(kColumns) / sizeof(kColumns[0]);
 
+// The shortest of 15 or 17 significant digits that reads back as the same double: a collected
+// experiment (rows read from files) then has the same numbers as one run in one process.
 std::string Num(double v) {
   char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  std::snprintf(buf, sizeof(buf), "%.15g", v);
+  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof(buf), "%.17g", v);
   return buf;
 }
 std::string Num(const std::optional<double>& v) { return v ? Num(*v) : std::string(); }
@@ -118,19 +122,7 @@ struct ExperimentState {
   int resumed = 0;
 
   uint64_t first() const { return experiment->options.first_seed; }
-  // One past the last seed the outcome still needs: the seed after the N-th success among the
-  // finished runs (seeds below it that are missing must still run, seeds above cannot change the
-  // statistics), else the end of the allowed seeds.
-  uint64_t needed_end() const {
-    const auto& o = experiment->options;
-    const uint64_t end = first() + static_cast<uint64_t>(o.max_runs);
-    int successes = 0;
-    for (const auto& [seed, run] : done) {
-      if (seed < first() || seed >= end) continue;
-      if (run.success && ++successes == o.successes) return seed + 1;
-    }
-    return o.successes == 0 ? first() : end;
-  }
+  uint64_t needed_end() const { return NeededSeedEnd(done, experiment->options); }
   std::optional<uint64_t> NextSeed() const {
     for (uint64_t s = first(); s < needed_end(); ++s) {
       if (!done.count(s) && !running.count(s)) return s;
@@ -147,33 +139,7 @@ struct ExperimentState {
     }
     return successes < experiment->options.successes;
   }
-  bool Complete() const {
-    for (uint64_t s = first(); s < needed_end(); ++s) {
-      if (!done.count(s)) return false;
-    }
-    return true;
-  }
 };
-
-StabilityResult Collect(const ExperimentState& st) {
-  StabilityResult r;
-  r.resumed = st.resumed;
-  r.complete = st.Complete();
-  // Counted: the runs in seed order from the first seed up to the first missing one (all the
-  // needed seeds when complete).
-  const uint64_t end = st.needed_end();
-  std::vector<bool> outcomes;
-  uint64_t s = st.first();
-  for (; s < end && st.done.count(s); ++s) {
-    r.counted.push_back(st.done.at(s));
-    outcomes.push_back(st.done.at(s).success);
-  }
-  for (const auto& [seed, run] : st.done) {
-    if (seed < st.first() || seed >= s) r.ignored.push_back(run);
-  }
-  r.stats = eval::StabilityFromOutcomes(outcomes);
-  return r;
-}
 
 nlohmann::json Optional(const std::optional<double>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
@@ -261,6 +227,39 @@ std::vector<StabilityRun> ReadStabilityCsv(const std::string& path) {
   return runs;
 }
 
+uint64_t NeededSeedEnd(const std::map<uint64_t, StabilityRun>& done, const StabilityOptions& o) {
+  const uint64_t first = o.first_seed, end = first + static_cast<uint64_t>(o.max_runs);
+  int successes = 0;
+  for (const auto& [seed, run] : done) {
+    if (seed < first || seed >= end) continue;
+    if (run.success && ++successes == o.successes) return seed + 1;
+  }
+  return o.successes == 0 ? first : end;
+}
+
+StabilityResult StabilityFromRuns(const std::map<uint64_t, StabilityRun>& done,
+                                  const StabilityOptions& o) {
+  StabilityResult r;
+  // Counted: the runs in seed order from the first seed up to the first missing one (all the
+  // needed seeds when complete).
+  const uint64_t end = NeededSeedEnd(done, o);
+  std::vector<bool> outcomes;
+  uint64_t s = o.first_seed;
+  for (; s < end && done.count(s); ++s) {
+    r.counted.push_back(done.at(s));
+    outcomes.push_back(done.at(s).success);
+  }
+  r.complete = s == end;
+  for (uint64_t m = s; m < end; ++m) {
+    if (!done.count(m)) r.missing.push_back(m);
+  }
+  for (const auto& [seed, run] : done) {
+    if (seed < o.first_seed || seed >= s) r.ignored.push_back(run);
+  }
+  r.stats = eval::StabilityFromOutcomes(outcomes);
+  return r;
+}
+
 std::vector<StabilityResult> RunStabilityExperiments(
     const std::vector<StabilityExperiment>& experiments, int jobs, std::atomic<bool>* stop,
     const RunReport& report) {
@@ -337,7 +336,10 @@ std::vector<StabilityResult> RunStabilityExperiments(
   if (error) std::rethrow_exception(error);
 
   std::vector<StabilityResult> results;
-  for (const ExperimentState& st : states) results.push_back(Collect(st));
+  for (const ExperimentState& st : states) {
+    results.push_back(StabilityFromRuns(st.done, st.experiment->options));
+    results.back().resumed = st.resumed;
+  }
   return results;
 }
 
@@ -438,6 +440,7 @@ std::optional<StabilityRun> RunSeed(const SeededRunSpec& spec, uint64_t seed,
   if (spec.depth_threads > 0) request.config.system.depth.num_threads = spec.depth_threads;
   request.out_dir = SeedRunDir(spec.runs_dir, seed);
   request.quiet = true;
+  request.observers = spec.observers;
   const RunOutcome out = RunOnDataset(request, stop);
   if (out.interrupted) return std::nullopt;
   if (!out.error.empty()) throw InputError(spec.config.input.dataset, 0, out.error);

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -60,10 +61,21 @@ struct StabilityExperiment {
 struct StabilityResult {
   std::vector<StabilityRun> counted;  // seed order, up to and including the N-th success
   std::vector<StabilityRun> ignored;  // finished after the N-th success (parallel jobs), in the CSV
+  std::vector<uint64_t> missing;      // seeds the outcome still needs that have not finished
   eval::StabilityStats stats;         // of `counted` (eqs. 3.6–3.7)
   int resumed = 0;                    // runs read back from the CSV
   bool complete = false;              // N successes or max_runs runs; false if interrupted
 };
+
+// One past the last seed the outcome needs (eq. 3.6's runs until the N-th success): the seed
+// after the N-th success among the finished runs `done` (by seed); else the end of the allowed
+// seeds. Seeds below it that are missing must still run; seeds above cannot change the outcome.
+uint64_t NeededSeedEnd(const std::map<uint64_t, StabilityRun>& done, const StabilityOptions& o);
+// The outcome of the finished runs, as the runner computes it: the counted runs in seed order
+// from the first seed up to the first missing one, their statistics (eqs. 3.6–3.7), and complete
+// when no needed seed is missing.
+StabilityResult StabilityFromRuns(const std::map<uint64_t, StabilityRun>& done,
+                                  const StabilityOptions& o);
 
 // Called after each finished run (from the thread that ran it, one call at a time).
 using RunReport = std::function<void(const StabilityExperiment&, const StabilityRun&)>;
@@ -95,6 +107,7 @@ struct SeededRunSpec {
   std::string runs_dir;                     // each seed writes <runs_dir>/seed_<s>/
   std::optional<eval::TrajectoryInput> gt;  // ground truth for ATE / Hedborg
   int depth_threads = 0;                    // > 0: overrides the depth update's thread count
+  std::vector<system::Observer*> observers;  // also called with every frame (not owned)
 };
 
 // Ground truth from a trajectory file (TUM, KITTI, EuRoC csv by extension / columns).
