@@ -29,6 +29,7 @@
 #include "commands.h"
 #include "demo_report.h"
 #include "interrupt.h"
+#include "option_table.h"
 #include "report_pages.h"
 #include "rsslam/eval/plot_svg.h"
 #include "rsslam/image/image_io.h"
@@ -39,7 +40,6 @@
 #include "rsslam/util/text.h"
 #include "rsslam/util/timer.h"
 #include "simulate.h"
-#include "option_table.h"
 #include "stability_plan.h"
 #include "stability_runner.h"
 
@@ -239,7 +239,8 @@ int PlanDemo(const DemoFlags& f, const std::vector<DemoSetup>& setups, const Run
   plan.kind = "demo";
   plan.title = "rsslam demo";
   plan.stability = stability;
-  for (const DemoSetup& s : setups) plan.setups.push_back({s.name, SetupSlug(s.name), SetupConfig(base, seq, s), gt});
+  for (const DemoSetup& s : setups)
+    plan.setups.push_back({s.name, SetupSlug(s.name), SetupConfig(base, seq, s), gt});
   WritePlan(f.plan, plan);
   return 0;
 }

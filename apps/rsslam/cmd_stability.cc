@@ -25,12 +25,12 @@
 #include "commands.h"
 #include "demo_report.h"
 #include "interrupt.h"
-#include "report_pages.h"
-#include "rsslam/util/error.h"
 #include "option_table.h"
+#include "report_pages.h"
+#include "rsslam/system/observer.h"
+#include "rsslam/util/error.h"
 #include "stability_plan.h"
 #include "stability_runner.h"
-#include "rsslam/system/observer.h"
 
 namespace rsslam::app {
 namespace {
@@ -264,9 +264,10 @@ std::string SetupName(const RunConfig& config, bool readout_given) {
 int RunPlan(const StabilityFlags& f) {
   const std::vector<std::string> datasets = f.options->Values("--dataset");
   if (f.gt.size() > 1 && f.gt.size() != datasets.size()) {
-    throw InputError("", 0, "--gt: expected one ground truth per --dataset (" +
-                                std::to_string(datasets.size()) + "), found " +
-                                std::to_string(f.gt.size()));
+    throw InputError("", 0,
+                     "--gt: expected one ground truth per --dataset (" +
+                         std::to_string(datasets.size()) + "), found " +
+                         std::to_string(f.gt.size()));
   }
   Plan plan;
   plan.stability = f.stability;
@@ -279,11 +280,14 @@ int RunPlan(const StabilityFlags& f) {
       throw InputError("", 0, "--dataset is required (or input.dataset in --config)");
     const auto d = choice.find("--dataset");
     const size_t index =
-        d == choice.end() ? 0 : std::find(datasets.begin(), datasets.end(), d->second) - datasets.begin();
+        d == choice.end()
+            ? 0
+            : std::find(datasets.begin(), datasets.end(), d->second) - datasets.begin();
     if (!f.gt.empty()) s.gt = f.gt[f.gt.size() == 1 ? 0 : index];
     s.name = SetupName(s.config, choice.count("--readout") > 0);
     s.slug = SetupSlug(s.name);
-    for (int k = 2; !slugs.insert(s.slug).second; ++k) s.slug = SetupSlug(s.name) + "-" + std::to_string(k);
+    for (int k = 2; !slugs.insert(s.slug).second; ++k)
+      s.slug = SetupSlug(s.name) + "-" + std::to_string(k);
     plan.setups.push_back(s);
   }
   WritePlan(f.plan, plan);
@@ -311,9 +315,8 @@ void AddStabilityCommand(CLI::App& app, Action* action) {
   auto f = std::make_shared<StabilityFlags>();
   CLI::App* sub = app.add_subcommand(
       "stability", "Repeat runs with seeds 0, 1, … and measure tracking stability (eqs. 3.6-3.7)");
-  f->options =
-      std::make_unique<OptionFlags>(sub, std::vector<std::string>{"--seed"},
-                                    std::vector<std::string>{}, kSweepFlags);
+  f->options = std::make_unique<OptionFlags>(sub, std::vector<std::string>{"--seed"},
+                                             std::vector<std::string>{}, kSweepFlags);
   sub->add_option("--config", f->config, "Options from a YAML file or a run's summary.json");
   sub->add_option("--gt", f->gt,
                   "Ground-truth trajectory (TUM, KITTI or EuRoC csv): per-run ATE "

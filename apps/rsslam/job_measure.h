@@ -10,8 +10,8 @@ namespace rsslam::app {
 struct MeasuredJob {
   int exit_code = -1;  // −1: killed by a signal or could not start
   double wall_s = 0.0;
-  double cpu_s = 0.0;         // user + system time of the job (all its threads)
-  double peak_rss_mb = 0.0;   // the job's largest resident set (getrusage's ru_maxrss)
+  double cpu_s = 0.0;        // user + system time of the job (all its threads)
+  double peak_rss_mb = 0.0;  // the job's largest resident set (getrusage's ru_maxrss)
 };
 
 // Runs argv[0] with `argv` (no shell), standard output and error into `log_path`, and waits.

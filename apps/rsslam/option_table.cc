@@ -405,8 +405,8 @@ struct OptionFlags::Binding {
   std::string value() const {
     if (repeatable) {
       if (texts.size() != 1) {
-        throw InputError("", 0, flag + ": expected one value, found " +
-                                    std::to_string(texts.size()));
+        throw InputError("", 0,
+                         flag + ": expected one value, found " + std::to_string(texts.size()));
       }
       return texts.front();
     }
@@ -445,10 +445,10 @@ OptionFlags::OptionFlags(CLI::App* app, const std::vector<std::string>& skip,
     } else {
       static const char* const kTypes[] = {"", "NUM", "INT", "TEXT", "MODE"};
       b->repeatable = listed(repeatable, spec.flag);
-      b->option = b->repeatable
-                      ? app->add_option(spec.flag, b->texts, help + " (several: a sweep)")
-                            ->delimiter(',')
-                      : app->add_option(spec.flag, b->text, help);
+      b->option =
+          b->repeatable
+              ? app->add_option(spec.flag, b->texts, help + " (several: a sweep)")->delimiter(',')
+              : app->add_option(spec.flag, b->text, help);
       b->option->type_name(kTypes[static_cast<int>(kind)])->default_str(default_text);
     }
     bindings_.push_back(b);

@@ -43,9 +43,12 @@ std::string ParallelScript(const std::string& dir, const TaskResources& r) {
          "file system)\n"
          "# Running it again runs only what is missing: a job whose result exists ends at once.\n"
          "set -euo pipefail\n"
-         "plan='" + dir + "'\n"
+         "plan='" +
+         dir +
+         "'\n"
          "mkdir -p \"$plan/logs\"\n"
-         "exec parallel --jobs " + std::to_string(percent) +
+         "exec parallel --jobs " +
+         std::to_string(percent) +
          "% --joblog \"$plan/logs/parallel-joblog.txt\" \"$@\" < \"$plan/jobs.txt\"\n";
 }
 
@@ -60,17 +63,32 @@ std::string SlurmScript(const std::string& dir, int jobs, const TaskResources& r
          "(plan.json,\n"
          "# \"resources\"); options given to sbatch override these lines (--partition, "
          "--account, ...).\n"
-         "#SBATCH --job-name=" + name + "\n"
-         "#SBATCH --array=0-" + std::to_string(jobs - 1) + "%" + std::to_string(throttle) + "\n"
+         "#SBATCH --job-name=" +
+         name +
+         "\n"
+         "#SBATCH --array=0-" +
+         std::to_string(jobs - 1) + "%" + std::to_string(throttle) +
+         "\n"
          "#SBATCH --ntasks=1\n"
-         "#SBATCH --cpus-per-task=" + std::to_string(r.cpus) + "\n"
-         "#SBATCH --mem=" + std::to_string(r.mem_mb) + "M\n"
-         "#SBATCH --time=" + std::to_string(r.time_min) + "\n"
-         "#SBATCH --output=" + dir + "/logs/slurm-%A_%a.out\n"
+         "#SBATCH --cpus-per-task=" +
+         std::to_string(r.cpus) +
+         "\n"
+         "#SBATCH --mem=" +
+         std::to_string(r.mem_mb) +
+         "M\n"
+         "#SBATCH --time=" +
+         std::to_string(r.time_min) +
+         "\n"
+         "#SBATCH --output=" +
+         dir +
+         "/logs/slurm-%A_%a.out\n"
          "set -euo pipefail\n"
-         "line=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" '" + dir + "/jobs.txt')\n"
+         "line=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" '" +
+         dir +
+         "/jobs.txt')\n"
          "if [[ -z $line ]]; then\n"
-         "  echo \"run-slurm: no line $((SLURM_ARRAY_TASK_ID + 1)) in " + dir +
+         "  echo \"run-slurm: no line $((SLURM_ARRAY_TASK_ID + 1)) in " +
+         dir +
          "/jobs.txt\" >&2\n"
          "  exit 2\n"
          "fi\n"

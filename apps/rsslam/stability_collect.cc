@@ -1,5 +1,7 @@
 // `rsslam stability --collect DIR` (stability_plan.h): every setup of a plan from its finished
 // runs, with the local runner's rule and summary, then the sweep's table.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -44,7 +46,7 @@ StabilityOptions PlanStability(const nlohmann::json& plan) {
 }
 
 void WriteTextFile(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
+  const fs::path tmp = path.string() + ".tmp" + std::to_string(::getpid());  // collects may overlap
   {
     std::ofstream out(tmp);
     out << text;
@@ -88,8 +90,8 @@ CollectedSetup CollectSetup(const fs::path& dir, const nlohmann::json& entry,
   WriteJsonFile((setup_dir / "stability.json").string(), c.summary);
   std::optional<eval::TrajectoryInput> gt;
   if (!c.gt.empty()) gt = LoadGroundTruth(c.gt);
-  WriteStabilityViewReport((setup_dir / "report").string(), (setup_dir / "runs").string(),
-                           c.result, gt,
+  WriteStabilityViewReport((setup_dir / "report").string(), (setup_dir / "runs").string(), c.result,
+                           gt,
                            "rsslam stability " + c.setup["input"].value("dataset", std::string()));
   return c;
 }
@@ -102,8 +104,11 @@ std::string Fixed(const nlohmann::json& v, const char* format) {
 }
 
 std::vector<std::string> SweepHeader() {
-  return {"setup", "mode", "readout [s]", "runs used/planned", "successes", "mu_runs +- sigma",
-          "ATE mean [m]", "ATE min..max [m]", "eps/L mean [m]", "status"};
+  return {"setup",          "mode",
+          "readout [s]",    "runs used/planned",
+          "successes",      "mu_runs +- sigma",
+          "ATE mean [m]",   "ATE min..max [m]",
+          "eps/L mean [m]", "status"};
 }
 
 std::vector<std::string> SweepCells(const CollectedSetup& c, const StabilityOptions& o) {
@@ -114,17 +119,17 @@ std::vector<std::string> SweepCells(const CollectedSetup& c, const StabilityOpti
   const auto& ate = s["ate_rmse_m"];
   const std::string status =
       c.result.complete ? "complete" : "missing seeds " + SeedList(c.result.missing);
-  return {c.name,
-          c.setup["rolling_shutter"].value("mode", std::string("?")),
-          readout_text,
-          std::to_string(c.result.counted.size()) + "/" + std::to_string(o.max_runs),
-          std::to_string(s["successes"].get<int>()) + "/" + std::to_string(o.successes),
-          Fixed(s["mean_runs"], "%.3f") + " +- " + Fixed(s["std_runs"], "%.3f"),
-          ate["n"].get<int>() > 0 ? Fixed(ate["mean"], "%.4f") : "-",
-          ate["n"].get<int>() > 0 ? Fixed(ate["min"], "%.4f") + ".." + Fixed(ate["max"], "%.4f")
-                                  : "-",
-          s["hedborg_per_m"]["n"].get<int>() > 0 ? Fixed(s["hedborg_per_m"]["mean"], "%.5f") : "-",
-          status};
+  return {
+      c.name,
+      c.setup["rolling_shutter"].value("mode", std::string("?")),
+      readout_text,
+      std::to_string(c.result.counted.size()) + "/" + std::to_string(o.max_runs),
+      std::to_string(s["successes"].get<int>()) + "/" + std::to_string(o.successes),
+      Fixed(s["mean_runs"], "%.3f") + " +- " + Fixed(s["std_runs"], "%.3f"),
+      ate["n"].get<int>() > 0 ? Fixed(ate["mean"], "%.4f") : "-",
+      ate["n"].get<int>() > 0 ? Fixed(ate["min"], "%.4f") + ".." + Fixed(ate["max"], "%.4f") : "-",
+      s["hedborg_per_m"]["n"].get<int>() > 0 ? Fixed(s["hedborg_per_m"]["mean"], "%.5f") : "-",
+      status};
 }
 
 std::string TextTable(const std::vector<std::vector<std::string>>& rows) {
@@ -162,8 +167,8 @@ std::string MarkdownTable(const std::vector<std::vector<std::string>>& rows) {
 // The sweep's report: one row per setup, and the first counted run of each when they share a
 // ground truth (one motion; otherwise their trajectories are not comparable in one view).
 void WriteSweepReport(const fs::path& dir, const std::vector<CollectedSetup>& setups,
-                      const std::vector<std::vector<std::string>>& cells,
-                      const std::string& title, const std::string& notes) {
+                      const std::vector<std::vector<std::string>>& cells, const std::string& title,
+                      const std::string& notes) {
   ViewReportRequest request;
   request.title = title;
   request.out_dir = (dir / "report").string();
@@ -191,11 +196,12 @@ void PrintSetup(const CollectedSetup& c, const StabilityOptions& o, size_t index
   if (c.result.missing.empty()) return;
   std::string lines;
   for (uint64_t seed : c.result.missing) {
-    lines += (lines.empty() ? "" : ", ") + std::to_string((seed - o.first_seed) * count + index + 1);
+    lines +=
+        (lines.empty() ? "" : ", ") + std::to_string((seed - o.first_seed) * count + index + 1);
   }
-  std::printf("  missing: seed%s %s (jobs.txt line%s %s)\n", c.result.missing.size() == 1 ? "" : "s",
-              SeedList(c.result.missing).c_str(), c.result.missing.size() == 1 ? "" : "s",
-              lines.c_str());
+  std::printf("  missing: seed%s %s (jobs.txt line%s %s)\n",
+              c.result.missing.size() == 1 ? "" : "s", SeedList(c.result.missing).c_str(),
+              c.result.missing.size() == 1 ? "" : "s", lines.c_str());
 }
 
 }  // namespace
@@ -229,18 +235,20 @@ bool CollectPlan(const std::string& dir_arg) {
       "ATE RMSE after Sim(3) alignment and Hedborg's error per length (eq. 3.16) over the "
       "counted successful runs.";
   const std::string table = TextTable(cells);
-  WriteTextFile(dir / "sweep.md", "# " + plan.value("title", std::string("rsslam sweep")) +
-                                      "\n\n" + MarkdownTable(cells) + "\n" + notes + "\n");
+  WriteTextFile(dir / "sweep.md", "# " + plan.value("title", std::string("rsslam sweep")) + "\n\n" +
+                                      MarkdownTable(cells) + "\n" + notes + "\n");
   WriteJsonFile((dir / "sweep.json").string(),
                 {{"title", plan.value("title", "")}, {"complete", complete}, {"setups", sweep}});
   WriteSweepReport(dir, setups, cells, plan.value("title", std::string("rsslam sweep")), notes);
   std::printf("\n%s\n%s\n", table.c_str(), notes.c_str());
-  std::printf("collected into %s (sweep.md, sweep.json, report/; per setup stability.csv, "
-              "stability.json, report/)\n",
-              dir.string().c_str());
+  std::printf(
+      "collected into %s (sweep.md, sweep.json, report/; per setup stability.csv, "
+      "stability.json, report/)\n",
+      dir.string().c_str());
   if (!complete) {
-    std::printf("incomplete: run the missing lines of jobs.txt (or the launcher again: finished "
-                "jobs end at once), then collect again\n");
+    std::printf(
+        "incomplete: run the missing lines of jobs.txt (or the launcher again: finished "
+        "jobs end at once), then collect again\n");
   }
   return complete;
 }

@@ -29,9 +29,9 @@ std::string Absolute(const std::string& path) {
 
 // A word for `bash -c`: as is when it has only safe characters, else single-quoted.
 std::string ShellWord(const std::string& s) {
-  const bool safe = !s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOP"
-                                                      "QRSTUVWXYZ0123456789_-./,:=+@%") ==
-                                      std::string::npos;
+  const bool safe = !s.empty() && s.find_first_not_of(
+                                      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOP"
+                                      "QRSTUVWXYZ0123456789_-./,:=+@%") == std::string::npos;
   if (safe) return s;
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -55,7 +55,8 @@ std::string SelfPath() {
 // One run: `rsslam stability --job SEED` with the setup's config file, in its folder.
 std::vector<std::string> JobArgs(const std::string& rsslam, const fs::path& setup_dir,
                                  const PlannedSetup& s, const StabilityOptions& o, uint64_t seed) {
-  std::vector<std::string> a = {rsslam, "stability", "--config", (setup_dir / "config.json").string()};
+  std::vector<std::string> a = {rsslam, "stability", "--config",
+                                (setup_dir / "config.json").string()};
   if (!s.gt.empty()) a.insert(a.end(), {"--gt", s.gt});
   a.insert(a.end(), {"--out", setup_dir.string(), "--successes", std::to_string(o.successes),
                      "--max-runs", std::to_string(o.max_runs), "--first-seed",
@@ -219,8 +220,15 @@ std::map<uint64_t, StabilityRun> ReadRunResults(const std::string& setup_dir) {
   return runs;
 }
 
-void WritePlan(const std::string& dir_arg, const Plan& plan) {
-  plan.stability.Check();
+void WritePlan(const std::string& dir_arg, const Plan& given) {
+  given.stability.Check();
+  // The jobs run anywhere (another working folder, another host): absolute paths only.
+  Plan plan = given;
+  for (PlannedSetup& s : plan.setups) {
+    s.gt = Absolute(s.gt);
+    s.config.input.dataset = Absolute(s.config.input.dataset);
+    s.config.input.calibration = Absolute(s.config.input.calibration);
+  }
   if (plan.setups.empty()) throw InputError("", 0, "a plan needs at least one setup");
   const fs::path dir = Absolute(dir_arg);
   // #SBATCH lines cannot quote: the folder's path must be one word.
@@ -239,7 +247,8 @@ void WritePlan(const std::string& dir_arg, const Plan& plan) {
   // array) already has an outcome for each setup.
   for (int k = 0; k < plan.stability.max_runs; ++k) {
     for (const PlannedSetup& s : plan.setups) {
-      jobs.push_back(JobArgs(rsslam, dir / s.slug, s, plan.stability, plan.stability.first_seed + k));
+      jobs.push_back(
+          JobArgs(rsslam, dir / s.slug, s, plan.stability, plan.stability.first_seed + k));
     }
   }
   {

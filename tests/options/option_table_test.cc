@@ -183,5 +183,32 @@ TEST(OptionTable, ABadFlagValueNamesTheFlag) {
   }
 }
 
+TEST(OptionTable, ARepeatableFlagTakesAListOrRepeatsAndNeedsOneChosen) {
+  CLI::App app;
+  OptionFlags flags(&app, {}, {}, {"--rolling-shutter", "--readout"});
+  // CLI11 takes the words last first: --rolling-shutter off,aware --rolling-shutter rectify
+  // --readout 0.02.
+  app.parse(std::vector<std::string>{"0.02", "--readout", "rectify", "--rolling-shutter",
+                                     "off,aware", "--rolling-shutter"});
+  EXPECT_EQ(flags.Values("--rolling-shutter"),
+            (std::vector<std::string>{"off", "aware", "rectify"}));
+  EXPECT_EQ(flags.Values("--readout"), std::vector<std::string>{"0.02"});
+  EXPECT_TRUE(flags.Values("--seed").empty());
+  // One value needs no choice; several do, and the error names the flag.
+  try {
+    flags.Config("");
+    FAIL() << "accepted three modes without a choice";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--rolling-shutter: expected one value, found 3"),
+              std::string::npos)
+        << e.what();
+  }
+  const RunConfig c = flags.Config("", {{"--rolling-shutter", "aware"}});
+  EXPECT_EQ(c.system.rolling_shutter.mode, system::RollingShutterMode::kAware);
+  EXPECT_EQ(c.input.readout_s, 0.02);
+  // A chosen value is checked like a given one.
+  EXPECT_THROW(flags.Config("", {{"--rolling-shutter", "sideways"}}), InputError);
+}
+
 }  // namespace
 }  // namespace rsslam::app

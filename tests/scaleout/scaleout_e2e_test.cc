@@ -67,11 +67,11 @@ class ScaleOutTest : public ::testing::Test {
   void SetUp() override {
     dir_ = testing::ScratchDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::string log;
-    ASSERT_EQ(RunCli("simulate --texture procedural --preset slow --frames " +
-                         std::to_string(kFrames) + " --seed 3 --quiet --out " +
-                         (dir_ / "seq").string(),
-                     &log),
-              0)
+    ASSERT_EQ(
+        RunCli("simulate --texture procedural --preset slow --frames " + std::to_string(kFrames) +
+                   " --seed 3 --quiet --out " + (dir_ / "seq").string(),
+               &log),
+        0)
         << log;
     data_ = " --dataset " + (dir_ / "seq" / "rs").string() + " --gt " +
             (dir_ / "seq" / "rs" / "groundtruth.txt").string();
@@ -106,8 +106,8 @@ class ScaleOutTest : public ::testing::Test {
   std::vector<std::string> InjectKill(const fs::path& plan) {
     const std::vector<std::string> lines = Lines(plan / "jobs.txt");
     std::vector<std::string> faulty = lines;
-    faulty[kKilledLine - 1] = "RSSLAM_FAULT_KILL_AFTER_FRAMES=" +
-                              std::to_string(kKillAfterFrames) + " " + faulty[kKilledLine - 1];
+    faulty[kKilledLine - 1] = "RSSLAM_FAULT_KILL_AFTER_FRAMES=" + std::to_string(kKillAfterFrames) +
+                              " " + faulty[kKilledLine - 1];
     WriteLines(plan / "jobs.txt", faulty);
     return lines;
   }
@@ -198,9 +198,8 @@ class LocalSlurm {
   // Empty conf() and the reason in `why` when it cannot start here.
   LocalSlurm() {
     std::string out;
-    const int code =
-        Shell("bash " + (testing::SourceDir() / "scripts" / "slurm-local.sh").string() + " start",
-              &out);
+    const int code = Shell(
+        "bash " + (testing::SourceDir() / "scripts" / "slurm-local.sh").string() + " start", &out);
     const size_t at = out.rfind("SLURM_CONF=");
     if (code == 0 && at != std::string::npos) {
       conf_ = out.substr(at + 11);
@@ -242,10 +241,10 @@ TEST_F(ScaleOutTest, SlurmJobArrayWithAKilledTaskCollectsToTheLocalResult) {
   EXPECT_TRUE(Shell("ls " + (plan / "logs").string() + " | grep -q '^slurm-.*_3.out$'", &log) == 0)
       << "no log of the killed task";
   // Just that task again (array index = line - 1).
-  ASSERT_EQ(Shell(slurm.Env() + "sbatch --wait --array=" + std::to_string(kKilledLine - 1) + " " +
-                      sbatch,
-                  &log),
-            0)
+  ASSERT_EQ(
+      Shell(slurm.Env() + "sbatch --wait --array=" + std::to_string(kKilledLine - 1) + " " + sbatch,
+            &log),
+      0)
       << log;
   ExpectCollectedEqualsLocal(plan);
 }
@@ -255,7 +254,8 @@ TEST_F(ScaleOutTest, SweepPlansEveryCombinationAndCollectsOneRowEach) {
   const fs::path plan = dir_ / "sweep";
   ASSERT_EQ(RunCli("stability" + data_ +
                        " --successes 1 --max-runs 2 --rolling-shutter off --rolling-shutter "
-                       "rectify --readout 0.01,0.02 --plan " + plan.string(),
+                       "rectify --readout 0.01,0.02 --plan " +
+                       plan.string(),
                    &log),
             0)
       << log;
@@ -265,7 +265,8 @@ TEST_F(ScaleOutTest, SweepPlansEveryCombinationAndCollectsOneRowEach) {
   ASSERT_EQ(p["setups"].size(), 4u);
   const std::string first = p["setups"][0]["slug"];
   EXPECT_EQ(first, "seq-rs-off-readout-0-01");
-  EXPECT_DOUBLE_EQ(ReadJson(plan / first / "config.json")["input"]["readout_s"].get<double>(), 0.01);
+  EXPECT_DOUBLE_EQ(ReadJson(plan / first / "config.json")["input"]["readout_s"].get<double>(),
+                   0.01);
   EXPECT_NE(jobs[0].find("--job 0"), std::string::npos) << jobs[0];
   EXPECT_NE(jobs[4].find("--job 1"), std::string::npos) << jobs[4];  // seed-major
   // The resources come from the measured run: one dataset, one measurement.
@@ -273,22 +274,22 @@ TEST_F(ScaleOutTest, SweepPlansEveryCombinationAndCollectsOneRowEach) {
   EXPECT_GT(p["resources"]["measured"][0]["peak_rss_mb"].get<double>(), 10.0);
   const std::string sbatch = ReadText(plan / "run-slurm.sbatch");
   EXPECT_NE(sbatch.find("#SBATCH --array=0-7%"), std::string::npos) << sbatch;
-  EXPECT_NE(sbatch.find("#SBATCH --mem=" + std::to_string(p["resources"]["mem_mb"].get<int>()) +
-                        "M"),
-            std::string::npos)
+  EXPECT_NE(
+      sbatch.find("#SBATCH --mem=" + std::to_string(p["resources"]["mem_mb"].get<int>()) + "M"),
+      std::string::npos)
       << sbatch;
   EXPECT_GE(p["resources"]["mem_mb"].get<double>(),
             p["resources"]["measured"][0]["peak_rss_mb"].get<double>());
   // Planning the same again keeps the plan; another experiment in the folder is refused.
   ASSERT_EQ(RunCli("stability" + data_ +
                        " --successes 1 --max-runs 2 --rolling-shutter off,rectify --readout "
-                       "0.01,0.02 --plan " + plan.string(),
+                       "0.01,0.02 --plan " +
+                       plan.string(),
                    &log),
             0)
       << log;
-  EXPECT_EQ(RunCli("stability" + data_ + " --successes 1 --max-runs 3 --plan " + plan.string(),
-                   &log),
-            2);
+  EXPECT_EQ(
+      RunCli("stability" + data_ + " --successes 1 --max-runs 3 --plan " + plan.string(), &log), 2);
   EXPECT_NE(log.find("another plan"), std::string::npos) << log;
 
   for (const std::string& line : jobs) ASSERT_EQ(Shell(line, &log), 0) << line << "\n" << log;
@@ -301,18 +302,18 @@ TEST_F(ScaleOutTest, SweepPlansEveryCombinationAndCollectsOneRowEach) {
     EXPECT_NE(md.find("| " + s["name"].get<std::string>() + " |"), std::string::npos) << md;
   }
   // A sweep needs --plan.
-  EXPECT_EQ(RunCli("stability" + data_ + " --rolling-shutter off,rectify --out " +
-                       (dir_ / "no").string(),
-                   &log),
-            2);
+  EXPECT_EQ(
+      RunCli("stability" + data_ + " --rolling-shutter off,rectify --out " + (dir_ / "no").string(),
+             &log),
+      2);
   EXPECT_NE(log.find("--plan"), std::string::npos) << log;
 }
 
 TEST_F(ScaleOutTest, DemoPlanMakesTheDemosRuns) {
   std::string log;
-  const std::string demo =
-      "demo --preset slow --texture procedural --frames " + std::to_string(kFrames) +
-      " --setups GS/off,RS/rectify --successes 1 --max-runs 2";
+  const std::string demo = "demo --preset slow --texture procedural --frames " +
+                           std::to_string(kFrames) +
+                           " --setups GS/off,RS/rectify --successes 1 --max-runs 2";
   ASSERT_EQ(RunCli(demo + " --jobs 2 --out " + (dir_ / "local").string(), &log), 0) << log;
   const fs::path plan = dir_ / "plan";
   ASSERT_EQ(RunCli(demo + " --plan " + plan.string(), &log), 0) << log;

@@ -292,6 +292,65 @@ TEST(StabilityRunner, BadCsvIsAnInputErrorNamingTheLine) {
   EXPECT_THROW(o.Check(), InputError);
 }
 
+// What collect computes from a plan's finished runs: the runner's rule on whatever finished.
+TEST(StabilityRunner, FinishedRunsWithAGapCountUpToTheMissingSeed) {
+  auto run = [](uint64_t seed, bool ok) {
+    StabilityRun r;
+    r.seed = seed;
+    r.success = ok;
+    r.frames = 10;
+    r.lost = ok ? 0 : 2;
+    return r;
+  };
+  StabilityOptions o;
+  o.successes = 2;
+  o.max_runs = 6;
+  // Seeds 0 (lost), 2 (ok), 3 (ok), 5 (ok) finished; 1 and 4 are missing.
+  std::map<uint64_t, StabilityRun> done = {
+      {0, run(0, false)}, {2, run(2, true)}, {3, run(3, true)}, {5, run(5, true)}};
+  // The 2nd success among the finished is seed 3: seeds 4 and 5 can never count, 1 must run.
+  EXPECT_EQ(NeededSeedEnd(done, o), 4u);
+  StabilityResult r = StabilityFromRuns(done, o);
+  EXPECT_FALSE(r.complete);
+  EXPECT_EQ(r.missing, std::vector<uint64_t>{1});
+  ASSERT_EQ(r.counted.size(), 1u);  // seed 0 only: eq. 3.6 needs the runs in seed order
+  EXPECT_EQ(r.stats.runs, 1);
+  EXPECT_EQ(r.stats.successes, 0);
+  EXPECT_EQ(r.ignored.size(), 3u);
+  // Seed 1 arrives lost: r = (3, 1) over seeds 0..3, seed 5 past the end is not counted.
+  done[1] = run(1, false);
+  r = StabilityFromRuns(done, o);
+  EXPECT_TRUE(r.complete);
+  EXPECT_TRUE(r.missing.empty());
+  EXPECT_EQ(r.stats.runs_per_success, (std::vector<int>{3, 1}));
+  EXPECT_EQ(r.counted.size(), 4u);
+  EXPECT_EQ(r.ignored.size(), 1u);
+}
+
+// The CSV keeps every double exactly: a result read back equals the one written.
+TEST(StabilityRunner, CsvRowsReadBackAsTheSameDoubles) {
+  const fs::path dir = testing::ScratchDir("stability_exact_csv");
+  StabilityRun r;
+  r.seed = 3;
+  r.success = true;
+  r.frames = r.tracked = 30;
+  r.wall_s = 1.0 / 3.0;
+  r.frames_per_s = 90.00000000000001;
+  r.ate_rmse_m = 0.1 + 0.2;  // 0.30000000000000004
+  r.hedborg_m2 = 1e-7 / 3.0;
+  r.hedborg_per_m = 0.25;
+  std::ofstream(dir / "stability.csv") << StabilityCsvHeader() << "\n"
+                                       << StabilityCsvRow(r) << "\n";
+  const std::vector<StabilityRun> back = ReadStabilityCsv((dir / "stability.csv").string());
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].wall_s, r.wall_s);
+  EXPECT_EQ(back[0].frames_per_s, r.frames_per_s);
+  EXPECT_EQ(*back[0].ate_rmse_m, *r.ate_rmse_m);
+  EXPECT_EQ(*back[0].hedborg_m2, *r.hedborg_m2);
+  EXPECT_EQ(*back[0].hedborg_per_m, *r.hedborg_per_m);
+  EXPECT_NE(StabilityCsvRow(r).find(",0.25"), std::string::npos);  // short where exact
+}
+
 TEST(DemoReport, TableHasEverySetupTheSystemCanRun) {
   std::vector<std::string> skipped;
   const std::vector<DemoSetup> setups = DemoSetups(/*with_gs=*/true, &skipped);
