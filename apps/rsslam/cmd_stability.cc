@@ -335,7 +335,8 @@ void AddStabilityCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   sub->add_option("--plan", f->plan,
                   "Write the runs (--max-runs seeds per setup) as jobs for GNU parallel or "
-                  "Slurm into this folder, without running them (docs/scale-out.md)");
+                  "Slurm into this folder, without running them; several --dataset, "
+                  "--rolling-shutter or --readout values make a sweep (docs/scale-out.md)");
   sub->add_option("--collect", f->collect,
                   "Gather the finished jobs of a plan into its results (safe to repeat)");
   sub->add_option("--job", f->job, "Make one run of a plan: this seed (a line of its jobs.txt)");

@@ -445,10 +445,10 @@ OptionFlags::OptionFlags(CLI::App* app, const std::vector<std::string>& skip,
     } else {
       static const char* const kTypes[] = {"", "NUM", "INT", "TEXT", "MODE"};
       b->repeatable = listed(repeatable, spec.flag);
-      b->option =
-          b->repeatable
-              ? app->add_option(spec.flag, b->texts, help + " (several: a sweep)")->delimiter(',')
-              : app->add_option(spec.flag, b->text, help);
+      b->option = b->repeatable
+                      ? app->add_option(spec.flag, b->texts, help + " (several values: a sweep)")
+                            ->delimiter(',')
+                      : app->add_option(spec.flag, b->text, help);
       b->option->type_name(kTypes[static_cast<int>(kind)])->default_str(default_text);
     }
     bindings_.push_back(b);
