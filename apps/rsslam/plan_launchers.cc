@@ -30,10 +30,13 @@ void WriteScript(const std::string& path, const std::string& text) {
 std::string ParallelScript(const std::string& dir, const TaskResources& r) {
   const int percent = std::max(1, 100 / r.cpus);
   return "#!/usr/bin/env bash\n"
-         "# Runs this plan with GNU parallel, one line of jobs.txt per job (" +
+         "# Runs this plan with GNU parallel, one line of jobs.txt per job. A run was measured "
+         "to use\n# " +
          std::to_string(r.cpus) + " CPU" + (r.cpus == 1 ? "" : "s") +
-         " each: " + std::to_string(percent) +
-         "% of the cores jobs at once).\n"
+         ", so by default one runs per " +
+         (r.cpus == 1 ? "core" : std::to_string(r.cpus) + " cores") + " (--jobs " +
+         std::to_string(percent) +
+         "%).\n"
          "# Arguments go to parallel:\n"
          "#   bash run-parallel.sh                            this machine\n"
          "#   bash run-parallel.sh --jobs 4                   4 runs at once\n"

@@ -126,6 +126,10 @@ std::vector<MeasuredJob> MeasureJobs(const fs::path& dir, const Plan& plan,
     std::printf("measuring job %zu (%s, seed %llu) here: ", i, plan.setups[i].name.c_str(),
                 static_cast<unsigned long long>(plan.stability.first_seed));
     std::fflush(stdout);
+    // A finished job would end at once (a plan cut short after measuring): run it again, which
+    // gives the same outcome (the runs are seeded), to measure it.
+    std::remove(
+        RunResultPath((dir / plan.setups[i].slug).string(), plan.stability.first_seed).c_str());
     const MeasuredJob m = RunMeasuredJob(jobs[i], log);
     if (m.exit_code != 0) {
       throw InputError(log, 0,
@@ -222,6 +226,7 @@ std::map<uint64_t, StabilityRun> ReadRunResults(const std::string& setup_dir) {
 
 void WritePlan(const std::string& dir_arg, const Plan& given) {
   given.stability.Check();
+  if (given.stability.successes < 1) throw InputError("", 0, "--successes must be >= 1 for a plan");
   // The jobs run anywhere (another working folder, another host): absolute paths only.
   Plan plan = given;
   for (PlannedSetup& s : plan.setups) {
