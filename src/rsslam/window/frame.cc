@@ -1,0 +1,40 @@
+#include "rsslam/window/frame.h"
+
+#include <cmath>
+
+namespace rsslam::window {
+
+GradientImage::GradientImage(const ImageF& image)
+    : width_(image.width()), height_(image.height()), igg_(3 * image.width() * image.height()) {
+  for (int y = 0; y < height_; ++y) {
+    const float* row = image.row(y);
+    const float* up = image.row(y > 0 ? y - 1 : y);
+    const float* down = image.row(y + 1 < height_ ? y + 1 : y);
+    for (int x = 0; x < width_; ++x) {
+      float* out = igg_.data() + 3 * (static_cast<size_t>(y) * width_ + x);
+      const int xl = x > 0 ? x - 1 : x, xr = x + 1 < width_ ? x + 1 : x;
+      out[0] = row[x];
+      out[1] = (row[xr] - row[xl]) / static_cast<float>(xr - xl);
+      out[2] = (down[x] - up[x]) /
+               static_cast<float>((y + 1 < height_ ? y + 1 : y) - (y > 0 ? y - 1 : y));
+    }
+  }
+}
+
+Eigen::Vector3f GradientImage::Sample(double x, double y) const {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const float* p00 = igg_.data() + 3 * (static_cast<size_t>(y0) * width_ + x0);
+  const float* p10 = p00 + 3;
+  const float* p01 = p00 + 3 * static_cast<size_t>(width_);
+  const float* p11 = p01 + 3;
+  Eigen::Vector3f out;
+  for (int c = 0; c < 3; ++c) {
+    const float top = p00[c] + fx * (p10[c] - p00[c]);
+    const float bottom = p01[c] + fx * (p11[c] - p01[c]);
+    out[c] = top + fy * (bottom - top);
+  }
+  return out;
+}
+
+}  // namespace rsslam::window

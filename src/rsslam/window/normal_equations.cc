@@ -1,0 +1,48 @@
+#include "rsslam/window/normal_equations.h"
+
+namespace rsslam::window {
+
+void NormalEquations::Reset(int num_frames) {
+  H.setZero(num_frames * kFrameDim, num_frames * kFrameDim);
+  b.setZero(num_frames * kFrameDim);
+  points.clear();
+  energy = 0;
+  residuals = 0;
+}
+
+void NormalEquations::AddFramePair(int a, int b_index, const VecF& J_a, const VecF& J_b, double w) {
+  H.block<kFrameDim, kFrameDim>(a * kFrameDim, b_index * kFrameDim).noalias() +=
+      w * J_a * J_b.transpose();
+  if (a != b_index) {
+    H.block<kFrameDim, kFrameDim>(b_index * kFrameDim, a * kFrameDim).noalias() +=
+        w * J_b * J_a.transpose();
+  }
+}
+
+void EliminatePoints(const NormalEquations& ne, double lambda, Eigen::MatrixXd* H,
+                     Eigen::VectorXd* b) {
+  *H = ne.H;
+  *b = ne.b;
+  for (const PointBlock& p : ne.points) {
+    const double h = p.H_dd * (1.0 + lambda);
+    if (!(h > 0)) continue;
+    const double inv = 1.0 / h;
+    for (const auto& [f1, v1] : p.H_fd) {
+      b->segment<kFrameDim>(f1 * kFrameDim) -= v1 * (inv * p.b_d);
+      for (const auto& [f2, v2] : p.H_fd) {
+        H->block<kFrameDim, kFrameDim>(f1 * kFrameDim, f2 * kFrameDim).noalias() -=
+            (inv * v1) * v2.transpose();
+      }
+    }
+  }
+}
+
+double PointStep(const PointBlock& p, const Eigen::VectorXd& dx, double lambda) {
+  const double h = p.H_dd * (1.0 + lambda);
+  if (!(h > 0)) return 0.0;
+  double rhs = p.b_d;
+  for (const auto& [f, v] : p.H_fd) rhs += v.dot(dx.segment<kFrameDim>(f * kFrameDim));
+  return -rhs / h;
+}
+
+}  // namespace rsslam::window

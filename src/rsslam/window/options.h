@@ -1,0 +1,61 @@
+// Options of the windowed photometric bundle adjustment (window.h).
+#pragma once
+
+#include "rsslam/util/option_spec.h"
+
+namespace rsslam::window {
+
+struct WindowOptions {
+  int num_keyframes = 7;  // keyframes in the window; older ones are marginalised
+  int num_points = 2000;  // points in the window, spread over its keyframes
+  int max_iterations = 6;
+  // The photometric energy of one pattern pixel: Huber on the grey-level residual (DSO's 9),
+  // weighted by c² / (c² + |∇I_host|²) so that strong edges, where a sub-pixel pose error makes
+  // a large residual, do not dominate (DSO's c = 50).
+  double huber_grey = 9.0;
+  double gradient_c = 50.0;
+  // A point's observation in a target is an outlier when its mean pattern energy exceeds this
+  // (grey² per pixel): occlusions, specular spots, moving objects.
+  double outlier_energy = 144.0;
+  // Prior on each point's inverse depth towards the depth filter's estimate, in units of the
+  // photometric energy per unit of the filter's variance: the filter's estimate as one more
+  // measurement (and the window's scale anchor).
+  double depth_prior_weight = 1.0;
+  // Candidates: filter estimates with at most this variance relative to their inverse depth²
+  // (and the filter's minimum gradient); one point per image cell, the strongest gradient.
+  double max_relative_variance = 0.01;
+  double lambda_initial = 1e-4;  // Levenberg–Marquardt damping (relative to the diagonal)
+  // Rolling shutter: each keyframe's velocity is held towards the motion between its neighbours
+  // in the window (a central difference), with this deviation in rad/s (and in window units/s
+  // times the points' median depth for the translation). Without it, velocities, poses and
+  // depths trade off freely (the readout-direction degeneracy of rolling-shutter bundle
+  // adjustment, Albl et al. 2016).
+  double motion_prior_sigma_rad_s = 0.5;
+  // The first window's gauge: the oldest keyframe's pose held by this stiff prior (energy units
+  // per unit of its increment) until a marginalisation prior holds it; 0: free (tests of the
+  // gauge's null space).
+  double gauge_prior_weight = 1e8;
+
+  void Check() const;  // InputError
+  template <class V>
+  void Visit(V& v) {
+    v(num_keyframes, Opt("num_keyframes", "Keyframes in the window").Range(2, 20));
+    v(num_points, Opt("num_points", "Points in the window").Range(50, 100000));
+    v(max_iterations,
+      Opt("max_iterations", "Gauss-Newton iterations per optimisation").Range(1, 50));
+    v(huber_grey, Opt("huber_grey", "Huber threshold").Unit("grey").Above(0));
+    v(gradient_c, Opt("gradient_c", "Gradient weight's c").Unit("grey/px").Above(0));
+    v(outlier_energy, Opt("outlier_energy", "Outlier above this mean energy").Above(0));
+    v(depth_prior_weight, Opt("depth_prior_weight", "Weight of the filter's depth").Min(0));
+    v(max_relative_variance,
+      Opt("max_relative_variance", "Candidates' variance over idepth^2 at most").Above(0));
+    v(lambda_initial, Opt("lambda_initial", "Levenberg-Marquardt damping at start").Min(0));
+    v(motion_prior_sigma_rad_s,
+      Opt("motion_prior_sigma", "Velocity's deviation from the neighbours' motion")
+          .Unit("rad/s")
+          .Above(0));
+    v(gauge_prior_weight, Opt("gauge_prior_weight", "The first window's gauge prior").Min(0));
+  }
+};
+
+}  // namespace rsslam::window

@@ -1,0 +1,39 @@
+// A host pixel at an inverse depth seen from a target keyframe, both rolling shutter (Schubert et
+// al. 2018): the pixel's ray leaves the camera of its own row in the host, and lands in the row of
+// the target whose camera sees it there (the fixed point of tracking/rs_projection.h).
+//
+// With T_W_c(τ) = T_W_k · [Exp(τ ω) | τ v] (τ the row time after the first row):
+//   X = T_W_h(τ_h) · (x_n, y_n, 1) / ρ,   q(τ) = Exp(−τ ω_t) (T_t_W X − τ v_t),   τ_t = τ(y_n(q)).
+// Jacobians are with respect to the right increments of both poses (T_W_k ← T_W_k Exp(ξ)), both
+// velocities and ρ; the target row's dependence on them enters through implicit differentiation
+// (dy/dθ = ∂y/∂θ / (1 − b ∂y/∂τ)). Global shutter: zero velocities and the same formulas.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "rsslam/camera/pinhole.h"
+#include "rsslam/geometry/se3.h"
+#include "rsslam/map/keyframe_rows.h"
+
+namespace rsslam::window {
+
+struct FramePose {
+  SE3 T_W_k;
+  Vec6 velocity = Vec6::Zero();
+};
+
+struct Projection {
+  bool valid = false;                                  // in front of the target camera
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();     // level-0 target pixel
+  Eigen::Matrix<double, 2, 12> d_host;                 // ∂pixel / ∂(ξ_h, ν_h)
+  Eigen::Matrix<double, 2, 12> d_target;               // ∂pixel / ∂(ξ_t, ν_t)
+  Eigen::Vector2d d_idepth = Eigen::Vector2d::Zero();  // ∂pixel / ∂ρ
+};
+
+// `iterations` fixed-point steps on the target row (3 reach 0.02 px at 200°/s); `jacobians`
+// false computes the pixel only.
+Projection ProjectPoint(const PinholeCamera& camera, const RowTimeModel& rows,
+                        const FramePose& host, const FramePose& target, double u, double v,
+                        double idepth, bool jacobians, int iterations = 3);
+
+}  // namespace rsslam::window
