@@ -48,6 +48,104 @@ float GaussianFromBits(uint64_t bits) {
   return static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2));
 }
 
+// The rays of image row y' (fractional for sub-samples) seen from row y's pose:
+// D(x) = D0 + x · Dx.
+class RowAimer {
+ public:
+  RowAimer(const Scene::Impl& scene, const PinholeCamera& camera,
+           const std::vector<SE3>& T_w_c_rows)
+      : scene_(scene),
+        camera_(camera),
+        T_w_c_rows_(T_w_c_rows),
+        R_(T_w_c_rows.size()),
+        inv_fx_(1.0 / camera.fx),
+        inv_fy_(1.0 / camera.fy) {
+    for (size_t y = 0; y < R_.size(); ++y) R_[y] = T_w_c_rows[y].rotationMatrix();
+  }
+
+  void Aim(int y, double y_sub, RowCaster* caster) const {
+    const double b = (y_sub - camera_.cy) * inv_fy_;
+    const Vec3 d0 = R_[y].col(0) * (-camera_.cx * inv_fx_) + R_[y].col(1) * b + R_[y].col(2);
+    caster->Reset(scene_, T_w_c_rows_[y].translation(), d0, R_[y].col(0) * inv_fx_);
+  }
+
+ private:
+  const Scene::Impl& scene_;
+  const PinholeCamera& camera_;
+  const std::vector<SE3>& T_w_c_rows_;
+  std::vector<Mat3> R_;
+  const double inv_fx_, inv_fy_;
+};
+
+// Pass 1 for row y: the centre ray of every pixel (intensity, z-depth, surface id or -1).
+void CastCentreRow(const RowAimer& aimer, int y, double pixel_angle, RowCaster* caster,
+                   RenderedFrame* out, int* ids) {
+  aimer.Aim(y, y, caster);
+  float* img = out->image.row(y);
+  float* dep = out->depth.row(y);
+  SceneHit hit;
+  for (int x = 0; x < out->image.width(); ++x) {
+    if (caster->Cast(x, pixel_angle, &hit)) {
+      img[x] = hit.intensity;
+      dep[x] = static_cast<float>(hit.distance);
+      ids[x] = hit.surface;
+    } else {
+      img[x] = 0.0f;
+      dep[x] = 0.0f;
+      ids[x] = -1;
+    }
+  }
+}
+
+// Pass 2 for row y: pixels on geometry edges (a neighbour sees another surface), or all with
+// supersample_all, become the mean of ss × ss sub-samples.
+void SupersampleEdgeRow(const RowAimer& aimer, int y, int H, const std::vector<int>& surface,
+                        int ss, bool all, double pixel_angle, RowCaster* sub_rows, ImageF* image) {
+  const int W = image->width();
+  const int* ids = surface.data() + static_cast<size_t>(y) * W;
+  const int* up = y > 0 ? ids - W : ids;
+  const int* down = y < H - 1 ? ids + W : ids;
+  float* img = image->row(y);
+  bool aimed = false;  // sub-sample rows are aimed on the row's first edge pixel
+  SceneHit hit;
+  for (int x = 0; x < W; ++x) {
+    const int id = ids[x];
+    const bool edge = all || up[x] != id || down[x] != id || (x > 0 && ids[x - 1] != id) ||
+                      (x < W - 1 && ids[x + 1] != id);
+    if (!edge) continue;
+    if (!aimed) {
+      for (int j = 0; j < ss; ++j) aimer.Aim(y, y + (j + 0.5) / ss - 0.5, &sub_rows[j]);
+      aimed = true;
+    }
+    float sum = 0.0f;
+    for (int j = 0; j < ss; ++j) {
+      for (int i = 0; i < ss; ++i) {
+        if (sub_rows[j].Cast(x + (i + 0.5) / ss - 0.5, pixel_angle / ss, &hit))
+          sum += hit.intensity;
+      }
+    }
+    img[x] = sum / static_cast<float>(ss * ss);
+  }
+}
+
+// Pass 2, then for row y: exposure (gain, offset) and the pixel's hashed sensor noise, clamped
+// to grey levels.
+void ExposeRow(int y, const RenderOptions& options, const FrameEffects& effects, ImageF* image) {
+  const int W = image->width();
+  const float gain = static_cast<float>(effects.gain);
+  const float offset = static_cast<float>(effects.offset);
+  const float sigma = static_cast<float>(options.noise_sigma);
+  float* img = image->row(y);
+  for (int x = 0; x < W; ++x) {
+    float v = gain * img[x] + offset;
+    if (sigma > 0.0f) {
+      const uint64_t key = static_cast<uint64_t>(y) * static_cast<uint64_t>(W) + x;
+      v += sigma * GaussianFromBits(HashWords(options.noise_seed, effects.noise_key, key));
+    }
+    img[x] = std::clamp(v, 0.0f, 255.0f);
+  }
+}
+
 }  // namespace
 
 Renderer::Renderer(Scene scene, const PinholeCamera& camera, const RenderOptions& options)
@@ -89,7 +187,6 @@ RenderedFrame Renderer::RenderRows(const std::vector<SE3>& T_w_c_rows,
                                    const FrameEffects& effects) const {
   const int W = camera_.width, H = camera_.height;
   RSSLAM_CHECK(static_cast<int>(T_w_c_rows.size()) == H);
-  const Scene::Impl& scene = *scene_.impl;
   const int threads = options_.num_threads > 0
                           ? options_.num_threads
                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
@@ -98,85 +195,25 @@ RenderedFrame Renderer::RenderRows(const std::vector<SE3>& T_w_c_rows,
   out.image.Reset(W, H);
   out.depth.Reset(W, H);
   std::vector<int> surface(static_cast<size_t>(W) * H);
-  std::vector<Mat3> R(H);
-  for (int y = 0; y < H; ++y) R[y] = T_w_c_rows[y].rotationMatrix();
-
-  const double inv_fx = 1.0 / camera_.fx, inv_fy = 1.0 / camera_.fy;
+  const RowAimer aimer(*scene_.impl, camera_, T_w_c_rows);
   // Angular size of a pixel at the optical axis. With rays D = R (a, b, 1) the ray parameter t is
   // the z-depth and the footprint perpendicular to the ray is pixel_angle · t at any pixel (the
   // pixel's angular size cos α / f times the distance t / cos α).
   const double pixel_angle = 2.0 / (camera_.fx + camera_.fy);
-  // The rays of image row y' (fractional for sub-samples) seen from row y's pose:
-  // D(x) = D0 + x · Dx.
-  auto aim = [&](int y, double y_sub, RowCaster* caster) {
-    const double b = (y_sub - camera_.cy) * inv_fy;
-    const Vec3 d0 = R[y].col(0) * (-camera_.cx * inv_fx) + R[y].col(1) * b + R[y].col(2);
-    caster->Reset(scene, T_w_c_rows[y].translation(), d0, R[y].col(0) * inv_fx);
-  };
   // Per-worker casters: the centre row and the sub-sample rows.
   const int ss = options_.supersample;
   std::vector<std::vector<RowCaster>> casters(threads, std::vector<RowCaster>(1 + ss));
 
-  // Pass 1: the centre ray of every pixel (intensity, z-depth, surface).
   ParallelRows(H, threads, [&](int y, int worker) {
-    RowCaster& caster = casters[worker][0];
-    aim(y, y, &caster);
-    float* img = out.image.row(y);
-    float* dep = out.depth.row(y);
-    int* ids = surface.data() + static_cast<size_t>(y) * W;
-    SceneHit hit;
-    for (int x = 0; x < W; ++x) {
-      if (caster.Cast(x, pixel_angle, &hit)) {
-        img[x] = hit.intensity;
-        dep[x] = static_cast<float>(hit.distance);
-        ids[x] = hit.surface;
-      } else {
-        img[x] = 0.0f;
-        dep[x] = 0.0f;
-        ids[x] = -1;
-      }
-    }
+    CastCentreRow(aimer, y, pixel_angle, &casters[worker][0], &out,
+                  surface.data() + static_cast<size_t>(y) * W);
   });
-
-  // Pass 2: supersample pixels on geometry edges; exposure and noise.
-  const float gain = static_cast<float>(effects.gain);
-  const float offset = static_cast<float>(effects.offset);
-  const float sigma = static_cast<float>(options_.noise_sigma);
   ParallelRows(H, threads, [&](int y, int worker) {
-    const int* ids = surface.data() + static_cast<size_t>(y) * W;
-    const int* up = y > 0 ? ids - W : ids;
-    const int* down = y < H - 1 ? ids + W : ids;
-    float* img = out.image.row(y);
-    RowCaster* sub_rows = casters[worker].data() + 1;
-    bool aimed = false;  // sub-sample rows are aimed on the row's first edge pixel
-    SceneHit hit;
-    for (int x = 0; x < W; ++x) {
-      if (ss > 1) {
-        const int id = ids[x];
-        const bool edge = options_.supersample_all || up[x] != id || down[x] != id ||
-                          (x > 0 && ids[x - 1] != id) || (x < W - 1 && ids[x + 1] != id);
-        if (edge) {
-          if (!aimed) {
-            for (int j = 0; j < ss; ++j) aim(y, y + (j + 0.5) / ss - 0.5, &sub_rows[j]);
-            aimed = true;
-          }
-          float sum = 0.0f;
-          for (int j = 0; j < ss; ++j) {
-            for (int i = 0; i < ss; ++i) {
-              if (sub_rows[j].Cast(x + (i + 0.5) / ss - 0.5, pixel_angle / ss, &hit))
-                sum += hit.intensity;
-            }
-          }
-          img[x] = sum / static_cast<float>(ss * ss);
-        }
-      }
-      float v = gain * img[x] + offset;
-      if (sigma > 0.0f) {
-        const uint64_t key = static_cast<uint64_t>(y) * static_cast<uint64_t>(W) + x;
-        v += sigma * GaussianFromBits(HashWords(options_.noise_seed, effects.noise_key, key));
-      }
-      img[x] = std::clamp(v, 0.0f, 255.0f);
+    if (ss > 1) {
+      SupersampleEdgeRow(aimer, y, H, surface, ss, options_.supersample_all, pixel_angle,
+                         casters[worker].data() + 1, &out.image);
     }
+    ExposeRow(y, options_, effects, &out.image);
   });
   return out;
 }

@@ -178,27 +178,46 @@ LayoutParams AroundPath(const Vec3& path_min, const Vec3& path_max) {
   return p;
 }
 
-void BuildLayout(const LayoutParams& p, uint64_t seed, Scene::Impl* s,
-                 std::vector<SurfacePlan>* plans) {
-  Rng rng(HashWords(seed, 0x5ce9e));
-  SceneBuilder b(s);
-  s->bounds = {p.room_min, p.room_max, p.free_min, p.free_max};
-  b.AddRoom(p.room_min, p.room_max, &rng);
-
-  const Footprint keep_out{p.free_min.x() - kClearance, p.free_max.x() + kClearance,
-                           p.free_min.z() - kClearance, p.free_max.z() + kClearance};
-  const double floor_y = p.room_max.y();
-  const double room_h = p.room_max.y() - p.room_min.y();
+// Where furniture may go: inside the room, off the camera's free region (plus clearance), and
+// apart from what is already placed.
+struct FloorPlan {
+  const LayoutParams& p;
+  Footprint keep_out;
+  double floor_y, room_h;
   std::vector<Footprint> taken;
-  auto inside_room = [&](const Footprint& f) {
+
+  explicit FloorPlan(const LayoutParams& params)
+      : p(params),
+        keep_out{p.free_min.x() - kClearance, p.free_max.x() + kClearance,
+                 p.free_min.z() - kClearance, p.free_max.z() + kClearance},
+        floor_y(p.room_max.y()),
+        room_h(p.room_max.y() - p.room_min.y()) {}
+
+  bool InsideRoom(const Footprint& f) const {
     return f.x0 > p.room_min.x() + 0.02 && f.x1 < p.room_max.x() - 0.02 &&
            f.z0 > p.room_min.z() + 0.02 && f.z1 < p.room_max.z() - 0.02;
-  };
-  struct Placed {
-    Vec3 c, h;
-    double yaw;
-  };
-  std::vector<Placed> placed;
+  }
+  // Takes f when it is in the room, clear of the free region and `gap` from every taken one.
+  bool Take(const Footprint& f, double gap) {
+    if (!InsideRoom(f) || f.Overlaps(keep_out, 0.0)) return false;
+    bool free = true;
+    for (const Footprint& t : taken) free = free && !f.Overlaps(t, gap);
+    if (!free) return false;
+    taken.push_back(f);
+    return true;
+  }
+};
+
+struct PlacedBox {
+  Vec3 c, h;
+  double yaw;
+};
+
+// Boxes standing on the floor, then the columns (floor to near the ceiling).
+std::vector<PlacedBox> PlaceFloorBoxes(FloorPlan* plan, Rng* rng_ptr, SceneBuilder* b) {
+  const LayoutParams& p = plan->p;
+  Rng& rng = *rng_ptr;
+  std::vector<PlacedBox> placed;
   const int floor_boxes = p.boxes + p.columns;
   for (int i = 0; i < floor_boxes; ++i) {
     const bool column = i >= p.boxes;
@@ -206,59 +225,74 @@ void BuildLayout(const LayoutParams& p, uint64_t seed, Scene::Impl* s,
       Vec3 h(rng.Uniform(0.18, 0.45), rng.Uniform(0.15, 0.55), rng.Uniform(0.18, 0.45));
       if (column) {
         h.x() = h.z() = rng.Uniform(0.15, 0.3);
-        h.y() = 0.5 * room_h * rng.Uniform(0.75, 0.95);
+        h.y() = 0.5 * plan->room_h * rng.Uniform(0.75, 0.95);
       }
       const double yaw = rng.Uniform() < 0.4 ? 0.0 : rng.Uniform(-0.6, 0.6);
-      const Vec3 c(rng.Uniform(p.room_min.x(), p.room_max.x()), floor_y - h.y(),
+      const Vec3 c(rng.Uniform(p.room_min.x(), p.room_max.x()), plan->floor_y - h.y(),
                    rng.Uniform(p.room_min.z(), p.room_max.z()));
-      const Footprint f = BoxFootprint(c, h, yaw);
-      if (!inside_room(f) || f.Overlaps(keep_out, 0.0)) continue;
-      bool free = true;
-      for (const Footprint& t : taken) free = free && !f.Overlaps(t, 0.12);
-      if (!free) continue;
-      taken.push_back(f);
+      if (!plan->Take(BoxFootprint(c, h, yaw), 0.12)) continue;
       placed.push_back({c, h, yaw});
-      b.AddBox(RotY(yaw), c, h, &rng);
+      b->AddBox(RotY(yaw), c, h, &rng);
       break;
     }
   }
-  // Stacks: a smaller box on top of a floor box (more depth edges and occlusions).
-  for (int i = 0; i < p.stacks && i < static_cast<int>(placed.size()); ++i) {
-    const Placed& base = placed[i];
+  return placed;
+}
+
+// Stacks: a smaller box on top of a floor box (more depth edges and occlusions).
+void PlaceStacks(const FloorPlan& plan, const std::vector<PlacedBox>& placed, Rng* rng_ptr,
+                 SceneBuilder* b) {
+  Rng& rng = *rng_ptr;
+  for (int i = 0; i < plan.p.stacks && i < static_cast<int>(placed.size()); ++i) {
+    const PlacedBox& base = placed[i];
     if (base.h.y() > 0.4) continue;
     const Vec3 h(base.h.x() * rng.Uniform(0.5, 0.8), rng.Uniform(0.1, 0.3),
                  base.h.z() * rng.Uniform(0.5, 0.8));
     const double yaw = base.yaw + rng.Uniform(-0.3, 0.3);
     const Vec3 c(base.c.x(), base.c.y() - base.h.y() - h.y(), base.c.z());
-    if (BoxFootprint(c, h, yaw).Overlaps(keep_out, 0.0)) continue;
-    b.AddBox(RotY(yaw), c, h, &rng);
+    if (BoxFootprint(c, h, yaw).Overlaps(plan.keep_out, 0.0)) continue;
+    b->AddBox(RotY(yaw), c, h, &rng);
   }
-  // Panels: boards standing between the free region and the walls, facing the room's centre.
+}
+
+// Panels: boards standing between the free region and the walls, facing the room's centre.
+void PlacePanels(FloorPlan* plan, Rng* rng_ptr, SceneBuilder* b) {
+  const LayoutParams& p = plan->p;
+  Rng& rng = *rng_ptr;
   for (int i = 0; i < p.panels; ++i) {
     for (int attempt = 0; attempt < 400; ++attempt) {
       const double w = rng.Uniform(0.6, 1.2), hgt = rng.Uniform(0.5, 1.0);
-      const Vec3 c(rng.Uniform(p.room_min.x(), p.room_max.x()),
-                   rng.Uniform(p.panel_y_lo, std::min(p.panel_y_hi, floor_y - 0.5 * hgt - 0.05)),
-                   rng.Uniform(p.room_min.z(), p.room_max.z()));
+      const Vec3 c(
+          rng.Uniform(p.room_min.x(), p.room_max.x()),
+          rng.Uniform(p.panel_y_lo, std::min(p.panel_y_hi, plan->floor_y - 0.5 * hgt - 0.05)),
+          rng.Uniform(p.room_min.z(), p.room_max.z()));
       // Facing the centre, ±20°.
       const double facing = std::atan2(-c.x(), -c.z()) + rng.Uniform(-0.35, 0.35);
       const Vec3 u = Vec3(std::cos(facing), 0, -std::sin(facing)) * w;
       const Vec3 v(0, hgt, 0);
       const Footprint f{c.x() - 0.5 * std::abs(u.x()), c.x() + 0.5 * std::abs(u.x()),
                         c.z() - 0.5 * std::abs(u.z()), c.z() + 0.5 * std::abs(u.z())};
-      if (!inside_room(f) || f.Overlaps(keep_out, 0.0)) continue;
-      bool free = true;
-      for (const Footprint& t : taken) free = free && !f.Overlaps(t, 0.1);
-      if (!free) continue;
-      taken.push_back(f);
+      if (!plan->Take(f, 0.1)) continue;
       TextureStyle st;
       st.mean = rng.Uniform(100, 170);
       st.contrast = rng.Uniform(0.8, 1.2);
       st.low_texture = i == 1;  // one whiteboard-like panel
-      b.AddPanel(c, u, v, st);
+      b->AddPanel(c, u, v, st);
       break;
     }
   }
+}
+
+void BuildLayout(const LayoutParams& p, uint64_t seed, Scene::Impl* s,
+                 std::vector<SurfacePlan>* plans) {
+  Rng rng(HashWords(seed, 0x5ce9e));
+  SceneBuilder b(s);
+  s->bounds = {p.room_min, p.room_max, p.free_min, p.free_max};
+  b.AddRoom(p.room_min, p.room_max, &rng);
+  FloorPlan plan(p);
+  const std::vector<PlacedBox> placed = PlaceFloorBoxes(&plan, &rng, &b);
+  PlaceStacks(plan, placed, &rng, &b);
+  PlacePanels(&plan, &rng, &b);
   *plans = std::move(b.plans);
 }
 

@@ -207,46 +207,34 @@ void AddHandheldTurns(double horizon_s, Rng* rng, ContinuousTrajectory::Impl* im
   }
 }
 
-}  // namespace
+// Whole laps of an ellipse, all terms harmonics of the lap frequency: exactly periodic. The
+// nominal lap takes 20 s / speed_scale; the lap is stretched or shrunk (by at most 1.5× / 2×)
+// so that a whole number of laps ends at `duration`. Sequences shorter than half a lap keep
+// the nominal lap (sane speeds) and do not return.
+void MakeLoop(const MotionOptions& options, const Vec3& half, Rng* rng_ptr,
+              ContinuousTrajectory::Impl* impl) {
+  Rng& rng = *rng_ptr;
+  const double nominal_lap_s = 20.0 / options.speed_scale;
+  const double laps = std::round(options.duration_s / nominal_lap_s);
+  const double w = laps >= 1.0 ? 2.0 * kPi * laps / options.duration_s : 2.0 * kPi / nominal_lap_s;
+  impl->position[0].waves.push_back({0.95 * half.x(), w, kPi / 2});  // x = r cos φ
+  impl->position[2].waves.push_back({0.95 * half.z(), w, 0.0});      // z = r sin φ
+  impl->position[1].waves.push_back({0.5 * half.y(), 2 * w, rng.Uniform(0, 2 * kPi)});
+  impl->position[1].waves.push_back({0.4 * half.y(), 3 * w, rng.Uniform(0, 2 * kPi)});
+  // Looking outwards (forward (sin ψ, cos ψ) ≈ (cos φ, sin φ)) and a little ahead.
+  impl->yaw.offset = kPi / 2 + 0.4;
+  impl->yaw.rate = -w;
+  impl->yaw.waves.push_back({8 * kDeg, 2 * w, rng.Uniform(0, 2 * kPi)});
+  impl->yaw.waves.push_back({5 * kDeg, 3 * w, rng.Uniform(0, 2 * kPi)});
+  impl->pitch.waves.push_back({8 * kDeg, 2 * w, rng.Uniform(0, 2 * kPi)});
+  impl->pitch.waves.push_back({5 * kDeg, 5 * w, rng.Uniform(0, 2 * kPi)});
+  impl->roll.waves.push_back({3 * kDeg, 3 * w, rng.Uniform(0, 2 * kPi)});
+}
 
-ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& scene) {
-  options.Check();
-  const SceneBounds& bounds = scene.Bounds();
-  const Vec3 center = 0.5 * (bounds.free_min_w + bounds.free_max_w);
-  const Vec3 half = 0.5 * (bounds.free_max_w - bounds.free_min_w);
-  auto impl = std::make_shared<ContinuousTrajectory::Impl>();
-  impl->center = center;
-  impl->duration = options.duration_s;
-  Rng rng(HashWords(options.seed, 0x77a7, static_cast<uint64_t>(options.preset)));
-
-  if (options.preset == MotionPreset::kLoop) {
-    // Whole laps of an ellipse, all terms harmonics of the lap frequency: exactly periodic. The
-    // nominal lap takes 20 s / speed_scale; the lap is stretched or shrunk (by at most 1.5× / 2×)
-    // so that a whole number of laps ends at `duration`. Sequences shorter than half a lap keep
-    // the nominal lap (sane speeds) and do not return.
-    const double nominal_lap_s = 20.0 / options.speed_scale;
-    const double laps = std::round(options.duration_s / nominal_lap_s);
-    const double w =
-        laps >= 1.0 ? 2.0 * kPi * laps / options.duration_s : 2.0 * kPi / nominal_lap_s;
-    impl->position[0].waves.push_back({0.95 * half.x(), w, kPi / 2});  // x = r cos φ
-    impl->position[2].waves.push_back({0.95 * half.z(), w, 0.0});      // z = r sin φ
-    impl->position[1].waves.push_back({0.5 * half.y(), 2 * w, rng.Uniform(0, 2 * kPi)});
-    impl->position[1].waves.push_back({0.4 * half.y(), 3 * w, rng.Uniform(0, 2 * kPi)});
-    // Looking outwards (forward (sin ψ, cos ψ) ≈ (cos φ, sin φ)) and a little ahead.
-    impl->yaw.offset = kPi / 2 + 0.4;
-    impl->yaw.rate = -w;
-    impl->yaw.waves.push_back({8 * kDeg, 2 * w, rng.Uniform(0, 2 * kPi)});
-    impl->yaw.waves.push_back({5 * kDeg, 3 * w, rng.Uniform(0, 2 * kPi)});
-    impl->pitch.waves.push_back({8 * kDeg, 2 * w, rng.Uniform(0, 2 * kPi)});
-    impl->pitch.waves.push_back({5 * kDeg, 5 * w, rng.Uniform(0, 2 * kPi)});
-    impl->roll.waves.push_back({3 * kDeg, 3 * w, rng.Uniform(0, 2 * kPi)});
-    ContinuousTrajectory t;
-    t.impl = impl;
-    return t;
-  }
-
+// The mean speeds each random preset is calibrated to.
+PresetSpeeds TargetSpeeds(MotionPreset preset) {
   PresetSpeeds target{0.3, 30.0};
-  switch (options.preset) {
+  switch (preset) {
     case MotionPreset::kSlow:
       target = {0.3, 30.0};
       break;
@@ -265,53 +253,85 @@ ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& s
     case MotionPreset::kLoop:
       break;
   }
-  // A smooth random path bounded by the free region (amplitudes sum below its half size).
-  for (int a = 0; a < 3; ++a) AddWaves(4, 0.96 * half[a], 0.4, 1.6, &rng, &impl->position[a]);
-  AddWaves(3, 90 * kDeg, 0.4, 1.6, &rng, &impl->yaw);
-  impl->yaw.offset = rng.Uniform(-kPi, kPi);
-  AddWaves(3, 17 * kDeg, 0.4, 1.6, &rng, &impl->pitch);
-  impl->pitch.offset = rng.Uniform(-6, 6) * kDeg;
-  AddWaves(2, 6 * kDeg, 0.4, 1.6, &rng, &impl->roll);
+  return target;
+}
 
-  // Calibrate the frequencies to the preset's mean speeds (the speed is linear in the time scale;
-  // translation and rotation are scaled separately).
-  {
-    const MotionStats s = CalibrationStats(*impl);
-    const double k_lin = target.linear_mps / s.mean_linear_mps;
-    for (Channel& c : impl->position) c.ScaleTime(k_lin);
-    const double k_rot = target.angular_dps / s.mean_angular_dps;
-    impl->yaw.ScaleTime(k_rot);
-    impl->pitch.ScaleTime(k_rot);
-    impl->roll.ScaleTime(k_rot);
+// A smooth random path bounded by the free region (amplitudes sum below its half size).
+void AddSmoothPath(const Vec3& half, Rng* rng, ContinuousTrajectory::Impl* impl) {
+  for (int a = 0; a < 3; ++a) AddWaves(4, 0.96 * half[a], 0.4, 1.6, rng, &impl->position[a]);
+  AddWaves(3, 90 * kDeg, 0.4, 1.6, rng, &impl->yaw);
+  impl->yaw.offset = rng->Uniform(-kPi, kPi);
+  AddWaves(3, 17 * kDeg, 0.4, 1.6, rng, &impl->pitch);
+  impl->pitch.offset = rng->Uniform(-6, 6) * kDeg;
+  AddWaves(2, 6 * kDeg, 0.4, 1.6, rng, &impl->roll);
+}
+
+// Calibrate the frequencies to the preset's mean speeds (the speed is linear in the time scale;
+// translation and rotation are scaled separately).
+void CalibrateSpeeds(const PresetSpeeds& target, ContinuousTrajectory::Impl* impl) {
+  const MotionStats s = CalibrationStats(*impl);
+  const double k_lin = target.linear_mps / s.mean_linear_mps;
+  for (Channel& c : impl->position) c.ScaleTime(k_lin);
+  const double k_rot = target.angular_dps / s.mean_angular_dps;
+  impl->yaw.ScaleTime(k_rot);
+  impl->pitch.ScaleTime(k_rot);
+  impl->roll.ScaleTime(k_rot);
+}
+
+// Rotation bursts: a quick turn of 35–70° about the vertical with a nod, every 1.5–3 s.
+void AddRotationBursts(double horizon_s, Rng* rng, ContinuousTrajectory::Impl* impl) {
+  for (double t0 = rng->Uniform(0.6, 1.5); t0 < horizon_s; t0 += rng->Uniform(1.5, 3.0)) {
+    const double angle = rng->Uniform(35, 70) * kDeg * rng->Sign();
+    const double peak = rng->Uniform(100, 150) * kDeg;
+    const double sigma = std::abs(angle) / (peak * std::sqrt(2 * kPi));
+    impl->yaw.steps.push_back({t0, sigma, angle});
+    impl->pitch.bumps.push_back({t0, sigma, rng->Uniform(-6, 6) * kDeg});
+  }
+}
+
+// Hand shake: 5–12 Hz, a few tenths of a degree per axis and about a millimetre.
+void AddHandShake(Rng* rng_ptr, ContinuousTrajectory::Impl* impl) {
+  Rng& rng = *rng_ptr;
+  for (Channel* c : {&impl->yaw, &impl->pitch, &impl->roll}) {
+    for (int i = 0; i < 3; ++i) {
+      c->waves.push_back(
+          {rng.Uniform(0.15, 0.35) * kDeg, 2 * kPi * rng.Uniform(5, 12), rng.Uniform(0, 2 * kPi)});
+    }
+  }
+  for (Channel& c : impl->position) {
+    for (int i = 0; i < 2; ++i) {
+      c.waves.push_back(
+          {rng.Uniform(0.4, 1.2) * 1e-3, 2 * kPi * rng.Uniform(4, 9), rng.Uniform(0, 2 * kPi)});
+    }
+  }
+}
+
+}  // namespace
+
+ContinuousTrajectory MakeTrajectory(const MotionOptions& options, const Scene& scene) {
+  options.Check();
+  const SceneBounds& bounds = scene.Bounds();
+  const Vec3 center = 0.5 * (bounds.free_min_w + bounds.free_max_w);
+  const Vec3 half = 0.5 * (bounds.free_max_w - bounds.free_min_w);
+  auto impl = std::make_shared<ContinuousTrajectory::Impl>();
+  impl->center = center;
+  impl->duration = options.duration_s;
+  Rng rng(HashWords(options.seed, 0x77a7, static_cast<uint64_t>(options.preset)));
+
+  if (options.preset == MotionPreset::kLoop) {
+    MakeLoop(options, half, &rng, impl.get());
+    ContinuousTrajectory t;
+    t.impl = impl;
+    return t;
   }
 
+  const PresetSpeeds target = TargetSpeeds(options.preset);
+  AddSmoothPath(half, &rng, impl.get());
+  CalibrateSpeeds(target, impl.get());
   const double horizon = options.duration_s * options.speed_scale + 5.0;
-  if (options.preset == MotionPreset::kFast) {
-    // Rotation bursts: a quick turn of 35–70° about the vertical with a nod, every 1.5–3 s.
-    for (double t0 = rng.Uniform(0.6, 1.5); t0 < horizon; t0 += rng.Uniform(1.5, 3.0)) {
-      const double angle = rng.Uniform(35, 70) * kDeg * rng.Sign();
-      const double peak = rng.Uniform(100, 150) * kDeg;
-      const double sigma = std::abs(angle) / (peak * std::sqrt(2 * kPi));
-      impl->yaw.steps.push_back({t0, sigma, angle});
-      impl->pitch.bumps.push_back({t0, sigma, rng.Uniform(-6, 6) * kDeg});
-    }
-  }
+  if (options.preset == MotionPreset::kFast) AddRotationBursts(horizon, &rng, impl.get());
   if (options.preset == MotionPreset::kHandheld) AddHandheldTurns(horizon, &rng, impl.get());
-  if (options.preset == MotionPreset::kShake) {
-    // Hand shake: 5–12 Hz, a few tenths of a degree per axis and about a millimetre.
-    for (Channel* c : {&impl->yaw, &impl->pitch, &impl->roll}) {
-      for (int i = 0; i < 3; ++i) {
-        c->waves.push_back({rng.Uniform(0.15, 0.35) * kDeg, 2 * kPi * rng.Uniform(5, 12),
-                            rng.Uniform(0, 2 * kPi)});
-      }
-    }
-    for (Channel& c : impl->position) {
-      for (int i = 0; i < 2; ++i) {
-        c.waves.push_back(
-            {rng.Uniform(0.4, 1.2) * 1e-3, 2 * kPi * rng.Uniform(4, 9), rng.Uniform(0, 2 * kPi)});
-      }
-    }
-  }
+  if (options.preset == MotionPreset::kShake) AddHandShake(&rng, impl.get());
   impl->time_scale = options.speed_scale;
   ContinuousTrajectory t;
   t.impl = impl;
