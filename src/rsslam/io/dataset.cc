@@ -120,26 +120,93 @@ void CheckListedImagesExist(std::vector<ListedImage>* images, bool allow_missing
   throw InputError(missing.listing_file, missing.listing_line, what);
 }
 
+// Frames timed by the frame rate, for an image folder without times.txt.
+std::vector<ListedImage> ListingAtRate(const std::vector<fs::path>& files,
+                                       const fs::path& image_dir, const DatasetOptions& options) {
+  if (options.frame_rate_hz <= 0) {
+    throw InputError(image_dir.string(), 0,
+                     "no times.txt beside the images: give a frame rate to time the frames");
+  }
+  std::vector<ListedImage> out;
+  for (size_t i = 0; i < files.size(); ++i) {
+    ListedImage li;
+    li.path = files[i].string();
+    li.t_s = static_cast<double>(i) / options.frame_rate_hz;
+    out.push_back(std::move(li));
+  }
+  return out;
+}
+
+// A times.txt without names pairs its lines with the images in order: one per image (with
+// allow_missing_tail, lines past the last image are dropped).
+void MatchCountByPosition(size_t n_files, const fs::path& image_dir, const std::string& times_file,
+                          const DatasetOptions& options, std::vector<TimesTxtEntry>* entries) {
+  if (entries->size() == n_files) return;
+  const std::string counts = std::to_string(entries->size()) + " timestamps for " +
+                             std::to_string(n_files) + " images in " + image_dir.string();
+  if (entries->size() < n_files) {
+    throw InputError(times_file, 0, "expected one timestamp per image, found " + counts);
+  }
+  if (!options.allow_missing_tail) {
+    throw InputError(times_file, (*entries)[n_files].line,
+                     "expected one timestamp per image, found " + counts +
+                         " (set the allow_missing_tail option to use the first " +
+                         std::to_string(n_files) + ")");
+  }
+  entries->resize(n_files);
+}
+
+bool IsShortNumber(const std::string& s) {
+  return !s.empty() && s.size() < 18 &&
+         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
+// Images by file name, by stem, and by the integer value of a numeric stem ("7" finds
+// 000007.png). Two files with one stem (a.png, a.jpg) make a name in times.txt ambiguous.
+class ImageNames {
+ public:
+  explicit ImageNames(const std::vector<fs::path>& files) {
+    for (const fs::path& f : files) {
+      by_name_.emplace(f.filename().string(), f);
+      const std::string stem = f.stem().string();
+      if (!by_stem_.emplace(stem, f).second) ambiguous_.emplace(stem, f);
+      if (IsShortNumber(stem)) by_number_.emplace(std::stoll(stem), f);
+    }
+  }
+
+  // The image a times.txt name refers to (a path that does not exist when none does).
+  std::string Find(const std::string& id, const fs::path& image_dir, const std::string& times_file,
+                   int line) const {
+    if (auto n = by_name_.find(id); n != by_name_.end()) {
+      return n->second.string();  // the name with its extension ("000000.png")
+    }
+    if (auto it = by_stem_.find(id); it != by_stem_.end()) {
+      if (auto a = ambiguous_.find(id); a != ambiguous_.end()) {
+        throw InputError(times_file, line,
+                         "image name '" + id + "' is ambiguous: both " + it->second.string() +
+                             " and " + a->second.string() + " exist");
+      }
+      return it->second.string();
+    }
+    std::optional<fs::path> found;
+    if (IsShortNumber(id)) {
+      if (auto jt = by_number_.find(std::stoll(id)); jt != by_number_.end()) found = jt->second;
+    }
+    return found ? found->string() : (image_dir / (id + ".<image>")).string();
+  }
+
+ private:
+  std::map<std::string, fs::path> by_stem_, ambiguous_, by_name_;
+  std::map<long long, fs::path> by_number_;
+};
+
 // Images of an image folder, matched to times.txt when there is one.
 std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
                                             const std::optional<fs::path>& times_txt,
                                             const DatasetOptions& options) {
   const std::vector<fs::path> files = ListImages(image_dir);
-  std::vector<ListedImage> out;
   if (files.empty()) throw InputError(image_dir.string(), 0, "expected image files, found none");
-  if (!times_txt) {
-    if (options.frame_rate_hz <= 0) {
-      throw InputError(image_dir.string(), 0,
-                       "no times.txt beside the images: give a frame rate to time the frames");
-    }
-    for (size_t i = 0; i < files.size(); ++i) {
-      ListedImage li;
-      li.path = files[i].string();
-      li.t_s = static_cast<double>(i) / options.frame_rate_hz;
-      out.push_back(std::move(li));
-    }
-    return out;
-  }
+  if (!times_txt) return ListingAtRate(files, image_dir, options);
 
   const std::string times_file = times_txt->string();
   std::ifstream in = OpenListing(*times_txt);
@@ -147,38 +214,11 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
   if (entries.empty())
     throw InputError(times_file, 0, "expected at least one timestamp, found none");
   const bool by_position = entries.front().id.empty();
-  if (by_position && entries.size() != files.size()) {
-    const std::string counts = std::to_string(entries.size()) + " timestamps for " +
-                               std::to_string(files.size()) + " images in " + image_dir.string();
-    if (entries.size() < files.size()) {
-      throw InputError(times_file, 0, "expected one timestamp per image, found " + counts);
-    }
-    if (!options.allow_missing_tail) {
-      throw InputError(times_file, entries[files.size()].line,
-                       "expected one timestamp per image, found " + counts +
-                           " (set the allow_missing_tail option to use the first " +
-                           std::to_string(files.size()) + ")");
-    }
-    entries.resize(files.size());
-  }
+  if (by_position) MatchCountByPosition(files.size(), image_dir, times_file, options, &entries);
 
-  // Images by file stem, and by the integer value of a numeric stem ("7" finds 000007.png).
-  // Two files with one stem (a.png, a.jpg) make a name in times.txt ambiguous.
-  std::map<std::string, fs::path> by_stem;
-  std::map<std::string, fs::path> ambiguous;
-  std::map<long long, fs::path> by_number;
-  std::map<std::string, fs::path> by_name;
+  const ImageNames names(files);
   std::map<std::string, int> used_by_line;
-  for (const fs::path& f : files) {
-    by_name.emplace(f.filename().string(), f);
-    const std::string stem = f.stem().string();
-    if (!by_stem.emplace(stem, f).second) ambiguous.emplace(stem, f);
-    if (!stem.empty() && stem.size() < 18 &&
-        std::all_of(stem.begin(), stem.end(), [](unsigned char c) { return std::isdigit(c); })) {
-      by_number.emplace(std::stoll(stem), f);
-    }
-  }
-
+  std::vector<ListedImage> out;
   for (size_t i = 0; i < entries.size(); ++i) {
     const TimesTxtEntry& e = entries[i];
     ListedImage li;
@@ -186,25 +226,7 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
     li.exposure_ms = e.exposure_ms;
     li.listing_file = times_file;
     li.listing_line = e.line;
-    if (by_position) {
-      li.path = files[i].string();
-    } else if (auto n = by_name.find(e.id); n != by_name.end()) {
-      li.path = n->second.string();  // the name with its extension ("000000.png")
-    } else if (auto it = by_stem.find(e.id); it != by_stem.end()) {
-      if (auto a = ambiguous.find(e.id); a != ambiguous.end()) {
-        throw InputError(times_file, e.line,
-                         "image name '" + e.id + "' is ambiguous: both " + it->second.string() +
-                             " and " + a->second.string() + " exist");
-      }
-      li.path = it->second.string();
-    } else {
-      std::optional<fs::path> found;
-      if (!e.id.empty() && e.id.size() < 18 &&
-          std::all_of(e.id.begin(), e.id.end(), [](unsigned char c) { return std::isdigit(c); })) {
-        if (auto jt = by_number.find(std::stoll(e.id)); jt != by_number.end()) found = jt->second;
-      }
-      li.path = found ? found->string() : (image_dir / (e.id + ".<image>")).string();
-    }
+    li.path = by_position ? files[i].string() : names.Find(e.id, image_dir, times_file, e.line);
     // Different names can reach one file ("7" and "007"): it would be two frames at two times.
     if (auto [u, inserted] = used_by_line.emplace(li.path, e.line); !inserted) {
       throw InputError(

@@ -122,6 +122,181 @@ int32_t KeyframeIndex(double v, const std::string& file, int line) {
   return static_cast<int32_t>(v);
 }
 
+// What the header declares about the vertex element (PlyCloud keeps the rest).
+struct PlyHeader {
+  std::vector<Property> props;
+  int64_t vertex_count = 0;
+};
+
+// A header's parsing state: which lines have been seen so far.
+struct HeaderState {
+  bool have_format = false, in_vertex = false, vertex_seen = false;
+};
+
+void ParseFormatLine(const std::vector<std::string>& f, const std::string& file, int line_no,
+                     PlyCloud* cloud) {
+  if (f.size() != 3 || f[2] != "1.0") {
+    throw InputError(file, line_no,
+                     "expected 'format <ascii|binary_little_endian|binary_big_endian> 1.0'");
+  }
+  if (f[1] == "ascii") {
+    cloud->format = PlyFormat::kAscii;
+  } else if (f[1] == "binary_little_endian") {
+    cloud->format = PlyFormat::kBinaryLittleEndian;
+  } else if (f[1] == "binary_big_endian") {
+    cloud->format = PlyFormat::kBinaryBigEndian;
+  } else {
+    throw InputError(file, line_no, "unknown PLY format '" + f[1] + "'");
+  }
+}
+
+void ParseElementLine(const std::vector<std::string>& f, const std::string& file, int line_no,
+                      HeaderState* state, PlyHeader* header) {
+  if (f.size() != 3) throw InputError(file, line_no, "expected 'element <name> <count>'");
+  const long long count = ParseInteger(f[2], file, line_no, "the element count");
+  if (count < 0) throw InputError(file, line_no, "expected a non-negative element count");
+  state->in_vertex = f[1] == "vertex";
+  if (state->in_vertex) {
+    if (state->vertex_seen) throw InputError(file, line_no, "a second vertex element");
+    state->vertex_seen = true;
+    header->vertex_count = count;
+  } else if (!state->vertex_seen) {
+    // Elements before the vertex one would have to be skipped in binary files.
+    throw InputError(file, line_no, "expected the vertex element first, found '" + f[1] + "'");
+  }
+}
+
+void ParsePropertyLine(const std::vector<std::string>& f, const std::string& file, int line_no,
+                       const HeaderState& state, PlyHeader* header, PlyCloud* cloud) {
+  if (!state.in_vertex) return;  // properties of later elements are never read
+  if (f.size() >= 2 && f[1] == "list") {
+    throw InputError(file, line_no, "list properties in the vertex element are not supported");
+  }
+  Property p;
+  if (f.size() != 3 || !LookUpType(f[1], &p.type)) {
+    throw InputError(file, line_no, "expected 'property <scalar type> <name>'");
+  }
+  p.name = f[2];
+  header->props.push_back(p);
+  cloud->vertex_properties.push_back(p.name);
+}
+
+// Reads the header up to end_header (the line count in *line_no), filling the cloud's format,
+// header lines and property names.
+PlyHeader ParseHeader(std::istream& in, const std::string& file, int* line_no, PlyCloud* cloud) {
+  PlyHeader header;
+  HeaderState state;
+  bool ended = false;
+  std::string raw;
+  while (std::getline(in, raw)) {
+    ++*line_no;
+    const std::string line = Trim(raw);
+    cloud->header_lines.push_back(line);
+    if (*line_no == 1) {
+      if (line != "ply") throw InputError(file, 1, "expected 'ply' as the first line");
+      continue;
+    }
+    const std::vector<std::string> f = SplitFields(line);
+    if (f.empty()) continue;
+    if (f[0] == "end_header") {
+      ended = true;
+      break;
+    }
+    if (f[0] == "comment" || f[0] == "obj_info") continue;
+    if (f[0] == "format") {
+      ParseFormatLine(f, file, *line_no, cloud);
+      state.have_format = true;
+    } else if (f[0] == "element") {
+      ParseElementLine(f, file, *line_no, &state, &header);
+    } else if (f[0] == "property") {
+      ParsePropertyLine(f, file, *line_no, state, &header, cloud);
+    } else {
+      throw InputError(file, *line_no, "unexpected header line '" + line + "'");
+    }
+  }
+  if (!ended) throw InputError(file, *line_no, "expected 'end_header', the file ended first");
+  if (!state.have_format)
+    throw InputError(file, *line_no, "expected a 'format' line in the header");
+  if (!state.vertex_seen) throw InputError(file, *line_no, "expected a vertex element");
+  return header;
+}
+
+// The vertex properties a point is made of, by position (-1: absent).
+struct Columns {
+  int x = -1, y = -1, z = -1, intensity = -1, red = -1, green = -1, blue = -1, keyframe = -1;
+};
+
+Columns FindColumns(const std::vector<Property>& props, const std::string& file, int line_no) {
+  Columns c;
+  for (int k = 0; k < static_cast<int>(props.size()); ++k) {
+    const std::string& n = props[k].name;
+    if (n == "x") c.x = k;
+    if (n == "y") c.y = k;
+    if (n == "z") c.z = k;
+    if (n == "intensity") c.intensity = k;
+    if (n == "red") c.red = k;
+    if (n == "green") c.green = k;
+    if (n == "blue") c.blue = k;
+    if (n == "keyframe" && !props[k].type.is_float) c.keyframe = k;
+  }
+  if (c.x < 0 || c.y < 0 || c.z < 0) {
+    throw InputError(file, line_no, "expected vertex properties x, y and z");
+  }
+  return c;
+}
+
+// Vertex v's values in property order; returns its line (0 in binary files).
+int ReadVertexValues(std::istream& in, const std::string& file, const PlyHeader& header,
+                     PlyFormat format, int64_t v, int* line_no, std::vector<double>* values) {
+  const std::vector<Property>& props = header.props;
+  if (format == PlyFormat::kAscii) {
+    std::string raw;
+    if (!std::getline(in, raw)) {
+      throw InputError(file, *line_no,
+                       "expected " + std::to_string(header.vertex_count) +
+                           " vertices, the file ended after " + std::to_string(v));
+    }
+    const int line = ++*line_no;
+    const std::vector<std::string> f = SplitFields(raw);
+    if (f.size() != props.size()) {
+      throw InputError(file, line,
+                       "expected " + std::to_string(props.size()) + " values per vertex, found " +
+                           std::to_string(f.size()));
+    }
+    for (size_t k = 0; k < props.size(); ++k) {
+      (*values)[k] = ParseFiniteDouble(f[k], file, line, props[k].name);
+    }
+    return line;
+  }
+  unsigned char bytes[8];
+  for (size_t k = 0; k < props.size(); ++k) {
+    in.read(reinterpret_cast<char*>(bytes), props[k].type.size);
+    if (in.gcount() != props[k].type.size) {
+      throw InputError(file, 0,
+                       "truncated binary data: expected " + std::to_string(header.vertex_count) +
+                           " vertices, found " + std::to_string(v) + " complete ones");
+    }
+    (*values)[k] = DecodeBinary(bytes, props[k].type, format == PlyFormat::kBinaryBigEndian);
+  }
+  return 0;
+}
+
+PlyPoint PointFromValues(const std::vector<double>& values, const Columns& c,
+                         const std::string& file, int line) {
+  PlyPoint p;
+  p.x = ToFloat(values[c.x], file, line, "x");
+  p.y = ToFloat(values[c.y], file, line, "y");
+  p.z = ToFloat(values[c.z], file, line, "z");
+  if (c.intensity >= 0) {
+    p.intensity = ToFloat(values[c.intensity], file, line, "intensity");
+  } else if (c.red >= 0 && c.green >= 0 && c.blue >= 0) {
+    p.intensity = ToFloat(0.299 * values[c.red] + 0.587 * values[c.green] + 0.114 * values[c.blue],
+                          file, line, "red/green/blue");
+  }
+  if (c.keyframe >= 0) p.keyframe = KeyframeIndex(values[c.keyframe], file, line);
+  return p;
+}
+
 }  // namespace
 
 int64_t WritePly(std::ostream& out, const std::vector<PlyPoint>& points, PlyFormat format) {
@@ -191,132 +366,12 @@ PlyCloud ReadPly(const std::string& path) {
 PlyCloud ParsePly(std::istream& in, const std::string& file) {
   PlyCloud cloud;
   int line_no = 0;
-  std::string raw;
-  bool have_format = false, in_vertex = false, vertex_seen = false, ended = false;
-  int64_t vertex_count = 0;
-  std::vector<Property> props;
-  while (std::getline(in, raw)) {
-    ++line_no;
-    const std::string line = Trim(raw);
-    cloud.header_lines.push_back(line);
-    if (line_no == 1) {
-      if (line != "ply") throw InputError(file, 1, "expected 'ply' as the first line");
-      continue;
-    }
-    const std::vector<std::string> f = SplitFields(line);
-    if (f.empty()) continue;
-    if (f[0] == "end_header") {
-      ended = true;
-      break;
-    }
-    if (f[0] == "comment" || f[0] == "obj_info") continue;
-    if (f[0] == "format") {
-      if (f.size() != 3 || f[2] != "1.0") {
-        throw InputError(file, line_no,
-                         "expected 'format <ascii|binary_little_endian|binary_big_endian> 1.0'");
-      }
-      if (f[1] == "ascii") {
-        cloud.format = PlyFormat::kAscii;
-      } else if (f[1] == "binary_little_endian") {
-        cloud.format = PlyFormat::kBinaryLittleEndian;
-      } else if (f[1] == "binary_big_endian") {
-        cloud.format = PlyFormat::kBinaryBigEndian;
-      } else {
-        throw InputError(file, line_no, "unknown PLY format '" + f[1] + "'");
-      }
-      have_format = true;
-    } else if (f[0] == "element") {
-      if (f.size() != 3) throw InputError(file, line_no, "expected 'element <name> <count>'");
-      const long long count = ParseInteger(f[2], file, line_no, "the element count");
-      if (count < 0) throw InputError(file, line_no, "expected a non-negative element count");
-      in_vertex = f[1] == "vertex";
-      if (in_vertex) {
-        if (vertex_seen) throw InputError(file, line_no, "a second vertex element");
-        vertex_seen = true;
-        vertex_count = count;
-      } else if (!vertex_seen) {
-        // Elements before the vertex one would have to be skipped in binary files.
-        throw InputError(file, line_no, "expected the vertex element first, found '" + f[1] + "'");
-      }
-    } else if (f[0] == "property") {
-      if (!in_vertex) continue;  // properties of later elements are never read
-      if (f.size() >= 2 && f[1] == "list") {
-        throw InputError(file, line_no, "list properties in the vertex element are not supported");
-      }
-      Property p;
-      if (f.size() != 3 || !LookUpType(f[1], &p.type)) {
-        throw InputError(file, line_no, "expected 'property <scalar type> <name>'");
-      }
-      p.name = f[2];
-      props.push_back(p);
-      cloud.vertex_properties.push_back(p.name);
-    } else {
-      throw InputError(file, line_no, "unexpected header line '" + line + "'");
-    }
-  }
-  if (!ended) throw InputError(file, line_no, "expected 'end_header', the file ended first");
-  if (!have_format) throw InputError(file, line_no, "expected a 'format' line in the header");
-  if (!vertex_seen) throw InputError(file, line_no, "expected a vertex element");
-  int ix = -1, iy = -1, iz = -1, ii = -1, ir = -1, ig = -1, ib = -1, ik = -1;
-  for (int k = 0; k < static_cast<int>(props.size()); ++k) {
-    const std::string& n = props[k].name;
-    if (n == "x") ix = k;
-    if (n == "y") iy = k;
-    if (n == "z") iz = k;
-    if (n == "intensity") ii = k;
-    if (n == "red") ir = k;
-    if (n == "green") ig = k;
-    if (n == "blue") ib = k;
-    if (n == "keyframe" && !props[k].type.is_float) ik = k;
-  }
-  if (ix < 0 || iy < 0 || iz < 0) {
-    throw InputError(file, line_no, "expected vertex properties x, y and z");
-  }
-
-  std::vector<double> values(props.size());
-  std::vector<unsigned char> bytes(8);
-  for (int64_t v = 0; v < vertex_count; ++v) {
-    int line = 0;
-    if (cloud.format == PlyFormat::kAscii) {
-      if (!std::getline(in, raw)) {
-        throw InputError(file, line_no,
-                         "expected " + std::to_string(vertex_count) +
-                             " vertices, the file ended after " + std::to_string(v));
-      }
-      line = ++line_no;
-      const std::vector<std::string> f = SplitFields(raw);
-      if (f.size() != props.size()) {
-        throw InputError(file, line,
-                         "expected " + std::to_string(props.size()) + " values per vertex, found " +
-                             std::to_string(f.size()));
-      }
-      for (size_t k = 0; k < props.size(); ++k) {
-        values[k] = ParseFiniteDouble(f[k], file, line, props[k].name);
-      }
-    } else {
-      for (size_t k = 0; k < props.size(); ++k) {
-        in.read(reinterpret_cast<char*>(bytes.data()), props[k].type.size);
-        if (in.gcount() != props[k].type.size) {
-          throw InputError(file, 0,
-                           "truncated binary data: expected " + std::to_string(vertex_count) +
-                               " vertices, found " + std::to_string(v) + " complete ones");
-        }
-        values[k] =
-            DecodeBinary(bytes.data(), props[k].type, cloud.format == PlyFormat::kBinaryBigEndian);
-      }
-    }
-    PlyPoint p;
-    p.x = ToFloat(values[ix], file, line, "x");
-    p.y = ToFloat(values[iy], file, line, "y");
-    p.z = ToFloat(values[iz], file, line, "z");
-    if (ii >= 0) {
-      p.intensity = ToFloat(values[ii], file, line, "intensity");
-    } else if (ir >= 0 && ig >= 0 && ib >= 0) {
-      p.intensity = ToFloat(0.299 * values[ir] + 0.587 * values[ig] + 0.114 * values[ib], file,
-                            line, "red/green/blue");
-    }
-    if (ik >= 0) p.keyframe = KeyframeIndex(values[ik], file, line);
-    cloud.points.push_back(p);
+  const PlyHeader header = ParseHeader(in, file, &line_no, &cloud);
+  const Columns columns = FindColumns(header.props, file, line_no);
+  std::vector<double> values(header.props.size());
+  for (int64_t v = 0; v < header.vertex_count; ++v) {
+    const int line = ReadVertexValues(in, file, header, cloud.format, v, &line_no, &values);
+    cloud.points.push_back(PointFromValues(values, columns, file, line));
   }
   return cloud;
 }

@@ -115,6 +115,58 @@ std::ofstream OpenForWriting(const std::string& path) {
   return out;
 }
 
+// A KITTI times file: one time in seconds per line, strictly increasing.
+std::vector<double> ReadKittiTimes(const std::string& times_path) {
+  std::vector<double> times;
+  const std::vector<std::string> lines = ReadLines(times_path);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const int line_no = static_cast<int>(i) + 1;
+    if (IsBlankOrComment(lines[i])) continue;
+    const std::vector<std::string> f = SplitFields(lines[i]);
+    if (f.size() != 1) {
+      throw InputError(
+          times_path, line_no,
+          "expected one time in seconds, found " + std::to_string(f.size()) + " fields");
+    }
+    const double t = ParseFiniteDouble(f[0], times_path, line_no, "time");
+    CheckIncreasing(times.empty() ? 0.0 : times.back(), t, !times.empty(), times_path, line_no,
+                    "times");
+    times.push_back(t);
+  }
+  return times;
+}
+
+// A frame index written as "12" or "12.0" by different tools.
+long long ParseKittiFrameIndex(const std::string& field, const std::string& path, int line_no) {
+  const double d = ParseFiniteDouble(field, path, line_no, "frame index");
+  // Above 2^53 a double no longer holds every integer (and above ~9.2e18 the cast to
+  // long long is undefined, found by fuzzing).
+  if (d < 0 || d != std::floor(d) || d > 9007199254740992.0) {
+    throw InputError(path, line_no,
+                     "expected a non-negative integer frame index, found '" + field + "'");
+  }
+  return static_cast<long long>(d);
+}
+
+// The 3x4 row-major pose starting at field `off`, its 3x3 block checked to be a rotation.
+SE3 ParseKittiPose(const std::vector<std::string>& f, size_t off, const std::string& path,
+                   int line_no) {
+  Eigen::Matrix<double, 3, 4> m;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      m(r, c) =
+          ParseFiniteDouble(f[off + 4 * r + c], path, line_no,
+                            "pose entry (" + std::to_string(r) + "," + std::to_string(c) + ")");
+    }
+  }
+  const Mat3 R = m.block<3, 3>(0, 0);
+  // Files store 6-9 digits; anything further from a rotation is not a pose.
+  if ((R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-3 || R.determinant() < 0) {
+    throw InputError(path, line_no, "expected a rotation matrix in the 3x3 block");
+  }
+  return SE3::FromMatrix(m);
+}
+
 }  // namespace
 
 TrajectoryFile ReadTumTrajectory(const std::string& path) {
@@ -161,24 +213,8 @@ TrajectoryFile ReadKittiPoses(const std::string& poses_path, const std::string& 
   TrajectoryFile result;
   result.path = poses_path;
   result.has_times = !times_path.empty();
-  std::vector<double> times;
-  if (result.has_times) {
-    const std::vector<std::string> lines = ReadLines(times_path);
-    for (size_t i = 0; i < lines.size(); ++i) {
-      const int line_no = static_cast<int>(i) + 1;
-      if (IsBlankOrComment(lines[i])) continue;
-      const std::vector<std::string> f = SplitFields(lines[i]);
-      if (f.size() != 1) {
-        throw InputError(
-            times_path, line_no,
-            "expected one time in seconds, found " + std::to_string(f.size()) + " fields");
-      }
-      const double t = ParseFiniteDouble(f[0], times_path, line_no, "time");
-      CheckIncreasing(times.empty() ? 0.0 : times.back(), t, !times.empty(), times_path, line_no,
-                      "times");
-      times.push_back(t);
-    }
-  }
+  const std::vector<double> times =
+      result.has_times ? ReadKittiTimes(times_path) : std::vector<double>{};
   const std::vector<std::string> lines = ReadLines(poses_path);
   int data_lines = 0;
   bool indexed = false;
@@ -195,15 +231,7 @@ TrajectoryFile ReadKittiPoses(const std::string& poses_path, const std::string& 
     const size_t off = f.size() - 12;
     long long index = data_lines;
     if (off == 1) {
-      // Index written as "12" or "12.0" by different tools.
-      const double d = ParseFiniteDouble(f[0], poses_path, line_no, "frame index");
-      // Above 2^53 a double no longer holds every integer (and above ~9.2e18 the cast to
-      // long long is undefined, found by fuzzing).
-      if (d < 0 || d != std::floor(d) || d > 9007199254740992.0) {
-        throw InputError(poses_path, line_no,
-                         "expected a non-negative integer frame index, found '" + f[0] + "'");
-      }
-      index = static_cast<long long>(d);
+      index = ParseKittiFrameIndex(f[0], poses_path, line_no);
       indexed = true;
     }
     ++data_lines;
@@ -213,22 +241,8 @@ TrajectoryFile ReadKittiPoses(const std::string& poses_path, const std::string& 
                            std::to_string(index) + " after " +
                            std::to_string(result.frame_index.back()));
     }
-    Eigen::Matrix<double, 3, 4> m;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 4; ++c) {
-        m(r, c) =
-            ParseFiniteDouble(f[off + 4 * r + c], poses_path, line_no,
-                              "pose entry (" + std::to_string(r) + "," + std::to_string(c) + ")");
-      }
-    }
-    const Mat3 R = m.block<3, 3>(0, 0);
-    // Files store 6-9 digits; anything further from a rotation is not a pose.
-    if ((R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-3 ||
-        R.determinant() < 0) {
-      throw InputError(poses_path, line_no, "expected a rotation matrix in the 3x3 block");
-    }
     StampedPose p;
-    p.T_w_c = SE3::FromMatrix(m);
+    p.T_w_c = ParseKittiPose(f, off, poses_path, line_no);
     if (result.has_times) {
       if (index >= static_cast<long long>(times.size())) {
         throw InputError(poses_path, line_no,
