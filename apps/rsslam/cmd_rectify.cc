@@ -17,13 +17,13 @@
 #include <iostream>
 
 #include "commands.h"
+#include "option_table.h"
 #include "rsslam/image/image_io.h"
 #include "rsslam/io/trajectory_io.h"
 #include "rsslam/rs/rectifier.h"
 #include "rsslam/rs/trajectory_motion.h"
 #include "rsslam/util/error.h"
 #include "rsslam/util/progress.h"
-#include "option_table.h"
 #include "run_pipeline.h"
 
 namespace fs = std::filesystem;
@@ -62,18 +62,96 @@ bool Covered(const Trajectory& traj, double t_first, double t_last, double max_g
   return after_t - before_t <= max_gap_s;
 }
 
-int RunRectify(const RectifyFlags& f) {
-  rs::RectifyModel model;
+rs::RectifierOptions RectifierOptionsOf(const RectifyFlags& f) {
+  rs::RectifierOptions ro;
   if (f.model == "rotation") {
-    model = rs::RectifyModel::kRotation;
+    ro.model = rs::RectifyModel::kRotation;
   } else if (f.model == "full") {
-    model = rs::RectifyModel::kRotationTranslation;
+    ro.model = rs::RectifyModel::kRotationTranslation;
   } else {
     throw InputError("", 0, "--model: expected rotation or full, found '" + f.model + "'");
   }
   if (!(f.plane_depth > 0) || !std::isfinite(f.plane_depth))
     throw InputError("", 0, "--plane-depth: expected a positive depth, got " + Num(f.plane_depth));
+  ro.plane_depth = f.plane_depth;
+  ro.Check();
+  return ro;
+}
 
+// A gap is a missing stretch longer than three typical sample intervals.
+double MaxGapS(const Trajectory& traj, double readout_s) {
+  std::vector<double> steps;
+  for (size_t i = 1; i < traj.size(); ++i) steps.push_back(traj[i].t - traj[i - 1].t);
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  return 3.0 * steps[steps.size() / 2] + readout_s;
+}
+
+// The output dataset as it is written: images/NNNNNN.png and times.txt, then camera.yaml.
+class RectifiedDataset {
+ public:
+  explicit RectifiedDataset(const fs::path& out) : out_(out) {
+    std::error_code ec;
+    fs::create_directories(out_ / "images", ec);
+    if (ec)
+      throw InputError((out_ / "images").string(), 0, "cannot create folder: " + ec.message());
+    times_.open(out_ / "times.txt");
+    if (!times_) throw InputError((out_ / "times.txt").string(), 0, "cannot write file");
+  }
+
+  void Add(const ImageF& rectified, double t_s) {
+    char name[32], line[64];
+    std::snprintf(name, sizeof(name), "%06lld.png", static_cast<long long>(written_));
+    SaveImagePng8(rectified, (out_ / "images" / name).string());
+    std::snprintf(line, sizeof(line), "%lld %.9f\n", static_cast<long long>(written_), t_s);
+    times_ << line;
+    ++written_;
+  }
+
+  void Finish(const PinholeCamera& cam) {
+    if (!times_) throw InputError((out_ / "times.txt").string(), 0, "cannot write file");
+    std::ofstream yaml(out_ / "camera.yaml");
+    yaml << "# rsslam camera calibration (rolling shutter rectified by rsslam rectify)\n"
+         << "camera:\n"
+         << "  model: pinhole\n"
+         << "  width: " << cam.width << "\n"
+         << "  height: " << cam.height << "\n"
+         << "  intrinsics: [" << Num(cam.fx) << ", " << Num(cam.fy) << ", " << Num(cam.cx) << ", "
+         << Num(cam.cy) << "]\n"
+         << "  distortion: []\n";
+    if (!yaml) throw InputError((out_ / "camera.yaml").string(), 0, "cannot write file");
+  }
+
+  int64_t written() const { return written_; }
+
+ private:
+  fs::path out_;
+  std::ofstream times_;
+  int64_t written_ = 0;
+};
+
+// The frame rectified with the trajectory's motion over its readout; pixels that see nothing
+// of the input are 0.
+void RectifyFrame(const ImageF& image, const Trajectory& traj, const PinholeCamera& cam,
+                  const RollingShutterTiming& timing, double t_s, const rs::RectifierOptions& ro,
+                  ImageF* rectified) {
+  const double t_last = t_s + timing.readout_s;
+  const rs::IntraFrameMotion motion = timing.readout_s > 0
+                                          ? rs::MotionFromTrajectory(traj, t_s, t_last)
+                                          : rs::IntraFrameMotion::Static(rs::PoseAt(traj, t_s));
+  const rs::RowWarp warp(cam, timing, motion, t_s, ro);
+  std::vector<uint8_t> valid;
+  rs::RectifyImage(image, warp, rectified, &valid);
+  for (int y = 0; y < rectified->height(); ++y) {
+    float* row = rectified->row(y);
+    const uint8_t* v = valid.data() + static_cast<size_t>(y) * rectified->width();
+    for (int x = 0; x < rectified->width(); ++x) {
+      if (!v[x]) row[x] = 0.0f;
+    }
+  }
+}
+
+int RunRectify(const RectifyFlags& f) {
+  const rs::RectifierOptions ro = RectifierOptionsOf(f);
   const InputOptions input = f.input->Config("").input;
   if (input.dataset.empty()) throw InputError("", 0, "--dataset is required");
   Dataset dataset = OpenDataset(input.dataset, ToDatasetOptions(input));
@@ -82,24 +160,9 @@ int RunRectify(const RectifyFlags& f) {
   if (input.readout_s >= 0) timing.readout_s = input.readout_s;
   const Trajectory traj = ReadTumTrajectory(f.trajectory).poses;
   if (traj.size() < 2) throw InputError(f.trajectory, 0, "expected at least two poses");
-  // A gap is a missing stretch longer than three typical sample intervals.
-  std::vector<double> steps;
-  for (size_t i = 1; i < traj.size(); ++i) steps.push_back(traj[i].t - traj[i - 1].t);
-  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-  const double max_gap_s = 3.0 * steps[steps.size() / 2] + timing.readout_s;
+  const double max_gap_s = MaxGapS(traj, timing.readout_s);
 
-  rs::RectifierOptions ro;
-  ro.model = model;
-  ro.plane_depth = f.plane_depth;
-  ro.Check();
-
-  const fs::path out(f.out);
-  std::error_code ec;
-  fs::create_directories(out / "images", ec);
-  if (ec) throw InputError((out / "images").string(), 0, "cannot create folder: " + ec.message());
-  std::ofstream times(out / "times.txt");
-  if (!times) throw InputError((out / "times.txt").string(), 0, "cannot write file");
-
+  RectifiedDataset out{fs::path(f.out)};
   const Undistorter undistorter = calib.MakeUndistorter();
   const PinholeCamera& cam = calib.output;
   const auto total = dataset.frames->frame_count();
@@ -107,9 +170,7 @@ int RunRectify(const RectifyFlags& f) {
                     f.quiet ? Progress::Mode::kQuiet : Progress::Mode::kAuto);
   DatasetFrame frame;
   ImageF undistorted, rectified;
-  std::vector<uint8_t> valid;
-  int64_t written = 0, uncovered = 0, seen = 0;
-  char name[32], line[64];
+  int64_t uncovered = 0, seen = 0;
   while (dataset.frames->Next(&frame)) {
     ++seen;
     const ImageF* image = &frame.image;
@@ -122,47 +183,20 @@ int RunRectify(const RectifyFlags& f) {
                        "image size differs from the calibration's (" + std::to_string(cam.width) +
                            "x" + std::to_string(cam.height) + ")");
     }
-    const double t_last = frame.t_s + timing.readout_s;
-    if (!Covered(traj, frame.t_s, t_last, max_gap_s)) {
+    if (!Covered(traj, frame.t_s, frame.t_s + timing.readout_s, max_gap_s)) {
       ++uncovered;
       progress.Update(seen, "not covered");
       continue;
     }
-    const rs::IntraFrameMotion motion =
-        timing.readout_s > 0 ? rs::MotionFromTrajectory(traj, frame.t_s, t_last)
-                             : rs::IntraFrameMotion::Static(rs::PoseAt(traj, frame.t_s));
-    const rs::RowWarp warp(cam, timing, motion, frame.t_s, ro);
-    rs::RectifyImage(*image, warp, &rectified, &valid);
-    for (int y = 0; y < rectified.height(); ++y) {
-      float* row = rectified.row(y);
-      const uint8_t* v = valid.data() + static_cast<size_t>(y) * rectified.width();
-      for (int x = 0; x < rectified.width(); ++x) {
-        if (!v[x]) row[x] = 0.0f;
-      }
-    }
-    std::snprintf(name, sizeof(name), "%06lld.png", static_cast<long long>(written));
-    SaveImagePng8(rectified, (out / "images" / name).string());
-    std::snprintf(line, sizeof(line), "%lld %.9f\n", static_cast<long long>(written), frame.t_s);
-    times << line;
-    ++written;
+    RectifyFrame(*image, traj, cam, timing, frame.t_s, ro, &rectified);
+    out.Add(rectified, frame.t_s);
     progress.Update(seen, "");
   }
   progress.Finish("done");
-  if (!times) throw InputError((out / "times.txt").string(), 0, "cannot write file");
-
-  std::ofstream yaml(out / "camera.yaml");
-  yaml << "# rsslam camera calibration (rolling shutter rectified by rsslam rectify)\n"
-       << "camera:\n"
-       << "  model: pinhole\n"
-       << "  width: " << cam.width << "\n"
-       << "  height: " << cam.height << "\n"
-       << "  intrinsics: [" << Num(cam.fx) << ", " << Num(cam.fy) << ", " << Num(cam.cx) << ", "
-       << Num(cam.cy) << "]\n"
-       << "  distortion: []\n";
-  if (!yaml) throw InputError((out / "camera.yaml").string(), 0, "cannot write file");
-  std::cout << "frames " << seen << "  rectified " << written << "  not covered by the trajectory "
-            << uncovered << "\noutputs in " << f.out << "\n";
-  return written > 0 ? 0 : 1;
+  out.Finish(cam);
+  std::cout << "frames " << seen << "  rectified " << out.written()
+            << "  not covered by the trajectory " << uncovered << "\noutputs in " << f.out << "\n";
+  return out.written() > 0 ? 0 : 1;
 }
 
 }  // namespace
