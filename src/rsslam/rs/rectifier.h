@@ -74,7 +74,7 @@ struct RectifierOptions {
   // Fixed-point iterations on the row; 2–3 reach 1e-3 px for hand-held motion.
   int fixed_point_iterations = 5;
   // Spacing of the grid on which the inverse map is solved exactly (pixels); 8 keeps the
-  // interpolation error below 1e-3 px for hand-held motion and the cost ~1 ms per VGA frame.
+  // interpolation error below 1e-3 px for hand-held motion (cost: docs/experiments.md).
   int grid_step_px = 8;
   void Check() const;  // throws InputError
   template <class V>

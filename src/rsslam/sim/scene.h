@@ -38,8 +38,8 @@ struct SceneOptions {
   TextureSource textures = TextureSource::kProcedural;
   std::vector<std::string> photo_files;  // the photos of kPhotos (at least one)
   Vec3 path_min_w = Vec3::Zero(), path_max_w = Vec3::Zero();  // kAroundPath: the camera's box
-  // Texture resolution (≈ 2.5 px per texel at 1 m with f = 500). Building the default scene costs
-  // ~0.3 s of CPU; unit tests with small images should use 60–80 (about 10× cheaper).
+  // Texture resolution (≈ 2.5 px per texel at 1 m with f = 500). The build cost grows with its
+  // square, so unit tests with small images should use 60–80 (cost: docs/experiments.md).
   double texels_per_m = 200.0;
   int num_threads = 0;  // texture generation threads; 0 = all cores
   void Check() const;   // throws InputError
