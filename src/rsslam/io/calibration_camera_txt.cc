@@ -76,9 +76,9 @@ void ToPixels(double* fx, double* fy, double* cx, double* cy, int w, int h) {
   }
 }
 
-}  // namespace
-
-Calibration ParseCameraTxt(const std::string& path, const std::vector<std::string>& lines) {
+// The number of lines up to the last non-blank one; throws on an empty file or a blank line
+// inside.
+size_t ContentLines(const std::string& path, const std::vector<std::string>& lines) {
   size_t n = lines.size();
   while (n > 0 && Trim(lines[n - 1]).empty()) --n;
   if (n == 0) throw InputError(path, 0, "empty camera.txt");
@@ -88,9 +88,58 @@ Calibration ParseCameraTxt(const std::string& path, const std::vector<std::strin
                        "blank line inside camera.txt (expected at most 4 consecutive lines)");
     }
   }
+  return n;
+}
 
-  // Line 1: the model.
-  const std::vector<std::string> f = SplitFields(lines[0]);
+// The model of line 1 from its prefix (f[0], lower case; empty for a line of numbers) and its
+// count of numbers v.
+CameraModelType ModelType(const std::string& path, const std::vector<std::string>& f,
+                          const std::string& prefix, const std::vector<double>& v) {
+  const size_t count = v.size();
+  auto require_count = [&](std::initializer_list<size_t> ok, const std::string& layout) {
+    if (std::find(ok.begin(), ok.end(), count) == ok.end()) {
+      throw InputError(
+          path, 1,
+          "expected '" + f[0] + " " + layout + "', found " + std::to_string(count) + " numbers");
+    }
+  };
+  if (prefix.empty()) {
+    if (count == 4) return CameraModelType::kPinhole;
+    if (count == 5) return v[4] == 0.0 ? CameraModelType::kPinhole : CameraModelType::kFov;
+    if (count == 8) return CameraModelType::kRadTan;
+    throw InputError(path, 1,
+                     "expected 4 (fx fy cx cy), 5 (fx fy cx cy omega) or 8 (fx fy cx cy k1 k2 "
+                     "p1 p2) numbers or a model prefix, found " +
+                         std::to_string(count));
+  }
+  if (prefix == "pinhole") {
+    require_count({4, 5}, "fx fy cx cy [0]");
+    if (count == 5 && v[4] != 0.0) {
+      throw InputError(path, 1, "expected 0 as the 5th Pinhole value, found " + f[5]);
+    }
+    return CameraModelType::kPinhole;
+  }
+  if (prefix == "radtan") {
+    require_count({8}, "fx fy cx cy k1 k2 p1 p2");
+    return CameraModelType::kRadTan;
+  }
+  if (prefix == "fov") {
+    require_count({5}, "fx fy cx cy omega");
+    return v[4] == 0.0 ? CameraModelType::kPinhole : CameraModelType::kFov;
+  }
+  if (prefix == "equidistant" || prefix == "kannalabrandt") {
+    require_count({8}, "fx fy cx cy k1 k2 k3 k4");
+    return CameraModelType::kEquidistant;
+  }
+  throw InputError(path, 1,
+                   "unknown camera model '" + f[0] +
+                       "' (expected Pinhole, RadTan, FOV, EquiDistant, KannalaBrandt or a line "
+                       "of numbers)");
+}
+
+// Line 1: the model, its intrinsics as written (relative or pixels) and its distortion.
+CameraModelSpec ParseModelLine(const std::string& path, const std::string& line) {
+  const std::vector<std::string> f = SplitFields(line);
   std::string prefix;
   size_t first = 0;
   if (!LooksNumeric(f[0])) {
@@ -102,65 +151,48 @@ Calibration ParseCameraTxt(const std::string& path, const std::vector<std::strin
     v.push_back(
         ParseFiniteDouble(f[i], path, 1, "camera parameter " + std::to_string(v.size() + 1)));
   }
-  const size_t count = v.size();
   CameraModelSpec spec;
-  auto require_count = [&](std::initializer_list<size_t> ok, const std::string& layout) {
-    if (std::find(ok.begin(), ok.end(), count) == ok.end()) {
-      throw InputError(
-          path, 1,
-          "expected '" + f[0] + " " + layout + "', found " + std::to_string(count) + " numbers");
-    }
-  };
-  if (prefix.empty()) {
-    if (count == 4) {
-      spec.type = CameraModelType::kPinhole;
-    } else if (count == 5) {
-      spec.type = v[4] == 0.0 ? CameraModelType::kPinhole : CameraModelType::kFov;
-    } else if (count == 8) {
-      spec.type = CameraModelType::kRadTan;
-    } else {
-      throw InputError(path, 1,
-                       "expected 4 (fx fy cx cy), 5 (fx fy cx cy omega) or 8 (fx fy cx cy k1 k2 "
-                       "p1 p2) numbers or a model prefix, found " +
-                           std::to_string(count));
-    }
-  } else if (prefix == "pinhole") {
-    require_count({4, 5}, "fx fy cx cy [0]");
-    if (count == 5 && v[4] != 0.0) {
-      throw InputError(path, 1, "expected 0 as the 5th Pinhole value, found " + f[5]);
-    }
-    spec.type = CameraModelType::kPinhole;
-  } else if (prefix == "radtan") {
-    require_count({8}, "fx fy cx cy k1 k2 p1 p2");
-    spec.type = CameraModelType::kRadTan;
-  } else if (prefix == "fov") {
-    require_count({5}, "fx fy cx cy omega");
-    spec.type = v[4] == 0.0 ? CameraModelType::kPinhole : CameraModelType::kFov;
-  } else if (prefix == "equidistant" || prefix == "kannalabrandt") {
-    require_count({8}, "fx fy cx cy k1 k2 k3 k4");
-    spec.type = CameraModelType::kEquidistant;
-  } else {
-    throw InputError(path, 1,
-                     "unknown camera model '" + f[0] +
-                         "' (expected Pinhole, RadTan, FOV, EquiDistant, KannalaBrandt or a line "
-                         "of numbers)");
-  }
+  spec.type = ModelType(path, f, prefix, v);
   if (spec.type != CameraModelType::kPinhole) spec.distortion.assign(v.begin() + 4, v.end());
-
-  // Line 2: the input size.
-  if (n < 2) {
-    throw InputError(path, 2, "file ends after line 1: expected the input size 'width height'");
-  }
-  std::tie(spec.width, spec.height) = ParseSize(lines[1], path, 2, "input image size");
   spec.fx = v[0];
   spec.fy = v[1];
   spec.cx = v[2];
   spec.cy = v[3];
-  ToPixels(&spec.fx, &spec.fy, &spec.cx, &spec.cy, spec.width, spec.height);
-  Calibration c = Finish(path, CalibrationFormat::kCameraTxt, spec, 1);
+  return spec;
+}
 
-  // Lines 3 and 4: the pinhole output.
-  if (n < 3) return c;
+// Line 3's explicit output 'fx fy cx cy 0', relative to the output size (out's width, height).
+void ParseExplicitOutput(const std::string& path, const std::vector<std::string>& f3,
+                         UndistortOutput* out) {
+  double o[5];
+  for (int i = 0; i < 5; ++i) {
+    o[i] = ParseFiniteDouble(f3[i], path, 3, "output parameter " + std::to_string(i + 1));
+  }
+  if (o[4] != 0.0) {
+    throw InputError(path, 3,
+                     "expected 0 as the 5th value of the output line (the output is "
+                     "a pinhole camera), found " +
+                         f3[4]);
+  }
+  ToPixels(&o[0], &o[1], &o[2], &o[3], out->width, out->height);
+  out->mode = UndistortOutput::Mode::kExplicit;
+  out->fx = o[0];
+  out->fy = o[1];
+  out->cx = o[2];
+  out->cy = o[3];
+  PinholeCamera k;
+  k.width = out->width;
+  k.height = out->height;
+  k.fx = out->fx;
+  k.fy = out->fy;
+  k.cx = out->cx;
+  k.cy = out->cy;
+  if (!k.Problem().empty()) throw InputError(path, 3, "invalid output camera: " + k.Problem());
+}
+
+// Lines 3 and 4 (n lines in all, at least 3): the pinhole output.
+UndistortOutput ParseOutputLines(const std::string& path, const std::vector<std::string>& lines,
+                                 size_t n) {
   if (n < 4) {
     throw InputError(path, 4,
                      "file ends after line 3: expected the output size 'width height' on line 4");
@@ -179,35 +211,28 @@ Calibration ParseCameraTxt(const std::string& path, const std::vector<std::strin
   } else if (mode == "none") {
     out.mode = UndistortOutput::Mode::kKeepK;
   } else if (f3.size() == 5) {
-    double o[5];
-    for (int i = 0; i < 5; ++i) {
-      o[i] = ParseFiniteDouble(f3[i], path, 3, "output parameter " + std::to_string(i + 1));
-    }
-    if (o[4] != 0.0) {
-      throw InputError(path, 3,
-                       "expected 0 as the 5th value of the output line (the output is "
-                       "a pinhole camera), found " +
-                           f3[4]);
-    }
-    ToPixels(&o[0], &o[1], &o[2], &o[3], out.width, out.height);
-    out.mode = UndistortOutput::Mode::kExplicit;
-    out.fx = o[0];
-    out.fy = o[1];
-    out.cx = o[2];
-    out.cy = o[3];
-    PinholeCamera k;
-    k.width = out.width;
-    k.height = out.height;
-    k.fx = out.fx;
-    k.fy = out.fy;
-    k.cx = out.cx;
-    k.cy = out.cy;
-    if (!k.Problem().empty()) throw InputError(path, 3, "invalid output camera: " + k.Problem());
+    ParseExplicitOutput(path, f3, &out);
   } else {
     throw InputError(
         path, 3, "expected crop, full, none or 'fx fy cx cy 0', found '" + Trim(lines[2]) + "'");
   }
-  if (!c.SetOutput(out)) {
+  return out;
+}
+
+}  // namespace
+
+Calibration ParseCameraTxt(const std::string& path, const std::vector<std::string>& lines) {
+  const size_t n = ContentLines(path, lines);
+  CameraModelSpec spec = ParseModelLine(path, lines[0]);
+  // Line 2: the input size.
+  if (n < 2) {
+    throw InputError(path, 2, "file ends after line 1: expected the input size 'width height'");
+  }
+  std::tie(spec.width, spec.height) = ParseSize(lines[1], path, 2, "input image size");
+  ToPixels(&spec.fx, &spec.fy, &spec.cx, &spec.cy, spec.width, spec.height);
+  Calibration c = Finish(path, CalibrationFormat::kCameraTxt, spec, 1);
+  if (n < 3) return c;
+  if (!c.SetOutput(ParseOutputLines(path, lines, n))) {
     throw InputError(path, 3,
                      "no usable pinhole output camera for this input camera and '" +
                          Trim(lines[2]) + "' (is the distortion plausible?)");

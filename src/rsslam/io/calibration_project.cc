@@ -25,8 +25,10 @@
 
 namespace rsslam::calibration_internal {
 
-Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
-  y.OnlyKeys(root, {"camera", "rolling_shutter"}, "the calibration");
+namespace {
+
+// The camera: block, strictly.
+Calibration ParseCameraBlock(const YamlReader& y, const YAML::Node& root) {
   const YAML::Node cam = y.Get(root, "camera", y.Line(root));
   const int cam_line = y.KeyLine(root, "camera", y.Line(cam));
   if (!cam.IsMap()) y.Fail(cam_line, "expected camera: to be a mapping");
@@ -61,18 +63,13 @@ Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
                          problem.find("omega") != std::string::npos;
     y.Fail(in_dist ? y.Line(dist, y.Line(intr)) : y.Line(intr), "invalid camera: " + problem);
   }
-  Calibration c = Finish(y.path(), CalibrationFormat::kProject, spec, y.Line(intr));
+  return Finish(y.path(), CalibrationFormat::kProject, spec, y.Line(intr));
+}
 
-  if (!y.Has(root, "rolling_shutter")) return c;
-  const YAML::Node rs = y.Get(root, "rolling_shutter", y.Line(root));
-  const int rs_line = y.KeyLine(root, "rolling_shutter", y.Line(rs));
-  if (!rs.IsMap()) y.Fail(rs_line, "expected rolling_shutter: to be a mapping");
-  y.OnlyKeys(rs, {"readout_time_s", "inter_frame_delay_s", "frame_rate_hz", "row_order"},
-             "rolling_shutter");
-  const YAML::Node tr_node = y.Get(rs, "readout_time_s", rs_line);
-  const double t_r = y.Number(tr_node, "readout_time_s");
-  if (t_r < 0.0) y.Fail(y.Line(tr_node), "expected readout_time_s >= 0");
-  c.rolling_shutter.readout_s = t_r;
+// The optional inter_frame_delay_s and frame_rate_hz of the rolling_shutter: block rs (at
+// rs_line), given t_r (at tr_node): each implies the other by eq. 2.6.
+void ReadFrameTiming(const YamlReader& y, const YAML::Node& rs, int rs_line,
+                     const YAML::Node& tr_node, double t_r, Calibration* c) {
   std::optional<double> t_d;
   if (y.Has(rs, "inter_frame_delay_s")) {
     const YAML::Node n = y.Get(rs, "inter_frame_delay_s", rs_line);
@@ -91,10 +88,10 @@ Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
              "frame_rate_hz disagrees with readout_time_s + inter_frame_delay_s "
              "(1/f = t_r + t_d, eq. 2.6)");
     }
-    c.frame_rate_hz = f;
-    c.rolling_shutter.inter_frame_delay_s = t_d ? *t_d : std::max(0.0, 1.0 / f - t_r);
+    c->frame_rate_hz = f;
+    c->rolling_shutter.inter_frame_delay_s = t_d ? *t_d : std::max(0.0, 1.0 / f - t_r);
   } else if (t_d) {
-    c.rolling_shutter.inter_frame_delay_s = *t_d;
+    c->rolling_shutter.inter_frame_delay_s = *t_d;
     if (t_r + *t_d > 0.0) {
       // The rate this implies must be one frame_rate_hz: would accept, or the file written back
       // by WriteProjectCalibration (which states the rate) would not load (found by fuzzing).
@@ -104,23 +101,50 @@ Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
                "readout_time_s + inter_frame_delay_s must be at least 10 us (a frame rate below "
                "1e5 Hz)");
       }
-      c.frame_rate_hz = f;
+      c->frame_rate_hz = f;
     }
   }
-  if (y.Has(rs, "row_order")) {
-    const YAML::Node n = y.Get(rs, "row_order", rs_line);
-    const std::string order = y.String(n, "row_order");
-    if (order == "top_to_bottom") {
-      c.rolling_shutter.row_order = RowOrder::kTopToBottom;
-    } else if (order == "bottom_to_top") {
-      c.rolling_shutter.row_order = RowOrder::kBottomToTop;
-    } else {
-      y.Fail(y.Line(n), "expected row_order top_to_bottom or bottom_to_top, found '" + order + "'");
-    }
+}
+
+// The optional row_order of the rolling_shutter: block rs.
+void ReadRowOrder(const YamlReader& y, const YAML::Node& rs, int rs_line, Calibration* c) {
+  if (!y.Has(rs, "row_order")) return;
+  const YAML::Node n = y.Get(rs, "row_order", rs_line);
+  const std::string order = y.String(n, "row_order");
+  if (order == "top_to_bottom") {
+    c->rolling_shutter.row_order = RowOrder::kTopToBottom;
+  } else if (order == "bottom_to_top") {
+    c->rolling_shutter.row_order = RowOrder::kBottomToTop;
+  } else {
+    y.Fail(y.Line(n), "expected row_order top_to_bottom or bottom_to_top, found '" + order + "'");
   }
+}
+
+// The optional rolling_shutter: block, strictly; absent leaves c a global-shutter camera.
+void ParseRollingShutterBlock(const YamlReader& y, const YAML::Node& root, Calibration* c) {
+  if (!y.Has(root, "rolling_shutter")) return;
+  const YAML::Node rs = y.Get(root, "rolling_shutter", y.Line(root));
+  const int rs_line = y.KeyLine(root, "rolling_shutter", y.Line(rs));
+  if (!rs.IsMap()) y.Fail(rs_line, "expected rolling_shutter: to be a mapping");
+  y.OnlyKeys(rs, {"readout_time_s", "inter_frame_delay_s", "frame_rate_hz", "row_order"},
+             "rolling_shutter");
+  const YAML::Node tr_node = y.Get(rs, "readout_time_s", rs_line);
+  const double t_r = y.Number(tr_node, "readout_time_s");
+  if (t_r < 0.0) y.Fail(y.Line(tr_node), "expected readout_time_s >= 0");
+  c->rolling_shutter.readout_s = t_r;
+  ReadFrameTiming(y, rs, rs_line, tr_node, t_r, c);
+  ReadRowOrder(y, rs, rs_line, c);
   const std::string rs_problem =
-      c.rolling_shutter.Problem(c.frame_rate_hz ? 1.0 / *c.frame_rate_hz : 0.0);
+      c->rolling_shutter.Problem(c->frame_rate_hz ? 1.0 / *c->frame_rate_hz : 0.0);
   if (!rs_problem.empty()) y.Fail(y.Line(tr_node), "invalid rolling_shutter: " + rs_problem);
+}
+
+}  // namespace
+
+Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
+  y.OnlyKeys(root, {"camera", "rolling_shutter"}, "the calibration");
+  Calibration c = ParseCameraBlock(y, root);
+  ParseRollingShutterBlock(y, root, &c);
   return c;
 }
 
