@@ -248,7 +248,8 @@ RSSLAM_RS_FN void ProjectChunkOfDegree(const RsKernelInputs& in, int c0, int cn,
   ((in.degree == K + 1 ? ProjectChunk<K + 1>(in, c0, cn, pc) : void()), ...);
 }
 
-// N parameters: 12 (pose, velocity) or 14 (and affine).
+// N parameters: 12 (pose, velocity) or 14 (and affine). Over 80 lines on purpose: the SIMD
+// kernel's residual and normal-equation pass over a chunk stays in one loop.
 template <int N>
 RSSLAM_RS_KERNEL void RunRsKernel(const RsKernelInputs& in, RsKernelSums<N>* out) {
   static_assert(N == 12 || N == 14, "pose, velocity [+ affine]");

@@ -161,37 +161,119 @@ bool Finite(const SE3& T) {
   return T.translation().allFinite() && T.so3().quaternion().coeffs().allFinite();
 }
 
+// The velocity ν = (v, ω) and the row-time model, in float, for the kernel's step on the row.
+void SetVelocityInputs(const Vec3& v, const Vec3& w, const RowTimeModel& rows, RsKernelInputs* in) {
+  const Vec3 w_x_v = w.cross(v), w_x_w_x_v = w.cross(w_x_v);
+  for (int r = 0; r < 3; ++r) {
+    in->v[r] = static_cast<float>(v(r));
+    in->w[r] = static_cast<float>(w(r));
+    in->w_x_v[r] = static_cast<float>(w_x_v(r));
+    in->w_x_w_x_v[r] = static_cast<float>(w_x_w_x_v(r));
+  }
+  in->w_sq = static_cast<float>(w.squaredNorm());
+  in->ra = static_cast<float>(rows.a);
+  in->rb = static_cast<float>(rows.b);
+}
+
+// τ over the rows from half an image above to half an image below the frame: points that
+// iterate further are outside the image anyway. Returns the largest |τ| of that range.
+double SetRowTimeRange(const TrackingFrameLevel& frame, const RowTimeModel& rows,
+                       RsKernelInputs* in) {
+  const double yn_a = (-0.5 * frame.height - frame.camera.cy) / frame.camera.fy;
+  const double yn_b = (1.5 * frame.height - frame.camera.cy) / frame.camera.fy;
+  const double tau_a = rows.Tau(yn_a), tau_b = rows.Tau(yn_b);
+  in->tau_lo = static_cast<float>(std::min(tau_a, tau_b));
+  in->tau_hi = static_cast<float>(std::max(tau_a, tau_b));
+  return std::max(std::abs(tau_a), std::abs(tau_b));
+}
+
+// The row polynomial's degree K: its remainder, relative to a point at unit distance, is at
+// most θ^(K+1)/(K+1)! e^θ (rotation) + τ|v| θ^K/K! e^θ (translation), θ = max|τ| |ω|.
+int RowPolynomialDegree(double theta, double tau_v) {
+  const double e_theta = std::exp(theta);
+  int degree = 1;
+  for (double rot = theta * theta / 2, trans = theta;
+       degree < kRsMaxDegree && (rot + tau_v * trans) * e_theta > kRowPolynomialTolerance;) {
+    ++degree;
+    rot *= theta / (degree + 1);
+    trans *= theta / degree;
+  }
+  return degree;
+}
+
+// The coefficients A_k, b_k (RsKernelInputs) of the point's row-time polynomial up to
+// in->degree, from W^k R, W^k t and W^(k−1) v built up one cross product at a time.
+void SetRowPolynomial(const SE3& T_f_kf, const Vec3& v, const Vec3& w, RsKernelInputs* in) {
+  Mat3 Wk_R = T_f_kf.rotationMatrix();  // W^k R
+  Vec3 Wk_t = T_f_kf.translation();     // W^k t
+  Vec3 Wk1_v = v;                       // W^(k−1) v
+  double inv_fact = 1.0;                // 1 / k!
+  for (int k = 0; k <= in->degree; ++k) {
+    const double sign = k % 2 == 0 ? 1.0 : -1.0;
+    Vec3 bk = sign * inv_fact * Wk_t;
+    if (k >= 1) bk += sign * inv_fact * k * Wk1_v;  // 1/(k−1)! = k/k!
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) in->A[k][r][c] = static_cast<float>(sign * inv_fact * Wk_R(r, c));
+      in->b[k][r] = static_cast<float>(bk(r));
+    }
+    if (k >= 1) Wk1_v = w.cross(Wk1_v);
+    for (int c = 0; c < 3; ++c) Wk_R.col(c) = w.cross(Vec3(Wk_R.col(c)));
+    Wk_t = w.cross(Wk_t);
+    inv_fact /= k + 1;
+  }
+}
+
+// The kernel's sums that residual_to_contrast is made of: Σ r², Σ I_kf, Σ I_kf².
+struct ContrastSums {
+  double r2 = 0, i = 0, i2 = 0;
+};
+
+// Runs the kernel of the evaluation's dimension into ne.
+ContrastSums RunKernelInto(bool use_avx2, const RsKernelInputs& in,
+                           RsSE3Tracker::NormalEquations* ne) {
+  ContrastSums sums;
+  auto run = [&](auto dim) {
+    constexpr int kDim = decltype(dim)::value;
+    RsKernelSums<kDim> s;
+    RunRsKernel<kDim>(use_avx2, in, &s);
+    ToNormalEquations(s, ne);
+    sums.r2 = s.r2, sums.i = s.i, sums.i2 = s.i2;
+  };
+  if (ne->dim == 12) {
+    run(std::integral_constant<int, 12>());
+  } else {
+    run(std::integral_constant<int, 14>());
+  }
+  return sums;
+}
+
+// The mean squared residual over twice the reference's contrast variance in the frame's
+// brightness (NormalEquations::residual_to_contrast).
+void SetResidualToContrast(const ContrastSums& s, double affine_a,
+                           RsSE3Tracker::NormalEquations* ne) {
+  const int m = ne->num_residuals;
+  if (m <= 1) return;
+  const double mean_i = s.i / m;
+  const double contrast_var = std::max(0.0, s.i2 / m - mean_i * mean_i) * affine_a * affine_a;
+  ne->residual_to_contrast = contrast_var > 0 ? (s.r2 / m) / (2.0 * contrast_var)
+                                              : std::numeric_limits<double>::infinity();
+}
+
 }  // namespace
 
-RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
-    const TrackingReferenceLevel& ref, const TrackingFrameLevel& frame, const RowTimeModel& rows,
-    const SE3& T_f_kf, const Vec6& velocity, const AffineBrightness& affine,
-    const RowTimes& row_times) const {
+RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(const TrackingReferenceLevel& ref,
+                                                     const TrackingFrameLevel& frame,
+                                                     const RowTimeModel& rows, const SE3& T_f_kf,
+                                                     const Vec6& velocity,
+                                                     const AffineBrightness& affine,
+                                                     const RowTimes& row_times) const {
   RSSLAM_CHECK(!frame.empty());
   const SE3Tracker::Options& o = options_.base;
   RsKernelInputs in;
   SetPointKernelInputs(ref, frame, o, &in);
-  const Mat3 R = T_f_kf.rotationMatrix();
-  const Vec3 t = T_f_kf.translation();
   const Vec3 v = velocity.head<3>(), w = velocity.tail<3>();
-  const Vec3 w_x_v = w.cross(v), w_x_w_x_v = w.cross(w_x_v);
-  for (int r = 0; r < 3; ++r) {
-    in.v[r] = static_cast<float>(v(r));
-    in.w[r] = static_cast<float>(w(r));
-    in.w_x_v[r] = static_cast<float>(w_x_v(r));
-    in.w_x_w_x_v[r] = static_cast<float>(w_x_w_x_v(r));
-  }
-  in.w_sq = static_cast<float>(w.squaredNorm());
-  in.ra = static_cast<float>(rows.a);
-  in.rb = static_cast<float>(rows.b);
-  // τ over the rows from half an image above to half an image below the frame: points that
-  // iterate further are outside the image anyway.
-  const double yn_a = (-0.5 * frame.height - frame.camera.cy) / frame.camera.fy;
-  const double yn_b = (1.5 * frame.height - frame.camera.cy) / frame.camera.fy;
-  const double tau_a = rows.Tau(yn_a), tau_b = rows.Tau(yn_b);
-  in.tau_lo = static_cast<float>(std::min(tau_a, tau_b));
-  in.tau_hi = static_cast<float>(std::max(tau_a, tau_b));
-  const double tau_abs = std::max(std::abs(tau_a), std::abs(tau_b));
+  SetVelocityInputs(v, w, rows, &in);
+  const double tau_abs = SetRowTimeRange(frame, rows, &in);
   const double theta = tau_abs * w.norm();
   NormalEquations ne;
   ne.dim = o.estimate_affine ? 14 : 12;
@@ -199,61 +281,16 @@ RsSE3Tracker::NormalEquations RsSE3Tracker::Evaluate(
     ne.cost_sum = std::numeric_limits<double>::infinity();
     return ne;
   }
-  // The row polynomial's degree K: its remainder, relative to a point at unit distance, is at
-  // most θ^(K+1)/(K+1)! e^θ (rotation) + τ|v| θ^K/K! e^θ (translation), θ = max|τ| |ω|.
-  const double tau_v = tau_abs * v.norm(), e_theta = std::exp(theta);
-  in.degree = 1;
-  for (double rot = theta * theta / 2, trans = theta;
-       in.degree < kRsMaxDegree && (rot + tau_v * trans) * e_theta > kRowPolynomialTolerance;) {
-    ++in.degree;
-    rot *= theta / (in.degree + 1);
-    trans *= theta / in.degree;
-  }
-  Mat3 Wk_R = R;          // W^k R
-  Vec3 Wk_t = t;          // W^k t
-  Vec3 Wk1_v = v;         // W^(k−1) v
-  double inv_fact = 1.0;  // 1 / k!
-  for (int k = 0; k <= in.degree; ++k) {
-    const double sign = k % 2 == 0 ? 1.0 : -1.0;
-    Vec3 bk = sign * inv_fact * Wk_t;
-    if (k >= 1) bk += sign * inv_fact * k * Wk1_v;  // 1/(k−1)! = k/k!
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) in.A[k][r][c] = static_cast<float>(sign * inv_fact * Wk_R(r, c));
-      in.b[k][r] = static_cast<float>(bk(r));
-    }
-    if (k >= 1) Wk1_v = w.cross(Wk1_v);
-    for (int c = 0; c < 3; ++c) Wk_R.col(c) = w.cross(Vec3(Wk_R.col(c)));
-    Wk_t = w.cross(Wk_t);
-    inv_fact /= k + 1;
-  }
+  in.degree = RowPolynomialDegree(theta, tau_abs * v.norm());
+  SetRowPolynomial(T_f_kf, v, w, &in);
   in.tau_from = row_times.from;
   in.tau_to = row_times.to;
   in.iterations = row_times.from != nullptr ? std::max(1, options_.rs.warm_row_iterations)
                                             : options_.rs.row_iterations;
   in.a = static_cast<float>(affine.a);
   in.b_affine = static_cast<float>(affine.b);
-
-  double r2 = 0, i_sum = 0, i2_sum = 0;
   const bool use_avx2 = o.allow_avx2 && SE3Tracker::Avx2KernelAvailable();
-  auto run = [&](auto dim) {
-    constexpr int kDim = decltype(dim)::value;
-    RsKernelSums<kDim> s;
-    RunRsKernel<kDim>(use_avx2, in, &s);
-    ToNormalEquations(s, &ne);
-    r2 = s.r2, i_sum = s.i, i2_sum = s.i2;
-  };
-  if (ne.dim == 12) {
-    run(std::integral_constant<int, 12>());
-  } else {
-    run(std::integral_constant<int, 14>());
-  }
-  const int m = ne.num_residuals;
-  if (m > 1) {
-    const double mean_i = i_sum / m;
-    const double contrast_var = std::max(0.0, i2_sum / m - mean_i * mean_i) * affine.a * affine.a;
-    ne.residual_to_contrast = contrast_var > 0 ? (r2 / m) / (2.0 * contrast_var)
-                                               : std::numeric_limits<double>::infinity();
-  }
+  SetResidualToContrast(RunKernelInto(use_avx2, in, &ne), affine.a, &ne);
   return ne;
 }
 
@@ -335,8 +372,8 @@ class RsProblem {
       tau_new_.resize(n);
       cold.to = tau_.data();
     }
-    ne_ = tracker_.Evaluate(reference_.level(lvl), frame_.level(lvl), rows_, T_f_kf_, nu_, ab_,
-                            cold);
+    ne_ =
+        tracker_.Evaluate(reference_.level(lvl), frame_.level(lvl), rows_, T_f_kf_, nu_, ab_, cold);
     return !TooFew(ne_);
   }
   template <class M, class V>

@@ -166,6 +166,7 @@ struct LevelKernelSums {
 // Points outside the frame, behind the camera, or whose sample is not finite (invalid pixels
 // of a rectified image) get weight 0 through `valid`, never a branch: their values are
 // replaced by zeros before any arithmetic so nothing non-finite reaches the sums.
+// Over 80 lines on purpose: a SIMD kernel, its three phases fused in one chunk loop.
 template <int N>
 __attribute__((noinline)) void RunLevelKernel(const LevelKernelInputs& in,
                                               LevelKernelSums<N>* out) {
@@ -337,6 +338,7 @@ RSSLAM_AVX2 inline void ToLanes(const float* smp, __m256* s, __m256* su, __m256*
   *sv = _mm256_shuffle_ps(u1, u3, _MM_SHUFFLE(1, 0, 1, 0));
 }
 
+// Over 80 lines on purpose: a SIMD kernel, its three phases fused in one chunk loop.
 template <int N>
 RSSLAM_AVX2 __attribute__((noinline)) void RunLevelKernel(const LevelKernelInputs& in,
                                                           LevelKernelSums<N>* out) {
