@@ -213,8 +213,7 @@ std::vector<DemoSetup> ChooseSetups(const DemoFlags& f, bool simulated) {
 void WarnIfNoReadout(const InputOptions& input, const std::vector<DemoSetup>& setups) {
   const Dataset dataset = OpenDataset(input.dataset, ToDatasetOptions(input));
   const Calibration calib = LoadRunCalibration(input, dataset);
-  const double readout_s =
-      input.readout_s >= 0 ? input.readout_s : calib.rolling_shutter.readout_s;
+  const double readout_s = input.readout_s >= 0 ? input.readout_s : calib.rolling_shutter.readout_s;
   for (const DemoSetup& s : setups) {
     const std::string warning = ZeroReadoutWarning(
         system::ParseRollingShutterMode(s.rolling_shutter), readout_s, calib.path);
@@ -245,45 +244,30 @@ int PlanDemo(const DemoFlags& f, const std::vector<DemoSetup>& setups, const Run
   return 0;
 }
 
-int RunDemo(DemoFlags f) {
-  Stopwatch clock;
-  if (f.full) {
-    f.successes = kFullSuccesses;
-    f.max_runs = kFullMaxRuns;
+// The stability experiment per setup (--full sets the thesis' sizes), and the flags' checks.
+StabilityOptions DemoStability(DemoFlags* f) {
+  if (f->full) {
+    f->successes = kFullSuccesses;
+    f->max_runs = kFullMaxRuns;
   }
-  if (f.jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
-  if (f.frames < 10) throw InputError("", 0, "--frames must be at least 10");
+  if (f->jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
+  if (f->frames < 10) throw InputError("", 0, "--frames must be at least 10");
   StabilityOptions stability;
-  stability.successes = f.successes;
-  stability.max_runs = f.max_runs;
+  stability.successes = f->successes;
+  stability.max_runs = f->max_runs;
   stability.Check();
   if (stability.successes < 1) throw InputError("", 0, "--successes must be >= 1 for the demo");
-  const bool simulated = f.dataset.empty();
-  if (!simulated && !f.calib.empty() && !fs::exists(f.calib))
-    throw InputError(f.calib, 0, "calibration file not found");
-  const std::vector<DemoSetup> setups = ChooseSetups(f, simulated);
-  RunConfig base = f.input->Config("");
-  base.input.dataset = f.dataset;
-  base.input.calibration = f.calib;
+  return stability;
+}
 
-  const fs::path out(f.plan.empty() ? f.out : f.plan), report = out / "report", runs = out / "runs";
+// One stability experiment per setup, its seeds run into runs/<setup>/runs/.
+std::vector<StabilityExperiment> DemoExperiments(const DemoFlags& f,
+                                                 const std::vector<DemoSetup>& setups,
+                                                 const RunConfig& base, const fs::path& seq,
+                                                 const std::optional<eval::TrajectoryInput>& gt,
+                                                 const fs::path& runs,
+                                                 const StabilityOptions& stability) {
   std::error_code ec;
-  fs::create_directories(report, ec);
-  if (ec) throw InputError(out.string(), 0, "cannot create output folder (" + ec.message() + ")");
-
-  fs::path seq;
-  std::string gt_path = f.gt;
-  if (simulated) {
-    seq = EnsureSequence(f, out);
-    // Both sequences share the motion and the frame times: one ground truth for every setup.
-    gt_path = (seq / "gs" / "groundtruth.txt").string();
-  }
-  std::optional<eval::TrajectoryInput> gt;
-  if (!gt_path.empty()) gt = LoadGroundTruth(gt_path);
-  if (!simulated) WarnIfNoReadout(base.input, setups);
-
-  if (!f.plan.empty()) return PlanDemo(f, setups, base, seq, gt_path, stability);
-  if (!f.resume) fs::remove_all(runs, ec);
   std::vector<StabilityExperiment> experiments;
   for (const DemoSetup& s : setups) {
     SeededRunSpec spec;
@@ -301,14 +285,19 @@ int RunDemo(DemoFlags f) {
     };
     experiments.push_back(std::move(ex));
   }
+  return experiments;
+}
 
+// Runs the experiments, printing each run as it ends.
+std::vector<StabilityResult> RunDemoExperiments(const std::vector<StabilityExperiment>& experiments,
+                                                const StabilityOptions& stability, int jobs) {
   std::printf("== %zu setups, each until %d successful runs (at most %d runs), %d job%s at once\n",
-              setups.size(), stability.successes, stability.max_runs, f.jobs,
-              f.jobs == 1 ? "" : "s");
+              experiments.size(), stability.successes, stability.max_runs, jobs,
+              jobs == 1 ? "" : "s");
   std::fflush(stdout);
   std::atomic<bool>* interrupt = InterruptFlag();
-  const std::vector<StabilityResult> results = RunStabilityExperiments(
-      experiments, f.jobs, interrupt, [](const StabilityExperiment& ex, const StabilityRun& r) {
+  return RunStabilityExperiments(
+      experiments, jobs, interrupt, [](const StabilityExperiment& ex, const StabilityRun& r) {
         char ate[32] = "-";
         if (r.ate_rmse_m) std::snprintf(ate, sizeof(ate), "%.4f", *r.ate_rmse_m);
         std::printf("   %-20s seed %llu: %-4s lost %3lld/%lld, ATE %s m, %.1f frames/s\n",
@@ -317,100 +306,135 @@ int RunDemo(DemoFlags f) {
                     static_cast<long long>(r.frames), ate, r.frames_per_s);
         std::fflush(stdout);
       });
+}
 
-  std::vector<DemoRow> rows;
-  std::vector<eval::EvalResult> plotted;
-  for (size_t i = 0; i < setups.size(); ++i) {
-    const StabilityResult& res = results[i];
-    WriteJsonFile((runs / SetupSlug(setups[i].name) / "stability.json").string(),
-                  StabilitySummaryJson(res, stability));
-    DemoRow row;
-    row.setup = setups[i].name;
-    row.stability = res.stats;
-    row.successes_wanted = stability.successes;
-    row.max_runs = stability.max_runs;
-    row.complete = res.complete;
-    if (!res.counted.empty()) {
-      const StabilityRun& first = res.counted.front();  // the first seed
-      row.ate_rmse_m = first.ate_rmse_m;
-      row.hedborg_m2 = first.hedborg_m2;
-      row.hedborg_per_m = first.hedborg_per_m;
-      row.frames = first.frames;
-      row.lost = first.lost;
-      row.frames_per_s = first.frames_per_s;
-      if (gt && first.ate_rmse_m) {
-        const fs::path traj =
-            fs::path(SeedRunDir((runs / SetupSlug(setups[i].name) / "runs").string(), first.seed)) /
-            "trajectory.txt";
-        const TrajectoryFile est = ReadTumTrajectory(traj.string());
-        eval::EvalResult ev = eval::Evaluate(
-            *gt, eval::TrajectoryInput{setups[i].name, est.poses, est.frame_index, true},
-            RunEvalOptions());
-        // The plot labels estimates by file base name: no '/' in the label.
-        ev.est_name = setups[i].name;
-        std::replace(ev.est_name.begin(), ev.est_name.end(), '/', ' ');
-        plotted.push_back(std::move(ev));
-      }
-    }
-    rows.push_back(row);
-  }
+// The first run's trajectory evaluated against the ground truth, labelled for the plot.
+eval::EvalResult EvaluateFirstRun(const DemoSetup& setup, const StabilityRun& first,
+                                  const fs::path& runs, const eval::TrajectoryInput& gt) {
+  const fs::path traj =
+      fs::path(SeedRunDir((runs / SetupSlug(setup.name) / "runs").string(), first.seed)) /
+      "trajectory.txt";
+  const TrajectoryFile est = ReadTumTrajectory(traj.string());
+  eval::EvalResult ev = eval::Evaluate(
+      gt, eval::TrajectoryInput{setup.name, est.poses, est.frame_index, true}, RunEvalOptions());
+  // The plot labels estimates by file base name: no '/' in the label.
+  ev.est_name = setup.name;
+  std::replace(ev.est_name.begin(), ev.est_name.end(), '/', ' ');
+  return ev;
+}
 
-  const std::string table = DemoTableText(rows);
+// A setup's row of the table (writing its stability.json); its first run's evaluation goes to
+// plotted when there is a ground truth.
+DemoRow SetupRow(const DemoSetup& setup, const StabilityResult& res,
+                 const StabilityOptions& stability, const fs::path& runs,
+                 const std::optional<eval::TrajectoryInput>& gt,
+                 std::vector<eval::EvalResult>* plotted) {
+  WriteJsonFile((runs / SetupSlug(setup.name) / "stability.json").string(),
+                StabilitySummaryJson(res, stability));
+  DemoRow row;
+  row.setup = setup.name;
+  row.stability = res.stats;
+  row.successes_wanted = stability.successes;
+  row.max_runs = stability.max_runs;
+  row.complete = res.complete;
+  if (res.counted.empty()) return row;
+  const StabilityRun& first = res.counted.front();  // the first seed
+  row.ate_rmse_m = first.ate_rmse_m;
+  row.hedborg_m2 = first.hedborg_m2;
+  row.hedborg_per_m = first.hedborg_per_m;
+  row.frames = first.frames;
+  row.lost = first.lost;
+  row.frames_per_s = first.frames_per_s;
+  if (gt && first.ate_rmse_m) plotted->push_back(EvaluateFirstRun(setup, first, runs, *gt));
+  return row;
+}
+
+// What the table's columns mean, for this run's jobs and stability sizes.
+std::string DemoNotes(int jobs, const StabilityOptions& stability) {
   std::ostringstream notes;
   notes << "ATE: RMSE of the first run (seed 0) after Sim(3) alignment to the ground truth; "
            "Hedborg: eq. 3.16 (triangle areas) and per reference length; lost: frames of that run "
            "reported lost; frames/s: that run's wall-clock rate with "
-        << f.jobs << " run" << (f.jobs == 1 ? "" : "s")
+        << jobs << " run" << (jobs == 1 ? "" : "s")
         << " at once; mu_runs +- sigma_runs: runs per success until " << stability.successes
         << " successes (eqs. 3.6-3.7, at most " << stability.max_runs
         << " runs; a success is a run without a lost frame).";
-  std::ofstream((report / "table.txt").string()) << table;
-  {
-    std::ofstream md((report / "table.md").string());
-    md << "# rsslam demo\n\n"
-       << (simulated
-               ? "Sequence: simulated '" + f.preset + "' motion, " + std::to_string(f.frames) +
-                     " frames, global shutter and rolling shutter (" +
-                     std::to_string(static_cast<int>(std::lround(1000 * f.readout_s))) +
-                     " ms readout).\n\n"
-               : "Sequence: " + f.dataset + "\n\n")
-       << DemoTableMarkdown(rows) << "\n"
-       << notes.str() << "\n";
-    if (!plotted.empty()) md << "\n![trajectories](trajectories.svg)\n";
-    if (simulated) {
-      md << "\n![example frame](example_frame.png)\n\nExample frame: raw rolling-shutter | "
-            "rectified with the true motion | global-shutter.\n";
-    }
+  return notes.str();
+}
+
+void WriteTableMarkdown(const fs::path& path, const DemoFlags& f, bool simulated,
+                        const std::vector<DemoRow>& rows, const std::string& notes, bool has_plot) {
+  std::ofstream md(path.string());
+  md << "# rsslam demo\n\n"
+     << (simulated ? "Sequence: simulated '" + f.preset + "' motion, " + std::to_string(f.frames) +
+                         " frames, global shutter and rolling shutter (" +
+                         std::to_string(static_cast<int>(std::lround(1000 * f.readout_s))) +
+                         " ms readout).\n\n"
+                   : "Sequence: " + f.dataset + "\n\n")
+     << DemoTableMarkdown(rows) << "\n"
+     << notes << "\n";
+  if (has_plot) md << "\n![trajectories](trajectories.svg)\n";
+  if (simulated) {
+    md << "\n![example frame](example_frame.png)\n\nExample frame: raw rolling-shutter | "
+          "rectified with the true motion | global-shutter.\n";
   }
+}
+
+// The example frame into the report, its figures into table.json's j.
+void ReportExampleFrame(const fs::path& seq, const fs::path& report, nlohmann::json* j) {
+  const ExampleFrame ex = WriteExampleFrame(seq, report / "example_frame.png");
+  (*j)["example_frame"] = {{"index", ex.index},
+                           {"rotation_during_readout_deg", ex.rotation_during_readout_deg},
+                           {"mean_abs_grey_difference_raw_vs_gs", ex.raw_vs_gs},
+                           {"mean_abs_grey_difference_rectified_vs_gs", ex.rectified_vs_gs}};
+  std::printf(
+      "== example frame %d (%.2f deg rotation during readout): mean |grey - GS| raw "
+      "%.2f, rectified with the true motion %.2f\n",
+      ex.index, ex.rotation_during_readout_deg, ex.raw_vs_gs, ex.rectified_vs_gs);
+}
+
+// Where the demo's inputs and outputs are.
+struct DemoPaths {
+  fs::path report, runs;
+  fs::path seq;         // the simulated pair, or empty for a user's dataset
+  std::string gt_path;  // or empty
+};
+
+// The report: table.txt/.md/.json, trajectories.svg, example_frame.png, index.html; prints the
+// table. Returns the command's exit code (130 when interrupted).
+int WriteDemoReport(const DemoFlags& f, const DemoPaths& p, const std::vector<DemoSetup>& setups,
+                    const std::vector<StabilityResult>& results,
+                    const std::optional<eval::TrajectoryInput>& gt,
+                    const StabilityOptions& stability, const Stopwatch& clock) {
+  const bool simulated = !p.seq.empty();
+  std::vector<DemoRow> rows;
+  std::vector<eval::EvalResult> plotted;
+  for (size_t i = 0; i < setups.size(); ++i)
+    rows.push_back(SetupRow(setups[i], results[i], stability, p.runs, gt, &plotted));
+
+  const std::string table = DemoTableText(rows);
+  const std::string notes = DemoNotes(f.jobs, stability);
+  std::ofstream((p.report / "table.txt").string()) << table;
+  WriteTableMarkdown(p.report / "table.md", f, simulated, rows, notes, !plotted.empty());
   nlohmann::json j = {{"setups", DemoTableJson(rows)},
                       {"jobs", f.jobs},
-                      {"notes", notes.str()},
-                      {"sequence", simulated ? SequenceJson(SequenceArgs(f, seq))
+                      {"notes", notes},
+                      {"sequence", simulated ? SequenceJson(SequenceArgs(f, p.seq))
                                              : nlohmann::json{{"dataset", f.dataset}}},
-                      {"ground_truth", gt_path}};
+                      {"ground_truth", p.gt_path}};
   if (!plotted.empty()) {
-    eval::WriteComparisonSvg((report / "trajectories.svg").string(), plotted, "time [s]");
+    eval::WriteComparisonSvg((p.report / "trajectories.svg").string(), plotted, "time [s]");
   }
-  if (simulated) {
-    const ExampleFrame ex = WriteExampleFrame(seq, report / "example_frame.png");
-    j["example_frame"] = {{"index", ex.index},
-                          {"rotation_during_readout_deg", ex.rotation_during_readout_deg},
-                          {"mean_abs_grey_difference_raw_vs_gs", ex.raw_vs_gs},
-                          {"mean_abs_grey_difference_rectified_vs_gs", ex.rectified_vs_gs}};
-    std::printf(
-        "== example frame %d (%.2f deg rotation during readout): mean |grey - GS| raw "
-        "%.2f, rectified with the true motion %.2f\n",
-        ex.index, ex.rotation_during_readout_deg, ex.raw_vs_gs, ex.rectified_vs_gs);
-  }
-  WriteDemoViewReport(report.string(), setups, runs.string(), results, rows, notes.str(), gt,
-                      simulated ? (report / "example_frame.png").string() : "");
+  if (simulated) ReportExampleFrame(p.seq, p.report, &j);
+  WriteDemoViewReport(p.report.string(), setups, p.runs.string(), results, rows, notes, gt,
+                      simulated ? (p.report / "example_frame.png").string() : "");
   const double wall_s = clock.ElapsedSeconds();
   j["wall_s"] = wall_s;
-  WriteJsonFile((report / "table.json").string(), j);
+  WriteJsonFile((p.report / "table.json").string(), j);
 
-  std::printf("\n%s\n%s\n", table.c_str(), notes.str().c_str());
+  std::printf("\n%s\n%s\n", table.c_str(), notes.c_str());
   std::printf("report in %s (index.html, table.md, table.json, trajectories.svg%s); %.0f s\n",
-              report.string().c_str(), simulated ? ", example_frame.png" : "", wall_s);
+              p.report.string().c_str(), simulated ? ", example_frame.png" : "", wall_s);
   bool complete = true;
   for (const StabilityResult& r : results) complete = complete && r.complete;
   if (!complete) {
@@ -418,6 +442,42 @@ int RunDemo(DemoFlags f) {
     return 130;
   }
   return 0;
+}
+
+int RunDemo(DemoFlags f) {
+  Stopwatch clock;
+  const StabilityOptions stability = DemoStability(&f);
+  const bool simulated = f.dataset.empty();
+  if (!simulated && !f.calib.empty() && !fs::exists(f.calib))
+    throw InputError(f.calib, 0, "calibration file not found");
+  const std::vector<DemoSetup> setups = ChooseSetups(f, simulated);
+  RunConfig base = f.input->Config("");
+  base.input.dataset = f.dataset;
+  base.input.calibration = f.calib;
+
+  const fs::path out(f.plan.empty() ? f.out : f.plan);
+  DemoPaths p;
+  p.report = out / "report";
+  p.runs = out / "runs";
+  std::error_code ec;
+  fs::create_directories(p.report, ec);
+  if (ec) throw InputError(out.string(), 0, "cannot create output folder (" + ec.message() + ")");
+
+  p.gt_path = f.gt;
+  if (simulated) {
+    p.seq = EnsureSequence(f, out);
+    // Both sequences share the motion and the frame times: one ground truth for every setup.
+    p.gt_path = (p.seq / "gs" / "groundtruth.txt").string();
+  }
+  std::optional<eval::TrajectoryInput> gt;
+  if (!p.gt_path.empty()) gt = LoadGroundTruth(p.gt_path);
+  if (!simulated) WarnIfNoReadout(base.input, setups);
+
+  if (!f.plan.empty()) return PlanDemo(f, setups, base, p.seq, p.gt_path, stability);
+  if (!f.resume) fs::remove_all(p.runs, ec);
+  const std::vector<StabilityResult> results = RunDemoExperiments(
+      DemoExperiments(f, setups, base, p.seq, gt, p.runs, stability), stability, f.jobs);
+  return WriteDemoReport(f, p, setups, results, gt, stability, clock);
 }
 
 }  // namespace
