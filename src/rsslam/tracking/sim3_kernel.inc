@@ -72,6 +72,7 @@ inline void Huber(VI valid, VF r, VF inv_var, VF k, VF* w, VF* cost) {
   *cost += And(valid, Splat(0.5f) * ek * ek + k * (e - ek));
 }
 
+// Over 80 lines on purpose: a SIMD kernel, its three phases fused in one chunk loop.
 __attribute__((noinline)) void RunSim3Kernel(const Sim3KernelInputs& in, Sim3KernelSums* out) {
   constexpr int kChunk = 256;
   constexpr int kPrefetchAhead = 32;
