@@ -7,24 +7,46 @@
 namespace rsslam::window {
 namespace {
 
-// The sums one observation adds to the normal equations (host h, target t, depth d).
+// The sums one observation adds to the normal equations (host h, target t, depth d). Every
+// pattern pixel's Jacobian is A z_q with z_q = (g_x, g_y, e^(a_t−a_h)(I_h − b_h), 1) and A fixed
+// per observation (the centre's geometry, the affine terms), so Σ w J Jᵀ = A (Σ w z zᵀ) Aᵀ: the
+// pattern is summed in 4×4 and mapped to the frames' blocks once.
 struct ObservationSums {
   MatF H_hh = MatF::Zero(), H_tt = MatF::Zero(), H_ht = MatF::Zero();
   VecF b_h = VecF::Zero(), b_t = VecF::Zero(), H_hd = VecF::Zero(), H_td = VecF::Zero();
   double H_dd = 0, b_d = 0;
   int residuals = 0;
 
-  void Add(const VecF& J_h, const VecF& J_t, double J_d, double r, double w) {
-    H_hh.noalias() += w * J_h * J_h.transpose();
-    H_tt.noalias() += w * J_t * J_t.transpose();
-    H_ht.noalias() += w * J_h * J_t.transpose();
-    b_h += (w * r) * J_h;
-    b_t += (w * r) * J_t;
-    H_hd += (w * J_d) * J_h;
-    H_td += (w * J_d) * J_t;
-    H_dd += w * J_d * J_d;
-    b_d += w * J_d * r;
-    ++residuals;
+  void Add(const Projection& jac, double ea, const PatternResidual res[kPatternSize]) {
+    using Mat4 = Eigen::Matrix4d;
+    using Vec4 = Eigen::Vector4d;
+    Mat4 S = Mat4::Zero();
+    Vec4 s = Vec4::Zero();
+    for (int q = 0; q < kPatternSize; ++q) {
+      const Vec4 z(res[q].gx, res[q].gy, res[q].host, 1.0);
+      S.noalias() += res[q].weight * z * z.transpose();
+      s += (res[q].weight * res[q].r) * z;
+    }
+    Eigen::Matrix<double, kFrameDim, 4> A_h = Eigen::Matrix<double, kFrameDim, 4>::Zero();
+    Eigen::Matrix<double, kFrameDim, 4> A_t = A_h;
+    A_h.topLeftCorner<12, 2>() = jac.d_host.transpose();
+    A_t.topLeftCorner<12, 2>() = jac.d_target.transpose();
+    A_h(kAffineDims, 2) = 1.0;  // ∂r/∂a_h = e^(a_t−a_h)(I_h − b_h)
+    A_h(kAffineDims + 1, 3) = ea;
+    A_t(kAffineDims, 2) = -1.0;
+    A_t(kAffineDims + 1, 3) = -1.0;
+    const Vec4 a_d(jac.d_idepth.x(), jac.d_idepth.y(), 0, 0);
+    const Eigen::Matrix<double, kFrameDim, 4> SA_h = A_h * S, SA_t = A_t * S;
+    H_hh = SA_h * A_h.transpose();
+    H_tt = SA_t * A_t.transpose();
+    H_ht = SA_h * A_t.transpose();
+    b_h = A_h * s;
+    b_t = A_t * s;
+    H_hd = SA_h * a_d;
+    H_td = SA_t * a_d;
+    H_dd = a_d.dot(S * a_d);
+    b_d = a_d.dot(s);
+    residuals = kPatternSize;
   }
 };
 
@@ -45,12 +67,11 @@ void Huber(double r, double k, double* energy, double* weight) {
 double Observation(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
                    const WindowFrame& h, const WindowFrame& t, ObservationSums* sums) {
   PatternResidual res[kPatternSize];
-  if (!EvaluatePattern(g, o, p, h, t, sums != nullptr, res)) return -1;
+  Projection jac;
+  if (!EvaluatePatternResiduals(g, o, p, h, t, sums ? &jac : nullptr, res)) return -1;
   double energy = 0;
-  for (const PatternResidual& q : res) {
-    energy += q.energy;
-    if (sums) sums->Add(q.J_h, q.J_t, q.J_d, q.r, q.weight);
-  }
+  for (const PatternResidual& q : res) energy += q.energy;
+  if (sums) sums->Add(jac, std::exp(t.a - h.a), res);
   return energy;
 }
 
@@ -99,17 +120,17 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
 
 }  // namespace
 
-bool EvaluatePattern(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
-                     const WindowFrame& h, const WindowFrame& t, bool jacobians,
-                     PatternResidual out[kPatternSize]) {
+bool EvaluatePatternResiduals(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
+                              const WindowFrame& h, const WindowFrame& t, Projection* jac,
+                              PatternResidual out[kPatternSize]) {
   const bool fej = h.fej || t.fej;
-  const Projection centre =
-      ProjectPoint(g.camera, g.rows, Current(h), Current(t), p.u, p.v, p.idepth, jacobians && !fej);
+  const Projection centre = ProjectPoint(g.camera, g.rows, Current(h), Current(t), p.u, p.v,
+                                         p.idepth, jac != nullptr && !fej);
   if (!centre.valid) return false;
-  Projection jac = centre;
-  if (jacobians && fej) {
-    jac = ProjectPoint(g.camera, g.rows, Linearisation(h), Linearisation(t), p.u, p.v, p.idepth,
-                       true);
+  if (jac) {
+    *jac = fej ? ProjectPoint(g.camera, g.rows, Linearisation(h), Linearisation(t), p.u, p.v,
+                              p.idepth, true)
+               : centre;
   }
   const double ea = std::exp(t.a - h.a);
   for (int q = 0; q < kPatternSize; ++q) {
@@ -117,26 +138,40 @@ bool EvaluatePattern(const WindowGeometry& g, const WindowOptions& o, const Wind
     if (q != 4) {  // kPattern[4] is the centre
       const Projection pq =
           ProjectPoint(g.camera, g.rows, Current(h), Current(t), p.u + kPattern[q][0],
-                       p.v + kPattern[q][1], p.idepth, false);
+                       p.v + kPattern[q][1], p.idepth, false, 2, centre.tau_target);
       if (!pq.valid) return false;
       px = pq.pixel;
     }
     if (!t.image.Inside(px.x(), px.y(), 0)) return false;
     const Eigen::Vector3f s = t.image.Sample(px.x(), px.y());
-    const double ih = p.host_intensity[q] - h.b;
     PatternResidual& r = out[q];
-    r.r = s[0] - t.b - ea * ih;
+    r.host = ea * (p.host_intensity[q] - h.b);
+    r.r = s[0] - t.b - r.host;
+    r.gx = s[1];
+    r.gy = s[2];
     double hw = 0;
     Huber(r.r, o.huber_grey, &r.energy, &hw);
     r.energy *= p.gradient_weight[q];
     r.weight = p.gradient_weight[q] * hw;
-    if (!jacobians) continue;
-    const Eigen::RowVector2d grad(s[1], s[2]);
+  }
+  return true;
+}
+
+bool EvaluatePattern(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
+                     const WindowFrame& h, const WindowFrame& t, bool jacobians,
+                     PatternResidual out[kPatternSize]) {
+  Projection jac;
+  if (!EvaluatePatternResiduals(g, o, p, h, t, jacobians ? &jac : nullptr, out)) return false;
+  if (!jacobians) return true;
+  const double ea = std::exp(t.a - h.a);
+  for (int q = 0; q < kPatternSize; ++q) {
+    PatternResidual& r = out[q];
+    const Eigen::RowVector2d grad(r.gx, r.gy);
     r.J_h.head<12>() = grad * jac.d_host;
     r.J_t.head<12>() = grad * jac.d_target;
-    r.J_h(kAffineDims) = ea * ih;
+    r.J_h(kAffineDims) = r.host;
     r.J_h(kAffineDims + 1) = ea;
-    r.J_t(kAffineDims) = -ea * ih;
+    r.J_t(kAffineDims) = -r.host;
     r.J_t(kAffineDims + 1) = -1.0;
     r.J_d = grad.dot(jac.d_idepth);
   }

@@ -15,6 +15,7 @@
 #include "rsslam/window/frame.h"
 #include "rsslam/window/normal_equations.h"
 #include "rsslam/window/options.h"
+#include "rsslam/window/projection.h"
 
 namespace rsslam::window {
 
@@ -27,6 +28,8 @@ struct WindowGeometry {
 // (gradient weight × Huber) and IRLS weight, and its Jacobian rows (host, target, inverse depth).
 struct PatternResidual {
   double r = 0, energy = 0, weight = 0;
+  double gx = 0, gy = 0;  // the target's gradient at the projection
+  double host = 0;        // e^(a_t − a_h) (I_h[q] − b_h)
   VecF J_h = VecF::Zero(), J_t = VecF::Zero();
   double J_d = 0;
 };
@@ -41,6 +44,13 @@ bool EvaluatePattern(const WindowGeometry& geometry, const WindowOptions& option
 // The observations of every point: bit t of active[p] says whether point p's observation in
 // frame t counts. Outliers (mean pattern energy above WindowOptions::outlier_energy) and
 // observations outside the target image are left out.
+// The same residuals without their Jacobian rows; with `jac`, the centre's projection Jacobians
+// (at the first estimates for frames under the prior) that every pixel's row is made from.
+bool EvaluatePatternResiduals(const WindowGeometry& geometry, const WindowOptions& options,
+                              const WindowPoint& p, const WindowFrame& host,
+                              const WindowFrame& target, Projection* jac,
+                              PatternResidual out[kPatternSize]);
+
 std::vector<uint64_t> ActiveObservations(const std::vector<WindowFrame>& frames,
                                          const std::vector<WindowPoint>& points,
                                          const WindowGeometry& geometry,

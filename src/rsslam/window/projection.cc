@@ -1,5 +1,7 @@
 #include "rsslam/window/projection.h"
 
+#include <cmath>
+
 #include "rsslam/geometry/so3.h"
 
 namespace rsslam::window {
@@ -37,7 +39,7 @@ HostPoint HostRay(const PinholeCamera& cam, const RowTimeModel& rows, const Fram
 
 Projection ProjectPoint(const PinholeCamera& cam, const RowTimeModel& rows, const FramePose& host,
                         const FramePose& target, double u, double v, double idepth, bool jacobians,
-                        int iterations) {
+                        int iterations, double tau_start) {
   Projection out;
   const HostPoint hp = HostRay(cam, rows, host, u, v, idepth, jacobians);
   const SE3 T_t_W = target.T_W_k.Inverse();
@@ -47,13 +49,17 @@ Projection ProjectPoint(const PinholeCamera& cam, const RowTimeModel& rows, cons
   double yn = q0.y() / q0.z(), tau = 0;
   Vec3 q = q0;
   Mat3 R = Mat3::Identity();
-  for (int k = 0; k < iterations; ++k) {
-    tau = rows.Tau(yn);
+  // Global shutter (no row times, or no motion over the readout): the first estimate is exact.
+  const bool rows_move = (rows.a != 0 || rows.b != 0) && !target.velocity.isZero();
+  for (int k = 0; rows_move && k < iterations; ++k) {
+    tau = k == 0 && std::isfinite(tau_start) ? tau_start : rows.Tau(yn);
     R = SO3::Exp(-tau * wt).matrix();
     q = R * (q0 - tau * vt);
     if (!(q.z() > 1e-6)) return out;
     yn = q.y() / q.z();
   }
+  if (!rows_move) tau = rows.Tau(yn);  // the Jacobians' row time
+  out.tau_target = rows.Tau(yn);
   const double iz = 1.0 / q.z(), xn = q.x() * iz;
   out.valid = true;
   out.pixel = {cam.fx * xn + cam.cx, cam.fy * yn + cam.cy};

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 
 #include "rsslam/camera/pinhole.h"
 #include "rsslam/geometry/se3.h"
@@ -28,12 +29,15 @@ struct Projection {
   Eigen::Matrix<double, 2, 12> d_host;                 // ∂pixel / ∂(ξ_h, ν_h)
   Eigen::Matrix<double, 2, 12> d_target;               // ∂pixel / ∂(ξ_t, ν_t)
   Eigen::Vector2d d_idepth = Eigen::Vector2d::Zero();  // ∂pixel / ∂ρ
+  double tau_target = 0;                               // the target row's time after its first row
 };
 
-// `iterations` fixed-point steps on the target row (3 reach 0.02 px at 200°/s); `jacobians`
+// `iterations` fixed-point steps on the target row (3 reach 0.02 px at 200°/s), the first from
+// `tau_start` when given (a neighbouring pixel's row time: two steps are then enough); `jacobians`
 // false computes the pixel only.
 Projection ProjectPoint(const PinholeCamera& camera, const RowTimeModel& rows,
                         const FramePose& host, const FramePose& target, double u, double v,
-                        double idepth, bool jacobians, int iterations = 3);
+                        double idepth, bool jacobians, int iterations = 3,
+                        double tau_start = std::numeric_limits<double>::quiet_NaN());
 
 }  // namespace rsslam::window

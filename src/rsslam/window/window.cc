@@ -211,6 +211,21 @@ void Window::SetMotionPriorWeights() {
   motion_prior_v_ = 1.0 / (s * s * median_depth * median_depth);
 }
 
+std::vector<Window::FrameState> Window::FrameStates() const {
+  std::vector<FrameState> states;
+  for (const WindowFrame& f : frames_) states.push_back({f.T_W_k, f.velocity, f.a, f.b});
+  return states;
+}
+
+void Window::SetFrameStates(const std::vector<FrameState>& states) {
+  for (int i = 0; i < size(); ++i) {
+    frames_[i].T_W_k = states[i].T_W_k;
+    frames_[i].velocity = states[i].velocity;
+    frames_[i].a = states[i].a;
+    frames_[i].b = states[i].b;
+  }
+}
+
 OptimizeReport Window::Optimize() {
   OptimizeReport report;
   report.points = static_cast<int>(points_.size());
@@ -225,7 +240,7 @@ OptimizeReport Window::Optimize() {
   double lambda = options_.lambda_initial;
   for (int it = 0; it < options_.max_iterations; ++it) {
     ++report.iterations;
-    const std::vector<WindowFrame> frames_before = frames_;
+    const std::vector<FrameState> frames_before = FrameStates();
     const std::vector<WindowPoint> points_before = points_;
     ApplyStep(ne, SolveFrames(ne, lambda), lambda);
     NormalEquations next;
@@ -237,7 +252,7 @@ OptimizeReport Window::Optimize() {
       lambda = std::max(lambda * 0.5, 1e-7);
       if (converged) break;
     } else {
-      frames_ = frames_before;
+      SetFrameStates(frames_before);
       points_ = points_before;
       lambda *= 10.0;
       if (lambda > 1e4) break;

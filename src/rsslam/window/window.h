@@ -69,6 +69,15 @@ class Window {
     Eigen::VectorXd b;  // the gradient at the first estimates
   };
 
+  // The frames' variables, without their images (an LM step taken back restores them).
+  struct FrameState {
+    SE3 T_W_k;
+    Vec6 velocity;
+    double a, b;
+  };
+  std::vector<FrameState> FrameStates() const;
+  void SetFrameStates(const std::vector<FrameState>& states);
+
   // x_f ⊟ x_fej: Log(T_fej⁻¹ T), ν − ν_fej, a − a_fej, b − b_fej (zero for a frame not FEJ).
   static VecF Delta(const WindowFrame& f);
   Eigen::VectorXd Deltas() const;

@@ -1,0 +1,2 @@
+add_executable(bench_window bench_window.cc)
+target_link_libraries(bench_window PRIVATE rsslam_window rsslam_testing benchmark::benchmark)

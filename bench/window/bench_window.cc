@@ -1,0 +1,87 @@
+// One window optimisation (window/window.h) at the size: 7 keyframes of 640×480, 9 frames
+// apart on the simulator's slow preset, 2000 points with exact depth, the poses perturbed by
+// 5 mm / 0.2°, up to 6 Levenberg–Marquardt iterations; global shutter and rolling shutter (30 ms
+// readout, velocities estimated). Reports the time of one Optimize and, as counters, its cost
+// per iteration and per residual evaluation (residuals × (iterations + 1) energy passes).
+//   build/bench/window/bench_window --benchmark_min_time=2
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "rsslam/testing/depth_util.h"
+#include "rsslam/testing/tracking_scene.h"
+#include "rsslam/window/window.h"
+
+namespace rsslam::window {
+namespace {
+
+constexpr int kKeyframes = 7, kFrameStep = 9, kPoints = 2000;
+
+struct Data {
+  depth::testing::TestSequence seq{640, 480};
+  std::vector<ImageF> images;
+  std::vector<DepthMap> depths;
+  Data() {
+    for (int k = 0; k < kKeyframes; ++k) {
+      const depth::testing::RenderedView v = seq.View(k * kFrameStep);
+      images.push_back(v.frame.image(0));
+      depths.push_back(testing::SemiDenseDepth(images.back(), v.z_depth, 8.0f));
+    }
+  }
+};
+
+const Data& GetData() {
+  static const std::unique_ptr<Data> data = std::make_unique<Data>();
+  return *data;
+}
+
+Window MakeWindow(bool rolling) {
+  const Data& d = GetData();
+  RollingShutterTiming timing;
+  timing.readout_s = rolling ? 0.03 : 0.0;
+  Window w(WindowOptions{}, d.seq.camera(), timing, rolling, false);
+  std::mt19937 rng(1);
+  std::normal_distribution<double> n(0, 1);
+  for (int k = 0; k < kKeyframes; ++k) {
+    Vec6 xi;
+    xi << 0.005 * n(rng), 0.005 * n(rng), 0.005 * n(rng), 0.0035 * n(rng), 0.0035 * n(rng),
+        0.0035 * n(rng);
+    const SE3 T_W_k = d.seq.T_w_c(k * kFrameStep) * (k > 0 ? SE3::Exp(xi) : SE3());
+    w.AddFrame(k, k * kFrameStep / depth::testing::TestSequence::kFrameRateHz, T_W_k, 1.0, d.images[k]);
+  }
+  for (int k = 0; k < kKeyframes; ++k) w.AddPoints(k, d.depths[k], kPoints / kKeyframes);
+  return w;
+}
+
+void Optimize(benchmark::State& state, bool rolling) {
+  const Window start = MakeWindow(rolling);
+  double iterations = 0, residual_passes = 0, runs = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Window w = start;
+    state.ResumeTiming();
+    const OptimizeReport r = w.Optimize();
+    benchmark::DoNotOptimize(r.energy_after);
+    iterations += r.iterations;
+    residual_passes += static_cast<double>(r.residuals) * (r.iterations + 1);
+    runs += 1;
+  }
+  state.counters["points"] = static_cast<double>(start.points().size());
+  state.counters["iterations"] = iterations / runs;
+  state.counters["per_iteration"] =
+      benchmark::Counter(iterations, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_residual"] = benchmark::Counter(
+      residual_passes, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_WindowOptimizeGlobalShutter(benchmark::State& state) { Optimize(state, false); }
+void BM_WindowOptimizeRollingShutter(benchmark::State& state) { Optimize(state, true); }
+BENCHMARK(BM_WindowOptimizeGlobalShutter)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WindowOptimizeRollingShutter)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace rsslam::window
+
+BENCHMARK_MAIN();
