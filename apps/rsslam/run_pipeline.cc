@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "rsslam/image/image_io.h"
+#include "rsslam/io/dataset_calibration.h"
 #include "rsslam/io/trajectory_io.h"
 #include "rsslam/rs/trajectory_motion.h"
 #include "rsslam/system/bootstrap_replay.h"
@@ -22,12 +23,9 @@
 namespace rsslam::app {
 
 Calibration LoadRunCalibration(const RunRequest& request, const Dataset& dataset) {
-  if (!request.calibration.empty()) return LoadCalibration(request.calibration);
-  if (dataset.calibration_path.empty()) {
-    throw InputError(request.dataset, 0,
-                     "no calibration file found in the dataset; pass one with --calib");
-  }
-  return LoadCalibration(dataset.calibration_path);
+  const DatasetCalibration c = ResolveDatasetCalibration(dataset, request.calibration);
+  if (!c.note.empty()) std::fprintf(stderr, "%s\n", c.note.c_str());
+  return c.calibration;
 }
 
 std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s,

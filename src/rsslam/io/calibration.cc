@@ -22,6 +22,8 @@ std::string CalibrationFormatName(CalibrationFormat format) {
       return "EuRoC / ASL sensor.yaml";
     case CalibrationFormat::kProject:
       return "rsslam calibration YAML";
+    case CalibrationFormat::kPublished:
+      return "published intrinsics";
   }
   return "unknown";
 }
@@ -134,6 +136,16 @@ Calibration DispatchYaml(const calibration_internal::YamlReader& y, const YAML::
   if (y.Has(root, "camera_matrix")) return calibration_internal::ParseOpenCvYaml(y, root);
   if (y.Has(root, "intrinsics") || y.Has(root, "sensor_type") || y.Has(root, "T_BS"))
     return calibration_internal::ParseEurocYaml(y, root);
+  // A misspelled marker key would otherwise only say "unrecognised": name it.
+  for (const auto& kv : root) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "";
+    const std::string hint =
+        DidYouMean(key, {"camera", "cam0", "camera_matrix", "intrinsics", "sensor_type", "T_BS"});
+    if (!hint.empty()) {
+      throw InputError(path, y.Line(kv.first),
+                       "unrecognised calibration: unknown key '" + key + "'" + hint);
+    }
+  }
   throw InputError(path, y.Line(root),
                    "unrecognised calibration: expected a camera.txt, a Kalibr camchain (cam0:), "
                    "an OpenCV YAML (camera_matrix:), a EuRoC sensor.yaml (intrinsics:) or an "

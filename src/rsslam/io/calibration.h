@@ -5,14 +5,18 @@
 // and parses, each in its own file calibration_<format>.cc which documents its conventions:
 //   - LSD-SLAM / DSO camera.txt (first line: 8 OpenCV numbers, 5 FOV numbers, or a DSO model
 //     prefix Pinhole / RadTan / FOV / EquiDistant / KannalaBrandt; line 2 input size; line 3
-//     crop / full / none / "fx fy cx cy 0"; line 4 output size),
-//   - Kalibr camchain YAML (cam0: ..., line_delay or line_delay_nanoseconds),
+//     crop / full / none / "fx fy cx cy 0"; line 4 output size; an optional last line
+//     "rolling_shutter t_r [row order]"),
+//   - Kalibr camchain YAML (cam0: ..., line_delay, line_delay_s or line_delay_nanoseconds),
 //   - OpenCV calibration YAML (camera_matrix / distortion_coefficients as !!opencv-matrix,
-//     image_width / image_height; also ROS camera_info YAML),
-//   - EuRoC / ASL sensor.yaml (intrinsics, distortion_model, resolution, rate_hz, T_BS),
-//   - the project's own YAML (camera: + optional rolling_shutter:, parsed strictly; written by
+//     image_width / image_height; also ROS camera_info YAML; optional rolling_shutter:),
+//   - EuRoC / ASL sensor.yaml (intrinsics, distortion_model, resolution, rate_hz, T_BS;
+//     optional rolling_shutter:),
+//   - the project's own YAML (camera: + optional rolling_shutter:; written by
 //     WriteProjectCalibration and by the simulator).
-// Every problem is an InputError "file:line: what was expected". Pixel coordinates follow the
+// Every reader is strict: a key or keyword it does not know is an error naming the line, the
+// expected keys and the nearest one ("did you mean"), never a value silently dropped. Every
+// problem is an InputError "file:line: what was expected". Pixel coordinates follow the
 // project convention everywhere: the centre of pixel (0, 0) is at (0, 0).
 #pragma once
 
@@ -28,7 +32,8 @@
 
 namespace rsslam {
 
-enum class CalibrationFormat { kCameraTxt, kKalibr, kOpenCv, kEuroc, kProject };
+// kPublished: no file, a dataset's published intrinsics (io/dataset_calibration.h).
+enum class CalibrationFormat { kCameraTxt, kKalibr, kOpenCv, kEuroc, kProject, kPublished };
 std::string CalibrationFormatName(CalibrationFormat format);
 
 struct Calibration {

@@ -10,6 +10,10 @@
 //   line 2: input width height
 //   line 3: crop | full | none | fx fy cx cy 0  (the pinhole output; optional with line 4)
 //   line 4: output width height
+//   last:   rolling_shutter t_r [top_to_bottom | bottom_to_top]
+//           (optional, after line 2 or line 4: this project's extension, the whole-frame
+//           readout time t_r in seconds and the row order, top first by default; LSD-SLAM and
+//           DSO do not read it, so a file with it is for rsslam only)
 //
 // Relative versus pixel values. When cx < 1 and cy < 1 the intrinsics are relative to the
 // image size, as LSD-SLAM and DSO detect them (DSO does so for every model, LSD-SLAM for the FOV
@@ -24,6 +28,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <optional>
 #include <tuple>
 
 #include "rsslam/io/calibration_internal.h"
@@ -76,21 +81,9 @@ void ToPixels(double* fx, double* fy, double* cx, double* cy, int w, int h) {
   }
 }
 
-}  // namespace
-
-Calibration ParseCameraTxt(const std::string& path, const std::vector<std::string>& lines) {
-  size_t n = lines.size();
-  while (n > 0 && Trim(lines[n - 1]).empty()) --n;
-  if (n == 0) throw InputError(path, 0, "empty camera.txt");
-  for (size_t i = 0; i < n; ++i) {
-    if (Trim(lines[i]).empty()) {
-      throw InputError(path, static_cast<int>(i) + 1,
-                       "blank line inside camera.txt (expected at most 4 consecutive lines)");
-    }
-  }
-
-  // Line 1: the model.
-  const std::vector<std::string> f = SplitFields(lines[0]);
+// Line 1: the model and its numbers (intrinsics as written, not yet converted to pixels).
+CameraModelSpec ParseModelLine(const std::string& path, const std::string& line) {
+  const std::vector<std::string> f = SplitFields(line);
   std::string prefix;
   size_t first = 0;
   if (!LooksNumeric(f[0])) {
@@ -141,36 +134,24 @@ Calibration ParseCameraTxt(const std::string& path, const std::vector<std::strin
     spec.type = CameraModelType::kEquidistant;
   } else {
     throw InputError(path, 1,
-                     "unknown camera model '" + f[0] +
-                         "' (expected Pinhole, RadTan, FOV, EquiDistant, KannalaBrandt or a line "
-                         "of numbers)");
+                     UnknownWord("camera model", f[0],
+                                 {"Pinhole", "RadTan", "FOV", "EquiDistant", "KannalaBrandt"}) +
+                         " or a line of numbers");
   }
   if (spec.type != CameraModelType::kPinhole) spec.distortion.assign(v.begin() + 4, v.end());
-
-  // Line 2: the input size.
-  if (n < 2) {
-    throw InputError(path, 2, "file ends after line 1: expected the input size 'width height'");
-  }
-  std::tie(spec.width, spec.height) = ParseSize(lines[1], path, 2, "input image size");
   spec.fx = v[0];
   spec.fy = v[1];
   spec.cx = v[2];
   spec.cy = v[3];
-  ToPixels(&spec.fx, &spec.fy, &spec.cx, &spec.cy, spec.width, spec.height);
-  Calibration c = Finish(path, CalibrationFormat::kCameraTxt, spec, 1);
+  return spec;
+}
 
-  // Lines 3 and 4: the pinhole output.
-  if (n < 3) return c;
-  if (n < 4) {
-    throw InputError(path, 4,
-                     "file ends after line 3: expected the output size 'width height' on line 4");
-  }
-  if (n > 4) {
-    throw InputError(path, 5, "unexpected line after the output size (camera.txt has 4 lines)");
-  }
+// Lines 3 and 4 (1-based `n` of line 3): the pinhole output.
+UndistortOutput ParseOutputLines(const std::string& path, const std::string& line3,
+                                 const std::string& line4, int n) {
   UndistortOutput out;
-  std::tie(out.width, out.height) = ParseSize(lines[3], path, 4, "output image size");
-  const std::vector<std::string> f3 = SplitFields(lines[2]);
+  std::tie(out.width, out.height) = ParseSize(line4, path, n + 1, "output image size");
+  const std::vector<std::string> f3 = SplitFields(line3);
   const std::string mode = f3.size() == 1 ? Lower(f3[0]) : "";
   if (mode == "crop") {
     out.mode = UndistortOutput::Mode::kCrop;
@@ -181,10 +162,10 @@ Calibration ParseCameraTxt(const std::string& path, const std::vector<std::strin
   } else if (f3.size() == 5) {
     double o[5];
     for (int i = 0; i < 5; ++i) {
-      o[i] = ParseFiniteDouble(f3[i], path, 3, "output parameter " + std::to_string(i + 1));
+      o[i] = ParseFiniteDouble(f3[i], path, n, "output parameter " + std::to_string(i + 1));
     }
     if (o[4] != 0.0) {
-      throw InputError(path, 3,
+      throw InputError(path, n,
                        "expected 0 as the 5th value of the output line (the output is "
                        "a pinhole camera), found " +
                            f3[4]);
@@ -202,11 +183,103 @@ Calibration ParseCameraTxt(const std::string& path, const std::vector<std::strin
     k.fy = out.fy;
     k.cx = out.cx;
     k.cy = out.cy;
-    if (!k.Problem().empty()) throw InputError(path, 3, "invalid output camera: " + k.Problem());
+    if (!k.Problem().empty()) throw InputError(path, n, "invalid output camera: " + k.Problem());
   } else {
+    const std::string found = f3.size() == 1 ? DidYouMean(f3[0], {"crop", "full", "none"}) : "";
     throw InputError(
-        path, 3, "expected crop, full, none or 'fx fy cx cy 0', found '" + Trim(lines[2]) + "'");
+        path, n,
+        "expected crop, full, none or 'fx fy cx cy 0', found '" + Trim(line3) + "'" + found);
   }
+  return out;
+}
+
+// "rolling_shutter t_r [top_to_bottom | bottom_to_top]" on (1-based) line `n`.
+RollingShutterTiming ParseReadoutLine(const std::string& path, const std::string& line, int n) {
+  const std::vector<std::string> f = SplitFields(line);
+  if (f.size() < 2 || f.size() > 3) {
+    throw InputError(path, n,
+                     "expected 'rolling_shutter t_r [top_to_bottom|bottom_to_top]' (t_r the "
+                     "whole-frame readout in seconds), found " +
+                         std::to_string(f.size()) + " fields");
+  }
+  RollingShutterTiming rs;
+  rs.readout_s = ParseFiniteDouble(f[1], path, n, "rolling_shutter readout time (seconds)");
+  if (f.size() == 3) {
+    const std::string order = Lower(f[2]);
+    if (order == "top_to_bottom") {
+      rs.row_order = RowOrder::kTopToBottom;
+    } else if (order == "bottom_to_top") {
+      rs.row_order = RowOrder::kBottomToTop;
+    } else {
+      throw InputError(path, n, UnknownWord("row order", f[2], {"top_to_bottom", "bottom_to_top"}));
+    }
+  }
+  const std::string problem = rs.Problem();
+  if (!problem.empty()) throw InputError(path, n, "invalid rolling_shutter line: " + problem);
+  return rs;
+}
+
+// Whether (0-based) line `i` is the readout line. A word that is neither an output mode (line 3
+// only) nor rolling_shutter is an error with a suggestion; so is a readout line that is not last.
+bool IsReadoutLine(const std::string& path, const std::vector<std::string>& lines, size_t i,
+                   size_t n) {
+  const std::vector<std::string> f = SplitFields(lines[i]);
+  if (f.empty() || LooksNumeric(f[0])) return false;
+  const std::string word = Lower(f[0]);
+  if (i == 2 && f.size() == 1 && (word == "crop" || word == "full" || word == "none")) return false;
+  if (word != "rolling_shutter") {
+    if (i == 2 && f.size() == 1) return false;  // the output line's own error names the modes
+    const std::vector<std::string> expected =
+        i == 2 ? std::vector<std::string>{"crop", "full", "none", "rolling_shutter"}
+               : std::vector<std::string>{"rolling_shutter"};
+    throw InputError(path, static_cast<int>(i) + 1, UnknownWord("keyword", f[0], expected));
+  }
+  if (i + 1 != n) {
+    throw InputError(path, static_cast<int>(i) + 2,
+                     "unexpected line after the rolling_shutter line (it must be the last line)");
+  }
+  return true;
+}
+
+}  // namespace
+
+Calibration ParseCameraTxt(const std::string& path, const std::vector<std::string>& lines) {
+  size_t n = lines.size();
+  while (n > 0 && Trim(lines[n - 1]).empty()) --n;
+  if (n == 0) throw InputError(path, 0, "empty camera.txt");
+  for (size_t i = 0; i < n; ++i) {
+    if (Trim(lines[i]).empty()) {
+      throw InputError(path, static_cast<int>(i) + 1,
+                       "blank line inside camera.txt (expected at most 5 consecutive lines)");
+    }
+  }
+  std::optional<RollingShutterTiming> readout;
+  for (size_t i = 2; i < n && !readout; ++i) {
+    if (IsReadoutLine(path, lines, i, n))
+      readout = ParseReadoutLine(path, lines[i], static_cast<int>(i) + 1);
+  }
+  const size_t camera_lines = readout ? n - 1 : n;
+
+  CameraModelSpec spec = ParseModelLine(path, lines[0]);
+  if (camera_lines < 2) {
+    throw InputError(path, 2, "file ends after line 1: expected the input size 'width height'");
+  }
+  std::tie(spec.width, spec.height) = ParseSize(lines[1], path, 2, "input image size");
+  ToPixels(&spec.fx, &spec.fy, &spec.cx, &spec.cy, spec.width, spec.height);
+  Calibration c = Finish(path, CalibrationFormat::kCameraTxt, spec, 1);
+  if (readout) c.rolling_shutter = *readout;
+
+  if (camera_lines < 3) return c;
+  if (camera_lines < 4) {
+    throw InputError(path, 4,
+                     "file ends after line 3: expected the output size 'width height' on line 4");
+  }
+  if (camera_lines > 4) {
+    throw InputError(path, 5,
+                     "unexpected line after the output size (camera.txt has 4 lines and an "
+                     "optional rolling_shutter line)");
+  }
+  const UndistortOutput out = ParseOutputLines(path, lines[2], lines[3], 3);
   if (!c.SetOutput(out)) {
     throw InputError(path, 3,
                      "no usable pinhole output camera for this input camera and '" +

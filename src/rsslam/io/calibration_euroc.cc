@@ -7,6 +7,11 @@
 //   intrinsics: [fu, fv, cu, cv]
 //   distortion_model: radial-tangential | equidistant   (radtan / fisheye / none accepted)
 //   distortion_coefficients: [...]
+//   comment: ...                                        (known, not used)
+//   rolling_shutter:                                    (optional, this project's: the readout;
+//     readout_time_s: 0.030                              see ParseRollingShutterBlock)
+// Any other key (at the top or in T_BS) is an error naming it, never silently dropped.
+// rate_hz is the frame rate a rolling_shutter block's readout is checked against.
 // T_BS becomes T_body_cam (it maps camera points into the body frame, which the ground truth
 // of these datasets is given in). The pixel convention is OpenCV's.
 #include <tuple>
@@ -16,8 +21,31 @@
 
 namespace rsslam::calibration_internal {
 
+namespace {
+
+// T_BS: { rows: 4, cols: 4, data: [16 numbers] }, the body-from-sensor transform.
+SE3 ReadTbs(const YamlReader& y, const YAML::Node& root, int root_line) {
+  const YAML::Node t = y.Get(root, "T_BS", root_line);
+  const int t_line = y.KeyLine(root, "T_BS", y.Line(t));
+  if (!t.IsMap()) y.Fail(t_line, "expected T_BS as { rows: 4, cols: 4, data: [16 numbers] }");
+  y.OnlyKeys(t, {"rows", "cols", "data"}, "T_BS");
+  const std::vector<double> m = y.Numbers(y.Get(t, "data", t_line), "T_BS data", 16);
+  for (const char* dim : {"rows", "cols"}) {
+    if (y.Has(t, dim) && y.Integer(y.Get(t, dim, t_line), std::string("T_BS ") + dim) != 4) {
+      y.Fail(t_line, std::string("expected T_BS ") + dim + ": 4");
+    }
+  }
+  return RigidFromRowMajor(y, m, t_line, "T_BS");
+}
+
+}  // namespace
+
 Calibration ParseEurocYaml(const YamlReader& y, const YAML::Node& root) {
   const int root_line = y.Line(root);
+  y.OnlyKeys(root,
+             {"sensor_type", "comment", "T_BS", "rate_hz", "resolution", "camera_model",
+              "intrinsics", "distortion_model", "distortion_coefficients", "rolling_shutter"},
+             "a EuRoC sensor.yaml");
   if (y.Has(root, "sensor_type")) {
     const YAML::Node t = y.Get(root, "sensor_type", root_line);
     const std::string type = y.String(t, "sensor_type");
@@ -49,8 +77,9 @@ Calibration ParseEurocYaml(const YamlReader& y, const YAML::Node& root) {
   } else if (dm == "none") {
     spec.type = CameraModelType::kPinhole;
   } else {
-    y.Fail(y.Line(dm_node), "unknown distortion_model '" + dm +
-                                "' (expected radial-tangential, equidistant or none)");
+    y.Fail(y.Line(dm_node), UnknownWord("distortion_model", dm,
+                                        {"radial-tangential", "radtan", "plumb_bob", "equidistant",
+                                         "fisheye", "none"}));
   }
   int d_line = y.Line(dm_node);
   if (spec.type != CameraModelType::kPinhole || y.Has(root, "distortion_coefficients")) {
@@ -72,18 +101,8 @@ Calibration ParseEurocYaml(const YamlReader& y, const YAML::Node& root) {
     c.frame_rate_hz = hz;
     c.rolling_shutter.inter_frame_delay_s = 1.0 / hz;  // global shutter: t_r = 0 (eq. 2.6)
   }
-  if (y.Has(root, "T_BS")) {
-    const YAML::Node t = y.Get(root, "T_BS", root_line);
-    const int t_line = y.KeyLine(root, "T_BS", y.Line(t));
-    if (!t.IsMap()) y.Fail(t_line, "expected T_BS as { rows: 4, cols: 4, data: [16 numbers] }");
-    const std::vector<double> m = y.Numbers(y.Get(t, "data", t_line), "T_BS data", 16);
-    for (const char* dim : {"rows", "cols"}) {
-      if (y.Has(t, dim) && y.Integer(y.Get(t, dim, t_line), std::string("T_BS ") + dim) != 4) {
-        y.Fail(t_line, std::string("expected T_BS ") + dim + ": 4");
-      }
-    }
-    c.T_body_cam = RigidFromRowMajor(y, m, t_line, "T_BS");
-  }
+  if (y.Has(root, "T_BS")) c.T_body_cam = ReadTbs(y, root, root_line);
+  ParseRollingShutterBlock(y, root, &c);
   return c;
 }
 

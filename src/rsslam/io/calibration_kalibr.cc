@@ -7,40 +7,93 @@
 //     resolution: [width, height]
 //     T_cam_imu: [[...], [...], [...], [...]]   (optional; T_body_cam = its inverse)
 //     line_delay: 2.9e-05                        (optional, seconds per row) or
+//     line_delay_s: 2.9e-05                      (optional, the same with its unit) or
 //     line_delay_nanoseconds: 29000              (optional, nanoseconds per row)
+//     cam_overlaps, rostopic, timeshift_cam_imu, T_cn_cnm1   (known, not used)
 // The first camera (cam0, else the lowest camN) is read. The rolling-shutter readout of the
 // whole frame is line_delay × height (DESIGN.md §4). Kalibr's pixel convention is OpenCV's.
+// Every key of every camera must be one of these, and the top level holds only camN: a
+// misspelled key is an error, never a default.
 #include <charconv>
 #include <map>
+#include <optional>
 #include <tuple>
+#include <utility>
 
 #include "rsslam/io/calibration_internal.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam::calibration_internal {
+namespace {
 
-Calibration ParseKalibrYaml(const YamlReader& y, const YAML::Node& root) {
+const std::vector<std::string> kCameraKeys = {
+    "camera_model",      "intrinsics",   "distortion_model",
+    "distortion_coeffs", "resolution",   "T_cam_imu",
+    "line_delay",        "line_delay_s", "line_delay_nanoseconds",
+    "cam_overlaps",      "rostopic",     "timeshift_cam_imu",
+    "T_cn_cnm1"};
+
+bool IsCameraKey(const std::string& key) {
+  return key.size() > 3 && key.compare(0, 3, "cam") == 0 &&
+         key.find_first_not_of("0123456789", 3) == std::string::npos;
+}
+
+// Whole-frame readout from the one line-delay key `cam` holds (seconds per row × height) and
+// the line of its value; nullopt when it holds none.
+std::optional<std::pair<double, int>> ReadoutFromLineDelay(const YamlReader& y,
+                                                           const YAML::Node& cam, int cam_line,
+                                                           int height) {
+  struct Key {
+    const char* name;
+    double to_s;
+  };
+  const Key keys[] = {{"line_delay", 1.0}, {"line_delay_s", 1.0}, {"line_delay_nanoseconds", 1e-9}};
+  const Key* found = nullptr;
+  for (const Key& k : keys) {
+    if (!y.Has(cam, k.name)) continue;
+    if (found) {
+      y.Fail(y.KeyLine(cam, k.name, cam_line), std::string("expected only one of line_delay, "
+                                                           "line_delay_s and "
+                                                           "line_delay_nanoseconds, found ") +
+                                                   found->name + " and " + k.name);
+    }
+    found = &k;
+  }
+  if (!found) return std::nullopt;
+  const YAML::Node n = y.Get(cam, found->name, cam_line);
+  return std::make_pair(y.Number(n, found->name) * found->to_s * height, y.Line(n));
+}
+
+// The camera read (cam0, else the lowest camN) and its key, after checking every key of the
+// file: the top level holds only camN, each camera only kCameraKeys.
+std::pair<std::string, YAML::Node> SelectCamera(const YamlReader& y, const YAML::Node& root) {
   std::map<int, YAML::Node> cams;
   for (const auto& kv : root) {
-    const std::string key = kv.first.Scalar();
-    if (key.size() > 3 && key.compare(0, 3, "cam") == 0 &&
-        key.find_first_not_of("0123456789", 3) == std::string::npos) {
-      // An index beyond int is an error at its line, not an out_of_range escaping the reader.
-      int index = 0;
-      const char* first = key.data() + 3;
-      const char* last = key.data() + key.size();
-      const auto [end, ec] = std::from_chars(first, last, index);
-      if (ec != std::errc() || end != last) {
-        y.Fail(y.Line(kv.first), "camera key '" + key.substr(0, 24) +
-                                     (key.size() > 24 ? "…" : "") +
-                                     "': expected camN with N a camera index below 2^31");
-      }
-      cams[index] = kv.second;
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "(not a word)";
+    if (!IsCameraKey(key)) {
+      y.Fail(y.Line(kv.first), UnknownWord("key", key, {"cam0", "cam1", "cam2", "cam3"},
+                                           "a Kalibr camchain (its top level holds only camN)"));
     }
+    // An index beyond int is an error at its line, not an out_of_range escaping the reader.
+    int index = 0;
+    const char* first = key.data() + 3;
+    const char* last = key.data() + key.size();
+    const auto [end, ec] = std::from_chars(first, last, index);
+    if (ec != std::errc() || end != last) {
+      y.Fail(y.Line(kv.first), "camera key '" + key.substr(0, 24) + (key.size() > 24 ? "…" : "") +
+                                   "': expected camN with N a camera index below 2^31");
+    }
+    cams[index] = kv.second;
+    y.OnlyKeys(kv.second, kCameraKeys, key);
   }
   RSSLAM_CHECK(!cams.empty());
-  const YAML::Node cam = cams.begin()->second;
-  const std::string cam_name = "cam" + std::to_string(cams.begin()->first);
+  return {"cam" + std::to_string(cams.begin()->first), cams.begin()->second};
+}
+
+}  // namespace
+
+Calibration ParseKalibrYaml(const YamlReader& y, const YAML::Node& root) {
+  const auto [cam_name, cam] = SelectCamera(y, root);
   const int cam_line = y.KeyLine(root, cam_name, y.Line(cam));
   if (!cam.IsMap()) y.Fail(cam_line, "expected " + cam_name + " to be a mapping of camera keys");
 
@@ -71,7 +124,7 @@ Calibration ParseKalibrYaml(const YamlReader& y, const YAML::Node& root) {
     spec.type = CameraModelType::kPinhole;
   } else {
     y.Fail(y.Line(dm_node),
-           "unknown distortion_model '" + dm + "' (expected radtan, equidistant, fov or none)");
+           UnknownWord("distortion_model", dm, {"radtan", "equidistant", "fov", "none"}));
   }
   int dist_line = y.Line(dm_node);
   if (y.Has(cam, "distortion_coeffs")) {
@@ -96,16 +149,10 @@ Calibration ParseKalibrYaml(const YamlReader& y, const YAML::Node& root) {
   }
   Calibration c = Finish(y.path(), CalibrationFormat::kKalibr, spec, y.Line(intr));
 
-  const bool has_s = y.Has(cam, "line_delay"), has_ns = y.Has(cam, "line_delay_nanoseconds");
-  if (has_s && has_ns)
-    y.Fail(cam_line, "expected only one of line_delay and line_delay_nanoseconds");
-  if (has_s || has_ns) {
-    const YAML::Node n = y.Get(cam, has_s ? "line_delay" : "line_delay_nanoseconds", cam_line);
-    const double per_row =
-        y.Number(n, has_s ? "line_delay" : "line_delay_nanoseconds") * (has_s ? 1.0 : 1e-9);
-    c.rolling_shutter.readout_s = per_row * spec.height;
+  if (const auto readout = ReadoutFromLineDelay(y, cam, cam_line, spec.height)) {
+    c.rolling_shutter.readout_s = readout->first;
     const std::string rs_problem = c.rolling_shutter.Problem();
-    if (!rs_problem.empty()) y.Fail(y.Line(n), "invalid line delay: " + rs_problem);
+    if (!rs_problem.empty()) y.Fail(readout->second, "invalid line delay: " + rs_problem);
   }
   if (y.Has(cam, "T_cam_imu")) {
     const YAML::Node t = y.Get(cam, "T_cam_imu", cam_line);

@@ -13,8 +13,8 @@
 //     inter_frame_delay_s: 0.0033   # optional t_d; or frame_rate_hz: 30
 //     row_order: top_to_bottom  # or bottom_to_top
 //
-// t_r, t_d and the frame rate f are related by 1/f = t_r + t_d (eq. 2.6): given f, t_d is
-// 1/f − t_r; given t_d, f is 1/(t_r + t_d); given both, they must agree to 1 µs.
+// The rolling_shutter block is parsed by ParseRollingShutterBlock (calibration_internal.h),
+// which the OpenCV and EuRoC readers share.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -38,7 +38,7 @@ Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
   const std::optional<CameraModelType> type = CameraModelTypeFromName(model);
   if (!type) {
     y.Fail(y.Line(model_node),
-           "unknown model '" + model + "' (expected pinhole, radtan, fov or equidistant)");
+           UnknownWord("model", model, {"pinhole", "radtan", "fov", "equidistant"}));
   }
   spec.type = *type;
   const YAML::Node wn = y.Get(cam, "width", cam_line), hn = y.Get(cam, "height", cam_line);
@@ -63,64 +63,7 @@ Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
   }
   Calibration c = Finish(y.path(), CalibrationFormat::kProject, spec, y.Line(intr));
 
-  if (!y.Has(root, "rolling_shutter")) return c;
-  const YAML::Node rs = y.Get(root, "rolling_shutter", y.Line(root));
-  const int rs_line = y.KeyLine(root, "rolling_shutter", y.Line(rs));
-  if (!rs.IsMap()) y.Fail(rs_line, "expected rolling_shutter: to be a mapping");
-  y.OnlyKeys(rs, {"readout_time_s", "inter_frame_delay_s", "frame_rate_hz", "row_order"},
-             "rolling_shutter");
-  const YAML::Node tr_node = y.Get(rs, "readout_time_s", rs_line);
-  const double t_r = y.Number(tr_node, "readout_time_s");
-  if (t_r < 0.0) y.Fail(y.Line(tr_node), "expected readout_time_s >= 0");
-  c.rolling_shutter.readout_s = t_r;
-  std::optional<double> t_d;
-  if (y.Has(rs, "inter_frame_delay_s")) {
-    const YAML::Node n = y.Get(rs, "inter_frame_delay_s", rs_line);
-    t_d = y.Number(n, "inter_frame_delay_s");
-    if (*t_d < 0.0) y.Fail(y.Line(n), "expected inter_frame_delay_s >= 0");
-  }
-  if (y.Has(rs, "frame_rate_hz")) {
-    const YAML::Node n = y.Get(rs, "frame_rate_hz", rs_line);
-    const double f = y.Number(n, "frame_rate_hz");
-    if (!(f > 0.0 && f < 1e5)) y.Fail(y.Line(n), "expected frame_rate_hz in (0, 1e5)");
-    if (t_r > 1.0 / f * (1.0 + 1e-9)) {
-      y.Fail(y.Line(tr_node), "readout_time_s is longer than the frame interval 1/frame_rate_hz");
-    }
-    if (t_d && std::abs(t_r + *t_d - 1.0 / f) > 1e-6) {
-      y.Fail(y.Line(n),
-             "frame_rate_hz disagrees with readout_time_s + inter_frame_delay_s "
-             "(1/f = t_r + t_d, eq. 2.6)");
-    }
-    c.frame_rate_hz = f;
-    c.rolling_shutter.inter_frame_delay_s = t_d ? *t_d : std::max(0.0, 1.0 / f - t_r);
-  } else if (t_d) {
-    c.rolling_shutter.inter_frame_delay_s = *t_d;
-    if (t_r + *t_d > 0.0) {
-      // The rate this implies must be one frame_rate_hz: would accept, or the file written back
-      // by WriteProjectCalibration (which states the rate) would not load (found by fuzzing).
-      const double f = 1.0 / (t_r + *t_d);
-      if (!(f < 1e5)) {
-        y.Fail(y.Line(tr_node),
-               "readout_time_s + inter_frame_delay_s must be at least 10 us (a frame rate below "
-               "1e5 Hz)");
-      }
-      c.frame_rate_hz = f;
-    }
-  }
-  if (y.Has(rs, "row_order")) {
-    const YAML::Node n = y.Get(rs, "row_order", rs_line);
-    const std::string order = y.String(n, "row_order");
-    if (order == "top_to_bottom") {
-      c.rolling_shutter.row_order = RowOrder::kTopToBottom;
-    } else if (order == "bottom_to_top") {
-      c.rolling_shutter.row_order = RowOrder::kBottomToTop;
-    } else {
-      y.Fail(y.Line(n), "expected row_order top_to_bottom or bottom_to_top, found '" + order + "'");
-    }
-  }
-  const std::string rs_problem =
-      c.rolling_shutter.Problem(c.frame_rate_hz ? 1.0 / *c.frame_rate_hz : 0.0);
-  if (!rs_problem.empty()) y.Fail(y.Line(tr_node), "invalid rolling_shutter: " + rs_problem);
+  ParseRollingShutterBlock(y, root, &c);
   return c;
 }
 

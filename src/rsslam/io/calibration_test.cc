@@ -116,7 +116,27 @@ TEST(CameraTxt, DsoPrefixes) {
   }
 }
 
+// A readout line after the size (line 3) or after the output (line 5), in seconds, with an
+// optional row order.
+TEST(CameraTxt, RollingShutterLine) {
+  const Calibration c = Load("camera_txt_rolling_shutter.txt");
+  ExpectSpec(c, CameraModelType::kRadTan, 752, 480, 458.654, 457.296, 367.215, 248.375, kEurocDist);
+  EXPECT_EQ(c.output_choice.mode, UndistortOutput::Mode::kCrop);
+  EXPECT_EQ(c.rolling_shutter.readout_s, 0.030);
+  EXPECT_EQ(c.rolling_shutter.row_order, RowOrder::kBottomToTop);
+  const Calibration s = Load("camera_txt_rolling_shutter_short.txt");
+  ExpectSpec(s, CameraModelType::kPinhole, 640, 480, 500, 505, 319.5, 239.5, {});
+  EXPECT_EQ(s.rolling_shutter.readout_s, 0.0185);
+  EXPECT_EQ(s.rolling_shutter.row_order, RowOrder::kTopToBottom);
+  EXPECT_TRUE(s.undistortion_is_identity());
+}
+
 // ---- Kalibr ----
+
+TEST(Kalibr, LineDelayInSecondsByItsUnitName) {
+  const Calibration c = Load("kalibr_line_delay_s.yaml");
+  EXPECT_NEAR(c.rolling_shutter.readout_s, 4.0e-5 * 480, 1e-15);  // per row × height
+}
 
 TEST(Kalibr, EquidistantWithLineDelayAndExtrinsics) {
   const Calibration c = Load("kalibr_camchain_rs.yaml");
@@ -161,6 +181,19 @@ TEST(OpenCvYaml, RosCameraInfo) {
 TEST(OpenCvYaml, Fisheye) {
   const Calibration c = Load("opencv_fisheye.yaml");
   ExpectSpec(c, CameraModelType::kEquidistant, 512, 512, 300, 300, 255.5, 255.5, kFisheyeDist);
+  // OpenCV's calibration sample flags the fisheye model instead of naming it.
+  const Calibration f = Load("opencv_fisheye_model_flag.yaml");
+  ExpectSpec(f, CameraModelType::kEquidistant, 512, 512, 300, 300, 255.5, 255.5, kFisheyeDist);
+}
+
+TEST(OpenCvYaml, RollingShutterNode) {
+  const Calibration c = Load("opencv_rolling_shutter.yaml");
+  ExpectSpec(c, CameraModelType::kRadTan, 640, 480, 520.01, 518.03, 321.05, 238.07,
+             {-0.3, 0.12, 1e-3, -5e-4, -0.02});
+  EXPECT_EQ(c.rolling_shutter.readout_s, 0.025);
+  ASSERT_TRUE(c.frame_rate_hz);
+  EXPECT_EQ(*c.frame_rate_hz, 30.0);
+  EXPECT_NEAR(c.rolling_shutter.inter_frame_delay_s, 1.0 / 30 - 0.025, 1e-15);  // eq. 2.6
 }
 
 // ---- EuRoC ----
@@ -185,6 +218,15 @@ void ExpectEurocCam0(const Calibration& c) {
 }
 
 TEST(EurocYaml, SensorYamlFixture) { ExpectEurocCam0(Load("euroc_cam0_sensor.yaml")); }
+
+// rate_hz is the frame rate the block's readout is held to: t_d = 1/f − t_r (eq. 2.6).
+TEST(EurocYaml, RollingShutterNode) {
+  const Calibration c = Load("euroc_rolling_shutter.yaml");
+  EXPECT_EQ(c.rolling_shutter.readout_s, 0.032);
+  ASSERT_TRUE(c.frame_rate_hz);
+  EXPECT_EQ(*c.frame_rate_hz, 20.0);
+  EXPECT_NEAR(c.rolling_shutter.inter_frame_delay_s, 0.05 - 0.032, 1e-15);
+}
 
 TEST(EurocYaml, RealMicroSequenceLoadsAndUndistorts) {
   RSSLAM_REQUIRE_DATA("euroc-v101-micro95");
@@ -277,7 +319,8 @@ TEST(ProjectYaml, EveryFormatRoundTripsThroughTheWriter) {
        {"lsd_opencv.txt", "lsd_fov_relative.txt", "dso_kannala_brandt.txt",
         "kalibr_camchain_rs.yaml", "kalibr_camchain_ns.yaml", "opencv_calibration.yaml",
         "euroc_cam0_sensor.yaml", "project_rs_radtan.yaml", "project_fov_td.yaml",
-        "project_gs_pinhole.yaml"}) {
+        "project_gs_pinhole.yaml", "camera_txt_rolling_shutter.txt", "kalibr_line_delay_s.yaml",
+        "opencv_rolling_shutter.yaml", "euroc_rolling_shutter.yaml"}) {
     SCOPED_TRACE(name);
     const Calibration a = Load(name);
     const std::string path = (dir / (std::string(name) + ".rsslam.yaml")).string();
@@ -347,7 +390,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_output_mode.txt", 3, "expected crop, full, none or 'fx fy cx cy 0'"},
         BadCase{"bad_size.txt", 2, "'width height', found 1 fields"},
         BadCase{"bad_explicit_nonzero.txt", 3, "expected 0 as the 5th value"},
-        BadCase{"bad_extra_line.txt", 5, "unexpected line"},
+        BadCase{"bad_extra_line.txt", 5, "unknown keyword 'extra'"},
         BadCase{"bad_empty.txt", 0, "empty calibration file"},
         BadCase{"bad_inf.txt", 1, "expected a finite number for camera parameter 8"},
         BadCase{"bad_project_inf.yaml", 7, "expected a finite number for distortion element 2"},
@@ -374,13 +417,19 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_project_nan.yaml", 6, "intrinsics [fx, fy, cx, cy] element 2"},
         BadCase{"bad_project_zero_focal.yaml", 6, "focal lengths must be positive"},
         BadCase{"bad_project_row_order.yaml", 11,
-                "expected row_order top_to_bottom or bottom_to_top"},
+                "unknown row_order 'left_to_right' (expected top_to_bottom, bottom_to_top)"},
         BadCase{"bad_project_malformed.yaml", 7, "malformed YAML"},  // where yaml-cpp notices
         BadCase{"bad_project_width_float.yaml", 4, "expected an integer for width"},
         BadCase{"bad_project_td_and_rate.yaml", 10, "disagrees"},
         BadCase{"bad_project_delay_too_short.yaml", 10, "at least 10 us"},
         BadCase{"bad_project_tiny_focal.yaml", 6, "at least 1 pixel"},
-        BadCase{"bad_unrecognised.yaml", 1, "unrecognised calibration"}),
+        BadCase{"bad_unrecognised.yaml", 1, "unrecognised calibration"},
+        BadCase{"bad_kalibr_two_line_delays.yaml", 8, "expected only one of line_delay"},
+        BadCase{"bad_euroc_readout_too_long.yaml", 8, "longer than the frame interval"},
+        BadCase{"bad_euroc_rate_disagrees.yaml", 9, "disagrees with the file's frame rate"},
+        BadCase{"bad_opencv_fisheye_conflict.yaml", 4, "contradicts fisheye_model"},
+        BadCase{"bad_txt_readout_not_last.txt", 4, "must be the last line"},
+        BadCase{"bad_txt_readout_too_long.txt", 3, "readout time must be in [0, 1] s"}),
     [](const ::testing::TestParamInfo<BadCase>& info) {
       std::string n = info.param.file;
       std::replace_if(

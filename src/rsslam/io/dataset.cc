@@ -111,8 +111,10 @@ void CheckListedImagesExist(std::vector<ListedImage>* images, bool allow_missing
     return;
   }
   if (is_tail && first_missing > 0) {
-    what += " (nor does any later listed image: set the allow_missing_tail option to use the " +
-            std::to_string(first_missing) + " frames before it)";
+    what +=
+        " (nor does any later listed image: a cut-down copy? pass --allow-missing-tail to use "
+        "the " +
+        std::to_string(first_missing) + " frames before it)";
   } else if (!is_tail) {
     what += " (a gap: " + (*images)[later_present].path + " listed at line " +
             std::to_string((*images)[later_present].listing_line) + " exists)";
@@ -156,7 +158,7 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
     if (!options.allow_missing_tail) {
       throw InputError(times_file, entries[files.size()].line,
                        "expected one timestamp per image, found " + counts +
-                           " (set the allow_missing_tail option to use the first " +
+                           " (a cut-down copy? pass --allow-missing-tail to use the first " +
                            std::to_string(files.size()) + ")");
     }
     entries.resize(files.size());
@@ -279,6 +281,8 @@ void SetCalibration(Dataset* d, const fs::path& p, CalibrationKind kind) {
 
 // camera.yaml (project), camera.txt, camchain in the folder, in that order of preference.
 void FindFolderCalibration(const fs::path& root, Dataset* d) {
+  for (const char* name : {"camera.yaml", "camera.txt", "*camchain*.yaml"})
+    d->calibration_searched.push_back((root / name).string());
   if (IsFile(root / "camera.yaml")) {
     SetCalibration(d, root / "camera.yaml", CalibrationKind::kProjectYaml);
   } else if (IsFile(root / "camera.txt")) {
@@ -321,6 +325,9 @@ void OpenAsl(const AslPaths& asl, const DatasetOptions& options, Dataset* d) {
   d->frames = MakeListedFrameSource(std::move(images), options.selection);
   if (IsFile(asl.cam / "sensor.yaml")) d->sensor_yaml_path = (asl.cam / "sensor.yaml").string();
   // A Kalibr camchain (TUM RS-VI ships one, with the line delay) beats EuRoC's sensor.yaml.
+  for (const fs::path& p : {asl.root / "*camchain*.yaml", asl.root / "dso" / "*camchain*.yaml",
+                            asl.cam / "sensor.yaml"})
+    d->calibration_searched.push_back(p.string());
   if (auto c = FindCamchain(asl.root)) {
     SetCalibration(d, *c, CalibrationKind::kKalibrCamchain);
   } else if (auto c2 = FindCamchain(asl.root / "dso")) {
@@ -364,6 +371,17 @@ void OpenImageFolder(const fs::path& root, const DatasetOptions& options, bool n
   FindTumGroundTruth(root, d);
 }
 
+// depth.txt beside rgb.txt tells a TUM RGB-D recording from another rgb.txt listing.
+void FindTumRgbdCamera(const fs::path& root, Dataset* d) {
+  if (!IsFile(root / "depth.txt")) return;
+  // The folder's own name, also when it was given as "." or through a link.
+  std::error_code ec;
+  const fs::path canonical = fs::weakly_canonical(root, ec);
+  d->tum_rgbd_freiburg = TumRgbdFreiburgFromName((ec ? root : canonical).filename().string());
+  if (d->calibration_path.empty() && d->tum_rgbd_freiburg > 0)
+    d->calibration_kind = CalibrationKind::kTumRgbdPublished;
+}
+
 DatasetLayout DetectFolderLayout(const fs::path& root, int asl_camera) {
   if (FindAsl(root, asl_camera)) return DatasetLayout::kAsl;
   if (IsFile(root / "rgb.txt")) return DatasetLayout::kTumRgbd;
@@ -378,6 +396,31 @@ DatasetLayout DetectFolderLayout(const fs::path& root, int asl_camera) {
 }
 
 }  // namespace
+
+int TumRgbdFreiburgFromName(const std::string& folder_name) {
+  std::string name = folder_name;
+  std::transform(name.begin(), name.end(), name.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const auto digit_after = [&](const std::string& word, bool token) {
+    for (size_t at = name.find(word); at != std::string::npos; at = name.find(word, at + 1)) {
+      const size_t end = at + word.size();
+      if (end >= name.size() || name[end] < '1' || name[end] > '3') continue;
+      // "fr3" must stand alone ("-fr3-", "fr3_teddy"), not be part of "xfr30".
+      const auto alnum = [&](size_t i) {
+        return std::isalnum(static_cast<unsigned char>(name[i]));
+      };
+      if (token && ((at > 0 && alnum(at - 1)) || (end + 1 < name.size() && alnum(end + 1))))
+        continue;
+      if (!token && end + 1 < name.size() &&
+          std::isdigit(static_cast<unsigned char>(name[end + 1])))
+        continue;
+      return name[end] - '0';
+    }
+    return 0;
+  };
+  if (const int n = digit_after("freiburg", false)) return n;
+  return digit_after("fr", true);
+}
 
 Dataset OpenDataset(const std::string& path_in, const DatasetOptions& options) {
   options.Check();
@@ -426,6 +469,7 @@ Dataset OpenDataset(const std::string& path_in, const DatasetOptions& options) {
       d.frames = MakeListedFrameSource(std::move(images), options.selection);
       FindFolderCalibration(path, &d);
       FindTumGroundTruth(path, &d);
+      FindTumRgbdCamera(path, &d);
       break;
     }
     case DatasetLayout::kTumMonoVO:

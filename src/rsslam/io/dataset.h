@@ -6,6 +6,8 @@
 //   kAsl         EuRoC / TUM RS-VI: root/mav0/camN/{data.csv,data/} (root may also be mav0/ or
 //                camN/ itself). data.csv "#timestamp [ns],filename", ns stamps -> seconds.
 //   kTumRgbd     root/rgb.txt "timestamp filename" ('#' comments), paths relative to root.
+//                With depth.txt beside it and no calibration file, the folder name may say the
+//                camera (TumRgbdFreiburgFromName), whose published intrinsics are then used.
 //   kTumMonoVO   root/times.txt + root/camera.txt + root/images/ ("00000 1.234 10.0" lines;
 //                images.zip alone is not supported: an InputError says to unzip it).
 //   kSimulator   root/times.txt ("index timestamp") + root/camera.yaml + root/images/.
@@ -21,6 +23,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "rsslam/io/frame_source.h"
 
@@ -36,6 +39,9 @@ enum class CalibrationKind {
   kCameraTxt,       // LSD-SLAM / DSO camera.txt
   kKalibrCamchain,  // Kalibr camchain*.yaml (TUM RS-VI has line_delay in it)
   kAslSensorYaml,   // EuRoC mav0/camN/sensor.yaml (intrinsics, distortion, T_BS)
+  // No file: a TUM RGB-D folder whose name says its camera (Dataset::tum_rgbd_freiburg), which
+  // has published intrinsics (io/dataset_calibration.h).
+  kTumRgbdPublished,
 };
 
 // What the ground-truth file holds.
@@ -64,6 +70,11 @@ struct Dataset {
   std::unique_ptr<FrameSource> frames;
   std::string calibration_path;  // empty when none was found
   CalibrationKind calibration_kind = CalibrationKind::kNone;
+  // The calibration files looked for (paths or patterns), for the error when none was found.
+  std::vector<std::string> calibration_searched;
+  // A TUM RGB-D folder (rgb.txt beside depth.txt): which freiburg camera its folder name says
+  // (1, 2 or 3; 0 when it does not say); -1 for every other layout.
+  int tum_rgbd_freiburg = -1;
   std::string ground_truth_path;  // empty when none was found
   GroundTruthKind ground_truth_kind = GroundTruthKind::kNone;
   std::string sensor_yaml_path;  // ASL: mav0/camN/sensor.yaml (body-to-camera T_BS), else empty
@@ -71,5 +82,9 @@ struct Dataset {
 };
 
 Dataset OpenDataset(const std::string& path, const DatasetOptions& options = {});
+
+// The TUM RGB-D camera a folder name says: 1, 2 or 3 for "freiburg1".."freiburg3" or a token
+// "fr1".."fr3" (rgbd_dataset_freiburg3_teddy, tum-fr3-teddy-first200); 0 when it says none.
+int TumRgbdFreiburgFromName(const std::string& folder_name);
 
 }  // namespace rsslam

@@ -24,7 +24,7 @@ TEST(RealData, TumFr3TeddyFirst200) {
     FAIL() << "a listing longer than the images present must be an error by default";
   } catch (const InputError& e) {
     EXPECT_EQ(e.line(), 204) << e.what();  // 3 comment lines + 200 present images
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("allow_missing_tail"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("pass --allow-missing-tail"));
   }
 
   DatasetOptions opt;

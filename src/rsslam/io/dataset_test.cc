@@ -231,7 +231,7 @@ TEST(OpenDataset, MissingListedImagesAndTruncatedListings) {
   WriteText(dir / "rgb.txt", head + "3.0 rgb/c.png\n4.0 rgb/d.png\n");
   InputError e =
       ExpectInputError([&] { OpenDataset(dir.string()); },
-                       {"rgb.txt:4: ", "rgb/c.png does not exist", "allow_missing_tail"});
+                       {"rgb.txt:4: ", "rgb/c.png does not exist", "--allow-missing-tail"});
   EXPECT_EQ(e.line(), 4);
   DatasetOptions opt;
   opt.allow_missing_tail = true;

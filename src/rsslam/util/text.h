@@ -22,4 +22,14 @@ std::string Trim(std::string_view s);
 // Reads a whole file into lines; InputError if it cannot be opened.
 std::vector<std::string> ReadLines(const std::string& path);
 
+// Levenshtein distance (insertions, deletions, substitutions; ASCII case-insensitive).
+int EditDistance(std::string_view a, std::string_view b);
+
+// The candidate nearest to `word` by EditDistance when it is a plausible typo (at most a third
+// of the longer word's letters changed, at least one), else empty. Ties go to the first listed.
+std::string ClosestWord(std::string_view word, const std::vector<std::string>& candidates);
+
+// " (did you mean 'x'?)" for the ClosestWord of `word`, or "" when there is none.
+std::string DidYouMean(std::string_view word, const std::vector<std::string>& candidates);
+
 }  // namespace rsslam

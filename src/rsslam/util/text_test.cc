@@ -48,5 +48,24 @@ TEST(ReadLines, MissingFileIsInputErrorNamingIt) {
   }
 }
 
+TEST(EditDistance, CountsInsertionsDeletionsSubstitutionsAndSwaps) {
+  EXPECT_EQ(EditDistance("", ""), 0);
+  EXPECT_EQ(EditDistance("abc", ""), 3);
+  EXPECT_EQ(EditDistance("kitten", "sitting"), 3);
+  EXPECT_EQ(EditDistance("widht", "width"), 1);  // a swap of neighbours is one edit
+  EXPECT_EQ(EditDistance("distortion_coeficients", "distortion_coefficients"), 1);
+  EXPECT_EQ(EditDistance("Crop", "crop"), 0);  // case does not count
+}
+
+TEST(ClosestWord, SuggestsOnlyPlausibleTypos) {
+  const std::vector<std::string> keys = {"line_delay", "line_delay_s", "intrinsics", "resolution"};
+  EXPECT_EQ(ClosestWord("line_dealy", keys), "line_delay");
+  EXPECT_EQ(ClosestWord("line_delay_ss", keys), "line_delay_s");
+  EXPECT_EQ(ClosestWord("intrinsic", keys), "intrinsics");
+  EXPECT_EQ(ClosestWord("rostopic", keys), "");  // nothing close: no suggestion
+  EXPECT_EQ(DidYouMean("resolutoin", keys), " (did you mean 'resolution'?)");
+  EXPECT_EQ(DidYouMean("xyz", keys), "");
+}
+
 }  // namespace
 }  // namespace rsslam
