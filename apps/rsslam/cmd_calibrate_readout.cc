@@ -1,12 +1,14 @@
 // rsslam calibrate-readout: estimates a sequence's rolling-shutter readout time t_r, so users of
-// phones and webcams need not know it (issue 8). The system runs once per candidate readout on a
-// grid (each run its own System, synchronous and with the same seed, so the runs differ only in
-// t_r); a run is scored by its mean tracking cost (the normalised photometric residual of
-// eqs. 2.15–2.17 at convergence) over the frames tracked after the bootstrap, when rectification
-// is on. The readout whose rectified rows agree best with the map gives the lowest residual;
-// rs/readout_search.h chooses it and refines it between grid points. Every run's files stay in
-// --out/runs/ for inspection; readout.csv (one row per candidate, written as each finishes) and
-// readout.json hold the scores and the estimate.
+// phones and webcams need not know it. The system runs once per candidate readout on a grid and
+// per seed of the random initial depth (each run its own System, synchronous, so runs of one
+// seed differ only in t_r); a run is scored frame by frame by its tracking cost (the normalised
+// photometric residual of eqs. 2.15–2.17 at convergence) over the frames tracked after the
+// bootstrap, when rectification is on. The readout whose rectified rows agree best with the map
+// gives the lowest mean cost; rs/readout_search.h chooses it, says the curve's shape and gives a
+// confidence interval from a bootstrap over frames and seeds. Candidates that are not shorter
+// than the dataset's frame interval are impossible (eq. 2.6) and not run. Every run's files stay
+// in --out/runs/; runs.csv (one row per run, written as each finishes), readout.csv (one row per
+// candidate, sorted by readout) and readout.json hold the scores and the estimate.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -20,6 +22,7 @@
 
 #include "commands.h"
 #include "interrupt.h"
+#include "rsslam/io/dataset_calibration.h"
 #include "rsslam/rs/readout_search.h"
 #include "rsslam/util/error.h"
 #include "run_pipeline.h"
@@ -35,105 +38,133 @@ struct CalibrateReadoutFlags {
   SystemFlags system;
   DatasetFlags data;  // --start, --max-frames (the readout is what is estimated)
   double min_s = 0.0;
-  // 1/30 s: the longest readout a 30 Hz camera can have (the frame interval).
-  double max_s = 1.0 / 30.0;
+  double max_s = -1.0;  // -1: kMaxOfInterval of the dataset's frame interval
   int steps = 7;
   int jobs = 2;
+  int seeds = 1;
   uint64_t seed = 0;
+  double level = 0.9;
 };
 
-// Mean tracking cost of the frames tracked after the first `skip_frames` (the bootstrap, which
-// tracks the raw rows whatever t_r is), and the frames lost.
+// The default longest candidate, as a fraction of the frame interval: a readout takes at most
+// the interval less the vertical blanking, which is never zero.
+constexpr double kMaxOfInterval = 0.97;
+
+// Per-frame tracking cost of the frames tracked after the first `skip_frames` (the bootstrap,
+// which tracks the raw rows whatever t_r is; NaN elsewhere), and the frames lost.
 class CostCollector : public system::Observer {
  public:
   explicit CostCollector(int skip_frames) : skip_frames_(skip_frames) {}
   void OnFrame(const system::FrameResult& r) override {
+    const long position = seen_++;
+    costs_.push_back(std::numeric_limits<double>::quiet_NaN());
     if (r.state == system::FrameState::kLost) {
       ++lost_;
       return;
     }
-    if (seen_++ < skip_frames_ || r.state != system::FrameState::kTracked) return;
-    if (std::isfinite(r.final_cost)) {
-      sum_ += r.final_cost;
-      ++counted_;
-    }
+    if (position >= skip_frames_ && r.state == system::FrameState::kTracked &&
+        std::isfinite(r.final_cost))
+      costs_.back() = r.final_cost;
   }
-  double MeanCost() const {
-    return counted_ > 0 ? sum_ / counted_ : std::numeric_limits<double>::quiet_NaN();
-  }
+  const std::vector<double>& costs() const { return costs_; }
   long lost() const { return lost_; }
-  long counted() const { return counted_; }
 
  private:
   int skip_frames_;
-  long seen_ = 0, counted_ = 0, lost_ = 0;
-  double sum_ = 0.0;
+  long seen_ = 0, lost_ = 0;
+  std::vector<double> costs_;
 };
 
-struct CandidateRun {
-  rs::ReadoutCandidate candidate;
-  long scored_frames = 0;
+struct Job {
+  double readout_s = 0.0;
+  int seed_index = 0;
+};
+
+struct JobResult {
+  rs::ReadoutRun run;
   double frames_per_s = 0.0;
   bool done = false;
 };
 
-std::string RunDirName(double readout_s) {
+std::string RunDirName(const Job& job) {
   char name[64];
-  std::snprintf(name, sizeof(name), "readout_%06.2fms", 1000.0 * readout_s);
+  std::snprintf(name, sizeof(name), "readout_%06.2fms_seed%d", 1000.0 * job.readout_s,
+                job.seed_index);
   return name;
 }
 
-int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
-  if (f.jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
-  system::SystemOptions base = ToSystemOptions(f.system, f.seed);
-  if (base.rolling_shutter.mode == system::RollingShutterMode::kOff)
-    throw InputError("", 0, "--rolling-shutter must be a rectifying mode (rectify-rotation or rectify)");
-  base.runner.mode = system::RunnerMode::kSynchronous;  // runs differ only in t_r
-  const std::vector<double> grid = rs::ReadoutGrid(f.min_s, f.max_s, f.steps);
+double MeanOf(const std::vector<double>& v) {
+  double s = 0;
+  long n = 0;
+  for (double x : v) {
+    if (std::isfinite(x)) {
+      s += x;
+      ++n;
+    }
+  }
+  return n ? s / n : std::numeric_limits<double>::quiet_NaN();
+}
 
-  const fs::path out(f.request.out_dir);
-  std::error_code ec;
-  fs::create_directories(out / "runs", ec);
-  if (ec) throw InputError(out.string(), 0, "cannot create output folder (" + ec.message() + ")");
-  std::ofstream csv(out / "readout.csv");
-  if (!csv) throw InputError((out / "readout.csv").string(), 0, "cannot write");
-  csv << "readout_s,mean_cost,scored_frames,lost_frames,frames_per_s\n" << std::flush;
+// The candidates shorter than the frame interval; says which were dropped.
+std::vector<double> PossibleCandidates(const std::vector<double>& grid, double interval_s) {
+  std::vector<double> out;
+  for (double t : grid) {
+    if (!(interval_s > 0) || t < interval_s * (1.0 - 1e-9)) out.push_back(t);
+  }
+  if (out.size() < grid.size()) {
+    std::fprintf(stderr,
+                 "rsslam: warning: %zu candidate readout%s at or above the frame interval "
+                 "(%.1f ms, the median of the dataset's timestamps) %s impossible and not scored\n",
+                 grid.size() - out.size(), grid.size() - out.size() == 1 ? "" : "s",
+                 1000 * interval_s, grid.size() - out.size() == 1 ? "is" : "are");
+  }
+  if (out.size() < 2)
+    throw InputError("", 0,
+                     "fewer than 2 candidate readouts below the frame interval: lower --max");
+  return out;
+}
 
-  std::printf("== calibrate-readout: %zu candidate readouts from %.1f to %.1f ms, %s, %d job%s\n",
-              grid.size(), 1000 * f.min_s, 1000 * f.max_s,
-              system::ToString(base.rolling_shutter.mode), f.jobs, f.jobs == 1 ? "" : "s");
-  std::fflush(stdout);
-
-  std::vector<CandidateRun> runs(grid.size());
-  std::atomic<size_t> next{0};
+// Runs every job on `f.jobs` threads; results[i] for jobs[i] (done false if interrupted).
+std::vector<JobResult> RunJobs(const CalibrateReadoutFlags& f, const system::SystemOptions& base,
+                               const std::vector<Job>& jobs, const fs::path& out) {
+  std::ofstream csv(out / "runs.csv");
+  if (!csv) throw InputError((out / "runs.csv").string(), 0, "cannot write");
+  csv << "readout_s,seed,mean_cost,scored_frames,lost_frames,frames_per_s\n" << std::flush;
+  std::vector<JobResult> results(jobs.size());
+  std::atomic<size_t> next{0}, finished{0};
   std::atomic<bool>* stop = InterruptFlag();
   std::mutex mutex;  // csv, stdout, first_error
   std::exception_ptr first_error;
   auto worker = [&] {
-    for (size_t i = next++; i < grid.size(); i = next++) {
+    for (size_t i = next++; i < jobs.size(); i = next++) {
       if (stop->load()) return;
       try {
         RunRequest request = f.request;
         ApplyDatasetFlags(f.data, &request);
-        request.readout_s = grid[i];
-        request.out_dir = (out / "runs" / RunDirName(grid[i])).string();
+        request.readout_s = jobs[i].readout_s;
+        request.out_dir = (out / "runs" / RunDirName(jobs[i])).string();
         request.quiet = true;
         CostCollector costs(base.bootstrap_frames);
         request.observers = {&costs};
-        const RunOutcome o = RunOnDataset(request, base, stop);
+        system::SystemOptions options = base;
+        options.seed = f.seed + static_cast<uint64_t>(jobs[i].seed_index);
+        const RunOutcome o = RunOnDataset(request, options, stop);
         if (o.interrupted) return;
-        CandidateRun& r = runs[i];
-        r.candidate = {grid[i], costs.MeanCost(), costs.lost()};
-        r.scored_frames = costs.counted();
+        JobResult& r = results[i];
+        r.run = {jobs[i].readout_s, costs.costs(), costs.lost()};
         r.frames_per_s = o.frames_per_s;
         r.done = true;
+        long scored = 0;
+        for (double c : r.run.frame_costs) scored += std::isfinite(c);
         std::lock_guard<std::mutex> lock(mutex);
-        csv << grid[i] << ',' << r.candidate.score << ',' << r.scored_frames << ','
-            << r.candidate.lost_frames << ',' << r.frames_per_s << '\n'
+        csv << jobs[i].readout_s << ',' << options.seed << ',' << MeanOf(r.run.frame_costs) << ','
+            << scored << ',' << r.run.lost_frames << ',' << r.frames_per_s << '\n'
             << std::flush;
-        std::printf("   t_r %6.2f ms: mean cost %.4f over %ld frames, lost %ld\n", 1000 * grid[i],
-                    r.candidate.score, r.scored_frames, r.candidate.lost_frames);
-        std::fflush(stdout);
+        if (!f.request.quiet) {
+          std::printf("   run %zu/%zu done (t_r %.2f ms, seed %llu)\n", ++finished, jobs.size(),
+                      1000 * jobs[i].readout_s, static_cast<unsigned long long>(options.seed));
+          std::fflush(stdout);
+        }
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!first_error) first_error = std::current_exception();
@@ -143,54 +174,161 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
     }
   };
   std::vector<std::thread> threads;
-  for (int j = 0; j < std::min<int>(f.jobs, static_cast<int>(grid.size())); ++j)
+  for (int j = 0; j < std::min<int>(f.jobs, static_cast<int>(jobs.size())); ++j)
     threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   if (first_error) std::rethrow_exception(first_error);
+  return results;
+}
 
-  std::vector<rs::ReadoutCandidate> finished;
-  for (const auto& r : runs) {
-    if (r.done) finished.push_back(r.candidate);
+void WriteResults(const CalibrateReadoutFlags& f, const system::SystemOptions& base,
+                  double interval_s, const std::vector<rs::ReadoutCandidate>& c,
+                  const rs::ReadoutEstimate& e, const fs::path& out) {
+  std::ofstream csv(out / "readout.csv");
+  csv << "readout_s,mean_cost,seed_spread,scored_frames,lost_frames\n";
+  for (const auto& k : c) {
+    csv << k.readout_s << ',' << k.score << ',' << k.seed_spread << ',' << k.scored_frames << ','
+        << k.lost_frames << '\n';
   }
-  if (finished.size() < grid.size()) {
-    std::printf("interrupted after %zu of %zu candidates (readout.csv holds them)\n",
-                finished.size(), grid.size());
-    return 130;
-  }
-  const rs::ReadoutEstimate e = rs::ChooseReadout(finished);
-  const bool flat = e.contrast > 0.97;
   nlohmann::json j;
   j["dataset"] = f.request.dataset;
   j["rolling_shutter"] = system::ToString(base.rolling_shutter.mode);
   j["seed"] = f.seed;
+  j["seeds"] = f.seeds;
+  j["frame_interval_s"] = interval_s;
   j["readout_s"] = e.readout_s;
+  j["interval_s"] = {e.interval_low_s, e.interval_high_s};
+  j["interval_level"] = f.level;
+  j["tied_s"] = {e.tied_low_s, e.tied_high_s};
   j["refined"] = e.refined;
   j["at_grid_edge"] = e.at_grid_edge;
+  j["shape"] = rs::ToString(e.shape);
+  j["spread"] = e.spread;
+  j["noise"] = e.noise;
   j["contrast"] = e.contrast;
+  j["dips_s"] = nlohmann::json::array();
+  for (int d : e.dips) j["dips_s"].push_back(c[d].readout_s);
   j["candidates"] = nlohmann::json::array();
-  for (const auto& r : runs) {
-    j["candidates"].push_back({{"readout_s", r.candidate.readout_s},
-                               {"mean_cost", r.candidate.score},
-                               {"scored_frames", r.scored_frames},
-                               {"lost_frames", r.candidate.lost_frames}});
+  for (const auto& k : c) {
+    j["candidates"].push_back({{"readout_s", k.readout_s},
+                               {"mean_cost", k.score},
+                               {"seed_spread", k.seed_spread},
+                               {"scored_frames", k.scored_frames},
+                               {"lost_frames", k.lost_frames}});
   }
   std::ofstream(out / "readout.json") << j.dump(2) << "\n";
+}
 
-  std::printf("readout time: %.2f ms%s (lowest mean cost %.4f at %.2f ms; best/worst %.3f)\n",
-              1000 * e.readout_s, e.refined ? ", refined between grid points" : "",
-              finished[e.best_index].score, 1000 * finished[e.best_index].readout_s, e.contrast);
-  if (e.at_grid_edge && e.best_index == 0 && finished.front().readout_s == 0.0) {
-    std::printf("note: the lowest residual is at t_r = 0: rectification explains nothing in this "
-                "sequence (a global shutter, a readout much shorter than the grid step, or "
-                "motion the prediction does not follow)\n");
-  } else if (e.at_grid_edge) {
-    std::printf("note: the best readout is at the edge of the range; widen --min/--max\n");
+void PrintResults(const CalibrateReadoutFlags& f, const std::vector<rs::ReadoutCandidate>& c,
+                  const rs::ReadoutEstimate& e, const fs::path& out) {
+  std::printf("candidates (mean cost over %d seed%s, sorted by readout):\n", f.seeds,
+              f.seeds == 1 ? "" : "s");
+  std::printf("   t_r ms  mean cost  seed spread  scored  lost\n");
+  for (size_t i = 0; i < c.size(); ++i) {
+    std::printf("   %6.2f  %9.4f  %11.4f  %6ld  %4ld%s\n", 1000 * c[i].readout_s, c[i].score,
+                c[i].seed_spread, c[i].scored_frames, c[i].lost_frames,
+                static_cast<int>(i) == e.best_index ? "  <- lowest" : "");
   }
-  if (flat)
-    std::printf("note: the residual barely changes with the readout (best/worst > 0.97): the "
-                "sequence has too little motion during readout to tell\n");
+  std::printf("cost curve: %s, spread %.1f%% (lowest %.4f, highest %.4f), noise %.4f\n",
+              rs::ToString(e.shape), 100 * e.spread, c[e.best_index].score,
+              c[e.best_index].score * (1 + e.spread), e.noise);
+  std::printf("readout time: %.2f ms, %.0f%% interval %.2f - %.2f ms (%s)\n", 1000 * e.readout_s,
+              100 * f.level, 1000 * e.interval_low_s, 1000 * e.interval_high_s,
+              e.refined ? "refined between grid points" : "a grid point, not refined");
+  if (e.shape == rs::CurveShape::kFlat) {
+    std::fprintf(stderr,
+                 "rsslam: warning: the cost curve is flat (spread %.1f%%): the sequence cannot "
+                 "tell readouts apart (too little motion during readout, or a global shutter)\n",
+                 100 * e.spread);
+  } else if (e.shape == rs::CurveShape::kSeveralDips) {
+    std::string at;
+    for (int d : e.dips) at += (at.empty() ? "" : ", ") + std::to_string(1000 * c[d].readout_s);
+    std::fprintf(stderr,
+                 "rsslam: warning: the cost curve has %zu dips (at %s ms): the sequence does not "
+                 "tell these readouts apart; the estimate is the lowest grid point\n",
+                 e.dips.size(), at.c_str());
+  }
+  if (e.at_grid_edge && c[e.best_index].readout_s == 0.0) {
+    std::printf(
+        "note: the lowest cost is at t_r = 0: rectification explains nothing in this "
+        "sequence (a global shutter, a readout much shorter than the grid step, or "
+        "motion the prediction does not follow)\n");
+  } else if (e.at_grid_edge) {
+    std::fprintf(stderr,
+                 "rsslam: warning: the best readout is at the edge of the range; widen "
+                 "--min/--max\n");
+  }
   std::printf("calibration block:\nrolling_shutter:\n  readout_time_s: %.5f\n", e.readout_s);
-  std::printf("outputs in %s (readout.csv, readout.json, runs/)\n", out.string().c_str());
+  std::printf("outputs in %s (runs.csv, readout.csv, readout.json, runs/)\n", out.string().c_str());
+}
+
+// The calibration every run uses: the user's or the dataset's file, or (published intrinsics,
+// no file) a copy written into the output folder so that its note is printed once.
+std::string RunCalibrationPath(const CalibrateReadoutFlags& f, const Dataset& dataset,
+                               const fs::path& out) {
+  const DatasetCalibration c = ResolveDatasetCalibration(dataset, f.request.calibration);
+  if (c.note.empty()) return c.source;
+  std::fprintf(stderr, "%s\n", c.note.c_str());
+  const std::string path = (out / "calibration.yaml").string();
+  WriteProjectCalibration(path, c.calibration);
+  return path;
+}
+
+int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
+  if (f.jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
+  if (f.seeds < 1) throw InputError("", 0, "--seeds must be >= 1");
+  if (!(f.level > 0.0 && f.level < 1.0)) throw InputError("", 0, "--level must be in (0, 1)");
+  system::SystemOptions base = ToSystemOptions(f.system, f.seed);
+  if (base.rolling_shutter.mode == system::RollingShutterMode::kOff)
+    throw InputError("", 0,
+                     "--rolling-shutter must be a rectifying mode (rectify-rotation or rectify)");
+  base.runner.mode = system::RunnerMode::kSynchronous;  // runs of a seed differ only in t_r
+  RunRequest probe = f.request;
+  ApplyDatasetFlags(f.data, &probe);
+  const Dataset dataset = OpenDataset(probe.dataset, probe.dataset_options);
+  const double interval_s = dataset.frames->median_frame_interval_s();
+  const double max_s = f.max_s >= 0 ? f.max_s : kMaxOfInterval * interval_s;
+  if (!(max_s > 0)) throw InputError("", 0, "the frame interval is unknown: give --max");
+  const std::vector<double> grid =
+      PossibleCandidates(rs::ReadoutGrid(f.min_s, max_s, f.steps), interval_s);
+
+  const fs::path out(f.request.out_dir);
+  std::error_code ec;
+  fs::create_directories(out / "runs", ec);
+  if (ec) throw InputError(out.string(), 0, "cannot create output folder (" + ec.message() + ")");
+  CalibrateReadoutFlags g = f;
+  g.request.calibration = RunCalibrationPath(f, dataset, out);
+  std::vector<Job> jobs;
+  for (int s = 0; s < f.seeds; ++s)
+    for (double t : grid) jobs.push_back({t, s});
+  std::printf(
+      "== calibrate-readout: %zu candidate readouts from %.1f to %.1f ms (frame interval "
+      "%.1f ms), %d seed%s, %s, %d job%s\n",
+      grid.size(), 1000 * grid.front(), 1000 * grid.back(), 1000 * interval_s, f.seeds,
+      f.seeds == 1 ? "" : "s", system::ToString(base.rolling_shutter.mode), f.jobs,
+      f.jobs == 1 ? "" : "s");
+  std::fflush(stdout);
+
+  const std::vector<JobResult> results = RunJobs(g, base, jobs, out);
+  std::vector<rs::ReadoutRun> runs;
+  size_t frames = 0;
+  for (const JobResult& r : results) frames = std::max(frames, r.run.frame_costs.size());
+  for (const JobResult& r : results) {
+    if (!r.done) continue;
+    runs.push_back(r.run);
+    runs.back().frame_costs.resize(frames, std::numeric_limits<double>::quiet_NaN());
+  }
+  if (runs.size() < jobs.size()) {
+    std::printf("interrupted after %zu of %zu runs (runs.csv holds them)\n", runs.size(),
+                jobs.size());
+    return 130;
+  }
+  rs::ReadoutSearchOptions search;
+  search.level = f.level;
+  const rs::ReadoutEstimate e = rs::ChooseReadout(runs, search);
+  const std::vector<rs::ReadoutCandidate> c = rs::ScoreCandidates(runs);
+  WriteResults(f, base, interval_s, c, e, out);
+  PrintResults(f, c, e, out);
   return 0;
 }
 
@@ -202,23 +340,31 @@ void AddCalibrateReadoutCommand(CLI::App& app, Action* action) {
   CLI::App* sub = app.add_subcommand(
       "calibrate-readout",
       "Estimate the rolling-shutter readout time of a sequence (the one whose rectified frames "
-      "track with the lowest residual)");
+      "track with the lowest cost), with a confidence interval");
   sub->add_option("--dataset", f->request.dataset, "Dataset folder or video (as for run)")
       ->required();
   sub->add_option("--calib", f->request.calibration,
                   "Calibration file; default: the dataset's own (its readout is ignored)");
-  sub->add_option("--out", f->request.out_dir, "Output folder (readout.csv, readout.json, runs/)")
+  sub->add_option("--out", f->request.out_dir,
+                  "Output folder (runs.csv, readout.csv, readout.json, runs/)")
       ->required();
   sub->add_option("--min", f->min_s, "Shortest candidate readout (s)")->capture_default_str();
   sub->add_option("--max", f->max_s,
-                  "Longest candidate readout (s); at most the frame interval")
-      ->capture_default_str();
+                  "Longest candidate readout (s); default 0.97 x the dataset's frame interval "
+                  "(candidates not shorter than the interval are not scored)");
   sub->add_option("--steps", f->steps, "Candidate readouts on the grid from --min to --max")
+      ->capture_default_str();
+  sub->add_option("--seeds", f->seeds,
+                  "Runs per candidate with seeds --seed, --seed + 1, ...: their mean cost is the "
+                  "curve, and they enter the interval")
+      ->capture_default_str();
+  sub->add_option("--level", f->level, "Probability of the confidence interval")
       ->capture_default_str();
   sub->add_option("--jobs", f->jobs, "Runs at once (threads, each its own System)")
       ->capture_default_str();
-  sub->add_option("--seed", f->seed, "Seed of the random initial depth (the same for every run)")
+  sub->add_option("--seed", f->seed, "Seed of the random initial depth of the first run")
       ->capture_default_str();
+  sub->add_flag("--quiet", f->request.quiet, "No progress output (warnings are still printed)");
   AddFrameSelectionFlags(sub, &f->data, &f->request);
   AddSystemFlags(sub, &f->system);
   sub->callback([f, action] { *action = [f] { return RunCalibrateReadout(*f); }; });

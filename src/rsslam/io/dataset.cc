@@ -445,12 +445,20 @@ Dataset OpenDataset(const std::string& path_in, const DatasetOptions& options) {
                            DatasetLayoutName(options.layout) + " layout, found a file");
     }
     d.layout = DatasetLayout::kVideo;
-    d.frames = MakeVideoFrameSource(path.string(), options.selection, options.frame_rate_hz);
+    VideoTiming timing;
+    timing.fps = options.frame_rate_hz;
+    timing.timestamps_path = options.video_timestamps_path;
+    d.frames = MakeVideoFrameSource(path.string(), options.selection, timing);
     d.listed_frames = -1;
     FindFolderCalibration(path.parent_path().empty() ? fs::path(".") : path.parent_path(), &d);
     return d;
   }
   if (!IsDir(path)) throw InputError(path_in, 0, "expected a folder or a video file");
+  if (!options.video_timestamps_path.empty()) {
+    throw InputError(options.video_timestamps_path, 0,
+                     "a timestamps file is for video input; " + path.string() +
+                         " is a folder (its listing times its frames)");
+  }
 
   d.layout = options.layout == DatasetLayout::kAuto ? DetectFolderLayout(path, options.asl_camera)
                                                     : options.layout;

@@ -14,7 +14,8 @@
 //   kImageFolder root/images/ or root itself holding image files, sorted by file name (byte order,
 //                so names should be zero-padded); times from root/times.txt (or images/times.txt)
 //                when present, else t_i = i / frame_rate_hz.
-// A path to a regular file is opened as a video (kVideo), t_i = i / fps of the container.
+// A path to a regular file is opened as a video (kVideo), t_i = i / fps of the container, or of
+// DatasetOptions::frame_rate_hz, or the times of a timestamps file (VideoTiming).
 //
 // Errors at open: a missing path, a folder with no recognised layout or no images, listing files
 // that are malformed, non-increasing, list missing images (with the line) or disagree with the
@@ -54,8 +55,12 @@ enum class GroundTruthKind {
 struct DatasetOptions {
   DatasetLayout layout = DatasetLayout::kAuto;  // force a layout instead of detecting it
   FrameSelection selection;                     // start / max frames / stride
-  double frame_rate_hz = 0.0;  // image folder without times.txt (and videos without fps); 0 = none
-  int asl_camera = 0;          // which mav0/camN
+  // Image folder without times.txt: t_i = i / frame_rate_hz; video: the frame rate to use
+  // instead of the container's. 0 = none.
+  double frame_rate_hz = 0.0;
+  // Video only: a file of one timestamp per frame (VideoTiming::timestamps_path).
+  std::string video_timestamps_path;
+  int asl_camera = 0;  // which mav0/camN
   // A listing that goes on past the last image present (a truncated download or a cut-down copy,
   // e.g. the first 200 frames of a sequence with the full rgb.txt) is an error by default. When
   // true, the sequence ends before the first missing image if every later listed image is missing

@@ -96,6 +96,18 @@ TEST(OpenDataset, ImageFolderWithPlainTimesTxt) {
   ASSERT_EQ(frames.size(), 3u);
   EXPECT_DOUBLE_EQ(frames[2].t_s, 1.08);
   EXPECT_EQ(fs::path(frames[2].path).filename(), "img2.png");
+  EXPECT_NEAR(d.frames->median_frame_interval_s(), 0.04, 1e-12);
+  // The camera's interval, from the whole listing: a stride does not lengthen it.
+  DatasetOptions stride;
+  stride.selection.stride = 2;
+  EXPECT_NEAR(OpenDataset(dir.string(), stride).frames->median_frame_interval_s(), 0.04, 1e-12);
+}
+
+TEST(MedianInterval, IsTheMedianOfConsecutiveDifferences) {
+  EXPECT_EQ(MedianInterval({}), 0.0);
+  EXPECT_EQ(MedianInterval({1.0}), 0.0);
+  EXPECT_DOUBLE_EQ(MedianInterval({0.0, 0.1, 0.2, 0.5}), 0.1);    // 0.1, 0.1, 0.3
+  EXPECT_DOUBLE_EQ(MedianInterval({0.0, 1.0, 3.0, 6.0, 7.0}), 1.5);  // 1, 2, 3, 1
 }
 
 TEST(OpenDataset, ImageFolderErrors) {
@@ -400,9 +412,64 @@ TEST(OpenDataset, VideoFileTimedByContainerFps) {
     EXPECT_EQ(frames[i].image.width(), 64);
     EXPECT_NEAR(frames[i].image(32, 24), 40 * (i + 1) + 20, 3.0);  // JPEG is lossy
   }
+  EXPECT_DOUBLE_EQ(d.frames->median_frame_interval_s(), 0.1);
   WriteText(dir / "not_a_video.avi", "garbage bytes, not a container");
   ExpectInputError([&] { OpenDataset((dir / "not_a_video.avi").string()); },
                    {"not_a_video.avi", "cannot open"});
+}
+
+// A five-frame MJPEG clip at 10 Hz in `dir`.
+fs::path WriteClip(const fs::path& dir) {
+  const fs::path video = dir / "clip.avi";
+  cv::VideoWriter writer(video.string(), cv::CAP_OPENCV_MJPEG,
+                         cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0, cv::Size(64, 48),
+                         /*isColor=*/true);
+  EXPECT_TRUE(writer.isOpened()) << "OpenCV's built-in MJPEG writer is unavailable";
+  for (int i = 0; i < 5; ++i) writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(40 * i + 20)));
+  return video;
+}
+
+// A frame rate given for a video replaces the container's; a timestamps file gives each frame
+// its own time (a phone's variable frame rate) and the frame interval is their median.
+TEST(OpenDataset, VideoTimedByAFrameRateOrATimestampsFile) {
+  const fs::path dir = testing::ScratchDir("ds_video_timing");
+  const fs::path video = WriteClip(dir);
+  DatasetOptions fps;
+  fps.frame_rate_hz = 30.0;
+  Dataset d = OpenDataset(video.string(), fps);
+  auto frames = ReadAll(*d.frames);
+  ASSERT_EQ(frames.size(), 5u);
+  EXPECT_DOUBLE_EQ(frames[3].t_s, 3 / 30.0);
+  EXPECT_DOUBLE_EQ(d.frames->median_frame_interval_s(), 1 / 30.0);
+
+  const std::vector<double> stamps = {100.0, 100.034, 100.066, 100.101, 100.133};
+  WriteText(dir / "stamps.txt", "# t_s\n100.0\n100.034\n100.066\n100.101\n100.133\n");
+  DatasetOptions ts;
+  ts.video_timestamps_path = (dir / "stamps.txt").string();
+  ts.selection.start_index = 1;
+  d = OpenDataset(video.string(), ts);
+  frames = ReadAll(*d.frames);
+  ASSERT_EQ(frames.size(), 4u);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(frames[i].t_s, stamps[i + 1]);
+  EXPECT_NEAR(d.frames->median_frame_interval_s(), 0.0330, 1e-9);  // of 34, 32, 35, 32 ms
+  // The indexed layout, as the simulator's times.txt.
+  WriteText(dir / "indexed.txt", "0 5.0\n1 5.1\n2 5.2\n3 5.3\n4 5.4\n");
+  ts.video_timestamps_path = (dir / "indexed.txt").string();
+  d = OpenDataset(video.string(), ts);
+  ASSERT_EQ(ReadAll(*d.frames).back().t_s, 5.4);
+
+  WriteText(dir / "skips.txt", "0 5.0\n2 5.1\n");
+  ts.video_timestamps_path = (dir / "skips.txt").string();
+  ExpectInputError([&] { OpenDataset(video.string(), ts); },
+                   {"skips.txt:2: ", "expected frame index 1"});
+  WriteText(dir / "short.txt", "1.0\n1.1\n1.2\n");
+  ts.video_timestamps_path = (dir / "short.txt").string();
+  ts.selection.start_index = 0;
+  d = OpenDataset(video.string(), ts);
+  ExpectInputError([&] { ReadAll(*d.frames); }, {"short.txt", "lists 3 timestamps", "frame 3"});
+  ExpectInputError([&] { OpenDataset(dir.string(), ts); }, {"for video input"});
+  ts.frame_rate_hz = 30.0;
+  ExpectInputError([&] { OpenDataset(video.string(), ts); }, {"not both"});
 }
 
 }  // namespace

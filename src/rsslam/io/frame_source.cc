@@ -1,5 +1,6 @@
 #include "rsslam/io/frame_source.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "rsslam/image/image_io.h"
@@ -17,6 +18,16 @@ void FrameSelection::Check() const {
     throw InputError(
         "", 0, "expected max frames >= 1 (or -1 for all), found " + std::to_string(max_frames));
   }
+}
+
+double MedianInterval(const std::vector<double>& times_s) {
+  if (times_s.size() < 2) return 0.0;
+  std::vector<double> d;
+  for (size_t i = 1; i < times_s.size(); ++i) d.push_back(times_s[i] - times_s[i - 1]);
+  const size_t mid = d.size() / 2;
+  std::nth_element(d.begin(), d.begin() + mid, d.end());
+  if (d.size() % 2 == 1) return d[mid];
+  return 0.5 * (d[mid] + *std::max_element(d.begin(), d.begin() + mid));
 }
 
 namespace {
@@ -38,6 +49,9 @@ class ListedFrameSource : public FrameSource {
     }
     count_ = (n - selection_.start_index + selection_.stride - 1) / selection_.stride;
     if (selection_.max_frames > 0 && selection_.max_frames < count_) count_ = selection_.max_frames;
+    std::vector<double> times;
+    for (const ListedImage& li : images_) times.push_back(li.t_s);
+    median_interval_s_ = MedianInterval(times);
   }
 
   bool Next(DatasetFrame* frame) override {
@@ -83,9 +97,11 @@ class ListedFrameSource : public FrameSource {
   }
 
   std::optional<int64_t> frame_count() const override { return count_; }
+  double median_frame_interval_s() const override { return median_interval_s_; }
 
  private:
   std::vector<ListedImage> images_;
+  double median_interval_s_ = 0.0;
   FrameSelection selection_;
   int64_t count_ = 0;
   int64_t yielded_ = 0;

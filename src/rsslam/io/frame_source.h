@@ -8,8 +8,8 @@
 //     options that select nothing);
 //   - at read (Next()): an image that cannot be decoded (truncated, zero bytes, not an image) and
 //     an image whose size differs from the first frame's (naming both files and both sizes).
-// Colour and 16-bit files are accepted and converted to grey in [0, 255] (DatasetFrame keeps what the
-// file held so a caller can count such frames).
+// Colour and 16-bit files are accepted and converted to grey in [0, 255] (DatasetFrame keeps what
+// the file held so a caller can count such frames).
 #pragma once
 
 #include <cstdint>
@@ -49,7 +49,14 @@ class FrameSource {
   // How many frames Next() yields in total (after the selection): exact for listed sources; for
   // video the container's count, which some codecs only estimate; nullopt when unknown.
   virtual std::optional<int64_t> frame_count() const = 0;
+  // The camera's frame interval: the median of the intervals between consecutive frames of the
+  // whole listing (before the selection, so a stride does not lengthen it), or of the video's
+  // timestamps; 0 when unknown (a single frame). A readout time must be shorter (eq. 2.6).
+  virtual double median_frame_interval_s() const = 0;
 };
+
+// The median interval between consecutive times (sorted increasing); 0 for fewer than two.
+double MedianInterval(const std::vector<double>& times_s);
 
 // One image of a listed sequence; `listing_file`/`listing_line` name where it was listed (empty/0
 // for an image folder without times.txt) so errors at read time can point back at the listing.
@@ -66,11 +73,21 @@ struct ListedImage {
 std::unique_ptr<FrameSource> MakeListedFrameSource(std::vector<ListedImage> images,
                                                    const FrameSelection& selection);
 
-// A video file through OpenCV's videoio (FFmpeg backend, else OpenCV's MJPEG reader); t_i = i / fps
-// with fps from the container, or `fallback_fps` (> 0) when the container has none. InputError if
-// it cannot be opened.
+// How a video's frames are timed: by default t_i = i / fps of the container.
+struct VideoTiming {
+  double fps = 0.0;  // > 0: the frame rate to use instead of the container's (which may be wrong)
+  // A file of one timestamp per frame (seconds, first-row exposure, strictly increasing): the
+  // times.txt layouts of io/dataset_lists.h, "t" or "index t [exposure_ms]" with the indices
+  // 0, 1, 2, ... in order. Frame i gets line i's time; a video with more frames than the file
+  // lists is an error at the first unlisted frame. Excludes `fps`.
+  std::string timestamps_path;
+};
+
+// A video file through OpenCV's videoio (FFmpeg backend, else OpenCV's MJPEG reader), timed by
+// `timing`. InputError if it cannot be opened, has no frame rate and none was given, or the
+// timestamps file is malformed.
 std::unique_ptr<FrameSource> MakeVideoFrameSource(const std::string& path,
                                                   const FrameSelection& selection,
-                                                  double fallback_fps);
+                                                  const VideoTiming& timing = {});
 
 }  // namespace rsslam

@@ -1,20 +1,47 @@
 // Video files through OpenCV's videoio (the only place io/ touches cv::VideoCapture).
 #include <cmath>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "rsslam/io/dataset_lists.h"
 #include "rsslam/io/frame_source.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam {
 namespace {
 
+// The times of a --timestamps file, line i for frame i.
+std::vector<double> ReadVideoTimestamps(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open the timestamps file for reading");
+  const std::vector<TimesTxtEntry> entries = ParseTimesTxt(in, path);
+  if (entries.empty())
+    throw InputError(path, 0, "expected one timestamp per video frame, found none");
+  std::vector<double> times;
+  for (const TimesTxtEntry& e : entries) {
+    const std::string index = std::to_string(times.size());
+    if (!e.id.empty() && e.id != index) {
+      throw InputError(path, e.line,
+                       "expected frame index " + index +
+                           " (one line per video frame, in order), found '" + e.id + "'");
+    }
+    times.push_back(e.t_s);
+  }
+  return times;
+}
+
 class VideoFrameSource : public FrameSource {
  public:
-  VideoFrameSource(const std::string& path, const FrameSelection& sel, double fallback_fps)
-      : path_(path), selection_(sel) {
+  VideoFrameSource(const std::string& path, const FrameSelection& sel, const VideoTiming& timing)
+      : path_(path), timestamps_path_(timing.timestamps_path), selection_(sel) {
     selection_.Check();
+    if (timing.fps > 0 && !timing.timestamps_path.empty())
+      throw InputError(path, 0, "give either a frame rate or a timestamps file, not both");
+    if (!(timing.fps >= 0) || timing.fps > 10000)
+      throw InputError(path, 0, "expected a video frame rate in (0, 10000] Hz");
+    if (!timestamps_path_.empty()) timestamps_ = ReadVideoTimestamps(timestamps_path_);
     // FFmpeg reads every common container; OpenCV's own MJPEG reader is the fallback for builds
     // without it. GStreamer is not tried: its plugins vary between machines (so would decoding)
     // and they leak on every probe of a file they cannot play.
@@ -30,14 +57,13 @@ class VideoFrameSource : public FrameSource {
     if (!opened) {
       throw InputError(path, 0, "cannot open as a video (unknown container or codec)");
     }
-    fps_ = capture_.get(cv::CAP_PROP_FPS);
-    if (!std::isfinite(fps_) || fps_ <= 0 || fps_ > 10000) {
-      if (fallback_fps > 0) {
-        fps_ = fallback_fps;
-      } else {
-        throw InputError(path, 0, "the video has no frame rate: give one in the options");
-      }
+    fps_ = timing.fps > 0 ? timing.fps : capture_.get(cv::CAP_PROP_FPS);
+    if (timestamps_.empty() && (!std::isfinite(fps_) || fps_ <= 0 || fps_ > 10000)) {
+      throw InputError(path, 0,
+                       "the video has no frame rate: give one with --fps, or its frames' times "
+                       "with --timestamps FILE");
     }
+    median_interval_s_ = timestamps_.empty() ? 1.0 / fps_ : MedianInterval(timestamps_);
     const double n = capture_.get(cv::CAP_PROP_FRAME_COUNT);
     if (std::isfinite(n) && n > 0) {
       const int64_t total = static_cast<int64_t>(n);
@@ -91,7 +117,12 @@ class VideoFrameSource : public FrameSource {
     }
     frame->index = yielded_;
     frame->source_index = target;
-    frame->t_s = static_cast<double>(target) / fps_;
+    if (!timestamps_.empty() && target >= static_cast<int64_t>(timestamps_.size())) {
+      throw InputError(timestamps_path_, 0,
+                       "lists " + std::to_string(timestamps_.size()) + " timestamps, but " + path_ +
+                           " has more frames (frame " + std::to_string(target) + ")");
+    }
+    frame->t_s = timestamps_.empty() ? static_cast<double>(target) / fps_ : timestamps_[target];
     frame->path = path_;
     frame->exposure_ms = -1;
     frame->bit_depth = 8;
@@ -100,6 +131,7 @@ class VideoFrameSource : public FrameSource {
   }
 
   std::optional<int64_t> frame_count() const override { return count_; }
+  double median_frame_interval_s() const override { return median_interval_s_; }
 
  private:
   // The end of the stream; before any frame was decoded it means there was nothing to read.
@@ -112,9 +144,12 @@ class VideoFrameSource : public FrameSource {
   }
 
   std::string path_;
+  std::string timestamps_path_;
+  std::vector<double> timestamps_;  // empty: t_i = i / fps_
   FrameSelection selection_;
   cv::VideoCapture capture_;
   double fps_ = 0;
+  double median_interval_s_ = 0;
   std::optional<int64_t> count_;
   int64_t position_ = 0;
   int64_t yielded_ = 0;
@@ -125,8 +160,8 @@ class VideoFrameSource : public FrameSource {
 
 std::unique_ptr<FrameSource> MakeVideoFrameSource(const std::string& path,
                                                   const FrameSelection& selection,
-                                                  double fallback_fps) {
-  return std::make_unique<VideoFrameSource>(path, selection, fallback_fps);
+                                                  const VideoTiming& timing) {
+  return std::make_unique<VideoFrameSource>(path, selection, timing);
 }
 
 }  // namespace rsslam

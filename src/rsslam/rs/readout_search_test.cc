@@ -3,17 +3,36 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <random>
 
 #include "rsslam/util/error.h"
 
 namespace rsslam::rs {
 namespace {
 
-std::vector<ReadoutCandidate> Sample(const std::vector<double>& grid, double (*f)(double)) {
-  std::vector<ReadoutCandidate> c;
-  for (double t : grid) c.push_back({t, f(t), 0});
-  return c;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Runs over `frames` frames whose cost is curve(t_r) + how hard the frame is (the same for
+// every candidate, as real frames are) + independent noise of `sigma`, one run per seed.
+std::vector<ReadoutRun> Runs(const std::vector<double>& grid, std::function<double(double)> curve,
+                             double sigma, int seeds = 1, int frames = 100) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, sigma);
+  std::vector<double> difficulty(frames);
+  for (int f = 0; f < frames; ++f) difficulty[f] = 0.5 * std::sin(0.3 * f) + 0.5;
+  std::vector<ReadoutRun> runs;
+  for (int s = 0; s < seeds; ++s) {
+    for (double t : grid) {
+      ReadoutRun r;
+      r.readout_s = t;
+      for (int f = 0; f < frames; ++f)
+        r.frame_costs.push_back(curve(t) + difficulty[f] + noise(rng));
+      runs.push_back(r);
+    }
+  }
+  return runs;
 }
 
 TEST(ReadoutSearch, GridSpansTheRangeEvenly) {
@@ -28,48 +47,106 @@ TEST(ReadoutSearch, GridSpansTheRangeEvenly) {
   EXPECT_THROW(ReadoutGrid(0.0, std::nan(""), 5), InputError);
 }
 
-// A quadratic score is refined to its exact minimum between grid points; an asymmetric smooth
-// one to within a small fraction of the grid spacing.
-TEST(ReadoutSearch, ParabolaRefinesTheBestGridPoint) {
+// Candidates are sorted by readout whatever order the runs finished in; seeds are averaged.
+TEST(ReadoutSearch, ScoresAreSortedByReadoutAndAveragedOverSeeds) {
+  std::vector<ReadoutRun> runs = {
+      {0.02, {3.0, 5.0}, 0}, {0.01, {1.0, 1.0}, 0}, {0.02, {2.0, 2.0}, 1}, {0.01, {2.0, kNaN}, 0}};
+  const std::vector<ReadoutCandidate> c = ScoreCandidates(runs);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].readout_s, 0.01);
+  EXPECT_DOUBLE_EQ(c[0].score, 1.5);  // seeds 1.0 and 2.0 (the NaN frame is not scored)
+  EXPECT_DOUBLE_EQ(c[0].seed_spread, 1.0);
+  EXPECT_EQ(c[0].scored_frames, 3);
+  EXPECT_DOUBLE_EQ(c[1].score, 3.0);  // seeds 4.0 and 2.0
+  EXPECT_EQ(c[1].lost_frames, 1);
+}
+
+// A single dip: the parabola refines the best grid point, and the interval holds the truth.
+TEST(ReadoutSearch, SingleDipIsRefinedAndItsIntervalHoldsTheMinimum) {
   const auto grid = ReadoutGrid(0.0, 0.033, 7);  // spacing 5.5 ms
-  const ReadoutEstimate q =
-      ChooseReadout(Sample(grid, [](double t) { return 1.0 + 400.0 * (t - 0.0187) * (t - 0.0187); }));
+  const ReadoutEstimate q = ChooseReadout(Runs(
+      grid, [](double t) { return 400.0 * (t - 0.0187) * (t - 0.0187); }, 0.002));
+  EXPECT_EQ(q.shape, CurveShape::kSingleDip);
   EXPECT_TRUE(q.refined);
   EXPECT_FALSE(q.at_grid_edge);
-  EXPECT_NEAR(q.readout_s, 0.0187, 1e-12);
-  const ReadoutEstimate a = ChooseReadout(
-      Sample(grid, [](double t) { return 1.0 + std::pow(std::abs(t - 0.021), 1.5) * 50.0; }));
-  EXPECT_NEAR(a.readout_s, 0.021, 0.0015);
-  EXPECT_LT(a.contrast, 1.0);
+  EXPECT_NEAR(q.readout_s, 0.0187, 3e-4);
+  EXPECT_LE(q.interval_low_s, 0.0187);
+  EXPECT_GE(q.interval_high_s, 0.0187);
+  EXPECT_LT(q.interval_high_s - q.interval_low_s, 0.004);
+  EXPECT_GT(q.noise, 0.0);
+  EXPECT_GT(q.spread, 0.1);
+  // More noise widens the interval.
+  const ReadoutEstimate noisy = ChooseReadout(Runs(
+      grid, [](double t) { return 400.0 * (t - 0.0187) * (t - 0.0187); }, 0.02));
+  EXPECT_GT(noisy.interval_high_s - noisy.interval_low_s, q.interval_high_s - q.interval_low_s);
+}
+
+// fr3_teddy's curve (issue 27): 2.54 / 2.82 / 2.47 / 2.73 at 10 / 20 / 30 / 40 ms is two dips,
+// reported as such: no parabola across them, and an interval that holds both.
+TEST(ReadoutSearch, TwoDipsAreReportedAndNotRefined) {
+  const std::vector<double> grid = {0.01, 0.02, 0.03, 0.04};
+  const std::vector<double> level = {2.54, 2.82, 2.47, 2.73};
+  const ReadoutEstimate e = ChooseReadout(Runs(
+      grid, [&](double t) { return level[static_cast<int>(std::lround(t * 100)) - 1]; }, 0.05));
+  EXPECT_EQ(e.shape, CurveShape::kSeveralDips);
+  EXPECT_EQ(e.dips, (std::vector<int>{0, 2}));
+  EXPECT_FALSE(e.refined);
+  EXPECT_EQ(e.best_index, 2);
+  EXPECT_DOUBLE_EQ(e.readout_s, 0.03);
+  EXPECT_LE(e.interval_low_s, 0.025);  // at least the grid's resolution about the best
+  EXPECT_GE(e.interval_high_s, 0.035);
+  // With the dips closer than the noise, the resamples choose either: the interval holds both.
+  const std::vector<double> close = {2.50, 2.82, 2.47, 2.73};
+  const ReadoutEstimate c = ChooseReadout(Runs(
+      grid, [&](double t) { return close[static_cast<int>(std::lround(t * 100)) - 1]; }, 0.3));
+  EXPECT_LE(c.interval_low_s, 0.01);
+  EXPECT_GE(c.interval_high_s, 0.03);
+  EXPECT_LE(c.tied_low_s, 0.01);
+}
+
+// A bump smaller than the noise is no second dip.
+TEST(ReadoutSearch, ABumpWithinTheNoiseIsNoDip) {
+  const std::vector<double> x = {0.0, 0.01, 0.02, 0.03, 0.04};
+  const std::vector<double> s = {3.0, 2.00, 2.05, 1.0, 2.5};
+  const std::vector<bool> ok(5, true);
+  EXPECT_EQ(AnalyseCurve(x, s, ok, 0.1).shape, CurveShape::kSingleDip);
+  const ReadoutEstimate sharp = AnalyseCurve(x, s, ok, 0.001);
+  EXPECT_EQ(sharp.shape, CurveShape::kSeveralDips);
+  EXPECT_EQ(sharp.dips, (std::vector<int>{1, 3}));
+}
+
+// A flat curve (no motion during readout) says so, with every readout tied to the best.
+TEST(ReadoutSearch, FlatCurveCannotTellReadoutsApart) {
+  const auto grid = ReadoutGrid(0.0, 0.03, 5);
+  const ReadoutEstimate e = ChooseReadout(Runs(
+      grid, [](double t) { return 1.5 + 0.1 * t; }, 0.01));
+  EXPECT_EQ(e.shape, CurveShape::kFlat);
+  EXPECT_FALSE(e.refined);
+  EXPECT_DOUBLE_EQ(e.tied_low_s, 0.0);
+  EXPECT_DOUBLE_EQ(e.tied_high_s, 0.03);
+  EXPECT_GT(e.contrast, 0.97);
 }
 
 TEST(ReadoutSearch, MinimumAtTheEdgeIsFlaggedAndNotExtrapolated) {
-  const ReadoutEstimate e =
-      ChooseReadout(Sample(ReadoutGrid(0.0, 0.03, 4), [](double t) { return 2.0 - t; }));
+  const ReadoutEstimate e = ChooseReadout(Runs(
+      ReadoutGrid(0.0, 0.03, 4), [](double t) { return 2.0 - 30 * t; }, 0.01));
   EXPECT_TRUE(e.at_grid_edge);
   EXPECT_FALSE(e.refined);
   EXPECT_DOUBLE_EQ(e.readout_s, 0.03);
 }
 
-// A candidate that lost frames cannot win on its residual (lost frames add none); a failed run
-// (non-finite score) is skipped; nothing usable is an input error.
+// A candidate that lost frames cannot win on its cost (lost frames add none); a failed run
+// (no scored frame) is skipped; nothing usable is an input error.
 TEST(ReadoutSearch, RunsThatLoseMoreFramesOrFailAreNotChosen) {
-  std::vector<ReadoutCandidate> c = {{0.00, 3.0, 0}, {0.01, 2.0, 0}, {0.02, 0.5, 4},
-                                     {0.03, std::numeric_limits<double>::quiet_NaN(), 0}};
-  const ReadoutEstimate e = ChooseReadout(c);
+  std::vector<ReadoutRun> runs = {
+      {0.00, {3.0, 3.0}, 0}, {0.01, {2.0, 2.0}, 0}, {0.02, {0.5, 0.5}, 4}, {0.03, {kNaN, kNaN}, 0}};
+  const ReadoutEstimate e = ChooseReadout(runs);
   EXPECT_EQ(e.best_index, 1);
   EXPECT_DOUBLE_EQ(e.readout_s, 0.01);
   EXPECT_FALSE(e.refined);  // its right neighbour is not admissible
-  for (auto& k : c) k.score = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(ChooseReadout(c), InputError);
-  EXPECT_THROW(ChooseReadout({{0.02, 1.0, 0}, {0.01, 1.0, 0}}), InputError);  // not increasing
-}
-
-// A flat residual (no motion to tell readouts apart) says so through the contrast.
-TEST(ReadoutSearch, FlatResidualHasContrastOne) {
-  const ReadoutEstimate e =
-      ChooseReadout(Sample(ReadoutGrid(0.0, 0.03, 5), [](double) { return 1.5; }));
-  EXPECT_DOUBLE_EQ(e.contrast, 1.0);
+  for (auto& r : runs) r.frame_costs = {kNaN, kNaN};
+  EXPECT_THROW(ChooseReadout(runs), InputError);
+  EXPECT_THROW(ChooseReadout({{0.01, {1.0}, 0}, {0.02, {1.0, 2.0}, 0}}), InputError);
 }
 
 }  // namespace
