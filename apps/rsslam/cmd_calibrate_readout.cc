@@ -201,6 +201,7 @@ void WriteResults(const CalibrateReadoutFlags& f, const system::SystemOptions& b
   j["interval_level"] = f.level;
   j["tied_s"] = {e.tied_low_s, e.tied_high_s};
   j["refined"] = e.refined;
+  if (e.refined) j["vee_vertex_s"] = e.vee_s;
   j["at_grid_edge"] = e.at_grid_edge;
   j["shape"] = rs::ToString(e.shape);
   j["spread"] = e.spread;

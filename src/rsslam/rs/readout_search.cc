@@ -122,35 +122,41 @@ std::vector<std::vector<double>> BootstrapCurves(
   return curves;
 }
 
-// The curve's noise: the median over admissible candidates of the bootstrap spread of a score
-// about its resample's mean score (the frames a resample draws move every score together, which
-// does not blur the curve's shape).
+// The curve's noise, per score: the median over neighbouring admissible candidates of the
+// bootstrap spread of their difference, over √2. Differences, because the frames a resample
+// draws move all scores together and scale the whole curve; neither blurs its shape.
 double CurveNoise(const std::vector<std::vector<double>>& curves,
                   const std::vector<bool>& admissible) {
-  std::vector<double> spreads;
+  std::vector<size_t> a;
   for (size_t i = 0; i < admissible.size(); ++i) {
-    if (!admissible[i]) continue;
+    if (admissible[i]) a.push_back(i);
+  }
+  std::vector<double> spreads;
+  for (size_t k = 1; k < a.size(); ++k) {
     double m = 0, m2 = 0;
     int count = 0;
     for (const auto& curve : curves) {
-      double level = 0;
-      int in = 0;
-      for (size_t j = 0; j < curve.size(); ++j) {
-        if (admissible[j] && std::isfinite(curve[j])) {
-          level += curve[j];
-          ++in;
-        }
-      }
-      if (!std::isfinite(curve[i]) || in == 0) continue;
-      const double d = curve[i] - level / in;
+      const double d = curve[a[k]] - curve[a[k - 1]];
+      if (!std::isfinite(d)) continue;
       m += d;
       m2 += d * d;
       ++count;
     }
-    if (count > 1)
-      spreads.push_back(std::sqrt(std::max(0.0, m2 / count - (m / count) * (m / count))));
+    if (count > 1) {
+      const double var = std::max(0.0, m2 / count - (m / count) * (m / count));
+      spreads.push_back(std::sqrt(var / 2.0));
+    }
   }
   return spreads.empty() ? 0.0 : Quantile(spreads, 0.5);
+}
+
+// Vertex of the symmetric V through the three points (equiangular line fitting): both lines
+// with the steeper side's slope. A second model of a dip's bottom beside the parabola; where
+// the two disagree, the grid does not pin the minimum down.
+double VeeVertex(double x0, double y0, double x1, double y1, double x2, double y2) {
+  const double slope = std::max((y0 - y1) / (x1 - x0), (y2 - y1) / (x2 - x1));
+  if (!(slope > 0.0)) return x1;
+  return std::clamp(x1 + (y0 - y2) / (2.0 * slope), x0, x2);
 }
 
 }  // namespace
@@ -251,6 +257,7 @@ ReadoutEstimate AnalyseCurve(const std::vector<double>& x, const std::vector<dou
       !admissible[b + 1] || !std::isfinite(score[b - 1]) || !std::isfinite(score[b + 1]))
     return e;
   e.readout_s = ParabolaVertex(x[b - 1], score[b - 1], x[b], score[b], x[b + 1], score[b + 1]);
+  e.vee_s = VeeVertex(x[b - 1], score[b - 1], x[b], score[b], x[b + 1], score[b + 1]);
   e.refined = true;
   return e;
 }
@@ -294,8 +301,12 @@ ReadoutEstimate ChooseReadout(const std::vector<ReadoutRun>& runs,
     e.interval_low_s = std::min(e.readout_s, Quantile(estimates, 0.5 - options.level / 2));
     e.interval_high_s = std::max(e.readout_s, Quantile(estimates, 0.5 + options.level / 2));
   }
-  // An estimate that stays on a grid point is known only to the grid's resolution.
-  if (!e.refined) {
+  // A refined estimate is known no better than the two models of the dip's bottom agree; one
+  // that stays on a grid point only to the grid's resolution.
+  if (e.refined) {
+    e.interval_low_s = std::min(e.interval_low_s, e.vee_s);
+    e.interval_high_s = std::max(e.interval_high_s, e.vee_s);
+  } else {
     const size_t b = static_cast<size_t>(e.best_index);
     if (b > 0) e.interval_low_s = std::min(e.interval_low_s, 0.5 * (x[b - 1] + x[b]));
     if (b + 1 < x.size()) e.interval_high_s = std::max(e.interval_high_s, 0.5 * (x[b] + x[b + 1]));

@@ -9,7 +9,8 @@
 //     neighbours only when the curve has a single dip (a bracket across two dips is no parabola);
 //   - a confidence interval from a moving-block bootstrap over frames (consecutive frames' costs
 //     are correlated, so blocks of frames are resampled, the same frames for every candidate) and
-//     over seeds, repeating the whole choice on each resample.
+//     over seeds, repeating the whole choice on each resample, widened to hold the vertex of a
+//     symmetric V through the same three points (a second model of the dip's bottom).
 #pragma once
 
 #include <cstdint>
@@ -43,6 +44,7 @@ struct ReadoutEstimate {
   double readout_s = 0.0;     // the estimate (refined between grid points where allowed)
   int best_index = -1;        // the candidate with the lowest score among the admissible
   bool refined = false;       // a parabola through best and neighbours gave the estimate
+  double vee_s = 0.0;         // refined: the vertex of a symmetric V through the same points
   bool at_grid_edge = false;  // the best candidate is the first or last: widen the range
   CurveShape shape = CurveShape::kSingleDip;
   std::vector<int> dips;  // the admissible candidates at the bottom of each dip

@@ -73,6 +73,8 @@ TEST(ReadoutSearch, SingleDipIsRefinedAndItsIntervalHoldsTheMinimum) {
   EXPECT_LE(q.interval_low_s, 0.0187);
   EXPECT_GE(q.interval_high_s, 0.0187);
   EXPECT_LT(q.interval_high_s - q.interval_low_s, 0.004);
+  EXPECT_LE(q.interval_low_s, std::min(q.vee_s, q.readout_s));
+  EXPECT_GE(q.interval_high_s, std::max(q.vee_s, q.readout_s));
   EXPECT_GT(q.noise, 0.0);
   EXPECT_GT(q.spread, 0.1);
   // More noise widens the interval.
@@ -102,6 +104,22 @@ TEST(ReadoutSearch, TwoDipsAreReportedAndNotRefined) {
   EXPECT_LE(c.interval_low_s, 0.01);
   EXPECT_GE(c.interval_high_s, 0.03);
   EXPECT_LE(c.tied_low_s, 0.01);
+}
+
+// A V-shaped dip: the symmetric V finds its bottom exactly, the parabola not; the interval
+// holds both.
+TEST(ReadoutSearch, AVeeShapedDipIsBracketedByBothModels) {
+  const std::vector<double> x = {0.0, 0.01, 0.02, 0.03};
+  std::vector<double> s;
+  for (double t : x) s.push_back(1.0 + 50.0 * std::abs(t - 0.013));
+  const ReadoutEstimate e = AnalyseCurve(x, s, std::vector<bool>(4, true), 0.001);
+  ASSERT_TRUE(e.refined);
+  EXPECT_NEAR(e.vee_s, 0.013, 1e-12);
+  EXPECT_GT(std::abs(e.readout_s - 0.013), 5e-4);
+  const ReadoutEstimate b = ChooseReadout(Runs(
+      x, [](double t) { return 50.0 * std::abs(t - 0.013); }, 0.001));
+  EXPECT_LE(b.interval_low_s, 0.013);
+  EXPECT_GE(b.interval_high_s, 0.013);
 }
 
 // A bump smaller than the noise is no second dip.
