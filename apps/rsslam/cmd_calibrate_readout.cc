@@ -22,11 +22,11 @@
 
 #include "commands.h"
 #include "interrupt.h"
+#include "option_table.h"
 #include "rsslam/io/dataset_calibration.h"
 #include "rsslam/rs/readout_search.h"
 #include "rsslam/util/error.h"
 #include "run_pipeline.h"
-#include "system_flags.h"
 
 namespace rsslam::app {
 namespace {
@@ -34,16 +34,15 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CalibrateReadoutFlags {
-  RunRequest request;
-  SystemFlags system;
-  DatasetFlags data;  // --start, --max-frames (the readout is what is estimated)
+  std::shared_ptr<OptionFlags> options;  // all but --readout (what is estimated) and --runner
+  std::string out;
   double min_s = 0.0;
   double max_s = -1.0;  // -1: kMaxOfInterval of the dataset's frame interval
   int steps = 7;
   int jobs = 2;
   int seeds = 1;
-  uint64_t seed = 0;
   double level = 0.9;
+  bool quiet = false;
 };
 
 // The default longest candidate, as a fraction of the frame interval: a readout takes at most
@@ -125,7 +124,7 @@ std::vector<double> PossibleCandidates(const std::vector<double>& grid, double i
 }
 
 // Runs every job on `f.jobs` threads; results[i] for jobs[i] (done false if interrupted).
-std::vector<JobResult> RunJobs(const CalibrateReadoutFlags& f, const system::SystemOptions& base,
+std::vector<JobResult> RunJobs(const CalibrateReadoutFlags& f, const RunConfig& base,
                                const std::vector<Job>& jobs, const fs::path& out) {
   std::ofstream csv(out / "runs.csv");
   if (!csv) throw InputError((out / "runs.csv").string(), 0, "cannot write");
@@ -139,16 +138,15 @@ std::vector<JobResult> RunJobs(const CalibrateReadoutFlags& f, const system::Sys
     for (size_t i = next++; i < jobs.size(); i = next++) {
       if (stop->load()) return;
       try {
-        RunRequest request = f.request;
-        ApplyDatasetFlags(f.data, &request);
-        request.readout_s = jobs[i].readout_s;
+        RunRequest request;
+        request.config = base;
+        request.config.input.readout_s = jobs[i].readout_s;
+        request.config.system.seed = base.system.seed + static_cast<uint64_t>(jobs[i].seed_index);
         request.out_dir = (out / "runs" / RunDirName(jobs[i])).string();
         request.quiet = true;
-        CostCollector costs(base.bootstrap_frames);
+        CostCollector costs(base.system.bootstrap.frames);
         request.observers = {&costs};
-        system::SystemOptions options = base;
-        options.seed = f.seed + static_cast<uint64_t>(jobs[i].seed_index);
-        const RunOutcome o = RunOnDataset(request, options, stop);
+        const RunOutcome o = RunOnDataset(request, stop);
         if (o.interrupted) return;
         JobResult& r = results[i];
         r.run = {jobs[i].readout_s, costs.costs(), costs.lost()};
@@ -157,12 +155,13 @@ std::vector<JobResult> RunJobs(const CalibrateReadoutFlags& f, const system::Sys
         long scored = 0;
         for (double c : r.run.frame_costs) scored += std::isfinite(c);
         std::lock_guard<std::mutex> lock(mutex);
-        csv << jobs[i].readout_s << ',' << options.seed << ',' << MeanOf(r.run.frame_costs) << ','
-            << scored << ',' << r.run.lost_frames << ',' << r.frames_per_s << '\n'
+        const uint64_t seed = request.config.system.seed;
+        csv << jobs[i].readout_s << ',' << seed << ',' << MeanOf(r.run.frame_costs) << ',' << scored
+            << ',' << r.run.lost_frames << ',' << r.frames_per_s << '\n'
             << std::flush;
-        if (!f.request.quiet) {
+        if (!f.quiet) {
           std::printf("   run %zu/%zu done (t_r %.2f ms, seed %llu)\n", ++finished, jobs.size(),
-                      1000 * jobs[i].readout_s, static_cast<unsigned long long>(options.seed));
+                      1000 * jobs[i].readout_s, static_cast<unsigned long long>(seed));
           std::fflush(stdout);
         }
       } catch (...) {
@@ -181,9 +180,9 @@ std::vector<JobResult> RunJobs(const CalibrateReadoutFlags& f, const system::Sys
   return results;
 }
 
-void WriteResults(const CalibrateReadoutFlags& f, const system::SystemOptions& base,
-                  double interval_s, const std::vector<rs::ReadoutCandidate>& c,
-                  const rs::ReadoutEstimate& e, const fs::path& out) {
+void WriteResults(const CalibrateReadoutFlags& f, const RunConfig& base, double interval_s,
+                  const std::vector<rs::ReadoutCandidate>& c, const rs::ReadoutEstimate& e,
+                  const fs::path& out) {
   std::ofstream csv(out / "readout.csv");
   csv << "readout_s,mean_cost,seed_spread,scored_frames,lost_frames\n";
   for (const auto& k : c) {
@@ -191,9 +190,9 @@ void WriteResults(const CalibrateReadoutFlags& f, const system::SystemOptions& b
         << k.lost_frames << '\n';
   }
   nlohmann::json j;
-  j["dataset"] = f.request.dataset;
-  j["rolling_shutter"] = system::ToString(base.rolling_shutter.mode);
-  j["seed"] = f.seed;
+  j["dataset"] = base.input.dataset;
+  j["rolling_shutter"] = system::ToString(base.system.rolling_shutter.mode);
+  j["seed"] = base.system.seed;
   j["seeds"] = f.seeds;
   j["frame_interval_s"] = interval_s;
   j["readout_s"] = e.readout_s;
@@ -265,9 +264,9 @@ void PrintResults(const CalibrateReadoutFlags& f, const std::vector<rs::ReadoutC
 
 // The calibration every run uses: the user's or the dataset's file, or (published intrinsics,
 // no file) a copy written into the output folder so that its note is printed once.
-std::string RunCalibrationPath(const CalibrateReadoutFlags& f, const Dataset& dataset,
+std::string RunCalibrationPath(const InputOptions& input, const Dataset& dataset,
                                const fs::path& out) {
-  const DatasetCalibration c = ResolveDatasetCalibration(dataset, f.request.calibration);
+  const DatasetCalibration c = ResolveDatasetCalibration(dataset, input.calibration);
   if (c.note.empty()) return c.source;
   std::fprintf(stderr, "%s\n", c.note.c_str());
   const std::string path = (out / "calibration.yaml").string();
@@ -279,26 +278,27 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
   if (f.jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
   if (f.seeds < 1) throw InputError("", 0, "--seeds must be >= 1");
   if (!(f.level > 0.0 && f.level < 1.0)) throw InputError("", 0, "--level must be in (0, 1)");
-  system::SystemOptions base = ToSystemOptions(f.system, f.seed);
-  if (base.rolling_shutter.mode == system::RollingShutterMode::kOff)
+  RunConfig base = f.options->Config("");
+  if (base.input.dataset.empty()) throw InputError("", 0, "--dataset is required");
+  // A rectifying mode by default: the readout is what rectification needs.
+  if (!f.options->Given("--rolling-shutter"))
+    base.system.rolling_shutter.mode = system::RollingShutterMode::kRectify;
+  if (base.system.rolling_shutter.mode == system::RollingShutterMode::kOff)
     throw InputError("", 0,
                      "--rolling-shutter must be a rectifying mode (rectify-rotation or rectify)");
-  base.runner.mode = system::RunnerMode::kSynchronous;  // runs of a seed differ only in t_r
-  RunRequest probe = f.request;
-  ApplyDatasetFlags(f.data, &probe);
-  const Dataset dataset = OpenDataset(probe.dataset, probe.dataset_options);
+  base.system.runner.mode = system::RunnerMode::kSynchronous;  // runs of a seed differ only in t_r
+  const Dataset dataset = OpenDataset(base.input.dataset, ToDatasetOptions(base.input));
   const double interval_s = dataset.frames->median_frame_interval_s();
   const double max_s = f.max_s >= 0 ? f.max_s : kMaxOfInterval * interval_s;
   if (!(max_s > 0)) throw InputError("", 0, "the frame interval is unknown: give --max");
   const std::vector<double> grid =
       PossibleCandidates(rs::ReadoutGrid(f.min_s, max_s, f.steps), interval_s);
 
-  const fs::path out(f.request.out_dir);
+  const fs::path out(f.out);
   std::error_code ec;
   fs::create_directories(out / "runs", ec);
   if (ec) throw InputError(out.string(), 0, "cannot create output folder (" + ec.message() + ")");
-  CalibrateReadoutFlags g = f;
-  g.request.calibration = RunCalibrationPath(f, dataset, out);
+  base.input.calibration = RunCalibrationPath(base.input, dataset, out);
   std::vector<Job> jobs;
   for (int s = 0; s < f.seeds; ++s)
     for (double t : grid) jobs.push_back({t, s});
@@ -306,11 +306,11 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
       "== calibrate-readout: %zu candidate readouts from %.1f to %.1f ms (frame interval "
       "%.1f ms), %d seed%s, %s, %d job%s\n",
       grid.size(), 1000 * grid.front(), 1000 * grid.back(), 1000 * interval_s, f.seeds,
-      f.seeds == 1 ? "" : "s", system::ToString(base.rolling_shutter.mode), f.jobs,
+      f.seeds == 1 ? "" : "s", system::ToString(base.system.rolling_shutter.mode), f.jobs,
       f.jobs == 1 ? "" : "s");
   std::fflush(stdout);
 
-  const std::vector<JobResult> results = RunJobs(g, base, jobs, out);
+  const std::vector<JobResult> results = RunJobs(f, base, jobs, out);
   std::vector<rs::ReadoutRun> runs;
   size_t frames = 0;
   for (const JobResult& r : results) frames = std::max(frames, r.run.frame_costs.size());
@@ -337,17 +337,13 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
 
 void AddCalibrateReadoutCommand(CLI::App& app, Action* action) {
   auto f = std::make_shared<CalibrateReadoutFlags>();
-  f->system.rolling_shutter = "rectify";
   CLI::App* sub = app.add_subcommand(
       "calibrate-readout",
       "Estimate the rolling-shutter readout time of a sequence (the one whose rectified frames "
       "track with the lowest cost), with a confidence interval");
-  sub->add_option("--dataset", f->request.dataset, "Dataset folder or video (as for run)")
-      ->required();
-  sub->add_option("--calib", f->request.calibration,
-                  "Calibration file; default: the dataset's own (its readout is ignored)");
-  sub->add_option("--out", f->request.out_dir,
-                  "Output folder (runs.csv, readout.csv, readout.json, runs/)")
+  f->options =
+      std::make_shared<OptionFlags>(sub, std::vector<std::string>{"--readout", "--runner"});
+  sub->add_option("--out", f->out, "Output folder (runs.csv, readout.csv, readout.json, runs/)")
       ->required();
   sub->add_option("--min", f->min_s, "Shortest candidate readout (s)")->capture_default_str();
   sub->add_option("--max", f->max_s,
@@ -363,11 +359,7 @@ void AddCalibrateReadoutCommand(CLI::App& app, Action* action) {
       ->capture_default_str();
   sub->add_option("--jobs", f->jobs, "Runs at once (threads, each its own System)")
       ->capture_default_str();
-  sub->add_option("--seed", f->seed, "Seed of the random initial depth of the first run")
-      ->capture_default_str();
-  sub->add_flag("--quiet", f->request.quiet, "No progress output (warnings are still printed)");
-  AddFrameSelectionFlags(sub, &f->data, &f->request);
-  AddSystemFlags(sub, &f->system);
+  sub->add_flag("--quiet", f->quiet, "No progress output (warnings are still printed)");
   sub->callback([f, action] { *action = [f] { return RunCalibrateReadout(*f); }; });
 }
 
