@@ -41,6 +41,7 @@ struct CalibrateReadoutFlags {
   int steps = 7;
   int jobs = 2;
   int seeds = 1;
+  int zoom = 4;  // second-stage candidates about a single dip's best (0: none)
   double level = 0.9;
   bool quiet = false;
 };
@@ -123,12 +124,11 @@ std::vector<double> PossibleCandidates(const std::vector<double>& grid, double i
   return out;
 }
 
-// Runs every job on `f.jobs` threads; results[i] for jobs[i] (done false if interrupted).
+// Runs every job on `f.jobs` threads, a row of `csv` for each as it finishes; results[i] for
+// jobs[i] (done false if interrupted).
 std::vector<JobResult> RunJobs(const CalibrateReadoutFlags& f, const RunConfig& base,
-                               const std::vector<Job>& jobs, const fs::path& out) {
-  std::ofstream csv(out / "runs.csv");
-  if (!csv) throw InputError((out / "runs.csv").string(), 0, "cannot write");
-  csv << "readout_s,seed,mean_cost,scored_frames,lost_frames,frames_per_s\n" << std::flush;
+                               const std::vector<Job>& jobs, const fs::path& out,
+                               std::ostream& csv) {
   std::vector<JobResult> results(jobs.size());
   std::atomic<size_t> next{0}, finished{0};
   std::atomic<bool>* stop = InterruptFlag();
@@ -274,19 +274,54 @@ std::string RunCalibrationPath(const InputOptions& input, const Dataset& dataset
   return path;
 }
 
-int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
+// The runs' options: the flags, a rectifying mode (the readout is what rectification needs),
+// the synchronous runner (runs of a seed then differ only in t_r).
+RunConfig BaseConfig(const CalibrateReadoutFlags& f) {
   if (f.jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
   if (f.seeds < 1) throw InputError("", 0, "--seeds must be >= 1");
+  if (f.zoom < 0) throw InputError("", 0, "--zoom must be >= 0");
   if (!(f.level > 0.0 && f.level < 1.0)) throw InputError("", 0, "--level must be in (0, 1)");
   RunConfig base = f.options->Config("");
   if (base.input.dataset.empty()) throw InputError("", 0, "--dataset is required");
-  // A rectifying mode by default: the readout is what rectification needs.
   if (!f.options->Given("--rolling-shutter"))
     base.system.rolling_shutter.mode = system::RollingShutterMode::kRectify;
   if (base.system.rolling_shutter.mode == system::RollingShutterMode::kOff)
     throw InputError("", 0,
                      "--rolling-shutter must be a rectifying mode (rectify-rotation or rectify)");
-  base.system.runner.mode = system::RunnerMode::kSynchronous;  // runs of a seed differ only in t_r
+  base.system.runner.mode = system::RunnerMode::kSynchronous;
+  return base;
+}
+
+// Runs every readout with every seed, appending to `runs`; false if interrupted.
+bool RunStage(const CalibrateReadoutFlags& f, const RunConfig& base,
+              const std::vector<double>& readouts, const fs::path& out, std::ostream& csv,
+              std::vector<rs::ReadoutRun>* runs) {
+  std::vector<Job> jobs;
+  for (int s = 0; s < f.seeds; ++s)
+    for (double t : readouts) jobs.push_back({t, s});
+  const std::vector<JobResult> results = RunJobs(f, base, jobs, out, csv);
+  size_t done = 0;
+  for (const JobResult& r : results) {
+    if (!r.done) continue;
+    runs->push_back(r.run);
+    ++done;
+  }
+  if (done == jobs.size()) return true;
+  std::printf("interrupted after %zu of %zu runs of this stage (runs.csv holds them)\n", done,
+              jobs.size());
+  return false;
+}
+
+// Every run scores every frame position (a run that ended early has NaN beyond).
+void PadFrames(std::vector<rs::ReadoutRun>* runs) {
+  size_t frames = 0;
+  for (const rs::ReadoutRun& r : *runs) frames = std::max(frames, r.frame_costs.size());
+  for (rs::ReadoutRun& r : *runs)
+    r.frame_costs.resize(frames, std::numeric_limits<double>::quiet_NaN());
+}
+
+int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
+  RunConfig base = BaseConfig(f);
   const Dataset dataset = OpenDataset(base.input.dataset, ToDatasetOptions(base.input));
   const double interval_s = dataset.frames->median_frame_interval_s();
   const double max_s = f.max_s >= 0 ? f.max_s : kMaxOfInterval * interval_s;
@@ -299,9 +334,9 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
   fs::create_directories(out / "runs", ec);
   if (ec) throw InputError(out.string(), 0, "cannot create output folder (" + ec.message() + ")");
   base.input.calibration = RunCalibrationPath(base.input, dataset, out);
-  std::vector<Job> jobs;
-  for (int s = 0; s < f.seeds; ++s)
-    for (double t : grid) jobs.push_back({t, s});
+  std::ofstream csv(out / "runs.csv");
+  if (!csv) throw InputError((out / "runs.csv").string(), 0, "cannot write");
+  csv << "readout_s,seed,mean_cost,scored_frames,lost_frames,frames_per_s\n" << std::flush;
   std::printf(
       "== calibrate-readout: %zu candidate readouts from %.1f to %.1f ms (frame interval "
       "%.1f ms), %d seed%s, %s, %d job%s\n",
@@ -310,23 +345,25 @@ int RunCalibrateReadout(const CalibrateReadoutFlags& f) {
       f.jobs == 1 ? "" : "s");
   std::fflush(stdout);
 
-  const std::vector<JobResult> results = RunJobs(f, base, jobs, out);
   std::vector<rs::ReadoutRun> runs;
-  size_t frames = 0;
-  for (const JobResult& r : results) frames = std::max(frames, r.run.frame_costs.size());
-  for (const JobResult& r : results) {
-    if (!r.done) continue;
-    runs.push_back(r.run);
-    runs.back().frame_costs.resize(frames, std::numeric_limits<double>::quiet_NaN());
-  }
-  if (runs.size() < jobs.size()) {
-    std::printf("interrupted after %zu of %zu runs (runs.csv holds them)\n", runs.size(),
-                jobs.size());
-    return 130;
-  }
+  if (!RunStage(f, base, grid, out, csv, &runs)) return 130;
+  PadFrames(&runs);
   rs::ReadoutSearchOptions search;
   search.level = f.level;
-  const rs::ReadoutEstimate e = rs::ChooseReadout(runs, search);
+  rs::ReadoutEstimate e = rs::ChooseReadout(runs, search);
+  if (f.zoom > 0 && e.shape == rs::CurveShape::kSingleDip) {
+    std::vector<double> x;
+    for (const auto& k : rs::ScoreCandidates(runs)) x.push_back(k.readout_s);
+    const std::vector<double> zoom = rs::ZoomCandidates(x, e.best_index, f.zoom, interval_s);
+    if (!zoom.empty()) {
+      std::printf("== zoom: %zu more candidates from %.1f to %.1f ms about the single dip\n",
+                  zoom.size(), 1000 * zoom.front(), 1000 * zoom.back());
+      std::fflush(stdout);
+      if (!RunStage(f, base, zoom, out, csv, &runs)) return 130;
+      PadFrames(&runs);
+      e = rs::ChooseReadout(runs, search);
+    }
+  }
   const std::vector<rs::ReadoutCandidate> c = rs::ScoreCandidates(runs);
   WriteResults(f, base, interval_s, c, e, out);
   PrintResults(f, c, e, out);
@@ -354,6 +391,10 @@ void AddCalibrateReadoutCommand(CLI::App& app, Action* action) {
   sub->add_option("--seeds", f->seeds,
                   "Runs per candidate with seeds --seed, --seed + 1, ...: their mean cost is the "
                   "curve, and they enter the interval")
+      ->capture_default_str();
+  sub->add_option("--zoom", f->zoom,
+                  "Second-stage candidates spread over the bracket about a single dip's best "
+                  "(0: none)")
       ->capture_default_str();
   sub->add_option("--level", f->level, "Probability of the confidence interval")
       ->capture_default_str();

@@ -182,6 +182,38 @@ std::vector<double> ReadoutGrid(double min_s, double max_s, int steps) {
   return grid;
 }
 
+std::vector<double> ZoomCandidates(const std::vector<double>& x, int best, int points,
+                                   double limit_s) {
+  RSSLAM_CHECK(best >= 0 && static_cast<size_t>(best) < x.size() && x.size() >= 2);
+  if (points <= 0) return {};
+  const size_t b = static_cast<size_t>(best);
+  const double below = b > 0 ? x[b] - x[b - 1] : x[b + 1] - x[b];
+  const double above = b + 1 < x.size() ? x[b + 1] - x[b] : x[b] - x[b - 1];
+  const double lo = std::max(0.0, x[b] - below);
+  double hi = x[b] + above;
+  if (limit_s > 0) hi = std::min(hi, limit_s * (1.0 - 1e-3));
+  if (!(hi > lo)) return {};
+  const auto known = [&](double t) {
+    return std::any_of(x.begin(), x.end(), [&](double c) { return std::abs(c - t) < 1e-9; });
+  };
+  // `points` + 1 interior points when the best is one of them (a bracket symmetric about it),
+  // else `points`.
+  for (int parts : {points + 2, points + 1}) {
+    std::vector<double> out;
+    for (int i = 1; i < parts; ++i) {
+      const double t = lo + (hi - lo) * i / parts;
+      if (!known(t)) out.push_back(t);
+    }
+    if (static_cast<int>(out.size()) == points) return out;
+  }
+  std::vector<double> out;
+  for (int i = 1; i <= points; ++i) {
+    const double t = lo + (hi - lo) * i / (points + 1);
+    if (!known(t)) out.push_back(t);
+  }
+  return out;
+}
+
 std::vector<ReadoutCandidate> ScoreCandidates(const std::vector<ReadoutRun>& runs) {
   std::vector<ReadoutCandidate> out;
   for (const auto& group : Group(runs)) {

@@ -91,4 +91,11 @@ ReadoutEstimate AnalyseCurve(const std::vector<double>& readout_s, const std::ve
 // The grid [min_s, max_s] with `steps` points (steps >= 2, 0 <= min_s < max_s; InputError).
 std::vector<double> ReadoutGrid(double min_s, double max_s, int steps);
 
+// A second, finer stage about a single dip's best candidate `best` of the sorted `candidates`:
+// `points` new readouts spread evenly over the bracket between its neighbours (at the grid's
+// edge, one grid step beyond it, but not below 0 nor at or above `limit_s`, e.g. the frame
+// interval), leaving out those already candidates. Empty when `points` is 0.
+std::vector<double> ZoomCandidates(const std::vector<double>& candidates, int best, int points,
+                                   double limit_s);
+
 }  // namespace rsslam::rs

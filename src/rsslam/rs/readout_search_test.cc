@@ -47,6 +47,26 @@ TEST(ReadoutSearch, GridSpansTheRangeEvenly) {
   EXPECT_THROW(ReadoutGrid(0.0, std::nan(""), 5), InputError);
 }
 
+// The second stage fills the bracket about the best candidate, within the frame interval.
+TEST(ReadoutSearch, ZoomFillsTheBracketAboutTheBest) {
+  const std::vector<double> grid = {0.0, 0.006, 0.012, 0.018, 0.024, 0.030};
+  const std::vector<double> z = ZoomCandidates(grid, 2, 4, 1.0 / 30);
+  ASSERT_EQ(z.size(), 4u);
+  EXPECT_NEAR(z[0], 0.008, 1e-12);
+  EXPECT_NEAR(z[1], 0.010, 1e-12);
+  EXPECT_NEAR(z[2], 0.014, 1e-12);  // 0.012 is a candidate already
+  EXPECT_NEAR(z[3], 0.016, 1e-12);
+  // At the upper edge: a step beyond, but below the frame interval.
+  const std::vector<double> edge = ZoomCandidates(grid, 5, 4, 1.0 / 30);
+  ASSERT_FALSE(edge.empty());
+  for (double t : edge) {
+    EXPECT_GT(t, 0.024);
+    EXPECT_LT(t, 1.0 / 30);
+    EXPECT_NE(t, 0.030);
+  }
+  EXPECT_TRUE(ZoomCandidates(grid, 2, 0, 1.0 / 30).empty());
+}
+
 // Candidates are sorted by readout whatever order the runs finished in; seeds are averaged.
 TEST(ReadoutSearch, ScoresAreSortedByReadoutAndAveragedOverSeeds) {
   std::vector<ReadoutRun> runs = {
