@@ -9,6 +9,11 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libceres-dev
   libcli11-dev nlohmann-json3-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # Photographs for the simulator's natural textures (scikit-image's public-domain / CC0 sample
+  # images; `rsslam simulate` falls back to procedural textures without them).
+  python3-skimage
+  # rsslam view: three.js, built into the report page; the report's browser tests run Chromium.
+  libjs-three chromium
 )
 # Extra packages for the sanitizer and fuzzing builds (scripts/test.sh --sanitize / --fuzz).
 if [[ "${RSSLAM_WITH_CLANG:-0}" == 1 ]]; then

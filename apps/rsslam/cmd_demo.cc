@@ -1,13 +1,15 @@
 // rsslam demo: the thesis' experiment (chapter 4) in one command. Simulates (and caches) one
-// hand-held motion through a synthetic room as a global-shutter and a rolling-shutter sequence,
-// runs every setup (GS/off, RS/off, RS/rectify-rotation, RS/rectify, RS/aware when the system
-// has it), each as a short stability experiment (eqs. 3.6–3.7) whose first run is evaluated
-// against the ground truth, and prints one table. Writes into --out:
+// hand-held motion (the `handheld` preset, photographs on the walls) through a synthetic room as
+// a global-shutter and a rolling-shutter sequence, runs every setup (GS/off, RS/off,
+// RS/rectify-rotation, RS/rectify, RS/aware when the system has it), each as a short stability
+// experiment (eqs. 3.6–3.7) whose first run is evaluated against the ground truth, and prints
+// one table. Writes into --out:
 //   cache/<sequence>/          the simulated pair (reused while its parameters stay the same)
 //   runs/<setup>/              each setup's stability.csv, stability.json and runs/seed_NNNN/
 //   report/table.md, table.json, table.txt   the table
 //   report/trajectories.svg    every setup's first run over the ground truth (Sim(3)-aligned)
 //   report/example_frame.png   one frame raw (rolling shutter) | rectified | global shutter
+//   report/index.html          the interactive report of every setup's first run (rsslam view)
 // With --dataset the same comparison runs on a user's sequence (rolling-shutter setups only; with
 // --gt the errors too).
 #include <algorithm>
@@ -25,6 +27,7 @@
 #include "commands.h"
 #include "demo_report.h"
 #include "interrupt.h"
+#include "report_pages.h"
 #include "rsslam/eval/plot_svg.h"
 #include "rsslam/image/image_io.h"
 #include "rsslam/io/calibration.h"
@@ -45,13 +48,16 @@ namespace fs = std::filesystem;
 struct DemoFlags {
   std::string out = "demo-output";
   // The simulated sequence.
-  std::string preset = "slow";
-  int frames = 150;  // 5 s at 30 fps: long enough to build a map, short enough for 5 min
-  uint64_t sequence_seed = 1;
-  double readout_s = 0.030;  // a typical phone / webcam CMOS at 30 fps
+  // Hand-held motion with the statistics of recorded motion (turns, jerk): unlike the gentle
+  // slow preset, the setups differ in stability as well as in accuracy.
+  std::string preset = "handheld";
+  int frames = 300;  // 10 s at 30 fps: several turns; with the runs below about 5 min at most
+  uint64_t sequence_seed = 0;
+  std::string texture = "natural";  // as simulate's --texture
+  double readout_s = 0.030;         // a typical phone / webcam CMOS at 30 fps
   // The stability experiment per setup.
-  int successes = 3;  // short (--full: 10); with max_runs 5 the default demo stays under 5 min
-  int max_runs = 5;
+  int successes = 3;  // short (--full: 10); enough for mu_runs +- sigma_runs
+  int max_runs = 8;   // room for a setup that loses frames on most seeds, within ~5 min
   bool full = false;
   int jobs = 2;
   // A user's sequence instead.
@@ -72,6 +78,7 @@ SimulateArgs SequenceArgs(const DemoFlags& f, const fs::path& dir) {
   a.frames = f.frames;
   a.seed = f.sequence_seed;
   a.readout_s = f.readout_s;
+  a.textures = {f.texture};
   a.quiet = true;
   return a;
 }
@@ -79,18 +86,18 @@ SimulateArgs SequenceArgs(const DemoFlags& f, const fs::path& dir) {
 nlohmann::json SequenceJson(const SimulateArgs& a) {
   return {{"preset", a.preset},       {"frames", a.frames}, {"seed", a.seed},
           {"readout_s", a.readout_s}, {"fps", a.fps},       {"width", a.width},
-          {"height", a.height},       {"fx", a.fx}};
+          {"height", a.height},       {"fx", a.fx},         {"texture", a.textures}};
 }
 
-// The simulated pair: rendered once per parameter set; sequence.json is written last, so a
+// The simulated pair: rendered once per parameter set; demo_sequence.json is written last, so a
 // rendering cut short is rendered again.
 fs::path EnsureSequence(const DemoFlags& f, const fs::path& out) {
   char name[128];
-  std::snprintf(name, sizeof(name), "%s-%df-seed%llu-readout%.4f", f.preset.c_str(), f.frames,
-                static_cast<unsigned long long>(f.sequence_seed), f.readout_s);
+  std::snprintf(name, sizeof(name), "%s-%df-seed%llu-readout%.4f-%s", f.preset.c_str(), f.frames,
+                static_cast<unsigned long long>(f.sequence_seed), f.readout_s, f.texture.c_str());
   const fs::path dir = out / "cache" / name;
   SimulateArgs args = SequenceArgs(f, dir);
-  const fs::path marker = dir / "sequence.json";
+  const fs::path marker = dir / "demo_sequence.json";
   if (fs::exists(marker)) {
     std::ifstream in(marker);
     nlohmann::json old = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
@@ -372,12 +379,14 @@ int RunDemo(DemoFlags f) {
         "%.2f, rectified with the true motion %.2f\n",
         ex.index, ex.rotation_during_readout_deg, ex.raw_vs_gs, ex.rectified_vs_gs);
   }
+  WriteDemoViewReport(report.string(), setups, runs.string(), results, rows, notes.str(), gt,
+                      simulated ? (report / "example_frame.png").string() : "");
   const double wall_s = clock.ElapsedSeconds();
   j["wall_s"] = wall_s;
   WriteJsonFile((report / "table.json").string(), j);
 
   std::printf("\n%s\n%s\n", table.c_str(), notes.str().c_str());
-  std::printf("report in %s (table.md, table.json, trajectories.svg%s); %.0f s\n",
+  std::printf("report in %s (index.html, table.md, table.json, trajectories.svg%s); %.0f s\n",
               report.string().c_str(), simulated ? ", example_frame.png" : "", wall_s);
   bool complete = true;
   for (const StabilityResult& r : results) complete = complete && r.complete;
@@ -400,6 +409,10 @@ void AddDemoCommand(CLI::App& app, Action* action) {
   sub->add_option("--frames", f->frames, "Frames of the simulated sequence")->capture_default_str();
   sub->add_option("--sequence-seed", f->sequence_seed, "Seed of the simulated scene and motion")
       ->capture_default_str();
+  sub->add_option("--texture", f->texture,
+                  "Textures of the simulated sequence: natural or procedural (as for simulate)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"natural", "procedural"}));
   sub->add_option("--sim-readout", f->readout_s,
                   "Rolling-shutter readout of the simulated sequence (s)")
       ->capture_default_str();

@@ -1,11 +1,13 @@
 // rsslam run: SLAM on a dataset, writing trajectory.txt, frames.csv, keyframes.txt,
-// pointcloud.ply and summary.json into --out.
+// pointcloud.ply and summary.json into --out (and, for a rolling-shutter camera, rs_frame_*:
+// rs_frame_keeper.h); with --view the report OUT/report/ (view_report.h).
 #include <iostream>
 #include <memory>
 
 #include "commands.h"
 #include "interrupt.h"
 #include "option_table.h"
+#include "report_pages.h"
 #include "rsslam/util/error.h"
 #include "run_pipeline.h"
 
@@ -16,6 +18,7 @@ struct RunFlags {
   std::unique_ptr<OptionFlags> options;
   std::string config, out;
   bool quiet = false;
+  bool view = false;  // write OUT/report/ (rsslam view) at the end
 };
 
 const char* kRunFooter = R"(Outputs in --out (columns in the README, "Outputs"):
@@ -23,6 +26,7 @@ const char* kRunFooter = R"(Outputs in --out (columns in the README, "Outputs"):
   frames.csv      one row per input frame: state, keyframe, tracking quality, velocity
   keyframes.txt   TUM: the keyframes' poses after the final pose-graph solve
   pointcloud.ply  the keyframes' semi-dense points (binary PLY)
+  rs_frame_*      rolling shutter: one frame raw and rectified, for the report
   summary.json    counts, timings, and "options": a config that repeats the run (--config)
 Every option, the tuning ones included, can be set in a --config file (YAML or JSON).)";
 
@@ -36,6 +40,9 @@ void AddRunCommand(CLI::App& app, Action* action) {
                   "Options from a YAML file or a run's summary.json (flags given override it)");
   sub->add_option("--out", flags->out, "Output folder")->required();
   sub->add_flag("--quiet", flags->quiet, "No progress output (warnings are still printed)");
+  sub->add_flag("--view", flags->view,
+                "At the end, write the interactive report OUT/report/index.html (rsslam view), "
+                "with the dataset's ground truth when it has one");
   sub->footer(kRunFooter);
   sub->callback([flags, action] {
     *action = [flags] {
@@ -51,6 +58,10 @@ void AddRunCommand(CLI::App& app, Action* action) {
                 << "  relocalised " << s.relocalised << "  keyframes " << s.keyframes << "  "
                 << out.frames_per_s << " frames/s\n"
                 << "outputs in " << request.out_dir << "\n";
+      if (flags->view) {
+        const std::string index = WriteRunViewReport(request);
+        std::cout << "report: " << index << "\n";
+      }
       if (!out.error.empty()) {
         std::cerr << "rsslam: error: " << out.error
                   << " (outputs of the frames before it were written)\n";

@@ -6,6 +6,7 @@
 //   stability.json  the summary
 //   setup.json      what the runs were made with (a resume with other settings is refused)
 //   runs/seed_NNNN/ each run's trajectory.txt, summary.json, …
+//   report/         the interactive report of the counted runs (rsslam view)
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -17,6 +18,7 @@
 
 #include "commands.h"
 #include "interrupt.h"
+#include "report_pages.h"
 #include "rsslam/util/error.h"
 #include "option_table.h"
 #include "stability_runner.h"
@@ -159,7 +161,10 @@ int RunStability(const StabilityFlags& f) {
     std::printf("  %zu finished run%s past the last needed seed not counted (kept in the CSV)\n",
                 res.ignored.size(), res.ignored.size() == 1 ? "" : "s");
   }
-  std::printf("outputs in %s (stability.csv, stability.json, runs/)\n", out.string().c_str());
+  WriteStabilityViewReport((out / "report").string(), spec.runs_dir, res, spec.gt,
+                           "rsslam stability " + config.input.dataset);
+  std::printf("outputs in %s (stability.csv, stability.json, runs/, report/index.html)\n",
+              out.string().c_str());
   if (!res.complete) {
     std::printf("run the same command again to resume\n");
     return 130;

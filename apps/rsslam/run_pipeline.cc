@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "option_table.h"
+#include "rs_frame_keeper.h"
 #include "rsslam/io/dataset_calibration.h"
 #include "rsslam/system/bootstrap_replay.h"
 #include "rsslam/util/error.h"
@@ -194,7 +195,8 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
   Progress progress("frames", total ? static_cast<long>(*total) : 0,
                     request.quiet ? Progress::Mode::kQuiet : Progress::Mode::kAuto);
   int64_t done = 0;
-  int64_t colour_frames = 0, wide_frames = 0;  // converted to 8-bit grey on reading
+  int64_t colour_frames = 0, wide_frames = 0;        // converted to 8-bit grey on reading
+  RsFrameKeeper rs_frame(options.timing.readout_s);  // one raw / rectified pair for the report
   while (!pending.empty()) {
     const bool probed = static_cast<size_t>(done) < probe_frames;
     if (!probed && stop && stop->load()) {
@@ -206,7 +208,9 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
     colour_frames += f.channels > 1;
     wide_frames += f.bit_depth > 8;
     reader.FlushBefore(f.index, &writer);
-    const system::FrameResult r = slam.Feed(f.index, f.t_s, Undistorted(f));
+    const ImageF& image = Undistorted(f);
+    const system::FrameResult r = slam.Feed(f.index, f.t_s, image);
+    rs_frame.Offer(r, image);
     ++done;
     progress.Update(done, r.tracked() ? std::string("kf ") + std::to_string(r.keyframe_id)
                                       : std::string("LOST ") + r.loss_reason);
@@ -228,6 +232,7 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
   nlohmann::json extra = SummaryExtra(request, dataset, calib, outcome, probe_frames, carried);
   extra["input_frames"] = {{"colour", colour_frames}, {"bit_depth_16", wide_frames}};
   writer.WriteFinal(slam, ConfigToJson(request.config), extra);
+  rs_frame.Write(request.out_dir, slam.FrameTrajectory(), options.camera, options.timing);
   return outcome;
 }
 
