@@ -35,10 +35,62 @@ struct EvalArgs {
   std::string format = "auto";
   std::string gt_times;
   std::vector<std::string> est_times;
+  std::vector<std::string> labels;
   std::string body_to_cam;
   std::string json_path;
   std::string plot_path;
 };
+
+// Row labels that tell the estimates apart: --label when given, else the file name, with as
+// many parent folders as it takes to make it unique ("off/trajectory.txt" beside
+// "rectify/trajectory.txt"); the same file given twice gets "#2".
+std::vector<std::string> RowLabels(const std::vector<std::string>& paths,
+                                   const std::vector<std::string>& labels) {
+  if (!labels.empty()) {
+    if (labels.size() != paths.size())
+      throw InputError("", 0, "expected one --label per --est file");
+    return labels;
+  }
+  namespace fs = std::filesystem;
+  std::vector<std::vector<std::string>> parts;  // each path's components, last first
+  for (const std::string& p : paths) {
+    std::vector<std::string> c;
+    for (fs::path q = fs::path(p).lexically_normal(); !q.empty() && q.has_filename();
+         q = q.parent_path()) {
+      c.push_back(q.filename().string());
+      if (q == q.parent_path()) break;
+    }
+    parts.push_back(c.empty() ? std::vector<std::string>{p} : c);
+  }
+  std::vector<size_t> depth(paths.size(), 1);
+  const auto label = [&](size_t i) {
+    std::string s;
+    for (size_t k = std::min(depth[i], parts[i].size()); k > 0; --k)
+      s += (s.empty() ? "" : "/") + parts[i][k - 1];
+    return s;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t i = 0; i < paths.size(); ++i) {
+      for (size_t j = i + 1; j < paths.size(); ++j) {
+        if (label(i) != label(j) || parts[i] == parts[j]) continue;  // the same file: "#2"
+        for (size_t k : {i, j}) {
+          if (depth[k] < parts[k].size()) {
+            ++depth[k];
+            changed = true;
+          }
+        }
+      }
+    }
+  }
+  std::vector<std::string> out;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    int same = 1;
+    for (size_t j = 0; j < i; ++j) same += label(j) == label(i);
+    out.push_back(label(i) + (same > 1 ? "#" + std::to_string(same) : ""));
+  }
+  return out;
+}
 
 eval::TrajectoryInput Load(const std::string& path, const std::string& format,
                            const std::string& times, const SE3& T_b_c) {
@@ -71,6 +123,7 @@ nlohmann::json ResultJson(const eval::EvalResult& r) {
   const Vec3& t = r.S_ref_est.translation();
   nlohmann::json j = {
       {"estimate", r.est_name},
+      {"label", r.label},
       {"reference", r.ref_name},
       {"reference_poses", r.ref_poses},
       {"estimate_poses", r.est_poses},
@@ -110,15 +163,12 @@ void PrintTable(const std::vector<eval::EvalResult>& results, const eval::EvalOp
                           "min",      "max",   "RPE n", "RPE t",    "RPE deg", "eps/L"};
   const int width[] = {0, 6, 8, 9, 9, 9, 9, 9, 9, 6, 9, 8, 9};
   size_t name_w = 8;
-  for (const auto& r : results) {
-    name_w = std::max(name_w, std::filesystem::path(r.est_name).filename().string().size());
-  }
+  for (const auto& r : results) name_w = std::max(name_w, r.label.size());
   std::cout << std::left << std::setw(static_cast<int>(name_w)) << header[0] << std::right;
   for (int c = 1; c < 13; ++c) std::cout << ' ' << std::setw(width[c]) << header[c];
   std::cout << "\n";
   for (const auto& r : results) {
-    std::cout << std::left << std::setw(static_cast<int>(name_w))
-              << std::filesystem::path(r.est_name).filename().string() << std::right;
+    std::cout << std::left << std::setw(static_cast<int>(name_w)) << r.label << std::right;
     const std::string cells[] = {
         std::to_string(r.pairs),
         Fixed(r.S_ref_est.scale(), 4),
@@ -140,8 +190,7 @@ void PrintTable(const std::vector<eval::EvalResult>& results, const eval::EvalOp
   for (const auto& r : results) {
     if (r.dropped_outside_span > 0) {
       std::cout << "\n"
-                << std::filesystem::path(r.est_name).filename().string() << ": "
-                << r.dropped_outside_span
+                << r.label << ": " << r.dropped_outside_span
                 << " reference poses outside the estimate's span were not compared";
     }
   }
@@ -183,8 +232,12 @@ int RunEval(const EvalArgs& a) {
   std::ostringstream delta_text;
   delta_text << a.delta << (frames ? " frames" : " s");
 
+  const std::vector<std::string> labels = RowLabels(a.est, a.labels);
   std::vector<eval::EvalResult> results;
-  for (const auto& e : ests) results.push_back(eval::Evaluate(gt, e, o));
+  for (size_t i = 0; i < ests.size(); ++i) {
+    results.push_back(eval::Evaluate(gt, ests[i], o));
+    results.back().label = labels[i];
+  }
   PrintTable(results, o, delta_text.str());
 
   if (!a.json_path.empty()) {
@@ -228,6 +281,10 @@ void AddEvalCommand(CLI::App& app, Action* action) {
       ->required();
   sub->add_option("--est", args->est, "Estimated trajectories, one table row each")
       ->required()
+      ->expected(1, -1);
+  sub->add_option("--label", args->labels,
+                  "Row labels, one per --est (default: the file name, with its parent folders "
+                  "where names repeat)")
       ->expected(1, -1);
   sub->add_option("--align", args->align,
                   "sim3 (Horn, with scale; = evo -as), se3 (= evo -a), none, first (first pose)")

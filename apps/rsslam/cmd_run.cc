@@ -21,13 +21,20 @@ struct RunFlags {
   bool view = false;  // write OUT/report/ (rsslam view) at the end
 };
 
-const char* kRunFooter = R"(Outputs in --out (columns in the README, "Outputs"):
-  trajectory.txt  TUM: every tracked frame's first-row time and camera-to-world pose
-  frames.csv      one row per input frame: state, keyframe, tracking quality, velocity
+const char* kRunFooter = R"(Frames: --start N begins at the N-th frame of the listing (0 = the first); frames keep
+that listing index in frames.csv. Times are the first row's exposure, in seconds.
+Outputs in --out (every column and field: docs/outputs.md):
+  trajectory.txt  TUM "t tx ty tz qx qy qz qw": every tracked frame, camera-to-world
+  frames.csv      one row per input frame: index (the dataset's), t_s, state (initialised |
+                  tracked | relocalised | lost | unreadable), keyframe_id, new_keyframe,
+                  good_fraction, final_cost, residual_to_contrast, v_x v_y v_z w_x w_y w_z
+                  (aware mode's velocity over the readout), loss_reason
   keyframes.txt   TUM: the keyframes' poses after the final pose-graph solve
   pointcloud.ply  the keyframes' semi-dense points (binary PLY)
   rs_frame_*      rolling shutter: one frame raw and rectified, for the report
-  summary.json    counts, timings, and "options": a config that repeats the run (--config)
+  summary.json    counts (frames, tracked, lost, relocalised, keyframes, ...), timing_s,
+                  camera (model, distortion, output, readout_s and readout_source), and
+                  "options": a config that repeats the run (--config)
 Every option, the tuning ones included, can be set in a --config file (YAML or JSON).)";
 
 }  // namespace

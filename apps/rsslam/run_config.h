@@ -27,6 +27,8 @@ struct InputOptions {
   int64_t max_frames = -1;  // −1: all
   bool allow_missing_tail = false;
   BadFrame on_bad_frame = BadFrame::kSkip;
+  double fps = 0;          // video: instead of the container's rate; image folder: t_i = i / fps
+  std::string timestamps;  // video: one timestamp per frame (io/frame_source.h VideoTiming)
   template <class V>
   void Visit(V& v) {
     v(dataset, Opt("dataset",
@@ -37,21 +39,34 @@ struct InputOptions {
                        "Calibration file (camera.txt, Kalibr, OpenCV, EuRoC sensor.yaml or rsslam "
                        "YAML); default: the dataset's own")
                        .Flag("--calib"));
-    v(readout_s, Opt("readout_s", "Rolling-shutter readout time of the whole frame, overriding "
-                                  "the calibration's (-1: the calibration's)")
+    v(readout_s, Opt("readout_s",
+                     "Rolling-shutter readout time of the whole frame, overriding "
+                     "the calibration's (-1: the calibration's)")
                      .Unit("s")
                      .Range(-1, 1)
                      .Flag("--readout"));
     v(start, Opt("start", "First frame (listing position)").Min(0).Flag("--start"));
-    v(max_frames, Opt("max_frames", "At most this many frames (-1: all)").Min(-1).Flag("--max-frames"));
-    v(allow_missing_tail,
-      Opt("allow_missing_tail", "End at the first missing listed image when all later ones are "
-                                "missing too (a cut-down copy of a longer sequence)")
-          .Flag("--allow-missing-tail"));
-    v.Enum(on_bad_frame,
-           Opt("on_bad_frame", "An unreadable or wrong-sized frame: skip (warn, mark it lost) | stop")
-               .Flag("--on-bad-frame"),
-           BadFrameNames());
+    v(max_frames,
+      Opt("max_frames", "At most this many frames (-1: all)").Min(-1).Flag("--max-frames"));
+    v(allow_missing_tail, Opt("allow_missing_tail",
+                              "End at the first missing listed image when all later ones are "
+                              "missing too (a cut-down copy of a longer sequence)")
+                              .Flag("--allow-missing-tail"));
+    v(fps, Opt("fps",
+               "Frame rate of a video (instead of its container's) or of an image folder "
+               "without times.txt (0: none)")
+               .Unit("Hz")
+               .Range(0, 10000)
+               .Flag("--fps"));
+    v(timestamps, Opt("timestamps",
+                      "Video: a file of one timestamp per frame in seconds "
+                      "('t' or 'index t' per line, as times.txt)")
+                      .Flag("--timestamps"));
+    v.Enum(
+        on_bad_frame,
+        Opt("on_bad_frame", "An unreadable or wrong-sized frame: skip (warn, mark it lost) | stop")
+            .Flag("--on-bad-frame"),
+        BadFrameNames());
   }
 };
 

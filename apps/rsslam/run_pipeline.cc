@@ -13,6 +13,7 @@
 #include "rsslam/util/error.h"
 #include "rsslam/util/progress.h"
 #include "rsslam/util/timer.h"
+#include "run_camera.h"
 #include "run_outputs.h"
 
 namespace rsslam::app {
@@ -22,6 +23,8 @@ DatasetOptions ToDatasetOptions(const InputOptions& input) {
   o.selection.start_index = input.start;
   o.selection.max_frames = input.max_frames;
   o.allow_missing_tail = input.allow_missing_tail;
+  o.frame_rate_hz = input.fps;
+  o.video_timestamps_path = input.timestamps;
   return o;
 }
 
@@ -43,19 +46,6 @@ std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s
 
 namespace {
 
-// The system's options with the calibration's camera and readout (or --readout).
-system::SystemOptions WithCalibration(const RunConfig& config, const Calibration& calib) {
-  system::SystemOptions options = config.system;
-  options.camera = calib.output;
-  options.timing = calib.rolling_shutter;
-  if (config.input.readout_s >= 0) options.timing.readout_s = config.input.readout_s;
-  if (calib.frame_rate_hz && *calib.frame_rate_hz > 0) {
-    const std::string problem = options.timing.Problem(1.0 / *calib.frame_rate_hz);
-    if (!problem.empty()) throw InputError(calib.path, 0, problem);
-  }
-  return options;
-}
-
 // Reads the dataset's frames: the next one, skipping those that cannot be read (with a
 // warning; their frames.csv rows are written in index order, FlushBefore) unless the input
 // says stop.
@@ -74,8 +64,8 @@ class FrameReader {
           return false;
         }
         std::fprintf(stderr, "rsslam: warning: %s (frame %lld skipped)\n", e.what(),
-                     static_cast<long long>(e.index));
-        skipped_.push_back({e.index, e.t_s, e.what()});
+                     static_cast<long long>(e.source_index));
+        skipped_.push_back({e.source_index, e.t_s, e.what()});
         if (first_error_.empty()) first_error_ = e.what();
         ++outcome_->unreadable_frames;
       } catch (const InputError& e) {
@@ -108,13 +98,13 @@ class FrameReader {
 };
 
 nlohmann::json SummaryExtra(const RunRequest& request, const Dataset& dataset,
-                            const Calibration& calib, const RunOutcome& outcome,
-                            size_t probe_frames,
+                            const RunCamera& camera, const RunOutcome& outcome, size_t probe_frames,
                             const std::optional<system::System::CarriedDepth>& carried) {
   nlohmann::json extra;
   extra["dataset"] = request.config.input.dataset;
   extra["dataset_layout"] = DatasetLayoutName(dataset.layout);
-  extra["calibration"] = calib.path;
+  extra["calibration"] = camera.calibration_source;
+  extra["camera"] = ToJson(camera);
   extra["interrupted"] = outcome.interrupted;
   extra["read_error"] = outcome.error;
   extra["wall_s"] = outcome.wall_s;
@@ -131,11 +121,13 @@ nlohmann::json SummaryExtra(const RunRequest& request, const Dataset& dataset,
 RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop) {
   const InputOptions& input = request.config.input;
   Dataset dataset = OpenDataset(input.dataset, ToDatasetOptions(input));
-  const Calibration calib = LoadRunCalibration(input, dataset);
-  const system::SystemOptions options = WithCalibration(request.config, calib);
-  const std::string warning =
-      ZeroReadoutWarning(options.rolling_shutter.mode, options.timing.readout_s, calib.path);
-  if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
+  const RunCamera camera = ResolveRunCamera(request.config, dataset);
+  for (const std::string& line : camera.notes) std::fprintf(stderr, "%s\n", line.c_str());
+  for (const std::string& line : camera.warnings) std::fprintf(stderr, "%s\n", line.c_str());
+  if (!request.quiet) std::printf("%s", Describe(camera).c_str());
+  std::fflush(stdout);
+  const Calibration& calib = camera.calibration;
+  const system::SystemOptions& options = camera.options;
   const Undistorter undistorter = calib.MakeUndistorter();
   std::unique_ptr<system::ExperimentHooks> hooks;
   if (request.make_hooks) hooks = request.make_hooks(options);
@@ -177,9 +169,10 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
   size_t probe_frames = 0;
   if (options.bootstrap.replay_frames > 0 && !pending.empty()) {
     system::BootstrapProbe probe(options);
-    while (!(stop && stop->load()) &&
-           probe.Feed(pending.back().index, pending.back().t_s, Undistorted(pending.back())) &&
-           ReadNext()) {
+    while (
+        !(stop && stop->load()) &&
+        probe.Feed(pending.back().source_index, pending.back().t_s, Undistorted(pending.back())) &&
+        ReadNext()) {
     }
     probe_frames = static_cast<size_t>(probe.frames());
     carried = probe.Result();
@@ -207,9 +200,11 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
     pending.pop_front();
     colour_frames += f.channels > 1;
     wide_frames += f.bit_depth > 8;
-    reader.FlushBefore(f.index, &writer);
+    // The dataset's own frame index (its listing position), so that --start N numbers the
+    // frames as the dataset does.
+    reader.FlushBefore(f.source_index, &writer);
     const ImageF& image = Undistorted(f);
-    const system::FrameResult r = slam.Feed(f.index, f.t_s, image);
+    const system::FrameResult r = slam.Feed(f.source_index, f.t_s, image);
     rs_frame.Offer(r, image);
     ++done;
     progress.Update(done, r.tracked() ? std::string("kf ") + std::to_string(r.keyframe_id)
@@ -229,7 +224,7 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
                     "); the first: " + reader.first_error();
   }
   if (request.after_run) request.after_run(hooks.get());
-  nlohmann::json extra = SummaryExtra(request, dataset, calib, outcome, probe_frames, carried);
+  nlohmann::json extra = SummaryExtra(request, dataset, camera, outcome, probe_frames, carried);
   extra["input_frames"] = {{"colour", colour_frames}, {"bit_depth_16", wide_frames}};
   writer.WriteFinal(slam, ConfigToJson(request.config), extra);
   rs_frame.Write(request.out_dir, slam.FrameTrajectory(), options.camera, options.timing);

@@ -73,10 +73,10 @@ struct Case {
 Case MakeCase(const std::string& name, int frames = kFrames) {
   Case c;
   c.dir = testing::ScratchDir("corrupted_" + name);
-  const CliResult r =
-      RunCli("simulate --texture procedural --preset slow --frames " + std::to_string(frames) + " --width " +
-             std::to_string(kWidth) + " --height " + std::to_string(kHeight) + " --fx " +
-             std::to_string(kFocal) + " --seed 5 --quiet --out " + (c.dir / "sim").string());
+  const CliResult r = RunCli(
+      "simulate --texture procedural --preset slow --frames " + std::to_string(frames) +
+      " --width " + std::to_string(kWidth) + " --height " + std::to_string(kHeight) + " --fx " +
+      std::to_string(kFocal) + " --seed 5 --quiet --out " + (c.dir / "sim").string());
   EXPECT_EQ(r.exit_code, 0) << r.all();
   c.seq = c.dir / "sim" / "gs";
   c.out = c.dir / "out";
@@ -216,22 +216,33 @@ TEST(CorruptedInput, AbsurdFocalLengthsAreRejected) {
   }
 }
 
+// A readout is checked against the sequence's real frame interval (the median of its 30 fps
+// timestamps) and the error blames where the value came from: the flag, or the file.
 TEST(CorruptedInput, ReadoutLongerThanTheFrameIntervalIsRejected) {
   Case c = MakeCase("readout_too_long", 5);
-  // The rolling-shutter copy's calibration gives the frame rate (30 Hz: t_r 30 ms + t_d 3.3 ms).
   c.seq = c.dir / "sim" / "rs";
-  // A 50 ms readout cannot fit in a 33 ms frame, on the command line ...
-  ExpectOneLineError(RunCli(RunArgs(c, "--readout 0.05")),
-                     {"camera.yaml", "longer than the frame interval"});
+  // A 50 ms readout cannot fit in a 33 ms frame: the flag's fault, not the calibration's ...
+  CliResult r = RunCli(RunArgs(c, "--readout 0.05 --rolling-shutter rectify"));
+  ExpectOneLineError(r, {"--readout 0.05 s", "not shorter than the frame interval", "33.3 ms"});
+  EXPECT_EQ(r.err.find("camera.yaml"), std::string::npos) << r.all();
   EXPECT_FALSE(fs::exists(c.out));
   ExpectOneLineError(RunCli(RunArgs(c, "--readout 2")), {"--readout"});
   EXPECT_FALSE(fs::exists(c.out));
-  // ... or in the calibration file (with the rate stated beside it).
-  const int line = ReplaceInFile(c.seq / "camera.yaml", "readout_time_s: 0.03",
+  // ... a readout in the calibration (40 ms + 3.3 ms between frames is a consistent 23 Hz
+  // camera for the file alone) is the file's, against the sequence's 30 fps ...
+  ReplaceInFile(c.seq / "camera.yaml", "readout_time_s: 0.03", "readout_time_s: 0.04");
+  r = RunCli(RunArgs(c, "--rolling-shutter rectify"));
+  ExpectOneLineError(r, {(c.seq / "camera.yaml").string() + ": the readout time 40.0 ms",
+                         "not shorter than the frame interval"});
+  EXPECT_EQ(r.err.find("--readout"), std::string::npos) << r.all();
+  EXPECT_FALSE(fs::exists(c.out));
+  // ... and a flag that overrides it with a possible value is accepted.
+  EXPECT_EQ(RunCli(RunArgs(c, "--rolling-shutter rectify --readout 0.02")).exit_code, 0);
+  // A rate stated beside the readout is checked by the reader, at the line.
+  const int line = ReplaceInFile(c.seq / "camera.yaml", "readout_time_s: 0.04",
                                  "readout_time_s: 0.05\n  frame_rate_hz: 30");
   ExpectOneLineError(RunCli(RunArgs(c)),
                      {"camera.yaml:" + std::to_string(line), "longer than the frame interval"});
-  EXPECT_FALSE(fs::exists(c.out));
 }
 
 TEST(CorruptedInput, EmptyDatasetIsAnError) {
@@ -292,9 +303,9 @@ std::vector<std::string> CleanTrajectory(const Case& c, int frames) {
   return ReadAllLines(out / "trajectory.txt");
 }
 
-// Runs `c` with frame `bad` broken and --on-bad-frame stop, and checks the error names it, the frames before it were
-// processed and their outputs are intact: trajectory.txt holds exactly the lines a run of the
-// intact frames before it wrote (the runs are deterministic for a seed).
+// Runs `c` with frame `bad` broken and --on-bad-frame stop, and checks the error names it, the
+// frames before it were processed and their outputs are intact: trajectory.txt holds exactly the
+// lines a run of the intact frames before it wrote (the runs are deterministic for a seed).
 void ExpectStopsAtFrame(const Case& c, int bad, const std::vector<std::string>& clean,
                         const std::vector<std::string>& needles) {
   const CliResult r = RunCli(RunArgs(c, "--on-bad-frame stop"));

@@ -77,6 +77,33 @@ TEST(EvalCli, AlignsASim3TransformedEstimateAndWritesJsonAndSvg) {
   EXPECT_NE(svg.find(">reference gt.txt<"), std::string::npos);
 }
 
+// Rows tell several trajectory.txt apart by their folders, or by --label.
+TEST(EvalCli, RowLabelsTellTrajectoriesOfOneNameApart) {
+  const fs::path dir = testing::ScratchDir("eval_cli_labels");
+  WriteSynthetic(dir, 50);
+  for (const char* run : {"off", "rectify"}) {
+    fs::create_directories(dir / run);
+    fs::copy_file(dir / "est.txt", dir / run / "trajectory.txt");
+  }
+  const std::string gt = (dir / "gt.txt").string();
+  const std::string off = (dir / "off" / "trajectory.txt").string();
+  const std::string rect = (dir / "rectify" / "trajectory.txt").string();
+  CliResult r = RunEval("--gt '" + gt + "' --est '" + off + "' '" + rect + "' --json '" +
+                        (dir / "r.json").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\noff/trajectory.txt "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nrectify/trajectory.txt "), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(ReadText(dir / "r.json"));
+  EXPECT_EQ(j["results"][1]["label"], "rectify/trajectory.txt");
+  EXPECT_EQ(j["results"][1]["estimate"], rect);
+  r = RunEval("--gt '" + gt + "' --est '" + off + "' '" + rect + "' --label RS/off RS/rectify");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\nRS/rectify "), std::string::npos) << r.out;
+  r = RunEval("--gt '" + gt + "' --est '" + off + "' '" + rect + "' --label one");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("one --label per --est"), std::string::npos) << r.err;
+}
+
 TEST(EvalCli, WithoutAlignmentTheSameFilesDisagree) {
   const fs::path dir = testing::ScratchDir("eval_cli_none");
   WriteSynthetic(dir, 100);

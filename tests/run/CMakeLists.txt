@@ -1,4 +1,4 @@
 # End-to-end: rsslam simulate → rsslam run → rsslam eval, through the CLI.
 rsslam_test(run_e2e_test SOURCES run_e2e_test.cc LIBS rsslam_io rsslam_eval nlohmann_json::nlohmann_json
-  LABELS e2e)
+  opencv_core opencv_imgcodecs opencv_videoio LABELS e2e)
 add_dependencies(run_e2e_test rsslam)

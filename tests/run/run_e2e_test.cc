@@ -1,7 +1,11 @@
 // The system end to end through the CLI on simulated sequences with exact ground truth.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -51,8 +55,9 @@ RunMetrics RunAndEvaluate(const fs::path& seq, const fs::path& out, const std::s
 // scratch folder of its own.
 fs::path Simulate(const std::string& name, int frames, const std::string& preset = "slow") {
   const fs::path dir = testing::ScratchDir("run_e2e_" + name);
-  const CliResult r = RunCli("simulate --texture procedural --preset " + preset + " --frames " + std::to_string(frames) +
-                             " --seed 3 --quiet --out " + (dir / preset).string());
+  const CliResult r =
+      RunCli("simulate --texture procedural --preset " + preset + " --frames " +
+             std::to_string(frames) + " --seed 3 --quiet --out " + (dir / preset).string());
   EXPECT_EQ(r.exit_code, 0) << r.all();
   return dir;
 }
@@ -166,10 +171,11 @@ TEST(RunE2E, RealTeddySequenceRunsToTheEnd) {
 TEST(RunE2E, FastGlobalShutterTracksEveryFrame) {
   const fs::path dir = testing::ScratchDir("run_e2e_fast_gs");
   std::string log;
-  ASSERT_EQ(RunCli("simulate --texture procedural --preset fast --frames 150 --seed 5 --quiet --out " +
-                       (dir / "fast").string(),
-                   &log),
-            0)
+  ASSERT_EQ(
+      RunCli("simulate --texture procedural --preset fast --frames 150 --seed 5 --quiet --out " +
+                 (dir / "fast").string(),
+             &log),
+      0)
       << log;
   const RunMetrics m = RunAndEvaluate(dir / "fast" / "gs", dir / "out", "--seed 0");
   EXPECT_EQ(m.frames, 150);
@@ -190,7 +196,8 @@ TEST(RunE2E, RelocalisingOntoAnOlderKeyframeRunsToTheEnd) {
   // until the velocity window of three frames fixed that mode; with the two-pass bootstrap this
   // sequence relocalises onto the newest keyframe only).
   const CliResult sim =
-      RunCli("simulate --texture procedural --preset fast --frames 80 --seed 5 --quiet --out " + (dir / "seq").string());
+      RunCli("simulate --texture procedural --preset fast --frames 80 --seed 5 --quiet --out " +
+             (dir / "seq").string());
   ASSERT_EQ(sim.exit_code, 0) << sim.all();
   const CliResult run =
       RunCli("run --dataset " + (dir / "seq" / "rs").string() + " --out " + (dir / "out").string() +
@@ -236,7 +243,8 @@ TEST(RunE2E, BadInputGivesAClearErrorAndNonZeroExit) {
 // the run says so (one line naming the calibration) and still runs. With a readout, no warning.
 TEST(RunE2E, RollingShutterModeWithoutReadoutWarns) {
   const fs::path dir = testing::ScratchDir("run_e2e_no_readout");
-  ASSERT_EQ(RunCli("simulate --texture procedural --preset slow --frames 3 --width 320 --height 240 --quiet --out " +
+  ASSERT_EQ(RunCli("simulate --texture procedural --preset slow --frames 3 --width 320 --height "
+                   "240 --quiet --out " +
                    (dir / "seq").string())
                 .exit_code,
             0);
@@ -258,6 +266,120 @@ TEST(RunE2E, RollingShutterModeWithoutReadoutWarns) {
   const CliResult off =
       RunCli("run --dataset " + (dir / "seq" / "gs").string() + " --out " + (dir / "off").string());
   EXPECT_EQ(off.err.find(warning), std::string::npos) << off.all();
+}
+
+// One readout story: the log's first lines and summary.json say which camera and readout a run
+// used and where the readout came from; a --readout that mode off ignores is a warning, which
+// --quiet does not silence (it silences progress only).
+TEST(RunE2E, TheLogAndSummaryStateTheCameraAndTheReadoutsSource) {
+  const fs::path dir = testing::ScratchDir("run_e2e_camera_log");
+  ASSERT_EQ(RunCli("simulate --texture procedural --preset slow --frames 4 --width 320 --height "
+                   "240 --quiet --out " +
+                   (dir / "seq").string())
+                .exit_code,
+            0);
+  const fs::path rs = dir / "seq" / "rs";
+  const CliResult flag =
+      RunCli("run --dataset " + rs.string() + " --out " + (dir / "flag").string() +
+             " --rolling-shutter rectify --readout 0.02");
+  ASSERT_EQ(flag.exit_code, 0) << flag.all();
+  EXPECT_EQ(flag.out.rfind("camera: pinhole 320x240", 0), 0u) << flag.out;
+  EXPECT_NE(flag.out.find("readout: 0.02 s from --readout"), std::string::npos) << flag.out;
+  EXPECT_NE(flag.out.find("frame interval 33.3 ms"), std::string::npos) << flag.out;
+  nlohmann::json camera = ReadJson(dir / "flag" / "summary.json")["camera"];
+  EXPECT_EQ(camera["model"], "pinhole");
+  EXPECT_EQ(camera["distortion"].size(), 0u);
+  EXPECT_EQ(camera["readout_s"], 0.02);
+  EXPECT_EQ(camera["readout_source"], "flag");
+  EXPECT_NEAR(camera["frame_interval_s"].get<double>(), 1.0 / 30, 1e-9);
+
+  const CliResult file = RunCli("run --dataset " + rs.string() + " --out " +
+                                (dir / "file").string() + " --rolling-shutter rectify --quiet");
+  ASSERT_EQ(file.exit_code, 0) << file.all();
+  EXPECT_EQ(file.out.find("camera:"), std::string::npos) << file.out;  // --quiet: no log
+  camera = ReadJson(dir / "file" / "summary.json")["camera"];
+  EXPECT_EQ(camera["readout_s"], 0.03);
+  EXPECT_EQ(camera["readout_source"], "calibration");
+  EXPECT_EQ(camera["readout_from"], (rs / "camera.yaml").string());
+
+  const CliResult off = RunCli("run --dataset " + rs.string() + " --out " + (dir / "off").string() +
+                               " --readout 0.02 --quiet");
+  ASSERT_EQ(off.exit_code, 0) << off.all();
+  EXPECT_NE(off.err.find("warning: --readout 0.02 has no effect with --rolling-shutter off"),
+            std::string::npos)
+      << off.all();
+}
+
+// --start N keeps the dataset's frame index: frames.csv starts at N, at the N-th time.
+TEST(RunE2E, StartKeepsTheDatasetsFrameIndex) {
+  const fs::path dir = testing::ScratchDir("run_e2e_start");
+  ASSERT_EQ(RunCli("simulate --texture procedural --preset slow --frames 8 --width 320 --height "
+                   "240 --quiet --out " +
+                   (dir / "seq").string())
+                .exit_code,
+            0);
+  const CliResult r = RunCli("run --dataset " + (dir / "seq" / "gs").string() + " --out " +
+                             (dir / "out").string() + " --start 3 --max-frames 4 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  std::istringstream csv(testing::ReadText(dir / "out" / "frames.csv"));
+  std::string line;
+  std::getline(csv, line);  // header
+  std::vector<int> index;
+  std::vector<double> t;
+  while (std::getline(csv, line)) {
+    index.push_back(std::stoi(line.substr(0, line.find(','))));
+    t.push_back(std::stod(line.substr(line.find(',') + 1)));
+  }
+  EXPECT_EQ(index, (std::vector<int>{3, 4, 5, 6}));
+  ASSERT_EQ(t.size(), 4u);
+  EXPECT_NEAR(t[0], 3.0 / 30, 1e-6);
+}
+
+// Video with --timestamps: the trajectory carries those stamps, not index / fps.
+TEST(RunE2E, VideoWithTimestampsGivesThoseStampsInTheTrajectory) {
+  const fs::path dir = testing::ScratchDir("run_e2e_video_stamps");
+  const int frames = 24;
+  ASSERT_EQ(
+      RunCli("simulate --texture procedural --preset slow --frames " + std::to_string(frames) +
+             " --width 320 --height 240 --quiet --out " + (dir / "seq").string())
+          .exit_code,
+      0);
+  const fs::path video_dir = dir / "video";
+  fs::create_directories(video_dir);
+  fs::copy_file(dir / "seq" / "gs" / "camera.yaml", video_dir / "camera.yaml");
+  {
+    cv::VideoWriter writer((video_dir / "clip.avi").string(), cv::CAP_OPENCV_MJPEG,
+                           cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(320, 240),
+                           /*isColor=*/false);
+    ASSERT_TRUE(writer.isOpened()) << "OpenCV's built-in MJPEG writer is unavailable";
+    for (int k = 0; k < frames; ++k) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "%06d.png", k);
+      writer.write(
+          cv::imread((dir / "seq" / "gs" / "images" / name).string(), cv::IMREAD_GRAYSCALE));
+    }
+  }
+  // A phone's uneven stamps around 30 Hz (the container says 25).
+  std::vector<double> stamps;
+  std::ofstream list(video_dir / "stamps.txt");
+  list.precision(12);
+  for (int k = 0; k < frames; ++k) {
+    stamps.push_back(1000.0 + k / 30.0 + (k % 3 == 1 ? 0.002 : 0.0));
+    list << stamps.back() << "\n";
+  }
+  list.close();
+  const CliResult r = RunCli("run --dataset " + (video_dir / "clip.avi").string() + " --out " +
+                             (dir / "out").string() + " --timestamps " +
+                             (video_dir / "stamps.txt").string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  const auto est = ReadTumTrajectory((dir / "out" / "trajectory.txt").string());
+  ASSERT_GE(est.poses.size(), static_cast<size_t>(frames / 2)) << r.all();
+  for (const auto& p : est.poses) {
+    double nearest = 1e9;
+    for (double s : stamps) nearest = std::min(nearest, std::abs(s - p.t));
+    EXPECT_LT(nearest, 1e-6) << p.t;
+  }
+  EXPECT_NEAR(est.poses.front().t, stamps.front(), 1e-6);
 }
 
 }  // namespace

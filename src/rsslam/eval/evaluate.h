@@ -49,6 +49,7 @@ struct EvalOptions {
 
 struct EvalResult {
   std::string ref_name, est_name;
+  std::string label;  // the estimate's row label for tables and plots; empty: its file name
   size_t ref_poses = 0, est_poses = 0;
   size_t pairs = 0;
   size_t dropped_outside_span = 0;  // PCHIP: reference keys the estimate does not cover

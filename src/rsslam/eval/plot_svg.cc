@@ -167,8 +167,9 @@ void WriteComparisonSvg(const std::string& path, const std::vector<EvalResult>& 
     const double ly = 573 + 18 * static_cast<double>(i);
     out << "<line x1=\"70\" y1=\"" << ly << "\" x2=\"100\" y2=\"" << ly << "\" stroke=\"" << colour
         << "\" stroke-width=\"3\"/>\n<text x=\"106\" y=\"" << ly + 4 << "\" font-size=\"12\">"
-        << Escape(BaseName(r.est_name)) << " — ATE rmse " << Num(r.ate_m.rmse) << " m, align "
-        << AlignmentName(r.alignment) << ", scale " << Num(r.S_ref_est.scale()) << "</text>\n";
+        << Escape(r.label.empty() ? BaseName(r.est_name) : r.label) << " — ATE rmse "
+        << Num(r.ate_m.rmse) << " m, align " << AlignmentName(r.alignment) << ", scale "
+        << Num(r.S_ref_est.scale()) << "</text>\n";
   }
   out << "<line x1=\"70\" y1=\"555\" x2=\"100\" y2=\"555\" stroke=\"black\" stroke-width=\"3\"/>\n"
       << "<text x=\"106\" y=\"559\" font-size=\"12\">reference "

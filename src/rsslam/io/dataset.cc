@@ -131,8 +131,9 @@ std::vector<ListedImage> ImageFolderListing(const fs::path& image_dir,
   if (files.empty()) throw InputError(image_dir.string(), 0, "expected image files, found none");
   if (!times_txt) {
     if (options.frame_rate_hz <= 0) {
-      throw InputError(image_dir.string(), 0,
-                       "no times.txt beside the images: give a frame rate to time the frames");
+      throw InputError(
+          image_dir.string(), 0,
+          "no times.txt beside the images: give a frame rate (--fps) to time the frames");
     }
     for (size_t i = 0; i < files.size(); ++i) {
       ListedImage li;

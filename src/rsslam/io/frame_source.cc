@@ -63,16 +63,15 @@ class ListedFrameSource : public FrameSource {
     try {
       loaded = LoadImageGrey(li.path);
     } catch (const InputError& e) {
-      if (li.listing_file.empty()) throw BadFrameError(e, index, li.t_s);
+      if (li.listing_file.empty()) throw BadFrameError(e, index, source_index, li.t_s);
       // Say where the image was listed too: the listing is what the user edits.
       std::string what = e.what();
       const std::string prefix = e.file() + ": ";
       if (what.compare(0, prefix.size(), prefix) == 0) what = what.substr(prefix.size());
-      throw BadFrameError(
-          InputError(e.file(), e.line(),
-                     what + " (listed at " + li.listing_file + ":" +
-                         std::to_string(li.listing_line) + ")"),
-          index, li.t_s);
+      throw BadFrameError(InputError(e.file(), e.line(),
+                                     what + " (listed at " + li.listing_file + ":" +
+                                         std::to_string(li.listing_line) + ")"),
+                          index, source_index, li.t_s);
     }
     if (first_path_.empty()) {
       first_path_ = li.path;
@@ -86,7 +85,7 @@ class ListedFrameSource : public FrameSource {
                                      "expected an image of " + std::to_string(first_width_) + "x" +
                                          std::to_string(first_height_) + " as the first frame " +
                                          first_path_ + ", found " + SizeText(loaded.grey) + where),
-                          index, li.t_s);
+                          index, source_index, li.t_s);
     }
     frame->index = index;
     frame->source_index = source_index;

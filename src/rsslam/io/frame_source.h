@@ -46,9 +46,10 @@ struct FrameSelection {
 // source has moved past it, so the caller may skip it and read on.
 class BadFrameError : public InputError {
  public:
-  BadFrameError(const InputError& e, int64_t index, double t_s)
-      : InputError(e), index(index), t_s(t_s) {}
-  int64_t index;  // as DatasetFrame::index
+  BadFrameError(const InputError& e, int64_t index, int64_t source_index, double t_s)
+      : InputError(e), index(index), source_index(source_index), t_s(t_s) {}
+  int64_t index;         // as DatasetFrame::index
+  int64_t source_index;  // as DatasetFrame::source_index
   double t_s;
 };
 
