@@ -34,9 +34,9 @@ std::string FrameName(int k) {
 fs::path SimulateFast(const std::string& name, int frames, int seed) {
   const fs::path dir = testing::ScratchDir("rectify_e2e_" + name);
   std::string log;
-  EXPECT_EQ(RunCli("simulate --texture procedural --preset fast --frames " + std::to_string(frames) + " --seed " +
-                       std::to_string(seed) + " --width 320 --height 240 --fx 250 --quiet --out " +
-                       (dir / "seq").string(),
+  EXPECT_EQ(RunCli("simulate --texture procedural --preset fast --frames " +
+                       std::to_string(frames) + " --seed " + std::to_string(seed) +
+                       " --width 320 --height 240 --fx 250 --quiet --out " + (dir / "seq").string(),
                    &log),
             0)
       << log;
@@ -165,31 +165,47 @@ TEST(RectifyCli, FramesOutsideTheTrajectoryAreLeftOutAndBadInputIsOneLine) {
   EXPECT_NE(log.find("--readout"), std::string::npos) << log;
 }
 
-// calibrate-readout (issue 8): on the fast preset simulated with a readout of 20 ms (between
-// grid points 16.7 and 22.2 ms), the estimate is within the issue's 10 %. Measured (sim seed 6,
-// 100 frames, 640x480): 19.52 ms, mean cost 0.427 / 0.423 at 16.7 / 22.2 ms against 1.05 at 0
-// and 0.94 at 33.3 ms. Bad arguments are one-line errors.
-TEST(CalibrateReadoutCli, RecoversTheSimulatedReadoutWithinTenPercent) {
+// calibrate-readout on the medium preset simulated with a readout of 20 ms: within 5 % of the
+// truth, with a confidence interval that holds it and a single-dip curve; the candidates of
+// --max 0.04 at or above the 30 fps sequence's frame interval are not run (and said so); the
+// table is sorted by readout. Bad arguments are one-line errors. The accuracy over presets and
+// readouts is measured by scripts/calibrate_readout_accuracy.sh (docs/calibration.md).
+TEST(CalibrateReadoutCli, RecoversTheSimulatedReadoutWithItsInterval) {
   const fs::path dir = testing::ScratchDir("calibrate_readout");
   std::string log;
-  ASSERT_EQ(RunCli("simulate --texture procedural --preset fast --frames 100 --seed 6 --readout 0.020 --quiet --out " +
+  ASSERT_EQ(RunCli("simulate --texture procedural --preset medium --frames 100 --seed 0 "
+                   "--readout 0.020 --quiet --out " +
                        (dir / "seq").string(),
                    &log),
             0)
       << log;
-  ASSERT_EQ(RunCli("calibrate-readout --dataset " + (dir / "seq" / "rs").string() + " --out " +
-                       (dir / "cal").string() + " --jobs 2",
-                   &log),
-            0)
-      << log;
+  const testing::CliResult r =
+      testing::RunCli("calibrate-readout --dataset " + (dir / "seq" / "rs").string() + " --out " +
+                      (dir / "cal").string() + " --jobs 2 --max 0.04 --steps 8 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_NE(r.err.find("2 candidate readouts at or above the frame interval (33.3 ms"),
+            std::string::npos)
+      << r.err;
   std::ifstream in(dir / "cal" / "readout.json");
   const nlohmann::json j = nlohmann::json::parse(in);
-  EXPECT_NEAR(j["readout_s"].get<double>(), 0.020, 0.002) << log;
-  EXPECT_FALSE(j["at_grid_edge"].get<bool>()) << log;
-  EXPECT_LT(j["contrast"].get<double>(), 0.8) << log;  // the residual depends clearly on t_r
-  ASSERT_EQ(j["candidates"].size(), 7u);
-  for (const auto& c : j["candidates"]) EXPECT_EQ(c["lost_frames"].get<int>(), 0) << log;
-  EXPECT_NE(log.find("readout_time_s:"), std::string::npos) << log;  // the calibration block
+  const double t_r = j["readout_s"].get<double>();
+  EXPECT_NEAR(t_r, 0.020, 0.001) << r.out;
+  EXPECT_LE(j["interval_s"][0].get<double>(), 0.020) << r.out;
+  EXPECT_GE(j["interval_s"][1].get<double>(), 0.020) << r.out;
+  EXPECT_EQ(j["shape"], "single dip") << r.out;
+  EXPECT_TRUE(j["refined"].get<bool>()) << r.out;
+  EXPECT_GT(j["spread"].get<double>(), 0.5) << r.out;  // the cost depends clearly on t_r
+  double previous = -1;
+  for (const auto& c : j["candidates"]) {
+    const double t = c["readout_s"].get<double>();
+    EXPECT_GT(t, previous);  // sorted
+    EXPECT_LT(t, 1.0 / 30);  // none at or above the frame interval
+    EXPECT_EQ(c["lost_frames"].get<int>(), 0) << r.out;
+    previous = t;
+  }
+  EXPECT_EQ(j["candidates"].size(), 10u);  // 6 of the grid below 33.3 ms, 4 of the zoom
+  EXPECT_NE(r.out.find("readout_time_s:"), std::string::npos) << r.out;  // the calibration block
+  EXPECT_NE(r.out.find("% interval"), std::string::npos) << r.out;
 
   EXPECT_EQ(RunCli("calibrate-readout --dataset " + (dir / "seq" / "rs").string() + " --out " +
                        (dir / "bad").string() + " --rolling-shutter off",
