@@ -184,10 +184,10 @@ void WriteResults(const CalibrateReadoutFlags& f, const RunConfig& base, double 
                   const std::vector<rs::ReadoutCandidate>& c, const rs::ReadoutEstimate& e,
                   const fs::path& out) {
   std::ofstream csv(out / "readout.csv");
-  csv << "readout_s,mean_cost,seed_spread,scored_frames,lost_frames\n";
+  csv << "readout_s,mean_cost,seed_spread,scored_frames,lost_frames,mean_lost_frames\n";
   for (const auto& k : c) {
     csv << k.readout_s << ',' << k.score << ',' << k.seed_spread << ',' << k.scored_frames << ','
-        << k.lost_frames << '\n';
+        << k.lost_frames << ',' << k.mean_lost_frames << '\n';
   }
   nlohmann::json j;
   j["dataset"] = base.input.dataset;

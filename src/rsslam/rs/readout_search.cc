@@ -223,6 +223,7 @@ std::vector<ReadoutCandidate> ScoreCandidates(const std::vector<ReadoutRun>& run
     int usable = 0;
     for (const ReadoutRun* r : group) {
       c.lost_frames = std::max(c.lost_frames, r->lost_frames);
+      c.mean_lost_frames += static_cast<double>(r->lost_frames) / group.size();
       for (double x : r->frame_costs) c.scored_frames += std::isfinite(x);
       const double m = Mean(r->frame_costs);
       if (!std::isfinite(m)) continue;
@@ -304,16 +305,17 @@ ReadoutEstimate ChooseReadout(const std::vector<ReadoutRun>& runs,
   }
   const auto groups = Group(runs);
   const std::vector<ReadoutCandidate> c = ScoreCandidates(runs);
-  long fewest_lost = std::numeric_limits<long>::max();
+  double fewest_lost = std::numeric_limits<double>::infinity();
   for (const auto& k : c) {
-    if (std::isfinite(k.score)) fewest_lost = std::min(fewest_lost, k.lost_frames);
+    if (std::isfinite(k.score)) fewest_lost = std::min(fewest_lost, k.mean_lost_frames);
   }
   std::vector<double> x, score;
   std::vector<bool> admissible;
   for (const auto& k : c) {
     x.push_back(k.readout_s);
     score.push_back(k.score);
-    admissible.push_back(std::isfinite(k.score) && k.lost_frames == fewest_lost);
+    admissible.push_back(std::isfinite(k.score) &&
+                         k.mean_lost_frames <= fewest_lost + options.lost_frames_tolerance * n);
   }
 
   const std::vector<std::vector<double>> curves = BootstrapCurves(groups, n, options);
@@ -333,8 +335,11 @@ ReadoutEstimate ChooseReadout(const std::vector<ReadoutRun>& runs,
     e.interval_low_s = std::min(e.readout_s, Quantile(estimates, 0.5 - options.level / 2));
     e.interval_high_s = std::max(e.readout_s, Quantile(estimates, 0.5 + options.level / 2));
   }
-  // A refined estimate is known no better than the two models of the dip's bottom agree; one
-  // that stays on a grid point only to the grid's resolution.
+  // Nor better than the readouts the curve cannot tell from the best; a refined estimate no
+  // better than the two models of the dip's bottom agree, one that stays on a grid point only
+  // to the grid's resolution.
+  e.interval_low_s = std::min(e.interval_low_s, e.tied_low_s);
+  e.interval_high_s = std::max(e.interval_high_s, e.tied_high_s);
   if (e.refined) {
     e.interval_low_s = std::min(e.interval_low_s, e.vee_s);
     e.interval_high_s = std::max(e.interval_high_s, e.vee_s);

@@ -10,7 +10,9 @@
 //   - a confidence interval from a moving-block bootstrap over frames (consecutive frames' costs
 //     are correlated, so blocks of frames are resampled, the same frames for every candidate) and
 //     over seeds, repeating the whole choice on each resample, widened to hold the vertex of a
-//     symmetric V through the same three points (a second model of the dip's bottom).
+//     symmetric V through the same three points (a second model of the dip's bottom) and every
+//     candidate the curve cannot tell from the best (within its noise, or within
+//     flat_relative_range of the best score: a flat-bottomed dip).
 #pragma once
 
 #include <cstdint>
@@ -34,7 +36,8 @@ struct ReadoutCandidate {
   double score = 0.0;        // mean over seeds of the mean frame cost; not finite: no usable run
   double seed_spread = 0.0;  // max − min of the seeds' mean costs (0 with one seed)
   long lost_frames = 0;      // the most any of its runs lost
-  long scored_frames = 0;    // frames with a cost, summed over its runs
+  double mean_lost_frames = 0.0;  // lost per run, over its runs
+  long scored_frames = 0;         // frames with a cost, summed over its runs
 };
 
 enum class CurveShape { kSingleDip, kSeveralDips, kFlat };
@@ -53,9 +56,9 @@ struct ReadoutEstimate {
   // Lowest score over the score of the worst admissible candidate (1 − spread / (1 + spread)).
   double contrast = 0.0;
   // The confidence interval of the estimate (the `level` central part of the bootstrap
-  // estimates, at least the grid's resolution when not refined), and the span of the candidates
-  // whose score is within dip_noise_factor noise or flat_relative_range of the best (the
-  // readouts the curve cannot tell apart from the best).
+  // estimates, holding the tied span and the V vertex, at least the grid's resolution when not
+  // refined), and the tied span: the candidates whose score is within dip_noise_factor noise or
+  // flat_relative_range of the best (the readouts the curve cannot tell apart from the best).
   double interval_low_s = 0.0, interval_high_s = 0.0;
   double tied_low_s = 0.0, tied_high_s = 0.0;
   int bootstrap_samples = 0;
@@ -70,6 +73,10 @@ struct ReadoutSearchOptions {
   // A curve whose range is below this fraction of its best score is flat whatever the noise: a
   // readout that changes the residual by less cannot be told from model error.
   double flat_relative_range = 0.03;
+  // A candidate is admissible when its runs lose at most this fraction of the sequence's frames
+  // more, on average, than the candidate that loses fewest (a lost frame adds no cost, so one
+  // that loses many could look best; one frame lost in one seed says nothing of the readout).
+  double lost_frames_tolerance = 0.02;
   uint64_t seed = 1;  // of the bootstrap's resampling
 };
 
@@ -77,8 +84,8 @@ struct ReadoutSearchOptions {
 std::vector<ReadoutCandidate> ScoreCandidates(const std::vector<ReadoutRun>& runs);
 
 // The choice over `runs` (every run's frame_costs the same length; InputError otherwise, and
-// when no candidate has a usable run). A candidate that lost more frames than the fewest any
-// candidate lost is not admissible (a lost frame adds no cost).
+// when no candidate has a usable run). A candidate that loses more frames than the fewest any
+// candidate loses (beyond lost_frames_tolerance) is not admissible.
 ReadoutEstimate ChooseReadout(const std::vector<ReadoutRun>& runs,
                               const ReadoutSearchOptions& options = {});
 

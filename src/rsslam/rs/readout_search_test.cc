@@ -81,11 +81,12 @@ TEST(ReadoutSearch, ScoresAreSortedByReadoutAndAveragedOverSeeds) {
   EXPECT_EQ(c[1].lost_frames, 1);
 }
 
-// A single dip: the parabola refines the best grid point, and the interval holds the truth.
+// A single dip: the parabola refines the best grid point, and the interval holds the truth. The
+// dip is deep enough that no neighbour is within flat_relative_range of the best.
 TEST(ReadoutSearch, SingleDipIsRefinedAndItsIntervalHoldsTheMinimum) {
   const auto grid = ReadoutGrid(0.0, 0.033, 7);  // spacing 5.5 ms
-  const ReadoutEstimate q = ChooseReadout(Runs(
-      grid, [](double t) { return 400.0 * (t - 0.0187) * (t - 0.0187); }, 0.002));
+  const auto dip = [](double t) { return 4000.0 * (t - 0.0187) * (t - 0.0187); };
+  const ReadoutEstimate q = ChooseReadout(Runs(grid, dip, 0.002));
   EXPECT_EQ(q.shape, CurveShape::kSingleDip);
   EXPECT_TRUE(q.refined);
   EXPECT_FALSE(q.at_grid_edge);
@@ -98,8 +99,7 @@ TEST(ReadoutSearch, SingleDipIsRefinedAndItsIntervalHoldsTheMinimum) {
   EXPECT_GT(q.noise, 0.0);
   EXPECT_GT(q.spread, 0.1);
   // More noise widens the interval.
-  const ReadoutEstimate noisy = ChooseReadout(Runs(
-      grid, [](double t) { return 400.0 * (t - 0.0187) * (t - 0.0187); }, 0.02));
+  const ReadoutEstimate noisy = ChooseReadout(Runs(grid, dip, 0.3));
   EXPECT_GT(noisy.interval_high_s - noisy.interval_low_s, q.interval_high_s - q.interval_low_s);
 }
 
@@ -142,6 +142,19 @@ TEST(ReadoutSearch, AVeeShapedDipIsBracketedByBothModels) {
   EXPECT_GE(b.interval_high_s, 0.013);
 }
 
+// A flat-bottomed dip: the interval holds every readout the curve cannot tell from the best.
+TEST(ReadoutSearch, AFlatBottomIsInTheInterval) {
+  const auto grid = ReadoutGrid(0.0, 0.03, 11);  // 3 ms apart
+  const ReadoutEstimate e = ChooseReadout(Runs(
+      grid, [](double t) { return t < 0.004 || t > 0.013 ? 2.0 : (t < 0.008 ? 1.0 : 1.01); },
+      0.001));
+  EXPECT_EQ(e.shape, CurveShape::kSingleDip);
+  EXPECT_DOUBLE_EQ(e.tied_low_s, 0.006);
+  EXPECT_DOUBLE_EQ(e.tied_high_s, 0.012);
+  EXPECT_LE(e.interval_low_s, 0.006);
+  EXPECT_GE(e.interval_high_s, 0.012);
+}
+
 // A bump smaller than the noise is no second dip.
 TEST(ReadoutSearch, ABumpWithinTheNoiseIsNoDip) {
   const std::vector<double> x = {0.0, 0.01, 0.02, 0.03, 0.04};
@@ -174,7 +187,8 @@ TEST(ReadoutSearch, MinimumAtTheEdgeIsFlaggedAndNotExtrapolated) {
 }
 
 // A candidate that lost frames cannot win on its cost (lost frames add none); a failed run
-// (no scored frame) is skipped; nothing usable is an input error.
+// (no scored frame) is skipped; nothing usable is an input error. One frame lost by one of
+// three seeds over 100 frames is within the tolerance.
 TEST(ReadoutSearch, RunsThatLoseMoreFramesOrFailAreNotChosen) {
   std::vector<ReadoutRun> runs = {
       {0.00, {3.0, 3.0}, 0}, {0.01, {2.0, 2.0}, 0}, {0.02, {0.5, 0.5}, 4}, {0.03, {kNaN, kNaN}, 0}};
@@ -185,6 +199,13 @@ TEST(ReadoutSearch, RunsThatLoseMoreFramesOrFailAreNotChosen) {
   for (auto& r : runs) r.frame_costs = {kNaN, kNaN};
   EXPECT_THROW(ChooseReadout(runs), InputError);
   EXPECT_THROW(ChooseReadout({{0.01, {1.0}, 0}, {0.02, {1.0, 2.0}, 0}}), InputError);
+
+  std::vector<ReadoutRun> seeds = Runs(
+      {0.0, 0.01, 0.02}, [](double t) { return t == 0.01 ? 0.5 : 1.0; }, 0.01, 3);
+  seeds[1].lost_frames = 1;  // seed 0 of 10 ms
+  EXPECT_EQ(ChooseReadout(seeds).best_index, 1);
+  seeds[4].lost_frames = 20;  // seed 1 of 10 ms: 7 lost per run on average
+  EXPECT_NE(ChooseReadout(seeds).best_index, 1);
 }
 
 }  // namespace
