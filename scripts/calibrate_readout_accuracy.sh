@@ -4,7 +4,8 @@
 # confidence interval, whether the interval holds the truth, and the curve's shape.
 #   scripts/calibrate_readout_accuracy.sh BUILD_DIR WORK_DIR [presets] [readouts] [extra flags]
 # e.g. scripts/calibrate_readout_accuracy.sh build /tmp/cra "slow medium fast" "0.010 0.020 0.030" --seeds 3 --jobs 2
-# CPU-heavy: one calibrate-readout runs (steps x seeds) SLAM runs of the sequence.
+# Environment: FRAMES (default 100), SIM_SEED (0), SIM_FLAGS (more simulate flags, e.g.
+# "--texture procedural"). CPU-heavy: one calibrate-readout runs (steps x seeds) SLAM runs.
 set -euo pipefail
 build=$1
 work=$2
@@ -15,13 +16,14 @@ extra=("$@")
 rsslam=$build/apps/rsslam/rsslam
 frames=${FRAMES:-100}
 sim_seed=${SIM_SEED:-0}
+read -r -a sim_flags <<< "${SIM_FLAGS:-}"
 mkdir -p "$work"
 printf "%-7s %8s %9s %19s %6s %7s %-12s\n" preset true_ms est_ms interval_ms holds err_% shape
 for p in $presets; do
   for r in $readouts; do
     seq=$work/${p}_${r}_s${sim_seed}
     [[ -d $seq/rs ]] || "$rsslam" simulate --preset "$p" --frames "$frames" --seed "$sim_seed" \
-      --readout "$r" --quiet --out "$seq" > /dev/null
+      --readout "$r" "${sim_flags[@]}" --quiet --out "$seq" > /dev/null
     "$rsslam" calibrate-readout --dataset "$seq/rs" --out "$seq/cal" --quiet "${extra[@]}" \
       > "$seq/cal.log" 2>&1 || { echo "$p $r: calibrate-readout failed (see $seq/cal.log)"; continue; }
     python3 - "$seq/cal/readout.json" "$p" "$r" <<'PY'

@@ -69,17 +69,21 @@ std::vector<std::string> RowLabels(const std::vector<std::string>& paths,
       s += (s.empty() ? "" : "/") + parts[i][k - 1];
     return s;
   };
+  // Every path whose label another file shares takes one more folder, all of a group at once
+  // (deepening pair by pair would leave the last of three with the bare file name).
   for (bool changed = true; changed;) {
     changed = false;
+    std::vector<bool> deepen(paths.size(), false);
     for (size_t i = 0; i < paths.size(); ++i) {
-      for (size_t j = i + 1; j < paths.size(); ++j) {
-        if (label(i) != label(j) || parts[i] == parts[j]) continue;  // the same file: "#2"
-        for (size_t k : {i, j}) {
-          if (depth[k] < parts[k].size()) {
-            ++depth[k];
-            changed = true;
-          }
-        }
+      for (size_t j = 0; j < paths.size(); ++j) {
+        // The same file twice is told apart by "#2" below.
+        if (j != i && label(i) == label(j) && parts[i] != parts[j]) deepen[i] = true;
+      }
+    }
+    for (size_t i = 0; i < paths.size(); ++i) {
+      if (deepen[i] && depth[i] < parts[i].size()) {
+        ++depth[i];
+        changed = true;
       }
     }
   }

@@ -96,6 +96,14 @@ TEST(EvalCli, RowLabelsTellTrajectoriesOfOneNameApart) {
   const nlohmann::json j = nlohmann::json::parse(ReadText(dir / "r.json"));
   EXPECT_EQ(j["results"][1]["label"], "rectify/trajectory.txt");
   EXPECT_EQ(j["results"][1]["estimate"], rect);
+  // Three of one name: each row says its folder, the last one too.
+  fs::create_directories(dir / "aware");
+  fs::copy_file(dir / "est.txt", dir / "aware" / "trajectory.txt");
+  r = RunEval("--gt '" + gt + "' --est '" + off + "' '" + rect + "' '" +
+              (dir / "aware" / "trajectory.txt").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\nrectify/trajectory.txt "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\naware/trajectory.txt "), std::string::npos) << r.out;
   r = RunEval("--gt '" + gt + "' --est '" + off + "' '" + rect + "' --label RS/off RS/rectify");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\nRS/rectify "), std::string::npos) << r.out;
