@@ -39,6 +39,7 @@
 #include "rsslam/util/error.h"
 #include "rsslam/util/text.h"
 #include "rsslam/util/timer.h"
+#include "run_camera.h"
 #include "simulate.h"
 #include "stability_plan.h"
 #include "stability_runner.h"

@@ -52,18 +52,24 @@ void AddWarnings(const RunConfig& config, RunCamera* c) {
                           "exposed with the first); pass --rolling-shutter rectify or aware to "
                           "use it");
   }
-  if (!off && c->readout.origin == ReadoutOrigin::kNone) {
-    c->warnings.push_back(
-        "rsslam: warning: " + c->calibration_source +
-        ": no rolling-shutter readout time (t_r = 0), so --rolling-shutter " +
-        system::ToString(mode) +
-        " changes nothing; pass --readout SECONDS (e.g. 0.015-0.033 for a webcam), add a "
-        "readout to the calibration (docs/calibration.md), or estimate it with rsslam "
-        "calibrate-readout");
+  if (c->readout.origin == ReadoutOrigin::kNone) {
+    const std::string w = ZeroReadoutWarning(mode, 0.0, c->calibration_source);
+    if (!w.empty()) c->warnings.push_back(w);
   }
 }
 
 }  // namespace
+
+std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s,
+                               const std::string& calibration_source) {
+  if (mode == system::RollingShutterMode::kOff || readout_s > 0.0) return "";
+  return "rsslam: warning: " + calibration_source +
+         ": no rolling-shutter readout time (t_r = 0), so --rolling-shutter " +
+         system::ToString(mode) +
+         " changes nothing; pass --readout SECONDS (e.g. 0.015-0.033 for a webcam), add a "
+         "readout to the calibration (docs/calibration.md), or estimate it with rsslam "
+         "calibrate-readout";
+}
 
 RunCamera ResolveRunCamera(const RunConfig& config, const Dataset& dataset) {
   RunCamera c;

@@ -37,4 +37,11 @@ std::string Describe(const RunCamera& camera);
 // summary.json's "camera" block.
 nlohmann::json ToJson(const RunCamera& camera);
 
+// A rolling-shutter mode with a readout time of zero (none in the calibration, no --readout)
+// changes nothing: every row has the first row's pose. The one-line warning that says so and
+// where a readout can come from, naming the calibration; empty when the mode is off or the
+// readout is positive. Shared by run and demo so that both say the same.
+std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s,
+                               const std::string& calibration_source);
+
 }  // namespace rsslam::app

@@ -34,16 +34,6 @@ Calibration LoadRunCalibration(const InputOptions& input, const Dataset& dataset
   return c.calibration;
 }
 
-std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s,
-                               const std::string& calibration_path) {
-  if (mode == system::RollingShutterMode::kOff || readout_s > 0.0) return "";
-  return "rsslam: warning: " + calibration_path +
-         ": no rolling-shutter readout time (t_r = 0), so --rolling-shutter " +
-         system::ToString(mode) +
-         " changes nothing; pass --readout SECONDS (e.g. 0.015-0.033 for a webcam) or add a "
-         "rolling_shutter block to the calibration";
-}
-
 namespace {
 
 // Reads the dataset's frames: the next one, skipping those that cannot be read (with a

@@ -46,13 +46,6 @@ DatasetOptions ToDatasetOptions(const InputOptions& input);
 // Calibration of an input: its calibration file, else the dataset's own (InputError if none).
 Calibration LoadRunCalibration(const InputOptions& input, const Dataset& dataset);
 
-// A rolling-shutter mode with a readout time of zero (the calibration has none and --readout
-// was not given) changes nothing: every row has the first row's pose. The one-line warning that
-// says so and how to set it, naming the calibration file; empty when the mode is off or the
-// readout is positive.
-std::string ZeroReadoutWarning(system::RollingShutterMode mode, double readout_s,
-                               const std::string& calibration_path);
-
 // Runs. `stop` is polled between frames (Ctrl-C): the current frame finishes, outputs are
 // written and `interrupted` is set.
 RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop);
