@@ -90,6 +90,63 @@ std::pair<std::string, YAML::Node> SelectCamera(const YamlReader& y, const YAML:
   return {"cam" + std::to_string(cams.begin()->first), cams.begin()->second};
 }
 
+// distortion_model and distortion_coeffs into spec; returns the line that a distortion
+// problem is reported at.
+int ReadDistortion(const YamlReader& y, const YAML::Node& cam, int cam_line,
+                   CameraModelSpec* spec) {
+  const YAML::Node dm_node = y.Get(cam, "distortion_model", cam_line);
+  const std::string dm = y.String(dm_node, "distortion_model");
+  if (dm == "radtan") {
+    spec->type = CameraModelType::kRadTan;
+  } else if (dm == "equidistant") {
+    spec->type = CameraModelType::kEquidistant;
+  } else if (dm == "fov") {
+    spec->type = CameraModelType::kFov;
+  } else if (dm == "none") {
+    spec->type = CameraModelType::kPinhole;
+  } else {
+    y.Fail(y.Line(dm_node),
+           UnknownWord("distortion_model", dm, {"radtan", "equidistant", "fov", "none"}));
+  }
+  int dist_line = y.Line(dm_node);
+  if (y.Has(cam, "distortion_coeffs")) {
+    const YAML::Node d = y.Get(cam, "distortion_coeffs", cam_line, /*allow_empty=*/true);
+    spec->distortion = y.Numbers(d, "distortion_coeffs");
+    dist_line = y.Line(d, dist_line);
+  } else if (spec->type != CameraModelType::kPinhole) {
+    y.Fail(cam_line, "missing key 'distortion_coeffs:'");
+  }
+  if (spec->type == CameraModelType::kFov && spec->distortion.size() == 1 &&
+      spec->distortion[0] == 0.0) {
+    spec->type = CameraModelType::kPinhole;
+    spec->distortion.clear();
+  }
+  return dist_line;
+}
+
+// The optional line delay: the frame's readout is it times the height.
+void ReadLineDelay(const YamlReader& y, const YAML::Node& cam, int cam_line, int height,
+                   Calibration* c) {
+  const auto readout = ReadoutFromLineDelay(y, cam, cam_line, height);
+  if (!readout) return;
+  c->rolling_shutter.readout_s = readout->first;
+  const std::string rs_problem = c->rolling_shutter.Problem();
+  if (!rs_problem.empty()) y.Fail(readout->second, "invalid line delay: " + rs_problem);
+}
+
+// The optional T_cam_imu (4 rows of 4): T_body_cam is its inverse.
+void ReadTCamImu(const YamlReader& y, const YAML::Node& cam, int cam_line, Calibration* c) {
+  if (!y.Has(cam, "T_cam_imu")) return;
+  const YAML::Node t = y.Get(cam, "T_cam_imu", cam_line);
+  if (!t.IsSequence() || t.size() != 4) y.Fail(y.Line(t), "expected T_cam_imu as 4 rows of 4");
+  std::vector<double> m;
+  for (const auto& row : t) {
+    const std::vector<double> r = y.Numbers(row, "T_cam_imu row", 4);
+    m.insert(m.end(), r.begin(), r.end());
+  }
+  c->T_body_cam = RigidFromRowMajor(y, m, y.Line(t), "T_cam_imu").Inverse();
+}
+
 }  // namespace
 
 Calibration ParseKalibrYaml(const YamlReader& y, const YAML::Node& root) {
@@ -112,33 +169,7 @@ Calibration ParseKalibrYaml(const YamlReader& y, const YAML::Node& root) {
   spec.cy = k[3];
   std::tie(spec.width, spec.height) =
       y.Resolution(y.Get(cam, "resolution", cam_line), "resolution");
-  const YAML::Node dm_node = y.Get(cam, "distortion_model", cam_line);
-  const std::string dm = y.String(dm_node, "distortion_model");
-  if (dm == "radtan") {
-    spec.type = CameraModelType::kRadTan;
-  } else if (dm == "equidistant") {
-    spec.type = CameraModelType::kEquidistant;
-  } else if (dm == "fov") {
-    spec.type = CameraModelType::kFov;
-  } else if (dm == "none") {
-    spec.type = CameraModelType::kPinhole;
-  } else {
-    y.Fail(y.Line(dm_node),
-           UnknownWord("distortion_model", dm, {"radtan", "equidistant", "fov", "none"}));
-  }
-  int dist_line = y.Line(dm_node);
-  if (y.Has(cam, "distortion_coeffs")) {
-    const YAML::Node d = y.Get(cam, "distortion_coeffs", cam_line, /*allow_empty=*/true);
-    spec.distortion = y.Numbers(d, "distortion_coeffs");
-    dist_line = y.Line(d, dist_line);
-  } else if (spec.type != CameraModelType::kPinhole) {
-    y.Fail(cam_line, "missing key 'distortion_coeffs:'");
-  }
-  if (spec.type == CameraModelType::kFov && spec.distortion.size() == 1 &&
-      spec.distortion[0] == 0.0) {
-    spec.type = CameraModelType::kPinhole;
-    spec.distortion.clear();
-  }
+  const int dist_line = ReadDistortion(y, cam, cam_line, &spec);
   const std::string problem = spec.Problem();
   if (!problem.empty()) {
     y.Fail(problem.find("distortion") != std::string::npos ||
@@ -149,21 +180,8 @@ Calibration ParseKalibrYaml(const YamlReader& y, const YAML::Node& root) {
   }
   Calibration c = Finish(y.path(), CalibrationFormat::kKalibr, spec, y.Line(intr));
 
-  if (const auto readout = ReadoutFromLineDelay(y, cam, cam_line, spec.height)) {
-    c.rolling_shutter.readout_s = readout->first;
-    const std::string rs_problem = c.rolling_shutter.Problem();
-    if (!rs_problem.empty()) y.Fail(readout->second, "invalid line delay: " + rs_problem);
-  }
-  if (y.Has(cam, "T_cam_imu")) {
-    const YAML::Node t = y.Get(cam, "T_cam_imu", cam_line);
-    if (!t.IsSequence() || t.size() != 4) y.Fail(y.Line(t), "expected T_cam_imu as 4 rows of 4");
-    std::vector<double> m;
-    for (const auto& row : t) {
-      const std::vector<double> r = y.Numbers(row, "T_cam_imu row", 4);
-      m.insert(m.end(), r.begin(), r.end());
-    }
-    c.T_body_cam = RigidFromRowMajor(y, m, y.Line(t), "T_cam_imu").Inverse();
-  }
+  ReadLineDelay(y, cam, cam_line, spec.height, &c);
+  ReadTCamImu(y, cam, cam_line, &c);
   return c;
 }
 

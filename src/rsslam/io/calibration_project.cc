@@ -25,8 +25,10 @@
 
 namespace rsslam::calibration_internal {
 
-Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
-  y.OnlyKeys(root, {"camera", "rolling_shutter"}, "the calibration");
+namespace {
+
+// The camera: block, strictly.
+Calibration ParseCameraBlock(const YamlReader& y, const YAML::Node& root) {
   const YAML::Node cam = y.Get(root, "camera", y.Line(root));
   const int cam_line = y.KeyLine(root, "camera", y.Line(cam));
   if (!cam.IsMap()) y.Fail(cam_line, "expected camera: to be a mapping");
@@ -61,8 +63,14 @@ Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
                          problem.find("omega") != std::string::npos;
     y.Fail(in_dist ? y.Line(dist, y.Line(intr)) : y.Line(intr), "invalid camera: " + problem);
   }
-  Calibration c = Finish(y.path(), CalibrationFormat::kProject, spec, y.Line(intr));
+  return Finish(y.path(), CalibrationFormat::kProject, spec, y.Line(intr));
+}
 
+}  // namespace
+
+Calibration ParseProjectYaml(const YamlReader& y, const YAML::Node& root) {
+  y.OnlyKeys(root, {"camera", "rolling_shutter"}, "the calibration");
+  Calibration c = ParseCameraBlock(y, root);
   ParseRollingShutterBlock(y, root, &c);
   return c;
 }
