@@ -3,7 +3,7 @@
 # for each motion preset and true readout, simulate, estimate, and print the estimate, its
 # confidence interval, whether the interval holds the truth, and the curve's shape.
 #   scripts/calibrate_readout_accuracy.sh BUILD_DIR WORK_DIR [presets] [readouts] [extra flags]
-# e.g. scripts/calibrate_readout_accuracy.sh build /tmp/cra "slow medium fast" "0.010 0.020 0.030" --seeds 3 --jobs 2
+# e.g. scripts/calibrate_readout_accuracy.sh build cra "slow medium fast" "0.010 0.020 0.030" --seeds 3 --jobs 2
 # Environment: FRAMES (default 100), SIM_SEED (0), SIM_FLAGS (more simulate flags, e.g.
 # "--texture procedural"). CPU-heavy: one calibrate-readout runs (steps x seeds) SLAM runs.
 set -euo pipefail
