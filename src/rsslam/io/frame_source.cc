@@ -1,5 +1,6 @@
 #include "rsslam/io/frame_source.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "rsslam/image/image_io.h"
@@ -17,6 +18,16 @@ void FrameSelection::Check() const {
     throw InputError(
         "", 0, "expected max frames >= 1 (or -1 for all), found " + std::to_string(max_frames));
   }
+}
+
+double MedianInterval(const std::vector<double>& times_s) {
+  if (times_s.size() < 2) return 0.0;
+  std::vector<double> d;
+  for (size_t i = 1; i < times_s.size(); ++i) d.push_back(times_s[i] - times_s[i - 1]);
+  const size_t mid = d.size() / 2;
+  std::nth_element(d.begin(), d.begin() + mid, d.end());
+  if (d.size() % 2 == 1) return d[mid];
+  return 0.5 * (d[mid] + *std::max_element(d.begin(), d.begin() + mid));
 }
 
 namespace {
@@ -38,6 +49,9 @@ class ListedFrameSource : public FrameSource {
     }
     count_ = (n - selection_.start_index + selection_.stride - 1) / selection_.stride;
     if (selection_.max_frames > 0 && selection_.max_frames < count_) count_ = selection_.max_frames;
+    std::vector<double> times;
+    for (const ListedImage& li : images_) times.push_back(li.t_s);
+    median_interval_s_ = MedianInterval(times);
   }
 
   bool Next(DatasetFrame* frame) override {
@@ -49,16 +63,15 @@ class ListedFrameSource : public FrameSource {
     try {
       loaded = LoadImageGrey(li.path);
     } catch (const InputError& e) {
-      if (li.listing_file.empty()) throw BadFrameError(e, index, li.t_s);
+      if (li.listing_file.empty()) throw BadFrameError(e, index, source_index, li.t_s);
       // Say where the image was listed too: the listing is what the user edits.
       std::string what = e.what();
       const std::string prefix = e.file() + ": ";
       if (what.compare(0, prefix.size(), prefix) == 0) what = what.substr(prefix.size());
-      throw BadFrameError(
-          InputError(e.file(), e.line(),
-                     what + " (listed at " + li.listing_file + ":" +
-                         std::to_string(li.listing_line) + ")"),
-          index, li.t_s);
+      throw BadFrameError(InputError(e.file(), e.line(),
+                                     what + " (listed at " + li.listing_file + ":" +
+                                         std::to_string(li.listing_line) + ")"),
+                          index, source_index, li.t_s);
     }
     if (first_path_.empty()) {
       first_path_ = li.path;
@@ -72,7 +85,7 @@ class ListedFrameSource : public FrameSource {
                                      "expected an image of " + std::to_string(first_width_) + "x" +
                                          std::to_string(first_height_) + " as the first frame " +
                                          first_path_ + ", found " + SizeText(loaded.grey) + where),
-                          index, li.t_s);
+                          index, source_index, li.t_s);
     }
     frame->index = index;
     frame->source_index = source_index;
@@ -86,9 +99,11 @@ class ListedFrameSource : public FrameSource {
   }
 
   std::optional<int64_t> frame_count() const override { return count_; }
+  double median_frame_interval_s() const override { return median_interval_s_; }
 
  private:
   std::vector<ListedImage> images_;
+  double median_interval_s_ = 0.0;
   FrameSelection selection_;
   int64_t count_ = 0;
   int64_t yielded_ = 0;
