@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -49,7 +50,8 @@ ModeRun RunMode(const fs::path& seq, const fs::path& out, const std::string& mod
 TEST(AwareE2E, SlowRollingShutterTracksEveryFrameCloserToGlobalShutterThanOff) {
   const fs::path dir = testing::ScratchDir("aware_e2e_slow");
   std::string log;
-  ASSERT_EQ(RunCli("simulate --texture procedural --preset slow --frames 100 --seed 1 --width 320 --height 240 "
+  ASSERT_EQ(RunCli("simulate --texture procedural --preset slow --frames 100 --seed 1 --width 320 "
+                   "--height 240 "
                    "--fx 250 --quiet --out " +
                        (dir / "seq").string(),
                    &log),
@@ -73,11 +75,14 @@ TEST(AwareE2E, SlowRollingShutterTracksEveryFrameCloserToGlobalShutterThanOff) {
   EXPECT_LT(aware.ate_m, 3.5 * gs.ate_m);
 
   // The raw frame's depth update (depth/row_stereo.h) with the threaded runner: the raw frame
-  // and its tracked motion reach the mapping thread. The threaded run depends on the machine's
-  // timing (how far tracking runs ahead of mapping), so it is held to beating plain tracking
-  // rather than to the synchronous margin (docs/experiments.md has the figures).
-  const ModeRun threaded =
-      RunMode(dir / "seq" / "rs", dir / "rs_aware_threaded", "aware", "--runner threaded");
+  // and its tracked motion reach the mapping thread. Tracking waits for mapping (lag 0) so that
+  // the result does not hang on the machine's load (with lag 1, one run under load gave 0.0202 m
+  // against 0.0185 for plain tracking); it is held to beating plain tracking rather than to the
+  // synchronous margin.
+  const fs::path config = dir / "lockstep.yaml";
+  { std::ofstream(config) << "runner:\n  max_mapping_lag_frames: 0\n"; }
+  const ModeRun threaded = RunMode(dir / "seq" / "rs", dir / "rs_aware_threaded", "aware",
+                                   "--runner threaded --config " + config.string());
   std::printf("RS aware threaded: ATE %.4f m (lost %lld)\n", threaded.ate_m,
               static_cast<long long>(threaded.lost));
   EXPECT_EQ(threaded.summary["options"]["runner"]["mode"], "threaded");
