@@ -120,6 +120,21 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
 
 }  // namespace
 
+bool PatternPixels(const WindowGeometry& g, const WindowPoint& p, const WindowFrame& h,
+                   const WindowFrame& t, const Projection& centre,
+                   Eigen::Vector2d out[kPatternSize]) {
+  const Projection pu = ProjectPoint(g.camera, g.rows, Current(h), Current(t), p.u + 1, p.v,
+                                     p.idepth, false, 2, centre.tau_target);
+  const Projection pv = ProjectPoint(g.camera, g.rows, Current(h), Current(t), p.u, p.v + 1,
+                                     p.idepth, false, 2, centre.tau_target);
+  if (!pu.valid || !pv.valid) return false;
+  const Eigen::Vector2d du = pu.pixel - centre.pixel, dv = pv.pixel - centre.pixel;
+  for (int q = 0; q < kPatternSize; ++q) {
+    out[q] = centre.pixel + kPattern[q][0] * du + kPattern[q][1] * dv;
+  }
+  return true;
+}
+
 bool EvaluatePatternResiduals(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
                               const WindowFrame& h, const WindowFrame& t, Projection* jac,
                               PatternResidual out[kPatternSize]) {
@@ -133,15 +148,10 @@ bool EvaluatePatternResiduals(const WindowGeometry& g, const WindowOptions& o, c
                : centre;
   }
   const double ea = std::exp(t.a - h.a);
+  Eigen::Vector2d pattern[kPatternSize];
+  if (!PatternPixels(g, p, h, t, centre, pattern)) return false;
   for (int q = 0; q < kPatternSize; ++q) {
-    Eigen::Vector2d px = centre.pixel;
-    if (q != 4) {  // kPattern[4] is the centre
-      const Projection pq =
-          ProjectPoint(g.camera, g.rows, Current(h), Current(t), p.u + kPattern[q][0],
-                       p.v + kPattern[q][1], p.idepth, false, 2, centre.tau_target);
-      if (!pq.valid) return false;
-      px = pq.pixel;
-    }
+    const Eigen::Vector2d& px = pattern[q];
     if (!t.image.Inside(px.x(), px.y(), 0)) return false;
     const Eigen::Vector3f s = t.image.Sample(px.x(), px.y());
     PatternResidual& r = out[q];

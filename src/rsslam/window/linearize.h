@@ -44,6 +44,13 @@ bool EvaluatePattern(const WindowGeometry& geometry, const WindowOptions& option
 // The observations of every point: bit t of active[p] says whether point p's observation in
 // frame t counts. Outliers (mean pattern energy above WindowOptions::outlier_energy) and
 // observations outside the target image are left out.
+// The target pixels of point p's pattern, given its centre's projection: the warp's local affine
+// map at the centre (its columns from the two neighbouring host pixels) moves each pixel, which
+// 2 projections give instead of 7 (the warp's curvature over ±2 px is what it leaves out).
+bool PatternPixels(const WindowGeometry& geometry, const WindowPoint& p, const WindowFrame& host,
+                   const WindowFrame& target, const Projection& centre,
+                   Eigen::Vector2d out[kPatternSize]);
+
 // The same residuals without their Jacobian rows; with `jac`, the centre's projection Jacobians
 // (at the first estimates for frames under the prior) that every pixel's row is made from.
 bool EvaluatePatternResiduals(const WindowGeometry& geometry, const WindowOptions& options,

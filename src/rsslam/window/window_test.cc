@@ -323,6 +323,30 @@ TEST(Window, ResidualJacobiansMatchFiniteDifferencesForEveryBlock) {
   EXPECT_GT(checked, 800);
 }
 
+// The pattern's pixels by the centre's local affine map stay within 0.005 px of each pixel's own
+// projection (rolling shutter, random states, the random points of the fixture).
+TEST(Window, PatternPixelsFollowTheirOwnProjections) {
+  const SmoothWindow w;
+  double worst_px = 0;
+  for (const WindowPoint& p : w.points) {
+    const WindowFrame &h = w.frames[p.host], &t = w.frames[(p.host + 1) % 3];
+    const FramePose hp{h.T_W_k, h.velocity}, tp{t.T_W_k, t.velocity};
+    const Projection centre =
+        ProjectPoint(w.geometry.camera, w.geometry.rows, hp, tp, p.u, p.v, p.idepth, false);
+    Eigen::Vector2d px[kPatternSize];
+    ASSERT_TRUE(PatternPixels(w.geometry, p, h, t, centre, px));
+    for (int q = 0; q < kPatternSize; ++q) {
+      const Projection exact =
+          ProjectPoint(w.geometry.camera, w.geometry.rows, hp, tp, p.u + kPattern[q][0],
+                       p.v + kPattern[q][1], p.idepth, false, 6);
+      worst_px = std::max(worst_px, (exact.pixel - px[q]).norm());
+    }
+  }
+  std::printf("worst pattern pixel offset: %.2g px\n", worst_px);
+  EXPECT_LT(worst_px, 5e-3);
+  EXPECT_GT(worst_px, 0.0);  // an approximation, not the exact projection by another name
+}
+
 // The normal equations are the residuals' Σ w J r and Σ w J Jᵀ, each in its place.
 TEST(Window, NormalEquationsCollectEveryResidual) {
   const SmoothWindow w;
