@@ -26,6 +26,7 @@ void GraphStage::Process(const GraphJob& job) {
   ++stats_->graph_edges;
   newest_in_graph_ = std::max(newest_in_graph_, job.new_id);
   FinishKeyframe(*store_->Slot(job.finished_id), job.finished_reference);
+  store_->CompactOutside(job.new_id, options_.map.full_keyframes);
 }
 
 void GraphStage::Finish(int last_id, std::shared_ptr<const TrackingReference> last_reference) {
@@ -103,7 +104,7 @@ std::shared_ptr<const loop::KeyframeAlignmentData> GraphStage::AlignmentData(
     return data;
   }
   auto data = std::make_shared<const loop::KeyframeAlignmentData>(loop::BuildAlignmentData(
-      slot.kf, options_.camera, options_.tracking.reference,
+      *slot.Full(), options_.camera, options_.tracking.reference,
       options_.loop.constraints.tracker.schedule.finest_level, std::move(reference)));
   const int capacity = options_.loop.alignment_cache_keyframes;
   if (capacity > 0) {

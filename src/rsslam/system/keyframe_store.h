@@ -5,12 +5,18 @@
 // graph stage moves world poses (S_w_kf) and marks keyframes finished; tracking reads views.
 // The slot list and every world pose are guarded by the store's mutex; a finished keyframe's
 // depth and image are immutable, and so is a published view.
+//
+// Memory (MapOptions): a keyframe outside the active map is made compact (map/compact_keyframe.h)
+// by the graph stage, which alone reads old keyframes while the others run; a reader takes
+// Full() (a restored copy) or VisitEstimates, and a relocalisation onto one restores it in place
+// (Expand) while the other stages are idle.
 #pragma once
 
 #include <memory>
 #include <mutex>
 #include <vector>
 
+#include "rsslam/map/compact_keyframe.h"
 #include "rsslam/map/keyframe.h"
 #include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/tracking_reference.h"
@@ -36,10 +42,38 @@ struct KeyframeSlot {
   // guess against any keyframe).
   AffineBrightness brightness_parent, brightness_first;
 
-  // Its tracking reference from its own pyramid (only the depth changes), built when stale.
+  // Compact form (kf then holds neither image nor depth; its pose, rows and frame id stay).
+  std::unique_ptr<const CompactKeyframe> compact;
+
+  // Its tracking reference from its own pyramid (only the depth changes), built when stale (from
+  // a restored copy when compact).
   const TrackingReference& Reference(const PinholeCamera& camera,
                                      const TrackingReference::Options& options);
+  // The keyframe with its image and depth: itself (not owned), or restored from the compact form.
+  std::shared_ptr<const Keyframe> Full() const;
+  void Compact();  // frees the image pyramid, the depth map and the tracking reference
+  void Expand();   // back to the full form (bit for bit: compact_keyframe.h)
+  // f(x, y, idepth, idepth_var, validity, grey) for each valid pixel on every step-th row and
+  // column, in either form.
+  template <class F>
+  void VisitEstimates(int step, F f) const;
 };
+
+template <class F>
+void KeyframeSlot::VisitEstimates(int step, F f) const {
+  if (compact) {
+    compact->VisitEstimates(step, f);
+    return;
+  }
+  const DepthMap& d = kf.depth;
+  const ImageF& image = kf.frame.image(0);
+  for (int y = 0; y < d.height; y += step) {
+    for (int x = 0; x < d.width; x += step) {
+      const int i = d.index(x, y);
+      if (d.valid[i]) f(x, y, d.idepth[i], d.idepth_var[i], int{d.validity[i]}, image(x, y));
+    }
+  }
+}
 
 // What tracking needs of the current keyframe, immutable once made: the synchronous runner
 // points it into the slot; the threaded runner publishes snapshots of the depth after every
@@ -69,6 +103,10 @@ class KeyframeStore {
   SE3 WorldPose(int id, const SE3& T_kf_f) const;  // (S_w_kf · T_kf_f) without the scale
   int Add(std::unique_ptr<KeyframeSlot> slot);     // its id
   void Clear();
+  // Graph stage, after keyframe `newest_id` was made: compacts every keyframe replaced as the
+  // current one (retired) more than `full_keyframes` ids older (−1: none is compacted).
+  void CompactOutside(int newest_id, int full_keyframes);
+  size_t MemoryBytes() const;  // of the keyframes' images, depth maps and compact forms
   // Runs f(slots) under the mutex (graph solves, trajectories, the point cloud).
   template <class F>
   auto Locked(F f) const {

@@ -66,6 +66,17 @@ void LoopOptions::Check() const {
   CheckOptionRanges(*this, "loop.");
 }
 
+void MapOptions::Check() const {
+  CheckOptionRanges(*this, "map.");
+  // The newest keyframes stay whole: tracking may still be building a view of the one before the
+  // newest when the graph stage compacts.
+  if (full_keyframes == 0 || full_keyframes == 1) {
+    throw InputError("", 0,
+                     "map.full_keyframes: expected -1 or at least 2, found " +
+                         std::to_string(full_keyframes));
+  }
+}
+
 void SystemOptions::Check() const {
   const std::string cam = camera.Problem();
   if (!cam.empty()) throw InputError("", 0, "camera: " + cam);
@@ -75,6 +86,7 @@ void SystemOptions::Check() const {
   depth.Check();
   rolling_shutter.Check();
   loop.Check();
+  map.Check();
   CheckOptionRanges(*this);
   const int levels = tracking.reference.num_levels;
   if ((camera.width >> (levels - 1)) < 8 || (camera.height >> (levels - 1)) < 8)

@@ -231,6 +231,20 @@ struct BootstrapOptions {
   }
 };
 
+// The memory of long runs: a keyframe outside the active map, replaced as the current one and
+// more than `full_keyframes` keyframes older than the newest, is kept compact
+// (map/compact_keyframe.h, lossless) and restored for a relocalisation or a loop constraint.
+struct MapOptions {
+  int full_keyframes = 12;  // −1: every keyframe kept in full
+  void Check() const;       // InputError
+  template <class V>
+  void Visit(V& v) {
+    v(full_keyframes,
+      Opt("full_keyframes", "Newest keyframes kept in full, older ones compact (-1: all full)")
+          .Min(-1));
+  }
+};
+
 struct SystemOptions {
   PinholeCamera camera;         // of the (undistorted) input images, from the calibration
   RollingShutterTiming timing;  // from the calibration (t_r = 0: global shutter)
@@ -242,6 +256,7 @@ struct SystemOptions {
   LoopOptions loop;
   RunnerOptions runner;
   BootstrapOptions bootstrap;
+  MapOptions map;
   void Check() const;  // throws InputError
   // The tunables (camera and timing come from the calibration).
   template <class V>
@@ -254,6 +269,7 @@ struct SystemOptions {
     v.Group(loop, "loop");
     v.Group(runner, "runner");
     v.Group(bootstrap, "bootstrap");
+    v.Group(map, "map");
   }
 };
 

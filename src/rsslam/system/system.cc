@@ -92,6 +92,7 @@ void System::Relocalise(double t_s, const ImageF& image, FrameResult* r) {
   SyncView();
   const std::optional<TrackingStage::Relocalisation> found = tracking_->Relocalise(t_s, image, r);
   if (!found) return;
+  store_.Slot(found->keyframe_id)->Expand();  // mapping refines and propagates the current one
   mapping_->SetCurrent(found->keyframe_id);
   runner_->PublishCurrent();
   tracking_->ResetView();
@@ -137,26 +138,29 @@ Trajectory System::FrameTrajectory() const { return tracking_->FrameTrajectory()
 const ImageF& System::last_processed_image() const { return tracking_->last_image(); }
 
 std::vector<MapPoint> System::MapPoints(float max_idepth_var, int min_validity) const {
-  return store_.Locked([&](const auto& slots) {
-    std::vector<MapPoint> points;
+  std::vector<MapPoint> points;
+  VisitMapPoints([&](const MapPoint& m) { points.push_back(m); },
+                 {max_idepth_var, min_validity, 1});
+  return points;
+}
+
+void System::VisitMapPoints(const std::function<void(const MapPoint&)>& f,
+                            const MapPointFilter& filter) const {
+  const int step = std::max(1, filter.pixel_step);
+  store_.Locked([&](const auto& slots) {
     for (const auto& slot : slots) {
-      const DepthMap& d = slot->kf.depth;
-      const ImageF& img = slot->kf.frame.image(0);
-      for (int y = 0; y < d.height; ++y) {
-        for (int x = 0; x < d.width; ++x) {
-          const int i = d.index(x, y);
-          if (!d.valid[i] || !(d.idepth[i] > 0) || d.idepth_var[i] > max_idepth_var ||
-              d.validity[i] < min_validity) {
-            continue;
-          }
-          const Vec3 p_kf = options_.camera.Unproject({double(x), double(y)}) / d.idepth[i];
-          const Vec3 p_w = slot->kf.S_w_kf * p_kf;
-          points.push_back({static_cast<float>(p_w.x()), static_cast<float>(p_w.y()),
-                            static_cast<float>(p_w.z()), img(x, y), slot->id});
-        }
-      }
+      const Vec3 c_w = slot->kf.S_w_kf.translation();
+      slot->VisitEstimates(step, [&](int x, int y, float idepth, float idepth_var, int validity,
+                                     float intensity) {
+        if (!(idepth > 0) || idepth_var > filter.max_idepth_var || validity < filter.min_validity)
+          return;
+        const Vec3 p_kf = options_.camera.Unproject({double(x), double(y)}) / idepth;
+        const Vec3 p_w = slot->kf.S_w_kf * p_kf;
+        f({static_cast<float>(p_w.x()), static_cast<float>(p_w.y()), static_cast<float>(p_w.z()),
+           intensity, slot->id, static_cast<float>((p_w - c_w).norm())});
+      });
     }
-    return points;
+    return 0;
   });
 }
 
@@ -164,24 +168,24 @@ std::optional<System::CarriedDepth> System::DepthInFirstKeyframe(double min_cove
   if (store_.size() == 0 || stats_.reinitialisations > 0) return std::nullopt;
   const int current = mapping_->current();
   return store_.Locked([&](const auto& slots) -> std::optional<CarriedDepth> {
-    const KeyframeSlot& first = *slots.front();
+    const std::shared_ptr<const Keyframe> first = slots.front()->Full();
     const auto CountValid = [](const DepthMap& d) {
       return static_cast<double>(std::count(d.valid.begin(), d.valid.end(), uint8_t{1}));
     };
-    const double first_valid = std::max(1.0, CountValid(first.kf.depth));
+    const double first_valid = std::max(1.0, CountValid(first->depth));
     for (int i = current; i > 0; --i) {
       const KeyframeSlot& from = *slots[i];
       // S_first_from maps the keyframe's points (its units) into the first keyframe; in the
       // keyframe's units that is the rigid [R | t / s] the propagation expects.
-      const Sim3 S_first_from = first.kf.S_w_kf.Inverse() * from.kf.S_w_kf;
+      const Sim3 S_first_from = slots.front()->kf.S_w_kf.Inverse() * from.kf.S_w_kf;
       const SE3 T_first_from(S_first_from.so3(), S_first_from.translation() / S_first_from.scale());
       Keyframe into;
-      into.frame = first.kf.frame;
-      depth::MakeKeyframeDepth(from.kf, T_first_from, options_.depth, &into);
+      into.frame = first->frame;
+      depth::MakeKeyframeDepth(*from.Full(), T_first_from, options_.depth, &into);
       const double coverage = CountValid(into.depth) / first_valid;
       if (coverage >= min_coverage) return CarriedDepth{std::move(into.depth), from.id, coverage};
     }
-    return CarriedDepth{first.kf.depth, first.id, 1.0};
+    return CarriedDepth{first->depth, slots.front()->id, 1.0};
   });
 }
 

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -41,6 +42,15 @@ struct MapPoint {
   float x = 0, y = 0, z = 0;
   float intensity = 0;
   int keyframe_id = -1;
+  float distance = 0;  // from its keyframe's camera centre, world units
+};
+
+// Which estimates make map points: those with a variance up to `max_idepth_var` and a validity
+// of at least `min_validity`, on every `pixel_step`-th pixel row and column of each keyframe.
+struct MapPointFilter {
+  float max_idepth_var = 0.01f;
+  int min_validity = 10;
+  int pixel_step = 1;
 };
 
 class System {
@@ -77,6 +87,9 @@ class System {
   // Semi-dense points of every keyframe; estimates with a variance above `max_idepth_var` or a
   // validity below `min_validity` are left out.
   std::vector<MapPoint> MapPoints(float max_idepth_var = 0.01f, int min_validity = 10) const;
+  // The same one at a time, keyframe by keyframe (a long run's map need not fit in one vector).
+  void VisitMapPoints(const std::function<void(const MapPoint&)>& f,
+                      const MapPointFilter& filter = {}) const;
   // The image tracking and depth used for the last frame (rectified in rolling-shutter modes).
   const ImageF& last_processed_image() const;
 
