@@ -20,6 +20,13 @@ EnumNames<BadFrame> BadFrameNames() {
   return names;
 }
 
+EnumNames<CloudMode> CloudModeNames() {
+  static const EnumNames<CloudMode>::Entry names[] = {{"sparse", CloudMode::kSparse},
+                                                      {"keyframes", CloudMode::kKeyframes},
+                                                      {"full", CloudMode::kFull}};
+  return names;
+}
+
 namespace {
 
 template <class T>

@@ -19,6 +19,14 @@ enum class BadFrame {
 };
 EnumNames<BadFrame> BadFrameNames();
 
+// Which of the map's points pointcloud.ply gets (docs/speed.md: their sizes).
+enum class CloudMode {
+  kSparse,     // merged over the keyframes: one point per voxel of about two pixels' footprint
+  kKeyframes,  // every keyframe's estimates on every second pixel row and column
+  kFull,       // every keyframe's every estimate (surfaces seen by many keyframes repeat)
+};
+EnumNames<CloudMode> CloudModeNames();
+
 struct InputOptions {
   std::string dataset;      // any layout OpenDataset knows
   std::string calibration;  // empty: the dataset's own
@@ -27,6 +35,7 @@ struct InputOptions {
   int64_t max_frames = -1;  // −1: all
   bool allow_missing_tail = false;
   BadFrame on_bad_frame = BadFrame::kSkip;
+  int read_ahead_frames = 4;  // decoded ahead of the run by the reading thread
   template <class V>
   void Visit(V& v) {
     v(dataset, Opt("dataset",
@@ -52,15 +61,31 @@ struct InputOptions {
            Opt("on_bad_frame", "An unreadable or wrong-sized frame: skip (warn, mark it lost) | stop")
                .Flag("--on-bad-frame"),
            BadFrameNames());
+    v(read_ahead_frames, Opt("read_ahead_frames", "Frames decoded ahead of the run").Range(1, 64));
+  }
+};
+
+// What the run writes besides its trajectories.
+struct OutputOptions {
+  CloudMode cloud = CloudMode::kSparse;
+  template <class V>
+  void Visit(V& v) {
+    v.Enum(cloud,
+           Opt("cloud", "pointcloud.ply: sparse (one point per voxel over all keyframes) | "
+                        "keyframes (each keyframe's points, every 2nd row and column) | full")
+               .Flag("--cloud"),
+           CloudModeNames());
   }
 };
 
 struct RunConfig {
   InputOptions input;
+  OutputOptions output;
   system::SystemOptions system;
   template <class V>
   void Visit(V& v) {
     v.Group(input, "input");
+    v.Group(output, "output");
     system.Visit(v);  // the system's options at the top level
   }
 };

@@ -4,16 +4,19 @@
 #include <filesystem>
 #include <fstream>
 
+#include "point_cloud.h"
 #include "rsslam/io/ply.h"
 #include "rsslam/io/trajectory_io.h"
 #include "rsslam/util/error.h"
+#include "rsslam/util/timer.h"
 
 namespace rsslam::app {
 
 using system::FrameResult;
 using system::SystemStats;
 
-RunOutputWriter::RunOutputWriter(const std::string& out_dir) : dir_(out_dir) {
+RunOutputWriter::RunOutputWriter(const std::string& out_dir, const OutputOptions& output)
+    : dir_(out_dir), output_(output) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   const std::string path = (std::filesystem::path(out_dir) / "trajectory.txt").string();
@@ -39,6 +42,12 @@ RunOutputWriter::~RunOutputWriter() {
 }
 
 void RunOutputWriter::OnFrame(const FrameResult& r) {
+  Stopwatch watch;
+  WriteFrame(r);
+  frames_s_ += watch.ElapsedSeconds();
+}
+
+void RunOutputWriter::WriteFrame(const FrameResult& r) {
   const Vec6& nu = r.velocity;
   std::fprintf(frames_, "%lld,%.9f,%s,%d,%d,%.4f,%.4f,%.4f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%s\n",
                static_cast<long long>(r.index), r.t_s, ToString(r.state), r.keyframe_id,
@@ -79,17 +88,20 @@ void RunOutputWriter::WriteFinal(const system::System& system, const nlohmann::j
     std::fclose(trajectory_);
     trajectory_ = nullptr;
   }
+  Stopwatch watch;
   const Trajectory final_trajectory = system.FrameTrajectory();
   const std::filesystem::path tmp = dir / "trajectory.txt.partial";
   WriteTumTrajectory(tmp.string(), final_trajectory);
   std::filesystem::rename(tmp, dir / "trajectory.txt");
   WriteTumTrajectory((dir / "keyframes.txt").string(), system.KeyframeTrajectory());
-  std::vector<PlyPoint> cloud;
-  // keyframe_id is the keyframe's position in KeyframeTrajectory, hence in keyframes.txt.
-  for (const system::MapPoint& m : system.MapPoints())
-    cloud.push_back({m.x, m.y, m.z, m.intensity, m.keyframe_id});
+  const double trajectories_s = watch.ElapsedSeconds();
+  watch.Restart();
+  const std::vector<PlyPoint> cloud = MakeCloud(system, output_.cloud);
+  const double cloud_s = watch.ElapsedSeconds();
+  watch.Restart();
   const int64_t points =
       WritePly((dir / "pointcloud.ply").string(), cloud, PlyFormat::kBinaryLittleEndian);
+  const double ply_s = watch.ElapsedSeconds();
   const SystemStats& s = system.stats();
   nlohmann::json j;
   j["version"] = "0.1.0";
@@ -120,6 +132,10 @@ void RunOutputWriter::WriteFinal(const system::System& system, const nlohmann::j
                    {"depth", s.times.depth_s},     {"keyframe", s.times.keyframe_s},
                    {"graph", s.times.graph_s},     {"constraints", s.times.constraints_s},
                    {"view", s.times.view_s},       {"snapshot", s.times.snapshot_s}};
+  j["output_s"] = {{"frames", frames_s_},
+                   {"final_trajectories", trajectories_s},
+                   {"cloud", cloud_s},
+                   {"ply", ply_s}};
   j["options"] = options;
   for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   std::ofstream out(dir / "summary.json");

@@ -8,7 +8,8 @@
 //                   flushed per frame like the trajectory;
 //   keyframes.txt   TUM, keyframe poses after the final optimisation;
 //   pointcloud.ply  binary PLY of the keyframes' semi-dense points (x y z, grey as r g b and
-//                   intensity), readable by Open3D, PCL, MeshLab and CloudCompare;
+//                   intensity), readable by Open3D, PCL, MeshLab and CloudCompare; sub-sampled
+//                   as OutputOptions::cloud says (point_cloud.h);
 //   summary.json    counts, losses, per-stage timing, the options used, seed and version.
 #pragma once
 
@@ -20,13 +21,14 @@
 
 #include "rsslam/system/observer.h"
 #include "rsslam/system/system.h"
+#include "run_config.h"
 
 namespace rsslam::app {
 
 class RunOutputWriter : public system::Observer {
  public:
   // Creates `out_dir` and opens trajectory.txt; InputError when the folder is not writable.
-  explicit RunOutputWriter(const std::string& out_dir);
+  RunOutputWriter(const std::string& out_dir, const OutputOptions& output = {});
   ~RunOutputWriter() override;
   RunOutputWriter(const RunOutputWriter&) = delete;
   RunOutputWriter& operator=(const RunOutputWriter&) = delete;
@@ -36,7 +38,8 @@ class RunOutputWriter : public system::Observer {
   void OnBadFrame(int64_t index, double t_s, const std::string& reason);
 
   // Writes keyframes.txt, pointcloud.ply and summary.json: the run's counts and timings, its
-  // `options` (a config that repeats the run) and `extra` merged in.
+  // `options` (a config that repeats the run) and `extra` merged in, and the time these files
+  // took (summary.json's "output_s"; the file itself is written last).
   void WriteFinal(const system::System& system, const nlohmann::json& options,
                   const nlohmann::json& extra);
 
@@ -44,7 +47,11 @@ class RunOutputWriter : public system::Observer {
   const std::vector<int64_t>& lost_frames() const { return lost_frames_; }
 
  private:
+  void WriteFrame(const system::FrameResult& result);
+
   std::string dir_;
+  OutputOptions output_;
+  double frames_s_ = 0;  // writing trajectory.txt and frames.csv as the run goes
   std::FILE* trajectory_ = nullptr;
   std::FILE* frames_ = nullptr;
   std::vector<int64_t> lost_frames_;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <utility>
 
+#include "frame_read_ahead.h"
 #include "option_table.h"
 #include "rs_frame_keeper.h"
 #include "rsslam/system/bootstrap_replay.h"
@@ -58,34 +59,17 @@ system::SystemOptions WithCalibration(const RunConfig& config, const Calibration
   return options;
 }
 
-// Reads the dataset's frames: the next one, skipping those that cannot be read (with a
-// warning; their frames.csv rows are written in index order, FlushBefore) unless the input
-// says stop.
-class FrameReader {
+// The frames that could not be read (InputOptions::on_bad_frame skip): each is warned about
+// when it comes out of the reader, and its frames.csv row is written in index order
+// (FlushBefore).
+class SkippedFrames {
  public:
-  FrameReader(Dataset* dataset, const InputOptions& input, RunOutcome* outcome)
-      : dataset_(dataset), input_(input), outcome_(outcome) {}
-
-  bool Next(DatasetFrame* frame) {
-    while (outcome_->error.empty()) {
-      try {
-        return dataset_->frames->Next(frame);
-      } catch (const BadFrameError& e) {
-        if (input_.on_bad_frame == BadFrame::kStop) {
-          outcome_->error = e.what();
-          return false;
-        }
-        std::fprintf(stderr, "rsslam: warning: %s (frame %lld skipped)\n", e.what(),
-                     static_cast<long long>(e.index));
-        skipped_.push_back({e.index, e.t_s, e.what()});
-        if (first_error_.empty()) first_error_ = e.what();
-        ++outcome_->unreadable_frames;
-      } catch (const InputError& e) {
-        outcome_->error = e.what();  // not a frame of its own (e.g. the video stream broke)
-        return false;
-      }
-    }
-    return false;
+  void Add(const ReadItem& item) {
+    std::fprintf(stderr, "rsslam: warning: %s (frame %lld skipped)\n", item.reason.c_str(),
+                 static_cast<long long>(item.frame.index));
+    skipped_.push_back({item.frame.index, item.frame.t_s, item.reason});
+    if (first_error_.empty()) first_error_ = item.reason;
+    ++count_;
   }
   // The rows of the skipped frames before `index` (all: the end).
   void FlushBefore(int64_t index, RunOutputWriter* writer) {
@@ -94,6 +78,7 @@ class FrameReader {
       skipped_.pop_front();
     }
   }
+  int64_t count() const { return count_; }
   const std::string& first_error() const { return first_error_; }
 
  private:
@@ -102,11 +87,39 @@ class FrameReader {
     double t_s;
     std::string reason;
   };
-  Dataset* dataset_;
-  const InputOptions& input_;
-  RunOutcome* outcome_;
   std::deque<Skipped> skipped_;
   std::string first_error_;
+  int64_t count_ = 0;
+};
+
+// Frames read and not yet given to the run, in order.
+class PendingFrames {
+ public:
+  PendingFrames(FrameReadAhead* reader, SkippedFrames* skipped)
+      : reader_(reader), skipped_(skipped) {}
+  // Reads the next readable frame into the back; false at the end of the stream.
+  bool ReadNext() {
+    while (std::optional<ReadItem> item = reader_->Next()) {
+      if (item->readable) {
+        frames_.push_back(std::move(item->frame));
+        return true;
+      }
+      skipped_->Add(*item);
+    }
+    return false;
+  }
+  std::deque<DatasetFrame>& frames() { return frames_; }
+
+ private:
+  FrameReadAhead* reader_;
+  SkippedFrames* skipped_;
+  std::deque<DatasetFrame> frames_;
+};
+
+// Where the run's wall time went outside the system's own stage timers (summary.json's
+// "pipeline_s"; the reading thread's figures are its own time, overlapping the run).
+struct PipelineTimes {
+  double probe_s = 0, feed_s = 0, finish_s = 0;
 };
 
 nlohmann::json SummaryExtra(const RunRequest& request, const Dataset& dataset,
@@ -128,6 +141,66 @@ nlohmann::json SummaryExtra(const RunRequest& request, const Dataset& dataset,
   return extra;
 }
 
+// Two-pass bootstrap (system/bootstrap_replay.h): the first frames go to a probe and are kept in
+// `pending`; the run starts from the probe's depth and takes them again before reading on.
+std::optional<system::System::CarriedDepth> RunProbe(const system::SystemOptions& options,
+                                                     const std::atomic<bool>* stop,
+                                                     PendingFrames* pending, size_t* probe_frames,
+                                                     PipelineTimes* times) {
+  if (options.bootstrap.replay_frames <= 0 || pending->frames().empty()) return std::nullopt;
+  Stopwatch watch;
+  system::BootstrapProbe probe(options);
+  while (!(stop && stop->load())) {
+    const DatasetFrame& f = pending->frames().back();
+    if (!probe.Feed(f.index, f.t_s, f.image) || !pending->ReadNext()) break;
+  }
+  *probe_frames = static_cast<size_t>(probe.frames());
+  std::optional<system::System::CarriedDepth> carried = probe.Result();
+  times->probe_s = watch.ElapsedSeconds();
+  return carried;
+}
+
+// The frames fed to the run.
+struct FeedCounts {
+  int64_t done = 0;
+  int64_t colour_frames = 0, wide_frames = 0;  // converted to 8-bit grey on reading
+};
+
+// Feeds every frame to `slam`, the probe's first, until the end of the stream or a stop (polled
+// between frames once the probe's frames are fed again).
+FeedCounts FeedAll(const RunRequest& request, size_t probe_frames, const std::atomic<bool>* stop,
+                   PendingFrames* pending, SkippedFrames* skipped, system::System* slam,
+                   RunOutputWriter* writer, RsFrameKeeper* rs_frame, RunOutcome* outcome,
+                   std::optional<int64_t> total, PipelineTimes* times) {
+  Progress progress("frames", total ? static_cast<long>(*total) : 0,
+                    request.quiet ? Progress::Mode::kQuiet : Progress::Mode::kAuto);
+  FeedCounts n;
+  std::deque<DatasetFrame>& frames = pending->frames();
+  while (!frames.empty()) {
+    const bool probed = static_cast<size_t>(n.done) < probe_frames;
+    if (!probed && stop && stop->load()) {
+      outcome->interrupted = true;
+      break;
+    }
+    const DatasetFrame f = std::move(frames.front());
+    frames.pop_front();
+    n.colour_frames += f.channels > 1;
+    n.wide_frames += f.bit_depth > 8;
+    skipped->FlushBefore(f.index, writer);
+    Stopwatch watch;
+    const system::FrameResult r = slam->Feed(f.index, f.t_s, f.image);
+    times->feed_s += watch.ElapsedSeconds();
+    rs_frame->Offer(r, f.image);
+    ++n.done;
+    progress.Update(n.done, r.tracked() ? std::string("kf ") + std::to_string(r.keyframe_id)
+                                        : std::string("LOST ") + r.loss_reason);
+    if (frames.empty()) pending->ReadNext();
+  }
+  if (stop && stop->load()) outcome->interrupted = true;
+  progress.Finish(outcome->interrupted ? "interrupted" : "done");
+  return n;
+}
+
 }  // namespace
 
 RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop) {
@@ -143,7 +216,6 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
   if (request.make_hooks) hooks = request.make_hooks(options);
 
   RunOutcome outcome;
-  FrameReader reader(&dataset, input, &outcome);
   // The first frame is read before any output is written: an unreadable first image, or one of
   // another size than the calibration's, fails like a bad calibration, with no output folder.
   DatasetFrame frame;
@@ -157,82 +229,52 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
                          std::to_string(frame.image.height()));
   }
   Stopwatch clock;
-  ImageF undistorted;
-  const auto Undistorted = [&](const DatasetFrame& f) -> const ImageF& {
-    if (undistorter.is_identity()) return f.image;
-    undistorter.Undistort(f.image, &undistorted);
-    return undistorted;
-  };
-  // Frames read and not yet given to the run.
-  std::deque<DatasetFrame> pending;
-  const auto ReadNext = [&] {
-    DatasetFrame next;
-    if (!reader.Next(&next)) return false;
-    pending.push_back(std::move(next));
-    return true;
-  };
-  if (have_frame) pending.push_back(std::move(frame));
-
-  // Two-pass bootstrap (system/bootstrap_replay.h): the first frames go to a probe and are kept;
-  // the run starts from the probe's depth and takes them again before reading on.
-  std::optional<system::System::CarriedDepth> carried;
-  size_t probe_frames = 0;
-  if (options.bootstrap.replay_frames > 0 && !pending.empty()) {
-    system::BootstrapProbe probe(options);
-    while (!(stop && stop->load()) &&
-           probe.Feed(pending.back().index, pending.back().t_s, Undistorted(pending.back())) &&
-           ReadNext()) {
-    }
-    probe_frames = static_cast<size_t>(probe.frames());
-    carried = probe.Result();
+  PipelineTimes times;
+  const std::optional<int64_t> total = dataset.frames->frame_count();  // before reading on
+  FrameReadAhead reader(&dataset, input, undistorter, stop);  // reads on from the second frame
+  SkippedFrames skipped;
+  PendingFrames pending(&reader, &skipped);
+  if (have_frame) {
+    reader.Undistort(&frame);
+    pending.frames().push_back(std::move(frame));
   }
+  size_t probe_frames = 0;
+  std::optional<system::System::CarriedDepth> carried =
+      RunProbe(options, stop, &pending, &probe_frames, &times);
 
   system::System slam(options, hooks.get());
   if (carried) slam.SetInitialDepth(std::move(carried->depth));
-  RunOutputWriter writer(request.out_dir);
+  RunOutputWriter writer(request.out_dir, request.config.output);
   slam.AddObserver(&writer);
   for (system::Observer* o : request.observers) slam.AddObserver(o);
-
-  const auto total = dataset.frames->frame_count();
-  Progress progress("frames", total ? static_cast<long>(*total) : 0,
-                    request.quiet ? Progress::Mode::kQuiet : Progress::Mode::kAuto);
-  int64_t done = 0;
-  int64_t colour_frames = 0, wide_frames = 0;        // converted to 8-bit grey on reading
   RsFrameKeeper rs_frame(options.timing.readout_s);  // one raw / rectified pair for the report
-  while (!pending.empty()) {
-    const bool probed = static_cast<size_t>(done) < probe_frames;
-    if (!probed && stop && stop->load()) {
-      outcome.interrupted = true;
-      break;
-    }
-    const DatasetFrame f = std::move(pending.front());
-    pending.pop_front();
-    colour_frames += f.channels > 1;
-    wide_frames += f.bit_depth > 8;
-    reader.FlushBefore(f.index, &writer);
-    const ImageF& image = Undistorted(f);
-    const system::FrameResult r = slam.Feed(f.index, f.t_s, image);
-    rs_frame.Offer(r, image);
-    ++done;
-    progress.Update(done, r.tracked() ? std::string("kf ") + std::to_string(r.keyframe_id)
-                                      : std::string("LOST ") + r.loss_reason);
-    if (pending.empty() && outcome.error.empty()) ReadNext();
+  const FeedCounts n = FeedAll(request, probe_frames, stop, &pending, &skipped, &slam, &writer,
+                               &rs_frame, &outcome, total, &times);
+  if (!outcome.interrupted) {
+    outcome.error = reader.error();
+    skipped.FlushBefore(INT64_MAX, &writer);
   }
-  if (stop && stop->load()) outcome.interrupted = true;
-  if (!outcome.interrupted) reader.FlushBefore(INT64_MAX, &writer);
+  outcome.unreadable_frames = skipped.count();
+  Stopwatch finish;
   slam.Finish();
+  times.finish_s = finish.ElapsedSeconds();
   outcome.stats = slam.stats();
   outcome.wall_s = clock.ElapsedSeconds();
-  outcome.frames_per_s = outcome.wall_s > 0 ? done / outcome.wall_s : 0.0;
-  progress.Finish(outcome.interrupted ? "interrupted" : "done");
-  if (outcome.error.empty() && outcome.unreadable_frames > done) {
+  outcome.frames_per_s = outcome.wall_s > 0 ? n.done / outcome.wall_s : 0.0;
+  if (outcome.error.empty() && outcome.unreadable_frames > n.done) {
     outcome.error = "most frames could not be read (" + std::to_string(outcome.unreadable_frames) +
-                    " of " + std::to_string(outcome.unreadable_frames + done) +
-                    "); the first: " + reader.first_error();
+                    " of " + std::to_string(outcome.unreadable_frames + n.done) +
+                    "); the first: " + skipped.first_error();
   }
   if (request.after_run) request.after_run(hooks.get());
   nlohmann::json extra = SummaryExtra(request, dataset, calib, outcome, probe_frames, carried);
-  extra["input_frames"] = {{"colour", colour_frames}, {"bit_depth_16", wide_frames}};
+  extra["input_frames"] = {{"colour", n.colour_frames}, {"bit_depth_16", n.wide_frames}};
+  extra["pipeline_s"] = {{"read_decode", reader.decode_s()},
+                         {"read_undistort", reader.undistort_s()},
+                         {"read_wait", reader.wait_s()},
+                         {"probe", times.probe_s},
+                         {"feed", times.feed_s},
+                         {"finish", times.finish_s}};
   writer.WriteFinal(slam, ConfigToJson(request.config), extra);
   rs_frame.Write(request.out_dir, slam.FrameTrajectory(), options.camera, options.timing);
   return outcome;

@@ -1,0 +1,84 @@
+#include "point_cloud.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
+
+namespace rsslam::app {
+namespace {
+
+// Points are visited on every fourth row and column to find the median distance.
+constexpr int kDistanceSampleStep = 4;
+
+struct VoxelSum {
+  double x = 0, y = 0, z = 0, intensity = 0;
+  int64_t count = 0;
+  int keyframe = -1;
+};
+
+uint64_t VoxelKey(const system::MapPoint& m, double inv_size) {
+  // 21 bits per axis around the origin: ±2^20 voxels.
+  const auto cell = [&](float v) {
+    const int64_t c = static_cast<int64_t>(std::floor(v * inv_size)) + (int64_t{1} << 20);
+    return static_cast<uint64_t>(std::clamp<int64_t>(c, 0, (int64_t{1} << 21) - 1));
+  };
+  return cell(m.x) | cell(m.y) << 21 | cell(m.z) << 42;
+}
+
+std::vector<PlyPoint> SparseCloud(const system::System& system) {
+  std::vector<float> distances;
+  system::MapPointFilter sample;
+  sample.pixel_step = kDistanceSampleStep;
+  system.VisitMapPoints([&](const system::MapPoint& m) { distances.push_back(m.distance); },
+                        sample);
+  if (distances.empty()) return {};
+  const double inv_size = 1.0 / SparseVoxelSize(std::move(distances), system.options().camera.fx);
+  std::unordered_map<uint64_t, size_t> index;  // voxel → its sum, in the order first seen
+  std::vector<VoxelSum> sums;
+  system.VisitMapPoints([&](const system::MapPoint& m) {
+    if (!std::isfinite(m.x) || !std::isfinite(m.y) || !std::isfinite(m.z)) return;
+    const auto [it, added] = index.emplace(VoxelKey(m, inv_size), sums.size());
+    if (added) sums.push_back({0, 0, 0, 0, 0, m.keyframe_id});
+    VoxelSum& s = sums[it->second];
+    s.x += m.x;
+    s.y += m.y;
+    s.z += m.z;
+    s.intensity += m.intensity;
+    ++s.count;
+  });
+  std::vector<PlyPoint> cloud;
+  cloud.reserve(sums.size());
+  for (const VoxelSum& s : sums) {
+    const double n = static_cast<double>(s.count);
+    cloud.push_back({static_cast<float>(s.x / n), static_cast<float>(s.y / n),
+                     static_cast<float>(s.z / n), static_cast<float>(s.intensity / n), s.keyframe});
+  }
+  return cloud;
+}
+
+}  // namespace
+
+double SparseVoxelSize(std::vector<float> distances, double focal_px) {
+  if (distances.empty() || !(focal_px > 0)) return 1.0;
+  const auto mid = distances.begin() + distances.size() / 2;
+  std::nth_element(distances.begin(), mid, distances.end());
+  const double size = 2.0 * *mid / focal_px;
+  return size > 0 && std::isfinite(size) ? size : 1.0;
+}
+
+std::vector<PlyPoint> MakeCloud(const system::System& system, CloudMode mode) {
+  if (mode == CloudMode::kSparse) return SparseCloud(system);
+  std::vector<PlyPoint> cloud;
+  system::MapPointFilter filter;
+  filter.pixel_step = mode == CloudMode::kKeyframes ? 2 : 1;
+  // keyframe_id is the keyframe's position in KeyframeTrajectory, hence in keyframes.txt.
+  system.VisitMapPoints(
+      [&](const system::MapPoint& m) {
+        cloud.push_back({m.x, m.y, m.z, m.intensity, m.keyframe_id});
+      },
+      filter);
+  return cloud;
+}
+
+}  // namespace rsslam::app
