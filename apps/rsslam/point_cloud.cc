@@ -8,8 +8,10 @@
 namespace rsslam::app {
 namespace {
 
-// Points are visited on every fourth row and column to find the median distance.
+// Points are visited on every fourth row and column to find the median distance, and on every
+// second one to fill the voxels (a quarter of the hashing of a full pass, for fewer voxels).
 constexpr int kDistanceSampleStep = 4;
+constexpr int kVoxelSampleStep = 2;
 
 struct VoxelSum {
   double x = 0, y = 0, z = 0, intensity = 0;
@@ -33,20 +35,26 @@ std::vector<PlyPoint> SparseCloud(const system::System& system) {
   system.VisitMapPoints([&](const system::MapPoint& m) { distances.push_back(m.distance); },
                         sample);
   if (distances.empty()) return {};
+  const size_t sampled = distances.size();  // a sixteenth of the points, a quarter of those filled
   const double inv_size = 1.0 / SparseVoxelSize(std::move(distances), system.options().camera.fx);
   std::unordered_map<uint64_t, size_t> index;  // voxel → its sum, in the order first seen
+  index.reserve(sampled * 4);
   std::vector<VoxelSum> sums;
-  system.VisitMapPoints([&](const system::MapPoint& m) {
-    if (!std::isfinite(m.x) || !std::isfinite(m.y) || !std::isfinite(m.z)) return;
-    const auto [it, added] = index.emplace(VoxelKey(m, inv_size), sums.size());
-    if (added) sums.push_back({0, 0, 0, 0, 0, m.keyframe_id});
-    VoxelSum& s = sums[it->second];
-    s.x += m.x;
-    s.y += m.y;
-    s.z += m.z;
-    s.intensity += m.intensity;
-    ++s.count;
-  });
+  system::MapPointFilter fill;
+  fill.pixel_step = kVoxelSampleStep;
+  system.VisitMapPoints(
+      [&](const system::MapPoint& m) {
+        if (!std::isfinite(m.x) || !std::isfinite(m.y) || !std::isfinite(m.z)) return;
+        const auto [it, added] = index.emplace(VoxelKey(m, inv_size), sums.size());
+        if (added) sums.push_back({0, 0, 0, 0, 0, m.keyframe_id});
+        VoxelSum& s = sums[it->second];
+        s.x += m.x;
+        s.y += m.y;
+        s.z += m.z;
+        s.intensity += m.intensity;
+        ++s.count;
+      },
+      fill);
   std::vector<PlyPoint> cloud;
   cloud.reserve(sums.size());
   for (const VoxelSum& s : sums) {

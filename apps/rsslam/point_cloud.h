@@ -1,8 +1,8 @@
 // The points of a run's pointcloud.ply (OutputOptions::cloud):
-//   sparse     the keyframes' points merged in a voxel grid: one point per occupied voxel (the
-//              mean position and grey value; the keyframe of its first point), voxels of two
-//              pixels' footprint at the map's median point distance, so a surface seen by many
-//              keyframes appears once at about a quarter of one view's density;
+//   sparse     the keyframes' points on every second row and column merged in a voxel grid: one
+//              point per occupied voxel (the mean position and grey value; the keyframe of its
+//              first point), voxels of two pixels' footprint at the map's median point distance,
+//              so a surface seen by many keyframes appears once, sparser than one view;
 //   keyframes  each keyframe's points on every second pixel row and column;
 //   full       every keyframe's every estimate.
 // All three leave out the estimates System::MapPoints leaves out (variance, validity).
