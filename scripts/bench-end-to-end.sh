@@ -10,9 +10,10 @@
 # Renders a 640 x 480 sequence with photographs on the walls (`rsslam simulate`, kept between
 # calls), runs its global-shutter copy under /usr/bin/time -v, and prints per run: frames/s of the
 # whole command, the run's own wall_s, peak RSS, ATE (Sim(3)-aligned RMSE and as a share of the
-# path length), lost frames, keyframes, and the stage timers of summary.json (timing_s, pipeline_s,
-# output_s). Options: RSSLAM_CLI (binary), RSSLAM_RUN_ARGS (extra run options), REPEAT (runs per
-# runner, default 1; interleaved so that the machine's load hits each alike). Prints `uptime`.
+# path length), lost frames, keyframes, the stage timers of summary.json (timing_s, pipeline_s,
+# output_s) and the keyframes' memory (keyframe_memory_mb). Options: RSSLAM_CLI (binary),
+# RSSLAM_RUN_ARGS (extra run options), REPEAT (runs per runner, default 1; interleaved so that the
+# machine's load hits each alike). Prints `uptime`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 frames=${1:-300}
@@ -61,6 +62,10 @@ def line(name, d):
 for key in ("timing_s", "pipeline_s", "output_s"):
     if key in s:
         print(line(key, s[key]))
+if "keyframe_memory_mb" in s:
+    mb = s["keyframe_memory_mb"]
+    print("    %-11s images and depth maps %.1f MB, %.2f MB per keyframe" % (
+        "keyframes", mb, mb / max(1, s["keyframes"])))
 EOF
   done
 done

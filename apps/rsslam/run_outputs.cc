@@ -125,6 +125,7 @@ void RunOutputWriter::WriteFinal(const system::System& system, const nlohmann::j
   j["graph_optimisations"] = s.graph_optimisations;
   j["trajectory_lines"] = written_;
   j["pointcloud_points"] = points;
+  j["keyframe_memory_mb"] = static_cast<double>(system.keyframe_memory_bytes()) / (1 << 20);
   j["unreadable_frames"] = unreadable_;
   j["lost_frame_indices"] = lost_frames_;
   j["loss_reasons"] = loss_reasons_;

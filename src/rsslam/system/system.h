@@ -78,6 +78,8 @@ class System {
   const SystemStats& stats() const { return stats_; }
   const SystemOptions& options() const { return options_; }
   int num_keyframes() const { return store_.size(); }
+  // Heap bytes of the keyframes' images and depth maps, full and compact.
+  size_t keyframe_memory_bytes() const { return store_.MemoryBytes(); }
 
   // Keyframe poses (camera-to-world; the Sim(3) scale dropped) at their times.
   Trajectory KeyframeTrajectory() const;
