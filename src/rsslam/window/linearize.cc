@@ -36,10 +36,11 @@ struct ObservationSums {
     A_t(kAffineDims, 2) = -1.0;
     A_t(kAffineDims + 1, 3) = -1.0;
     const Vec4 a_d(jac.d_idepth.x(), jac.d_idepth.y(), 0, 0);
-    const Eigen::Matrix<double, kFrameDim, 4> SA_h = A_h * S, SA_t = A_t * S;
-    H_hh = SA_h * A_h.transpose();
-    H_tt = SA_t * A_t.transpose();
-    H_ht = SA_h * A_t.transpose();
+    // Coefficient-wise products: at these sizes Eigen's blocked GEMM costs more than it saves.
+    const Eigen::Matrix<double, kFrameDim, 4> SA_h = A_h.lazyProduct(S), SA_t = A_t.lazyProduct(S);
+    H_hh = SA_h.lazyProduct(A_h.transpose());
+    H_tt = SA_t.lazyProduct(A_t.transpose());
+    H_ht = SA_h.lazyProduct(A_t.transpose());
     b_h = A_h * s;
     b_t = A_t * s;
     H_hd = SA_h * a_d;
@@ -99,6 +100,7 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
   const double dr = p.idepth - p.idepth_prior;
   double energy = 0.5 * p.prior_weight * dr * dr;
   PointBlock pb;
+  pb.H_fd.reserve(frames.size());
   pb.point = index;
   pb.H_dd = p.prior_weight;
   pb.b_d = p.prior_weight * dr;
@@ -209,6 +211,7 @@ double PhotometricEnergy(const std::vector<WindowFrame>& frames,
                          const std::vector<uint64_t>& active, const WindowGeometry& geometry,
                          const WindowOptions& options, NormalEquations* ne) {
   double energy = 0;
+  if (ne) ne->points.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     energy += PointEnergy(frames, points[i], static_cast<int>(i), active[i], geometry, options, ne);
   }

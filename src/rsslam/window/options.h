@@ -24,6 +24,10 @@ struct WindowOptions {
   // Candidates: filter estimates with at most this variance relative to their inverse depth²
   // (and the filter's minimum gradient); one point per image cell, the strongest gradient.
   double max_relative_variance = 0.01;
+  // Not within the pattern's reach (3 px) of a jump of the filter's inverse depth by more than
+  // this ratio: there the strongest gradients are occlusion edges, whose patterns straddle two
+  // surfaces and are half occluded in the other keyframes.
+  double depth_edge_ratio = 0.1;
   double lambda_initial = 1e-4;  // Levenberg–Marquardt damping (relative to the diagonal)
   // Rolling shutter: each keyframe's velocity is held towards the motion between its neighbours
   // in the window (a central difference), with this deviation in rad/s (and in window units/s
@@ -49,6 +53,8 @@ struct WindowOptions {
     v(depth_prior_weight, Opt("depth_prior_weight", "Weight of the filter's depth").Min(0));
     v(max_relative_variance,
       Opt("max_relative_variance", "Candidates' variance over idepth^2 at most").Above(0));
+    v(depth_edge_ratio,
+      Opt("depth_edge_ratio", "No candidates near inverse-depth jumps of this ratio").Above(0));
     v(lambda_initial, Opt("lambda_initial", "Levenberg-Marquardt damping at start").Min(0));
     v(motion_prior_sigma_rad_s,
       Opt("motion_prior_sigma", "Velocity's deviation from the neighbours' motion")

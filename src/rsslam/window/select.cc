@@ -21,6 +21,23 @@ WindowPoint MakePoint(const WindowFrame& host, int host_index, int u, int v, dou
   return p;
 }
 
+namespace {
+
+// Whether a valid estimate within 3 px of (x, y) differs from its inverse depth d by more than
+// `ratio` × d.
+bool NearDepthEdge(const DepthMap& depth, int x, int y, float d, double ratio) {
+  constexpr int r = kPatternRadius + 1;
+  for (int yy = std::max(0, y - r); yy <= std::min(depth.height - 1, y + r); ++yy) {
+    for (int xx = std::max(0, x - r); xx <= std::min(depth.width - 1, x + r); ++xx) {
+      const int j = depth.index(xx, yy);
+      if (depth.valid[j] && std::abs(depth.idepth[j] - d) > ratio * d) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
 std::vector<WindowPoint> SelectPoints(const WindowFrame& host, int host_index,
                                       const DepthMap& depth, int budget,
                                       const WindowOptions& options) {
@@ -43,7 +60,9 @@ std::vector<WindowPoint> SelectPoints(const WindowFrame& host, int host_index,
           }
           const Eigen::Vector3f s = host.image.Sample(x, y);
           const double g2 = s[1] * s[1] + s[2] * s[2];
-          if (g2 > best_g2) best_g2 = g2, best = i;
+          if (g2 > best_g2 && !NearDepthEdge(depth, x, y, d, options.depth_edge_ratio)) {
+            best_g2 = g2, best = i;
+          }
         }
       }
       if (best < 0) continue;

@@ -1,6 +1,7 @@
 // Which of a keyframe's depth-filter estimates become window points: well spread over the image
 // (one per cell of a grid sized to the budget), each the strongest gradient of its cell among the
-// estimates the filter is confident of (DSO selects by gradient per block too).
+// estimates the filter is confident of (DSO selects by gradient per block too), away from the
+// filter's depth discontinuities.
 #pragma once
 
 #include <vector>

@@ -231,6 +231,37 @@ TEST(Window, SelectsWellSpreadPointsWithTheirFilterDepth) {
   for (int k = 0; k < 3; ++k) EXPECT_GT(hosted[k], o.num_points / 6) << k;
 }
 
+// Two surfaces meet at x = 160 (inverse depth 0.5 left, 0.25 right) where the grey level steps:
+// the step is every row's strongest gradient, and no point is taken within the pattern's reach of
+// it unless the edge rule is switched off.
+TEST(Window, SelectionSkipsTheFiltersDepthEdges) {
+  ImageF img(kCamera.width, kCamera.height);
+  DepthMap depth;
+  depth.Reset(kCamera.width, kCamera.height);
+  for (int y = 0; y < img.height(); ++y) {
+    for (int x = 0; x < img.width(); ++x) {
+      img(x, y) = static_cast<float>((x < 160 ? 80 : 170) + 10 * std::sin(0.7 * x + 0.5 * y));
+      const int i = depth.index(x, y);
+      depth.idepth[i] = x < 160 ? 0.5f : 0.25f;
+      depth.idepth_var[i] = 1e-6f;
+      depth.valid[i] = 1;
+    }
+  }
+  WindowFrame host;
+  host.image = GradientImage(img);
+  WindowOptions o;
+  auto near_edge = [](const std::vector<WindowPoint>& points) {
+    int n = 0;
+    for (const WindowPoint& p : points) n += std::abs(p.u - 159.5) < 2.5;  // the pattern crosses
+    return n;
+  };
+  const std::vector<WindowPoint> points = SelectPoints(host, 0, depth, 1000, o);
+  EXPECT_GT(static_cast<int>(points.size()), 500);
+  EXPECT_EQ(near_edge(points), 0);
+  o.depth_edge_ratio = 10.0;  // off
+  EXPECT_GT(near_edge(SelectPoints(host, 0, depth, 1000, o)), 10);
+}
+
 // Bilinear images I = α + βx + γy + δxy (on which bilinear sampling and the central-difference
 // gradient are both exact, so the gradient the residuals use is the sampled intensity's
 // derivative) and random states, rolling shutter, affine brightness.
