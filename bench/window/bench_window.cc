@@ -49,7 +49,8 @@ Window MakeWindow(bool rolling) {
     xi << 0.005 * n(rng), 0.005 * n(rng), 0.005 * n(rng), 0.0035 * n(rng), 0.0035 * n(rng),
         0.0035 * n(rng);
     const SE3 T_W_k = d.seq.T_w_c(k * kFrameStep) * (k > 0 ? SE3::Exp(xi) : SE3());
-    w.AddFrame(k, k * kFrameStep / depth::testing::TestSequence::kFrameRateHz, T_W_k, 1.0, d.images[k]);
+    w.AddFrame(k, k * kFrameStep / depth::testing::TestSequence::kFrameRateHz, T_W_k, 1.0,
+               d.images[k]);
   }
   // A sixth of the grid's cells has no converged estimate: ask for more to get about kPoints.
   for (int k = 0; k < kKeyframes; ++k) w.AddPoints(k, d.depths[k], 6 * kPoints / 5 / kKeyframes);
