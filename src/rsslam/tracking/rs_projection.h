@@ -24,6 +24,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
+#include <limits>
 
 #include "rsslam/camera/pinhole.h"
 #include "rsslam/camera/rolling_shutter.h"
@@ -46,9 +48,13 @@ struct RsProjectedPoint {
   Eigen::Matrix<double, 2, 12> d_n_d_theta;
 };
 
-// `iterations` fixed-point steps from the zero-motion projection's row.
+// `iterations` fixed-point steps from the zero-motion projection's row, or the first from
+// `tau_start` (a neighbouring pixel's row time: fewer steps then reach the same accuracy);
+// `jacobians` false leaves d_n_d_theta unset.
 inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& w,
-                                  const RowTimeModel& rows, const Vec3& p_kf, int iterations = 6) {
+                                  const RowTimeModel& rows, const Vec3& p_kf, int iterations = 6,
+                                  bool jacobians = true,
+                                  double tau_start = std::numeric_limits<double>::quiet_NaN()) {
   const Vec3 q0 = T_f_kf * p_kf;
   RsProjectedPoint out;
   double yn = q0.y() / q0.z();
@@ -56,7 +62,7 @@ inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& 
   Mat3 R = Mat3::Identity();
   double tau = 0;
   for (int k = 0; k < iterations; ++k) {
-    tau = rows.Tau(yn);
+    tau = k == 0 && std::isfinite(tau_start) ? tau_start : rows.Tau(yn);
     R = SO3::Exp(-tau * w).matrix();
     q = R * (q0 - tau * v);
     yn = q.y() / q.z();
@@ -68,6 +74,7 @@ inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& 
   out.tau = tau;
   out.R_c_f = R;
   out.t_c_kf = R * (T_f_kf.translation() - tau * v);
+  if (!jacobians) return out;
   Eigen::Matrix<double, 2, 3> dn_dq;
   dn_dq << out.iz, 0, -out.xn * out.iz, 0, out.iz, -out.yn * out.iz;
   Eigen::Matrix<double, 3, 12> dq;

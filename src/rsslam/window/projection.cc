@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "rsslam/geometry/so3.h"
+#include "rsslam/tracking/rs_projection.h"
 
 namespace rsslam::window {
 namespace {
@@ -43,52 +44,26 @@ Projection ProjectPoint(const PinholeCamera& cam, const RowTimeModel& rows, cons
   Projection out;
   const HostPoint hp = HostRay(cam, rows, host, u, v, idepth, jacobians);
   const SE3 T_t_W = target.T_W_k.Inverse();
-  const Vec3 q0 = T_t_W * hp.X;
-  if (!(q0.z() > 1e-6)) return out;
-  const Vec3 vt = target.velocity.head<3>(), wt = target.velocity.tail<3>();
-  double yn = q0.y() / q0.z(), tau = 0;
-  Vec3 q = q0;
-  Mat3 R = Mat3::Identity();
-  // Global shutter (no row times, or no motion over the readout): the first estimate is exact.
-  const bool rows_move = (rows.a != 0 || rows.b != 0) && !target.velocity.isZero();
-  for (int k = 0; rows_move && k < iterations; ++k) {
-    tau = k == 0 && std::isfinite(tau_start) ? tau_start : rows.Tau(yn);
-    R = SO3::Exp(-tau * wt).matrix();
-    q = R * (q0 - tau * vt);
-    if (!(q.z() > 1e-6)) return out;
-    yn = q.y() / q.z();
-  }
-  if (!rows_move) tau = rows.Tau(yn);  // the Jacobians' row time
-  out.tau_target = rows.Tau(yn);
-  const double iz = 1.0 / q.z(), xn = q.x() * iz;
+  if (!((T_t_W * hp.X).z() > 1e-6)) return out;
+  // The target side is the tracker's projection with the world as its keyframe. Global shutter
+  // (no row times) needs no fixed point, a target without motion one step (for its row time).
+  const bool rows_move = rows.a != 0 || rows.b != 0;
+  const int steps = !rows_move ? 0 : target.velocity.isZero() ? 1 : iterations;
+  const RsProjectedPoint q = ProjectRs(T_t_W, target.velocity.head<3>(), target.velocity.tail<3>(),
+                                       rows, hp.X, steps, jacobians, tau_start);
+  if (!(q.q.z() > 1e-6)) return out;
   out.valid = true;
-  out.pixel = {cam.fx * xn + cam.cx, cam.fy * yn + cam.cy};
+  out.pixel = {cam.fx * q.xn + cam.cx, cam.fy * q.yn + cam.cy};
+  out.tau_target = q.tau;
   if (!jacobians) return out;
-  // Normalised coordinates at a fixed row, then the row's dependence (implicit, as ProjectRs).
-  Eigen::Matrix<double, 2, 3> dn_dq;
-  dn_dq << iz, 0, -xn * iz, 0, iz, -yn * iz;
-  const Vec3 dq_dtau = -wt.cross(q) - R * vt;
-  const Eigen::Vector2d dn_dtau = dn_dq * dq_dtau;
-  const double denom = 1.0 - rows.b * dn_dtau.y();
-  const Eigen::Vector2d f(cam.fx, cam.fy);
-  auto with_row = [&](const auto& dq) {  // dq: 3×k at a fixed row → d pixel (2×k)
-    using M = Eigen::Matrix<double, 2, std::decay_t<decltype(dq)>::ColsAtCompileTime>;
-    const M dn = dn_dq * dq;
-    M out_n;
-    out_n.row(1) = dn.row(1) / denom;
-    out_n.row(0) = dn.row(0) + dn_dtau.x() * rows.b * out_n.row(1);
-    return M(f.asDiagonal() * out_n);
-  };
-  // Target: q0 = Exp(−ξ_t) T_t_W X for the right increment ξ_t of T_W_t.
-  Eigen::Matrix<double, 3, 12> dq_target;
-  dq_target.block<3, 3>(0, 0) = -R;
-  dq_target.block<3, 3>(0, 3) = R * Hat(q0);
-  dq_target.block<3, 3>(0, 6) = -tau * R;
-  dq_target.block<3, 3>(0, 9) = tau * Hat(q) * SO3LeftJacobian<double>(-tau * wt);
-  out.d_target = with_row(dq_target);
-  const Mat3 dq_dX = R * T_t_W.rotationMatrix();
-  out.d_host = with_row(Eigen::Matrix<double, 3, 12>(dq_dX * hp.d_host));
-  out.d_idepth = with_row(Eigen::Matrix<double, 3, 1>(dq_dX * hp.d_idepth));
+  const Eigen::DiagonalMatrix<double, 2> f(cam.fx, cam.fy);
+  // ProjectRs perturbs T_t_W on the left, Exp(δ) T_t_W: the right increment ξ of T_W_t is δ = −ξ,
+  // and a move of the world point acts as δ's translation rotated into the target, R_t_W dX.
+  out.d_target.leftCols<6>() = -(f * q.d_n_d_theta.leftCols<6>());
+  out.d_target.rightCols<6>() = f * q.d_n_d_theta.rightCols<6>();
+  const Eigen::Matrix<double, 2, 3> d_X = f * q.d_n_d_theta.leftCols<3>() * T_t_W.rotationMatrix();
+  out.d_host = d_X * hp.d_host;
+  out.d_idepth = d_X * hp.d_idepth;
   return out;
 }
 

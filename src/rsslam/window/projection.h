@@ -1,6 +1,7 @@
 // A host pixel at an inverse depth seen from a target keyframe, both rolling shutter (Schubert et
 // al. 2018): the pixel's ray leaves the camera of its own row in the host, and lands in the row of
-// the target whose camera sees it there (the fixed point of tracking/rs_projection.h).
+// the target whose camera sees it there (tracking/rs_projection.h's fixed point and implicit
+// derivatives, with the world as its keyframe).
 //
 // With T_W_c(τ) = T_W_k · [Exp(τ ω) | τ v] (τ the row time after the first row):
 //   X = T_W_h(τ_h) · (x_n, y_n, 1) / ρ,   q(τ) = Exp(−τ ω_t) (T_t_W X − τ v_t),   τ_t = τ(y_n(q)).
@@ -32,9 +33,9 @@ struct Projection {
   double tau_target = 0;                               // the target row's time after its first row
 };
 
-// `iterations` fixed-point steps on the target row (3 reach 0.02 px at 200°/s), the first from
-// `tau_start` when given (a neighbouring pixel's row time: two steps are then enough); `jacobians`
-// false computes the pixel only.
+// `iterations` fixed-point steps on the target row (ProjectRs's, whose test states their
+// accuracy), the first from `tau_start` when given (a neighbouring pixel's row time: two steps
+// are then enough); `jacobians` false computes the pixel only.
 Projection ProjectPoint(const PinholeCamera& camera, const RowTimeModel& rows,
                         const FramePose& host, const FramePose& target, double u, double v,
                         double idepth, bool jacobians, int iterations = 3,
