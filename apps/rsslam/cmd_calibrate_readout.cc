@@ -93,18 +93,6 @@ std::string RunDirName(const Job& job) {
   return name;
 }
 
-double MeanOf(const std::vector<double>& v) {
-  double s = 0;
-  long n = 0;
-  for (double x : v) {
-    if (std::isfinite(x)) {
-      s += x;
-      ++n;
-    }
-  }
-  return n ? s / n : std::numeric_limits<double>::quiet_NaN();
-}
-
 // The candidates shorter than the frame interval; says which were dropped.
 std::vector<double> PossibleCandidates(const std::vector<double>& grid, double interval_s) {
   std::vector<double> out;
@@ -156,7 +144,7 @@ std::vector<JobResult> RunJobs(const CalibrateReadoutFlags& f, const RunConfig& 
         for (double c : r.run.frame_costs) scored += std::isfinite(c);
         std::lock_guard<std::mutex> lock(mutex);
         const uint64_t seed = request.config.system.seed;
-        csv << jobs[i].readout_s << ',' << seed << ',' << MeanOf(r.run.frame_costs) << ',' << scored
+        csv << jobs[i].readout_s << ',' << seed << ',' << rs::MeanScoredCost(r.run) << ',' << scored
             << ',' << r.run.lost_frames << ',' << r.frames_per_s << '\n'
             << std::flush;
         if (!f.quiet) {

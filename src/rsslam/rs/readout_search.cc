@@ -161,6 +161,8 @@ double VeeVertex(double x0, double y0, double x1, double y1, double x2, double y
 
 }  // namespace
 
+double MeanScoredCost(const ReadoutRun& run) { return Mean(run.frame_costs); }
+
 const char* ToString(CurveShape shape) {
   switch (shape) {
     case CurveShape::kSingleDip:

@@ -30,6 +30,9 @@ struct ReadoutRun {
   long lost_frames = 0;
 };
 
+// A run's mean cost over its scored frames (NaN when it has none).
+double MeanScoredCost(const ReadoutRun& run);
+
 // A candidate readout's score over its runs.
 struct ReadoutCandidate {
   double readout_s = 0.0;

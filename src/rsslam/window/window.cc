@@ -241,7 +241,8 @@ OptimizeReport Window::Optimize() {
   for (int it = 0; it < options_.max_iterations; ++it) {
     ++report.iterations;
     const std::vector<FrameState> frames_before = FrameStates();
-    const std::vector<WindowPoint> points_before = points_;
+    std::vector<double> idepth_before(points_.size());
+    for (size_t i = 0; i < points_.size(); ++i) idepth_before[i] = points_[i].idepth;
     ApplyStep(ne, SolveFrames(ne, lambda), lambda);
     NormalEquations next;
     const double e = TotalEnergy(&next);
@@ -253,7 +254,7 @@ OptimizeReport Window::Optimize() {
       if (converged) break;
     } else {
       SetFrameStates(frames_before);
-      points_ = points_before;
+      for (size_t i = 0; i < points_.size(); ++i) points_[i].idepth = idepth_before[i];
       lambda *= 10.0;
       if (lambda > 1e4) break;
     }
