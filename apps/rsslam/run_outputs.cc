@@ -132,7 +132,8 @@ void RunOutputWriter::WriteFinal(const system::System& system, const nlohmann::j
   j["timing_s"] = {{"rectify", s.times.rectify_s}, {"track", s.times.track_s},
                    {"depth", s.times.depth_s},     {"keyframe", s.times.keyframe_s},
                    {"graph", s.times.graph_s},     {"constraints", s.times.constraints_s},
-                   {"view", s.times.view_s},       {"snapshot", s.times.snapshot_s}};
+                   {"view", s.times.view_s},       {"snapshot", s.times.snapshot_s},
+                   {"window", s.times.window_s}};
   j["output_s"] = {{"frames", frames_s_},
                    {"final_trajectories", trajectories_s},
                    {"cloud", cloud_s},

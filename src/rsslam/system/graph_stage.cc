@@ -15,6 +15,7 @@ void GraphStage::StartMap(int id) { newest_in_graph_ = std::max(newest_in_graph_
 
 void GraphStage::Reset() {
   edges_.clear();
+  window_edge_index_.clear();
   newest_in_graph_ = -1;
   alignment_cache_.clear();  // keyframe ids start again from 0
 }
@@ -24,9 +25,26 @@ void GraphStage::Process(const GraphJob& job) {
   made->odometry_edge = static_cast<int>(edges_.size());
   edges_.push_back(job.odometry);
   ++stats_->graph_edges;
+  if (!job.window_edges.empty()) {
+    window_edge_index_[{job.odometry.from, job.odometry.to}] = made->odometry_edge;
+    ApplyWindowEdges(job.window_edges);
+  }
   newest_in_graph_ = std::max(newest_in_graph_, job.new_id);
   FinishKeyframe(*store_->Slot(job.finished_id), job.finished_reference);
   store_->CompactOutside(job.new_id, options_.map.full_keyframes);
+}
+
+void GraphStage::ApplyWindowEdges(const std::vector<optim::PoseGraphEdge>& window_edges) {
+  for (const optim::PoseGraphEdge& e : window_edges) {
+    const auto [it, added] =
+        window_edge_index_.emplace(std::make_pair(e.from, e.to), static_cast<int>(edges_.size()));
+    if (added) {
+      edges_.push_back(e);
+      ++stats_->graph_edges;
+    } else {
+      edges_[it->second] = e;
+    }
+  }
 }
 
 void GraphStage::Finish(int last_id, std::shared_ptr<const TrackingReference> last_reference) {
@@ -122,7 +140,11 @@ void GraphStage::FinishKeyframe(KeyframeSlot& slot,
   bool loop_closed = false;
   const std::shared_ptr<const loop::KeyframeAlignmentData> data =
       AlignmentData(slot, std::move(reference));
-  if (slot.parent >= 0) AddConstraint(*store_->Slot(slot.parent), slot, *data, true, &loop_closed);
+  // The window back end's edge of the pair holds the keyframes' relative pose (it saw more
+  // frames than a pairwise alignment).
+  if (slot.parent >= 0 && !window_edge_index_.count({slot.parent, slot.id})) {
+    AddConstraint(*store_->Slot(slot.parent), slot, *data, true, &loop_closed);
+  }
   // Candidates among the other finished keyframes, by the graph's current poses.
   std::vector<loop::KeyframePose> poses;
   const Sim3 S_w_slot = store_->Locked([&](const auto& slots) {

@@ -13,10 +13,13 @@ namespace rsslam::system {
 
 MappingStage::MappingStage(const SystemOptions& options, const depth::DepthOptions& depth,
                            KeyframeStore* store, SystemStats* stats, ExperimentHooks* hooks)
-    : options_(options), depth_(depth), store_(store), stats_(stats), hooks_(hooks) {}
+    : options_(options), depth_(depth), store_(store), stats_(stats), hooks_(hooks) {
+  if (options.backend == Backend::kWindow) window_ = std::make_unique<WindowBackend>(options);
+}
 
 int MappingStage::StartMap(int64_t index, double t_s, const ImageF& image, const SE3& T_w_c,
                            std::optional<DepthMap> seeded) {
+  if (window_) window_->Reset();
   auto slot = std::make_unique<KeyframeSlot>();
   slot->id = store_->size();
   slot->t_s = t_s;
@@ -141,6 +144,12 @@ GraphJob MappingStage::MakeKeyframe(const ImageF& image, double t_s, const SE3& 
   current_ = store_->Add(std::move(slot));
   ++stats_->keyframes;
   stats_->times.keyframe_s += watch.ElapsedSeconds();
+  if (window_) {
+    Stopwatch window_watch;
+    job.window_edges =
+        window_->OnKeyframe(old, S_w_old, *store_->Slot(current_), job.odometry.S_from_to);
+    stats_->times.window_s += window_watch.ElapsedSeconds();
+  }
   return job;
 }
 

@@ -13,6 +13,7 @@
 #include "rsslam/system/keyframe_store.h"
 #include "rsslam/system/options.h"
 #include "rsslam/system/stage_types.h"
+#include "rsslam/system/window_backend.h"
 
 namespace rsslam::system {
 
@@ -35,7 +36,11 @@ class MappingStage {
   Outcome Map(MappingJob& job);
 
   int current() const { return current_; }
-  void SetCurrent(int id) { current_ = id; }  // relocalisation (the stages are idle)
+  // Relocalisation (the stages are idle): the window's keyframes are not continued.
+  void SetCurrent(int id) {
+    current_ = id;
+    if (window_) window_->Reset();
+  }
   // A view of the current keyframe. `snapshot` false (synchronous): with its tracking
   // reference, pointing into the slot. true (threaded): a copy of the depth arrays tracking
   // reads, without a reference (the tracking thread builds it), in a recycled buffer.
@@ -55,6 +60,7 @@ class MappingStage {
   SystemStats* stats_;
   ExperimentHooks* hooks_;
   int current_ = -1;  // id of the keyframe being refined
+  std::unique_ptr<WindowBackend> window_;  // the window back end, else null
   // Threaded: the snapshots' depth buffers, reused once no view holds them.
   std::vector<std::shared_ptr<DepthMap>> snapshot_buffers_;
 };

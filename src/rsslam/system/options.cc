@@ -37,6 +37,12 @@ EnumNames<RsMotionSource> RsMotionSourceNames() {
   return names;
 }
 
+EnumNames<Backend> BackendNames() {
+  static const EnumNames<Backend>::Entry names[] = {{"filter", Backend::kFilter},
+                                                     {"window", Backend::kWindow}};
+  return names;
+}
+
 EnumNames<RunnerMode> RunnerModeNames() {
   static const EnumNames<RunnerMode>::Entry names[] = {{"sync", RunnerMode::kSynchronous},
                                                         {"threaded", RunnerMode::kThreaded}};
@@ -87,6 +93,7 @@ void SystemOptions::Check() const {
   rolling_shutter.Check();
   loop.Check();
   map.Check();
+  window.Check();
   CheckOptionRanges(*this);
   const int levels = tracking.reference.num_levels;
   if ((camera.width >> (levels - 1)) < 8 || (camera.height >> (levels - 1)) < 8)

@@ -18,6 +18,7 @@
 #include "rsslam/tracking/tracking_recovery.h"
 #include "rsslam/tracking/tracking_reference.h"
 #include "rsslam/util/option_spec.h"
+#include "rsslam/window/options.h"
 
 namespace rsslam::system {
 
@@ -245,6 +246,16 @@ struct MapOptions {
   }
 };
 
+// What refines the keyframes behind tracking (DESIGN.md §5).
+enum class Backend {
+  kFilter,  // LSD-SLAM: per-pixel depth filters, keyframes aligned pairwise in Sim(3)
+  // The filters as candidates, and a window of the newest keyframes, their poses and points'
+  // depths optimised jointly on the photometric error (window/window.h); the pose graph takes
+  // the window's relative poses of consecutive keyframes.
+  kWindow,
+};
+EnumNames<Backend> BackendNames();
+
 struct SystemOptions {
   PinholeCamera camera;         // of the (undistorted) input images, from the calibration
   RollingShutterTiming timing;  // from the calibration (t_r = 0: global shutter)
@@ -257,6 +268,8 @@ struct SystemOptions {
   RunnerOptions runner;
   BootstrapOptions bootstrap;
   MapOptions map;
+  Backend backend = Backend::kFilter;
+  window::WindowOptions window;
   void Check() const;  // throws InputError
   // The tunables (camera and timing come from the calibration).
   template <class V>
@@ -270,6 +283,12 @@ struct SystemOptions {
     v.Group(runner, "runner");
     v.Group(bootstrap, "bootstrap");
     v.Group(map, "map");
+    v.Enum(backend,
+           Opt("backend", "filter (LSD-SLAM's depth filters) | window (the filters' points, "
+                          "poses and depths of the newest keyframes optimised jointly)")
+               .Flag("--backend"),
+           BackendNames());
+    v.Group(window, "window");
   }
 };
 

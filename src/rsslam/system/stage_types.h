@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "rsslam/image/image.h"
 #include "rsslam/map/frame.h"
@@ -20,6 +21,7 @@ struct StageTimes {
   // Views of the current keyframe for tracking (its tracking reference from the refined depth).
   double view_s = 0;
   double snapshot_s = 0;  // threaded: the depth snapshots mapping publishes for the views
+  double window_s = 0;    // the window back end's optimisations
 };
 
 struct SystemStats {
@@ -43,8 +45,8 @@ struct SystemStats {
   int64_t loop_constraints = 0;      // of those, between keyframes far apart in id (loops)
   int64_t rejected_constraints = 0;  // pairs whose alignment was lost or failed the check
   int64_t graph_optimisations = 0;   // pose-graph solves (incremental and final)
-  // rectify_s, track_s, view_s: tracking; depth_s, keyframe_s, snapshot_s: mapping; the rest:
-  // graph.
+  // rectify_s, track_s, view_s: tracking; depth_s, keyframe_s, snapshot_s, window_s: mapping;
+  // the rest: graph.
   StageTimes times;
 };
 
@@ -79,6 +81,9 @@ struct GraphJob {
   // The finished keyframe's tracking reference when it was built from its final depth (its
   // alignment data reuses it), else null.
   std::shared_ptr<const TrackingReference> finished_reference;
+  // The window back end: the refined edges of consecutive keyframes in the window (each replaces
+  // the pair's odometry edge or its earlier window edge).
+  std::vector<optim::PoseGraphEdge> window_edges;
 };
 
 }  // namespace rsslam::system

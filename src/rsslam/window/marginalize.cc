@@ -6,7 +6,7 @@
 
 namespace rsslam::window {
 
-void Window::MarginalizeOldest() {
+void Window::MarginalizeOldest(PriorGradient gradient) {
   if (size() < 2) return;
   constexpr int m = 0;
   SetMotionPriorWeights();
@@ -57,6 +57,7 @@ void Window::MarginalizeOldest() {
   prior_.H = H.bottomRightCorner(nk, nk) - H_km * ldlt.solve(H_km.transpose());
   prior_.b = b.tail(nk) - H_km * ldlt.solve(b_m);
   prior_.H = 0.5 * (prior_.H + prior_.H.transpose());
+  if (gradient == PriorGradient::kDropped) prior_.b.setZero();
   prior_.active = true;
   RemoveFrame(m);
 }

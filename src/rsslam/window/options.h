@@ -18,9 +18,10 @@ struct WindowOptions {
   // (grey² per pixel): occlusions, specular spots, moving objects.
   double outlier_energy = 144.0;
   // Prior on each point's inverse depth towards the depth filter's estimate, in units of the
-  // photometric energy per unit of the filter's variance: the filter's estimate as one more
-  // measurement (and the window's scale anchor).
-  double depth_prior_weight = 1.0;
+  // photometric energy per unit of the filter's variance. It is the window's only scale anchor
+  // (its keyframes' scales are held): as one measurement (1) the window's scale wandered between
+  // solves; 20 holds it (docs/window.md).
+  double depth_prior_weight = 20.0;
   // Candidates: filter estimates with at most this variance relative to their inverse depth²
   // (and the filter's minimum gradient); one point per image cell, the strongest gradient.
   double max_relative_variance = 0.01;

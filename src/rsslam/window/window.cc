@@ -1,6 +1,7 @@
 #include "rsslam/window/window.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 
@@ -285,6 +286,34 @@ Eigen::MatrixXd Window::ReducedHessian() {
   Eigen::VectorXd b;
   EliminatePoints(ne, 0.0, &H, &b);
   return H;
+}
+
+std::vector<Mat6> Window::ConsecutiveInformation() {
+  const Eigen::MatrixXd H = ReducedHessian();
+  std::vector<int> free;
+  for (int i = 0; i < H.rows(); ++i) {
+    if (Free(i % kFrameDim)) free.push_back(i);
+  }
+  const int n = static_cast<int>(free.size());
+  Eigen::MatrixXd Hf(n, n);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) Hf(r, c) = H(free[r], free[c]);
+  }
+  // A ridge for what no residual fixes (the absolute affine pair of a window without a prior).
+  const double ridge = 1e-9 * std::max(1.0, Hf.diagonal().cwiseAbs().maxCoeff());
+  Hf.diagonal().array() += ridge;
+  const int per_frame = n / size();  // the pose first in every frame's free block
+  std::vector<Mat6> information;
+  for (int i = 0; i + 1 < size(); ++i) {
+    Eigen::MatrixXd Hi = Hf;
+    Hi.block(i * per_frame, i * per_frame, 6, 6).diagonal().array() += 1e12;  // frame i held
+    const Eigen::MatrixXd cov_j =
+        Hi.ldlt().solve(Eigen::MatrixXd::Identity(n, n)).block((i + 1) * per_frame,
+                                                               (i + 1) * per_frame, 6, 6);
+    Mat6 info = cov_j.inverse();
+    information.push_back(0.5 * (info + info.transpose()));
+  }
+  return information;
 }
 
 }  // namespace rsslam::window

@@ -50,9 +50,18 @@ class Window {
   void AddPoint(WindowPoint point);
 
   OptimizeReport Optimize();
-  // The oldest frame and the points it hosts leave into the prior.
-  void MarginalizeOldest();
+  // The oldest frame and the points it hosts leave into the prior: its Hessian at the first
+  // estimates, and its gradient there (kKept: the exact Schur complement of a quadratic energy)
+  // or not (kDropped: the prior holds the frames where they were). The window's states are not
+  // converged when they leave, and the kept gradient, extrapolated linearly over later windows,
+  // pulled the frames away without end (docs/window.md); so the system drops it.
+  enum class PriorGradient { kKept, kDropped };
+  void MarginalizeOldest(PriorGradient gradient = PriorGradient::kDropped);
   bool has_prior() const { return prior_.active; }
+  // The information of frame i+1's pose relative to frame i's, for each i (the tangent (v, ω) of
+  // T_i⁻¹ T_i+1's right perturbation, window units): the normal equations with the points
+  // eliminated and frame i held, inverted at frame i+1's pose (a relative pose's marginal).
+  std::vector<Mat6> ConsecutiveInformation();
 
   // Tests: the frames' normal equations of the photometric energy and the prior with the points
   // eliminated (no damping, no frame priors); one undamped Gauss–Newton step of the frames for

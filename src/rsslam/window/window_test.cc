@@ -434,7 +434,7 @@ TEST(Window, MarginalisationReproducesTheFullSolution) {
   std::mt19937 rng(1);
   Perturb(&w, rng, 0.005, 0.003, 0.0);
   const Eigen::VectorXd full = w.GaussNewtonStep();
-  w.MarginalizeOldest();
+  w.MarginalizeOldest(Window::PriorGradient::kKept);
   ASSERT_TRUE(w.has_prior());
   const Eigen::VectorXd marg = w.GaussNewtonStep();
   ASSERT_EQ(marg.size(), full.size() - kFrameDim);
