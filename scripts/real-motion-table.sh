@@ -6,19 +6,21 @@
 # their range) and lost frames (per seed), and writes OUT/table.md and OUT/results.csv.
 #
 #   scripts/real-motion-table.sh --out DIR [--frames 300] [--seeds 0,1,2] [--only NAME[,NAME...]]
-#                                [any option of `rsslam run` after --]
+#                                [--setups gs:off,rs:aware] [any option of `rsslam run` after --]
 #
 # Twins are made in DIR/twins (kept: a second call reuses them); runs go to DIR/runs.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 CLI="${RSSLAM_CLI:-$ROOT/build/apps/rsslam/rsslam}"
 OUT="" FRAMES=300 SEEDS=0,1,2 ONLY="" RUN_ARGS=()
+SETUPS=gs:off,rs:off,rs:rectify-rotation,rs:rectify,rs:aware
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) OUT="$2"; shift 2 ;;
     --frames) FRAMES="$2"; shift 2 ;;
     --seeds) SEEDS="$2"; shift 2 ;;
     --only) ONLY="$2"; shift 2 ;;
+    --setups) SETUPS="$2"; shift 2 ;;
     --) shift; RUN_ARGS=("$@"); break ;;
     *) echo "real-motion-table: unknown option '$1'" >&2; exit 2 ;;
   esac
@@ -42,7 +44,7 @@ echo "twin,setup,seed,frames,lost,ate_m,path_m,ate_percent,wall_s" > "$CSV"
 for name in "${TWINS[@]}"; do
   seq="$OUT/twins/$name"
   [[ -f "$seq/sequence.json" ]] || continue
-  for setup in gs:off rs:off rs:rectify-rotation rs:rectify rs:aware; do
+  for setup in ${SETUPS//,/ }; do
   for SEED in ${SEEDS//,/ }; do
     shutter="${setup%%:*}" mode="${setup#*:}"
     run="$OUT/runs/$name/$shutter-$mode-seed$SEED"
