@@ -165,10 +165,11 @@ TEST(RectifyCli, FramesOutsideTheTrajectoryAreLeftOutAndBadInputIsOneLine) {
   EXPECT_NE(log.find("--readout"), std::string::npos) << log;
 }
 
-// calibrate-readout on the medium preset simulated with a readout of 20 ms: within 5 % of the
-// truth, with a confidence interval that holds it and a single-dip curve; the candidates of
-// --max 0.04 at or above the 30 fps sequence's frame interval are not run (and said so); the
-// table is sorted by readout. Bad arguments are one-line errors. The accuracy over presets and
+// calibrate-readout on the medium preset simulated with a readout of 20 ms, scored by rectified
+// tracking: within 5 % of the truth, with a confidence interval that holds it and a single-dip
+// curve; the candidates of --max 0.04 at or above the 30 fps sequence's frame interval are not
+// run (and said so); the table is sorted by readout. The default (aware) criterion's interval
+// holds the truth too. Bad arguments are one-line errors. The accuracy over presets and
 // readouts is measured by scripts/calibrate_readout_accuracy.sh (docs/calibration.md).
 TEST(CalibrateReadoutCli, RecoversTheSimulatedReadoutWithItsInterval) {
   const fs::path dir = testing::ScratchDir("calibrate_readout");
@@ -179,9 +180,9 @@ TEST(CalibrateReadoutCli, RecoversTheSimulatedReadoutWithItsInterval) {
                    &log),
             0)
       << log;
-  const testing::CliResult r =
-      testing::RunCli("calibrate-readout --dataset " + (dir / "seq" / "rs").string() + " --out " +
-                      (dir / "cal").string() + " --jobs 2 --max 0.04 --steps 8 --quiet");
+  const testing::CliResult r = testing::RunCli(
+      "calibrate-readout --dataset " + (dir / "seq" / "rs").string() + " --out " +
+      (dir / "cal").string() + " --jobs 2 --max 0.04 --steps 8 --quiet --rolling-shutter rectify");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   EXPECT_NE(r.err.find("2 candidate readouts at or above the frame interval (33.3 ms"),
             std::string::npos)
@@ -206,6 +207,18 @@ TEST(CalibrateReadoutCli, RecoversTheSimulatedReadoutWithItsInterval) {
   EXPECT_EQ(j["candidates"].size(), 10u);  // 6 of the grid below 33.3 ms, 4 of the zoom
   EXPECT_NE(r.out.find("readout_time_s:"), std::string::npos) << r.out;  // the calibration block
   EXPECT_NE(r.out.find("% interval"), std::string::npos) << r.out;
+
+  const testing::CliResult aware =
+      testing::RunCli("calibrate-readout --dataset " + (dir / "seq" / "rs").string() + " --out " +
+                      (dir / "aware").string() + " --jobs 2 --max 0.04 --steps 8 --quiet");
+  ASSERT_EQ(aware.exit_code, 0) << aware.all();
+  std::ifstream aware_in(dir / "aware" / "readout.json");
+  const nlohmann::json a = nlohmann::json::parse(aware_in);
+  EXPECT_EQ(a["rolling_shutter"], "aware") << aware.out;
+  EXPECT_NEAR(a["readout_s"].get<double>(), 0.020, 0.002) << aware.out;
+  EXPECT_LE(a["interval_s"][0].get<double>(), 0.020) << aware.out;
+  EXPECT_GE(a["interval_s"][1].get<double>(), 0.020) << aware.out;
+  EXPECT_EQ(a["shape"], "single dip") << aware.out;
 
   EXPECT_EQ(RunCli("calibrate-readout --dataset " + (dir / "seq" / "rs").string() + " --out " +
                        (dir / "bad").string() + " --rolling-shutter off",
