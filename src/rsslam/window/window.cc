@@ -306,7 +306,9 @@ std::vector<Mat6> Window::ConsecutiveInformation() {
   std::vector<Mat6> information;
   for (int i = 0; i + 1 < size(); ++i) {
     Eigen::MatrixXd Hi = Hf;
-    Hi.block(i * per_frame, i * per_frame, 6, 6).diagonal().array() += 1e12;  // frame i held
+    // Frame i held by a stiff prior: a fixed 10¹², of the order of the largest curvatures at
+    // 640×480 (docs/window.md: making it relative to H is open).
+    Hi.block(i * per_frame, i * per_frame, 6, 6).diagonal().array() += 1e12;
     const Eigen::MatrixXd cov_j =
         Hi.ldlt().solve(Eigen::MatrixXd::Identity(n, n)).block((i + 1) * per_frame,
                                                                (i + 1) * per_frame, 6, 6);

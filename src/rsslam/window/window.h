@@ -63,9 +63,10 @@ class Window {
   // eliminated and frame i held, inverted at frame i+1's pose (a relative pose's marginal).
   std::vector<Mat6> ConsecutiveInformation();
 
-  // Tests: the frames' normal equations of the photometric energy and the prior with the points
-  // eliminated (no damping, no frame priors); one undamped Gauss–Newton step of the frames for
-  // the whole energy; and the Jacobians at the current state for every frame (no FEJ).
+  // The frames' normal equations of the photometric energy and the prior with the points
+  // eliminated (no damping, no frame priors; ConsecutiveInformation's source). Tests: one
+  // undamped Gauss–Newton step of the frames for the whole energy; and the Jacobians at the
+  // current state for every frame (no FEJ).
   Eigen::MatrixXd ReducedHessian();
   Eigen::VectorXd GaussNewtonStep();
   void ForgetFirstEstimates();
