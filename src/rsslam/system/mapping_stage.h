@@ -59,7 +59,7 @@ class MappingStage {
   KeyframeStore* store_;
   SystemStats* stats_;
   ExperimentHooks* hooks_;
-  int current_ = -1;  // id of the keyframe being refined
+  int current_ = -1;                       // id of the keyframe being refined
   std::unique_ptr<WindowBackend> window_;  // the window back end, else null
   // Threaded: the snapshots' depth buffers, reused once no view holds them.
   std::vector<std::shared_ptr<DepthMap>> snapshot_buffers_;

@@ -30,8 +30,7 @@ std::vector<optim::PoseGraphEdge> WindowBackend::OnKeyframe(const KeyframeSlot& 
   const int hosts = std::max(1, options_.window.num_keyframes - 1);
   window_->AddPoints(host, old.kf.depth, options_.window.num_points / hosts);
   const Sim3 S_W_made = PoseOf(host) * S_old_made;
-  window_->AddFrame(made.id, made.t_s, S_W_made.ToSE3(), S_W_made.scale(),
-                    made.kf.frame.image(0));
+  window_->AddFrame(made.id, made.t_s, S_W_made.ToSE3(), S_W_made.scale(), made.kf.frame.image(0));
   window_->Optimize();
   std::vector<optim::PoseGraphEdge> edges = Edges();
   while (window_->size() > options_.window.num_keyframes) window_->MarginalizeOldest();
