@@ -1,6 +1,7 @@
 #include "rsslam/system/window_backend.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rsslam::system {
 
@@ -32,9 +33,26 @@ std::vector<optim::PoseGraphEdge> WindowBackend::OnKeyframe(const KeyframeSlot& 
   const Sim3 S_W_made = PoseOf(host) * S_old_made;
   window_->AddFrame(made.id, made.t_s, S_W_made.ToSE3(), S_W_made.scale(), made.kf.frame.image(0));
   window_->Optimize();
+  if (!AgreesWithTracking(S_old_made)) {
+    // Diverged (or the tracking did): the graph keeps the tracking's edge for this pair, and the
+    // window starts again from the new keyframe.
+    window_.reset();
+    return {};
+  }
   std::vector<optim::PoseGraphEdge> edges = Edges();
   while (window_->size() > options_.window.num_keyframes) window_->MarginalizeOldest();
   return edges;
+}
+
+bool WindowBackend::AgreesWithTracking(const Sim3& S_old_made) const {
+  const int n = window_->size();
+  const Sim3 S_window = PoseOf(n - 2).Inverse() * PoseOf(n - 1);
+  const double rotation_deg =
+      (S_window.so3().Inverse() * S_old_made.so3()).Log().norm() * 180.0 / M_PI;
+  const double translation = (S_window.translation() - S_old_made.translation()).norm() /
+                             std::max(1e-12, S_old_made.translation().norm());
+  return rotation_deg <= options_.window.max_edge_change_deg &&
+         translation <= options_.window.max_edge_change_translation;
 }
 
 std::vector<optim::PoseGraphEdge> WindowBackend::Edges() {

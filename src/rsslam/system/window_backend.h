@@ -30,6 +30,9 @@ class WindowBackend {
   // The window's pose of frame i as a Sim(3) from its keyframe's units.
   Sim3 PoseOf(int i) const;
   std::vector<optim::PoseGraphEdge> Edges();
+  // Whether the window's pose of the newest keyframe relative to the one before it stays within
+  // WindowOptions::max_edge_change_* of the tracking's.
+  bool AgreesWithTracking(const Sim3& S_old_made) const;
 
   const SystemOptions& options_;
   std::unique_ptr<window::Window> window_;

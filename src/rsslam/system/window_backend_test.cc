@@ -73,5 +73,31 @@ TEST(WindowBackend, EdgesHoldTheTrueRelativePosesOfPerturbedKeyframes) {
   }
 }
 
+// A solve that moves the newest edge beyond the allowed change hands the graph nothing (here
+// every refinement is beyond it), and the window starts again from the new keyframe.
+TEST(WindowBackend, ASolveBeyondTheAllowedChangeGivesNoEdges) {
+  const depth::testing::TestSequence seq(320, 240);
+  SystemOptions o;
+  o.camera = seq.camera();
+  o.window.num_points = 600;
+  o.window.max_edge_change_translation = 1e-9;
+  WindowBackend backend(o);
+  std::vector<std::unique_ptr<KeyframeSlot>> slots;
+  for (int k = 0; k < 3; ++k) slots.push_back(MakeSlot(seq, k));
+  auto given = [&](int k) {  // 6 mm off the truth
+    Vec7 xi;
+    xi << 0.006, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0;
+    return slots[k - 1]->kf.S_w_kf.Inverse() * slots[k]->kf.S_w_kf * Sim3::Exp(xi);
+  };
+  EXPECT_TRUE(backend.OnKeyframe(*slots[0], slots[0]->kf.S_w_kf, *slots[1], given(1)).empty());
+  EXPECT_TRUE(backend.OnKeyframe(*slots[1], slots[1]->kf.S_w_kf, *slots[2], given(2)).empty());
+  // With the default check the same keyframes give the window's edges.
+  SystemOptions defaults = o;
+  defaults.window.max_edge_change_translation = SystemOptions().window.max_edge_change_translation;
+  WindowBackend checked(defaults);
+  EXPECT_EQ(checked.OnKeyframe(*slots[0], slots[0]->kf.S_w_kf, *slots[1], given(1)).size(), 1u);
+  EXPECT_EQ(checked.OnKeyframe(*slots[1], slots[1]->kf.S_w_kf, *slots[2], given(2)).size(), 2u);
+}
+
 }  // namespace
 }  // namespace rsslam::system

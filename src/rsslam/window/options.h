@@ -40,6 +40,11 @@ struct WindowOptions {
   // per unit of its increment) until a marginalisation prior holds it; 0: free (tests of the
   // gauge's null space).
   double gauge_prior_weight = 1e8;
+  // The system's check of a solve: the newest keyframe's pose relative to the one before it may
+  // differ from the tracking's by at most this rotation and this share of the tracked
+  // translation; a window beyond it has diverged and starts again (docs/window.md).
+  double max_edge_change_deg = 2.0;
+  double max_edge_change_translation = 0.25;
 
   void Check() const;  // InputError
   template <class V>
@@ -62,6 +67,10 @@ struct WindowOptions {
           .Unit("rad/s")
           .Above(0));
     v(gauge_prior_weight, Opt("gauge_prior_weight", "The first window's gauge prior").Min(0));
+    v(max_edge_change_deg,
+      Opt("max_edge_change_deg", "A solve may turn the newest edge by at most").Unit("deg").Above(0));
+    v(max_edge_change_translation,
+      Opt("max_edge_change_translation", "... and move it by at most this share").Above(0));
   }
 };
 
