@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "rsslam/util/error.h"
 #include "rsslam/util/timer.h"
 
 namespace rsslam::system {
@@ -15,7 +16,6 @@ void GraphStage::StartMap(int id) { newest_in_graph_ = std::max(newest_in_graph_
 
 void GraphStage::Reset() {
   edges_.clear();
-  window_edge_index_.clear();
   newest_in_graph_ = -1;
   alignment_cache_.clear();  // keyframe ids start again from 0
 }
@@ -25,25 +25,19 @@ void GraphStage::Process(const GraphJob& job) {
   made->odometry_edge = static_cast<int>(edges_.size());
   edges_.push_back(job.odometry);
   ++stats_->graph_edges;
-  if (!job.window_edges.empty()) {
-    window_edge_index_[{job.odometry.from, job.odometry.to}] = made->odometry_edge;
-    ApplyWindowEdges(job.window_edges);
-  }
+  ApplyWindowEdges(job.window_edges);
   newest_in_graph_ = std::max(newest_in_graph_, job.new_id);
   FinishKeyframe(*store_->Slot(job.finished_id), job.finished_reference);
   store_->CompactOutside(job.new_id, options_.map.full_keyframes);
 }
 
 void GraphStage::ApplyWindowEdges(const std::vector<optim::PoseGraphEdge>& window_edges) {
+  // The window's keyframes follow their parents, so each pair has its odometry edge.
   for (const optim::PoseGraphEdge& e : window_edges) {
-    const auto [it, added] =
-        window_edge_index_.emplace(std::make_pair(e.from, e.to), static_cast<int>(edges_.size()));
-    if (added) {
-      edges_.push_back(e);
-      ++stats_->graph_edges;
-    } else {
-      edges_[it->second] = e;
-    }
+    KeyframeSlot& to = *store_->Slot(e.to);
+    RSSLAM_CHECK(to.parent == e.from && to.odometry_edge >= 0);
+    edges_[to.odometry_edge] = e;
+    to.window_edge = true;
   }
 }
 
@@ -74,8 +68,8 @@ void GraphStage::Optimise() {
           slot->kf.S_w_kf = poses[slot->id];
         } else if (before.count(slot->parent)) {
           // Made during the solve: keeps its pose relative to its parent.
-          slot->kf.S_w_kf = slots[slot->parent]->kf.S_w_kf *
-                            (before[slot->parent].Inverse() * slot->kf.S_w_kf);
+          slot->kf.S_w_kf =
+              slots[slot->parent]->kf.S_w_kf * (before[slot->parent].Inverse() * slot->kf.S_w_kf);
         }
       }
       return 0;
@@ -142,7 +136,7 @@ void GraphStage::FinishKeyframe(KeyframeSlot& slot,
       AlignmentData(slot, std::move(reference));
   // The window back end's edge of the pair holds the keyframes' relative pose (it saw more
   // frames than a pairwise alignment).
-  if (slot.parent >= 0 && !window_edge_index_.count({slot.parent, slot.id})) {
+  if (slot.parent >= 0 && !slot.window_edge) {
     AddConstraint(*store_->Slot(slot.parent), slot, *data, true, &loop_closed);
   }
   // Candidates among the other finished keyframes, by the graph's current poses.
@@ -158,7 +152,8 @@ void GraphStage::FinishKeyframe(KeyframeSlot& slot,
   const std::vector<int> candidates =
       loop::SelectCandidates(poses, {slot.id, S_w_slot}, options_.loop.constraints.candidates,
                              options_.loop.min_loop_id_gap);
-  for (const int id : candidates) AddConstraint(*store_->Slot(id), slot, *data, false, &loop_closed);
+  for (const int id : candidates)
+    AddConstraint(*store_->Slot(id), slot, *data, false, &loop_closed);
   stats_->times.constraints_s += watch.ElapsedSeconds();
   ++finished_since_optimisation_;
   if (loop_closed || finished_since_optimisation_ >= options_.loop.optimise_every_keyframes) {

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <deque>
-#include <map>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -40,14 +39,13 @@ class GraphStage {
   std::shared_ptr<const loop::KeyframeAlignmentData> AlignmentData(
       const KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference = nullptr);
   void Optimise();
-  // The window back end's edges: each replaces its pair's odometry or earlier window edge.
+  // The window back end's edges: each replaces its pair's odometry (or earlier window) edge.
   void ApplyWindowEdges(const std::vector<optim::PoseGraphEdge>& window_edges);
 
   const SystemOptions& options_;
   KeyframeStore* store_;
   SystemStats* stats_;
   std::vector<optim::PoseGraphEdge> edges_;
-  std::map<std::pair<int, int>, int> window_edge_index_;  // (from, to) → index into edges_
   int newest_in_graph_ = -1;  // newest keyframe id the graph has an edge or the gauge for
   int finished_since_optimisation_ = 0;
   // Alignment data of recently used finished keyframes, most recent last

@@ -34,6 +34,7 @@ struct KeyframeSlot {
   float idepth_scale = 1;  // its depth normalisation (lengths in parent units / this scale)
   bool retired = false;    // mapping: replaced as the current keyframe once (its depth is final)
   int odometry_edge = -1;  // graph: index of the edge parent → this (-1: none)
+  bool window_edge = false;  // graph: that edge is the window back end's estimate
   bool finished = false;   // graph: its Sim(3) constraints were searched
   int depth_updates = 0;   // mapping: frames that refined its depth
   bool rectified = false;  // its image is rectified (rolling-shutter modes)

@@ -309,9 +309,10 @@ std::vector<Mat6> Window::ConsecutiveInformation() {
     // Frame i held by a stiff prior: a fixed 10¹², of the order of the largest curvatures at
     // 640×480 (docs/window.md: making it relative to H is open).
     Hi.block(i * per_frame, i * per_frame, 6, 6).diagonal().array() += 1e12;
-    const Eigen::MatrixXd cov_j = Hi.ldlt()
-                                      .solve(Eigen::MatrixXd::Identity(n, n))
-                                      .block((i + 1) * per_frame, (i + 1) * per_frame, 6, 6);
+    // Only frame i+1's pose columns of the inverse.
+    const int j = (i + 1) * per_frame;
+    const Eigen::MatrixXd cov_j =
+        Hi.ldlt().solve(Eigen::MatrixXd::Identity(n, n).middleCols(j, 6)).middleRows(j, 6);
     Mat6 info = cov_j.inverse();
     information.push_back(0.5 * (info + info.transpose()));
   }
