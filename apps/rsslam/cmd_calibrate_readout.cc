@@ -3,11 +3,9 @@
 // per seed of the random initial depth (each run its own System, synchronous, so runs of one
 // seed differ only in t_r); a run is scored frame by frame by its tracking cost (the normalised
 // photometric residual of eqs. 2.15–2.17 at convergence) over the frames tracked after the
-// bootstrap. By default the frames are tracked rolling-shutter aware: each raw frame's rows are
-// projected at their own times with the candidate t_r, so the frame is compared as it was
-// exposed rather than rectified with that t_r like the keyframe it is tracked against (which
-// would share the keyframe's leftover distortion and largely cancel a wrong readout). The
-// readout that explains the images best gives the lowest mean cost; rs/readout_search.h chooses
+// bootstrap, when rectification is on (`--rolling-shutter aware` scores the raw frames' rows at
+// their own times instead; docs/calibration.md compares the two). The readout that explains the
+// images best gives the lowest mean cost; rs/readout_search.h chooses
 // it, says the curve's shape and gives a confidence interval from a bootstrap over frames and
 // seeds. Candidates that are not shorter than the dataset's frame interval are impossible
 // (eq. 2.6) and not run. Every run's files stay in --out/runs/; runs.csv (one row per run,
@@ -266,8 +264,8 @@ std::string RunCalibrationPath(const InputOptions& input, const Dataset& dataset
   return path;
 }
 
-// The runs' options: the flags, a rolling-shutter mode (aware unless --rolling-shutter says
-// otherwise: the criterion above), the synchronous runner (runs of a seed then differ only in t_r).
+// The runs' options: the flags, a rolling-shutter mode (rectify unless --rolling-shutter says
+// otherwise), the synchronous runner (runs of a seed then differ only in t_r).
 RunConfig BaseConfig(const CalibrateReadoutFlags& f) {
   if (f.jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
   if (f.seeds < 1) throw InputError("", 0, "--seeds must be >= 1");
@@ -276,7 +274,7 @@ RunConfig BaseConfig(const CalibrateReadoutFlags& f) {
   RunConfig base = f.options->Config("");
   if (base.input.dataset.empty()) throw InputError("", 0, "--dataset is required");
   if (!f.options->Given("--rolling-shutter"))
-    base.system.rolling_shutter.mode = system::RollingShutterMode::kAware;
+    base.system.rolling_shutter.mode = system::RollingShutterMode::kRectify;
   if (base.system.rolling_shutter.mode == system::RollingShutterMode::kOff)
     throw InputError("", 0,
                      "--rolling-shutter must be a rolling-shutter mode (aware, rectify-rotation or "
@@ -370,7 +368,7 @@ void AddCalibrateReadoutCommand(CLI::App& app, Action* action) {
   CLI::App* sub = app.add_subcommand(
       "calibrate-readout",
       "Estimate the rolling-shutter readout time of a sequence (the one with which its frames "
-      "track with the lowest cost; rolling-shutter aware unless --rolling-shutter is given), "
+      "track with the lowest cost; rectify unless --rolling-shutter is given), "
       "with a confidence interval");
   f->options =
       std::make_shared<OptionFlags>(sub, std::vector<std::string>{"--readout", "--runner"});

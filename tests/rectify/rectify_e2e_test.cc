@@ -166,10 +166,10 @@ TEST(RectifyCli, FramesOutsideTheTrajectoryAreLeftOutAndBadInputIsOneLine) {
 }
 
 // calibrate-readout on the medium preset simulated with a readout of 20 ms, scored by rectified
-// tracking: within 5 % of the truth, with a confidence interval that holds it and a single-dip
+// tracking (the default): within 5 % of the truth, with a confidence interval that holds it and a single-dip
 // curve; the candidates of --max 0.04 at or above the 30 fps sequence's frame interval are not
-// run (and said so); the table is sorted by readout. The default (aware) criterion's interval
-// holds the truth too. Bad arguments are one-line errors. The accuracy over presets and
+// run (and said so); the table is sorted by readout. The aware criterion's interval holds the
+// truth too. Bad arguments are one-line errors. The accuracy over presets and
 // readouts is measured by scripts/calibrate_readout_accuracy.sh (docs/calibration.md).
 TEST(CalibrateReadoutCli, RecoversTheSimulatedReadoutWithItsInterval) {
   const fs::path dir = testing::ScratchDir("calibrate_readout");
@@ -210,7 +210,8 @@ TEST(CalibrateReadoutCli, RecoversTheSimulatedReadoutWithItsInterval) {
 
   const testing::CliResult aware =
       testing::RunCli("calibrate-readout --dataset " + (dir / "seq" / "rs").string() + " --out " +
-                      (dir / "aware").string() + " --jobs 2 --max 0.04 --steps 8 --quiet");
+                      (dir / "aware").string() +
+                      " --jobs 2 --max 0.04 --steps 8 --quiet --rolling-shutter aware");
   ASSERT_EQ(aware.exit_code, 0) << aware.all();
   std::ifstream aware_in(dir / "aware" / "readout.json");
   const nlohmann::json a = nlohmann::json::parse(aware_in);
