@@ -264,8 +264,8 @@ std::string RunCalibrationPath(const InputOptions& input, const Dataset& dataset
   return path;
 }
 
-// The runs' options: the flags, a rolling-shutter mode (rectify unless --rolling-shutter says
-// otherwise), the synchronous runner (runs of a seed then differ only in t_r).
+// The runs' options: the flags (this command's defaults rectify), the synchronous runner (runs
+// of a seed then differ only in t_r).
 RunConfig BaseConfig(const CalibrateReadoutFlags& f) {
   if (f.jobs < 1) throw InputError("", 0, "--jobs must be >= 1");
   if (f.seeds < 1) throw InputError("", 0, "--seeds must be >= 1");
@@ -273,8 +273,6 @@ RunConfig BaseConfig(const CalibrateReadoutFlags& f) {
   if (!(f.level > 0.0 && f.level < 1.0)) throw InputError("", 0, "--level must be in (0, 1)");
   RunConfig base = f.options->Config("");
   if (base.input.dataset.empty()) throw InputError("", 0, "--dataset is required");
-  if (!f.options->Given("--rolling-shutter"))
-    base.system.rolling_shutter.mode = system::RollingShutterMode::kRectify;
   if (base.system.rolling_shutter.mode == system::RollingShutterMode::kOff)
     throw InputError("", 0,
                      "--rolling-shutter must be a rolling-shutter mode (aware, rectify-rotation or "
@@ -370,8 +368,13 @@ void AddCalibrateReadoutCommand(CLI::App& app, Action* action) {
       "Estimate the rolling-shutter readout time of a sequence (the one with which its frames "
       "track with the lowest cost; rectify unless --rolling-shutter is given), "
       "with a confidence interval");
-  f->options =
-      std::make_shared<OptionFlags>(sub, std::vector<std::string>{"--readout", "--runner"});
+  // Rectify scores the readouts by default (docs/calibration.md: its interval holds the truth
+  // where aware's does not).
+  RunConfig defaults;
+  defaults.system.rolling_shutter.mode = system::RollingShutterMode::kRectify;
+  f->options = std::make_shared<OptionFlags>(
+      sub, std::vector<std::string>{"--readout", "--runner"}, std::vector<std::string>{},
+      std::vector<std::string>{}, defaults);
   sub->add_option("--out", f->out, "Output folder (runs.csv, readout.csv, readout.json, runs/)")
       ->required();
   sub->add_option("--min", f->min_s, "Shortest candidate readout (s)")->capture_default_str();

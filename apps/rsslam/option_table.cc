@@ -427,8 +427,8 @@ struct OptionFlags::Binding {
 
 OptionFlags::OptionFlags(CLI::App* app, const std::vector<std::string>& skip,
                          const std::vector<std::string>& only,
-                         const std::vector<std::string>& repeatable) {
-  RunConfig defaults;
+                         const std::vector<std::string>& repeatable, const RunConfig& defaults)
+    : defaults_(defaults) {
   auto listed = [](const std::vector<std::string>& list, const char* flag) {
     return std::find(list.begin(), list.end(), flag) != list.end();
   };
@@ -461,7 +461,7 @@ OptionFlags::OptionFlags(CLI::App* app, const std::vector<std::string>& skip,
     bindings_.push_back(b);
   };
   FlagLister<decltype(add)> lister(add);
-  defaults.Visit(lister);
+  defaults_.Visit(lister);
 }
 
 void OptionFlags::Apply(RunConfig* config, const std::map<std::string, std::string>& chosen) const {
@@ -477,7 +477,7 @@ void OptionFlags::Apply(RunConfig* config, const std::map<std::string, std::stri
 
 RunConfig OptionFlags::Config(const std::string& config_path,
                               const std::map<std::string, std::string>& chosen) const {
-  RunConfig config;
+  RunConfig config = defaults_;
   if (!config_path.empty()) ReadConfigFile(config_path, &config);
   Apply(&config, chosen);
   return config;

@@ -32,10 +32,12 @@ class OptionFlags {
  public:
   // `skip`: flags left out (e.g. the commands that choose the seed themselves leave --seed out);
   // `only`, if not empty: just these; `repeatable`: flags that take several values (repeated or
-  // as a comma list; a sweep), of which Apply and Config then need one chosen per flag.
+  // as a comma list; a sweep), of which Apply and Config then need one chosen per flag;
+  // `defaults`: the command's own defaults (listed in its help, and where Config starts).
   explicit OptionFlags(CLI::App* app, const std::vector<std::string>& skip = {},
                        const std::vector<std::string>& only = {},
-                       const std::vector<std::string>& repeatable = {});
+                       const std::vector<std::string>& repeatable = {},
+                       const RunConfig& defaults = RunConfig{});
   // `chosen`: the value of a repeatable flag (by flag) to use; one given value needs none.
   // InputError naming the flag on a bad value, or on several values and none chosen.
   void Apply(RunConfig* config, const std::map<std::string, std::string>& chosen = {}) const;
@@ -43,13 +45,15 @@ class OptionFlags {
   bool Given(const std::string& flag) const;
   // The values given for a flag, in order (empty when not given; a bool's as "true"/"false").
   std::vector<std::string> Values(const std::string& flag) const;
-  // Defaults, then the --config file (if `config_path` is not empty), then the flags given.
+  // The command's defaults, then the --config file (if `config_path` is not empty), then the
+  // flags given.
   RunConfig Config(const std::string& config_path,
                    const std::map<std::string, std::string>& chosen = {}) const;
 
  private:
   struct Binding;
   std::vector<std::shared_ptr<Binding>> bindings_;
+  RunConfig defaults_;
 };
 
 }  // namespace rsslam::app

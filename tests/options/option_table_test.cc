@@ -169,6 +169,20 @@ TEST(OptionTable, FlagsOverrideTheConfigFile) {
   EXPECT_FALSE(flags.Given("--seed"));
 }
 
+TEST(OptionTable, ACommandsOwnDefaultsAreListedAndWhereItsConfigStarts) {
+  CLI::App app;
+  RunConfig defaults;
+  defaults.system.rolling_shutter.mode = system::RollingShutterMode::kRectify;
+  OptionFlags flags(&app, {}, {}, {}, defaults);
+  EXPECT_NE(app.help().find("--rolling-shutter MODE=rectify"), std::string::npos) << app.help();
+  app.parse(std::vector<std::string>{"3", "--seed"});
+  EXPECT_EQ(flags.Config("").system.rolling_shutter.mode, system::RollingShutterMode::kRectify);
+  // A config file still sets it.
+  const fs::path p = Write("defaults", "rolling_shutter:\n  mode: aware\n");
+  EXPECT_EQ(flags.Config(p.string()).system.rolling_shutter.mode,
+            system::RollingShutterMode::kAware);
+}
+
 TEST(OptionTable, ABadFlagValueNamesTheFlag) {
   CLI::App app;
   OptionFlags flags(&app);
