@@ -117,6 +117,8 @@ void RunOutputWriter::WriteFinal(const system::System& system, const nlohmann::j
   j["depth_skipped_no_baseline"] = s.depth_skipped;
   j["depth_dropped_queue_full"] = s.depth_dropped_queue_full;
   j["depth_dropped_stale"] = s.depth_dropped_stale;
+  j["window_solves"] = s.window_solves;
+  j["window_rejected"] = s.window_rejected;
   j["runner"] = system::ToString(system.options().runner.mode);
   j["graph_edges"] = s.graph_edges;
   j["sim3_constraints"] = s.sim3_constraints;

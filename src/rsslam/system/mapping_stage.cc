@@ -60,7 +60,10 @@ MappingStage::Outcome MappingStage::Map(MappingJob& job) {
     job.affine = Compose(job.affine, Inverse(slot.brightness_parent));
   }
   if (job.new_keyframe) {
-    out.graph = MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.affine, job.rectified);
+    RawKeyframeFrame raw;
+    if (job.raw_rows) raw = {&job.raw_image, job.velocity};
+    out.graph =
+        MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.affine, job.rectified, raw);
     out.keyframe_id = current_;
     return out;
   }
@@ -79,10 +82,9 @@ void MappingStage::Refine(MappingJob& job, const SE3& T_kf_f, KeyframeSlot* slot
   const depth::StereoBrightness brightness{static_cast<float>(job.affine.a),
                                            static_cast<float>(job.affine.b)};
   const depth::UpdateStats us =
-      job.raw_rows
-          ? depth::UpdateDepthRows(job.raw_image, {T_kf_f, job.velocity, options_.timing}, depth_,
-                                   &slot->kf, brightness)
-          : depth::UpdateDepth(job.frame, T_kf_f.Inverse(), depth_, &slot->kf, brightness);
+      job.raw_rows ? depth::UpdateDepthRows(job.raw_image, {T_kf_f, job.velocity, options_.timing},
+                                            depth_, &slot->kf, brightness)
+                   : depth::UpdateDepth(job.frame, T_kf_f.Inverse(), depth_, &slot->kf, brightness);
   stats_->times.depth_s += watch.ElapsedSeconds();
   if (us.skipped_no_baseline) {
     ++stats_->depth_skipped;
@@ -97,7 +99,8 @@ void MappingStage::Refine(MappingJob& job, const SE3& T_kf_f, KeyframeSlot* slot
 
 GraphJob MappingStage::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
                                     const SE3TrackingResult& tracking,
-                                    const AffineBrightness& brightness_old_f, bool rectified) {
+                                    const AffineBrightness& brightness_old_f, bool rectified,
+                                    const RawKeyframeFrame& raw) {
   Stopwatch watch;
   KeyframeSlot& old = *store_->Slot(current_);
   const Sim3 S_w_old = store_->PoseOf(current_);
@@ -147,8 +150,10 @@ GraphJob MappingStage::MakeKeyframe(const ImageF& image, double t_s, const SE3& 
   if (window_) {
     Stopwatch window_watch;
     job.window_edges =
-        window_->OnKeyframe(old, S_w_old, *store_->Slot(current_), job.odometry.S_from_to);
+        window_->OnKeyframe(old, S_w_old, *store_->Slot(current_), job.odometry.S_from_to, raw);
     stats_->times.window_s += window_watch.ElapsedSeconds();
+    stats_->window_solves = window_->solves();
+    stats_->window_rejected = window_->rejected();
   }
   return job;
 }

@@ -20,8 +20,8 @@ namespace rsslam::system {
 class MappingStage {
  public:
   // `depth`: the depth options of this stage (the runner sets its thread count).
-  MappingStage(const SystemOptions& options, const depth::DepthOptions& depth,
-               KeyframeStore* store, SystemStats* stats, ExperimentHooks* hooks);
+  MappingStage(const SystemOptions& options, const depth::DepthOptions& depth, KeyframeStore* store,
+               SystemStats* stats, ExperimentHooks* hooks);
 
   // The first keyframe of a map, at the world pose T_w_c: `seeded` depth (converged already,
   // of the camera's size) or LSD-SLAM's random one. Its id.
@@ -47,10 +47,11 @@ class MappingStage {
   std::shared_ptr<const KeyframeView> View(bool snapshot);
 
  private:
-  // `brightness_old_f`: the image's brightness against the current keyframe's.
+  // `brightness_old_f`: the image's brightness against the current keyframe's; `raw` its raw
+  // frame in aware mode (the window back end's).
   GraphJob MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
                         const SE3TrackingResult& tracking, const AffineBrightness& brightness_old_f,
-                        bool rectified);
+                        bool rectified, const RawKeyframeFrame& raw);
   void Refine(MappingJob& job, const SE3& T_kf_f, KeyframeSlot* slot, Outcome* out);
   std::shared_ptr<DepthMap> SnapshotBuffer();
 

@@ -3,45 +3,107 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rsslam/window/raw_rows_depth.h"
+
 namespace rsslam::system {
 
-WindowBackend::WindowBackend(const SystemOptions& options) : options_(options) {}
+WindowBackend::WindowBackend(const SystemOptions& options)
+    : options_(options),
+      raw_(options.rolling_shutter.mode == RollingShutterMode::kAware &&
+           !options.timing.is_global_shutter()) {}
 
 Sim3 WindowBackend::PoseOf(int i) const {
   const window::WindowFrame& f = window_->frame(i);
   return Sim3(f.T_W_k.so3(), f.scale, f.T_W_k.translation());
 }
 
+const WindowBackend::RawFrame* WindowBackend::FindRaw(int id) const {
+  for (const RawFrame& r : raw_frames_) {
+    if (r.id == id) return &r;
+  }
+  return nullptr;
+}
+
+bool WindowBackend::AddOld(const KeyframeSlot& old, const Sim3& S_w_old) {
+  if (!raw_) {
+    window_->AddFrame(old.id, old.t_s, S_w_old.ToSE3(), S_w_old.scale(), old.kf.frame.image(0));
+    return true;
+  }
+  const RawFrame* r = FindRaw(old.id);
+  if (r == nullptr) return false;  // a keyframe relocalised onto: only its rectified image is kept
+  Vec6 velocity_W = r->velocity;
+  velocity_W.head<3>() *= S_w_old.scale();
+  window_->AddFrame(old.id, old.t_s, S_w_old.ToSE3(), S_w_old.scale(), r->image, velocity_W);
+  return true;
+}
+
+void WindowBackend::AddPoints(int host, const KeyframeSlot& kf) {
+  const int budget = options_.window.num_points / std::max(1, options_.window.num_keyframes - 1);
+  if (!raw_) {
+    window_->AddPoints(host, kf.kf.depth, budget);
+    return;
+  }
+  // The depth is the rectified image's; the rectification's velocity says where in the raw image
+  // each estimate's point was seen.
+  const KeyframeRowMotion motion{FindRaw(kf.id)->velocity, options_.timing};
+  const KeyframeRows rows(motion, options_.camera, options_.camera);
+  window_->AddPoints(host, window::DepthInRawRows(kf.kf.depth, rows), budget);
+}
+
 std::vector<optim::PoseGraphEdge> WindowBackend::OnKeyframe(const KeyframeSlot& old,
                                                             const Sim3& S_w_old,
                                                             const KeyframeSlot& made,
-                                                            const Sim3& S_old_made) {
+                                                            const Sim3& S_old_made,
+                                                            const RawKeyframeFrame& made_raw) {
+  if (raw_) {
+    if (made_raw.image == nullptr) {  // not a frame of the aware tracker: nothing to continue
+      Reset();
+      return {};
+    }
+    // Lengths in the new keyframe's units: the old one's divided by S_old_made's scale.
+    RawFrame r{made.id, *made_raw.image, made_raw.velocity};
+    r.velocity.head<3>() /= S_old_made.scale();
+    raw_frames_.push_back(std::move(r));
+  }
   if (!window_) {
-    // Keyframes are rectified in the rolling-shutter modes: every window frame is a global
-    // shutter camera (velocities held at zero, the projection without row times).
-    window_ = std::make_unique<window::Window>(options_.window, options_.camera,
-                                               RollingShutterTiming{}, /*estimate_velocity=*/false,
-                                               options_.tracking.tracker.estimate_affine);
+    // The velocities stay the tracked ones: the keyframes are too far apart for the window to
+    // tell them better (estimated there, they were worse on the twins: docs/window.md).
+    window_ = std::make_unique<window::Window>(
+        options_.window, options_.camera, raw_ ? options_.timing : RollingShutterTiming{},
+        /*estimate_velocity=*/false, options_.tracking.tracker.estimate_affine);
   }
   int host = window_->Find(old.id);
-  if (host < 0) {
-    window_->AddFrame(old.id, old.t_s, S_w_old.ToSE3(), S_w_old.scale(), old.kf.frame.image(0));
-    host = window_->size() - 1;
-  }
-  const int hosts = std::max(1, options_.window.num_keyframes - 1);
-  window_->AddPoints(host, old.kf.depth, options_.window.num_points / hosts);
-  const Sim3 S_W_made = PoseOf(host) * S_old_made;
-  window_->AddFrame(made.id, made.t_s, S_W_made.ToSE3(), S_W_made.scale(), made.kf.frame.image(0));
+  if (host < 0 && AddOld(old, S_w_old)) host = window_->size() - 1;
+  if (host >= 0) AddPoints(host, old);
+  const Sim3 S_W_made = (host >= 0 ? PoseOf(host) : S_w_old) * S_old_made;
+  const RawFrame* made_frame = raw_ ? FindRaw(made.id) : nullptr;
+  Vec6 velocity_W = made_frame ? made_frame->velocity : Vec6::Zero();
+  velocity_W.head<3>() *= S_W_made.scale();
+  window_->AddFrame(made.id, made.t_s, S_W_made.ToSE3(), S_W_made.scale(),
+                    made_frame ? made_frame->image : made.kf.frame.image(0), velocity_W);
+  if (window_->size() < 2) return {};
   window_->Optimize();
+  ++solves_;
   if (!AgreesWithTracking(S_old_made)) {
     // Diverged (or the tracking did): the graph keeps the tracking's edge for this pair, and the
     // window starts again from the new keyframe.
+    ++rejected_;
     window_.reset();
+    ForgetRawFramesBut(made.id);
     return {};
   }
   std::vector<optim::PoseGraphEdge> edges = Edges();
   while (window_->size() > options_.window.num_keyframes) window_->MarginalizeOldest();
+  ForgetRawFramesBut(-1);
   return edges;
+}
+
+void WindowBackend::ForgetRawFramesBut(int id) {
+  raw_frames_.erase(std::remove_if(raw_frames_.begin(), raw_frames_.end(),
+                                   [&](const RawFrame& r) {
+                                     return r.id != id && !(window_ && window_->Find(r.id) >= 0);
+                                   }),
+                    raw_frames_.end());
 }
 
 bool WindowBackend::AgreesWithTracking(const Sim3& S_old_made) const {

@@ -2,6 +2,9 @@
 // keyframe the one it replaced enters the window with its final depth-filter estimates as points,
 // the new one enters as a frame, the window is optimised and its oldest keyframe marginalised
 // beyond the window's size; the pose graph takes the refined poses of consecutive keyframes.
+// In `aware` mode the window's frames are the keyframes' raw rolling-shutter images at their
+// tracked velocities, every residual at its rows' poses (DSORS), so the window's poses do not
+// inherit the keyframes' rectification.
 #pragma once
 
 #include <memory>
@@ -14,6 +17,13 @@
 
 namespace rsslam::system {
 
+// A new keyframe's raw rolling-shutter frame (aware mode): its image and its tracked velocity
+// (first-row camera, the keyframe it was tracked against's units per second).
+struct RawKeyframeFrame {
+  const ImageF* image = nullptr;
+  Vec6 velocity = Vec6::Zero();
+};
+
 class WindowBackend {
  public:
   explicit WindowBackend(const SystemOptions& options);
@@ -22,9 +32,16 @@ class WindowBackend {
   // pose-graph edges of every pair of consecutive keyframes in the window, at their refined
   // poses and with their marginal information.
   std::vector<optim::PoseGraphEdge> OnKeyframe(const KeyframeSlot& old, const Sim3& S_w_old,
-                                               const KeyframeSlot& made, const Sim3& S_old_made);
+                                               const KeyframeSlot& made, const Sim3& S_old_made,
+                                               const RawKeyframeFrame& made_raw = {});
   // A new map or a relocalisation: the keyframes tracked next do not continue the window's.
-  void Reset() { window_.reset(); }
+  int64_t solves() const { return solves_; }
+  int64_t rejected() const { return rejected_; }  // solves that failed AgreesWithTracking
+
+  void Reset() {
+    window_.reset();
+    raw_frames_.clear();
+  }
 
  private:
   // The window's pose of frame i as a Sim(3) from its keyframe's units.
@@ -34,8 +51,25 @@ class WindowBackend {
   // WindowOptions::max_edge_change_* of the tracking's.
   bool AgreesWithTracking(const Sim3& S_old_made) const;
 
+  // Adds `old` (absent after a reset) with its image; false when its raw frame is unknown.
+  bool AddOld(const KeyframeSlot& old, const Sim3& S_w_old);
+  // Points of window frame `host` from keyframe `kf`'s final depth (in its raw rows when raw).
+  void AddPoints(int host, const KeyframeSlot& kf);
+  // The raw frame of a keyframe in (or entering) the window, in its own units.
+  struct RawFrame {
+    int id = -1;
+    ImageF image;
+    Vec6 velocity = Vec6::Zero();  // as tracked: the rectification's, which its depth is in
+  };
+  const RawFrame* FindRaw(int id) const;
+  // Keeps the raw frames of the window's keyframes and of keyframe `id`.
+  void ForgetRawFramesBut(int id);
+
   const SystemOptions& options_;
+  const bool raw_;  // aware mode with a rolling shutter: raw frames, velocities estimated
   std::unique_ptr<window::Window> window_;
+  std::vector<RawFrame> raw_frames_;
+  int64_t solves_ = 0, rejected_ = 0;  // the window's frames' and the newest keyframe's
 };
 
 }  // namespace rsslam::system

@@ -73,6 +73,73 @@ TEST(WindowBackend, EdgesHoldTheTrueRelativePosesOfPerturbedKeyframes) {
   }
 }
 
+// Aware mode: the window's frames are raw rolling-shutter images (here turning at 1.5 rad/s and
+// moving over a 30 ms readout, about 10 px of skew at the bottom row) at their tracked velocities,
+// while the keyframes' depth is in their rectified (first-row) images; the edges still hold the
+// true relative poses.
+TEST(WindowBackend, RawRollingShutterFramesGiveTheTrueRelativePoses) {
+  const depth::testing::TestSequence seq(320, 240);
+  SystemOptions o;
+  o.camera = seq.camera();
+  o.rolling_shutter.mode = RollingShutterMode::kAware;
+  o.timing.readout_s = 0.03;
+  o.window.num_keyframes = 4;
+  o.window.num_points = 900;
+  Vec6 velocity;  // first-row camera, metres and radians per second
+  velocity << 0.2, -0.1, 0.3, 0.3, 1.5, -0.2;
+  std::vector<std::unique_ptr<KeyframeSlot>> slots;
+  std::vector<ImageF> raw;
+  for (int k = 0; k < kKeyframes; ++k) {
+    slots.push_back(MakeSlot(seq, k));
+    std::vector<SE3> rows;
+    for (int y = 0; y < o.camera.height; ++y) {
+      const double tau = o.timing.RowTime(0.0, y, o.camera.height);
+      rows.push_back(PoseAtRowTime(seq.T_w_c(k * kFrameStep), velocity, tau));
+    }
+    raw.push_back(seq.RenderRows(rows));
+  }
+  // The window's worst edge errors (mm, deg) with the raw frames given at `nu`.
+  auto worst_errors = [&](const Vec6& nu, double* given_t, double* given_r) {
+    WindowBackend backend(o);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> n(0, 1);
+    std::vector<optim::PoseGraphEdge> edges;
+    for (int k = 1; k < kKeyframes; ++k) {
+      const Sim3 truth = slots[k - 1]->kf.S_w_kf.Inverse() * slots[k]->kf.S_w_kf;
+      Vec7 xi;
+      xi << 0.006 * n(rng), 0.006 * n(rng), 0.006 * n(rng), 0.005 * n(rng), 0.005 * n(rng),
+          0.005 * n(rng), 0.0;
+      const Sim3 given = truth * Sim3::Exp(xi);
+      *given_t = std::max(*given_t, 1e3 * (given.translation() - truth.translation()).norm());
+      *given_r = std::max(*given_r, RotationErrorDeg(given, truth));
+      // The first keyframe's raw frame is never handed over: the window starts at the second.
+      edges = backend.OnKeyframe(*slots[k - 1], slots[k - 1]->kf.S_w_kf, *slots[k], given,
+                                 {&raw[k], nu});
+    }
+    EXPECT_EQ(edges.size(), 3u);
+    Eigen::Vector2d worst = Eigen::Vector2d::Zero();
+    for (const optim::PoseGraphEdge& e : edges) {
+      const Sim3 truth = slots[e.from]->kf.S_w_kf.Inverse() * slots[e.to]->kf.S_w_kf;
+      worst = worst.cwiseMax(
+          Eigen::Vector2d(1e3 * (e.S_from_to.translation() - truth.translation()).norm(),
+                          RotationErrorDeg(e.S_from_to, truth)));
+    }
+    return worst;
+  };
+  double given_t = 0, given_r = 0;
+  const Eigen::Vector2d rows = worst_errors(velocity, &given_t, &given_r);
+  const Eigen::Vector2d still = worst_errors(Vec6::Zero(), &given_t, &given_r);
+  std::printf(
+      "raw frames: worst edge %.2f mm, %.3f deg at the velocity, %.2f mm, %.3f deg "
+      "without it (given at most %.2f mm, %.3f deg)\n",
+      rows[0], rows[1], still[0], still[1], given_t, given_r);
+  EXPECT_LT(rows[0], 0.25 * given_t);
+  EXPECT_LT(rows[1], 0.25 * given_r);
+  // Read as still frames, the same images give a window several times further off.
+  EXPECT_LT(3.0 * rows[0], still[0]);
+  EXPECT_LT(3.0 * rows[1], still[1]);
+}
+
 // A solve that moves the newest edge beyond the allowed change hands the graph nothing (here
 // every refinement is beyond it), and the window starts again from the new keyframe.
 TEST(WindowBackend, ASolveBeyondTheAllowedChangeGivesNoEdges) {
