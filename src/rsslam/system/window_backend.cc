@@ -104,6 +104,8 @@ void WindowBackend::ForgetRawFramesBut(int id) {
                                      return r.id != id && !(window_ && window_->Find(r.id) >= 0);
                                    }),
                     raw_frames_.end());
+  // The window has its own copy of their images; only the newest may have to start a new window.
+  for (size_t i = 0; i + 1 < raw_frames_.size(); ++i) raw_frames_[i].image = ImageF();
 }
 
 bool WindowBackend::AgreesWithTracking(const Sim3& S_old_made) const {

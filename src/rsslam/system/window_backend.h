@@ -62,7 +62,7 @@ class WindowBackend {
     Vec6 velocity = Vec6::Zero();  // as tracked: the rectification's, which its depth is in
   };
   const RawFrame* FindRaw(int id) const;
-  // Keeps the raw frames of the window's keyframes and of keyframe `id`.
+  // Keeps the raw frames of the window's keyframes and of keyframe `id`, the newest's image only.
   void ForgetRawFramesBut(int id);
 
   const SystemOptions& options_;
