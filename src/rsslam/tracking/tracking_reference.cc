@@ -28,9 +28,9 @@ struct LevelDepth {
   std::vector<float> own_idepth, own_idepth_var;  // coarser levels (and a smoothed level 0)
   std::vector<uint8_t> own_valid;
 
-  bool Usable(int i) const {  // as UsableIdepth
+  bool Usable(int i) const {  // as UsableIdepth; without branches, so that scans vectorise
     const float d = idepth[i], v = idepth_var[i];
-    return valid[i] != 0 && d > 0.0f && v > 0.0f && d < 1e30f && v < 1e30f;
+    return (valid[i] != 0) & (d > 0.0f) & (v > 0.0f) & (d < 1e30f) & (v < 1e30f);
   }
 };
 
@@ -45,9 +45,12 @@ LevelDepth FinestLevel(const DepthMap& in, bool use_smoothed) {
   out.valid = in.valid.data();
   if (use_smoothed && in.idepth_smoothed.size() == in.idepth.size()) {
     out.own_idepth.resize(in.idepth.size());
+    const float* smoothed = in.idepth_smoothed.data();
+    const float* raw = in.idepth.data();
+    float* o = out.own_idepth.data();
     for (size_t i = 0; i < in.idepth.size(); ++i) {
-      const float d = in.idepth_smoothed[i];
-      out.own_idepth[i] = d > 0.0f && d < 1e30f ? d : in.idepth[i];
+      const float d = smoothed[i], r = raw[i];  // both loaded: the select vectorises
+      o[i] = (d > 0.0f) & (d < 1e30f) ? d : r;
     }
     out.idepth = out.own_idepth.data();
   }
@@ -96,40 +99,55 @@ LevelDepth Downsample(const LevelDepth& in) {
 // `rows`: the level's row cameras (map/keyframe_rows.h).
 void FillLevel(const ImageF& img, const LevelDepth& dm, const KeyframeRows& rows,
                TrackingReferenceLevel* lv) {
-  std::vector<int> pixels;
-  pixels.reserve(static_cast<size_t>(dm.width) * dm.height / 4);
+  // Compacted without a branch: every index is written, the count advances on usable ones.
+  std::vector<int> pixels(static_cast<size_t>(dm.width) * dm.height + 1);
+  int count = 0;
   for (int i = 0; i < dm.width * dm.height; ++i) {
-    if (dm.Usable(i)) pixels.push_back(i);
+    pixels[count] = i;
+    count += dm.Usable(i) ? 1 : 0;
   }
-  const int count = static_cast<int>(pixels.size());
   const size_t padded = PadToLanes(count);
-  for (AlignedFloats* a : {&lv->x, &lv->y, &lv->z, &lv->idepth, &lv->idepth_var, &lv->intensity,
-                           &lv->grad_x, &lv->grad_y}) {
-    a->clear();
-    a->reserve(padded);
+  // Padding points sit at z = 1 on the optical axis with zero weightable content; the trackers
+  // never read past num_points, the padding only keeps vector loads in bounds.
+  for (AlignedFloats* a :
+       {&lv->x, &lv->y, &lv->idepth_var, &lv->intensity, &lv->grad_x, &lv->grad_y}) {
+    a->assign(padded, 0.0f);
   }
+  lv->z.assign(padded, 1.0f);
+  lv->idepth.assign(padded, 1.0f);
+  lv->num_points = count;
+  float* px = lv->x.data();
+  float* py = lv->y.data();
+  float* pz = lv->z.data();
+  float* pd = lv->idepth.data();
+  float* pv = lv->idepth_var.data();
+  float* pi = lv->intensity.data();
+  float* pgx = lv->grad_x.data();
+  float* pgy = lv->grad_y.data();
   const float ifx = static_cast<float>(1.0 / lv->camera.fx);
   const float ify = static_cast<float>(1.0 / lv->camera.fy);
   const float cx = static_cast<float>(lv->camera.cx), cy = static_cast<float>(lv->camera.cy);
   const int w = img.width(), h = img.height();
-  for (const int i : pixels) {
+  const bool moving = rows.moving();
+  for (int k = 0; k < count; ++k) {
+    const int i = pixels[k];
     const int y = i / dm.width, x = i - y * dm.width;
     const float d = dm.idepth[i];
-    if (rows.moving()) {
+    if (moving) {
       const Vec3 p = rows.BackProject(x, y, d);  // R2
-      lv->x.push_back(static_cast<float>(p.x()));
-      lv->y.push_back(static_cast<float>(p.y()));
-      lv->z.push_back(static_cast<float>(p.z()));
+      px[k] = static_cast<float>(p.x());
+      py[k] = static_cast<float>(p.y());
+      pz[k] = static_cast<float>(p.z());
     } else {
       const float z = 1.0f / d;
-      lv->x.push_back((x - cx) * ifx * z);
-      lv->y.push_back((y - cy) * ify * z);
-      lv->z.push_back(z);
+      px[k] = (x - cx) * ifx * z;
+      py[k] = (y - cy) * ify * z;
+      pz[k] = z;
     }
-    lv->idepth.push_back(d);
-    lv->idepth_var.push_back(dm.idepth_var[i]);
+    pd[k] = d;
+    pv[k] = dm.idepth_var[i];
     const float* r = img.row(y);
-    lv->intensity.push_back(r[x]);
+    pi[k] = r[x];
     // As Gradients(): central differences inside, one-sided at the border.
     float gx = 0.0f, gy = 0.0f;
     if (w >= 2 && h >= 2) {
@@ -139,18 +157,9 @@ void FillLevel(const ImageF& img, const LevelDepth& dm, const KeyframeRows& rows
       const float yscale = (y > 0 && y < h - 1) ? 0.5f : 1.0f;
       gy = yscale * (dn[x] - up[x]);
     }
-    lv->grad_x.push_back(gx);
-    lv->grad_y.push_back(gy);
+    pgx[k] = gx;
+    pgy[k] = gy;
   }
-  // Padding points sit at z = 1 on the optical axis with zero weightable content; the trackers
-  // never read past num_points, the padding only keeps vector loads in bounds.
-  for (AlignedFloats* a :
-       {&lv->x, &lv->y, &lv->idepth_var, &lv->intensity, &lv->grad_x, &lv->grad_y}) {
-    a->resize(padded, 0.0f);
-  }
-  lv->z.resize(padded, 1.0f);
-  lv->idepth.resize(padded, 1.0f);
-  lv->num_points = count;
 }
 
 }  // namespace
