@@ -1,6 +1,7 @@
 #include "rsslam/tracking/tracking_reference.h"
 
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -99,12 +100,21 @@ LevelDepth Downsample(const LevelDepth& in) {
 // `rows`: the level's row cameras (map/keyframe_rows.h).
 void FillLevel(const ImageF& img, const LevelDepth& dm, const KeyframeRows& rows,
                TrackingReferenceLevel* lv) {
-  // Compacted without a branch: every index is written, the count advances on usable ones.
-  std::vector<int> pixels(static_cast<size_t>(dm.width) * dm.height + 1);
+  // The usable mask in one vectorisable pass, then compacted eight pixels at a time: a
+  // semi-dense map leaves most groups of eight empty.
+  const int n = dm.width * dm.height;
+  std::vector<uint8_t> usable(static_cast<size_t>(n) + 8, 0);
+  for (int i = 0; i < n; ++i) usable[i] = dm.Usable(i) ? 1 : 0;
+  std::vector<int> pixels(static_cast<size_t>(n) + 8);
   int count = 0;
-  for (int i = 0; i < dm.width * dm.height; ++i) {
-    pixels[count] = i;
-    count += dm.Usable(i) ? 1 : 0;
+  for (int i0 = 0; i0 < n; i0 += 8) {
+    uint64_t group;
+    std::memcpy(&group, &usable[i0], sizeof(group));
+    if (group == 0) continue;
+    for (int i = i0; i < i0 + 8; ++i) {  // the mask's padding is 0: no pixel past n counts
+      pixels[count] = i;
+      count += usable[i];
+    }
   }
   const size_t padded = PadToLanes(count);
   // Padding points sit at z = 1 on the optical axis with zero weightable content; the trackers
