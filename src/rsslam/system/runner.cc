@@ -92,7 +92,7 @@ class ThreadedRunner : public Runner {
     const bool request = job.new_keyframe, droppable = job.droppable;
     const auto evictable = [](const MappingJob& j) { return j.droppable; };
     int evicted = 0;
-    if (droppable && SpendDropCredit() && mapping_queue_.EvictOldest(evictable)) {
+    if (droppable && AddDropCredit() && mapping_queue_.EvictOldest(evictable)) {
       drop_credit_ -= 1.0;
       ++evicted;
     }
@@ -140,8 +140,8 @@ class ThreadedRunner : public Runner {
     view_cv_.notify_all();
   }
   // RunnerOptions::max_dropped_share as a credit: each droppable frame adds the share (up to
-  // one), a drop spends one.
-  bool SpendDropCredit() {
+  // one), a drop spends one. True when a drop may be spent.
+  bool AddDropCredit() {
     drop_credit_ = std::min(1.0, drop_credit_ + options_.runner.max_dropped_share);
     return drop_credit_ >= 1.0;
   }

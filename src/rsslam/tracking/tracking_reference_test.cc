@@ -92,7 +92,8 @@ TEST(TrackingReferenceTest, PrefersSmoothedIdepth) {
 // idepth where positive; on a map with points on every image border (the gradients are
 // one-sided there), some with a smoothed value, some valid with a zero or infinite variance.
 TEST(TrackingReferenceTest, EqualsTheDefinitionBitForBitFromImageOrPyramid) {
-  const PinholeCamera cam = testing::TestCamera(96, 64);
+  // Level sizes that are not multiples of eight: the usable pixels are compacted eight at a time.
+  const PinholeCamera cam = testing::TestCamera(98, 66);
   const testing::TestRoom room;
   const testing::TestRoom::View v = room.Render(cam, SE3(), 1);
   DepthMap dm = testing::SemiDenseDepth(v.image, v.depth, 4.0f);
