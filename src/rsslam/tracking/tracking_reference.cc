@@ -51,7 +51,7 @@ LevelDepth FinestLevel(const DepthMap& in, bool use_smoothed) {
     float* o = out.own_idepth.data();
     for (size_t i = 0; i < in.idepth.size(); ++i) {
       const float d = smoothed[i], r = raw[i];  // both loaded: the select vectorises
-      o[i] = (d > 0.0f) & (d < 1e30f) ? d : r;
+      o[i] = ((d > 0.0f) & (d < 1e30f)) ? d : r;
     }
     out.idepth = out.own_idepth.data();
   }
