@@ -22,8 +22,4 @@ done
 printf 'map:\n  full_keyframes: 2\n' >"$tmp/compact.yaml"
 build-tsan/apps/rsslam/rsslam run --dataset "$tmp/seq/rs" --out "$tmp/run-compact" --quiet \
   --runner threaded --config "$tmp/compact.yaml"
-# Depth updates dropped within the budget while tracking goes on.
-printf 'runner:\n  max_dropped_share: 0.5\n' >"$tmp/drop.yaml"
-build-tsan/apps/rsslam/rsslam run --dataset "$tmp/seq/gs" --out "$tmp/run-drop" --quiet \
-  --runner threaded --config "$tmp/drop.yaml"
 echo "tsan: threaded runner clean"

@@ -160,23 +160,17 @@ struct RunnerOptions {
   // Threaded: the optimisation thread's nice value is raised by this much (Linux): its bursts
   // after each keyframe may wait, tracking and mapping may not.
   int graph_thread_nice = 0;
-  // Threaded, with a lag bound: instead of tracking waiting, a depth update mapping has not
-  // started gives way to the next frame's, for at most this share of the frames (LSD-SLAM maps
-  // the frames it has time for); keyframes are never dropped. 0: tracking always waits.
-  double max_dropped_share = 0;
   template <class V>
   void Visit(V& v) {
     v.Enum(mode,
-           Opt("mode",
-               "sync (one thread, bit-reproducible) | threaded (tracking, mapping and "
-               "graph optimisation in three threads)")
+           Opt("mode", "sync (one thread, bit-reproducible) | threaded (tracking, mapping and "
+                       "graph optimisation in three threads)")
                .Flag("--runner"),
            RunnerModeNames());
     v(mapping_queue_frames, Opt("mapping_queue_frames", "Mapping queue length").Min(1));
     v(max_mapping_lag_frames, Opt("max_mapping_lag_frames", "Frames tracking runs ahead").Min(-1));
     v(mapping_depth_threads, Opt("mapping_depth_threads", "Depth-update threads").Range(1, 64));
     v(graph_thread_nice, Opt("graph_thread_nice", "Nice of the graph thread").Range(0, 19));
-    v(max_dropped_share, Opt("max_dropped_share", "Depth updates dropped at most").Range(0, 1));
   }
 };
 

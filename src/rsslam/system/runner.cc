@@ -1,6 +1,5 @@
 #include "rsslam/system/runner.h"
 
-#include <algorithm>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
@@ -86,18 +85,14 @@ class ThreadedRunner : public Runner {
   }
 
   void Dispatch(MappingJob job, int tracked_against, FrameResult* r) override {
+    AddJob(/*mapping=*/true);
     // When mapping falls behind, the oldest queued depth update makes room (the newer frame
     // replaces it: similar views, a longer baseline); a keyframe request and the bootstrap's
     // updates (the random depth needs every frame) are never dropped.
-    const bool request = job.new_keyframe, droppable = job.droppable;
-    const auto evictable = [](const MappingJob& j) { return j.droppable; };
+    const bool request = job.new_keyframe;
     int evicted = 0;
-    if (droppable && AddDropCredit() && mapping_queue_.EvictOldest(evictable)) {
-      drop_credit_ -= 1.0;
-      ++evicted;
-    }
-    AddJob(/*mapping=*/true);
-    const bool queued = mapping_queue_.PushEvicting(std::move(job), evictable, &evicted);
+    const bool queued = mapping_queue_.PushEvicting(
+        std::move(job), [](const MappingJob& j) { return j.droppable; }, &evicted);
     for (int i = 0; i < evicted + (queued ? 0 : 1); ++i) JobDone(/*mapping=*/true);
     stats_->depth_dropped_queue_full += evicted;
     if (request) {
@@ -107,11 +102,8 @@ class ThreadedRunner : public Runner {
       });
       r->keyframe_id = published_->id;
     }
-    // Within the drop budget tracking goes on instead of waiting: the next frame's update
-    // replaces this one if mapping has not started it by then.
     const int max_lag = options_.runner.max_mapping_lag_frames;
-    const bool next_may_drop = droppable && drop_credit_ + options_.runner.max_dropped_share >= 1.0;
-    if (max_lag >= 0 && !next_may_drop) {
+    if (max_lag >= 0) {
       std::unique_lock<std::mutex> lock(idle_mutex_);
       idle_cv_.wait(lock, [&] { return mapping_jobs_in_flight_ <= max_lag; });
     }
@@ -138,12 +130,6 @@ class ThreadedRunner : public Runner {
     std::lock_guard<std::mutex> lock(view_mutex_);
     published_ = std::move(view);
     view_cv_.notify_all();
-  }
-  // RunnerOptions::max_dropped_share as a credit: each droppable frame adds the share (up to
-  // one), a drop spends one. True when a drop may be spent.
-  bool AddDropCredit() {
-    drop_credit_ = std::min(1.0, drop_credit_ + options_.runner.max_dropped_share);
-    return drop_credit_ >= 1.0;
   }
   void AddJob(bool mapping) {
     std::lock_guard<std::mutex> lock(idle_mutex_);
@@ -201,7 +187,6 @@ class ThreadedRunner : public Runner {
   std::mutex idle_mutex_;
   std::condition_variable idle_cv_;
   int jobs_in_flight_ = 0, mapping_jobs_in_flight_ = 0;
-  double drop_credit_ = 0;           // tracking's thread only
   std::exception_ptr worker_error_;  // the first exception of a worker, rethrown by Finish
   std::mutex view_mutex_;
   std::condition_variable view_cv_;                // a view was published

@@ -37,12 +37,10 @@ class CountingObserver : public Observer {
   void OnFrame(const FrameResult& r) override {
     ++frames;
     tracked += r.tracked();
-    keyframe_frames += r.new_keyframe;
     in_order = in_order && r.index == last_index + 1;
     last_index = r.index;
   }
   int frames = 0, tracked = 0;
-  int keyframe_frames = 0;  // frames reported as made into a keyframe (the map's first included)
   int64_t last_index = -1;
   bool in_order = true;
 };
@@ -51,7 +49,6 @@ struct RunResult {
   SystemStats stats;
   Trajectory trajectory;
   int observed = 0;
-  int keyframe_frames = 0;
   bool in_order = false;
   double ate_m = 0;
 };
@@ -82,7 +79,6 @@ RunResult RunSystem(const Sequence& seq, SystemOptions options, Observer* extra 
     out.trajectory = slam.FrameTrajectory();
   }
   out.observed = observer.frames;
-  out.keyframe_frames = observer.keyframe_frames;
   out.in_order = observer.in_order;
   out.ate_m = Ate(seq.ground_truth, out.trajectory);
   return out;
@@ -152,27 +148,6 @@ TEST(ThreadedRunner, UnboundedLagDropsOldUpdatesButNoFrame) {
   EXPECT_GT(threaded.stats.keyframes, 1);
   EXPECT_GT(threaded.stats.depth_dropped_queue_full, 0);
   ExpectNoFrameLost(threaded, 60);
-}
-
-TEST(ThreadedRunner, DropBudgetDropsOnlyDepthUpdatesWithinItsShare) {
-  // Mapping held after each keyframe falls behind; with a lag bound, a quarter of the frames'
-  // depth updates may give way to newer ones instead of tracking waiting. Every keyframe asked
-  // for is made (a frame reported as a new keyframe is one more in the map).
-  const Sequence& seq = Frames(sim::MotionPreset::kMedium, 60);
-  SlowMapping slow;
-  SystemOptions options = Threaded(1, 2);
-  options.runner.max_dropped_share = 0.25;
-  const RunResult threaded = RunSystem(seq, options, &slow);
-  Print("threaded, a quarter may be dropped", threaded);
-  EXPECT_GT(threaded.stats.depth_dropped_queue_full, 0);
-  EXPECT_LE(threaded.stats.depth_dropped_queue_full, 60 / 4);
-  EXPECT_EQ(threaded.keyframe_frames, threaded.stats.keyframes);
-  ExpectNoFrameLost(threaded, 60);
-  // Without the budget the same lag bound drops nothing.
-  const RunResult waiting = RunSystem(seq, Threaded(1, 2), &slow);
-  EXPECT_EQ(waiting.stats.depth_dropped_queue_full, 0);
-  EXPECT_EQ(waiting.keyframe_frames, waiting.stats.keyframes);
-  ExpectNoFrameLost(waiting, 60);
 }
 
 TEST(ThreadedRunner, LockstepWithoutLoopClosureReproducesTheSynchronousTrajectory) {

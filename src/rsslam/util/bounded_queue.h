@@ -59,17 +59,6 @@ class BoundedQueue {
     return true;
   }
 
-  // Removes the oldest queued item for which `evictable(item)` holds; false if there is none.
-  template <typename Pred>
-  bool EvictOldest(Pred evictable) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto it = std::find_if(items_.begin(), items_.end(), evictable);
-    if (it == items_.end()) return false;
-    items_.erase(it);
-    not_full_.notify_one();
-    return true;
-  }
-
   std::optional<T> Pop() {
     std::unique_lock<std::mutex> lock(mutex_);
     not_empty_.wait(lock, [&] { return closed_ || !items_.empty(); });

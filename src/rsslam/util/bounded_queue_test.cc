@@ -57,19 +57,6 @@ TEST(BoundedQueue, PushEvictingReplacesTheOldestEvictableItem) {
   EXPECT_EQ(*q.Pop(), 4);
 }
 
-TEST(BoundedQueue, EvictOldestRemovesOnlyTheOldestMatchingItem) {
-  BoundedQueue<int> q(4);
-  const auto odd = [](int v) { return v % 2 != 0; };
-  for (int v : {2, 3, 4, 5}) ASSERT_TRUE(q.TryPush(v));
-  EXPECT_TRUE(q.EvictOldest(odd));  // 3
-  EXPECT_TRUE(q.EvictOldest(odd));  // 5
-  EXPECT_FALSE(q.EvictOldest(odd));
-  EXPECT_EQ(q.size(), 2u);
-  EXPECT_EQ(*q.Pop(), 2);
-  EXPECT_EQ(*q.Pop(), 4);
-  EXPECT_FALSE(q.EvictOldest(odd));  // empty
-}
-
 TEST(BoundedQueue, PushEvictingWaitsWhenNothingMayBeEvicted) {
   BoundedQueue<int> q(1);
   int evicted = 0;
