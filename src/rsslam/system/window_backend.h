@@ -34,10 +34,10 @@ class WindowBackend {
   std::vector<optim::PoseGraphEdge> OnKeyframe(const KeyframeSlot& old, const Sim3& S_w_old,
                                                const KeyframeSlot& made, const Sim3& S_old_made,
                                                const RawKeyframeFrame& made_raw = {});
-  // A new map or a relocalisation: the keyframes tracked next do not continue the window's.
   int64_t solves() const { return solves_; }
   int64_t rejected() const { return rejected_; }  // solves that failed AgreesWithTracking
 
+  // A new map or a relocalisation: the keyframes tracked next do not continue the window's.
   void Reset() {
     window_.reset();
     raw_frames_.clear();
@@ -66,10 +66,10 @@ class WindowBackend {
   void ForgetRawFramesBut(int id);
 
   const SystemOptions& options_;
-  const bool raw_;  // aware mode with a rolling shutter: raw frames, velocities estimated
+  const bool raw_;  // aware mode with a rolling shutter: raw frames at their tracked velocities
   std::unique_ptr<window::Window> window_;
-  std::vector<RawFrame> raw_frames_;
-  int64_t solves_ = 0, rejected_ = 0;  // the window's frames' and the newest keyframe's
+  std::vector<RawFrame> raw_frames_;  // the window's frames' and the newest keyframe's
+  int64_t solves_ = 0, rejected_ = 0;
 };
 
 }  // namespace rsslam::system
