@@ -2,7 +2,8 @@
 // is run with a grid of candidate readouts (and, to average, several seeds of the random initial
 // depth), each run scored by its per-frame tracking cost; the readout that explains the images
 // best (the frame's rows, rectified or placed at their own times, line up with the map) gives
-// the lowest mean cost. This module holds the choice, independent of how runs are made, and says how sure it is:
+// the lowest mean cost. This module holds the choice, independent of how runs are made, and
+// says how sure it is:
 //   - the curve's shape: one dip, several dips (two readouts explain the images about as well),
 //     or flat (the sequence cannot tell readouts apart), judged against the curve's noise;
 //   - the estimate: the best candidate, refined by the vertex of the parabola through it and its

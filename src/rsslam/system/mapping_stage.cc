@@ -60,10 +60,7 @@ MappingStage::Outcome MappingStage::Map(MappingJob& job) {
     job.affine = Compose(job.affine, Inverse(slot.brightness_parent));
   }
   if (job.new_keyframe) {
-    RawKeyframeFrame raw;
-    if (job.raw_rows) raw = {&job.raw_image, job.velocity};
-    out.graph =
-        MakeKeyframe(job.image, job.t_s, T_kf_f, job.tracking, job.affine, job.rectified, raw);
+    out.graph = MakeKeyframe(job, T_kf_f);
     out.keyframe_id = current_;
     return out;
   }
@@ -97,28 +94,25 @@ void MappingStage::Refine(MappingJob& job, const SE3& T_kf_f, KeyframeSlot* slot
   out->depth_changed = true;
 }
 
-GraphJob MappingStage::MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                                    const SE3TrackingResult& tracking,
-                                    const AffineBrightness& brightness_old_f, bool rectified,
-                                    const RawKeyframeFrame& raw) {
+GraphJob MappingStage::MakeKeyframe(const MappingJob& tracked, const SE3& T_kf_f) {
   Stopwatch watch;
   KeyframeSlot& old = *store_->Slot(current_);
   const Sim3 S_w_old = store_->PoseOf(current_);
   auto slot = std::make_unique<KeyframeSlot>();
   slot->id = store_->size();  // only this stage adds keyframes
-  slot->t_s = t_s;
-  slot->kf.frame = Frame::Build(slot->id, t_s, image, options_.camera,
+  slot->t_s = tracked.t_s;
+  slot->kf.frame = Frame::Build(slot->id, tracked.t_s, tracked.image, options_.camera,
                                 options_.tracking.reference.num_levels, /*gradients=*/false);
   const float s = depth::MakeKeyframeDepth(old.kf, T_kf_f.Inverse(), depth_, &slot->kf);
   hooks_->OnKeyframeDepth(old.id, old.t_s, DepthEvent::kReplaced, &old.kf.depth);
-  hooks_->OnKeyframeDepth(slot->id, t_s, DepthEvent::kMade, &slot->kf.depth);
+  hooks_->OnKeyframeDepth(slot->id, tracked.t_s, DepthEvent::kMade, &slot->kf.depth);
   slot->kf.S_w_kf = depth::ApplyIdepthScale(S_w_old * Sim3(T_kf_f), s);
   slot->parent = old.id;
   slot->T_parent_kf = T_kf_f;
   slot->idepth_scale = s;
-  slot->rectified = rectified;
-  slot->brightness_parent = brightness_old_f;
-  slot->brightness_first = Compose(brightness_old_f, old.brightness_first);
+  slot->rectified = tracked.rectified;
+  slot->brightness_parent = tracked.affine;
+  slot->brightness_first = Compose(tracked.affine, old.brightness_first);
 
   // Odometry edge old → new for the pose graph, weighted by the tracking Hessian (translation and
   // rotation) and a scale weight of the same order as the translation's.
@@ -128,7 +122,7 @@ GraphJob MappingStage::MakeKeyframe(const ImageF& image, double t_s, const SE3& 
   edge.to = slot->id;
   edge.S_from_to = S_w_old.Inverse() * slot->kf.S_w_kf;
   Mat7 info = Mat7::Identity();
-  const Mat6 H = tracking.hessian;
+  const Mat6 H = tracked.tracking.hessian;
   if (H.allFinite() && H.trace() > 0) {
     info.block<6, 6>(0, 0) = H / std::max(1.0, H.trace() / 6.0) * 1e4 + 1e-6 * Mat6::Identity();
     info(6, 6) = info.block<3, 3>(0, 0).trace() / 3.0;
@@ -149,6 +143,8 @@ GraphJob MappingStage::MakeKeyframe(const ImageF& image, double t_s, const SE3& 
   stats_->times.keyframe_s += watch.ElapsedSeconds();
   if (window_) {
     Stopwatch window_watch;
+    RawKeyframeFrame raw;
+    if (tracked.raw_rows) raw = {&tracked.raw_image, tracked.velocity};
     job.window_edges =
         window_->OnKeyframe(old, S_w_old, *store_->Slot(current_), job.odometry.S_from_to, raw);
     stats_->times.window_s += window_watch.ElapsedSeconds();

@@ -47,11 +47,9 @@ class MappingStage {
   std::shared_ptr<const KeyframeView> View(bool snapshot);
 
  private:
-  // `brightness_old_f`: the image's brightness against the current keyframe's; `raw` its raw
-  // frame in aware mode (the window back end's).
-  GraphJob MakeKeyframe(const ImageF& image, double t_s, const SE3& T_kf_f,
-                        const SE3TrackingResult& tracking, const AffineBrightness& brightness_old_f,
-                        bool rectified, const RawKeyframeFrame& raw);
+  // A keyframe from the tracked frame (its processed image, brightness against the current
+  // keyframe's and, in aware mode, its raw frame for the window back end) at T_kf_f.
+  GraphJob MakeKeyframe(const MappingJob& tracked, const SE3& T_kf_f);
   void Refine(MappingJob& job, const SE3& T_kf_f, KeyframeSlot* slot, Outcome* out);
   std::shared_ptr<DepthMap> SnapshotBuffer();
 

@@ -6,6 +6,15 @@
 #include "rsslam/window/raw_rows_depth.h"
 
 namespace rsslam::system {
+namespace {
+
+// A velocity in a keyframe's units per second in window units (lengths × the keyframe's scale).
+Vec6 InWindowUnits(Vec6 velocity, double scale) {
+  velocity.head<3>() *= scale;
+  return velocity;
+}
+
+}  // namespace
 
 WindowBackend::WindowBackend(const SystemOptions& options)
     : options_(options),
@@ -31,9 +40,8 @@ bool WindowBackend::AddOld(const KeyframeSlot& old, const Sim3& S_w_old) {
   }
   const RawFrame* r = FindRaw(old.id);
   if (r == nullptr) return false;  // a keyframe relocalised onto: only its rectified image is kept
-  Vec6 velocity_W = r->velocity;
-  velocity_W.head<3>() *= S_w_old.scale();
-  window_->AddFrame(old.id, old.t_s, S_w_old.ToSE3(), S_w_old.scale(), r->image, velocity_W);
+  window_->AddFrame(old.id, old.t_s, S_w_old.ToSE3(), S_w_old.scale(), r->image,
+                    InWindowUnits(r->velocity, S_w_old.scale()));
   return true;
 }
 
@@ -77,10 +85,13 @@ std::vector<optim::PoseGraphEdge> WindowBackend::OnKeyframe(const KeyframeSlot& 
   if (host >= 0) AddPoints(host, old);
   const Sim3 S_W_made = (host >= 0 ? PoseOf(host) : S_w_old) * S_old_made;
   const RawFrame* made_frame = raw_ ? FindRaw(made.id) : nullptr;
-  Vec6 velocity_W = made_frame ? made_frame->velocity : Vec6::Zero();
-  velocity_W.head<3>() *= S_W_made.scale();
-  window_->AddFrame(made.id, made.t_s, S_W_made.ToSE3(), S_W_made.scale(),
-                    made_frame ? made_frame->image : made.kf.frame.image(0), velocity_W);
+  if (made_frame) {
+    window_->AddFrame(made.id, made.t_s, S_W_made.ToSE3(), S_W_made.scale(), made_frame->image,
+                      InWindowUnits(made_frame->velocity, S_W_made.scale()));
+  } else {
+    window_->AddFrame(made.id, made.t_s, S_W_made.ToSE3(), S_W_made.scale(),
+                      made.kf.frame.image(0));
+  }
   if (window_->size() < 2) return {};
   window_->Optimize();
   ++solves_;
