@@ -128,6 +128,10 @@ void RunOutputWriter::WriteFinal(const system::System& system, const nlohmann::j
   j["trajectory_lines"] = written_;
   j["pointcloud_points"] = points;
   j["keyframe_memory_mb"] = static_cast<double>(system.keyframe_memory_bytes()) / (1 << 20);
+  const system::KeyframeStore::SpillStats spilled = system.keyframes_spilled();
+  j["keyframes_on_disk"] = spilled.keyframes;
+  j["keyframe_cache_mb"] = static_cast<double>(spilled.bytes) / (1 << 20);
+  j["keyframe_cache_error"] = spilled.error;
   j["unreadable_frames"] = unreadable_;
   j["lost_frame_indices"] = lost_frames_;
   j["loss_reasons"] = loss_reasons_;

@@ -192,7 +192,8 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
   if (!request.quiet) std::printf("%s", Describe(camera).c_str());
   std::fflush(stdout);
   const Calibration& calib = camera.calibration;
-  const system::SystemOptions& options = camera.options;
+  system::SystemOptions options = camera.options;
+  options.keyframe_cache_dir = request.out_dir;  // old keyframes wait beside the outputs
   const Undistorter undistorter = calib.MakeUndistorter();
   std::unique_ptr<system::ExperimentHooks> hooks;
   if (request.make_hooks) hooks = request.make_hooks(options);
@@ -240,6 +241,10 @@ RunOutcome RunOnDataset(const RunRequest& request, const std::atomic<bool>* stop
   Stopwatch finish;
   slam.Finish();
   times.finish_s = finish.ElapsedSeconds();
+  const std::string cache_error = slam.keyframes_spilled().error;
+  if (!cache_error.empty()) {
+    std::fprintf(stderr, "warning: old keyframes were kept in memory: %s\n", cache_error.c_str());
+  }
   outcome.stats = slam.stats();
   outcome.wall_s = clock.ElapsedSeconds();
   outcome.frames_per_s = outcome.wall_s > 0 ? n.done / outcome.wall_s : 0.0;

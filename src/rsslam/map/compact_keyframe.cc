@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace rsslam {
 namespace {
@@ -33,7 +34,84 @@ size_t Bytes(const std::vector<T>& v) {
   return v.capacity() * sizeof(T);
 }
 
+constexpr uint32_t kMagic = 0x464b5352;  // "RSKF", and the format's version below
+constexpr uint32_t kVersion = 1;
+
+template <class T>
+void Put(const std::vector<T>& v, std::vector<uint8_t>* out) {
+  const auto* p = reinterpret_cast<const uint8_t*>(v.data());
+  out->insert(out->end(), p, p + v.size() * sizeof(T));
+}
+
+template <class T>
+void PutValue(T value, std::vector<uint8_t>* out) {
+  Put(std::vector<T>{value}, out);
+}
+
+// Reads what Serialize wrote, in the same order, checking every length against the bytes left.
+class ByteReader {
+ public:
+  explicit ByteReader(const std::vector<uint8_t>& bytes) : bytes_(bytes) {}
+  template <class T>
+  void Take(size_t count, std::vector<T>* v) {
+    if (count > (bytes_.size() - at_) / sizeof(T)) {
+      throw std::runtime_error("compact keyframe: the bytes end early");
+    }
+    v->resize(count);
+    std::memcpy(v->data(), bytes_.data() + at_, count * sizeof(T));
+    at_ += count * sizeof(T);
+  }
+  template <class T>
+  T Value() {
+    std::vector<T> v;
+    Take(1, &v);
+    return v[0];
+  }
+  bool AtEnd() const { return at_ == bytes_.size(); }
+
+ private:
+  const std::vector<uint8_t>& bytes_;
+  size_t at_ = 0;
+};
+
 }  // namespace
+
+std::vector<uint8_t> CompactKeyframe::Serialize() const {
+  std::vector<uint8_t> out;
+  out.reserve(MemoryBytes() + 64);
+  for (uint32_t v : {kMagic, kVersion}) PutValue(v, &out);
+  for (int32_t v : {width, height, num_levels, int32_t{image_8bit}}) PutValue(v, &out);
+  PutValue(static_cast<uint64_t>(num_states()), &out);
+  Put(has_state, &out);
+  for (const auto* v : {&idepth, &idepth_var, &idepth_smoothed}) Put(*v, &out);
+  for (const auto* v : {&valid, &validity, &stereo_skip}) Put(*v, &out);
+  Put(blacklist, &out);
+  image_8bit ? Put(image8, &out) : Put(image_f, &out);
+  return out;
+}
+
+CompactKeyframe CompactKeyframe::Parse(const std::vector<uint8_t>& bytes) {
+  ByteReader in(bytes);
+  if (in.Value<uint32_t>() != kMagic || in.Value<uint32_t>() != kVersion) {
+    throw std::runtime_error("compact keyframe: not written by this version");
+  }
+  CompactKeyframe c;
+  c.width = in.Value<int32_t>();
+  c.height = in.Value<int32_t>();
+  c.num_levels = in.Value<int32_t>();
+  c.image_8bit = in.Value<int32_t>() != 0;
+  const uint64_t states = in.Value<uint64_t>();
+  if (c.width < 0 || c.height < 0) throw std::runtime_error("compact keyframe: a negative size");
+  const size_t n = static_cast<size_t>(c.width) * c.height;
+  in.Take((n + 63) / 64, &c.has_state);
+  for (auto* v : {&c.idepth, &c.idepth_var, &c.idepth_smoothed}) in.Take(states, v);
+  for (auto* v : {&c.valid, &c.validity, &c.stereo_skip}) in.Take(states, v);
+  in.Take(states, &c.blacklist);
+  const size_t pixels = c.num_levels > 0 ? n : 0;
+  c.image_8bit ? in.Take(pixels, &c.image8) : in.Take(pixels, &c.image_f);
+  if (!in.AtEnd()) throw std::runtime_error("compact keyframe: bytes left over");
+  return c;
+}
 
 size_t CompactKeyframe::MemoryBytes() const {
   return Bytes(has_state) + Bytes(idepth) + Bytes(idepth_var) + Bytes(idepth_smoothed) +

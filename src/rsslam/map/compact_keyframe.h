@@ -41,6 +41,11 @@ struct CompactKeyframe {
   // Into `kf`'s frame pyramid (no gradients) and depth map; the rest of `kf` is left alone.
   void RestoreInto(Keyframe* kf) const;
 
+  // Every field as bytes, and back bit for bit (a keyframe spilled to disk). Parse throws
+  // std::runtime_error on bytes that are not a whole compact keyframe.
+  std::vector<uint8_t> Serialize() const;
+  static CompactKeyframe Parse(const std::vector<uint8_t>& bytes);
+
   // Calls f(x, y, idepth, idepth_var, validity, intensity) for each valid pixel on every
   // `step`-th row and column, in row-major order.
   template <class F>

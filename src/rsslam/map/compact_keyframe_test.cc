@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <random>
+#include <stdexcept>
 
 namespace rsslam {
 namespace {
@@ -82,6 +83,30 @@ TEST(CompactKeyframe, RestoresImagePyramidAndEveryDepthFieldBitForBit) {
     ExpectSameKeyframe(kf, restored);
     EXPECT_TRUE(restored.frame.gx.empty());
   }
+}
+
+TEST(CompactKeyframe, SerializedAndParsedItRestoresTheSameKeyframe) {
+  for (const bool whole : {true, false}) {
+    const Keyframe kf = SemiDenseKeyframe(96, 64, whole);
+    const std::vector<uint8_t> bytes = CompactKeyframe::From(kf).Serialize();
+    const CompactKeyframe parsed = CompactKeyframe::Parse(bytes);
+    EXPECT_EQ(parsed.image_8bit, whole);
+    Keyframe restored;
+    parsed.RestoreInto(&restored);
+    ExpectSameKeyframe(kf, restored);
+  }
+}
+
+TEST(CompactKeyframe, ParseRefusesBytesThatAreNotAWholeKeyframe) {
+  const std::vector<uint8_t> bytes =
+      CompactKeyframe::From(SemiDenseKeyframe(32, 24, true)).Serialize();
+  std::vector<uint8_t> cut(bytes.begin(), bytes.end() - 1), longer = bytes, foreign = bytes;
+  longer.push_back(0);
+  foreign[0] ^= 1;
+  for (const auto* b : {&cut, &longer, &foreign}) {
+    EXPECT_THROW(CompactKeyframe::Parse(*b), std::runtime_error);
+  }
+  EXPECT_NO_THROW(CompactKeyframe::Parse(bytes));
 }
 
 TEST(CompactKeyframe, SemiDenseKeyframeTakesAFractionOfItsFullSize) {

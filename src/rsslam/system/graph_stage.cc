@@ -28,7 +28,7 @@ void GraphStage::Process(const GraphJob& job) {
   ApplyWindowEdges(job.window_edges);
   newest_in_graph_ = std::max(newest_in_graph_, job.new_id);
   FinishKeyframe(*store_->Slot(job.finished_id), job.finished_reference);
-  store_->CompactOutside(job.new_id, options_.map.full_keyframes);
+  store_->CompactOutside(job.new_id, options_.map.full_keyframes, options_.map.compact_in_memory);
 }
 
 void GraphStage::ApplyWindowEdges(const std::vector<optim::PoseGraphEdge>& window_edges) {

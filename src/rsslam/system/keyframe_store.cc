@@ -1,5 +1,7 @@
 #include "rsslam/system/keyframe_store.h"
 
+#include <algorithm>
+
 #include "rsslam/util/error.h"
 
 namespace rsslam::system {
@@ -16,18 +18,25 @@ const TrackingReference& KeyframeSlot::Reference(const PinholeCamera& camera,
 }
 
 std::shared_ptr<const Keyframe> KeyframeSlot::Full() const {
-  if (!compact) return std::shared_ptr<const Keyframe>(std::shared_ptr<const Keyframe>(), &kf);
+  if (!is_compact()) return {std::shared_ptr<const Keyframe>(), &kf};  // not owned
   auto full = std::make_shared<Keyframe>();
   full->frame.id = kf.frame.id;
   full->frame.timestamp_s = kf.frame.timestamp_s;
   full->frame.camera = kf.frame.camera;
   full->rows = kf.rows;
-  compact->RestoreInto(full.get());
+  Compacted()->RestoreInto(full.get());
   return full;
 }
 
+std::shared_ptr<const CompactKeyframe> KeyframeSlot::Compacted() const {
+  if (compact) return {std::shared_ptr<const CompactKeyframe>(), compact.get()};  // not owned
+  RSSLAM_CHECK(spilled && spill_file != nullptr);
+  return std::make_shared<const CompactKeyframe>(
+      CompactKeyframe::Parse(spill_file->Read(*spilled)));
+}
+
 void KeyframeSlot::Compact() {
-  if (compact) return;
+  if (is_compact()) return;
   compact = std::make_unique<const CompactKeyframe>(CompactKeyframe::From(kf));
   ImagePyramid().levels.swap(kf.frame.pyramid.levels);
   kf.frame.ReleaseGradients();
@@ -40,9 +49,20 @@ void KeyframeSlot::Compact() {
 }
 
 void KeyframeSlot::Expand() {
-  if (!compact) return;
-  compact->RestoreInto(&kf);
+  if (!is_compact()) return;
+  Compacted()->RestoreInto(&kf);
   compact.reset();
+  if (spilled) spill_file->Release(*spilled);
+  spilled.reset();
+}
+
+bool KeyframeSlot::Spill(SpillFile* file) {
+  RSSLAM_CHECK(compact != nullptr);
+  spilled = file->Append(compact->Serialize());
+  if (!spilled) return false;
+  spill_file = file;
+  compact.reset();
+  return true;
 }
 
 int KeyframeStore::size() const {
@@ -71,19 +91,31 @@ int KeyframeStore::Add(std::unique_ptr<KeyframeSlot> slot) {
   return slots_.back()->id;
 }
 
-void KeyframeStore::CompactOutside(int newest_id, int full_keyframes) {
+void KeyframeStore::CompactOutside(int newest_id, int full_keyframes, int compact_in_memory) {
   if (full_keyframes < 0) return;
-  std::vector<KeyframeSlot*> old;
+  std::vector<KeyframeSlot*> outside;  // of the active map, in id order
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& slot : slots_) {
-      if (slot->id + full_keyframes < newest_id && slot->retired && !slot->compact) {
-        old.push_back(slot.get());
-      }
+      if (slot->id + full_keyframes < newest_id) outside.push_back(slot.get());
     }
   }
   // Outside the lock: only the graph stage reads old keyframes' images and depth.
-  for (KeyframeSlot* slot : old) slot->Compact();
+  for (KeyframeSlot* slot : outside) {
+    if (slot->retired) slot->Compact();
+  }
+  if (compact_in_memory < 0) return;
+  outside.erase(std::remove_if(outside.begin(), outside.end(),
+                               [](const KeyframeSlot* slot) { return !slot->compact; }),
+                outside.end());
+  const int excess = static_cast<int>(outside.size()) - compact_in_memory;
+  for (int i = 0; i < excess; ++i) {
+    if (!outside[i]->Spill(&spill_)) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      spill_error_ = spill_.error();
+      return;  // the rest stays in memory: the run goes on
+    }
+  }
 }
 
 size_t KeyframeStore::MemoryBytes() const {
@@ -96,8 +128,20 @@ size_t KeyframeStore::MemoryBytes() const {
   return bytes;
 }
 
+KeyframeStore::SpillStats KeyframeStore::Spilled() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  SpillStats s;
+  for (const auto& slot : slots_) s.keyframes += slot->spilled.has_value();
+  s.bytes = spill_.live_bytes();
+  s.error = spill_error_;
+  return s;
+}
+
 void KeyframeStore::Clear() {
   std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& slot : slots_) {
+    if (slot->spilled) spill_.Release(*slot->spilled);
+  }
   slots_.clear();
 }
 

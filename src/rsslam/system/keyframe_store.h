@@ -7,19 +7,23 @@
 // depth and image are immutable, and so is a published view.
 //
 // Memory (MapOptions): a keyframe outside the active map is made compact (map/compact_keyframe.h)
-// by the graph stage, which alone reads old keyframes while the others run; a reader takes
-// Full() (a restored copy) or VisitEstimates, and a relocalisation onto one restores it in place
-// (Expand) while the other stages are idle.
+// by the graph stage, which alone reads old keyframes while the others run, and the oldest
+// compact ones go on to the store's spill file, so that memory stays bounded however long the
+// run. A reader takes Full() (a restored copy) or VisitEstimates, in any form, and a
+// relocalisation onto one restores it in place (Expand) while the other stages are idle.
 #pragma once
 
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "rsslam/map/compact_keyframe.h"
 #include "rsslam/map/keyframe.h"
 #include "rsslam/tracking/se3_tracker.h"
 #include "rsslam/tracking/tracking_reference.h"
+#include "rsslam/util/spill_file.h"
 
 namespace rsslam::system {
 
@@ -43,8 +47,11 @@ struct KeyframeSlot {
   // guess against any keyframe).
   AffineBrightness brightness_parent, brightness_first;
 
-  // Compact form (kf then holds neither image nor depth; its pose, rows and frame id stay).
+  // Compact form (kf then holds neither image nor depth; its pose, rows and frame id stay): in
+  // memory, or spilled to `spill_file` (the store's).
   std::unique_ptr<const CompactKeyframe> compact;
+  std::optional<SpillFile::Block> spilled;
+  SpillFile* spill_file = nullptr;
 
   // Its tracking reference from its own pyramid (only the depth changes), built when stale (from
   // a restored copy when compact).
@@ -54,6 +61,11 @@ struct KeyframeSlot {
   std::shared_ptr<const Keyframe> Full() const;
   void Compact();  // frees the image pyramid, the depth map and the tracking reference
   void Expand();   // back to the full form (bit for bit: compact_keyframe.h)
+  // The compact form to `file`; false (and it stays in memory) when the file cannot take it.
+  bool Spill(SpillFile* file);
+  bool is_compact() const { return compact || spilled; }
+  // The compact form, read back from the file when spilled (is_compact() only).
+  std::shared_ptr<const CompactKeyframe> Compacted() const;
   // f(x, y, idepth, idepth_var, validity, grey) for each valid pixel on every step-th row and
   // column, in either form.
   template <class F>
@@ -62,8 +74,8 @@ struct KeyframeSlot {
 
 template <class F>
 void KeyframeSlot::VisitEstimates(int step, F f) const {
-  if (compact) {
-    compact->VisitEstimates(step, f);
+  if (is_compact()) {
+    Compacted()->VisitEstimates(step, f);
     return;
   }
   const DepthMap& d = kf.depth;
@@ -98,6 +110,8 @@ struct KeyframeView {
 
 class KeyframeStore {
  public:
+  // Spilled keyframes go to an anonymous file in `spill_dir` (empty: the temporary folder).
+  explicit KeyframeStore(std::string spill_dir = "") : spill_(std::move(spill_dir)) {}
   int size() const;
   KeyframeSlot* Slot(int id) const;  // ids are indices
   Sim3 PoseOf(int id) const;
@@ -105,9 +119,16 @@ class KeyframeStore {
   int Add(std::unique_ptr<KeyframeSlot> slot);     // its id
   void Clear();
   // Graph stage, after keyframe `newest_id` was made: compacts every keyframe replaced as the
-  // current one (retired) more than `full_keyframes` ids older (−1: none is compacted).
-  void CompactOutside(int newest_id, int full_keyframes);
+  // current one (retired) more than `full_keyframes` ids older (−1: none is compacted), then
+  // spills the oldest compact ones until at most `compact_in_memory` stay (−1: none is spilled).
+  void CompactOutside(int newest_id, int full_keyframes, int compact_in_memory);
   size_t MemoryBytes() const;  // of the keyframes' images, depth maps and compact forms
+  struct SpillStats {
+    int keyframes = 0;   // spilled now
+    size_t bytes = 0;    // of them, on disk
+    std::string error;   // why the last keyframe that could not be spilled stayed in memory
+  };
+  SpillStats Spilled() const;
   // Runs f(slots) under the mutex (graph solves, trajectories, the point cloud).
   template <class F>
   auto Locked(F f) const {
@@ -118,6 +139,8 @@ class KeyframeStore {
  private:
   mutable std::mutex mutex_;
   std::vector<std::unique_ptr<KeyframeSlot>> slots_;  // index == id
+  SpillFile spill_;  // written by the graph stage only (CompactOutside)
+  std::string spill_error_;
 };
 
 }  // namespace rsslam::system

@@ -118,7 +118,9 @@ struct TrackingOptions {
   // lost above the tracker's limit or this factor × the median cost of recent good frames.
   double max_cost_over_median = 2.0;
   int cost_history_frames = 15;
-  int relocalisation_candidates = 5;  // keyframes tried per lost frame, nearest first
+  // Keyframes tried per lost frame: the nearest to the last pose, then as many of a sweep over
+  // the map at their own poses (tracking_stage.h).
+  int relocalisation_candidates = 5;
   // A frame with fewer pixels of usable gradient (lens cap, blur, a white wall) is lost
   // ("no texture") without tracking.
   double min_textured_fraction = 0.002;
@@ -131,7 +133,9 @@ struct TrackingOptions {
     v(max_cost_over_median, Opt("max_cost_over_median", "Lost above this x median cost").Min(1));
     v(cost_history_frames, Opt("cost_history_frames", "Frames of that median").Min(1));
     v(relocalisation_candidates,
-      Opt("relocalisation_candidates", "Keyframes tried per lost frame").Min(1));
+      Opt("relocalisation_candidates",
+          "Keyframes tried per lost frame: the nearest, then as many of a sweep over the map")
+          .Min(1));
     v(min_textured_fraction,
       Opt("min_textured_fraction", "Lost below this textured fraction").Min(0).Below(1));
   }
@@ -234,14 +238,21 @@ struct BootstrapOptions {
 
 // The memory of long runs: a keyframe outside the active map, replaced as the current one and
 // more than `full_keyframes` keyframes older than the newest, is kept compact
-// (map/compact_keyframe.h, lossless) and restored for a relocalisation or a loop constraint.
+// (map/compact_keyframe.h, lossless) and restored for a relocalisation or a loop constraint;
+// beyond the newest `compact_in_memory` compact ones, they wait in a file on disk
+// (SystemOptions::keyframe_cache_dir), so that memory stays bounded however long the run.
 struct MapOptions {
-  int full_keyframes = 12;  // −1: every keyframe kept in full
-  void Check() const;       // InputError
+  int full_keyframes = 12;     // −1: every keyframe kept in full
+  int compact_in_memory = 40;  // −1: every compact keyframe kept in memory
+  void Check() const;          // InputError
   template <class V>
   void Visit(V& v) {
     v(full_keyframes,
       Opt("full_keyframes", "Newest keyframes kept in full, older ones compact (-1: all full)")
+          .Min(-1));
+    v(compact_in_memory,
+      Opt("compact_in_memory",
+          "Compact keyframes kept in memory, the newest; older ones wait on disk (-1: all)")
           .Min(-1));
   }
 };
@@ -268,6 +279,9 @@ struct SystemOptions {
   RunnerOptions runner;
   BootstrapOptions bootstrap;
   MapOptions map;
+  // Where the keyframes spilled to disk go (an anonymous file, gone when the run ends): the run's
+  // output folder; empty: the temporary folder. Not a tunable: the application sets it.
+  std::string keyframe_cache_dir;
   Backend backend = Backend::kFilter;
   window::WindowOptions window;
   void Check() const;  // throws InputError

@@ -11,7 +11,8 @@
 
 namespace rsslam::system {
 
-System::System(const SystemOptions& options, ExperimentHooks* hooks) : options_(options) {
+System::System(const SystemOptions& options, ExperimentHooks* hooks)
+    : options_(options), store_(options.keyframe_cache_dir) {
   options_.Check();
   mapping_depth_ = options_.depth;
   if (options_.runner.mode == RunnerMode::kThreaded) {

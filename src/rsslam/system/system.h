@@ -80,6 +80,8 @@ class System {
   int num_keyframes() const { return store_.size(); }
   // Heap bytes of the keyframes' images and depth maps, full and compact.
   size_t keyframe_memory_bytes() const { return store_.MemoryBytes(); }
+  // The compact keyframes waiting on disk (MapOptions).
+  KeyframeStore::SpillStats keyframes_spilled() const { return store_.Spilled(); }
 
   // Keyframe poses (camera-to-world; the Sim(3) scale dropped) at their times.
   Trajectory KeyframeTrajectory() const;

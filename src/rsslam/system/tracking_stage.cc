@@ -224,40 +224,27 @@ std::optional<TrackingStage::Relocalisation> TrackingStage::Relocalise(double t_
                                                                        const ImageF& image,
                                                                        FrameResult* r) {
   Stopwatch watch;
-  // Candidates: keyframes nearest (camera centre) to the last written pose. The other stages
-  // are idle: the slots may be read and their references built here.
-  std::vector<std::pair<double, int>> order = store_->Locked([&](const auto& slots) {
-    std::vector<std::pair<double, int>> o;
-    for (const auto& slot : slots) {
-      o.emplace_back((slot->kf.S_w_kf.translation() - last_T_w_c_.translation()).norm(), slot->id);
-    }
-    return o;
-  });
-  std::sort(order.begin(), order.end());
-  const int n = std::min<int>(order.size(), options_.tracking.relocalisation_candidates);
+  // The other stages are idle: the slots may be read and their references built here.
   tracker_.SetMaxFinalCost(CostLimit());
   const TrackingFrame frame =
       TrackingFrame::Build(image, options_.camera, options_.tracking.reference.num_levels,
                            options_.tracking.tracker.schedule.finest_level);
+  const std::vector<int> nearest = NearestKeyframes();
   std::optional<Relocalisation> found;
-  for (int c = 0; c < n && !found; ++c) {
-    KeyframeSlot& slot = *store_->Slot(order[c].second);
-    const Sim3 S_kf_f = slot.kf.S_w_kf.Inverse() * Sim3(last_T_w_c_);
-    SE3 guess(S_kf_f.so3(), S_kf_f.translation());
-    SE3 previous = guess;
-    if (view_ && slot.id == view_->id && motion_.have_last()) {
-      // The keyframe lost against: the motion model still knows where the camera was heading.
-      guess = motion_.Predict(t_s);
-      previous = motion_.last_T_kf_f();
-    }
-    const RecoveryOutcome out = TrackWithRecovery(
-        tracker_, slot.Reference(options_.camera, options_.tracking.reference), frame, guess,
-        previous, BrightnessGuess(slot), options_.tracking.recovery);
-    if (!out.result.lost) found = Relocalisation{slot.id, out.result};
+  for (size_t c = 0; c < nearest.size() && !found; ++c) {
+    found = TryRelocalise(nearest[c], frame, t_s, /*from_last_pose=*/true);
   }
-  // The other candidates' references were built for this search only.
-  for (int k = 0; found && k < n; ++k) {
-    if (order[k].second != found->keyframe_id) store_->Slot(order[k].second)->reference.reset();
+  // The nearest ones' references are kept for the next lost frame, unless one was found.
+  for (size_t c = 0; found && c < nearest.size(); ++c) {
+    if (nearest[c] != found->keyframe_id) store_->Slot(nearest[c])->reference.reset();
+  }
+  // Then a few more of the map, at their own poses (LSD-SLAM's relocaliser): the camera may
+  // have moved far while lost, or come back to where it started. A sweep over the lost frames
+  // reaches every keyframe; the references it builds are dropped again, so memory stays bounded.
+  for (const int id : found ? std::vector<int>() : SweepKeyframes(nearest)) {
+    if (!found) found = TryRelocalise(id, frame, t_s, /*from_last_pose=*/false);
+    if (found && !ConfirmedByNeighbour(*found, frame)) found.reset();
+    if (!found || found->keyframe_id != id) store_->Slot(id)->reference.reset();
   }
   stats_->times.track_s += watch.ElapsedSeconds();
   if (!found) {
@@ -266,6 +253,78 @@ std::optional<TrackingStage::Relocalisation> TrackingStage::Relocalise(double t_
     *r = LostResult(*r, "relocalisation failed");
   }
   return found;
+}
+
+bool TrackingStage::ConfirmedByNeighbour(const Relocalisation& hit, const TrackingFrame& frame) {
+  const int neighbour = store_->Locked([&](const auto& slots) {
+    const int parent = slots[hit.keyframe_id]->parent;
+    if (parent >= 0) return parent;
+    for (const auto& slot : slots) {
+      if (slot->parent == hit.keyframe_id) return slot->id;
+    }
+    return -1;
+  });
+  if (neighbour < 0) return false;
+  KeyframeSlot& slot = *store_->Slot(neighbour);
+  // The hit's pose in the neighbour (its units), where the frame must track to.
+  const Sim3 S_n_f = slot.kf.S_w_kf.Inverse() * store_->PoseOf(hit.keyframe_id) *
+                     Sim3(hit.tracking.T_kf_f);
+  const SE3 predicted(S_n_f.so3(), S_n_f.translation());
+  const SE3TrackingResult check = tracker_.Track(
+      slot.Reference(options_.camera, options_.tracking.reference), frame, predicted,
+      BrightnessGuess(slot));
+  slot.reference.reset();  // built for this check only (the hit's own is kept)
+  if (check.lost) return false;
+  // Keyframe units have a mean inverse depth near 1: 5 % of the scene's depth and 2 degrees.
+  const SE3 moved = predicted.Inverse() * check.T_kf_f;
+  return moved.translation().norm() < 0.05 && moved.so3().Log().norm() < 2.0 * M_PI / 180.0;
+}
+
+std::vector<int> TrackingStage::NearestKeyframes() const {
+  std::vector<std::pair<double, int>> order = store_->Locked([&](const auto& slots) {
+    std::vector<std::pair<double, int>> o;
+    for (const auto& slot : slots) {
+      o.emplace_back((slot->kf.S_w_kf.translation() - last_T_w_c_.translation()).norm(), slot->id);
+    }
+    return o;
+  });
+  std::sort(order.begin(), order.end());
+  order.resize(std::min<size_t>(order.size(), options_.tracking.relocalisation_candidates));
+  std::vector<int> ids;
+  for (const auto& [distance, id] : order) ids.push_back(id);
+  return ids;
+}
+
+std::vector<int> TrackingStage::SweepKeyframes(const std::vector<int>& nearest) {
+  const int size = store_->size();
+  std::vector<int> ids;
+  for (int k = 0; k < size && static_cast<int>(ids.size()) <
+                                  options_.tracking.relocalisation_candidates; ++k) {
+    const int id = (sweep_next_ + k) % size;
+    if (std::find(nearest.begin(), nearest.end(), id) == nearest.end()) ids.push_back(id);
+  }
+  if (!ids.empty()) sweep_next_ = (ids.back() + 1) % size;
+  return ids;
+}
+
+std::optional<TrackingStage::Relocalisation> TrackingStage::TryRelocalise(
+    int id, const TrackingFrame& frame, double t_s, bool from_last_pose) {
+  KeyframeSlot& slot = *store_->Slot(id);
+  SE3 guess, previous;  // at the keyframe's own pose
+  if (from_last_pose) {
+    const Sim3 S_kf_f = slot.kf.S_w_kf.Inverse() * Sim3(last_T_w_c_);
+    previous = guess = SE3(S_kf_f.so3(), S_kf_f.translation());
+    if (view_ && slot.id == view_->id && motion_.have_last()) {
+      // The keyframe lost against: the motion model still knows where the camera was heading.
+      guess = motion_.Predict(t_s);
+      previous = motion_.last_T_kf_f();
+    }
+  }
+  const RecoveryOutcome out = TrackWithRecovery(
+      tracker_, slot.Reference(options_.camera, options_.tracking.reference), frame, guess,
+      previous, BrightnessGuess(slot), options_.tracking.recovery);
+  if (out.result.lost) return std::nullopt;
+  return Relocalisation{slot.id, out.result};
 }
 
 void TrackingStage::Relocalised(double t_s, const ImageF& image, const Relocalisation& found,

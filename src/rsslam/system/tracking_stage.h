@@ -35,8 +35,9 @@ class TrackingStage {
   // depth was converging, and the map must start again from this frame (r, job untouched).
   bool Track(int64_t index, double t_s, const ImageF& image, FrameResult* r, MappingJob* job);
 
-  // kRelocalisation: the nearest keyframe (to the last written pose) the frame tracks against;
-  // nullopt when none does (`r` then says lost).
+  // kRelocalisation: a keyframe the frame tracks against, of the nearest to the last written
+  // pose or, when none of those, of a sweep over the map; nullopt when none does (`r` then says
+  // lost).
   struct Relocalisation {
     int keyframe_id = -1;
     SE3TrackingResult tracking;
@@ -80,6 +81,18 @@ class TrackingStage {
   void RememberCost(double final_cost);
   // Relocalisation's brightness guess for a frame like the last tracked one against `slot`.
   AffineBrightness BrightnessGuess(const KeyframeSlot& slot) const;
+  // Relocalisation's candidates: the keyframes nearest (camera centre) to the last written pose,
+  // nearest first; the sweep's next ones (by id, wrapping round), leaving out `nearest`.
+  std::vector<int> NearestKeyframes() const;
+  std::vector<int> SweepKeyframes(const std::vector<int>& nearest);
+  // Tracks `frame` against keyframe `id` from the last written pose (or the motion model's
+  // prediction when it is the keyframe lost against), else from the keyframe's own pose.
+  std::optional<Relocalisation> TryRelocalise(int id, const TrackingFrame& frame, double t_s,
+                                              bool from_last_pose);
+  // A sweep's hit comes from a far guess, where a wrong minimum can pass the loss test: it is
+  // kept only when the frame also tracks against a neighbour (parent, else a child) to the same
+  // pose, as LSD-SLAM's relocaliser checks its neighbours.
+  bool ConfirmedByNeighbour(const Relocalisation& hit, const TrackingFrame& frame);
 
   const SystemOptions& options_;
   const KeyframeStore* store_;
@@ -94,6 +107,7 @@ class TrackingStage {
   AffineBrightness affine_;  // the last frame's brightness against its keyframe
   int frames_since_init_ = 0;
   int consecutive_lost_ = 0;
+  int sweep_next_ = 0;  // relocalisation: the keyframe id the sweep goes on from
   std::deque<double> recent_costs_;  // final costs of the last good frames
   double last_fed_t_s_ = -1e300;
   SE3 last_T_w_c_;  // last pose written (relocalisation's start, a new map's origin)
