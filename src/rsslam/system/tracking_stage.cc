@@ -242,8 +242,10 @@ std::optional<TrackingStage::Relocalisation> TrackingStage::Relocalise(double t_
   // have moved far while lost, or come back to where it started. A sweep over the lost frames
   // reaches every keyframe; the references it builds are dropped again, so memory stays bounded.
   for (const int id : found ? std::vector<int>() : SweepKeyframes(nearest)) {
-    if (!found) found = TryRelocalise(id, frame, t_s, /*from_last_pose=*/false);
-    if (found && !ConfirmedByNeighbour(*found, frame)) found.reset();
+    if (!found) {
+      found = TryRelocalise(id, frame, t_s, /*from_last_pose=*/false);
+      if (found && !ConfirmedByNeighbour(*found, frame)) found.reset();
+    }
     if (!found || found->keyframe_id != id) store_->Slot(id)->reference.reset();
   }
   stats_->times.track_s += watch.ElapsedSeconds();
