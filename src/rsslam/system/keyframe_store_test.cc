@@ -12,16 +12,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-PinholeCamera Camera() {
-  PinholeCamera c;
-  c.width = 40;
-  c.height = 30;
-  c.fx = c.fy = 32;
-  c.cx = 19.5;
-  c.cy = 14.5;
-  return c;
-}
-
 // Keyframe `id`, replaced as the current one, with a few depth estimates that tell it apart.
 std::unique_ptr<KeyframeSlot> RetiredSlot(int id) {
   auto slot = std::make_unique<KeyframeSlot>();
@@ -30,7 +20,7 @@ std::unique_ptr<KeyframeSlot> RetiredSlot(int id) {
   ImageF image(40, 30);
   for (int y = 0; y < 30; ++y)
     for (int x = 0; x < 40; ++x) image(x, y) = static_cast<float>((x * 5 + y * 3 + id) % 256);
-  slot->kf.frame = Frame::Build(id, 0.1 * id, image, Camera(), 2);
+  slot->kf.frame = Frame::Build(id, 0.1 * id, image, PinholeCamera::Centred(40, 30, 32), 2);
   slot->kf.depth.Reset(40, 30);
   for (int i = id; i < 1200; i += 7) {
     slot->kf.depth.valid[i] = 1;
