@@ -45,7 +45,8 @@ void Put(const std::vector<T>& v, std::vector<uint8_t>* out) {
 
 template <class T>
 void PutValue(T value, std::vector<uint8_t>* out) {
-  Put(std::vector<T>{value}, out);
+  const auto* p = reinterpret_cast<const uint8_t*>(&value);
+  out->insert(out->end(), p, p + sizeof(T));
 }
 
 // Reads what Serialize wrote, in the same order, checking every length against the bytes left.
@@ -63,9 +64,13 @@ class ByteReader {
   }
   template <class T>
   T Value() {
-    std::vector<T> v;
-    Take(1, &v);
-    return v[0];
+    if (sizeof(T) > bytes_.size() - at_) {
+      throw std::runtime_error("compact keyframe: the bytes end early");
+    }
+    T value;
+    std::memcpy(&value, bytes_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return value;
   }
   bool AtEnd() const { return at_ == bytes_.size(); }
 

@@ -38,24 +38,36 @@ bool SpillFile::Open() {
   return true;
 }
 
+namespace {
+
+// pwrite / pread until all `bytes` are done (both may do less at a time); false on an error, or
+// a read that meets the end of the file (errno is then 0).
+template <class Io, class Byte>
+bool Transfer(Io io, int fd, Byte* data, size_t bytes, uint64_t offset) {
+  size_t done = 0;
+  while (done < bytes) {
+    errno = 0;
+    const ssize_t n = io(fd, data + done, bytes - done, static_cast<off_t>(offset + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
 std::optional<SpillFile::Block> SpillFile::Append(const std::vector<uint8_t>& data) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!Open()) return std::nullopt;
   const Block block{end_, data.size()};
-  size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::pwrite(fd_, data.data() + done, data.size() - done,
-                               static_cast<off_t>(block.offset + done));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      error_ = std::string("cannot write the spill file: ") + std::strerror(errno);
-      return std::nullopt;  // the partly written bytes lie beyond end_ and are overwritten
-    }
-    done += static_cast<size_t>(n);
+  if (!Transfer(::pwrite, fd_, data.data(), data.size(), block.offset)) {
+    // The partly written bytes lie beyond end_ and are overwritten by the next block.
+    error_ = std::string("cannot write the spill file: ") + std::strerror(errno);
+    return std::nullopt;
   }
   end_ += data.size();
   live_ += data.size();
-  error_.clear();
   return block;
 }
 
@@ -66,16 +78,9 @@ std::vector<uint8_t> SpillFile::Read(const Block& block) const {
     fd = fd_;
   }
   std::vector<uint8_t> data(block.bytes);
-  size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = ::pread(fd, data.data() + done, data.size() - done,
-                              static_cast<off_t>(block.offset + done));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      throw std::runtime_error(std::string("cannot read the spill file back: ") +
-                               (n < 0 ? std::strerror(errno) : "it is shorter than written"));
-    }
-    done += static_cast<size_t>(n);
+  if (!Transfer(::pread, fd, data.data(), data.size(), block.offset)) {
+    throw std::runtime_error(std::string("cannot read the spill file back: ") +
+                             (errno != 0 ? std::strerror(errno) : "it is shorter than written"));
   }
   return data;
 }
