@@ -125,6 +125,7 @@ void RunOutputWriter::WriteFinal(const system::System& system, const nlohmann::j
   j["loop_constraints"] = s.loop_constraints;
   j["rejected_constraints"] = s.rejected_constraints;
   j["graph_optimisations"] = s.graph_optimisations;
+  j["graph_whole_solves"] = s.graph_whole_solves;
   j["trajectory_lines"] = written_;
   j["pointcloud_points"] = points;
   j["keyframe_memory_mb"] = static_cast<double>(system.keyframe_memory_bytes()) / (1 << 20);

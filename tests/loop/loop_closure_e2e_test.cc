@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
 #include <string>
 
 #include "rsslam/eval/evaluate.h"
@@ -52,15 +53,19 @@ LoopRun RunSlam(const fs::path& seq, const fs::path& out, const std::string& ext
   return r;
 }
 
-TEST(LoopClosureE2E, LoopPresetClosesTheLoopAndHalvesTheEndPointError) {
-  const fs::path dir = testing::ScratchDir("loop_closure_e2e");
-  // One lap in 10 s at a small image size (keeps the test well under a minute and a half).
+// One lap in 10 s at a small image size (keeps each test well under a minute and a half).
+fs::path SimulateLap(const fs::path& dir) {
   const CliResult sim = RunCli(
       "simulate --texture procedural --preset loop --duration 10 --speed-scale 2 --width 320 --height 240 "
       "--fx 250 --seed 3 --quiet --out " +
       (dir / "loop").string());
-  ASSERT_EQ(sim.exit_code, 0) << sim.all();
-  const fs::path seq = dir / "loop" / "gs";
+  EXPECT_EQ(sim.exit_code, 0) << sim.all();
+  return dir / "loop" / "gs";
+}
+
+TEST(LoopClosureE2E, LoopPresetClosesTheLoopAndHalvesTheEndPointError) {
+  const fs::path dir = testing::ScratchDir("loop_closure_e2e");
+  const fs::path seq = SimulateLap(dir);
   const LoopRun with = RunSlam(seq, dir / "with", "");
   const LoopRun without = RunSlam(seq, dir / "without", "--no-loop-closure");
   for (const auto* r : {&with, &without}) {
@@ -75,6 +80,33 @@ TEST(LoopClosureE2E, LoopPresetClosesTheLoopAndHalvesTheEndPointError) {
   EXPECT_EQ(without.summary["loop_constraints"].get<int>(), 0);
   EXPECT_FALSE(without.summary["options"]["loop"]["enabled"].get<bool>());
   EXPECT_LE(with.end_error_m, 0.5 * without.end_error_m);
+}
+
+// The lap's 29 keyframes with a solve that moves only the newest 8: the loop constraints back
+// to the first keyframes disagree with the held part, so the whole graph is solved then, and
+// the map comes out as with whole solves throughout.
+TEST(LoopClosureE2E, WithOnlyTheNewestKeyframesMovedTheLoopStillClosesTheWholeMap) {
+  const fs::path dir = testing::ScratchDir("loop_closure_active_e2e");
+  const fs::path seq = SimulateLap(dir);
+  const auto config = [&](int active) {
+    const fs::path file = dir / ("active" + std::to_string(active) + ".yaml");
+    std::ofstream(file) << "loop:\n  active_keyframes: " << active << "\n";
+    return " --config " + file.string();
+  };
+  const LoopRun whole = RunSlam(seq, dir / "whole", config(0));
+  const LoopRun newest = RunSlam(seq, dir / "newest", config(8));
+  const LoopRun without = RunSlam(seq, dir / "without", "--no-loop-closure");
+  const int solves = newest.summary["graph_optimisations"].get<int>();
+  const int whole_solves = newest.summary["graph_whole_solves"].get<int>();
+  std::printf("newest 8: %d solves, %d of the whole graph; keyframe ATE %.4f m (whole: %.4f m)\n",
+              solves, whole_solves, newest.keyframe_ate_m, whole.keyframe_ate_m);
+  EXPECT_EQ(whole.summary["graph_whole_solves"].get<int>(),
+            whole.summary["graph_optimisations"].get<int>());
+  EXPECT_GE(newest.summary["loop_constraints"].get<int>(), 1);
+  EXPECT_GE(whole_solves, 2);  // the loop's and the final one
+  EXPECT_LE(whole_solves, solves / 4);
+  EXPECT_LE(newest.keyframe_ate_m, 1.1 * whole.keyframe_ate_m + 0.001);
+  EXPECT_LE(newest.end_error_m, 0.5 * without.end_error_m);
 }
 
 }  // namespace

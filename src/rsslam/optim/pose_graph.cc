@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 
 #include "rsslam/optim/sim3_manifold.h"
 #include "rsslam/util/error.h"
@@ -47,6 +48,21 @@ Mat7 PositiveDefinite(const Mat7& information) {
   return 0.5 * (fixed + fixed.transpose());
 }
 
+// The edge's residual block: sqrt-information, the upper factor U with UᵀU = information.
+ceres::CostFunction* NewEdgeCost(const PoseGraphEdge& e) {
+  RSSLAM_CHECK_MSG(e.information.allFinite(),
+                   "edge " << e.from << "->" << e.to << ": information matrix not finite");
+  Eigen::LLT<Mat7> llt(e.information);
+  if (llt.info() != Eigen::Success) llt.compute(PositiveDefinite(e.information));
+  RSSLAM_CHECK_MSG(llt.info() == Eigen::Success,
+                   "edge " << e.from << "->" << e.to
+                           << ": information matrix not positive definite (diagonal "
+                           << e.information.diagonal().transpose() << ")");
+  const Mat7 sqrt_info = llt.matrixU();
+  return new ceres::AutoDiffCostFunction<RelativeSim3Cost, 7, kSim3Ambient, kSim3Ambient>(
+      new RelativeSim3Cost(e.S_from_to, sqrt_info));
+}
+
 }  // namespace
 
 void PoseGraphOptions::Check() const { CheckOptionRanges(*this, "pose_graph."); }
@@ -55,53 +71,62 @@ Vec7 EdgeError(const PoseGraphEdge& edge, const Sim3& S_w_i, const Sim3& S_w_j) 
   return (edge.S_from_to.Inverse() * S_w_i.Inverse() * S_w_j).Log();
 }
 
+double WhitenedErrorNorm(const PoseGraphEdge& edge, const Sim3& S_w_i, const Sim3& S_w_j) {
+  const Vec7 e = EdgeError(edge, S_w_i, S_w_j);
+  return std::sqrt(std::max(0.0, e.dot(edge.information * e)));
+}
+
 PoseGraphSummary OptimisePoseGraph(const std::vector<PoseGraphEdge>& edges,
                                    const std::set<int>& fixed, const PoseGraphOptions& options,
                                    std::map<int, Sim3>* S_w_kf) {
+  RSSLAM_CHECK(S_w_kf != nullptr);
+  if (S_w_kf->empty() || edges.empty()) return OptimisePoseGraphPart({}, {}, options, S_w_kf);
+  const std::set<int> gauge = fixed.empty() ? std::set<int>{S_w_kf->begin()->first} : fixed;
+  std::set<int> movable;
+  for (const auto& [id, S] : *S_w_kf) {
+    if (!gauge.count(id)) movable.insert(id);
+  }
+  return OptimisePoseGraphPart(edges, movable, options, S_w_kf);
+}
+
+PoseGraphSummary OptimisePoseGraphPart(const std::vector<PoseGraphEdge>& edges,
+                                       const std::set<int>& movable,
+                                       const PoseGraphOptions& options,
+                                       std::map<int, Sim3>* S_w_kf) {
   options.Check();
   RSSLAM_CHECK(S_w_kf != nullptr);
   PoseGraphSummary summary;
-  if (S_w_kf->empty() || edges.empty()) {
-    summary.usable = true;
-    return summary;
-  }
-
+  summary.usable = true;
   std::map<int, std::array<double, kSim3Ambient>> params;
-  for (const auto& [id, S] : *S_w_kf) params[id] = Sim3Params(S);
-
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  for (const PoseGraphEdge& e : edges) {
-    RSSLAM_CHECK_MSG(params.count(e.from) && params.count(e.to),
-                     "edge " << e.from << "->" << e.to << " names a missing vertex");
-    RSSLAM_CHECK_MSG(e.information.allFinite(),
-                     "edge " << e.from << "->" << e.to << ": information matrix not finite");
-    // sqrt-information: upper factor U with UᵀU = information.
-    Eigen::LLT<Mat7> llt(e.information);
-    if (llt.info() != Eigen::Success) llt.compute(PositiveDefinite(e.information));
-    RSSLAM_CHECK_MSG(llt.info() == Eigen::Success,
-                     "edge " << e.from << "->" << e.to
-                             << ": information matrix not positive definite (diagonal "
-                             << e.information.diagonal().transpose() << ")");
-    const Mat7 sqrt_info = llt.matrixU();
-    auto* cost = new ceres::AutoDiffCostFunction<RelativeSim3Cost, 7, kSim3Ambient, kSim3Ambient>(
-        new RelativeSim3Cost(e.S_from_to, sqrt_info));
-    problem.AddResidualBlock(cost, new ceres::HuberLoss(options.huber_delta), params[e.from].data(),
-                             params[e.to].data());
-  }
-  for (auto& [id, p] : params) {
-    if (!problem.HasParameterBlock(p.data())) continue;
-    problem.SetManifold(p.data(), new Sim3Manifold);
-  }
-  std::set<int> gauge = fixed;
-  if (gauge.empty()) gauge.insert(params.begin()->first);
-  for (int id : gauge) {
+  const auto block = [&](int id) {
     auto it = params.find(id);
-    if (it != params.end() && problem.HasParameterBlock(it->second.data())) {
-      problem.SetParameterBlockConstant(it->second.data());
+    if (it == params.end()) {
+      const auto pose = S_w_kf->find(id);
+      RSSLAM_CHECK_MSG(pose != S_w_kf->end(), "edge names a missing vertex " << id);
+      it = params.emplace(id, Sim3Params(pose->second)).first;
+    }
+    return it->second.data();
+  };
+  for (const PoseGraphEdge& e : edges) {
+    RSSLAM_CHECK_MSG(S_w_kf->count(e.from) && S_w_kf->count(e.to),
+                     "edge " << e.from << "->" << e.to << " names a missing vertex");
+    if (!movable.count(e.from) && !movable.count(e.to)) continue;
+    problem.AddResidualBlock(NewEdgeCost(e), new ceres::HuberLoss(options.huber_delta),
+                             block(e.from), block(e.to));
+  }
+  if (params.empty()) return summary;
+  bool held = false;
+  for (auto& [id, p] : params) {
+    problem.SetManifold(p.data(), new Sim3Manifold);
+    if (!movable.count(id)) {
+      problem.SetParameterBlockConstant(p.data());
+      held = true;
     }
   }
+  if (!held) problem.SetParameterBlockConstant(params.begin()->second.data());  // the gauge
 
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;

@@ -54,6 +54,17 @@ PoseGraphSummary OptimisePoseGraph(const std::vector<PoseGraphEdge>& edges,
                                    const std::set<int>& fixed, const PoseGraphOptions& options,
                                    std::map<int, Sim3>* S_w_kf);
 
+// Optimises only the vertices in `movable`: the edges with a movable end enter, the other
+// vertices they touch are held (they fix the gauge; with none, the smallest movable id is held),
+// and edges between held vertices are left out, so the cost follows the movable part alone.
+PoseGraphSummary OptimisePoseGraphPart(const std::vector<PoseGraphEdge>& edges,
+                                       const std::set<int>& movable,
+                                       const PoseGraphOptions& options,
+                                       std::map<int, Sim3>* S_w_kf);
+
+// ‖L e‖ with LᵀL = information: an edge's error in the units of the robust loss (huber_delta).
+double WhitenedErrorNorm(const PoseGraphEdge& edge, const Sim3& S_w_i, const Sim3& S_w_j);
+
 // The residual of one edge before whitening (for tests and diagnostics).
 Vec7 EdgeError(const PoseGraphEdge& edge, const Sim3& S_w_i, const Sim3& S_w_j);
 

@@ -149,5 +149,52 @@ TEST(PoseGraph, EdgeErrorIsZeroForConsistentPoses) {
   EXPECT_LT(EdgeError(e, a, b).norm(), 1e-12);
 }
 
+TEST(PoseGraph, WhitenedErrorNormIsTheErrorInTheSquareRootInformation) {
+  std::mt19937 rng(17);
+  const Sim3 a = RandomSim3(rng, 0.3), b = RandomSim3(rng, 0.3);
+  PoseGraphEdge e;
+  e.S_from_to = Sim3::Exp((Vec7() << 0.01, 0, 0, 0, 0, 0, 0).finished()) * (a.Inverse() * b);
+  e.information = Mat7::Identity();
+  const double plain = EdgeError(e, a, b).norm();
+  ASSERT_GT(plain, 1e-3);
+  EXPECT_NEAR(WhitenedErrorNorm(e, a, b), plain, 1e-12);
+  e.information *= 400;  // σ twenty times smaller
+  EXPECT_NEAR(WhitenedErrorNorm(e, a, b), 20 * plain, 1e-10);
+}
+
+// The drifted loop's newest keyframes move and the rest stay exactly where they were; an edge
+// between two held keyframes, however wrong, changes nothing.
+TEST(PoseGraph, APartSolveMovesOnlyItsVerticesAndIgnoresEdgesBetweenHeldOnes) {
+  std::mt19937 rng(18);
+  LoopProblem p = MakeLoop(12, 0.0, rng);
+  PoseGraphEdge wrong;  // between held vertices 2 and 5
+  wrong.from = 2;
+  wrong.to = 5;
+  wrong.S_from_to = Sim3(SO3::Exp(Vec3(0.4, 0, 0)), 2.0, Vec3(1, 0, 0));
+  std::vector<PoseGraphEdge> with_wrong = p.edges;
+  with_wrong.push_back(wrong);
+  const std::set<int> movable = {8, 9, 10, 11};
+  std::map<int, Sim3> poses = p.drifted, poses_wrong = p.drifted;
+  const auto summary = OptimisePoseGraphPart(p.edges, movable, PoseGraphOptions{}, &poses);
+  ASSERT_TRUE(summary.usable) << summary.report;
+  OptimisePoseGraphPart(with_wrong, movable, PoseGraphOptions{}, &poses_wrong);
+  for (int id = 0; id < 12; ++id) {
+    if (movable.count(id)) {
+      // Between held 7 (drifted) and held 0 (true) through the loop edge: moved.
+      EXPECT_GT(PoseDistance(poses[id], p.drifted[id]), 1e-3) << id;
+    } else {
+      EXPECT_LT(PoseDistance(poses[id], p.drifted[id]), 1e-12) << id;
+    }
+    EXPECT_LT(PoseDistance(poses[id], poses_wrong[id]), 1e-12) << id;
+  }
+  // With every vertex but the gauge movable it is the whole solve.
+  std::map<int, Sim3> whole = p.drifted, all = p.drifted;
+  OptimisePoseGraph(p.edges, {0}, PoseGraphOptions{}, &whole);
+  std::set<int> all_but_gauge;
+  for (int id = 1; id < 12; ++id) all_but_gauge.insert(id);
+  OptimisePoseGraphPart(p.edges, all_but_gauge, PoseGraphOptions{}, &all);
+  for (int id = 0; id < 12; ++id) EXPECT_LT(PoseDistance(whole[id], all[id]), 1e-12) << id;
+}
+
 }  // namespace
 }  // namespace rsslam::optim

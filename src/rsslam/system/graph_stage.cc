@@ -2,12 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <set>
 
 #include "rsslam/util/error.h"
 #include "rsslam/util/timer.h"
 
 namespace rsslam::system {
+namespace {
+
+// χ² with 7 degrees of freedom (a Sim(3) edge's whitened error), 99 % quantile: an edge beyond
+// it disagrees with the graph's poses by more than its own uncertainty explains.
+constexpr double kChi2Quantile99Dof7 = 18.475;
+
+}  // namespace
 
 GraphStage::GraphStage(const SystemOptions& options, KeyframeStore* store, SystemStats* stats)
     : options_(options), store_(store), stats_(stats) {}
@@ -17,6 +26,7 @@ void GraphStage::StartMap(int id) { newest_in_graph_ = std::max(newest_in_graph_
 void GraphStage::Reset() {
   edges_.clear();
   newest_in_graph_ = -1;
+  held_edges_.clear();
   alignment_cache_.clear();  // keyframe ids start again from 0
 }
 
@@ -43,10 +53,32 @@ void GraphStage::ApplyWindowEdges(const std::vector<optim::PoseGraphEdge>& windo
 
 void GraphStage::Finish(int last_id, std::shared_ptr<const TrackingReference> last_reference) {
   if (last_id >= 0) FinishKeyframe(*store_->Slot(last_id), std::move(last_reference));
-  Optimise();
+  Optimise(true);
 }
 
-void GraphStage::Optimise() {
+int GraphStage::FirstActive() const {
+  const int active = options_.loop.active_keyframes;
+  return active <= 0 ? std::numeric_limits<int>::min() : newest_in_graph_ - active + 1;
+}
+
+bool GraphStage::HeldPartDisagrees(const std::map<int, Sim3>& poses) const {
+  for (const int index : held_edges_) {
+    const optim::PoseGraphEdge& e = edges_[index];
+    const double error = optim::WhitenedErrorNorm(e, poses.at(e.from), poses.at(e.to));
+    if (error * error > kChi2Quantile99Dof7) return true;
+  }
+  return false;
+}
+
+bool GraphStage::Solve(int first_movable, int gauge, std::map<int, Sim3>* poses) const {
+  std::set<int> movable;
+  for (const auto& [id, S] : *poses) {
+    if (id != gauge && id >= first_movable) movable.insert(id);
+  }
+  return optim::OptimisePoseGraphPart(edges_, movable, options_.loop.pose_graph, poses).usable;
+}
+
+void GraphStage::Optimise(bool whole) {
   if (edges_.empty()) return;
   Stopwatch watch;
   // The keyframes the graph knows; the threaded mapping stage may add newer ones meanwhile.
@@ -57,9 +89,14 @@ void GraphStage::Optimise() {
     }
     return slots.front()->id;
   });
-  const optim::PoseGraphSummary summary =
-      optim::OptimisePoseGraph(edges_, {gauge}, options_.loop.pose_graph, &poses);
-  if (summary.usable) {
+  bool usable = false;
+  whole = whole || options_.loop.active_keyframes <= 0;
+  if (!whole) {
+    usable = Solve(FirstActive(), gauge, &poses);
+    whole = !usable || HeldPartDisagrees(poses);
+  }
+  if (whole) usable = Solve(gauge, gauge, &poses);
+  if (usable) {
     store_->Locked([&](const auto& slots) {
       std::map<int, Sim3> before;  // poses before this update
       for (const auto& slot : slots) {
@@ -76,7 +113,9 @@ void GraphStage::Optimise() {
     });
   }
   ++stats_->graph_optimisations;
+  if (whole) ++stats_->graph_whole_solves;
   finished_since_optimisation_ = 0;
+  held_edges_.clear();
   stats_->times.graph_s += watch.ElapsedSeconds();
 }
 
@@ -94,12 +133,15 @@ void GraphStage::AddConstraint(KeyframeSlot& a, KeyframeSlot& b,
     return;
   }
   ++stats_->sim3_constraints;
+  int index = static_cast<int>(edges_.size());
   if (to_parent && b.odometry_edge >= 0 && !options_.loop.keep_odometry_edge) {
-    edges_[b.odometry_edge] = c.edge;  // replaces the odometry edge parent → b
+    index = b.odometry_edge;
+    edges_[index] = c.edge;  // replaces the odometry edge parent → b
   } else {
     edges_.push_back(c.edge);
     ++stats_->graph_edges;
   }
+  if (std::min(a.id, b.id) < FirstActive()) held_edges_.push_back(index);
   if (far) {
     ++stats_->loop_constraints;
     *loop_closed = true;
@@ -157,7 +199,7 @@ void GraphStage::FinishKeyframe(KeyframeSlot& slot,
   stats_->times.constraints_s += watch.ElapsedSeconds();
   ++finished_since_optimisation_;
   if (loop_closed || finished_since_optimisation_ >= options_.loop.optimise_every_keyframes) {
-    Optimise();
+    Optimise(false);
   }
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <deque>
+#include <map>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -38,7 +39,16 @@ class GraphStage {
   // A finished keyframe's alignment data, from the cache or built (and cached).
   std::shared_ptr<const loop::KeyframeAlignmentData> AlignmentData(
       const KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference = nullptr);
-  void Optimise();
+  // The solve after a keyframe moves the newest LoopOptions::active_keyframes keyframes and
+  // holds the rest; the whole graph (all but the gauge) is solved instead when `whole`, or when
+  // a constraint into the held part still disagrees with the solved poses (HeldPartDisagrees).
+  void Optimise(bool whole);
+  // Moves the keyframes from `first_movable` on except the gauge; false if the solve failed.
+  bool Solve(int first_movable, int gauge, std::map<int, Sim3>* poses) const;
+  int FirstActive() const;  // the oldest keyframe id a solve after a keyframe moves
+  // Whether a constraint added since the last solve with an end in the held part disagrees
+  // with `poses` beyond its own uncertainty (χ², 99 %).
+  bool HeldPartDisagrees(const std::map<int, Sim3>& poses) const;
   // The window back end's edges: each replaces its pair's odometry (or earlier window) edge.
   void ApplyWindowEdges(const std::vector<optim::PoseGraphEdge>& window_edges);
 
@@ -48,6 +58,7 @@ class GraphStage {
   std::vector<optim::PoseGraphEdge> edges_;
   int newest_in_graph_ = -1;  // newest keyframe id the graph has an edge or the gauge for
   int finished_since_optimisation_ = 0;
+  std::vector<int> held_edges_;  // edges_ indices of those constraints (HeldPartDisagrees)
   // Alignment data of recently used finished keyframes, most recent last
   // (LoopOptions::alignment_cache_keyframes).
   std::deque<std::pair<int, std::shared_ptr<const loop::KeyframeAlignmentData>>> alignment_cache_;

@@ -188,6 +188,10 @@ struct LoopOptions {
   bool keep_odometry_edge = false;
   int optimise_every_keyframes = 1;  // and whenever a loop constraint is added
   int min_loop_id_gap = 10;          // ids further apart close a loop
+  // The solve after a keyframe moves the newest this many keyframes and holds the rest, so its
+  // cost does not grow with the map; the whole graph is solved when a loop constraint into the
+  // held part disagrees with it, and at the end (0: always the whole graph).
+  int active_keyframes = 50;
   // Finished keyframes whose alignment data (~8 MB at 640 × 480) is kept for constraints.
   int alignment_cache_keyframes = 8;
   loop::ConstraintOptions constraints;
@@ -201,6 +205,8 @@ struct LoopOptions {
     v(keep_odometry_edge, Opt("keep_odometry_edge", "Keep odometry edges beside alignments"));
     v(optimise_every_keyframes, Opt("optimise_every_keyframes", "Solve every so many").Min(1));
     v(min_loop_id_gap, Opt("min_loop_id_gap", "Id gap of a loop").Min(1));
+    v(active_keyframes,
+      Opt("active_keyframes", "Newest keyframes a solve moves (0: the whole graph)").Min(0));
     v(alignment_cache_keyframes, Opt("alignment_cache_keyframes", "Alignment data kept").Min(0));
     v.Group(constraints, "constraints");
     v.Group(pose_graph, "pose_graph");

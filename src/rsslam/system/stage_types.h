@@ -47,6 +47,7 @@ struct SystemStats {
   int64_t loop_constraints = 0;      // of those, between keyframes far apart in id (loops)
   int64_t rejected_constraints = 0;  // pairs whose alignment was lost or failed the check
   int64_t graph_optimisations = 0;   // pose-graph solves (incremental and final)
+  int64_t graph_whole_solves = 0;    // of those, of the whole graph (else its newest keyframes)
   // rectify_s, track_s, view_s: tracking; depth_s, keyframe_s, snapshot_s, window_s: mapping;
   // the rest: graph.
   StageTimes times;

@@ -1,0 +1,2 @@
+add_executable(bench_pose_graph bench_pose_graph.cc)
+target_link_libraries(bench_pose_graph PRIVATE rsslam_optim benchmark::benchmark)
