@@ -27,17 +27,19 @@ void GraphStage::Reset() {
   edges_.clear();
   newest_in_graph_ = -1;
   held_edges_.clear();
+  finished_since_optimisation_ = 0;
+  loop_closed_since_optimisation_ = false;
   alignment_cache_.clear();  // keyframe ids start again from 0
 }
 
-void GraphStage::Process(const GraphJob& job) {
+void GraphStage::Process(const GraphJob& job, bool more_waiting) {
   KeyframeSlot* made = store_->Slot(job.new_id);
   made->odometry_edge = static_cast<int>(edges_.size());
   edges_.push_back(job.odometry);
   ++stats_->graph_edges;
   ApplyWindowEdges(job.window_edges);
   newest_in_graph_ = std::max(newest_in_graph_, job.new_id);
-  FinishKeyframe(*store_->Slot(job.finished_id), job.finished_reference);
+  FinishKeyframe(*store_->Slot(job.finished_id), job.finished_reference, !more_waiting);
   store_->CompactOutside(job.new_id, options_.map.full_keyframes, options_.map.compact_in_memory);
 }
 
@@ -115,6 +117,7 @@ void GraphStage::Optimise(bool whole) {
   ++stats_->graph_optimisations;
   if (whole) ++stats_->graph_whole_solves;
   finished_since_optimisation_ = 0;
+  loop_closed_since_optimisation_ = false;
   held_edges_.clear();
   stats_->times.graph_s += watch.ElapsedSeconds();
 }
@@ -169,7 +172,7 @@ std::shared_ptr<const loop::KeyframeAlignmentData> GraphStage::AlignmentData(
 }
 
 void GraphStage::FinishKeyframe(KeyframeSlot& slot,
-                                std::shared_ptr<const TrackingReference> reference) {
+                                std::shared_ptr<const TrackingReference> reference, bool solve) {
   if (!options_.loop.enabled || slot.finished) return;
   slot.finished = true;
   Stopwatch watch;
@@ -198,7 +201,9 @@ void GraphStage::FinishKeyframe(KeyframeSlot& slot,
     AddConstraint(*store_->Slot(id), slot, *data, false, &loop_closed);
   stats_->times.constraints_s += watch.ElapsedSeconds();
   ++finished_since_optimisation_;
-  if (loop_closed || finished_since_optimisation_ >= options_.loop.optimise_every_keyframes) {
+  loop_closed_since_optimisation_ = loop_closed_since_optimisation_ || loop_closed;
+  if (solve && (loop_closed_since_optimisation_ ||
+                finished_since_optimisation_ >= options_.loop.optimise_every_keyframes)) {
     Optimise(false);
   }
 }

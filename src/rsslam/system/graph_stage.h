@@ -24,8 +24,10 @@ class GraphStage {
   // A map started with keyframe `id` (the gauge).
   void StartMap(int id);
   // A new keyframe: its odometry edge, then the finished keyframe's constraints and (maybe) a
-  // solve.
-  void Process(const GraphJob& job);
+  // solve. `more_waiting`: more jobs are queued behind this one (threaded), so the solve waits
+  // for the last of them: a graph stage that fell behind catches up instead of solving a graph
+  // about to change.
+  void Process(const GraphJob& job, bool more_waiting = false);
   // End of the run: the last keyframe's constraints (a return to the start is found here at the
   // latest), then the final solve.
   void Finish(int last_id, std::shared_ptr<const TrackingReference> last_reference);
@@ -33,7 +35,8 @@ class GraphStage {
 
  private:
   // `reference`: the slot's clean tracking reference when the caller has one (else built).
-  void FinishKeyframe(KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference);
+  void FinishKeyframe(KeyframeSlot& slot, std::shared_ptr<const TrackingReference> reference,
+                      bool solve = true);
   void AddConstraint(KeyframeSlot& a, KeyframeSlot& b, const loop::KeyframeAlignmentData& db,
                      bool to_parent, bool* loop_closed);
   // A finished keyframe's alignment data, from the cache or built (and cached).
@@ -58,6 +61,7 @@ class GraphStage {
   std::vector<optim::PoseGraphEdge> edges_;
   int newest_in_graph_ = -1;  // newest keyframe id the graph has an edge or the gauge for
   int finished_since_optimisation_ = 0;
+  bool loop_closed_since_optimisation_ = false;
   std::vector<int> held_edges_;  // edges_ indices of those constraints (HeldPartDisagrees)
   // Alignment data of recently used finished keyframes, most recent last
   // (LoopOptions::alignment_cache_keyframes).

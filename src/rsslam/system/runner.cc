@@ -171,7 +171,7 @@ class ThreadedRunner : public Runner {
   void GraphLoop() {
     LowerThisThreadPriority(options_.runner.graph_thread_nice);
     while (std::optional<GraphJob> job = graph_queue_.Pop()) {
-      Guarded([&] { graph_->Process(*job); });
+      Guarded([&] { graph_->Process(*job, /*more_waiting=*/graph_queue_.size() > 0); });
       JobDone(/*mapping=*/false);
     }
   }
