@@ -19,8 +19,9 @@ for mode in off aware; do
     --runner threaded --rolling-shutter "$mode"
 done
 # Keyframes compacted and spilled to disk by the graph thread while tracking relocalises onto
-# old ones.
-printf 'map:\n  full_keyframes: 2\n  compact_in_memory: 0\n' >"$tmp/compact.yaml"
+# old ones, and its solves moving the newest two keyframes only.
+printf 'map:\n  full_keyframes: 2\n  compact_in_memory: 0\nloop:\n  active_keyframes: 2\n' \
+  >"$tmp/compact.yaml"
 build-tsan/apps/rsslam/rsslam run --dataset "$tmp/seq/rs" --out "$tmp/run-compact" --quiet \
   --runner threaded --config "$tmp/compact.yaml"
 echo "tsan: threaded runner clean"
