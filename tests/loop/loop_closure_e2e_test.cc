@@ -84,7 +84,8 @@ TEST(LoopClosureE2E, LoopPresetClosesTheLoopAndHalvesTheEndPointError) {
 
 // The lap's 29 keyframes with a solve that moves only the newest 8: the loop constraints back
 // to the first keyframes disagree with the held part, so the whole graph is solved then, and
-// the map comes out as with whole solves throughout.
+// the map comes out as with whole solves throughout. (Without that trigger the run makes one
+// whole solve fewer: only the final one would close the loop.)
 TEST(LoopClosureE2E, WithOnlyTheNewestKeyframesMovedTheLoopStillClosesTheWholeMap) {
   const fs::path dir = testing::ScratchDir("loop_closure_active_e2e");
   const fs::path seq = SimulateLap(dir);
@@ -103,8 +104,10 @@ TEST(LoopClosureE2E, WithOnlyTheNewestKeyframesMovedTheLoopStillClosesTheWholeMa
   EXPECT_EQ(whole.summary["graph_whole_solves"].get<int>(),
             whole.summary["graph_optimisations"].get<int>());
   EXPECT_GE(newest.summary["loop_constraints"].get<int>(), 1);
-  EXPECT_GE(whole_solves, 2);  // the loop's and the final one
-  EXPECT_LE(whole_solves, solves / 4);
+  // Whole: the 8 solves while the map fits in the newest 8, at least one after a loop
+  // constraint that disagreed, and the final one; the rest hold the older keyframes.
+  EXPECT_GE(whole_solves, 8 + 2);
+  EXPECT_GE(solves - whole_solves, 10);
   EXPECT_LE(newest.keyframe_ate_m, 1.1 * whole.keyframe_ate_m + 0.001);
   EXPECT_LE(newest.end_error_m, 0.5 * without.end_error_m);
 }

@@ -92,7 +92,8 @@ void GraphStage::Optimise(bool whole) {
     return slots.front()->id;
   });
   bool usable = false;
-  whole = whole || options_.loop.active_keyframes <= 0;
+  // While the map is no larger than the active part, a solve of the newest is of the whole.
+  whole = whole || options_.loop.active_keyframes <= 0 || FirstActive() <= gauge + 1;
   if (!whole) {
     usable = Solve(FirstActive(), gauge, &poses);
     whole = !usable || HeldPartDisagrees(poses);

@@ -86,14 +86,16 @@ TEST(GraphStage, ASolveAfterAKeyframeMovesTheNewestOnlyAndTheLastOneTheWholeGrap
   further.S_from_to = Sim3(SO3(), 1.0, Vec3(0.09, 0, 0));
   further.information = 1e4 * Mat7::Identity();
   last.window_edges = {further};
+  // Whole while the map had at most 3 keyframes after the first (newest ids 1, 2, 3).
+  EXPECT_EQ(g.stats.graph_whole_solves, 3);
   g.stage.Process(last);
-  EXPECT_EQ(g.stats.graph_whole_solves, 0);
+  EXPECT_EQ(g.stats.graph_whole_solves, 3);
   for (int id = 0; id < 4; ++id) {
     EXPECT_EQ((g.store.PoseOf(id).Inverse() * before[id]).Log().norm(), 0.0) << id;
   }
   EXPECT_GT((g.store.PoseOf(6).Inverse() * before[6]).Log().norm(), 0.01);
   g.stage.Finish(6, nullptr);
-  EXPECT_EQ(g.stats.graph_whole_solves, 1);
+  EXPECT_EQ(g.stats.graph_whole_solves, 4);
   EXPECT_EQ(g.stats.graph_optimisations, 8);  // one per keyframe, the last one's, the whole one
 }
 
