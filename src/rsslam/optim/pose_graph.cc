@@ -101,13 +101,9 @@ PoseGraphSummary OptimisePoseGraphPart(const std::vector<PoseGraphEdge>& edges,
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  const auto block = [&](int id) {
+  const auto block = [&](int id) {  // the vertex's parameters, made on first use
     auto it = params.find(id);
-    if (it == params.end()) {
-      const auto pose = S_w_kf->find(id);
-      RSSLAM_CHECK_MSG(pose != S_w_kf->end(), "edge names a missing vertex " << id);
-      it = params.emplace(id, Sim3Params(pose->second)).first;
-    }
+    if (it == params.end()) it = params.emplace(id, Sim3Params(S_w_kf->at(id))).first;
     return it->second.data();
   };
   for (const PoseGraphEdge& e : edges) {

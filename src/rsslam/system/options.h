@@ -189,8 +189,8 @@ struct LoopOptions {
   int optimise_every_keyframes = 1;  // and whenever a loop constraint is added
   int min_loop_id_gap = 10;          // ids further apart close a loop
   // The solve after a keyframe moves the newest this many keyframes and holds the rest, so its
-  // cost does not grow with the map; the whole graph is solved when a loop constraint into the
-  // held part disagrees with it, and at the end (0: always the whole graph).
+  // cost does not grow with the map; the whole graph is solved when a constraint into the held
+  // part still disagrees with the solved poses (χ², 99 %), and at the end (0: always whole).
   int active_keyframes = 50;
   // Finished keyframes whose alignment data (~8 MB at 640 × 480) is kept for constraints.
   int alignment_cache_keyframes = 8;
