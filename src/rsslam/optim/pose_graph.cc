@@ -63,6 +63,25 @@ ceres::CostFunction* NewEdgeCost(const PoseGraphEdge& e) {
       new RelativeSim3Cost(e.S_from_to, sqrt_info));
 }
 
+// Solves a built problem with the options' Levenberg–Marquardt settings.
+PoseGraphSummary Solve(const PoseGraphOptions& options, ceres::Problem* problem) {
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.num_threads = options.num_threads;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary ceres_summary;
+  ceres::Solve(solver_options, problem, &ceres_summary);
+  PoseGraphSummary summary;
+  summary.iterations = static_cast<int>(ceres_summary.iterations.size());
+  summary.initial_cost = ceres_summary.initial_cost;
+  summary.final_cost = ceres_summary.final_cost;
+  summary.usable = ceres_summary.IsSolutionUsable();
+  summary.report = ceres_summary.BriefReport();
+  return summary;
+}
+
 }  // namespace
 
 void PoseGraphOptions::Check() const { CheckOptionRanges(*this, "pose_graph."); }
@@ -124,20 +143,7 @@ PoseGraphSummary OptimisePoseGraphPart(const std::vector<PoseGraphEdge>& edges,
   }
   if (!held) problem.SetParameterBlockConstant(params.begin()->second.data());  // the gauge
 
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.function_tolerance = options.function_tolerance;
-  solver_options.num_threads = options.num_threads;
-  solver_options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary ceres_summary;
-  ceres::Solve(solver_options, &problem, &ceres_summary);
-
-  summary.iterations = static_cast<int>(ceres_summary.iterations.size());
-  summary.initial_cost = ceres_summary.initial_cost;
-  summary.final_cost = ceres_summary.final_cost;
-  summary.usable = ceres_summary.IsSolutionUsable();
-  summary.report = ceres_summary.BriefReport();
+  summary = Solve(options, &problem);
   if (summary.usable) {
     for (auto& [id, p] : params) (*S_w_kf)[id] = Sim3FromParams(p.data());
   }
