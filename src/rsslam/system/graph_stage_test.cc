@@ -4,32 +4,20 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <memory>
 #include <vector>
+
+#include "rsslam/testing/keyframe_slot.h"
 
 namespace rsslam::system {
 namespace {
 
 constexpr int kWidth = 160, kHeight = 120;
 
-// Keyframe `id` a step along x from its parent, with a textured image and a flat depth.
-std::unique_ptr<KeyframeSlot> Slot(int id, const PinholeCamera& camera) {
-  auto slot = std::make_unique<KeyframeSlot>();
-  slot->id = id;
+// Keyframe `id` a step along x from its parent.
+std::unique_ptr<KeyframeSlot> Slot(int id) {
+  auto slot = testing::RetiredSlot(id, kWidth, kHeight);
   slot->parent = id - 1;
-  slot->retired = true;
-  ImageF image(kWidth, kHeight);
-  for (int y = 0; y < kHeight; ++y)
-    for (int x = 0; x < kWidth; ++x)
-      image(x, y) = static_cast<float>(128 + 60 * std::sin(0.3 * x + 2 * id) * std::cos(0.2 * y));
-  slot->kf.frame = Frame::Build(id, 0.1 * id, image, camera, 3);
-  slot->kf.depth.Reset(kWidth, kHeight);
-  for (int i = 0; i < kWidth * kHeight; i += 3) {
-    slot->kf.depth.valid[i] = 1;
-    slot->kf.depth.idepth[i] = 0.5f;
-    slot->kf.depth.idepth_var[i] = 1e-3f;
-  }
   slot->kf.S_w_kf = Sim3(SO3(), 1.0, Vec3(0.05 * id, 0, 0));
   return slot;
 }
@@ -47,8 +35,8 @@ GraphJob Job(int new_id) {
 struct Graph {
   explicit Graph(int keyframes, int active_keyframes = 50) : stage(options, &store, &stats) {
     options.loop.active_keyframes = active_keyframes;
-    options.camera = PinholeCamera::Centred(kWidth, kHeight, 120);
-    for (int id = 0; id < keyframes; ++id) store.Add(Slot(id, options.camera));
+    options.camera = PinholeCamera::Centred(kWidth, kHeight, 0.8 * kWidth);  // as the slots'
+    for (int id = 0; id < keyframes; ++id) store.Add(Slot(id));
     stage.StartMap(0);
   }
   SystemOptions options;

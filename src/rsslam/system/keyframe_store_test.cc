@@ -7,28 +7,14 @@
 #include <cstring>
 #include <filesystem>
 
+#include "rsslam/testing/keyframe_slot.h"
+
 namespace rsslam::system {
 namespace {
 
 namespace fs = std::filesystem;
 
-// Keyframe `id`, replaced as the current one, with a few depth estimates that tell it apart.
-std::unique_ptr<KeyframeSlot> RetiredSlot(int id) {
-  auto slot = std::make_unique<KeyframeSlot>();
-  slot->id = id;
-  slot->retired = true;
-  ImageF image(40, 30);
-  for (int y = 0; y < 30; ++y)
-    for (int x = 0; x < 40; ++x) image(x, y) = static_cast<float>((x * 5 + y * 3 + id) % 256);
-  slot->kf.frame = Frame::Build(id, 0.1 * id, image, PinholeCamera::Centred(40, 30, 32), 2);
-  slot->kf.depth.Reset(40, 30);
-  for (int i = id; i < 1200; i += 7) {
-    slot->kf.depth.valid[i] = 1;
-    slot->kf.depth.idepth[i] = 0.5f + 0.01f * id;
-    slot->kf.depth.idepth_var[i] = 1e-3f;
-  }
-  return slot;
-}
+using testing::RetiredSlot;
 
 bool SameImage(const ImageF& a, const ImageF& b) {
   if (a.width() != b.width() || a.height() != b.height()) return false;
