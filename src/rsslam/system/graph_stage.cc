@@ -92,8 +92,9 @@ void GraphStage::Optimise(bool whole) {
     return slots.front()->id;
   });
   bool usable = false;
-  // While the map is no larger than the active part, a solve of the newest is of the whole.
-  whole = whole || options_.loop.active_keyframes <= 0 || FirstActive() <= gauge + 1;
+  // A solve of the newest is of the whole while the map is no larger than the active part
+  // (always with active_keyframes 0: FirstActive is then the lowest id).
+  whole = whole || FirstActive() <= gauge + 1;
   if (!whole) {
     usable = Solve(FirstActive(), gauge, &poses);
     whole = !usable || HeldPartDisagrees(poses);
@@ -101,12 +102,13 @@ void GraphStage::Optimise(bool whole) {
   if (whole) usable = Solve(gauge, gauge, &poses);
   if (usable) {
     store_->Locked([&](const auto& slots) {
-      std::map<int, Sim3> before;  // poses before this update
+      std::vector<Sim3> before;  // poses before this update, by id (slots come in id order)
+      before.reserve(slots.size());
       for (const auto& slot : slots) {
-        before[slot->id] = slot->kf.S_w_kf;
+        before.push_back(slot->kf.S_w_kf);
         if (slot->id <= newest_in_graph_) {
           slot->kf.S_w_kf = poses[slot->id];
-        } else if (before.count(slot->parent)) {
+        } else if (slot->parent >= 0) {
           // Made during the solve: keeps its pose relative to its parent.
           slot->kf.S_w_kf =
               slots[slot->parent]->kf.S_w_kf * (before[slot->parent].Inverse() * slot->kf.S_w_kf);
