@@ -2,11 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <random>
 #include <utility>
+#include <vector>
 
 #include "rsslam/image/image_io.h"
+#include "rsslam/image/sample.h"
 #include "support/test_paths.h"
 
 namespace rsslam {
@@ -97,6 +102,41 @@ TEST(ImageIo, SixteenBitPngStoresScaledValues) {
       const double expected = std::min(65535.0, std::round(depth(x, y) * 5000.0));
       EXPECT_NEAR(stored, expected, 0.01) << x << "," << y;
     }
+  }
+}
+
+// The many-point loop against ImageF::Bilinear of the clamped point, on both of its loops and a
+// count of points that leaves a tail: bit for bit, points on and beyond every border included.
+TEST(SampleBilinearClamped, IsBilinearOfTheClampedPointBitForBit) {
+  const int w = 37, h = 23;
+  ImageF image(w, h);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> value(-50.0f, 300.0f), ux(-3.0f, w + 2.0f),
+      uy(-3.0f, h + 2.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) image(x, y) = value(rng);
+  std::vector<float> xs = {0.0f, w - 1.0f, w - 1.0f, -0.0f, 5.0f, w - 1.5f, -1e-7f, w - 1.0f + 1e-5f};
+  std::vector<float> ys = {0.0f, h - 1.0f, 4.5f, 3.25f, h - 1.0f, -2.0f, h + 7.0f, 0.5f};
+  while (xs.size() < 1003) {
+    xs.push_back(ux(rng));
+    ys.push_back(uy(rng));
+  }
+  const int n = static_cast<int>(xs.size());
+  for (const bool allow_avx2 : {false, true}) {
+    std::vector<float> out(n);
+    std::vector<uint8_t> inside(n, 7);
+    SampleBilinearClamped(image, xs.data(), ys.data(), n, out.data(), inside.data(), allow_avx2);
+    int outside = 0;
+    for (int k = 0; k < n; ++k) {
+      const float cx = std::clamp(xs[k], 0.0f, w - 1.0f), cy = std::clamp(ys[k], 0.0f, h - 1.0f);
+      const float expected = image.Bilinear(cx, cy);
+      ASSERT_EQ(std::memcmp(&out[k], &expected, sizeof expected), 0)
+          << "point " << k << " (" << xs[k] << ", " << ys[k] << "): " << out[k] << " vs "
+          << expected << (allow_avx2 ? " (avx2)" : " (baseline)");
+      ASSERT_EQ(inside[k], cx == xs[k] && cy == ys[k] ? 1 : 0) << "point " << k;
+      outside += inside[k] == 0;
+    }
+    EXPECT_GT(outside, 100);  // the border cases were exercised
   }
 }
 

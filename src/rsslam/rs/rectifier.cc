@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
+#include "rsslam/image/sample.h"
 #include "rsslam/util/error.h"
 
 namespace rsslam::rs {
@@ -120,6 +122,35 @@ Eigen::Vector2d RowWarp::RectifiedPixel(const Eigen::Vector2d& y_rs, double idep
   return lambda * u.head<2>() - idepth * v.head<2>();
 }
 
+namespace {
+
+typedef float F8 __attribute__((vector_size(32)));
+
+// out[k] = a + k·d for k < n, 8 at a time (GCC/Clang vector extensions), each as the plain loop
+// computes it: float(k) · d, then + a, no fused multiply-add.
+void FillLinear(float a, float d, int n, float* out) {
+  const F8 lane = {0, 1, 2, 3, 4, 5, 6, 7};
+  int k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const F8 v = (lane + static_cast<float>(k)) * d + a;
+    std::memcpy(out + k, &v, sizeof v);
+  }
+  for (; k < n; ++k) out[k] = static_cast<float>(k) * d + a;
+}
+
+// The bicubic counterpart of SampleBilinearClamped, one pixel at a time.
+void SampleBicubicRow(const ImageF& image, const float* x, const float* y, float* out,
+                      uint8_t* inside) {
+  const float max_x = static_cast<float>(image.width() - 1);
+  const float max_y = static_cast<float>(image.height() - 1);
+  for (int k = 0; k < image.width(); ++k) {
+    if (inside) inside[k] = x[k] >= 0 && y[k] >= 0 && x[k] <= max_x && y[k] <= max_y;
+    out[k] = image.Bicubic(std::clamp(x[k], 0.0f, max_x), std::clamp(y[k], 0.0f, max_y));
+  }
+}
+
+}  // namespace
+
 void RectifyImage(const ImageF& rs_image, const RowWarp& warp, ImageF* rectified,
                   std::vector<uint8_t>* valid) {
   const int w = rs_image.width(), h = rs_image.height();
@@ -144,10 +175,8 @@ void RectifyImage(const ImageF& rs_image, const RowWarp& warp, ImageF* rectified
       gy[j * gw + i] = static_cast<float>(s.y());
     }
   }
-  const float max_x = static_cast<float>(w - 1), max_y = static_cast<float>(h - 1);
-  const bool bicubic = warp.options().interpolation == RectifyInterpolation::kBicubic;
   // Per output row: the grid interpolated to this row once, then linear along x.
-  std::vector<float> row_sx(gw), row_sy(gw);
+  std::vector<float> row_sx(gw), row_sy(gw), sx(w), sy(w);
   for (int y = 0; y < h; ++y) {
     const int j0 = std::min(y / step, gh - 2);
     const float y0 = static_cast<float>(j0 * step);
@@ -158,22 +187,20 @@ void RectifyImage(const ImageF& rs_image, const RowWarp& warp, ImageF* rectified
       row_sx[i] = gx[a] + fy * (gx[a + gw] - gx[a]);
       row_sy[i] = gy[a] + fy * (gy[a + gw] - gy[a]);
     }
-    float* out = rectified->row(y);
-    uint8_t* valid_row = valid ? valid->data() + static_cast<size_t>(y) * w : nullptr;
     for (int i0 = 0; i0 + 1 < gw; ++i0) {
       const int xa = i0 * step, xb = std::min((i0 + 1) * step, w - 1);
       const float inv_len = 1.0f / static_cast<float>(xb - xa);
       const float dsx = (row_sx[i0 + 1] - row_sx[i0]) * inv_len;
       const float dsy = (row_sy[i0 + 1] - row_sy[i0]) * inv_len;
       const int x_end = (i0 + 2 == gw) ? xb + 1 : xb;
-      for (int x = xa; x < x_end; ++x) {
-        const float sx = row_sx[i0] + (x - xa) * dsx;
-        const float sy = row_sy[i0] + (x - xa) * dsy;
-        const bool inside = sx >= 0 && sy >= 0 && sx <= max_x && sy <= max_y;
-        if (valid_row && !inside) valid_row[x] = 0;
-        const float cx = std::clamp(sx, 0.0f, max_x), cy = std::clamp(sy, 0.0f, max_y);
-        out[x] = bicubic ? rs_image.Bicubic(cx, cy) : rs_image.Bilinear(cx, cy);
-      }
+      FillLinear(row_sx[i0], dsx, x_end - xa, sx.data() + xa);
+      FillLinear(row_sy[i0], dsy, x_end - xa, sy.data() + xa);
+    }
+    uint8_t* valid_row = valid ? valid->data() + static_cast<size_t>(y) * w : nullptr;
+    if (warp.options().interpolation == RectifyInterpolation::kBicubic) {
+      SampleBicubicRow(rs_image, sx.data(), sy.data(), rectified->row(y), valid_row);
+    } else {
+      SampleBilinearClamped(rs_image, sx.data(), sy.data(), w, rectified->row(y), valid_row);
     }
   }
 }
