@@ -151,6 +151,48 @@ void SampleBicubicRow(const ImageF& image, const float* x, const float* y, float
 
 }  // namespace
 
+namespace {
+
+// The exact inverse map on a coarse grid (including the last row and column): node (i, j)'s
+// source pixel at (*gx, *gy)[j · nodes_x + i].
+void SourceGrid(const RowWarp& warp, const RectifyGrid& grid, std::vector<float>* gx,
+                std::vector<float>* gy) {
+  gx->resize(grid.size());
+  gy->resize(grid.size());
+  for (int j = 0; j < grid.nodes_y; ++j) {
+    const double py = grid.NodeY(j);
+    for (int i = 0; i < grid.nodes_x; ++i) {
+      const Eigen::Vector2d s = warp.SourcePixel({grid.NodeX(i), py}, warp.NodeInverseDepth(i, j));
+      (*gx)[j * grid.nodes_x + i] = static_cast<float>(s.x());
+      (*gy)[j * grid.nodes_x + i] = static_cast<float>(s.y());
+    }
+  }
+}
+
+// The source coordinate of every pixel of output row y: the grid interpolated to the row once
+// (into `row_s`, one value per node), then linear along x between nodes.
+void RowSource(const RectifyGrid& grid, const std::vector<float>& g, int y,
+               std::vector<float>* row_s, float* s) {
+  const int step = grid.step_px, gw = grid.nodes_x;
+  const int j0 = std::min(y / step, grid.nodes_y - 2);
+  const float y0 = static_cast<float>(j0 * step);
+  const float y1 = static_cast<float>(std::min((j0 + 1) * step, grid.height - 1));
+  const float fy = (y - y0) / (y1 - y0);
+  float* r = row_s->data();
+  for (int i = 0; i < gw; ++i) {
+    const size_t a = static_cast<size_t>(j0) * gw + i;
+    r[i] = g[a] + fy * (g[a + gw] - g[a]);
+  }
+  for (int i0 = 0; i0 + 1 < gw; ++i0) {
+    const int xa = i0 * step, xb = std::min((i0 + 1) * step, grid.width - 1);
+    const float ds = (r[i0 + 1] - r[i0]) * (1.0f / static_cast<float>(xb - xa));
+    const int x_end = (i0 + 2 == gw) ? xb + 1 : xb;
+    FillLinear(r[i0], ds, x_end - xa, s + xa);
+  }
+}
+
+}  // namespace
+
 void RectifyImage(const ImageF& rs_image, const RowWarp& warp, ImageF* rectified,
                   std::vector<uint8_t>* valid) {
   const int w = rs_image.width(), h = rs_image.height();
@@ -161,41 +203,13 @@ void RectifyImage(const ImageF& rs_image, const RowWarp& warp, ImageF* rectified
     for (int y = 0; y < h; ++y) std::copy(rs_image.row(y), rs_image.row(y) + w, rectified->row(y));
     return;
   }
-  // Exact inverse map on a coarse grid (including the last row and column).
-  const int step = warp.options().grid_step_px;
-  const RectifyGrid grid = RectifyGrid::For(w, h, step);
-  const int gw = grid.nodes_x, gh = grid.nodes_y;
-  std::vector<float> gx(grid.size()), gy(gx.size());
-  for (int j = 0; j < gh; ++j) {
-    const double py = grid.NodeY(j);
-    for (int i = 0; i < gw; ++i) {
-      const double px = grid.NodeX(i);
-      const Eigen::Vector2d s = warp.SourcePixel({px, py}, warp.NodeInverseDepth(i, j));
-      gx[j * gw + i] = static_cast<float>(s.x());
-      gy[j * gw + i] = static_cast<float>(s.y());
-    }
-  }
-  // Per output row: the grid interpolated to this row once, then linear along x.
-  std::vector<float> row_sx(gw), row_sy(gw), sx(w), sy(w);
+  const RectifyGrid grid = RectifyGrid::For(w, h, warp.options().grid_step_px);
+  std::vector<float> gx, gy;
+  SourceGrid(warp, grid, &gx, &gy);
+  std::vector<float> row_s(grid.nodes_x), sx(w), sy(w);
   for (int y = 0; y < h; ++y) {
-    const int j0 = std::min(y / step, gh - 2);
-    const float y0 = static_cast<float>(j0 * step);
-    const float y1 = static_cast<float>(std::min((j0 + 1) * step, h - 1));
-    const float fy = (y - y0) / (y1 - y0);
-    for (int i = 0; i < gw; ++i) {
-      const size_t a = static_cast<size_t>(j0) * gw + i;
-      row_sx[i] = gx[a] + fy * (gx[a + gw] - gx[a]);
-      row_sy[i] = gy[a] + fy * (gy[a + gw] - gy[a]);
-    }
-    for (int i0 = 0; i0 + 1 < gw; ++i0) {
-      const int xa = i0 * step, xb = std::min((i0 + 1) * step, w - 1);
-      const float inv_len = 1.0f / static_cast<float>(xb - xa);
-      const float dsx = (row_sx[i0 + 1] - row_sx[i0]) * inv_len;
-      const float dsy = (row_sy[i0 + 1] - row_sy[i0]) * inv_len;
-      const int x_end = (i0 + 2 == gw) ? xb + 1 : xb;
-      FillLinear(row_sx[i0], dsx, x_end - xa, sx.data() + xa);
-      FillLinear(row_sy[i0], dsy, x_end - xa, sy.data() + xa);
-    }
+    RowSource(grid, gx, y, &row_s, sx.data());
+    RowSource(grid, gy, y, &row_s, sy.data());
     uint8_t* valid_row = valid ? valid->data() + static_cast<size_t>(y) * w : nullptr;
     if (warp.options().interpolation == RectifyInterpolation::kBicubic) {
       SampleBicubicRow(rs_image, sx.data(), sy.data(), rectified->row(y), valid_row);
