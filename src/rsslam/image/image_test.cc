@@ -115,7 +115,8 @@ TEST(SampleBilinearClamped, IsBilinearOfTheClampedPointBitForBit) {
       uy(-3.0f, h + 2.0f);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) image(x, y) = value(rng);
-  std::vector<float> xs = {0.0f, w - 1.0f, w - 1.0f, -0.0f, 5.0f, w - 1.5f, -1e-7f, w - 1.0f + 1e-5f};
+  std::vector<float> xs = {0.0f, w - 1.0f, w - 1.0f, -0.0f,
+                           5.0f, w - 1.5f, -1e-7f,   w - 1.0f + 1e-5f};
   std::vector<float> ys = {0.0f, h - 1.0f, 4.5f, 3.25f, h - 1.0f, -2.0f, h + 7.0f, 0.5f};
   while (xs.size() < 1003) {
     xs.push_back(ux(rng));

@@ -82,9 +82,8 @@ void SampleBaseline(const ImageF& image, const float* x, const float* y, int n, 
 }
 
 #if RSSLAM_SAMPLE_AVX2
-__attribute__((target("avx2"))) void SampleAvx2(const ImageF& image, const float* x,
-                                                const float* y, int n, float* out,
-                                                uint8_t* inside) {
+__attribute__((target("avx2"))) void SampleAvx2(const ImageF& image, const float* x, const float* y,
+                                                int n, float* out, uint8_t* inside) {
   SampleLoop<F8, I8>(image, x, y, n, out, inside);
 }
 #endif
@@ -100,8 +99,8 @@ bool SampleAvx2Available() {
 #endif
 }
 
-void SampleBilinearClamped(const ImageF& image, const float* x, const float* y, int n,
-                           float* out, uint8_t* inside, bool allow_avx2) {
+void SampleBilinearClamped(const ImageF& image, const float* x, const float* y, int n, float* out,
+                           uint8_t* inside, bool allow_avx2) {
   RSSLAM_CHECK(image.width() >= 2 && image.height() >= 2);
 #if RSSLAM_SAMPLE_AVX2
   if (allow_avx2 && SampleAvx2Available()) return SampleAvx2(image, x, y, n, out, inside);

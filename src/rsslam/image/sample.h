@@ -11,8 +11,8 @@ namespace rsslam {
 // inside[k] (when given) is 1 where (x[k], y[k]) lay in the image before the clamp, else 0.
 // Needs an image of at least 2 × 2 pixels and coordinates that are not NaN. `allow_avx2` false
 // runs the baseline loop on every CPU (for the tests of both).
-void SampleBilinearClamped(const ImageF& image, const float* x, const float* y, int n,
-                           float* out, uint8_t* inside, bool allow_avx2 = true);
+void SampleBilinearClamped(const ImageF& image, const float* x, const float* y, int n, float* out,
+                           uint8_t* inside, bool allow_avx2 = true);
 
 // Whether SampleBilinearClamped runs its 8-lane AVX2 loop on this CPU (else 4 lanes of SSE2).
 bool SampleAvx2Available();

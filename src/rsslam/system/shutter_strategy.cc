@@ -21,16 +21,22 @@ Frame BuildFrame(const SystemOptions& o, const FrameInput& in, const ImageF& pro
                       o.tracking.reference.num_levels);
 }
 
-// Tracks `frame` from the prediction, with the recovery guesses when that is lost.
+// Tracks `tframe` from the prediction, with the recovery guesses when that is lost.
 void TrackPlain(const SystemOptions& o, SE3Tracker* tracker, const FrameInput& in,
-                const Frame& frame, TrackedFrame* out) {
+                const TrackingFrame& tframe, TrackedFrame* out) {
   tracker->SetMaxFinalCost(in.cost_limit);
-  const TrackingFrame tframe = TrackingFrame::Build(frame, o.tracking.tracker.schedule.finest_level);
   const RecoveryOutcome outcome =
       TrackWithRecovery(*tracker, *in.view->reference, tframe, in.T_kf_pred,
                         in.motion->last_T_kf_f(), in.affine, o.tracking.recovery);
   out->needed_recovery = outcome.guess_index != 0;
   out->tracking = outcome.result;
+}
+
+// The tracker's pyramid of an image straight from it: the same levels and gradients as
+// TrackingFrame::Build of BuildFrame's frame, without the frame's own gradient images.
+TrackingFrame TrackingFrameOf(const SystemOptions& o, const ImageF& image) {
+  return TrackingFrame::Build(image, o.camera, o.tracking.reference.num_levels,
+                              o.tracking.tracker.schedule.finest_level);
 }
 
 class GlobalShutter : public ShutterStrategy {
@@ -41,7 +47,8 @@ class GlobalShutter : public ShutterStrategy {
     Stopwatch watch;
     out.processed = *in.raw;
     out.frame = BuildFrame(o_, in, out.processed);
-    TrackPlain(o_, &tracker_, in, out.frame, &out);
+    TrackPlain(o_, &tracker_, in,
+               TrackingFrame::Build(out.frame, o_.tracking.tracker.schedule.finest_level), &out);
     out.track_s = watch.ElapsedSeconds();
     return out;
   }
@@ -65,27 +72,28 @@ class Rectify : public ShutterStrategy {
     out.processed = given ? *given : RectifyAt(in, in.T_kf_pred);
     out.rectify_s += watch.ElapsedSeconds();
     watch.Restart();
-    out.frame = BuildFrame(o_, in, out.processed);
-    TrackPlain(o_, &tracker_, in, out.frame, &out);
+    TrackPlain(o_, &tracker_, in, TrackingFrameOf(o_, out.processed), &out);
     out.track_s += watch.ElapsedSeconds();
     // Track → rectify with the tracked pose → track again (beyond the thesis' single pass).
-    for (int it = 0; !given && !out.tracking.lost && it < o_.rolling_shutter.rectify.extra_iterations;
-         ++it) {
+    for (int it = 0;
+         !given && !out.tracking.lost && it < o_.rolling_shutter.rectify.extra_iterations; ++it) {
       // The image rectified with the tracked pose is kept even if its re-track is lost (the
       // pose then stays the previous pass').
       watch.Restart();
       out.processed = RectifyAt(in, out.tracking.T_kf_f);
       out.rectify_s += watch.ElapsedSeconds();
       watch.Restart();
-      out.frame = BuildFrame(o_, in, out.processed);
-      const TrackingFrame tframe =
-          TrackingFrame::Build(out.frame, o_.tracking.tracker.schedule.finest_level);
       SE3TrackingResult again =
-          tracker_.Track(*in.view->reference, tframe, out.tracking.T_kf_f, out.tracking.affine);
+          tracker_.Track(*in.view->reference, TrackingFrameOf(o_, out.processed),
+                         out.tracking.T_kf_f, out.tracking.affine);
       out.track_s += watch.ElapsedSeconds();
       if (again.lost) break;
       out.tracking = again;
     }
+    // The depth update's frame, once, of the image kept.
+    watch.Restart();
+    out.frame = BuildFrame(o_, in, out.processed);
+    out.track_s += watch.ElapsedSeconds();
     return out;
   }
   bool rectifies() const override { return true; }
@@ -129,9 +137,9 @@ class Aware : public ShutterStrategy {
   TrackedFrame Track(const FrameInput& in) override {
     TrackedFrame out;
     Stopwatch watch;
-    const TrackingFrame raw = TrackingFrame::Build(*in.raw, o_.camera,
-                                                   o_.tracking.reference.num_levels,
-                                                   o_.tracking.tracker.schedule.finest_level);
+    const TrackingFrame raw =
+        TrackingFrame::Build(*in.raw, o_.camera, o_.tracking.reference.num_levels,
+                             o_.tracking.tracker.schedule.finest_level);
     out.velocity = PredictVelocity(in);
     out.tracking = TrackHeld(in, raw, &out.velocity);
     if (out.tracking.lost) {
