@@ -1,5 +1,6 @@
 #include "rsslam/image/sample.h"
 
+#include <algorithm>
 #include <cstring>
 
 // The loop is written once on GCC/Clang vector extensions and compiled twice: with the x86-64
@@ -88,8 +89,7 @@ __attribute__((target("avx2"))) void SampleAvx2(const ImageF& image, const float
 }
 #endif
 
-}  // namespace
-
+// Whether this CPU runs the 8-lane AVX2 loop (else 4 lanes of SSE2).
 bool SampleAvx2Available() {
 #if RSSLAM_SAMPLE_AVX2
   static const bool available = __builtin_cpu_supports("avx2");
@@ -98,6 +98,8 @@ bool SampleAvx2Available() {
   return false;
 #endif
 }
+
+}  // namespace
 
 void SampleBilinearClamped(const ImageF& image, const float* x, const float* y, int n, float* out,
                            uint8_t* inside, bool allow_avx2) {

@@ -14,7 +14,4 @@ namespace rsslam {
 void SampleBilinearClamped(const ImageF& image, const float* x, const float* y, int n, float* out,
                            uint8_t* inside, bool allow_avx2 = true);
 
-// Whether SampleBilinearClamped runs its 8-lane AVX2 loop on this CPU (else 4 lanes of SSE2).
-bool SampleAvx2Available();
-
 }  // namespace rsslam

@@ -149,10 +149,6 @@ void SampleBicubicRow(const ImageF& image, const float* x, const float* y, float
   }
 }
 
-}  // namespace
-
-namespace {
-
 // The exact inverse map on a coarse grid (including the last row and column): node (i, j)'s
 // source pixel at (*gx, *gy)[j · nodes_x + i].
 void SourceGrid(const RowWarp& warp, const RectifyGrid& grid, std::vector<float>* gx,
