@@ -72,12 +72,15 @@ bool GraphStage::HeldPartDisagrees(const std::map<int, Sim3>& poses) const {
   return false;
 }
 
-bool GraphStage::Solve(int first_movable, int gauge, std::map<int, Sim3>* poses) const {
+bool GraphStage::Solve(int first_movable, int gauge, std::map<int, Sim3>* poses,
+                       int max_iterations) const {
   std::set<int> movable;
   for (const auto& [id, S] : *poses) {
     if (id != gauge && id >= first_movable) movable.insert(id);
   }
-  return optim::OptimisePoseGraphPart(edges_, movable, options_.loop.pose_graph, poses).usable;
+  optim::PoseGraphOptions options = options_.loop.pose_graph;
+  if (max_iterations > 0) options.max_iterations = std::min(options.max_iterations, max_iterations);
+  return optim::OptimisePoseGraphPart(edges_, movable, options, poses).usable;
 }
 
 void GraphStage::Optimise(bool whole) {
@@ -95,11 +98,13 @@ void GraphStage::Optimise(bool whole) {
   // A solve of the newest is of the whole while the map is no larger than the active part
   // (always with active_keyframes 0: FirstActive is then the lowest id).
   whole = whole || FirstActive() <= gauge + 1;
+  int whole_iterations = 0;  // the options' own
   if (!whole) {
     usable = Solve(FirstActive(), gauge, &poses);
     whole = !usable || HeldPartDisagrees(poses);
+    whole_iterations = options_.loop.triggered_whole_iterations;
   }
-  if (whole) usable = Solve(gauge, gauge, &poses);
+  if (whole) usable = Solve(gauge, gauge, &poses, whole_iterations);
   if (usable) {
     store_->Locked([&](const auto& slots) {
       std::vector<Sim3> before;  // poses before this update, by id (slots come in id order)

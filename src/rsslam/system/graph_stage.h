@@ -46,8 +46,10 @@ class GraphStage {
   // holds the rest; the whole graph (all but the gauge) is solved instead when `whole`, or when
   // a constraint into the held part still disagrees with the solved poses (HeldPartDisagrees).
   void Optimise(bool whole);
-  // Moves the keyframes from `first_movable` on except the gauge; false if the solve failed.
-  bool Solve(int first_movable, int gauge, std::map<int, Sim3>* poses) const;
+  // Moves the keyframes from `first_movable` on except the gauge, in at most `max_iterations`
+  // (else pose_graph.max_iterations); false if the solve failed.
+  bool Solve(int first_movable, int gauge, std::map<int, Sim3>* poses,
+             int max_iterations = 0) const;
   int FirstActive() const;  // the oldest keyframe id a solve after a keyframe moves
   // Whether a constraint added since the last solve with an end in the held part disagrees
   // with `poses` beyond its own uncertainty (χ², 99 %).

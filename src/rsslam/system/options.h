@@ -192,6 +192,10 @@ struct LoopOptions {
   // cost does not grow with the map; the whole graph is solved when a constraint into the held
   // part still disagrees with the solved poses (χ², 99 %), and at the end (0: always whole).
   int active_keyframes = 50;
+  // Iterations of a whole solve that a disagreeing constraint triggers: it starts at the newest
+  // keyframes' solution and its first steps spread the correction; the run's last solve
+  // converges (pose_graph.max_iterations).
+  int triggered_whole_iterations = 5;
   // Finished keyframes whose alignment data (~8 MB at 640 × 480) is kept for constraints.
   int alignment_cache_keyframes = 8;
   loop::ConstraintOptions constraints;
@@ -207,6 +211,9 @@ struct LoopOptions {
     v(min_loop_id_gap, Opt("min_loop_id_gap", "Id gap of a loop").Min(1));
     v(active_keyframes,
       Opt("active_keyframes", "Newest keyframes a solve moves (0: the whole graph)").Min(0));
+    v(triggered_whole_iterations,
+      Opt("triggered_whole_iterations", "Iterations of a whole solve a held constraint triggers")
+          .Min(1));
     v(alignment_cache_keyframes, Opt("alignment_cache_keyframes", "Alignment data kept").Min(0));
     v.Group(constraints, "constraints");
     v.Group(pose_graph, "pose_graph");
