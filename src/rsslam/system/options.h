@@ -192,9 +192,9 @@ struct LoopOptions {
   // cost does not grow with the map; the whole graph is solved when a constraint into the held
   // part still disagrees with the solved poses (χ², 99 %), and at the end (0: always whole).
   int active_keyframes = 50;
-  // Iterations of a whole solve that a disagreeing constraint triggers: it starts at the newest
-  // keyframes' solution and its first steps spread the correction; the run's last solve
-  // converges (pose_graph.max_iterations).
+  // Iterations of a whole solve that follows the newest keyframes' solve (a constraint into the
+  // held part disagrees, or that solve failed): it starts at their solution and its first steps
+  // spread the correction; the run's last solve converges (pose_graph.max_iterations).
   int triggered_whole_iterations = 5;
   // Finished keyframes whose alignment data (~8 MB at 640 × 480) is kept for constraints.
   int alignment_cache_keyframes = 8;
