@@ -9,28 +9,21 @@
 
 #include "rsslam/depth/gradient.h"
 #include "rsslam/depth/parallel_rows.h"
+#include "rsslam/util/simd.h"
 
-// The window loops are written once on GCC/Clang vector extensions and compiled twice: with the
-// x86-64 baseline (4 lanes, SSE2) and, picked at run time, in a function with the AVX2 target
-// attribute (8 lanes). Neither uses fused multiply-adds and every lane adds its window's terms in
-// the order of the plain per-pixel loop (rows top to bottom, columns left to right), so both give
-// the plain loop's results bit for bit (see ReferenceRegularize in depth_test.cc).
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define RSSLAM_DEPTH_AVX2 1
-#else
-#define RSSLAM_DEPTH_AVX2 0
-#endif
+// The window loops are written once on vector extensions and compiled twice (util/simd.h): every
+// lane adds its window's terms in the order of the plain per-pixel loop (rows top to bottom,
+// columns left to right), so both give its results bit for bit (ReferenceRegularize in
+// depth_test.cc).
 
 namespace rsslam::depth {
 
 namespace {
 
-typedef float F4 __attribute__((vector_size(16)));
-typedef int32_t I4 __attribute__((vector_size(16)));
-#if RSSLAM_DEPTH_AVX2
-typedef float F8 __attribute__((vector_size(32)));
-typedef int32_t I8 __attribute__((vector_size(32)));
-#endif
+using simd::F4;
+using simd::F8;
+using simd::I4;
+using simd::I8;
 
 // Columns of padding either side of a buffered row: the window reaches `radius` (≤ 5) left of
 // the first pixel and radius + lanes − 1 right of the last lane block's first pixel.
@@ -291,7 +284,7 @@ void FillHolesRowsBaseline(const KernelArgs& a, int y0, int y1, ThreadOutput* ou
   FillHolesRows<F4, I4>(a, y0, y1, out);
 }
 
-#if RSSLAM_DEPTH_AVX2
+#if RSSLAM_AVX2_TARGET
 __attribute__((target("avx2"))) void RegularizeRowsAvx2(const KernelArgs& a, int y0, int y1,
                                                         ThreadOutput* out) {
   RegularizeRows<F8, I8>(a, y0, y1, out);
@@ -306,14 +299,7 @@ bool UseAvx2(const RegularizeOptions& o) { return o.allow_avx2 && RegularizeAvx2
 
 }  // namespace
 
-bool RegularizeAvx2Available() {
-#if RSSLAM_DEPTH_AVX2
-  static const bool available = __builtin_cpu_supports("avx2");
-  return available;
-#else
-  return false;
-#endif
-}
+bool RegularizeAvx2Available() { return simd::CpuHasAvx2(); }
 
 int Regularize(const RegularizeOptions& o, bool remove_occlusions, int num_threads,
                DepthMap* depth) {
@@ -328,7 +314,7 @@ int Regularize(const RegularizeOptions& o, bool remove_occlusions, int num_threa
   std::vector<ThreadOutput> out(std::max(1, num_threads));
   const bool avx2 = UseAvx2(o);
   ParallelRows(dm.height, num_threads, [&](int t, int y0, int y1) {
-#if RSSLAM_DEPTH_AVX2
+#if RSSLAM_AVX2_TARGET
     if (avx2) return RegularizeRowsAvx2(a, y0, y1, &out[t]);
 #endif
     (void)avx2;
@@ -355,7 +341,7 @@ int FillHoles(const Frame& kf_frame, const RegularizeOptions& o, float min_gradi
   std::vector<ThreadOutput> out(std::max(1, num_threads));
   const bool avx2 = UseAvx2(o);
   ParallelRows(dm.height, num_threads, [&](int t, int y0, int y1) {
-#if RSSLAM_DEPTH_AVX2
+#if RSSLAM_AVX2_TARGET
     if (avx2) return FillHolesRowsAvx2(a, y0, y1, &out[t]);
 #endif
     (void)avx2;

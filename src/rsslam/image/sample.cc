@@ -3,25 +3,19 @@
 #include <algorithm>
 #include <cstring>
 
-// The loop is written once on GCC/Clang vector extensions and compiled twice: with the x86-64
-// baseline (4 lanes, SSE2) and, picked at run time, in a function with the AVX2 target attribute
-// (8 lanes). Neither uses fused multiply-adds and each lane does ImageF::Bilinear's operations in
-// its order, so both give its results bit for bit (image_test.cc checks that).
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define RSSLAM_SAMPLE_AVX2 1
-#else
-#define RSSLAM_SAMPLE_AVX2 0
-#endif
+#include "rsslam/util/simd.h"
+
+// The loop is written once on vector extensions and compiled twice (util/simd.h): each lane does
+// ImageF::Bilinear's operations in its order, so both give its results bit for bit (image_test.cc
+// checks that).
 
 namespace rsslam {
 namespace {
 
-typedef float F4 __attribute__((vector_size(16)));
-typedef int32_t I4 __attribute__((vector_size(16)));
-#if RSSLAM_SAMPLE_AVX2
-typedef float F8 __attribute__((vector_size(32)));
-typedef int32_t I8 __attribute__((vector_size(32)));
-#endif
+using simd::F4;
+using simd::F8;
+using simd::I4;
+using simd::I8;
 
 float SampleOne(const ImageF& image, float x, float y, uint8_t* inside) {
   const float max_x = static_cast<float>(image.width() - 1);
@@ -82,30 +76,20 @@ void SampleBaseline(const ImageF& image, const float* x, const float* y, int n, 
   SampleLoop<F4, I4>(image, x, y, n, out, inside);
 }
 
-#if RSSLAM_SAMPLE_AVX2
+#if RSSLAM_AVX2_TARGET
 __attribute__((target("avx2"))) void SampleAvx2(const ImageF& image, const float* x, const float* y,
                                                 int n, float* out, uint8_t* inside) {
   SampleLoop<F8, I8>(image, x, y, n, out, inside);
 }
 #endif
 
-// Whether this CPU runs the 8-lane AVX2 loop (else 4 lanes of SSE2).
-bool SampleAvx2Available() {
-#if RSSLAM_SAMPLE_AVX2
-  static const bool available = __builtin_cpu_supports("avx2");
-  return available;
-#else
-  return false;
-#endif
-}
-
 }  // namespace
 
 void SampleBilinearClamped(const ImageF& image, const float* x, const float* y, int n, float* out,
                            uint8_t* inside, bool allow_avx2) {
   RSSLAM_CHECK(image.width() >= 2 && image.height() >= 2);
-#if RSSLAM_SAMPLE_AVX2
-  if (allow_avx2 && SampleAvx2Available()) return SampleAvx2(image, x, y, n, out, inside);
+#if RSSLAM_AVX2_TARGET
+  if (allow_avx2 && simd::CpuHasAvx2()) return SampleAvx2(image, x, y, n, out, inside);
 #else
   (void)allow_avx2;
 #endif

@@ -7,6 +7,7 @@
 
 #include "rsslam/image/sample.h"
 #include "rsslam/util/error.h"
+#include "rsslam/util/simd.h"
 
 namespace rsslam::rs {
 
@@ -124,7 +125,7 @@ Eigen::Vector2d RowWarp::RectifiedPixel(const Eigen::Vector2d& y_rs, double idep
 
 namespace {
 
-typedef float F8 __attribute__((vector_size(32)));
+using simd::F8;
 
 // out[k] = a + k·d for k < n, 8 at a time (GCC/Clang vector extensions), each as the plain loop
 // computes it: float(k) · d, then + a, no fused multiply-add.
