@@ -21,20 +21,4 @@ GradientImage::GradientImage(const ImageF& image)
   }
 }
 
-Eigen::Vector3f GradientImage::Sample(double x, double y) const {
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-  const float* p00 = igg_.data() + 3 * (static_cast<size_t>(y0) * width_ + x0);
-  const float* p10 = p00 + 3;
-  const float* p01 = p00 + 3 * static_cast<size_t>(width_);
-  const float* p11 = p01 + 3;
-  Eigen::Vector3f out;
-  for (int c = 0; c < 3; ++c) {
-    const float top = p00[c] + fx * (p10[c] - p00[c]);
-    const float bottom = p01[c] + fx * (p11[c] - p01[c]);
-    out[c] = top + fy * (bottom - top);
-  }
-  return out;
-}
-
 }  // namespace rsslam::window

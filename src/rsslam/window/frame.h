@@ -37,13 +37,37 @@ class GradientImage {
   int width() const { return width_; }
   int height() const { return height_; }
   // Bilinear (I, gx, gy) at (x, y); the caller keeps 0 <= x < w - 1, 0 <= y < h - 1.
-  Eigen::Vector3f Sample(double x, double y) const;
+  Eigen::Vector3f Sample(double x, double y) const {
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+    const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+    const float* p00 = Texel(x0, y0);
+    const float* p01 = p00 + 3 * static_cast<size_t>(width_);
+    Eigen::Vector3f out;
+    for (int c = 0; c < 3; ++c) {
+      const float top = p00[c] + fx * (p00[c + 3] - p00[c]);
+      const float bottom = p01[c] + fx * (p01[c + 3] - p01[c]);
+      out[c] = top + fy * (bottom - top);
+    }
+    return out;
+  }
+  // Asks the cache for the texels Sample(x, y) reads: a pattern's lookups are scattered over
+  // rows, and issued together their misses overlap instead of following one another.
+  void Prefetch(double x, double y) const {
+    const float* p00 = Texel(static_cast<int>(x), static_cast<int>(y));
+    __builtin_prefetch(p00);
+    __builtin_prefetch(p00 + 5);
+    __builtin_prefetch(p00 + 3 * static_cast<size_t>(width_));
+    __builtin_prefetch(p00 + 3 * static_cast<size_t>(width_) + 5);
+  }
   // Whether (x, y) leaves room for bilinear lookups of a pattern around it.
   bool Inside(double x, double y, int margin) const {
     return x >= margin && y >= margin && x < width_ - 1 - margin && y < height_ - 1 - margin;
   }
 
  private:
+  const float* Texel(int x, int y) const {
+    return igg_.data() + 3 * (static_cast<size_t>(y) * width_ + x);
+  }
   int width_ = 0, height_ = 0;
   std::vector<float> igg_;  // 3 floats per pixel
 };

@@ -63,13 +63,84 @@ void Huber(double r, double k, double* energy, double* weight) {
   *weight = a <= k ? 1.0 : k / a;
 }
 
+// Point p's host side, which all its targets share: its centre's world point at the current
+// state (with derivatives when linearising a host not under FEJ), at the first estimate (a host
+// under FEJ), and its right and lower neighbours' for the pattern's affine map.
+struct HostSide {
+  HostPoint centre, centre_fej, right, below;
+};
+
+HostSide HostSideOf(const WindowGeometry& g, const WindowPoint& p, const WindowFrame& h,
+                    bool jacobians) {
+  HostSide s;
+  s.centre = HostRay(g.camera, g.rows, Current(h), p.u, p.v, p.idepth, jacobians && !h.fej);
+  if (jacobians && h.fej) {
+    s.centre_fej = HostRay(g.camera, g.rows, Linearisation(h), p.u, p.v, p.idepth, true);
+  }
+  s.right = HostRay(g.camera, g.rows, Current(h), p.u + 1, p.v, p.idepth, false);
+  s.below = HostRay(g.camera, g.rows, Current(h), p.u, p.v + 1, p.idepth, false);
+  return s;
+}
+
+// PatternPixels from the host side.
+bool PixelsFrom(const WindowGeometry& g, const HostSide& hs, const WindowFrame& t,
+                const Projection& centre, Eigen::Vector2d out[kPatternSize]) {
+  const Projection pu =
+      ProjectHostPoint(g.camera, g.rows, hs.right, Current(t), false, 2, centre.tau_target);
+  const Projection pv =
+      ProjectHostPoint(g.camera, g.rows, hs.below, Current(t), false, 2, centre.tau_target);
+  if (!pu.valid || !pv.valid) return false;
+  const Eigen::Vector2d du = pu.pixel - centre.pixel, dv = pv.pixel - centre.pixel;
+  for (int q = 0; q < kPatternSize; ++q) {
+    out[q] = centre.pixel + kPattern[q][0] * du + kPattern[q][1] * dv;
+  }
+  return true;
+}
+
+// EvaluatePatternResiduals from the host side.
+bool ResidualsFrom(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
+                   const HostSide& hs, const WindowFrame& h, const WindowFrame& t, Projection* jac,
+                   PatternResidual out[kPatternSize]) {
+  const bool fej = h.fej || t.fej;
+  const Projection centre =
+      ProjectHostPoint(g.camera, g.rows, hs.centre, Current(t), jac != nullptr && !fej);
+  if (!centre.valid) return false;
+  if (jac) {
+    *jac = fej ? ProjectHostPoint(g.camera, g.rows, h.fej ? hs.centre_fej : hs.centre,
+                                  Linearisation(t), true)
+               : centre;
+  }
+  const double ea = std::exp(t.a - h.a);
+  Eigen::Vector2d pattern[kPatternSize];
+  if (!PixelsFrom(g, hs, t, centre, pattern)) return false;
+  for (const Eigen::Vector2d& px : pattern) {
+    if (!t.image.Inside(px.x(), px.y(), 0)) return false;
+    t.image.Prefetch(px.x(), px.y());
+  }
+  for (int q = 0; q < kPatternSize; ++q) {
+    const Eigen::Vector2d& px = pattern[q];
+    const Eigen::Vector3f s = t.image.Sample(px.x(), px.y());
+    PatternResidual& r = out[q];
+    r.host = ea * (p.host_intensity[q] - h.b);
+    r.r = s[0] - t.b - r.host;
+    r.gx = s[1];
+    r.gy = s[2];
+    double hw = 0;
+    Huber(r.r, o.huber_grey, &r.energy, &hw);
+    r.energy *= p.gradient_weight[q];
+    r.weight = p.gradient_weight[q] * hw;
+  }
+  return true;
+}
+
 // Point p's pattern in frame t: its energy (−1 when it leaves the image or the camera) and,
 // with `sums`, its normal equations.
 double Observation(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
-                   const WindowFrame& h, const WindowFrame& t, ObservationSums* sums) {
+                   const HostSide& hs, const WindowFrame& h, const WindowFrame& t,
+                   ObservationSums* sums) {
   PatternResidual res[kPatternSize];
   Projection jac;
-  if (!EvaluatePatternResiduals(g, o, p, h, t, sums ? &jac : nullptr, res)) return -1;
+  if (!ResidualsFrom(g, o, p, hs, h, t, sums ? &jac : nullptr, res)) return -1;
   double energy = 0;
   for (const PatternResidual& q : res) energy += q.energy;
   if (sums) sums->Add(jac, std::exp(t.a - h.a), res);
@@ -105,10 +176,11 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
   pb.H_dd = p.prior_weight;
   pb.b_d = p.prior_weight * dr;
   VecF H_hd = VecF::Zero();
+  const HostSide hs = HostSideOf(g, p, frames[p.host], ne != nullptr);
   for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
     if (t == p.host || !((active >> t) & 1u)) continue;
     ObservationSums sums;
-    const double e = Observation(g, o, p, frames[p.host], frames[t], ne ? &sums : nullptr);
+    const double e = Observation(g, o, p, hs, frames[p.host], frames[t], ne ? &sums : nullptr);
     if (e < 0) continue;
     energy += e;
     if (ne) Scatter(sums, p.host, t, ne, &H_hd, &pb);
@@ -125,48 +197,13 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
 bool PatternPixels(const WindowGeometry& g, const WindowPoint& p, const WindowFrame& h,
                    const WindowFrame& t, const Projection& centre,
                    Eigen::Vector2d out[kPatternSize]) {
-  const Projection pu = ProjectPoint(g.camera, g.rows, Current(h), Current(t), p.u + 1, p.v,
-                                     p.idepth, false, 2, centre.tau_target);
-  const Projection pv = ProjectPoint(g.camera, g.rows, Current(h), Current(t), p.u, p.v + 1,
-                                     p.idepth, false, 2, centre.tau_target);
-  if (!pu.valid || !pv.valid) return false;
-  const Eigen::Vector2d du = pu.pixel - centre.pixel, dv = pv.pixel - centre.pixel;
-  for (int q = 0; q < kPatternSize; ++q) {
-    out[q] = centre.pixel + kPattern[q][0] * du + kPattern[q][1] * dv;
-  }
-  return true;
+  return PixelsFrom(g, HostSideOf(g, p, h, false), t, centre, out);
 }
 
 bool EvaluatePatternResiduals(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
                               const WindowFrame& h, const WindowFrame& t, Projection* jac,
                               PatternResidual out[kPatternSize]) {
-  const bool fej = h.fej || t.fej;
-  const Projection centre = ProjectPoint(g.camera, g.rows, Current(h), Current(t), p.u, p.v,
-                                         p.idepth, jac != nullptr && !fej);
-  if (!centre.valid) return false;
-  if (jac) {
-    *jac = fej ? ProjectPoint(g.camera, g.rows, Linearisation(h), Linearisation(t), p.u, p.v,
-                              p.idepth, true)
-               : centre;
-  }
-  const double ea = std::exp(t.a - h.a);
-  Eigen::Vector2d pattern[kPatternSize];
-  if (!PatternPixels(g, p, h, t, centre, pattern)) return false;
-  for (int q = 0; q < kPatternSize; ++q) {
-    const Eigen::Vector2d& px = pattern[q];
-    if (!t.image.Inside(px.x(), px.y(), 0)) return false;
-    const Eigen::Vector3f s = t.image.Sample(px.x(), px.y());
-    PatternResidual& r = out[q];
-    r.host = ea * (p.host_intensity[q] - h.b);
-    r.r = s[0] - t.b - r.host;
-    r.gx = s[1];
-    r.gy = s[2];
-    double hw = 0;
-    Huber(r.r, o.huber_grey, &r.energy, &hw);
-    r.energy *= p.gradient_weight[q];
-    r.weight = p.gradient_weight[q] * hw;
-  }
-  return true;
+  return ResidualsFrom(g, o, p, HostSideOf(g, p, h, jac != nullptr), h, t, jac, out);
 }
 
 bool EvaluatePattern(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
@@ -197,9 +234,10 @@ std::vector<uint64_t> ActiveObservations(const std::vector<WindowFrame>& frames,
   std::vector<uint64_t> active(points.size(), 0);
   for (size_t i = 0; i < points.size(); ++i) {
     const WindowPoint& p = points[i];
+    const HostSide hs = HostSideOf(geometry, p, frames[p.host], false);
     for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
       if (t == p.host || !((p.target_mask >> t) & 1u)) continue;
-      const double e = Observation(geometry, options, p, frames[p.host], frames[t], nullptr);
+      const double e = Observation(geometry, options, p, hs, frames[p.host], frames[t], nullptr);
       if (e >= 0 && e <= options.outlier_energy * kPatternSize) active[i] |= uint64_t{1} << t;
     }
   }

@@ -6,14 +6,6 @@
 #include "rsslam/tracking/rs_projection.h"
 
 namespace rsslam::window {
-namespace {
-
-// The host side: the world point and its derivatives with respect to (ξ_h, ν_h) and ρ.
-struct HostPoint {
-  Vec3 X;
-  Eigen::Matrix<double, 3, 12> d_host;
-  Vec3 d_idepth;
-};
 
 HostPoint HostRay(const PinholeCamera& cam, const RowTimeModel& rows, const FramePose& host,
                   double u, double v, double idepth, bool jacobians) {
@@ -36,13 +28,17 @@ HostPoint HostRay(const PinholeCamera& cam, const RowTimeModel& rows, const Fram
   return out;
 }
 
-}  // namespace
-
 Projection ProjectPoint(const PinholeCamera& cam, const RowTimeModel& rows, const FramePose& host,
                         const FramePose& target, double u, double v, double idepth, bool jacobians,
                         int iterations, double tau_start) {
+  return ProjectHostPoint(cam, rows, HostRay(cam, rows, host, u, v, idepth, jacobians), target,
+                          jacobians, iterations, tau_start);
+}
+
+Projection ProjectHostPoint(const PinholeCamera& cam, const RowTimeModel& rows, const HostPoint& hp,
+                            const FramePose& target, bool jacobians, int iterations,
+                            double tau_start) {
   Projection out;
-  const HostPoint hp = HostRay(cam, rows, host, u, v, idepth, jacobians);
   const SE3 T_t_W = target.T_W_k.Inverse();
   if (!((T_t_W * hp.X).z() > 1e-6)) return out;
   // The target side is the tracker's projection with the world as its keyframe. Global shutter

@@ -33,9 +33,26 @@ struct Projection {
   double tau_target = 0;                               // the target row's time after its first row
 };
 
-// `iterations` fixed-point steps on the target row (ProjectRs's, whose test states their
-// accuracy), the first from `tau_start` when given (a neighbouring pixel's row time: two steps
-// are then enough); `jacobians` false computes the pixel only.
+// The host side alone: pixel (u, v) at inverse depth ρ as a world point, with its derivatives
+// with respect to (ξ_h, ν_h) and ρ when `jacobians`. It does not depend on the target, so a
+// point's targets share it.
+struct HostPoint {
+  Vec3 X;
+  Eigen::Matrix<double, 3, 12> d_host;
+  Vec3 d_idepth;
+};
+HostPoint HostRay(const PinholeCamera& camera, const RowTimeModel& rows, const FramePose& host,
+                  double u, double v, double idepth, bool jacobians);
+
+// The target side: the host point seen from `target` (its derivatives need the host point's).
+Projection ProjectHostPoint(const PinholeCamera& camera, const RowTimeModel& rows,
+                            const HostPoint& host_point, const FramePose& target, bool jacobians,
+                            int iterations = 3,
+                            double tau_start = std::numeric_limits<double>::quiet_NaN());
+
+// Both sides: `iterations` fixed-point steps on the target row (ProjectRs's, whose test states
+// their accuracy), the first from `tau_start` when given (a neighbouring pixel's row time: two
+// steps are then enough); `jacobians` false computes the pixel only.
 Projection ProjectPoint(const PinholeCamera& camera, const RowTimeModel& rows,
                         const FramePose& host, const FramePose& target, double u, double v,
                         double idepth, bool jacobians, int iterations = 3,
