@@ -7,17 +7,39 @@
 namespace rsslam::window {
 namespace {
 
-// The sums one observation adds to the normal equations (host h, target t, depth d). Every
-// pattern pixel's Jacobian is A z_q with z_q = (g_x, g_y, e^(a_t−a_h)(I_h − b_h), 1) and A fixed
-// per observation (the centre's geometry, the affine terms), so Σ w J Jᵀ = A (Σ w z zᵀ) Aᵀ: the
-// pattern is summed in 4×4 and mapped to the frames' blocks once.
+// The sums one observation adds to the normal equations (host h, target t, depth d), over the
+// N collected frame dimensions kDims. Every pattern pixel's Jacobian is A z_q with
+// z_q = (g_x, g_y, e^(a_t−a_h)(I_h − b_h), 1) and A fixed per observation (the centre's geometry,
+// the affine terms), so Σ w J Jᵀ = A (Σ w z zᵀ) Aᵀ: the pattern is summed in 4×4 and mapped to
+// the frames' blocks once.
+template <size_t N, const std::array<int, N>& kDims>
 struct ObservationSums {
-  MatF H_hh = MatF::Zero(), H_tt = MatF::Zero(), H_ht = MatF::Zero();
-  VecF b_h = VecF::Zero(), b_t = VecF::Zero(), H_hd = VecF::Zero(), H_td = VecF::Zero();
+  using MatN = Eigen::Matrix<double, N, N>;
+  using VecN = Eigen::Matrix<double, N, 1>;
+  using MatN4 = Eigen::Matrix<double, N, 4>;
+  // Add assigns every block (zeroing them for every observation cost a tenth of the pass).
+  MatN H_hh, H_tt, H_ht;
+  VecN b_h, b_t, H_hd, H_td;
   double H_dd = 0, b_d = 0;
   int residuals = 0;
 
-  void Add(const Projection& jac, double ea, const PatternResidual res[kPatternSize]) {
+  // A's rows for the collected dimensions of one side: the projection's pixel derivatives, and
+  // ∂r/∂a = ±e^(a_t−a_h)(I_h − b_h) (z's third entry), ∂r/∂b = `db` (its fourth).
+  static MatN4 Rows(const Eigen::Matrix<double, 2, 12>& d_pixel, double da, double db) {
+    MatN4 A = MatN4::Zero();
+    for (size_t i = 0; i < N; ++i) {
+      const int d = kDims[i];
+      if (d < kAffineDims) {
+        A(i, 0) = d_pixel(0, d);
+        A(i, 1) = d_pixel(1, d);
+      } else {
+        A(i, d == kAffineDims ? 2 : 3) = d == kAffineDims ? da : db;
+      }
+    }
+    return A;
+  }
+
+  void Add(const Projection& jac, double ea, const PixelResidual res[kPatternSize]) {
     using Mat4 = Eigen::Matrix4d;
     using Vec4 = Eigen::Vector4d;
     Mat4 S = Mat4::Zero();
@@ -27,17 +49,10 @@ struct ObservationSums {
       S.noalias() += res[q].weight * z * z.transpose();
       s += (res[q].weight * res[q].r) * z;
     }
-    Eigen::Matrix<double, kFrameDim, 4> A_h = Eigen::Matrix<double, kFrameDim, 4>::Zero();
-    Eigen::Matrix<double, kFrameDim, 4> A_t = A_h;
-    A_h.topLeftCorner<12, 2>() = jac.d_host.transpose();
-    A_t.topLeftCorner<12, 2>() = jac.d_target.transpose();
-    A_h(kAffineDims, 2) = 1.0;  // ∂r/∂a_h = e^(a_t−a_h)(I_h − b_h)
-    A_h(kAffineDims + 1, 3) = ea;
-    A_t(kAffineDims, 2) = -1.0;
-    A_t(kAffineDims + 1, 3) = -1.0;
+    const MatN4 A_h = Rows(jac.d_host, 1.0, ea), A_t = Rows(jac.d_target, -1.0, -1.0);
     const Vec4 a_d(jac.d_idepth.x(), jac.d_idepth.y(), 0, 0);
     // Coefficient-wise products: at these sizes Eigen's blocked GEMM costs more than it saves.
-    const Eigen::Matrix<double, kFrameDim, 4> SA_h = A_h.lazyProduct(S), SA_t = A_t.lazyProduct(S);
+    const MatN4 SA_h = A_h.lazyProduct(S), SA_t = A_t.lazyProduct(S);
     H_hh = SA_h.lazyProduct(A_h.transpose());
     H_tt = SA_t.lazyProduct(A_t.transpose());
     H_ht = SA_h.lazyProduct(A_t.transpose());
@@ -48,6 +63,40 @@ struct ObservationSums {
     H_dd = a_d.dot(S * a_d);
     b_d = a_d.dot(s);
     residuals = kPatternSize;
+  }
+
+  static VecF Expand(const VecN& v) {
+    if constexpr (N == kFrameDim) {
+      return v;
+    } else {
+      VecF out = VecF::Zero();
+      for (size_t i = 0; i < N; ++i) out(kDims[i]) = v(i);
+      return out;
+    }
+  }
+
+  // Adds the frames' blocks to the system at frames h and t.
+  void ScatterFrames(int h, int t, NormalEquations* ne) const {
+    const int H = h * kFrameDim, T = t * kFrameDim;
+    if constexpr (N == kFrameDim) {
+      ne->H.block<kFrameDim, kFrameDim>(H, H) += H_hh;
+      ne->H.block<kFrameDim, kFrameDim>(T, T) += H_tt;
+      ne->H.block<kFrameDim, kFrameDim>(H, T) += H_ht;
+      ne->H.block<kFrameDim, kFrameDim>(T, H) += H_ht.transpose();
+      ne->b.segment<kFrameDim>(H) += b_h;
+      ne->b.segment<kFrameDim>(T) += b_t;
+    } else {
+      for (size_t j = 0; j < N; ++j) {
+        for (size_t i = 0; i < N; ++i) {
+          ne->H(H + kDims[i], H + kDims[j]) += H_hh(i, j);
+          ne->H(T + kDims[i], T + kDims[j]) += H_tt(i, j);
+          ne->H(H + kDims[i], T + kDims[j]) += H_ht(i, j);
+          ne->H(T + kDims[i], H + kDims[j]) += H_ht(j, i);
+        }
+        ne->b(H + kDims[j]) += b_h(j);
+        ne->b(T + kDims[j]) += b_t(j);
+      }
+    }
   }
 };
 
@@ -100,7 +149,7 @@ bool PixelsFrom(const WindowGeometry& g, const HostSide& hs, const WindowFrame& 
 // EvaluatePatternResiduals from the host side.
 bool ResidualsFrom(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
                    const HostSide& hs, const WindowFrame& h, const WindowFrame& t, Projection* jac,
-                   PatternResidual out[kPatternSize]) {
+                   PixelResidual out[kPatternSize]) {
   const bool fej = h.fej || t.fej;
   const Projection centre =
       ProjectHostPoint(g.camera, g.rows, hs.centre, Current(t), jac != nullptr && !fej);
@@ -120,7 +169,7 @@ bool ResidualsFrom(const WindowGeometry& g, const WindowOptions& o, const Window
   for (int q = 0; q < kPatternSize; ++q) {
     const Eigen::Vector2d& px = pattern[q];
     const Eigen::Vector3f s = t.image.Sample(px.x(), px.y());
-    PatternResidual& r = out[q];
+    PixelResidual& r = out[q];
     r.host = ea * (p.host_intensity[q] - h.b);
     r.r = s[0] - t.b - r.host;
     r.gx = s[1];
@@ -135,36 +184,32 @@ bool ResidualsFrom(const WindowGeometry& g, const WindowOptions& o, const Window
 
 // Point p's pattern in frame t: its energy (−1 when it leaves the image or the camera) and,
 // with `sums`, its normal equations.
+template <typename Sums>
 double Observation(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
-                   const HostSide& hs, const WindowFrame& h, const WindowFrame& t,
-                   ObservationSums* sums) {
-  PatternResidual res[kPatternSize];
+                   const HostSide& hs, const WindowFrame& h, const WindowFrame& t, Sums* sums) {
+  PixelResidual res[kPatternSize];
   Projection jac;
   if (!ResidualsFrom(g, o, p, hs, h, t, sums ? &jac : nullptr, res)) return -1;
   double energy = 0;
-  for (const PatternResidual& q : res) energy += q.energy;
+  for (const PixelResidual& q : res) energy += q.energy;
   if (sums) sums->Add(jac, std::exp(t.a - h.a), res);
   return energy;
 }
 
 // Adds one observation's sums to the frames' system and to the point's block.
-void Scatter(const ObservationSums& s, int h, int t, NormalEquations* ne, VecF* H_hd,
-             PointBlock* pb) {
-  const int H = h * kFrameDim, T = t * kFrameDim;
-  ne->H.block<kFrameDim, kFrameDim>(H, H) += s.H_hh;
-  ne->H.block<kFrameDim, kFrameDim>(T, T) += s.H_tt;
-  ne->H.block<kFrameDim, kFrameDim>(H, T) += s.H_ht;
-  ne->H.block<kFrameDim, kFrameDim>(T, H) += s.H_ht.transpose();
-  ne->b.segment<kFrameDim>(H) += s.b_h;
-  ne->b.segment<kFrameDim>(T) += s.b_t;
-  *H_hd += s.H_hd;
-  pb->H_fd.emplace_back(t, s.H_td);
+template <typename Sums>
+void Scatter(const Sums& s, int h, int t, NormalEquations* ne, VecF* H_hd, PointBlock* pb) {
+  s.ScatterFrames(h, t, ne);
+  *H_hd += Sums::Expand(s.H_hd);
+  pb->H_fd.emplace_back(t, Sums::Expand(s.H_td));
   pb->H_dd += s.H_dd;
   pb->b_d += s.b_d;
   ne->residuals += s.residuals;
 }
 
-// One point's energy: its active observations and its depth prior.
+// One point's energy: its active observations and its depth prior; with `ne`, its normal
+// equations over the dimensions of Sums.
+template <typename Sums>
 double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p, int index,
                    uint64_t active, const WindowGeometry& g, const WindowOptions& o,
                    NormalEquations* ne) {
@@ -179,7 +224,7 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
   const HostSide hs = HostSideOf(g, p, frames[p.host], ne != nullptr);
   for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
     if (t == p.host || !((active >> t) & 1u)) continue;
-    ObservationSums sums;
+    Sums sums;
     const double e = Observation(g, o, p, hs, frames[p.host], frames[t], ne ? &sums : nullptr);
     if (e < 0) continue;
     energy += e;
@@ -188,6 +233,17 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
   if (ne) {
     pb.H_fd.emplace_back(p.host, H_hd);
     ne->points.push_back(std::move(pb));
+  }
+  return energy;
+}
+
+template <typename Sums>
+double PointsEnergy(const std::vector<WindowFrame>& frames, const std::vector<WindowPoint>& points,
+                    const std::vector<uint64_t>& active, const WindowGeometry& g,
+                    const WindowOptions& o, NormalEquations* ne) {
+  double energy = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    energy += PointEnergy<Sums>(frames, points[i], static_cast<int>(i), active[i], g, o, ne);
   }
   return energy;
 }
@@ -202,7 +258,7 @@ bool PatternPixels(const WindowGeometry& g, const WindowPoint& p, const WindowFr
 
 bool EvaluatePatternResiduals(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
                               const WindowFrame& h, const WindowFrame& t, Projection* jac,
-                              PatternResidual out[kPatternSize]) {
+                              PixelResidual out[kPatternSize]) {
   return ResidualsFrom(g, o, p, HostSideOf(g, p, h, jac != nullptr), h, t, jac, out);
 }
 
@@ -210,7 +266,9 @@ bool EvaluatePattern(const WindowGeometry& g, const WindowOptions& o, const Wind
                      const WindowFrame& h, const WindowFrame& t, bool jacobians,
                      PatternResidual out[kPatternSize]) {
   Projection jac;
-  if (!EvaluatePatternResiduals(g, o, p, h, t, jacobians ? &jac : nullptr, out)) return false;
+  PixelResidual pixels[kPatternSize];
+  if (!EvaluatePatternResiduals(g, o, p, h, t, jacobians ? &jac : nullptr, pixels)) return false;
+  for (int q = 0; q < kPatternSize; ++q) static_cast<PixelResidual&>(out[q]) = pixels[q];
   if (!jacobians) return true;
   const double ea = std::exp(t.a - h.a);
   for (int q = 0; q < kPatternSize; ++q) {
@@ -237,7 +295,8 @@ std::vector<uint64_t> ActiveObservations(const std::vector<WindowFrame>& frames,
     const HostSide hs = HostSideOf(geometry, p, frames[p.host], false);
     for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
       if (t == p.host || !((p.target_mask >> t) & 1u)) continue;
-      const double e = Observation(geometry, options, p, hs, frames[p.host], frames[t], nullptr);
+      const double e = Observation<ObservationSums<kFrameDim, kEveryDim>>(
+          geometry, options, p, hs, frames[p.host], frames[t], nullptr);
       if (e >= 0 && e <= options.outlier_energy * kPatternSize) active[i] |= uint64_t{1} << t;
     }
   }
@@ -248,12 +307,31 @@ double PhotometricEnergy(const std::vector<WindowFrame>& frames,
                          const std::vector<WindowPoint>& points,
                          const std::vector<uint64_t>& active, const WindowGeometry& geometry,
                          const WindowOptions& options, NormalEquations* ne) {
-  double energy = 0;
-  if (ne) ne->points.reserve(points.size());
-  for (size_t i = 0; i < points.size(); ++i) {
-    energy += PointEnergy(frames, points[i], static_cast<int>(i), active[i], geometry, options, ne);
+  if (!ne) {
+    return PointsEnergy<ObservationSums<kFrameDim, kEveryDim>>(frames, points, active, geometry,
+                                                               options, nullptr);
   }
-  if (ne) ne->energy = energy;
+  ne->points.reserve(points.size());
+  double energy = 0;
+  switch (ne->dims) {
+    case FrameDims::kAll:
+      energy = PointsEnergy<ObservationSums<kFrameDim, kEveryDim>>(frames, points, active, geometry,
+                                                                   options, ne);
+      break;
+    case FrameDims::kPose:
+      energy = PointsEnergy<ObservationSums<6, kPoseOnlyDims>>(frames, points, active, geometry,
+                                                               options, ne);
+      break;
+    case FrameDims::kPoseAffine:
+      energy = PointsEnergy<ObservationSums<8, kPoseAffineDims>>(frames, points, active, geometry,
+                                                                 options, ne);
+      break;
+    case FrameDims::kPoseVelocity:
+      energy = PointsEnergy<ObservationSums<12, kPoseVelocityDims>>(frames, points, active,
+                                                                    geometry, options, ne);
+      break;
+  }
+  ne->energy = energy;
   return energy;
 }
 

@@ -25,11 +25,15 @@ struct WindowGeometry {
 };
 
 // One pattern pixel's residual r = (I_t[q'] − b_t) − e^(a_t − a_h) (I_h[q] − b_h), its energy
-// (gradient weight × Huber) and IRLS weight, and its Jacobian rows (host, target, inverse depth).
-struct PatternResidual {
+// (gradient weight × Huber) and IRLS weight.
+struct PixelResidual {
   double r = 0, energy = 0, weight = 0;
   double gx = 0, gy = 0;  // the target's gradient at the projection
   double host = 0;        // e^(a_t − a_h) (I_h[q] − b_h)
+};
+
+// The same with its Jacobian rows (host, target, inverse depth).
+struct PatternResidual : PixelResidual {
   VecF J_h = VecF::Zero(), J_t = VecF::Zero();
   double J_d = 0;
 };
@@ -56,7 +60,7 @@ bool PatternPixels(const WindowGeometry& geometry, const WindowPoint& p, const W
 bool EvaluatePatternResiduals(const WindowGeometry& geometry, const WindowOptions& options,
                               const WindowPoint& p, const WindowFrame& host,
                               const WindowFrame& target, Projection* jac,
-                              PatternResidual out[kPatternSize]);
+                              PixelResidual out[kPatternSize]);
 
 std::vector<uint64_t> ActiveObservations(const std::vector<WindowFrame>& frames,
                                          const std::vector<WindowPoint>& points,

@@ -29,7 +29,7 @@ void Window::MarginalizeOldest(PriorGradient gradient) {
   // The energy that involves m: its points' observations and depth priors, the prior so far,
   // and m's own frame priors (those of the other frames stay live).
   NormalEquations ne;
-  ne.Reset(size());
+  ne.Reset(size(), Collected());
   PhotometricEnergy(frames_, hosted, hosted_active, geometry_, options_, &ne);
   FramePriorEnergy(&ne, m, /*with_prior=*/true);
   if (estimate_velocity_ && size() > m + 1) MotionPriorEnergy(m + 1, &ne);

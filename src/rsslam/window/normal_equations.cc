@@ -2,7 +2,8 @@
 
 namespace rsslam::window {
 
-void NormalEquations::Reset(int num_frames) {
+void NormalEquations::Reset(int num_frames, FrameDims collected) {
+  dims = collected;
   H.setZero(num_frames * kFrameDim, num_frames * kFrameDim);
   b.setZero(num_frames * kFrameDim);
   points.clear();
@@ -19,10 +20,11 @@ void NormalEquations::AddFramePair(int a, int b_index, const VecF& J_a, const Ve
   }
 }
 
-void EliminatePoints(const NormalEquations& ne, double lambda, Eigen::MatrixXd* H,
-                     Eigen::VectorXd* b) {
-  *H = ne.H;
-  *b = ne.b;
+namespace {
+
+// EliminatePoints over the collected dimensions kDims (the others' rows stay as in ne.H).
+template <size_t N, const std::array<int, N>& kDims>
+void Eliminate(const NormalEquations& ne, double lambda, Eigen::MatrixXd* H, Eigen::VectorXd* b) {
   for (const PointBlock& p : ne.points) {
     const double h = p.H_dd * (1.0 + lambda);
     if (!(h > 0)) continue;
@@ -30,10 +32,38 @@ void EliminatePoints(const NormalEquations& ne, double lambda, Eigen::MatrixXd* 
     for (const auto& [f1, v1] : p.H_fd) {
       b->segment<kFrameDim>(f1 * kFrameDim) -= v1 * (inv * p.b_d);
       for (const auto& [f2, v2] : p.H_fd) {
-        H->block<kFrameDim, kFrameDim>(f1 * kFrameDim, f2 * kFrameDim).noalias() -=
-            (inv * v1) * v2.transpose();
+        if constexpr (N == kFrameDim) {
+          H->block<kFrameDim, kFrameDim>(f1 * kFrameDim, f2 * kFrameDim).noalias() -=
+              (inv * v1) * v2.transpose();
+        } else {
+          for (size_t c = 0; c < N; ++c) {
+            const double v2c = v2(kDims[c]);
+            for (size_t r = 0; r < N; ++r) {
+              (*H)(f1 * kFrameDim + kDims[r], f2 * kFrameDim + kDims[c]) -=
+                  (inv * v1(kDims[r])) * v2c;
+            }
+          }
+        }
       }
     }
+  }
+}
+
+}  // namespace
+
+void EliminatePoints(const NormalEquations& ne, double lambda, Eigen::MatrixXd* H,
+                     Eigen::VectorXd* b) {
+  *H = ne.H;
+  *b = ne.b;
+  switch (ne.dims) {
+    case FrameDims::kAll:
+      return Eliminate<kFrameDim, kEveryDim>(ne, lambda, H, b);
+    case FrameDims::kPose:
+      return Eliminate<6, kPoseOnlyDims>(ne, lambda, H, b);
+    case FrameDims::kPoseAffine:
+      return Eliminate<8, kPoseAffineDims>(ne, lambda, H, b);
+    case FrameDims::kPoseVelocity:
+      return Eliminate<12, kPoseVelocityDims>(ne, lambda, H, b);
   }
 }
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <utility>
 #include <vector>
 
@@ -18,14 +19,26 @@ struct PointBlock {
   std::vector<std::pair<int, VecF>> H_fd;  // (frame, ∂²E/∂x_f∂ρ)
 };
 
+// The frame dimensions the normal equations collect (Window::Free): a held dimension takes no
+// step, so its rows are never read; leaving them zero saves most of the products when only the
+// pose is estimated (6 of 14 dimensions).
+enum class FrameDims { kAll, kPose, kPoseAffine, kPoseVelocity };
+
+// The frame dimensions each FrameDims collects, in order.
+inline constexpr std::array<int, 14> kEveryDim = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13};
+inline constexpr std::array<int, 6> kPoseOnlyDims = {0, 1, 2, 3, 4, 5};
+inline constexpr std::array<int, 8> kPoseAffineDims = {0, 1, 2, 3, 4, 5, 12, 13};
+inline constexpr std::array<int, 12> kPoseVelocityDims = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+
 struct NormalEquations {
   Eigen::MatrixXd H;  // frames × kFrameDim, both ways
   Eigen::VectorXd b;  // gradient ∂E/∂x (a step solves H δ = −b)
   std::vector<PointBlock> points;
   double energy = 0;
   int residuals = 0;
+  FrameDims dims = FrameDims::kAll;
 
-  void Reset(int num_frames);
+  void Reset(int num_frames, FrameDims collected = FrameDims::kAll);
   // Adds w J_a J_bᵀ for frames a and b (a == b: the diagonal block).
   void AddFramePair(int a, int b, const VecF& J_a, const VecF& J_b, double w);
 };

@@ -94,6 +94,11 @@ bool Window::Free(int dim) const {
   return estimate_affine_;
 }
 
+FrameDims Window::Collected() const {
+  if (estimate_velocity_) return estimate_affine_ ? FrameDims::kAll : FrameDims::kPoseVelocity;
+  return estimate_affine_ ? FrameDims::kPoseAffine : FrameDims::kPose;
+}
+
 double Window::FramePriorEnergy(NormalEquations* ne, int only_frame, bool with_prior) const {
   double energy = 0;
   auto add = [&](int row, double residual, double weight) {
@@ -160,7 +165,7 @@ double Window::MotionPriorEnergy(int i, NormalEquations* ne) const {
 }
 
 double Window::TotalEnergy(NormalEquations* ne) const {
-  if (ne) ne->Reset(size());
+  if (ne) ne->Reset(size(), Collected());
   const double e = PhotometricEnergy(frames_, points_, active_, geometry_, options_, ne);
   return e + FramePriorEnergy(ne);
 }
@@ -279,7 +284,7 @@ void Window::ForgetFirstEstimates() {
 Eigen::MatrixXd Window::ReducedHessian() {
   active_ = ActiveObservations(frames_, points_, geometry_, options_);
   NormalEquations ne;
-  ne.Reset(size());
+  ne.Reset(size(), Collected());
   PhotometricEnergy(frames_, points_, active_, geometry_, options_, &ne);
   if (prior_.active) ne.H += prior_.H;
   Eigen::MatrixXd H;

@@ -101,6 +101,7 @@ class Window {
   void SetMotionPriorWeights();  // from the options and the points' median depth
   double TotalEnergy(NormalEquations* ne) const;
   bool Free(int dim) const;
+  FrameDims Collected() const;  // the free dimensions, which the normal equations collect
   Eigen::VectorXd SolveFrames(const NormalEquations& ne, double lambda) const;
   void ApplyStep(const NormalEquations& ne, const Eigen::VectorXd& dx, double lambda);
   void RemoveFrame(int index);
