@@ -68,6 +68,11 @@ struct ObservationSums {
   static VecF Expand(const VecN& v) {
     if constexpr (N == kFrameDim) {
       return v;
+    } else if constexpr (kIsPrefix<N, kDims>) {
+      VecF out;
+      out.template head<N>() = v;
+      out.template tail<kFrameDim - N>().setZero();
+      return out;
     } else {
       VecF out = VecF::Zero();
       for (size_t i = 0; i < N; ++i) out(kDims[i]) = v(i);
@@ -78,13 +83,13 @@ struct ObservationSums {
   // Adds the frames' blocks to the system at frames h and t.
   void ScatterFrames(int h, int t, NormalEquations* ne) const {
     const int H = h * kFrameDim, T = t * kFrameDim;
-    if constexpr (N == kFrameDim) {
-      ne->H.block<kFrameDim, kFrameDim>(H, H) += H_hh;
-      ne->H.block<kFrameDim, kFrameDim>(T, T) += H_tt;
-      ne->H.block<kFrameDim, kFrameDim>(H, T) += H_ht;
-      ne->H.block<kFrameDim, kFrameDim>(T, H) += H_ht.transpose();
-      ne->b.segment<kFrameDim>(H) += b_h;
-      ne->b.segment<kFrameDim>(T) += b_t;
+    if constexpr (kIsPrefix<N, kDims>) {
+      ne->H.block<N, N>(H, H) += H_hh;
+      ne->H.block<N, N>(T, T) += H_tt;
+      ne->H.block<N, N>(H, T) += H_ht;
+      ne->H.block<N, N>(T, H) += H_ht.transpose();
+      ne->b.segment<N>(H) += b_h;
+      ne->b.segment<N>(T) += b_t;
     } else {
       for (size_t j = 0; j < N; ++j) {
         for (size_t i = 0; i < N; ++i) {

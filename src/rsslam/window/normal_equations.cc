@@ -32,9 +32,9 @@ void Eliminate(const NormalEquations& ne, double lambda, Eigen::MatrixXd* H, Eig
     for (const auto& [f1, v1] : p.H_fd) {
       b->segment<kFrameDim>(f1 * kFrameDim) -= v1 * (inv * p.b_d);
       for (const auto& [f2, v2] : p.H_fd) {
-        if constexpr (N == kFrameDim) {
-          H->block<kFrameDim, kFrameDim>(f1 * kFrameDim, f2 * kFrameDim).noalias() -=
-              (inv * v1) * v2.transpose();
+        if constexpr (kIsPrefix<N, kDims>) {
+          H->block<N, N>(f1 * kFrameDim, f2 * kFrameDim).noalias() -=
+              (inv * v1.template head<N>()) * v2.template head<N>().transpose();
         } else {
           for (size_t c = 0; c < N; ++c) {
             const double v2c = v2(kDims[c]);

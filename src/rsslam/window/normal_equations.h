@@ -29,6 +29,9 @@ inline constexpr std::array<int, 14> kEveryDim = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 
 inline constexpr std::array<int, 6> kPoseOnlyDims = {0, 1, 2, 3, 4, 5};
 inline constexpr std::array<int, 8> kPoseAffineDims = {0, 1, 2, 3, 4, 5, 12, 13};
 inline constexpr std::array<int, 12> kPoseVelocityDims = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+// Whether dimensions kDims are the first N of a frame's (fixed-size block operations then apply).
+template <size_t N, const std::array<int, N>& kDims>
+inline constexpr bool kIsPrefix = kDims[N - 1] == static_cast<int>(N) - 1;
 
 struct NormalEquations {
   Eigen::MatrixXd H;  // frames × kFrameDim, both ways
