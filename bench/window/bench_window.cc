@@ -1,8 +1,9 @@
 // One window optimisation (window/window.h) at the size: 7 keyframes of 640×480, 9 frames
 // apart on the simulator's slow preset, 2000 points with exact depth, the poses perturbed by
 // 5 mm / 0.2°, up to 6 Levenberg–Marquardt iterations; global shutter and rolling shutter (30 ms
-// readout, velocities estimated). Reports the time of one Optimize and, as counters, its cost
-// per iteration and per residual evaluation (residuals × (iterations + 1) energy passes).
+// readout: velocities estimated, and held at the motion into each keyframe as `rsslam run
+// --backend window` holds them in `aware` mode). Reports the time of one Optimize and, as counters,
+// its cost per iteration and per residual evaluation (residuals × (iterations + 1) energy passes).
 //   build/bench/window/bench_window --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
@@ -12,6 +13,7 @@
 
 #include "rsslam/testing/depth_util.h"
 #include "rsslam/testing/tracking_scene.h"
+#include "rsslam/tracking/rs_projection.h"
 #include "rsslam/window/window.h"
 
 namespace rsslam::window {
@@ -37,28 +39,36 @@ const Data& GetData() {
   return *data;
 }
 
-Window MakeWindow(bool rolling) {
+enum class Setup { kGlobal, kRollingEstimated, kRollingHeld };
+
+Window MakeWindow(Setup setup) {
   const Data& d = GetData();
   RollingShutterTiming timing;
-  timing.readout_s = rolling ? 0.03 : 0.0;
-  Window w(WindowOptions{}, d.seq.camera(), timing, rolling, false);
+  timing.readout_s = setup == Setup::kGlobal ? 0.0 : 0.03;
+  Window w(WindowOptions{}, d.seq.camera(), timing, setup == Setup::kRollingEstimated, false);
   std::mt19937 rng(1);
   std::normal_distribution<double> n(0, 1);
   for (int k = 0; k < kKeyframes; ++k) {
     Vec6 xi;
     xi << 0.005 * n(rng), 0.005 * n(rng), 0.005 * n(rng), 0.0035 * n(rng), 0.0035 * n(rng),
         0.0035 * n(rng);
-    const SE3 T_W_k = d.seq.T_w_c(k * kFrameStep) * (k > 0 ? SE3::Exp(xi) : SE3());
-    w.AddFrame(k, k * kFrameStep / depth::testing::TestSequence::kFrameRateHz, T_W_k, 1.0,
-               d.images[k]);
+    const int frame = k * kFrameStep;
+    const double t_s = frame / depth::testing::TestSequence::kFrameRateHz;
+    const SE3 T_W_k = d.seq.T_w_c(frame) * (k > 0 ? SE3::Exp(xi) : SE3());
+    Vec6 velocity = Vec6::Zero();
+    if (setup == Setup::kRollingHeld) {
+      const double dt = 1.0 / depth::testing::TestSequence::kFrameRateHz;
+      velocity = VelocityBetween(t_s - dt, d.seq.T_w_c(frame - 1), t_s, d.seq.T_w_c(frame));
+    }
+    w.AddFrame(k, t_s, T_W_k, 1.0, d.images[k], velocity);
   }
   // A sixth of the grid's cells has no converged estimate: ask for more to get about kPoints.
   for (int k = 0; k < kKeyframes; ++k) w.AddPoints(k, d.depths[k], 6 * kPoints / 5 / kKeyframes);
   return w;
 }
 
-void Optimize(benchmark::State& state, bool rolling) {
-  const Window start = MakeWindow(rolling);
+void Optimize(benchmark::State& state, Setup setup) {
+  const Window start = MakeWindow(setup);
   double iterations = 0, residual_passes = 0, runs = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -78,10 +88,16 @@ void Optimize(benchmark::State& state, bool rolling) {
       residual_passes, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-void BM_WindowOptimizeGlobalShutter(benchmark::State& state) { Optimize(state, false); }
-void BM_WindowOptimizeRollingShutter(benchmark::State& state) { Optimize(state, true); }
+void BM_WindowOptimizeGlobalShutter(benchmark::State& state) { Optimize(state, Setup::kGlobal); }
+void BM_WindowOptimizeRollingShutter(benchmark::State& state) {
+  Optimize(state, Setup::kRollingEstimated);
+}
+void BM_WindowOptimizeRollingShutterVelocitiesHeld(benchmark::State& state) {
+  Optimize(state, Setup::kRollingHeld);
+}
 BENCHMARK(BM_WindowOptimizeGlobalShutter)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WindowOptimizeRollingShutter)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WindowOptimizeRollingShutterVelocitiesHeld)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rsslam::window
