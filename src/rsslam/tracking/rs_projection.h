@@ -49,12 +49,14 @@ struct RsProjectedPoint {
 };
 
 // `iterations` fixed-point steps from the zero-motion projection's row, or the first from
-// `tau_start` (a neighbouring pixel's row time: fewer steps then reach the same accuracy);
+// `tau_start` (a neighbouring pixel's row time: fewer steps then reach the same accuracy), whose
+// rotation Exp(−τ_start ω) `R_start` gives when the caller has it (its R_c_f);
 // `jacobians` false leaves d_n_d_theta unset.
 inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& w,
                                   const RowTimeModel& rows, const Vec3& p_kf, int iterations = 6,
                                   bool jacobians = true,
-                                  double tau_start = std::numeric_limits<double>::quiet_NaN()) {
+                                  double tau_start = std::numeric_limits<double>::quiet_NaN(),
+                                  const Mat3* R_start = nullptr) {
   const Vec3 q0 = T_f_kf * p_kf;
   RsProjectedPoint out;
   double yn = q0.y() / q0.z();
@@ -62,8 +64,9 @@ inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& 
   Mat3 R = Mat3::Identity();
   double tau = 0;
   for (int k = 0; k < iterations; ++k) {
-    tau = k == 0 && std::isfinite(tau_start) ? tau_start : rows.Tau(yn);
-    R = SO3::Exp(-tau * w).matrix();
+    const bool start = k == 0 && std::isfinite(tau_start);
+    tau = start ? tau_start : rows.Tau(yn);
+    R = start && R_start ? *R_start : SO3::Exp(-tau * w).matrix();
     q = R * (q0 - tau * v);
     yn = q.y() / q.z();
   }

@@ -139,10 +139,10 @@ HostSide HostSideOf(const WindowGeometry& g, const WindowPoint& p, const WindowF
 // PatternPixels from the host side.
 bool PixelsFrom(const WindowGeometry& g, const HostSide& hs, const WindowFrame& t,
                 const Projection& centre, Eigen::Vector2d out[kPatternSize]) {
-  const Projection pu =
-      ProjectHostPoint(g.camera, g.rows, hs.right, Current(t), false, 2, centre.tau_target);
-  const Projection pv =
-      ProjectHostPoint(g.camera, g.rows, hs.below, Current(t), false, 2, centre.tau_target);
+  const Projection pu = ProjectHostPoint(g.camera, g.rows, hs.right, Current(t), false, 2,
+                                         centre.tau_target, &centre.R_target);
+  const Projection pv = ProjectHostPoint(g.camera, g.rows, hs.below, Current(t), false, 2,
+                                         centre.tau_target, &centre.R_target);
   if (!pu.valid || !pv.valid) return false;
   const Eigen::Vector2d du = pu.pixel - centre.pixel, dv = pv.pixel - centre.pixel;
   for (int q = 0; q < kPatternSize; ++q) {

@@ -37,7 +37,7 @@ Projection ProjectPoint(const PinholeCamera& cam, const RowTimeModel& rows, cons
 
 Projection ProjectHostPoint(const PinholeCamera& cam, const RowTimeModel& rows, const HostPoint& hp,
                             const FramePose& target, bool jacobians, int iterations,
-                            double tau_start) {
+                            double tau_start, const Mat3* R_start) {
   Projection out;
   const SE3 T_t_W = target.T_W_k.Inverse();
   if (!((T_t_W * hp.X).z() > 1e-6)) return out;
@@ -46,11 +46,12 @@ Projection ProjectHostPoint(const PinholeCamera& cam, const RowTimeModel& rows, 
   const bool rows_move = rows.a != 0 || rows.b != 0;
   const int steps = !rows_move ? 0 : target.velocity.isZero() ? 1 : iterations;
   const RsProjectedPoint q = ProjectRs(T_t_W, target.velocity.head<3>(), target.velocity.tail<3>(),
-                                       rows, hp.X, steps, jacobians, tau_start);
+                                       rows, hp.X, steps, jacobians, tau_start, R_start);
   if (!(q.q.z() > 1e-6)) return out;
   out.valid = true;
   out.pixel = {cam.fx * q.xn + cam.cx, cam.fy * q.yn + cam.cy};
   out.tau_target = q.tau;
+  out.R_target = q.R_c_f;
   if (!jacobians) return out;
   const Eigen::DiagonalMatrix<double, 2> f(cam.fx, cam.fy);
   // ProjectRs perturbs T_t_W on the left, Exp(δ) T_t_W: the right increment ξ of T_W_t is δ = −ξ,

@@ -31,6 +31,7 @@ struct Projection {
   Eigen::Matrix<double, 2, 12> d_target;               // ∂pixel / ∂(ξ_t, ν_t)
   Eigen::Vector2d d_idepth = Eigen::Vector2d::Zero();  // ∂pixel / ∂ρ
   double tau_target = 0;                               // the target row's time after its first row
+  Mat3 R_target;                                       // Exp(−τ ω_t) at tau_target, when valid
 };
 
 // The host side alone: pixel (u, v) at inverse depth ρ as a world point, with its derivatives
@@ -44,11 +45,13 @@ struct HostPoint {
 HostPoint HostRay(const PinholeCamera& camera, const RowTimeModel& rows, const FramePose& host,
                   double u, double v, double idepth, bool jacobians);
 
-// The target side: the host point seen from `target` (its derivatives need the host point's).
+// The target side: the host point seen from `target` (its derivatives need the host point's);
+// `R_start`, when given, is Exp(−τ_start ω_t) (a neighbouring pixel's R_target).
 Projection ProjectHostPoint(const PinholeCamera& camera, const RowTimeModel& rows,
                             const HostPoint& host_point, const FramePose& target, bool jacobians,
                             int iterations = 3,
-                            double tau_start = std::numeric_limits<double>::quiet_NaN());
+                            double tau_start = std::numeric_limits<double>::quiet_NaN(),
+                            const Mat3* R_start = nullptr);
 
 // Both sides: `iterations` fixed-point steps on the target row (ProjectRs's, whose test states
 // their accuracy), the first from `tau_start` when given (a neighbouring pixel's row time: two
