@@ -1,24 +1,49 @@
 #include "rsslam/window/frame.h"
 
-#include <cmath>
-
 namespace rsslam::window {
+namespace {
 
-GradientImage::GradientImage(const ImageF& image)
-    : width_(image.width()), height_(image.height()), igg_(3 * image.width() * image.height()) {
-  for (int y = 0; y < height_; ++y) {
-    const float* row = image.row(y);
-    const float* up = image.row(y > 0 ? y - 1 : y);
-    const float* down = image.row(y + 1 < height_ ? y + 1 : y);
-    for (int x = 0; x < width_; ++x) {
-      float* out = igg_.data() + 3 * (static_cast<size_t>(y) * width_ + x);
-      const int xl = x > 0 ? x - 1 : x, xr = x + 1 < width_ ? x + 1 : x;
-      out[0] = row[x];
-      out[1] = (row[xr] - row[xl]) / static_cast<float>(xr - xl);
-      out[2] = (down[x] - up[x]) /
-               static_cast<float>((y + 1 < height_ ? y + 1 : y) - (y > 0 ? y - 1 : y));
-    }
+// (I, gx, gy) at pixel (x, y): central differences, one-sided at the image's border.
+Eigen::Vector3f Texel(const ImageF& image, int x, int y) {
+  const int w = image.width(), h = image.height();
+  const int xl = x > 0 ? x - 1 : x, xr = x + 1 < w ? x + 1 : x;
+  const int yu = y > 0 ? y - 1 : y, yd = y + 1 < h ? y + 1 : y;
+  const float* row = image.row(y);
+  return {row[x], (row[xr] - row[xl]) / static_cast<float>(xr - xl),
+          (image.row(yd)[x] - image.row(yu)[x]) / static_cast<float>(yd - yu)};
+}
+
+}  // namespace
+
+Eigen::Vector3f GradientImage::Sample(double x, double y) const {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  Eigen::Vector3f p00, p10, p01, p11;
+  if (x0 >= 1 && y0 >= 1 && x0 + 2 < width() && y0 + 2 < height()) {
+    // Inside: the 4×4 pixels around the cell, every difference a central one.
+    const float* r[4];
+    for (int k = 0; k < 4; ++k) r[k] = image_.row(y0 - 1 + k) + x0;
+    auto texel = [&](int dx, int dy) -> Eigen::Vector3f {
+      const float* c = r[dy + 1] + dx;
+      return {c[0], (c[1] - c[-1]) / 2.0f, (r[dy + 2][dx] - r[dy][dx]) / 2.0f};
+    };
+    p00 = texel(0, 0);
+    p10 = texel(1, 0);
+    p01 = texel(0, 1);
+    p11 = texel(1, 1);
+  } else {
+    p00 = Texel(image_, x0, y0);
+    p10 = Texel(image_, x0 + 1, y0);
+    p01 = Texel(image_, x0, y0 + 1);
+    p11 = Texel(image_, x0 + 1, y0 + 1);
   }
+  Eigen::Vector3f out;
+  for (int c = 0; c < 3; ++c) {
+    const float top = p00[c] + fx * (p10[c] - p00[c]);
+    const float bottom = p01[c] + fx * (p11[c] - p01[c]);
+    out[c] = top + fy * (bottom - top);
+  }
+  return out;
 }
 
 }  // namespace rsslam::window

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -28,48 +29,34 @@ inline constexpr int kPattern[kPatternSize][2] = {{0, -2}, {-1, -1}, {1, -1}, {-
                                                   {0, 0},  {2, 0},   {-1, 1}, {0, 2}};
 inline constexpr int kPatternRadius = 2;
 
-// A grey image with its central-difference gradient, interleaved (I, gx, gy) per pixel so that
-// one bilinear lookup reads one cache line pair.
+// A grey image whose lookups give its central-difference gradient too, computed from the 4×4
+// pixels around each lookup rather than stored: a third of the memory (the window keeps 8 of
+// them, 1.2 MB each at 640×480), and the same values as stored gradients would give.
 class GradientImage {
  public:
   GradientImage() = default;
-  explicit GradientImage(const ImageF& image);
-  int width() const { return width_; }
-  int height() const { return height_; }
+  explicit GradientImage(const ImageF& image) : image_(image) {}
+  int width() const { return image_.width(); }
+  int height() const { return image_.height(); }
   // Bilinear (I, gx, gy) at (x, y); the caller keeps 0 <= x < w - 1, 0 <= y < h - 1.
-  Eigen::Vector3f Sample(double x, double y) const {
-    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-    const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-    const float* p00 = Texel(x0, y0);
-    const float* p01 = p00 + 3 * static_cast<size_t>(width_);
-    Eigen::Vector3f out;
-    for (int c = 0; c < 3; ++c) {
-      const float top = p00[c] + fx * (p00[c + 3] - p00[c]);
-      const float bottom = p01[c] + fx * (p01[c + 3] - p01[c]);
-      out[c] = top + fy * (bottom - top);
-    }
-    return out;
-  }
-  // Asks the cache for the texels Sample(x, y) reads: a pattern's lookups are scattered over
-  // rows, and issued together their misses overlap instead of following one another.
+  Eigen::Vector3f Sample(double x, double y) const;
+  // Asks the cache for the rows Sample(x, y) reads: a pattern's lookups are scattered over rows,
+  // and issued together their misses overlap instead of following one another.
   void Prefetch(double x, double y) const {
-    const float* p00 = Texel(static_cast<int>(x), static_cast<int>(y));
-    __builtin_prefetch(p00);
-    __builtin_prefetch(p00 + 5);
-    __builtin_prefetch(p00 + 3 * static_cast<size_t>(width_));
-    __builtin_prefetch(p00 + 3 * static_cast<size_t>(width_) + 5);
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+    for (int r = std::max(y0 - 1, 0); r <= std::min(y0 + 2, height() - 1); ++r) {
+      const float* row = image_.row(r);
+      __builtin_prefetch(row + std::max(x0 - 1, 0));
+      __builtin_prefetch(row + std::min(x0 + 2, width() - 1));
+    }
   }
   // Whether (x, y) leaves room for bilinear lookups of a pattern around it.
   bool Inside(double x, double y, int margin) const {
-    return x >= margin && y >= margin && x < width_ - 1 - margin && y < height_ - 1 - margin;
+    return x >= margin && y >= margin && x < width() - 1 - margin && y < height() - 1 - margin;
   }
 
  private:
-  const float* Texel(int x, int y) const {
-    return igg_.data() + 3 * (static_cast<size_t>(y) * width_ + x);
-  }
-  int width_ = 0, height_ = 0;
-  std::vector<float> igg_;  // 3 floats per pixel
+  ImageF image_;
 };
 
 struct WindowFrame {

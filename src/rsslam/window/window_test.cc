@@ -216,6 +216,38 @@ void Perturb(Window* w, std::mt19937& rng, double trans_m, double rot_rad, doubl
   for (size_t i = 0; i < w->points().size(); ++i) w->point(i).idepth *= 1 + depth_rel * n(rng);
 }
 
+// A lookup is the bilinear interpolation of the image and of its central-difference gradient
+// (one-sided on the border), inside and along every border.
+TEST(GradientImage, SamplesTheImageAndItsCentralDifferenceGradient) {
+  ImageF img(40, 30);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> grey(0.0f, 255.0f);
+  for (int y = 0; y < img.height(); ++y) {
+    for (int x = 0; x < img.width(); ++x) img(x, y) = grey(rng);
+  }
+  const GradientImage g(img);
+  auto gradient = [&](int x, int y) {
+    const int xl = std::max(x - 1, 0), xr = std::min(x + 1, img.width() - 1);
+    const int yu = std::max(y - 1, 0), yd = std::min(y + 1, img.height() - 1);
+    return Eigen::Vector2f((img(xr, y) - img(xl, y)) / static_cast<float>(xr - xl),
+                           (img(x, yd) - img(x, yu)) / static_cast<float>(yd - yu));
+  };
+  std::uniform_real_distribution<double> u(0.0, 38.999), v(0.0, 28.999);
+  std::vector<Eigen::Vector2d> at = {{0, 0}, {38.5, 0.25}, {0.75, 28.5}, {38.9, 28.9}, {1, 1}};
+  for (int i = 0; i < 300; ++i) at.emplace_back(u(rng), v(rng));
+  for (const Eigen::Vector2d& p : at) {
+    const int x0 = static_cast<int>(p.x()), y0 = static_cast<int>(p.y());
+    const float fx = static_cast<float>(p.x() - x0), fy = static_cast<float>(p.y() - y0);
+    const Eigen::Vector2f expect =
+        (1 - fy) * ((1 - fx) * gradient(x0, y0) + fx * gradient(x0 + 1, y0)) +
+        fy * ((1 - fx) * gradient(x0, y0 + 1) + fx * gradient(x0 + 1, y0 + 1));
+    const Eigen::Vector3f s = g.Sample(p.x(), p.y());
+    EXPECT_NEAR(s[0], img.Bilinear(p.x(), p.y()), 1e-3) << p.transpose();
+    EXPECT_NEAR(s[1], expect.x(), 1e-3) << p.transpose();
+    EXPECT_NEAR(s[2], expect.y(), 1e-3) << p.transpose();
+  }
+}
+
 TEST(Window, SelectsWellSpreadPointsWithTheirFilterDepth) {
   const WindowOptions o = TestOptions();
   const Window w = MakeWindow(false, 3, o);
