@@ -17,7 +17,7 @@ struct ObservationSums {
   using MatN = Eigen::Matrix<double, N, N>;
   using VecN = Eigen::Matrix<double, N, 1>;
   using MatN4 = Eigen::Matrix<double, N, 4>;
-  // Add assigns every block (zeroing them for every observation cost a tenth of the pass).
+  // Add assigns every block: zeroing them first, for every observation, showed in the profile.
   MatN H_hh, H_tt, H_ht;
   VecN b_h, b_t, H_hd, H_td;
   double H_dd = 0, b_d = 0;
