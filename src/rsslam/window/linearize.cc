@@ -117,6 +117,11 @@ void Huber(double r, double k, double* energy, double* weight) {
   *weight = a <= k ? 1.0 : k / a;
 }
 
+// ActiveObservations' test of an observation's energy.
+bool IsInlier(double energy, const WindowOptions& o) {
+  return energy <= o.outlier_energy * kPatternSize;
+}
+
 // Point p's host side, which all its targets share: its centre's world point at the current
 // state (with derivatives when linearising a host not under FEJ), at the first estimate (a host
 // under FEJ), and its right and lower neighbours' for the pattern's affine map.
@@ -213,11 +218,16 @@ void Scatter(const Sums& s, int h, int t, NormalEquations* ne, VecF* H_hd, Point
 }
 
 // One point's energy: its active observations and its depth prior; with `ne`, its normal
-// equations over the dimensions of Sums.
+// equations over the dimensions of Sums. With `select`, the observations its target mask allows
+// are tested as ActiveObservations tests them, and *select gets the active ones.
 template <typename Sums>
 double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p, int index,
                    uint64_t active, const WindowGeometry& g, const WindowOptions& o,
-                   NormalEquations* ne) {
+                   NormalEquations* ne, uint64_t* select = nullptr) {
+  if (select) {
+    active = p.target_mask;
+    *select = 0;
+  }
   const double dr = p.idepth - p.idepth_prior;
   double energy = 0.5 * p.prior_weight * dr * dr;
   PointBlock pb;
@@ -232,6 +242,10 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
     Sums sums;
     const double e = Observation(g, o, p, hs, frames[p.host], frames[t], ne ? &sums : nullptr);
     if (e < 0) continue;
+    if (select) {
+      if (!IsInlier(e, o)) continue;
+      *select |= uint64_t{1} << t;
+    }
     energy += e;
     if (ne) Scatter(sums, p.host, t, ne, &H_hd, &pb);
   }
@@ -242,14 +256,46 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
   return energy;
 }
 
+// Every point's energy (PointEnergy); with `select`, also which observations are active.
 template <typename Sums>
 double PointsEnergy(const std::vector<WindowFrame>& frames, const std::vector<WindowPoint>& points,
                     const std::vector<uint64_t>& active, const WindowGeometry& g,
-                    const WindowOptions& o, NormalEquations* ne) {
+                    const WindowOptions& o, NormalEquations* ne,
+                    std::vector<uint64_t>* select = nullptr) {
+  if (select) select->assign(points.size(), 0);
   double energy = 0;
   for (size_t i = 0; i < points.size(); ++i) {
-    energy += PointEnergy<Sums>(frames, points[i], static_cast<int>(i), active[i], g, o, ne);
+    energy += PointEnergy<Sums>(frames, points[i], static_cast<int>(i), select ? 0 : active[i], g,
+                                o, ne, select ? &(*select)[i] : nullptr);
   }
+  return energy;
+}
+
+// PhotometricEnergy's passes, over the dimensions `ne` collects.
+double Linearize(const std::vector<WindowFrame>& frames, const std::vector<WindowPoint>& points,
+                 const std::vector<uint64_t>& active, const WindowGeometry& g,
+                 const WindowOptions& o, NormalEquations* ne, std::vector<uint64_t>* select) {
+  ne->points.reserve(points.size());
+  double energy = 0;
+  switch (ne->dims) {
+    case FrameDims::kAll:
+      energy = PointsEnergy<ObservationSums<kFrameDim, kEveryDim>>(frames, points, active, g, o, ne,
+                                                                   select);
+      break;
+    case FrameDims::kPose:
+      energy =
+          PointsEnergy<ObservationSums<6, kPoseOnlyDims>>(frames, points, active, g, o, ne, select);
+      break;
+    case FrameDims::kPoseAffine:
+      energy = PointsEnergy<ObservationSums<8, kPoseAffineDims>>(frames, points, active, g, o, ne,
+                                                                 select);
+      break;
+    case FrameDims::kPoseVelocity:
+      energy = PointsEnergy<ObservationSums<12, kPoseVelocityDims>>(frames, points, active, g, o,
+                                                                    ne, select);
+      break;
+  }
+  ne->energy = energy;
   return energy;
 }
 
@@ -302,7 +348,7 @@ std::vector<uint64_t> ActiveObservations(const std::vector<WindowFrame>& frames,
       if (t == p.host || !((p.target_mask >> t) & 1u)) continue;
       const double e = Observation<ObservationSums<kFrameDim, kEveryDim>>(
           geometry, options, p, hs, frames[p.host], frames[t], nullptr);
-      if (e >= 0 && e <= options.outlier_energy * kPatternSize) active[i] |= uint64_t{1} << t;
+      if (e >= 0 && IsInlier(e, options)) active[i] |= uint64_t{1} << t;
     }
   }
   return active;
@@ -316,28 +362,14 @@ double PhotometricEnergy(const std::vector<WindowFrame>& frames,
     return PointsEnergy<ObservationSums<kFrameDim, kEveryDim>>(frames, points, active, geometry,
                                                                options, nullptr);
   }
-  ne->points.reserve(points.size());
-  double energy = 0;
-  switch (ne->dims) {
-    case FrameDims::kAll:
-      energy = PointsEnergy<ObservationSums<kFrameDim, kEveryDim>>(frames, points, active, geometry,
-                                                                   options, ne);
-      break;
-    case FrameDims::kPose:
-      energy = PointsEnergy<ObservationSums<6, kPoseOnlyDims>>(frames, points, active, geometry,
-                                                               options, ne);
-      break;
-    case FrameDims::kPoseAffine:
-      energy = PointsEnergy<ObservationSums<8, kPoseAffineDims>>(frames, points, active, geometry,
-                                                                 options, ne);
-      break;
-    case FrameDims::kPoseVelocity:
-      energy = PointsEnergy<ObservationSums<12, kPoseVelocityDims>>(frames, points, active,
-                                                                    geometry, options, ne);
-      break;
-  }
-  ne->energy = energy;
-  return energy;
+  return Linearize(frames, points, active, geometry, options, ne, nullptr);
+}
+
+double SelectAndLinearize(const std::vector<WindowFrame>& frames,
+                          const std::vector<WindowPoint>& points, const WindowGeometry& geometry,
+                          const WindowOptions& options, std::vector<uint64_t>* active,
+                          NormalEquations* ne) {
+  return Linearize(frames, points, {}, geometry, options, ne, active);
 }
 
 }  // namespace rsslam::window

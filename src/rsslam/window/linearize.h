@@ -74,4 +74,11 @@ double PhotometricEnergy(const std::vector<WindowFrame>& frames,
                          const std::vector<uint64_t>& active, const WindowGeometry& geometry,
                          const WindowOptions& options, NormalEquations* ne);
 
+// ActiveObservations and PhotometricEnergy with `ne` (Reset for the frames) in one pass: the
+// active observations into `active`, their energy returned and their normal equations in `ne`.
+double SelectAndLinearize(const std::vector<WindowFrame>& frames,
+                          const std::vector<WindowPoint>& points, const WindowGeometry& geometry,
+                          const WindowOptions& options, std::vector<uint64_t>* active,
+                          NormalEquations* ne);
+
 }  // namespace rsslam::window

@@ -12,17 +12,15 @@ void Window::MarginalizeOldest(PriorGradient gradient) {
   SetMotionPriorWeights();
   // The frames m's points see, and m itself, take their first estimates now: from here on their
   // Jacobians are evaluated there, where the prior is linearised.
-  const std::vector<uint64_t> active = ActiveObservations(frames_, points_, geometry_, options_);
   std::vector<WindowPoint> hosted;
-  std::vector<uint64_t> hosted_active;
+  for (const WindowPoint& p : points_) {
+    if (p.host == m) hosted.push_back(p);
+  }
+  const std::vector<uint64_t> hosted_active =
+      ActiveObservations(frames_, hosted, geometry_, options_);
   // m's motion prior and its successor's involve m and up to two frames after it.
   uint64_t touched = estimate_velocity_ ? uint64_t{7} << m : uint64_t{1} << m;
-  for (size_t i = 0; i < points_.size(); ++i) {
-    if (points_[i].host != m) continue;
-    hosted.push_back(points_[i]);
-    hosted_active.push_back(active[i]);
-    touched |= active[i];
-  }
+  for (const uint64_t a : hosted_active) touched |= a;
   for (int f = 0; f < size(); ++f) {
     if ((touched >> f) & 1u) FixFirstEstimate(&frames_[f]);
   }

@@ -237,10 +237,12 @@ OptimizeReport Window::Optimize() {
   report.points = static_cast<int>(points_.size());
   if (size() < 2) return report;
   SetMotionPriorWeights();
-  active_ = ActiveObservations(frames_, points_, geometry_, options_);
-  for (const uint64_t a : active_) report.active_observations += __builtin_popcountll(a);
+  // TotalEnergy's first pass, choosing the active observations as it goes.
   NormalEquations ne;
-  double energy = TotalEnergy(&ne);
+  ne.Reset(size(), Collected());
+  double energy = SelectAndLinearize(frames_, points_, geometry_, options_, &active_, &ne);
+  energy += FramePriorEnergy(&ne);
+  for (const uint64_t a : active_) report.active_observations += __builtin_popcountll(a);
   report.energy_before = energy;
   report.residuals = ne.residuals;
   double lambda = options_.lambda_initial;
@@ -282,10 +284,9 @@ void Window::ForgetFirstEstimates() {
 }
 
 Eigen::MatrixXd Window::ReducedHessian() {
-  active_ = ActiveObservations(frames_, points_, geometry_, options_);
   NormalEquations ne;
   ne.Reset(size(), Collected());
-  PhotometricEnergy(frames_, points_, active_, geometry_, options_, &ne);
+  SelectAndLinearize(frames_, points_, geometry_, options_, &active_, &ne);
   if (prior_.active) ne.H += prior_.H;
   Eigen::MatrixXd H;
   Eigen::VectorXd b;
