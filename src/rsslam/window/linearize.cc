@@ -10,13 +10,28 @@ namespace {
 // The sums one observation adds to the normal equations (host h, target t, depth d), over the
 // N collected frame dimensions kDims. Every pattern pixel's Jacobian is A z_q with
 // z_q = (g_x, g_y, e^(a_t−a_h)(I_h − b_h), 1) and A fixed per observation (the centre's geometry,
-// the affine terms), so Σ w J Jᵀ = A (Σ w z zᵀ) Aᵀ: the pattern is summed in 4×4 and mapped to
-// the frames' blocks once.
+// the affine terms), so Σ w J Jᵀ = A (Σ w z zᵀ) Aᵀ: the pattern is summed in 4×4 (2×2 when no
+// affine dimension is collected) and mapped to the frames' blocks once.
+
+// Whether any of dimensions kDims is an affine one (else A's last two columns are zero).
+template <size_t N, const std::array<int, N>& kDims>
+constexpr bool HasAffineDim() {
+  for (const int d : kDims) {
+    if (d >= kAffineDims) return true;
+  }
+  return false;
+}
+
 template <size_t N, const std::array<int, N>& kDims>
 struct ObservationSums {
   using MatN = Eigen::Matrix<double, N, N>;
   using VecN = Eigen::Matrix<double, N, 1>;
-  using MatN4 = Eigen::Matrix<double, N, 4>;
+  // Without an affine dimension only z's gradient entries meet a collected one: A is N×2 and
+  // only S's 2×2 corner is needed (the same sums: the other columns multiply zeros).
+  static constexpr int kZ = HasAffineDim<N, kDims>() ? 4 : 2;
+  using MatZ = Eigen::Matrix<double, kZ, kZ>;
+  using VecZ = Eigen::Matrix<double, kZ, 1>;
+  using MatNZ = Eigen::Matrix<double, N, kZ>;
   // Add assigns every block: zeroing them first, for every observation, showed in the profile.
   MatN H_hh, H_tt, H_ht;
   VecN b_h, b_t, H_hd, H_td;
@@ -25,34 +40,45 @@ struct ObservationSums {
 
   // A's rows for the collected dimensions of one side: the projection's pixel derivatives, and
   // ∂r/∂a = ±e^(a_t−a_h)(I_h − b_h) (z's third entry), ∂r/∂b = `db` (its fourth).
-  static MatN4 Rows(const Eigen::Matrix<double, 2, 12>& d_pixel, double da, double db) {
-    MatN4 A = MatN4::Zero();
-    for (size_t i = 0; i < N; ++i) {
-      const int d = kDims[i];
-      if (d < kAffineDims) {
-        A(i, 0) = d_pixel(0, d);
-        A(i, 1) = d_pixel(1, d);
-      } else {
-        A(i, d == kAffineDims ? 2 : 3) = d == kAffineDims ? da : db;
+  static MatNZ Rows(const Eigen::Matrix<double, 2, 12>& d_pixel, double da, double db) {
+    if constexpr (kZ == 2 && kIsPrefix<N, kDims>) {
+      return d_pixel.template leftCols<N>().transpose();
+    } else {
+      MatNZ A = MatNZ::Zero();
+      for (size_t i = 0; i < N; ++i) {
+        const int d = kDims[i];
+        if (d < kAffineDims) {
+          A(i, 0) = d_pixel(0, d);
+          A(i, 1) = d_pixel(1, d);
+        } else if constexpr (kZ == 4) {
+          A(i, d == kAffineDims ? 2 : 3) = d == kAffineDims ? da : db;
+        }
       }
+      return A;
     }
-    return A;
+  }
+
+  static VecZ Z(const PixelResidual& r) {
+    if constexpr (kZ == 4) {
+      return {r.gx, r.gy, r.host, 1.0};
+    } else {
+      return {r.gx, r.gy};
+    }
   }
 
   void Add(const Projection& jac, double ea, const PixelResidual res[kPatternSize]) {
-    using Mat4 = Eigen::Matrix4d;
-    using Vec4 = Eigen::Vector4d;
-    Mat4 S = Mat4::Zero();
-    Vec4 s = Vec4::Zero();
+    MatZ S = MatZ::Zero();
+    VecZ s = VecZ::Zero();
     for (int q = 0; q < kPatternSize; ++q) {
-      const Vec4 z(res[q].gx, res[q].gy, res[q].host, 1.0);
+      const VecZ z = Z(res[q]);
       S.noalias() += res[q].weight * z * z.transpose();
       s += (res[q].weight * res[q].r) * z;
     }
-    const MatN4 A_h = Rows(jac.d_host, 1.0, ea), A_t = Rows(jac.d_target, -1.0, -1.0);
-    const Vec4 a_d(jac.d_idepth.x(), jac.d_idepth.y(), 0, 0);
+    const MatNZ A_h = Rows(jac.d_host, 1.0, ea), A_t = Rows(jac.d_target, -1.0, -1.0);
+    VecZ a_d = VecZ::Zero();
+    a_d.template head<2>() = jac.d_idepth;
     // Coefficient-wise products: at these sizes Eigen's blocked GEMM costs more than it saves.
-    const MatN4 SA_h = A_h.lazyProduct(S), SA_t = A_t.lazyProduct(S);
+    const MatNZ SA_h = A_h.lazyProduct(S), SA_t = A_t.lazyProduct(S);
     H_hh = SA_h.lazyProduct(A_h.transpose());
     H_tt = SA_t.lazyProduct(A_t.transpose());
     H_ht = SA_h.lazyProduct(A_t.transpose());
