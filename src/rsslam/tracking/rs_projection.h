@@ -51,13 +51,12 @@ struct RsProjectedPoint {
 // `iterations` fixed-point steps from the zero-motion projection's row, or the first from
 // `tau_start` (a neighbouring pixel's row time: fewer steps then reach the same accuracy), whose
 // rotation Exp(−τ_start ω) `R_start` gives when the caller has it (its R_c_f);
-// `jacobians` false leaves d_n_d_theta unset.
-inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& w,
-                                  const RowTimeModel& rows, const Vec3& p_kf, int iterations = 6,
-                                  bool jacobians = true,
-                                  double tau_start = std::numeric_limits<double>::quiet_NaN(),
-                                  const Mat3* R_start = nullptr) {
-  const Vec3 q0 = T_f_kf * p_kf;
+// `jacobians` false leaves d_n_d_theta unset. The point is given as q₀ = T_f_kf p and with
+// T_f_kf's translation, for a caller that has them (ProjectRs below computes them).
+inline RsProjectedPoint ProjectRsFromFirstRow(const Vec3& q0, const Vec3& t_f_kf, const Vec3& v,
+                                              const Vec3& w, const RowTimeModel& rows,
+                                              int iterations, bool jacobians, double tau_start,
+                                              const Mat3* R_start) {
   RsProjectedPoint out;
   double yn = q0.y() / q0.z();
   Vec3 q = q0;
@@ -76,7 +75,7 @@ inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& 
   out.yn = q.y() * out.iz;
   out.tau = tau;
   out.R_c_f = R;
-  out.t_c_kf = R * (T_f_kf.translation() - tau * v);
+  out.t_c_kf = R * (t_f_kf - tau * v);
   if (!jacobians) return out;
   Eigen::Matrix<double, 2, 3> dn_dq;
   dn_dq << out.iz, 0, -out.xn * out.iz, 0, out.iz, -out.yn * out.iz;
@@ -92,6 +91,16 @@ inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& 
   out.d_n_d_theta.row(1) = dn.row(1) / denom;
   out.d_n_d_theta.row(0) = dn.row(0) + dn_dtau.x() * rows.b * out.d_n_d_theta.row(1);
   return out;
+}
+
+// ProjectRsFromFirstRow of keyframe point p_kf.
+inline RsProjectedPoint ProjectRs(const SE3& T_f_kf, const Vec3& v, const Vec3& w,
+                                  const RowTimeModel& rows, const Vec3& p_kf, int iterations = 6,
+                                  bool jacobians = true,
+                                  double tau_start = std::numeric_limits<double>::quiet_NaN(),
+                                  const Mat3* R_start = nullptr) {
+  return ProjectRsFromFirstRow(T_f_kf * p_kf, T_f_kf.translation(), v, w, rows, iterations,
+                               jacobians, tau_start, R_start);
 }
 
 // The velocity ν = (v, ω) per second, in the later camera's coordinates, of a constant motion

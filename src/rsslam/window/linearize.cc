@@ -136,6 +136,20 @@ FramePose Linearisation(const WindowFrame& f) {
   return f.fej ? FramePose{f.T_W_k_fej, f.velocity_fej} : Current(f);
 }
 
+// A target frame's poses as its projections need them, at the current state and at the
+// linearisation point (the first estimate under FEJ).
+struct TargetSide {
+  explicit TargetSide(const WindowFrame& f)
+      : current(Current(f)), linearisation(Linearisation(f)) {}
+  TargetPose current, linearisation;
+};
+std::vector<TargetSide> TargetSides(const std::vector<WindowFrame>& frames) {
+  std::vector<TargetSide> sides;
+  sides.reserve(frames.size());
+  for (const WindowFrame& f : frames) sides.emplace_back(f);
+  return sides;
+}
+
 // Huber on the grey-level residual: its energy and its IRLS weight.
 void Huber(double r, double k, double* energy, double* weight) {
   const double a = std::abs(r);
@@ -168,12 +182,12 @@ HostSide HostSideOf(const WindowGeometry& g, const WindowPoint& p, const WindowF
 }
 
 // PatternPixels from the host side.
-bool PixelsFrom(const WindowGeometry& g, const HostSide& hs, const WindowFrame& t,
+bool PixelsFrom(const WindowGeometry& g, const HostSide& hs, const TargetPose& t,
                 const Projection& centre, Eigen::Vector2d out[kPatternSize]) {
-  const Projection pu = ProjectHostPoint(g.camera, g.rows, hs.right, Current(t), false, 2,
-                                         centre.tau_target, &centre.R_target);
-  const Projection pv = ProjectHostPoint(g.camera, g.rows, hs.below, Current(t), false, 2,
-                                         centre.tau_target, &centre.R_target);
+  const Projection pu = ProjectHostPoint(g.camera, g.rows, hs.right, t, false, 2, centre.tau_target,
+                                         &centre.R_target);
+  const Projection pv = ProjectHostPoint(g.camera, g.rows, hs.below, t, false, 2, centre.tau_target,
+                                         &centre.R_target);
   if (!pu.valid || !pv.valid) return false;
   const Eigen::Vector2d du = pu.pixel - centre.pixel, dv = pv.pixel - centre.pixel;
   for (int q = 0; q < kPatternSize; ++q) {
@@ -184,20 +198,20 @@ bool PixelsFrom(const WindowGeometry& g, const HostSide& hs, const WindowFrame& 
 
 // EvaluatePatternResiduals from the host side.
 bool ResidualsFrom(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
-                   const HostSide& hs, const WindowFrame& h, const WindowFrame& t, Projection* jac,
-                   PixelResidual out[kPatternSize]) {
+                   const HostSide& hs, const WindowFrame& h, const WindowFrame& t,
+                   const TargetSide& ts, Projection* jac, PixelResidual out[kPatternSize]) {
   const bool fej = h.fej || t.fej;
   const Projection centre =
-      ProjectHostPoint(g.camera, g.rows, hs.centre, Current(t), jac != nullptr && !fej);
+      ProjectHostPoint(g.camera, g.rows, hs.centre, ts.current, jac != nullptr && !fej);
   if (!centre.valid) return false;
   if (jac) {
     *jac = fej ? ProjectHostPoint(g.camera, g.rows, h.fej ? hs.centre_fej : hs.centre,
-                                  Linearisation(t), true)
+                                  ts.linearisation, true)
                : centre;
   }
   const double ea = std::exp(t.a - h.a);
   Eigen::Vector2d pattern[kPatternSize];
-  if (!PixelsFrom(g, hs, t, centre, pattern)) return false;
+  if (!PixelsFrom(g, hs, ts.current, centre, pattern)) return false;
   for (const Eigen::Vector2d& px : pattern) {
     if (!t.image.Inside(px.x(), px.y(), 0)) return false;
     t.image.Prefetch(px.x(), px.y());
@@ -222,10 +236,11 @@ bool ResidualsFrom(const WindowGeometry& g, const WindowOptions& o, const Window
 // with `sums`, its normal equations.
 template <typename Sums>
 double Observation(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
-                   const HostSide& hs, const WindowFrame& h, const WindowFrame& t, Sums* sums) {
+                   const HostSide& hs, const WindowFrame& h, const WindowFrame& t,
+                   const TargetSide& ts, Sums* sums) {
   PixelResidual res[kPatternSize];
   Projection jac;
-  if (!ResidualsFrom(g, o, p, hs, h, t, sums ? &jac : nullptr, res)) return -1;
+  if (!ResidualsFrom(g, o, p, hs, h, t, ts, sums ? &jac : nullptr, res)) return -1;
   double energy = 0;
   for (const PixelResidual& q : res) energy += q.energy;
   if (sums) sums->Add(jac, std::exp(t.a - h.a), res);
@@ -247,9 +262,9 @@ void Scatter(const Sums& s, int h, int t, NormalEquations* ne, VecF* H_hd, Point
 // equations over the dimensions of Sums. With `select`, the observations its target mask allows
 // are tested as ActiveObservations tests them, and *select gets the active ones.
 template <typename Sums>
-double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p, int index,
-                   uint64_t active, const WindowGeometry& g, const WindowOptions& o,
-                   NormalEquations* ne, uint64_t* select = nullptr) {
+double PointEnergy(const std::vector<WindowFrame>& frames, const std::vector<TargetSide>& targets,
+                   const WindowPoint& p, int index, uint64_t active, const WindowGeometry& g,
+                   const WindowOptions& o, NormalEquations* ne, uint64_t* select = nullptr) {
   if (select) {
     active = p.target_mask;
     *select = 0;
@@ -266,7 +281,8 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const WindowPoint& p,
   for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
     if (t == p.host || !((active >> t) & 1u)) continue;
     Sums sums;
-    const double e = Observation(g, o, p, hs, frames[p.host], frames[t], ne ? &sums : nullptr);
+    const double e =
+        Observation(g, o, p, hs, frames[p.host], frames[t], targets[t], ne ? &sums : nullptr);
     if (e < 0) continue;
     if (select) {
       if (!IsInlier(e, o)) continue;
@@ -289,10 +305,11 @@ double PointsEnergy(const std::vector<WindowFrame>& frames, const std::vector<Wi
                     const WindowOptions& o, NormalEquations* ne,
                     std::vector<uint64_t>* select = nullptr) {
   if (select) select->assign(points.size(), 0);
+  const std::vector<TargetSide> targets = TargetSides(frames);
   double energy = 0;
   for (size_t i = 0; i < points.size(); ++i) {
-    energy += PointEnergy<Sums>(frames, points[i], static_cast<int>(i), select ? 0 : active[i], g,
-                                o, ne, select ? &(*select)[i] : nullptr);
+    energy += PointEnergy<Sums>(frames, targets, points[i], static_cast<int>(i),
+                                select ? 0 : active[i], g, o, ne, select ? &(*select)[i] : nullptr);
   }
   return energy;
 }
@@ -330,13 +347,13 @@ double Linearize(const std::vector<WindowFrame>& frames, const std::vector<Windo
 bool PatternPixels(const WindowGeometry& g, const WindowPoint& p, const WindowFrame& h,
                    const WindowFrame& t, const Projection& centre,
                    Eigen::Vector2d out[kPatternSize]) {
-  return PixelsFrom(g, HostSideOf(g, p, h, false), t, centre, out);
+  return PixelsFrom(g, HostSideOf(g, p, h, false), Current(t), centre, out);
 }
 
 bool EvaluatePatternResiduals(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
                               const WindowFrame& h, const WindowFrame& t, Projection* jac,
                               PixelResidual out[kPatternSize]) {
-  return ResidualsFrom(g, o, p, HostSideOf(g, p, h, jac != nullptr), h, t, jac, out);
+  return ResidualsFrom(g, o, p, HostSideOf(g, p, h, jac != nullptr), h, t, TargetSide(t), jac, out);
 }
 
 bool EvaluatePattern(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
@@ -367,13 +384,14 @@ std::vector<uint64_t> ActiveObservations(const std::vector<WindowFrame>& frames,
                                          const WindowGeometry& geometry,
                                          const WindowOptions& options) {
   std::vector<uint64_t> active(points.size(), 0);
+  const std::vector<TargetSide> targets = TargetSides(frames);
   for (size_t i = 0; i < points.size(); ++i) {
     const WindowPoint& p = points[i];
     const HostSide hs = HostSideOf(geometry, p, frames[p.host], false);
     for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
       if (t == p.host || !((p.target_mask >> t) & 1u)) continue;
       const double e = Observation<ObservationSums<kFrameDim, kEveryDim>>(
-          geometry, options, p, hs, frames[p.host], frames[t], nullptr);
+          geometry, options, p, hs, frames[p.host], frames[t], targets[t], nullptr);
       if (e >= 0 && IsInlier(e, options)) active[i] |= uint64_t{1} << t;
     }
   }

@@ -36,17 +36,19 @@ Projection ProjectPoint(const PinholeCamera& cam, const RowTimeModel& rows, cons
 }
 
 Projection ProjectHostPoint(const PinholeCamera& cam, const RowTimeModel& rows, const HostPoint& hp,
-                            const FramePose& target, bool jacobians, int iterations,
+                            const TargetPose& target, bool jacobians, int iterations,
                             double tau_start, const Mat3* R_start) {
   Projection out;
-  const SE3 T_t_W = target.T_W_k.Inverse();
-  if (!((T_t_W * hp.X).z() > 1e-6)) return out;
+  const Vec3 X_t = target.T_t_W * hp.X;  // in the target's first-row camera
+  if (!(X_t.z() > 1e-6)) return out;
   // The target side is the tracker's projection with the world as its keyframe. Global shutter
   // (no row times) needs no fixed point, a target without motion one step (for its row time).
   const bool rows_move = rows.a != 0 || rows.b != 0;
-  const int steps = !rows_move ? 0 : target.velocity.isZero() ? 1 : iterations;
-  const RsProjectedPoint q = ProjectRs(T_t_W, target.velocity.head<3>(), target.velocity.tail<3>(),
-                                       rows, hp.X, steps, jacobians, tau_start, R_start);
+  const Vec6& velocity = target.pose.velocity;
+  const int steps = !rows_move ? 0 : velocity.isZero() ? 1 : iterations;
+  const RsProjectedPoint q =
+      ProjectRsFromFirstRow(X_t, target.T_t_W.translation(), velocity.head<3>(), velocity.tail<3>(),
+                            rows, steps, jacobians, tau_start, R_start);
   if (!(q.q.z() > 1e-6)) return out;
   out.valid = true;
   out.pixel = {cam.fx * q.xn + cam.cx, cam.fy * q.yn + cam.cy};
@@ -58,7 +60,7 @@ Projection ProjectHostPoint(const PinholeCamera& cam, const RowTimeModel& rows, 
   // and a move of the world point acts as δ's translation rotated into the target, R_t_W dX.
   out.d_target.leftCols<6>() = -(f * q.d_n_d_theta.leftCols<6>());
   out.d_target.rightCols<6>() = f * q.d_n_d_theta.rightCols<6>();
-  const Eigen::Matrix<double, 2, 3> d_X = f * q.d_n_d_theta.leftCols<3>() * T_t_W.rotationMatrix();
+  const Eigen::Matrix<double, 2, 3> d_X = f * q.d_n_d_theta.leftCols<3>() * target.R_t_W;
   out.d_host = d_X * hp.d_host;
   out.d_idepth = d_X * hp.d_idepth;
   return out;

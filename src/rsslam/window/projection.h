@@ -24,6 +24,16 @@ struct FramePose {
   Vec6 velocity = Vec6::Zero();
 };
 
+// A target's pose with its inverse, which every projection into it needs: built once per target
+// and pass over the points, not once per projection.
+struct TargetPose {
+  TargetPose(const FramePose& p)  // NOLINT(google-explicit-constructor): a pose is a target
+      : pose(p), T_t_W(p.T_W_k.Inverse()), R_t_W(T_t_W.rotationMatrix()) {}
+  FramePose pose;
+  SE3 T_t_W;
+  Mat3 R_t_W;
+};
+
 struct Projection {
   bool valid = false;                                  // in front of the target camera
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();     // level-0 target pixel
@@ -48,7 +58,7 @@ HostPoint HostRay(const PinholeCamera& camera, const RowTimeModel& rows, const F
 // The target side: the host point seen from `target` (its derivatives need the host point's);
 // `R_start`, when given, is Exp(−τ_start ω_t) (a neighbouring pixel's R_target).
 Projection ProjectHostPoint(const PinholeCamera& camera, const RowTimeModel& rows,
-                            const HostPoint& host_point, const FramePose& target, bool jacobians,
+                            const HostPoint& host_point, const TargetPose& target, bool jacobians,
                             int iterations = 3,
                             double tau_start = std::numeric_limits<double>::quiet_NaN(),
                             const Mat3* R_start = nullptr);
