@@ -454,6 +454,90 @@ TEST(Window, NormalEquationsCollectEveryResidual) {
   }
 }
 
+// The residuals' sums with explicit Jacobians (EvaluatePattern), every block of the frames'
+// system and every point's block, to check the collected normal equations against.
+struct ExplicitSums {
+  Eigen::MatrixXd H;
+  Eigen::VectorXd b;
+  std::vector<double> H_dd;
+  std::vector<std::map<int, VecF>> H_fd;  // per point: frame → ∂²E/∂x_f∂ρ
+};
+ExplicitSums SumsOf(const SmoothWindow& w) {
+  const int n = static_cast<int>(w.frames.size()) * kFrameDim;
+  ExplicitSums s{Eigen::MatrixXd::Zero(n, n), Eigen::VectorXd::Zero(n), {}, {}};
+  for (const WindowPoint& p : w.points) {
+    double H_dd = p.prior_weight;
+    std::map<int, VecF> H_fd{{p.host, VecF::Zero()}};
+    for (int t = 0; t < static_cast<int>(w.frames.size()); ++t) {
+      PatternResidual res[kPatternSize];
+      if (t == p.host ||
+          !EvaluatePattern(w.geometry, w.options, p, w.frames[p.host], w.frames[t], true, res))
+        continue;
+      const int h = p.host * kFrameDim, tt = t * kFrameDim;
+      H_fd[t] = VecF::Zero();
+      for (const PatternResidual& q : res) {
+        s.H.block<kFrameDim, kFrameDim>(h, h) += q.weight * q.J_h * q.J_h.transpose();
+        s.H.block<kFrameDim, kFrameDim>(tt, tt) += q.weight * q.J_t * q.J_t.transpose();
+        s.H.block<kFrameDim, kFrameDim>(h, tt) += q.weight * q.J_h * q.J_t.transpose();
+        s.H.block<kFrameDim, kFrameDim>(tt, h) += q.weight * q.J_t * q.J_h.transpose();
+        s.b.segment<kFrameDim>(h) += q.weight * q.r * q.J_h;
+        s.b.segment<kFrameDim>(tt) += q.weight * q.r * q.J_t;
+        H_fd[p.host] += q.weight * q.J_d * q.J_h;
+        H_fd[t] += q.weight * q.J_d * q.J_t;
+        H_dd += q.weight * q.J_d * q.J_d;
+      }
+    }
+    s.H_dd.push_back(H_dd);
+    s.H_fd.push_back(H_fd);
+  }
+  return s;
+}
+
+// Each set of collected dimensions gives the full system's entries on those dimensions (the
+// sums' reduced forms: only the pose and the velocities, only the pose, the affine pair beside
+// it) and nothing on the others.
+TEST(Window, NormalEquationsOfEveryDimensionSetMatchTheExplicitJacobians) {
+  const SmoothWindow w;
+  const ExplicitSums full = SumsOf(w);
+  const std::vector<uint64_t> active(w.points.size(), ~uint64_t{0});
+  const std::vector<std::pair<FrameDims, std::vector<int>>> sets = {
+      {FrameDims::kAll, {kEveryDim.begin(), kEveryDim.end()}},
+      {FrameDims::kPose, {kPoseOnlyDims.begin(), kPoseOnlyDims.end()}},
+      {FrameDims::kPoseAffine, {kPoseAffineDims.begin(), kPoseAffineDims.end()}},
+      {FrameDims::kPoseVelocity, {kPoseVelocityDims.begin(), kPoseVelocityDims.end()}}};
+  for (const auto& [dims, list] : sets) {
+    SCOPED_TRACE(list.size());
+    NormalEquations ne;
+    ne.Reset(3, dims);
+    PhotometricEnergy(w.frames, w.points, active, w.geometry, w.options, &ne);
+    std::vector<bool> collected(kFrameDim, false);
+    for (const int d : list) collected[d] = true;
+    const double scale = full.H.norm();
+    int compared = 0;
+    for (int i = 0; i < ne.H.rows(); ++i) {
+      for (int j = 0; j < ne.H.cols(); ++j) {
+        const bool both = collected[i % kFrameDim] && collected[j % kFrameDim];
+        ASSERT_NEAR(ne.H(i, j), both ? full.H(i, j) : 0.0, 1e-10 * scale) << i << " " << j;
+        compared += both;
+      }
+      const double b = collected[i % kFrameDim] ? full.b(i) : 0.0;
+      ASSERT_NEAR(ne.b(i), b, 1e-10 * full.b.norm()) << i;
+    }
+    EXPECT_EQ(compared, 9 * static_cast<int>(list.size() * list.size()));
+    ASSERT_EQ(ne.points.size(), w.points.size());
+    for (size_t k = 0; k < ne.points.size(); ++k) {
+      EXPECT_NEAR(ne.points[k].H_dd, full.H_dd[k], 1e-10 * full.H_dd[k]) << k;
+      ASSERT_EQ(ne.points[k].H_fd.size(), full.H_fd[k].size()) << k;
+      for (const auto& [f, v] : ne.points[k].H_fd) {
+        const VecF& e = full.H_fd[k].at(f);
+        for (int d = 0; d < kFrameDim; ++d) {
+          EXPECT_NEAR(v(d), collected[d] ? e(d) : 0.0, 1e-10 * (1 + e.norm())) << k << " " << d;
+        }
+      }
+    }
+  }
+}
+
 // Marginalising a frame whose points are the only ones that see it (no sparsification) leaves
 // the Gauss–Newton step of the other frames exactly as the full problem's.
 TEST(Window, MarginalisationReproducesTheFullSolution) {
