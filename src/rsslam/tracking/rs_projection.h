@@ -51,12 +51,13 @@ struct RsProjectedPoint {
 // `iterations` fixed-point steps from the zero-motion projection's row, or the first from
 // `tau_start` (a neighbouring pixel's row time: fewer steps then reach the same accuracy), whose
 // rotation Exp(−τ_start ω) `R_start` gives when the caller has it (its R_c_f);
-// `jacobians` false leaves d_n_d_theta unset. The point is given as q₀ = T_f_kf p and with
-// T_f_kf's translation, for a caller that has them (ProjectRs below computes them).
+// `jacobians` false leaves d_n_d_theta unset, `velocity_jacobians` false its velocity columns
+// (zero). The point is given as q₀ = T_f_kf p and with T_f_kf's translation, for a caller that
+// has them (ProjectRs below computes them).
 inline RsProjectedPoint ProjectRsFromFirstRow(const Vec3& q0, const Vec3& t_f_kf, const Vec3& v,
                                               const Vec3& w, const RowTimeModel& rows,
                                               int iterations, bool jacobians, double tau_start,
-                                              const Mat3* R_start) {
+                                              const Mat3* R_start, bool velocity_jacobians = true) {
   RsProjectedPoint out;
   double yn = q0.y() / q0.z();
   Vec3 q = q0;
@@ -82,8 +83,12 @@ inline RsProjectedPoint ProjectRsFromFirstRow(const Vec3& q0, const Vec3& t_f_kf
   Eigen::Matrix<double, 3, 12> dq;
   dq.block<3, 3>(0, 0) = R;
   dq.block<3, 3>(0, 3) = -R * Hat(q0);
-  dq.block<3, 3>(0, 6) = -tau * R;
-  dq.block<3, 3>(0, 9) = tau * Hat(q) * SO3LeftJacobian<double>(-tau * w);
+  if (velocity_jacobians) {
+    dq.block<3, 3>(0, 6) = -tau * R;
+    dq.block<3, 3>(0, 9) = tau * Hat(q) * SO3LeftJacobian<double>(-tau * w);
+  } else {
+    dq.rightCols<6>().setZero();
+  }
   const Vec3 dq_dtau = -w.cross(q) - R * v;
   const Eigen::Matrix<double, 2, 12> dn = dn_dq * dq;
   const Eigen::Vector2d dn_dtau = dn_dq * dq_dtau;

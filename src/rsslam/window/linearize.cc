@@ -13,11 +13,11 @@ namespace {
 // the affine terms), so Σ w J Jᵀ = A (Σ w z zᵀ) Aᵀ: the pattern is summed in 4×4 (2×2 when no
 // affine dimension is collected) and mapped to the frames' blocks once.
 
-// Whether any of dimensions kDims is an affine one (else A's last two columns are zero).
+// Whether any of dimensions kDims lies in [first, last).
 template <size_t N, const std::array<int, N>& kDims>
-constexpr bool HasAffineDim() {
+constexpr bool HasDimIn(int first, int last) {
   for (const int d : kDims) {
-    if (d >= kAffineDims) return true;
+    if (d >= first && d < last) return true;
   }
   return false;
 }
@@ -28,7 +28,11 @@ struct ObservationSums {
   using VecN = Eigen::Matrix<double, N, 1>;
   // Without an affine dimension only z's gradient entries meet a collected one: A is N×2 and
   // only S's 2×2 corner is needed (the same sums: the other columns multiply zeros).
-  static constexpr int kZ = HasAffineDim<N, kDims>() ? 4 : 2;
+  static constexpr int kZ = HasDimIn<N, kDims>(kAffineDims, kFrameDim) ? 4 : 2;
+  // The projection's derivatives these sums read.
+  static constexpr Derivatives kDerivatives = HasDimIn<N, kDims>(kVelocityDims, kAffineDims)
+                                                  ? Derivatives::kPoseVelocity
+                                                  : Derivatives::kPose;
   using MatZ = Eigen::Matrix<double, kZ, kZ>;
   using VecZ = Eigen::Matrix<double, kZ, 1>;
   using MatNZ = Eigen::Matrix<double, N, kZ>;
@@ -170,24 +174,25 @@ struct HostSide {
 };
 
 HostSide HostSideOf(const WindowGeometry& g, const WindowPoint& p, const WindowFrame& h,
-                    bool jacobians) {
+                    Derivatives d) {
   HostSide s;
-  s.centre = HostRay(g.camera, g.rows, Current(h), p.u, p.v, p.idepth, jacobians && !h.fej);
-  if (jacobians && h.fej) {
-    s.centre_fej = HostRay(g.camera, g.rows, Linearisation(h), p.u, p.v, p.idepth, true);
+  s.centre =
+      HostRay(g.camera, g.rows, Current(h), p.u, p.v, p.idepth, h.fej ? Derivatives::kNone : d);
+  if (d != Derivatives::kNone && h.fej) {
+    s.centre_fej = HostRay(g.camera, g.rows, Linearisation(h), p.u, p.v, p.idepth, d);
   }
-  s.right = HostRay(g.camera, g.rows, Current(h), p.u + 1, p.v, p.idepth, false);
-  s.below = HostRay(g.camera, g.rows, Current(h), p.u, p.v + 1, p.idepth, false);
+  s.right = HostRay(g.camera, g.rows, Current(h), p.u + 1, p.v, p.idepth, Derivatives::kNone);
+  s.below = HostRay(g.camera, g.rows, Current(h), p.u, p.v + 1, p.idepth, Derivatives::kNone);
   return s;
 }
 
 // PatternPixels from the host side.
 bool PixelsFrom(const WindowGeometry& g, const HostSide& hs, const TargetPose& t,
                 const Projection& centre, Eigen::Vector2d out[kPatternSize]) {
-  const Projection pu = ProjectHostPoint(g.camera, g.rows, hs.right, t, false, 2, centre.tau_target,
-                                         &centre.R_target);
-  const Projection pv = ProjectHostPoint(g.camera, g.rows, hs.below, t, false, 2, centre.tau_target,
-                                         &centre.R_target);
+  const Projection pu = ProjectHostPoint(g.camera, g.rows, hs.right, t, Derivatives::kNone, 2,
+                                         centre.tau_target, &centre.R_target);
+  const Projection pv = ProjectHostPoint(g.camera, g.rows, hs.below, t, Derivatives::kNone, 2,
+                                         centre.tau_target, &centre.R_target);
   if (!pu.valid || !pv.valid) return false;
   const Eigen::Vector2d du = pu.pixel - centre.pixel, dv = pv.pixel - centre.pixel;
   for (int q = 0; q < kPatternSize; ++q) {
@@ -196,17 +201,18 @@ bool PixelsFrom(const WindowGeometry& g, const HostSide& hs, const TargetPose& t
   return true;
 }
 
-// EvaluatePatternResiduals from the host side.
+// EvaluatePatternResiduals from the host side; `jac`, when given, gets derivatives `d`.
 bool ResidualsFrom(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
                    const HostSide& hs, const WindowFrame& h, const WindowFrame& t,
-                   const TargetSide& ts, Projection* jac, PixelResidual out[kPatternSize]) {
+                   const TargetSide& ts, Derivatives d, Projection* jac,
+                   PixelResidual out[kPatternSize]) {
   const bool fej = h.fej || t.fej;
-  const Projection centre =
-      ProjectHostPoint(g.camera, g.rows, hs.centre, ts.current, jac != nullptr && !fej);
+  const Projection centre = ProjectHostPoint(g.camera, g.rows, hs.centre, ts.current,
+                                             jac != nullptr && !fej ? d : Derivatives::kNone);
   if (!centre.valid) return false;
   if (jac) {
     *jac = fej ? ProjectHostPoint(g.camera, g.rows, h.fej ? hs.centre_fej : hs.centre,
-                                  ts.linearisation, true)
+                                  ts.linearisation, d)
                : centre;
   }
   const double ea = std::exp(t.a - h.a);
@@ -240,7 +246,9 @@ double Observation(const WindowGeometry& g, const WindowOptions& o, const Window
                    const TargetSide& ts, Sums* sums) {
   PixelResidual res[kPatternSize];
   Projection jac;
-  if (!ResidualsFrom(g, o, p, hs, h, t, ts, sums ? &jac : nullptr, res)) return -1;
+  if (!ResidualsFrom(g, o, p, hs, h, t, ts, Sums::kDerivatives, sums ? &jac : nullptr, res)) {
+    return -1;
+  }
   double energy = 0;
   for (const PixelResidual& q : res) energy += q.energy;
   if (sums) sums->Add(jac, std::exp(t.a - h.a), res);
@@ -277,7 +285,8 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const std::vector<Tar
   pb.H_dd = p.prior_weight;
   pb.b_d = p.prior_weight * dr;
   VecF H_hd = VecF::Zero();
-  const HostSide hs = HostSideOf(g, p, frames[p.host], ne != nullptr);
+  const HostSide hs =
+      HostSideOf(g, p, frames[p.host], ne ? Sums::kDerivatives : Derivatives::kNone);
   for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
     if (t == p.host || !((active >> t) & 1u)) continue;
     Sums sums;
@@ -347,13 +356,14 @@ double Linearize(const std::vector<WindowFrame>& frames, const std::vector<Windo
 bool PatternPixels(const WindowGeometry& g, const WindowPoint& p, const WindowFrame& h,
                    const WindowFrame& t, const Projection& centre,
                    Eigen::Vector2d out[kPatternSize]) {
-  return PixelsFrom(g, HostSideOf(g, p, h, false), Current(t), centre, out);
+  return PixelsFrom(g, HostSideOf(g, p, h, Derivatives::kNone), Current(t), centre, out);
 }
 
 bool EvaluatePatternResiduals(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
                               const WindowFrame& h, const WindowFrame& t, Projection* jac,
                               PixelResidual out[kPatternSize]) {
-  return ResidualsFrom(g, o, p, HostSideOf(g, p, h, jac != nullptr), h, t, TargetSide(t), jac, out);
+  const Derivatives d = jac ? Derivatives::kPoseVelocity : Derivatives::kNone;
+  return ResidualsFrom(g, o, p, HostSideOf(g, p, h, d), h, t, TargetSide(t), d, jac, out);
 }
 
 bool EvaluatePattern(const WindowGeometry& g, const WindowOptions& o, const WindowPoint& p,
@@ -387,7 +397,7 @@ std::vector<uint64_t> ActiveObservations(const std::vector<WindowFrame>& frames,
   const std::vector<TargetSide> targets = TargetSides(frames);
   for (size_t i = 0; i < points.size(); ++i) {
     const WindowPoint& p = points[i];
-    const HostSide hs = HostSideOf(geometry, p, frames[p.host], false);
+    const HostSide hs = HostSideOf(geometry, p, frames[p.host], Derivatives::kNone);
     for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
       if (t == p.host || !((p.target_mask >> t) & 1u)) continue;
       const double e = Observation<ObservationSums<kFrameDim, kEveryDim>>(

@@ -8,7 +8,7 @@
 namespace rsslam::window {
 
 HostPoint HostRay(const PinholeCamera& cam, const RowTimeModel& rows, const FramePose& host,
-                  double u, double v, double idepth, bool jacobians) {
+                  double u, double v, double idepth, Derivatives derivatives) {
   const Vec3 ray((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
   const double tau = rows.Tau(ray.y());
   const Vec3 w = host.velocity.tail<3>();
@@ -18,12 +18,16 @@ HostPoint HostRay(const PinholeCamera& cam, const RowTimeModel& rows, const Fram
   const Vec3 P_h = RP + tau * host.velocity.head<3>();
   HostPoint out;
   out.X = host.T_W_k * P_h;
-  if (!jacobians) return out;
+  if (derivatives == Derivatives::kNone) return out;
   const Mat3 R = host.T_W_k.rotationMatrix();
   out.d_host.block<3, 3>(0, 0) = R;
   out.d_host.block<3, 3>(0, 3) = -R * Hat(P_h);
-  out.d_host.block<3, 3>(0, 6) = tau * R;
-  out.d_host.block<3, 3>(0, 9) = -tau * R * Hat(RP) * SO3LeftJacobian<double>(tau * w);
+  if (derivatives == Derivatives::kPoseVelocity) {
+    out.d_host.block<3, 3>(0, 6) = tau * R;
+    out.d_host.block<3, 3>(0, 9) = -tau * R * Hat(RP) * SO3LeftJacobian<double>(tau * w);
+  } else {
+    out.d_host.rightCols<6>().setZero();
+  }
   out.d_idepth = -R * R_hr * ray / (idepth * idepth);
   return out;
 }
@@ -31,13 +35,15 @@ HostPoint HostRay(const PinholeCamera& cam, const RowTimeModel& rows, const Fram
 Projection ProjectPoint(const PinholeCamera& cam, const RowTimeModel& rows, const FramePose& host,
                         const FramePose& target, double u, double v, double idepth, bool jacobians,
                         int iterations, double tau_start) {
-  return ProjectHostPoint(cam, rows, HostRay(cam, rows, host, u, v, idepth, jacobians), target,
-                          jacobians, iterations, tau_start);
+  const Derivatives d = jacobians ? Derivatives::kPoseVelocity : Derivatives::kNone;
+  return ProjectHostPoint(cam, rows, HostRay(cam, rows, host, u, v, idepth, d), target, d,
+                          iterations, tau_start);
 }
 
 Projection ProjectHostPoint(const PinholeCamera& cam, const RowTimeModel& rows, const HostPoint& hp,
-                            const TargetPose& target, bool jacobians, int iterations,
+                            const TargetPose& target, Derivatives derivatives, int iterations,
                             double tau_start, const Mat3* R_start) {
+  const bool jacobians = derivatives != Derivatives::kNone;
   Projection out;
   const Vec3 X_t = target.T_t_W * hp.X;  // in the target's first-row camera
   if (!(X_t.z() > 1e-6)) return out;
@@ -46,9 +52,9 @@ Projection ProjectHostPoint(const PinholeCamera& cam, const RowTimeModel& rows, 
   const bool rows_move = rows.a != 0 || rows.b != 0;
   const Vec6& velocity = target.pose.velocity;
   const int steps = !rows_move ? 0 : velocity.isZero() ? 1 : iterations;
-  const RsProjectedPoint q =
-      ProjectRsFromFirstRow(X_t, target.T_t_W.translation(), velocity.head<3>(), velocity.tail<3>(),
-                            rows, steps, jacobians, tau_start, R_start);
+  const RsProjectedPoint q = ProjectRsFromFirstRow(
+      X_t, target.T_t_W.translation(), velocity.head<3>(), velocity.tail<3>(), rows, steps,
+      jacobians, tau_start, R_start, derivatives == Derivatives::kPoseVelocity);
   if (!(q.q.z() > 1e-6)) return out;
   out.valid = true;
   out.pixel = {cam.fx * q.xn + cam.cx, cam.fy * q.yn + cam.cy};

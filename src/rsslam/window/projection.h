@@ -44,22 +44,26 @@ struct Projection {
   Mat3 R_target;                                       // Exp(−τ ω_t) at tau_target, when valid
 };
 
+// The derivatives a projection computes: none, those of the poses and ρ, or the velocities' too
+// (a solve that holds the velocities reads no velocity column: they are zero then).
+enum class Derivatives { kNone, kPose, kPoseVelocity };
+
 // The host side alone: pixel (u, v) at inverse depth ρ as a world point, with its derivatives
-// with respect to (ξ_h, ν_h) and ρ when `jacobians`. It does not depend on the target, so a
-// point's targets share it.
+// with respect to (ξ_h, ν_h) and ρ as `derivatives` asks. It does not depend on the target, so
+// a point's targets share it.
 struct HostPoint {
   Vec3 X;
   Eigen::Matrix<double, 3, 12> d_host;
   Vec3 d_idepth;
 };
 HostPoint HostRay(const PinholeCamera& camera, const RowTimeModel& rows, const FramePose& host,
-                  double u, double v, double idepth, bool jacobians);
+                  double u, double v, double idepth, Derivatives derivatives);
 
 // The target side: the host point seen from `target` (its derivatives need the host point's);
 // `R_start`, when given, is Exp(−τ_start ω_t) (a neighbouring pixel's R_target).
 Projection ProjectHostPoint(const PinholeCamera& camera, const RowTimeModel& rows,
-                            const HostPoint& host_point, const TargetPose& target, bool jacobians,
-                            int iterations = 3,
+                            const HostPoint& host_point, const TargetPose& target,
+                            Derivatives derivatives, int iterations = 3,
                             double tau_start = std::numeric_limits<double>::quiet_NaN(),
                             const Mat3* R_start = nullptr);
 
