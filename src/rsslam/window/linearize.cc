@@ -7,12 +7,6 @@
 namespace rsslam::window {
 namespace {
 
-// The sums one observation adds to the normal equations (host h, target t, depth d), over the
-// N collected frame dimensions kDims. Every pattern pixel's Jacobian is A z_q with
-// z_q = (g_x, g_y, e^(a_t−a_h)(I_h − b_h), 1) and A fixed per observation (the centre's geometry,
-// the affine terms), so Σ w J Jᵀ = A (Σ w z zᵀ) Aᵀ: the pattern is summed in 4×4 (2×2 when no
-// affine dimension is collected) and mapped to the frames' blocks once.
-
 // Whether any of dimensions kDims lies in [first, last).
 template <size_t N, const std::array<int, N>& kDims>
 constexpr bool HasDimIn(int first, int last) {
@@ -22,6 +16,11 @@ constexpr bool HasDimIn(int first, int last) {
   return false;
 }
 
+// The sums one observation adds to the normal equations (host h, target t, depth d), over the
+// N collected frame dimensions kDims. Every pattern pixel's Jacobian is A z_q with
+// z_q = (g_x, g_y, e^(a_t−a_h)(I_h − b_h), 1) and A fixed per observation (the centre's geometry,
+// the affine terms), so Σ w J Jᵀ = A (Σ w z zᵀ) Aᵀ: the pattern is summed in 4×4 (2×2 when no
+// affine dimension is collected) and mapped to the frames' blocks once.
 template <size_t N, const std::array<int, N>& kDims>
 struct ObservationSums {
   using MatN = Eigen::Matrix<double, N, N>;
