@@ -160,7 +160,7 @@ void Huber(double r, double k, double* energy, double* weight) {
   *weight = a <= k ? 1.0 : k / a;
 }
 
-// ActiveObservations' test of an observation's energy.
+// Whether an observation of this energy is active (counts in the window's energy).
 bool IsInlier(double energy, const WindowOptions& o) {
   return energy <= o.outlier_energy * kPatternSize;
 }
@@ -267,7 +267,7 @@ void Scatter(const Sums& s, int h, int t, NormalEquations* ne, VecF* H_hd, Point
 
 // One point's energy: its active observations and its depth prior; with `ne`, its normal
 // equations over the dimensions of Sums. With `select`, the observations its target mask allows
-// are tested as ActiveObservations tests them, and *select gets the active ones.
+// are tested (IsInlier) and *select gets the active ones: ActiveObservations is that pass.
 template <typename Sums>
 double PointEnergy(const std::vector<WindowFrame>& frames, const std::vector<TargetSide>& targets,
                    const WindowPoint& p, int index, uint64_t active, const WindowGeometry& g,
@@ -278,12 +278,14 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const std::vector<Tar
   }
   const double dr = p.idepth - p.idepth_prior;
   double energy = 0.5 * p.prior_weight * dr * dr;
-  PointBlock pb;
-  pb.H_fd.reserve(frames.size());
-  pb.point = index;
-  pb.H_dd = p.prior_weight;
-  pb.b_d = p.prior_weight * dr;
+  PointBlock pb;  // filled only with `ne`: an energy pass allocates nothing per point
   VecF H_hd = VecF::Zero();
+  if (ne) {
+    pb.H_fd.reserve(frames.size());
+    pb.point = index;
+    pb.H_dd = p.prior_weight;
+    pb.b_d = p.prior_weight * dr;
+  }
   const HostSide hs =
       HostSideOf(g, p, frames[p.host], ne ? Sums::kDerivatives : Derivatives::kNone);
   for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
@@ -322,33 +324,23 @@ double PointsEnergy(const std::vector<WindowFrame>& frames, const std::vector<Wi
   return energy;
 }
 
+// The sums over DimSet's dimensions.
+template <size_t N, const std::array<int, N>& kDims>
+ObservationSums<N, kDims> SumsOver(DimSet<N, kDims>);
+
 // PhotometricEnergy's passes, over the dimensions `ne` collects.
 double Linearize(const std::vector<WindowFrame>& frames, const std::vector<WindowPoint>& points,
                  const std::vector<uint64_t>& active, const WindowGeometry& g,
                  const WindowOptions& o, NormalEquations* ne, std::vector<uint64_t>* select) {
   ne->points.reserve(points.size());
-  double energy = 0;
-  switch (ne->dims) {
-    case FrameDims::kAll:
-      energy = PointsEnergy<ObservationSums<kFrameDim, kEveryDim>>(frames, points, active, g, o, ne,
-                                                                   select);
-      break;
-    case FrameDims::kPose:
-      energy =
-          PointsEnergy<ObservationSums<6, kPoseOnlyDims>>(frames, points, active, g, o, ne, select);
-      break;
-    case FrameDims::kPoseAffine:
-      energy = PointsEnergy<ObservationSums<8, kPoseAffineDims>>(frames, points, active, g, o, ne,
-                                                                 select);
-      break;
-    case FrameDims::kPoseVelocity:
-      energy = PointsEnergy<ObservationSums<12, kPoseVelocityDims>>(frames, points, active, g, o,
-                                                                    ne, select);
-      break;
-  }
-  ne->energy = energy;
-  return energy;
+  ne->energy = DispatchDims(ne->dims, [&](auto dims) {
+    return PointsEnergy<decltype(SumsOver(dims))>(frames, points, active, g, o, ne, select);
+  });
+  return ne->energy;
 }
+
+// The sums of an energy pass, which collects nothing (any dimension set would do).
+using NoSums = ObservationSums<kFrameDim, kEveryDim>;
 
 }  // namespace
 
@@ -392,18 +384,8 @@ std::vector<uint64_t> ActiveObservations(const std::vector<WindowFrame>& frames,
                                          const std::vector<WindowPoint>& points,
                                          const WindowGeometry& geometry,
                                          const WindowOptions& options) {
-  std::vector<uint64_t> active(points.size(), 0);
-  const std::vector<TargetSide> targets = TargetSides(frames);
-  for (size_t i = 0; i < points.size(); ++i) {
-    const WindowPoint& p = points[i];
-    const HostSide hs = HostSideOf(geometry, p, frames[p.host], Derivatives::kNone);
-    for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
-      if (t == p.host || !((p.target_mask >> t) & 1u)) continue;
-      const double e = Observation<ObservationSums<kFrameDim, kEveryDim>>(
-          geometry, options, p, hs, frames[p.host], frames[t], targets[t], nullptr);
-      if (e >= 0 && IsInlier(e, options)) active[i] |= uint64_t{1} << t;
-    }
-  }
+  std::vector<uint64_t> active;
+  PointsEnergy<NoSums>(frames, points, {}, geometry, options, nullptr, &active);
   return active;
 }
 
@@ -411,10 +393,7 @@ double PhotometricEnergy(const std::vector<WindowFrame>& frames,
                          const std::vector<WindowPoint>& points,
                          const std::vector<uint64_t>& active, const WindowGeometry& geometry,
                          const WindowOptions& options, NormalEquations* ne) {
-  if (!ne) {
-    return PointsEnergy<ObservationSums<kFrameDim, kEveryDim>>(frames, points, active, geometry,
-                                                               options, nullptr);
-  }
+  if (!ne) return PointsEnergy<NoSums>(frames, points, active, geometry, options, nullptr);
   return Linearize(frames, points, active, geometry, options, ne, nullptr);
 }
 

@@ -24,7 +24,8 @@ namespace {
 
 // EliminatePoints over the collected dimensions kDims (the others' rows stay as in ne.H).
 template <size_t N, const std::array<int, N>& kDims>
-void Eliminate(const NormalEquations& ne, double lambda, Eigen::MatrixXd* H, Eigen::VectorXd* b) {
+void Eliminate(DimSet<N, kDims>, const NormalEquations& ne, double lambda, Eigen::MatrixXd* H,
+               Eigen::VectorXd* b) {
   for (const PointBlock& p : ne.points) {
     const double h = p.H_dd * (1.0 + lambda);
     if (!(h > 0)) continue;
@@ -55,16 +56,7 @@ void EliminatePoints(const NormalEquations& ne, double lambda, Eigen::MatrixXd* 
                      Eigen::VectorXd* b) {
   *H = ne.H;
   *b = ne.b;
-  switch (ne.dims) {
-    case FrameDims::kAll:
-      return Eliminate<kFrameDim, kEveryDim>(ne, lambda, H, b);
-    case FrameDims::kPose:
-      return Eliminate<6, kPoseOnlyDims>(ne, lambda, H, b);
-    case FrameDims::kPoseAffine:
-      return Eliminate<8, kPoseAffineDims>(ne, lambda, H, b);
-    case FrameDims::kPoseVelocity:
-      return Eliminate<12, kPoseVelocityDims>(ne, lambda, H, b);
-  }
+  DispatchDims(ne.dims, [&](auto dims) { Eliminate(dims, ne, lambda, H, b); });
 }
 
 double PointStep(const PointBlock& p, const Eigen::VectorXd& dx, double lambda) {

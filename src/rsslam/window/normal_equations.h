@@ -33,6 +33,25 @@ inline constexpr std::array<int, 12> kPoseVelocityDims = {0, 1, 2, 3, 4, 5, 6, 7
 template <size_t N, const std::array<int, N>& kDims>
 inline constexpr bool kIsPrefix = kDims[N - 1] == static_cast<int>(N) - 1;
 
+// A set of collected dimensions as a type, for the code compiled once per set.
+template <size_t N, const std::array<int, N>& kDims>
+struct DimSet {};
+// f(DimSet<N, kDims>{}) for the dimensions `dims` names: the one switch from FrameDims to them.
+template <typename F>
+decltype(auto) DispatchDims(FrameDims dims, F&& f) {
+  switch (dims) {
+    case FrameDims::kPose:
+      return f(DimSet<6, kPoseOnlyDims>{});
+    case FrameDims::kPoseAffine:
+      return f(DimSet<8, kPoseAffineDims>{});
+    case FrameDims::kPoseVelocity:
+      return f(DimSet<12, kPoseVelocityDims>{});
+    case FrameDims::kAll:
+      break;
+  }
+  return f(DimSet<kFrameDim, kEveryDim>{});
+}
+
 struct NormalEquations {
   Eigen::MatrixXd H;  // frames × kFrameDim, both ways
   Eigen::VectorXd b;  // gradient ∂E/∂x (a step solves H δ = −b)
