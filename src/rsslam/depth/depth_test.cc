@@ -11,11 +11,11 @@
 
 #include "rsslam/testing/depth_util.h"
 #include "rsslam/depth/depth_update.h"
-#include "rsslam/depth/gradient.h"
 #include "rsslam/depth/init.h"
 #include "rsslam/depth/keyframe_selection.h"
 #include "rsslam/depth/propagate.h"
 #include "rsslam/depth/stereo.h"
+#include "rsslam/image/gradient.h"
 
 namespace rsslam::depth {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "rsslam/depth/gradient.h"
+#include "rsslam/image/gradient.h"
 
 namespace rsslam::depth {
 

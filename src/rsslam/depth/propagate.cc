@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "rsslam/depth/gradient.h"
 #include "rsslam/depth/regularize.h"
+#include "rsslam/image/gradient.h"
 
 namespace rsslam::depth {
 

@@ -7,8 +7,8 @@
 #include <utility>
 #include <vector>
 
-#include "rsslam/depth/gradient.h"
 #include "rsslam/depth/parallel_rows.h"
+#include "rsslam/image/gradient.h"
 #include "rsslam/util/simd.h"
 
 // The window loops are written once on vector extensions and compiled twice (util/simd.h): every

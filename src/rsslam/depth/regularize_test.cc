@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "rsslam/camera/pinhole.h"
-#include "rsslam/depth/gradient.h"
+#include "rsslam/image/gradient.h"
 
 namespace rsslam::depth {
 namespace {

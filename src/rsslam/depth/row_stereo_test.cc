@@ -12,9 +12,9 @@
 
 #include "rsslam/testing/depth_util.h"
 #include "rsslam/depth/depth_update.h"
-#include "rsslam/depth/gradient.h"
 #include "rsslam/depth/propagate.h"
 #include "rsslam/depth/stereo.h"
+#include "rsslam/image/gradient.h"
 #include "rsslam/geometry/so3.h"
 
 namespace rsslam::depth {

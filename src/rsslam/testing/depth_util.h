@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "rsslam/depth/depth_update.h"
-#include "rsslam/depth/gradient.h"
+#include "rsslam/image/gradient.h"
 #include "rsslam/map/keyframe.h"
 #include "rsslam/sim/sim.h"
 

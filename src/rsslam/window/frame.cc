@@ -1,16 +1,15 @@
 #include "rsslam/window/frame.h"
 
+#include "rsslam/image/gradient.h"
+
 namespace rsslam::window {
 namespace {
 
-// (I, gx, gy) at pixel (x, y): central differences, one-sided at the image's border.
+// (I, gx, gy) at pixel (x, y), the gradient as GradientAt gives it (one-sided at the border).
 Eigen::Vector3f Texel(const ImageF& image, int x, int y) {
-  const int w = image.width(), h = image.height();
-  const int xl = x > 0 ? x - 1 : x, xr = x + 1 < w ? x + 1 : x;
-  const int yu = y > 0 ? y - 1 : y, yd = y + 1 < h ? y + 1 : y;
-  const float* row = image.row(y);
-  return {row[x], (row[xr] - row[xl]) / static_cast<float>(xr - xl),
-          (image.row(yd)[x] - image.row(yu)[x]) / static_cast<float>(yd - yu)};
+  Eigen::Vector3f t(image(x, y), 0.0f, 0.0f);
+  GradientAt(image, x, y, &t[1], &t[2]);
+  return t;
 }
 
 }  // namespace
@@ -20,12 +19,13 @@ Eigen::Vector3f GradientImage::Sample(double x, double y) const {
   const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
   Eigen::Vector3f p00, p10, p01, p11;
   if (x0 >= 1 && y0 >= 1 && x0 + 2 < width() && y0 + 2 < height()) {
-    // Inside: the 4×4 pixels around the cell, every difference a central one.
+    // Inside: the 4×4 pixels around the cell, every difference a central one (GradientAt's
+    // interior case, written out on the rows at hand).
     const float* r[4];
     for (int k = 0; k < 4; ++k) r[k] = image_.row(y0 - 1 + k) + x0;
     auto texel = [&](int dx, int dy) -> Eigen::Vector3f {
       const float* c = r[dy + 1] + dx;
-      return {c[0], (c[1] - c[-1]) / 2.0f, (r[dy + 2][dx] - r[dy][dx]) / 2.0f};
+      return {c[0], 0.5f * (c[1] - c[-1]), 0.5f * (r[dy + 2][dx] - r[dy][dx])};
     };
     p00 = texel(0, 0);
     p10 = texel(1, 0);

@@ -1,11 +1,11 @@
-// Keyframe image gradients computed where they are needed instead of stored: a keyframe keeps no
-// gradient images (2 × 1.2 MB at 640 × 480 for level 0 alone). The values are bit-identical to
-// image/'s Gradients() (central differences, one-sided at the border), so results do not change.
+// Image gradients computed where they are needed instead of stored: a keyframe keeps no gradient
+// images (2 × 1.2 MB at 640 × 480 for level 0 alone), nor does a window frame. The values are
+// bit-identical to Gradients() (central differences, one-sided at the border).
 #pragma once
 
 #include "rsslam/image/image.h"
 
-namespace rsslam::depth {
+namespace rsslam {
 
 // Gradient of `im` at (x, y), exactly as Gradients(im, &gx, &gy) would store it.
 inline void GradientAt(const ImageF& im, int x, int y, float* gx, float* gy) {
@@ -35,4 +35,4 @@ inline float GradientNorm2At(const ImageF& im, int x, int y) {
   return gx * gx + gy * gy;
 }
 
-}  // namespace rsslam::depth
+}  // namespace rsslam
