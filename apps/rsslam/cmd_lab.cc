@@ -84,6 +84,10 @@ void AddLabCommand(CLI::App& app, Action* action) {
   sub->add_flag("--keyframe-depth", o.keyframe_depth, "New keyframes' depth := the truth");
   sub->add_flag("--depth-always", o.depth_after_updates, "... and after every depth update");
   sub->add_option("--depth-until", o.depth_until_s, "... for keyframes made up to this time (s)");
+  sub->add_option("--depth-points", o.depth_points,
+                  "... only around this many well-spread estimates of a new keyframe");
+  sub->add_flag("--depth-points-correct-all", o.depth_points_correct_all,
+                "... and every estimate corrected by the truth there, interpolated");
   sub->add_flag("--keyframe-image", o.keyframe_image, "New keyframes' image := global shutter");
   sub->add_flag("--keyframe-motion", o.keyframe_motion,
                 "Aware: new keyframes rectified with the true row poses and depth");

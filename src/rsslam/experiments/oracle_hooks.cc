@@ -45,7 +45,18 @@ void OracleHooks::OnKeyframeDepth(int id, double t_s, DepthEvent event, DepthMap
   if (!replace || t_s > oracle_.depth_until_s) return;
   const ImageF& z = TrueZ(id, t_s);
   const float s = TrueDepthScale(*depth, z);
-  if (s > 0) ReplaceWithTrueDepth(z, s, depth);
+  if (!(s > 0)) return;
+  if (oracle_.depth_points > 0 && event == DepthEvent::kMade) {
+    const SpreadPoints points = SelectSpreadPoints(*depth, oracle_.depth_points);
+    if (oracle_.depth_points_correct_all) {
+      CorrectTowardsTrueDepth(z, s, points, depth);
+    } else {
+      const std::vector<uint8_t> mask = SpreadPointsMask(*depth, points);
+      ReplaceWithTrueDepth(z, s, depth, &mask);
+    }
+  } else {
+    ReplaceWithTrueDepth(z, s, depth);
+  }
 }
 
 void OracleHooks::OnKeyframeImage(double t_s, const ImageF& raw, ImageF* image) {

@@ -27,6 +27,12 @@ struct OracleOptions {
   bool keyframe_depth = false;
   bool depth_after_updates = false;
   double depth_until_s = 1e300;
+  // When > 0, the true depth only around about this many well-spread estimates of each new
+  // keyframe (SpreadPointsMask): what depth refined at a window's points could give at best.
+  int depth_points = 0;
+  // With depth_points: every estimate corrected by the truth at those points, interpolated
+  // (CorrectTowardsTrueDepth), instead of the truth around them only.
+  bool depth_points_correct_all = false;
   bool keyframe_image = false;   // new keyframes' image := the global-shutter one
   bool keyframe_motion = false;  // aware: new keyframes rectified with the true row poses
   bool velocity = false;         // aware: the velocity held at the true one over the readout

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "rsslam/util/error.h"
+#include "rsslam/window/depth_correction.h"
 
 namespace rsslam::experiments {
 
@@ -26,14 +27,16 @@ float TrueDepthScale(const DepthMap& depth, const ImageF& z_m) {
   return *mid;
 }
 
-void ReplaceWithTrueDepth(const ImageF& z_m, float s, DepthMap* depth) {
+void ReplaceWithTrueDepth(const ImageF& z_m, float s, DepthMap* depth,
+                          const std::vector<uint8_t>* only) {
   RSSLAM_CHECK(z_m.width() == depth->width && z_m.height() == depth->height);
   RSSLAM_CHECK(s > 0);
+  RSSLAM_CHECK(only == nullptr || only->size() == depth->size());
   for (int y = 0; y < depth->height; ++y) {
     const float* z = z_m.row(y);
     for (int x = 0; x < depth->width; ++x) {
       const int i = depth->index(x, y);
-      if (!depth->valid[i]) continue;
+      if (!depth->valid[i] || (only && !(*only)[i])) continue;
       if (z[x] > 0) {
         depth->idepth[i] = depth->idepth_smoothed[i] = s / z[x];
       } else {
@@ -41,6 +44,56 @@ void ReplaceWithTrueDepth(const ImageF& z_m, float s, DepthMap* depth) {
       }
     }
   }
+}
+
+SpreadPoints SelectSpreadPoints(const DepthMap& depth, int points) {
+  SpreadPoints out;
+  if (points <= 0 || depth.size() == 0) return out;
+  out.cell = std::max(
+      1, static_cast<int>(std::sqrt(static_cast<double>(depth.width) * depth.height / points)));
+  out.cells_x = (depth.width + out.cell - 1) / out.cell;
+  out.cells_y = (depth.height + out.cell - 1) / out.cell;
+  for (int y0 = 0; y0 < depth.height; y0 += out.cell) {
+    for (int x0 = 0; x0 < depth.width; x0 += out.cell) {
+      int best = -1;
+      for (int y = y0; y < std::min(y0 + out.cell, depth.height); ++y) {
+        for (int x = x0; x < std::min(x0 + out.cell, depth.width); ++x) {
+          const int i = depth.index(x, y);
+          if (depth.valid[i] && (best < 0 || depth.idepth_var[i] < depth.idepth_var[best])) best = i;
+        }
+      }
+      out.pixel.push_back(best);
+    }
+  }
+  return out;
+}
+
+std::vector<uint8_t> SpreadPointsMask(const DepthMap& depth, const SpreadPoints& points) {
+  std::vector<uint8_t> mask(depth.size(), 0);
+  for (const int best : points.pixel) {
+    if (best < 0) continue;
+    const int bx = best % depth.width, by = best / depth.width;
+    for (int dy = -2; dy <= 2; ++dy) {
+      for (int dx = std::abs(dy) - 2; dx <= 2 - std::abs(dy); ++dx) {
+        const int x = bx + dx, y = by + dy;
+        if (x >= 0 && y >= 0 && x < depth.width && y < depth.height) mask[depth.index(x, y)] = 1;
+      }
+    }
+  }
+  return mask;
+}
+
+void CorrectTowardsTrueDepth(const ImageF& z_m, float s, const SpreadPoints& points,
+                             DepthMap* depth) {
+  RSSLAM_CHECK(z_m.width() == depth->width && z_m.height() == depth->height);
+  std::vector<window::DepthSample> samples;
+  for (const int i : points.pixel) {
+    if (i < 0) continue;
+    const int x = i % depth->width, y = i / depth->width;
+    const float z = z_m.row(y)[x];
+    if (z > 0) samples.push_back({Eigen::Vector2d(x, y), s / z});
+  }
+  window::CorrectDepth(samples, depth, /*samples_per_cell=*/1, /*max_log_change=*/1e30);
 }
 
 TrueDepthError MeasureTrueDepthError(const DepthMap& depth, const ImageF& z_m) {

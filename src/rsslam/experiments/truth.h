@@ -3,7 +3,9 @@
 // velocity in the aware tracker's model, the true depth at the rectifier's grid nodes.
 #pragma once
 
+#include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "rsslam/geometry/se3.h"
 #include "rsslam/image/image.h"
@@ -19,7 +21,27 @@ float TrueDepthScale(const DepthMap& depth, const ImageF& z_m);
 
 // idepth and idepth_smoothed := s / z where the map has an estimate and z > 0 (the variances,
 // validity and the set of estimated pixels stay); estimates without a true depth are dropped.
-void ReplaceWithTrueDepth(const ImageF& z_m, float s, DepthMap* depth);
+// With `only`, just at the pixels where it is non-zero.
+void ReplaceWithTrueDepth(const ImageF& z_m, float s, DepthMap* depth,
+                          const std::vector<uint8_t>* only = nullptr);
+
+// About `points` well-spread estimates of `depth`: per cell of a grid sized to the count, the one
+// of lowest variance (pixel index, −1 where a cell has none), cells row by row.
+struct SpreadPoints {
+  int cell = 1, cells_x = 0, cells_y = 0;
+  std::vector<int> pixel;
+};
+SpreadPoints SelectSpreadPoints(const DepthMap& depth, int points);
+
+// The pixels of the diamond |dx| + |dy| <= 2 around each spread point: the pixels a window
+// point's residual pattern covers (window/frame.h), as a per-pixel mask.
+std::vector<uint8_t> SpreadPointsMask(const DepthMap& depth, const SpreadPoints& points);
+
+// Every estimate corrected by the true depth at the spread points, the window's way
+// (window/depth_correction.h, one point per cell): what the window's refined points could give
+// the map at best.
+void CorrectTowardsTrueDepth(const ImageF& z_m, float s, const SpreadPoints& points,
+                             DepthMap* depth);
 
 // How far a keyframe's depth is from the truth in its own scale s (TrueDepthScale): over the
 // pixels with an estimate and a true depth, e = ln(idepth · z / s); its median and 90th

@@ -138,19 +138,19 @@ GraphJob MappingStage::MakeKeyframe(const MappingJob& tracked, const SE3& T_kf_f
   old.retired = true;
   if (!old.reference_dirty) job.finished_reference = old.reference;
   old.reference.reset();
-  current_ = store_->Add(std::move(slot));
-  ++stats_->keyframes;
   stats_->times.keyframe_s += watch.ElapsedSeconds();
   if (window_) {
+    // Before the keyframe is in the store: the window corrects its depth.
     Stopwatch window_watch;
     RawKeyframeFrame raw;
     if (tracked.raw_rows) raw = {&tracked.raw_image, tracked.velocity};
-    job.window_edges =
-        window_->OnKeyframe(old, S_w_old, *store_->Slot(current_), job.odometry.S_from_to, raw);
+    job.window_edges = window_->OnKeyframe(old, S_w_old, *slot, job.odometry.S_from_to, raw);
     stats_->times.window_s += window_watch.ElapsedSeconds();
     stats_->window_solves = window_->solves();
     stats_->window_rejected = window_->rejected();
   }
+  current_ = store_->Add(std::move(slot));
+  ++stats_->keyframes;
   return job;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rsslam/window/depth_correction.h"
 #include "rsslam/window/raw_rows_depth.h"
 
 namespace rsslam::system {
@@ -60,7 +61,7 @@ void WindowBackend::AddPoints(int host, const KeyframeSlot& kf) {
 
 std::vector<optim::PoseGraphEdge> WindowBackend::OnKeyframe(const KeyframeSlot& old,
                                                             const Sim3& S_w_old,
-                                                            const KeyframeSlot& made,
+                                                            KeyframeSlot& made,
                                                             const Sim3& S_old_made,
                                                             const RawKeyframeFrame& made_raw) {
   if (raw_) {
@@ -104,6 +105,7 @@ std::vector<optim::PoseGraphEdge> WindowBackend::OnKeyframe(const KeyframeSlot& 
     return {};
   }
   std::vector<optim::PoseGraphEdge> edges = Edges();
+  CorrectNewestDepth(&made.kf.depth);
   while (window_->size() > options_.window.num_keyframes) window_->MarginalizeOldest();
   ForgetRawFramesBut(-1);
   return edges;
@@ -117,6 +119,16 @@ void WindowBackend::ForgetRawFramesBut(int id) {
                     raw_frames_.end());
   // The window has its own copy of their images; only the newest may have to start a new window.
   for (size_t i = 0; i + 1 < raw_frames_.size(); ++i) raw_frames_[i].image = ImageF();
+}
+
+void WindowBackend::CorrectNewestDepth(DepthMap* depth) const {
+  const int newest = window_->size() - 1;
+  const double scale = window_->frame(newest).scale;  // window units per keyframe unit
+  std::vector<window::DepthSample> samples;
+  for (const window::Window::SeenPoint& p : window_->PointsSeenFrom(newest)) {
+    samples.push_back({p.pixel, p.idepth * scale});
+  }
+  window::CorrectDepth(samples, depth);
 }
 
 bool WindowBackend::AgreesWithTracking(const Sim3& S_old_made) const {

@@ -30,9 +30,10 @@ class WindowBackend {
 
   // Keyframe `made` was made from `old` (its final depth) at S_old_made (old's units). The
   // pose-graph edges of every pair of consecutive keyframes in the window, at their refined
-  // poses and with their marginal information.
+  // poses and with their marginal information; `made`'s depth, the one its frames are tracked
+  // against, corrected by the window's points (window/depth_correction.h).
   std::vector<optim::PoseGraphEdge> OnKeyframe(const KeyframeSlot& old, const Sim3& S_w_old,
-                                               const KeyframeSlot& made, const Sim3& S_old_made,
+                                               KeyframeSlot& made, const Sim3& S_old_made,
                                                const RawKeyframeFrame& made_raw = {});
   int64_t solves() const { return solves_; }
   int64_t rejected() const { return rejected_; }  // solves that failed AgreesWithTracking
@@ -50,6 +51,8 @@ class WindowBackend {
   // Whether the window's pose of the newest keyframe relative to the one before it stays within
   // WindowOptions::max_edge_change_* of the tracking's.
   bool AgreesWithTracking(const Sim3& S_old_made) const;
+  // The newest frame's depth (`made`'s) corrected by the points the window sees it observe.
+  void CorrectNewestDepth(DepthMap* depth) const;
 
   // Adds `old` (absent after a reset) with its image; false when its raw frame is unknown.
   bool AddOld(const KeyframeSlot& old, const Sim3& S_w_old);

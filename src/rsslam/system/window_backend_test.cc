@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -70,6 +71,56 @@ TEST(WindowBackend, EdgesHoldTheTrueRelativePosesOfPerturbedKeyframes) {
     EXPECT_LT(t_err, 0.25 * given_t);
     EXPECT_LT(r_err, 0.25 * given_r);
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat7>(e.information).eigenvalues().minCoeff(), 0);
+  }
+}
+
+// The median over a map's estimates of |ln(ρ / ρ_true) − their median|: its error of shape, which
+// the scale the keyframe is known in does not enter.
+double ShapeError(const DepthMap& depth, const DepthMap& truth) {
+  std::vector<double> e;
+  for (size_t i = 0; i < depth.size(); ++i) {
+    if (depth.valid[i] && truth.valid[i]) e.push_back(std::log(depth.idepth[i] / truth.idepth[i]));
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double m = median(e);
+  for (double& x : e) x = std::abs(x - m);
+  return median(e);
+}
+
+// The new keyframe's depth, off the truth by a smooth factor as a filter's propagated depth is,
+// comes out of the window corrected by its points (hosted in the exact keyframes before it).
+TEST(WindowBackend, TheNewKeyframesDepthTakesTheWindowsCorrection) {
+  const depth::testing::TestSequence seq(320, 240);
+  SystemOptions o;
+  o.camera = seq.camera();
+  o.window.num_keyframes = 4;
+  o.window.num_points = 900;
+  WindowBackend backend(o);
+  std::vector<std::unique_ptr<KeyframeSlot>> slots;
+  for (int k = 0; k < 4; ++k) slots.push_back(MakeSlot(seq, k));
+  for (int k = 1; k < 4; ++k) {
+    const DepthMap truth = slots[k]->kf.depth;
+    DepthMap& d = slots[k]->kf.depth;
+    for (int y = 0; y < d.height; ++y) {
+      for (int x = 0; x < d.width; ++x) {
+        const double xn = 2.0 * x / d.width - 1, yn = 2.0 * y / d.height - 1;
+        const int i = d.index(x, y);
+        d.idepth[i] *= static_cast<float>(std::exp(0.15 * xn - 0.1 * yn));
+        d.idepth_smoothed[i] = d.idepth[i];
+      }
+    }
+    const double before = ShapeError(d, truth);
+    Vec7 xi;  // 3 mm and 0.1° of tracking error
+    xi << 0.003, -0.002, 0.001, 0.002, -0.001, 0.001, 0.0;
+    const Sim3 given = slots[k - 1]->kf.S_w_kf.Inverse() * slots[k]->kf.S_w_kf * Sim3::Exp(xi);
+    backend.OnKeyframe(*slots[k - 1], slots[k - 1]->kf.S_w_kf, *slots[k], given);
+    const double after = ShapeError(d, truth);
+    std::printf("keyframe %d: shape error %.4f before the window, %.4f after\n", k, before, after);
+    EXPECT_GT(before, 0.04);
+    EXPECT_LT(after, 0.3 * before);
   }
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "rsslam/util/error.h"
+#include "rsslam/window/projection.h"
 #include "rsslam/window/select.h"
 
 namespace rsslam::window {
@@ -269,6 +270,21 @@ OptimizeReport Window::Optimize() {
   }
   report.energy_after = energy;
   return report;
+}
+
+std::vector<Window::SeenPoint> Window::PointsSeenFrom(int i) const {
+  const SE3 T_i_W = frames_[i].T_W_k.Inverse();
+  std::vector<SeenPoint> seen;
+  for (size_t k = 0; k < points_.size() && k < active_.size(); ++k) {
+    const WindowPoint& p = points_[k];
+    if (p.host == i || !((active_[k] >> i) & 1)) continue;
+    const WindowFrame& h = frames_[p.host];
+    const Vec3 q = T_i_W * HostRay(geometry_.camera, geometry_.rows, {h.T_W_k, h.velocity}, p.u,
+                                   p.v, p.idepth, Derivatives::kNone)
+                               .X;
+    if (q.z() > 0) seen.push_back({geometry_.camera.Project(q), 1.0 / q.z()});
+  }
+  return seen;
 }
 
 Eigen::VectorXd Window::GaussNewtonStep() {

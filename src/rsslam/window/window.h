@@ -63,6 +63,15 @@ class Window {
   // eliminated and frame i held, inverted at frame i+1's pose (a relative pose's marginal).
   std::vector<Mat6> ConsecutiveInformation();
 
+  // The points observed in frame i (active there at the last linearisation, not hosted by it)
+  // as frame i's first-row camera sees them: a global-shutter view, which is what a rectified
+  // keyframe's image and depth are (window/raw_rows_depth.h). Inverse depth in window units.
+  struct SeenPoint {
+    Eigen::Vector2d pixel;
+    double idepth;
+  };
+  std::vector<SeenPoint> PointsSeenFrom(int i) const;
+
   // The frames' normal equations of the photometric energy and the prior with the points
   // eliminated (no damping, no frame priors; ConsecutiveInformation's source). Tests: one
   // undamped Gauss–Newton step of the frames for the whole energy; and the Jacobians at the
