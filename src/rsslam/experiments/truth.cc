@@ -93,7 +93,8 @@ void CorrectTowardsTrueDepth(const ImageF& z_m, float s, const SpreadPoints& poi
     const float z = z_m.row(y)[x];
     if (z > 0) samples.push_back({Eigen::Vector2d(x, y), s / z});
   }
-  window::CorrectDepth(samples, depth, /*samples_per_cell=*/1, /*max_log_change=*/1e30);
+  window::CorrectDepth(samples, depth, /*samples_per_cell=*/1, /*max_log_change=*/1e30,
+                       /*min_samples_per_px=*/0);
 }
 
 TrueDepthError MeasureTrueDepthError(const DepthMap& depth, const ImageF& z_m) {

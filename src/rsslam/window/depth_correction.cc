@@ -43,7 +43,8 @@ void FillEmptyCells(int nx, int ny, std::vector<double>* e, std::vector<uint8_t>
 }  // namespace
 
 DepthCorrectionReport CorrectDepth(const std::vector<DepthSample>& samples, DepthMap* depth,
-                                   int samples_per_cell, double max_log_change) {
+                                   int samples_per_cell, double max_log_change,
+                                   double min_samples_per_px) {
   DepthCorrectionReport report;
   report.samples = static_cast<int>(samples.size());
   std::vector<std::pair<int, double>> on_map;  // pixel index, log correction
@@ -67,7 +68,9 @@ DepthCorrectionReport CorrectDepth(const std::vector<DepthSample>& samples, Dept
     all.push_back(e);
   }
   report.used = static_cast<int>(used.size());
-  if (used.empty()) return report;
+  const double min_samples = min_samples_per_px * depth->width * depth->height;
+  if (report.used < std::max(1.0, min_samples)) return report;
+  report.applied = true;
   report.median = Median(all);
   for (double& e : all) e = std::abs(e - report.median);
   report.spread = Median(all);

@@ -21,10 +21,11 @@ struct DepthSample {
 };
 
 struct DepthCorrectionReport {
-  int samples = 0;    // the samples given
-  int used = 0;       // on an estimate of the map and within max_log_change of the median
-  double median = 0;  // the used samples' median log correction, taken out (the scale stays)
-  double spread = 0;  // median |log correction − median| of the used samples
+  int samples = 0;       // the samples given
+  int used = 0;          // on an estimate of the map and within max_log_change of the median
+  double median = 0;     // the used samples' median log correction, taken out (the scale stays)
+  double spread = 0;     // median |log correction − median| of the used samples
+  bool applied = false;  // enough samples were used (min_samples_per_px)
 };
 
 // Each used sample's log correction e = ln(ρ_sample / ρ_map) at its nearest pixel; per cell of
@@ -33,8 +34,12 @@ struct DepthCorrectionReport {
 // interpolated bilinearly between the cells' centres, less the overall median (the scale the
 // pose graph knows the keyframe in stays). Samples whose correction is farther than
 // `max_log_change` from the median are another surface (an occlusion) and are not used.
-// Variances scale with the square.
+// Variances scale with the square. Fewer used samples than `min_samples_per_px` × the map's
+// pixels (200 at 640×480) change nothing: a field over the whole image from a few dozen is an
+// extrapolation (on real fr3_teddy, where many window points fall between the semi-dense
+// estimates, it lost frames; the twins' keyframes have 230–1000).
 DepthCorrectionReport CorrectDepth(const std::vector<DepthSample>& samples, DepthMap* depth,
-                                   int samples_per_cell = 4, double max_log_change = 0.3);
+                                   int samples_per_cell = 4, double max_log_change = 0.3,
+                                   double min_samples_per_px = 200.0 / (640 * 480));
 
 }  // namespace rsslam::window

@@ -43,7 +43,8 @@ std::vector<DepthSample> TrueSamples() {
 TEST(DepthCorrection, RemovesASmoothErrorAndKeepsTheMapsScale) {
   DepthMap depth = SmoothlyWrongMap();
   const DepthMap before = depth;
-  const DepthCorrectionReport r = CorrectDepth(TrueSamples(), &depth);
+  const DepthCorrectionReport r = CorrectDepth(TrueSamples(), &depth, 4, 0.3, 100.0 / (kW * kH));
+  EXPECT_TRUE(r.applied);
   EXPECT_EQ(r.samples, 20 * 15);
   EXPECT_LT(r.used, r.samples);  // those on the pixels without an estimate
   EXPECT_GT(r.used, r.samples / 2);
@@ -85,15 +86,24 @@ TEST(DepthCorrection, SamplesOfAnotherSurfaceOrOffTheMapAreNotUsed) {
   samples.push_back({{-3, 5}, 1.0});  // outside the image
   samples.push_back({{5, 5}, 0.0});   // no inverse depth
   DepthMap depth = SmoothlyWrongMap(), expected = SmoothlyWrongMap();
-  const DepthCorrectionReport r = CorrectDepth(samples, &depth);
-  const DepthCorrectionReport r_true = CorrectDepth(true_ones, &expected);
+  const DepthCorrectionReport r = CorrectDepth(samples, &depth, 4, 0.3, 100.0 / (kW * kH));
+  const DepthCorrectionReport r_true =
+      CorrectDepth(true_ones, &expected, 4, 0.3, 100.0 / (kW * kH));
+  EXPECT_TRUE(r_true.applied);
   EXPECT_EQ(r.samples, static_cast<int>(samples.size()));
   EXPECT_EQ(r.used, r_true.used);
   EXPECT_EQ(depth.idepth, expected.idepth);
   // With a bound beyond ln 2 they are used, and the map comes out otherwise.
   DepthMap loose = SmoothlyWrongMap();
-  EXPECT_GT(CorrectDepth(samples, &loose, 4, 1.0).used, r.used);
+  EXPECT_GT(CorrectDepth(samples, &loose, 4, 1.0, 100.0 / (kW * kH)).used, r.used);
   EXPECT_NE(loose.idepth, expected.idepth);
+  // Fewer used samples than asked for: nothing changes.
+  DepthMap few = SmoothlyWrongMap();
+  const DepthCorrectionReport r_few =
+      CorrectDepth(true_ones, &few, 4, 0.3, (r_true.used + 1.0) / (kW * kH));
+  EXPECT_FALSE(r_few.applied);
+  EXPECT_EQ(r_few.used, r_true.used);
+  EXPECT_EQ(few.idepth, SmoothlyWrongMap().idepth);
 }
 
 }  // namespace
