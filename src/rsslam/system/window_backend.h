@@ -1,7 +1,8 @@
 // The window back end in the system (SystemOptions::backend, window/window.h): after each new
 // keyframe the one it replaced enters the window with its final depth-filter estimates as points,
 // the new one enters as a frame, the window is optimised and its oldest keyframe marginalised
-// beyond the window's size; the pose graph takes the refined poses of consecutive keyframes.
+// beyond the window's size; the pose graph takes the refined poses of consecutive keyframes, and
+// the points the new keyframe observes correct its depth (window/depth_correction.h).
 // In `aware` mode the window's frames are the keyframes' raw rolling-shutter images at their
 // tracked velocities, every residual at its rows' poses (DSORS), so the window's poses do not
 // inherit the keyframes' rectification.
