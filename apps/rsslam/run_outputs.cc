@@ -119,6 +119,7 @@ void RunOutputWriter::WriteFinal(const system::System& system, const nlohmann::j
   j["depth_dropped_stale"] = s.depth_dropped_stale;
   j["window_solves"] = s.window_solves;
   j["window_rejected"] = s.window_rejected;
+  j["window_depth_corrections"] = s.window_depth_corrections;
   j["runner"] = system::ToString(system.options().runner.mode);
   j["graph_edges"] = s.graph_edges;
   j["sim3_constraints"] = s.sim3_constraints;

@@ -148,6 +148,7 @@ GraphJob MappingStage::MakeKeyframe(const MappingJob& tracked, const SE3& T_kf_f
     stats_->times.window_s += window_watch.ElapsedSeconds();
     stats_->window_solves = window_->solves();
     stats_->window_rejected = window_->rejected();
+    stats_->window_depth_corrections = window_->depth_corrections();
   }
   current_ = store_->Add(std::move(slot));
   ++stats_->keyframes;

@@ -37,10 +37,11 @@ struct SystemStats {
   // Mapping stage.
   int64_t keyframes = 0;
   int64_t depth_updates = 0;
-  int64_t depth_skipped = 0;        // frames that gave too little baseline for stereo
-  int64_t depth_dropped_stale = 0;  // threaded: their keyframe was no longer refined
-  int64_t window_solves = 0;        // window back end: optimisations after a new keyframe
-  int64_t window_rejected = 0;      // of those, failed the check against the tracking
+  int64_t depth_skipped = 0;             // frames that gave too little baseline for stereo
+  int64_t depth_dropped_stale = 0;       // threaded: their keyframe was no longer refined
+  int64_t window_solves = 0;             // window back end: optimisations after a new keyframe
+  int64_t window_rejected = 0;           // of those, failed the check against the tracking
+  int64_t window_depth_corrections = 0;  // new keyframes whose depth its points corrected
   // Graph stage.
   int64_t graph_edges = 0;
   int64_t sim3_constraints = 0;      // accepted Sim(3) constraints (parent, neighbours, loops)

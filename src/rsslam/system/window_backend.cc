@@ -121,14 +121,14 @@ void WindowBackend::ForgetRawFramesBut(int id) {
   for (size_t i = 0; i + 1 < raw_frames_.size(); ++i) raw_frames_[i].image = ImageF();
 }
 
-void WindowBackend::CorrectNewestDepth(DepthMap* depth) const {
+void WindowBackend::CorrectNewestDepth(DepthMap* depth) {
   const int newest = window_->size() - 1;
   const double scale = window_->frame(newest).scale;  // window units per keyframe unit
   std::vector<window::DepthSample> samples;
   for (const window::Window::SeenPoint& p : window_->PointsSeenFrom(newest)) {
     samples.push_back({p.pixel, p.idepth * scale});
   }
-  window::CorrectDepth(samples, depth);
+  if (window::CorrectDepth(samples, depth).applied) ++depth_corrections_;
 }
 
 bool WindowBackend::AgreesWithTracking(const Sim3& S_old_made) const {

@@ -38,6 +38,7 @@ class WindowBackend {
                                                const RawKeyframeFrame& made_raw = {});
   int64_t solves() const { return solves_; }
   int64_t rejected() const { return rejected_; }  // solves that failed AgreesWithTracking
+  int64_t depth_corrections() const { return depth_corrections_; }  // CorrectNewestDepth applied
 
   // A new map or a relocalisation: the keyframes tracked next do not continue the window's.
   void Reset() {
@@ -53,7 +54,7 @@ class WindowBackend {
   // WindowOptions::max_edge_change_* of the tracking's.
   bool AgreesWithTracking(const Sim3& S_old_made) const;
   // The newest frame's depth (`made`'s) corrected by the points the window sees it observe.
-  void CorrectNewestDepth(DepthMap* depth) const;
+  void CorrectNewestDepth(DepthMap* depth);
 
   // Adds `old` (absent after a reset) with its image; false when its raw frame is unknown.
   bool AddOld(const KeyframeSlot& old, const Sim3& S_w_old);
@@ -73,7 +74,7 @@ class WindowBackend {
   const bool raw_;  // aware mode with a rolling shutter: raw frames at their tracked velocities
   std::unique_ptr<window::Window> window_;
   std::vector<RawFrame> raw_frames_;  // the window's frames' and the newest keyframe's
-  int64_t solves_ = 0, rejected_ = 0;
+  int64_t solves_ = 0, rejected_ = 0, depth_corrections_ = 0;
 };
 
 }  // namespace rsslam::system

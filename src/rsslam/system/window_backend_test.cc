@@ -81,13 +81,9 @@ double ShapeError(const DepthMap& depth, const DepthMap& truth) {
   for (size_t i = 0; i < depth.size(); ++i) {
     if (depth.valid[i] && truth.valid[i]) e.push_back(std::log(depth.idepth[i] / truth.idepth[i]));
   }
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  const double m = median(e);
+  const double m = depth::testing::Percentile(e, 0.5);
   for (double& x : e) x = std::abs(x - m);
-  return median(e);
+  return depth::testing::Percentile(e, 0.5);
 }
 
 // The new keyframe's depth, off the truth by a smooth factor as a filter's propagated depth is,
@@ -122,6 +118,7 @@ TEST(WindowBackend, TheNewKeyframesDepthTakesTheWindowsCorrection) {
     EXPECT_GT(before, 0.04);
     EXPECT_LT(after, 0.3 * before);
   }
+  EXPECT_EQ(backend.depth_corrections(), 3);
 }
 
 // Aware mode: the window's frames are raw rolling-shutter images (here turning at 1.5 rad/s and
@@ -209,6 +206,7 @@ TEST(WindowBackend, ASolveBeyondTheAllowedChangeGivesNoEdges) {
   };
   EXPECT_TRUE(backend.OnKeyframe(*slots[0], slots[0]->kf.S_w_kf, *slots[1], given(1)).empty());
   EXPECT_TRUE(backend.OnKeyframe(*slots[1], slots[1]->kf.S_w_kf, *slots[2], given(2)).empty());
+  EXPECT_EQ(backend.depth_corrections(), 0);  // a rejected solve corrects nothing
   // With the default check the same keyframes give the window's edges.
   SystemOptions defaults = o;
   defaults.window.max_edge_change_translation = SystemOptions().window.max_edge_change_translation;

@@ -1,10 +1,9 @@
 // The window's refined points as a correction of a keyframe's whole semi-dense depth. The depth
 // filter's errors are smooth over the image (a wrong baseline or rotation during its stereo
-// updates scales and tilts whole regions): the true depth at 500–2000 spread points, interpolated
-// as a correction of every estimate, gives most of what the true depth at every pixel gives
-// (docs/window.md, "The depth the tracking reads"), while the true depth at those points alone
-// gives little. So the window's points correct the map the frames are tracked against, not only
-// the pixels they sit on.
+// updates scales and tilts whole regions), so a few hundred good points, interpolated, correct
+// most of the map, where the same points written into their own pixels would correct little
+// (the oracle measurements: docs/experiments.md, "Global shutter: which depth the tracking
+// needs"). So the window's points correct the map the frames are tracked against.
 #pragma once
 
 #include <Eigen/Core>
@@ -36,8 +35,7 @@ struct DepthCorrectionReport {
 // `max_log_change` from the median are another surface (an occlusion) and are not used.
 // Variances scale with the square. Fewer used samples than `min_samples_per_px` × the map's
 // pixels (200 at 640×480) change nothing: a field over the whole image from a few dozen is an
-// extrapolation (on real fr3_teddy, where many window points fall between the semi-dense
-// estimates, it lost frames; the twins' keyframes have 230–1000).
+// extrapolation (docs/window.md, "The depth the tracking reads", has what it did on real data).
 DepthCorrectionReport CorrectDepth(const std::vector<DepthSample>& samples, DepthMap* depth,
                                    int samples_per_cell = 4, double max_log_change = 0.3,
                                    double min_samples_per_px = 200.0 / (640 * 480));

@@ -11,8 +11,8 @@ namespace {
 
 constexpr int kW = 80, kH = 60;
 
-// Truth ρ(x, y) = 1 / (1 + 0.02 y); the map off by e^(0.3 x / W + 0.15 y / H + 0.5) on 4 of
-// 5 pixels: a shape within max_log_change of its median, and a scale.
+// The truth TrueIdepth, the map off it by e^MapLogError on 4 of 5 pixels: a shape within
+// max_log_change of its median, and a scale.
 double TrueIdepth(int, int y) { return 1.0 / (1.0 + 0.02 * y); }
 double MapLogError(int x, int y) { return 0.3 * (x + 0.5) / kW + 0.15 * (y + 0.5) / kH + 0.5; }
 
@@ -48,7 +48,7 @@ TEST(DepthCorrection, RemovesASmoothErrorAndKeepsTheMapsScale) {
   EXPECT_EQ(r.samples, 20 * 15);
   EXPECT_LT(r.used, r.samples);  // those on the pixels without an estimate
   EXPECT_GT(r.used, r.samples / 2);
-  // The median error, −(0.15 + 0.075 + 0.5) at the centre, is the map's scale: it is left.
+  // The median error, minus MapLogError at the image's centre, is the map's scale: it is left.
   EXPECT_NEAR(r.median, -0.725, 0.03);
   double worst = 0, worst_before = 0;
   for (int y = 0; y < kH; ++y) {
