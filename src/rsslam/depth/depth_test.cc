@@ -399,7 +399,8 @@ TEST(DepthInit, FromGroundTruthInvertsZ) {
 }
 
 TEST(KeyframeSelection, DistanceAndUsage) {
-  const KeyframeSelectionOptions o;
+  KeyframeSelectionOptions o;
+  o.threshold = 1.0f;  // LSD-SLAM's (the default 0 leaves it to the back end)
   Keyframe kf = SmallKeyframe();
   kf.depth.Reset(40, 30);
   for (size_t i = 0; i < kf.depth.size(); ++i) {

@@ -179,13 +179,16 @@ struct DepthOptions {
 struct KeyframeSelectionOptions {
   float dist_weight = 4.0f;   // weight of |t_f_kf| × mean idepth
   float usage_weight = 3.0f;  // weight of (1 − usage)
-  float threshold = 1.0f;     // new keyframe when (w_d d)² + (w_u (1−u))² exceeds this
+  // New keyframe when (w_d d)² + (w_u (1−u))² exceeds this; 0: the back end's own
+  // (system::KeyframeSelection).
+  float threshold = 0.0f;
   void Check() const;
   template <class V>
   void Visit(V& v) {
     v(dist_weight, Opt("dist_weight", "Weight of the distance").Min(0));
     v(usage_weight, Opt("usage_weight", "Weight of 1 - usage").Min(0));
-    v(threshold, Opt("threshold", "New keyframe above this").Above(0));
+    v(threshold,
+      Opt("threshold", "New keyframe above this (0: the back end's, filter 1, window 0.25)").Min(0));
   }
 };
 

@@ -100,6 +100,12 @@ void SystemOptions::Check() const {
     throw InputError("", 0, "image too small for the pyramid (coarsest level below 8 px)");
 }
 
+depth::KeyframeSelectionOptions SystemOptions::KeyframeSelection() const {
+  depth::KeyframeSelectionOptions k = keyframes;
+  if (k.threshold == 0) k.threshold = backend == Backend::kWindow ? 0.25f : 1.0f;
+  return k;
+}
+
 const char* ToString(FrameState state) {
   switch (state) {
     case FrameState::kTracked:

@@ -48,7 +48,8 @@ TrackingStage::TrackingStage(const SystemOptions& options, const KeyframeStore* 
       hooks_(hooks),
       global_shutter_(MakeGlobalShutterStrategy(options)),
       strategy_(MakeShutterStrategy(options, hooks)),
-      tracker_(options.tracking.tracker) {}
+      tracker_(options.tracking.tracker),
+      keyframes_(options.KeyframeSelection()) {}
 
 TrackingStage::Need TrackingStage::Admit(int64_t index, double t_s, const ImageF& image,
                                          FrameResult* r) {
@@ -199,7 +200,7 @@ void TrackingStage::Decide(int64_t index, double t_s, const ImageF& image, bool 
   job->new_keyframe =
       requested_from_ < 0 &&
       (raw_keyframe || (may_change && depth::NeedNewKeyframe(T_kf_f.Inverse(), view.mean_idepth,
-                                                             usage, options_.keyframes)));
+                                                             usage, keyframes_)));
   job->index = index;
   job->t_s = t_s;
   job->keyframe_id = view.id;

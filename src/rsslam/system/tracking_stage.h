@@ -101,6 +101,7 @@ class TrackingStage {
   std::unique_ptr<ShutterStrategy> global_shutter_;  // every mode's bootstrap
   std::unique_ptr<ShutterStrategy> strategy_;        // after it
   SE3Tracker tracker_;                               // relocalisation
+  const depth::KeyframeSelectionOptions keyframes_;  // the back end's (KeyframeSelection)
   MotionModel motion_;
   std::shared_ptr<const KeyframeView> view_;
   int requested_from_ = -1;  // id of the keyframe a pending new-keyframe request came from
