@@ -436,8 +436,8 @@ TEST(DepthOptions, DefaultsPassAndBadValuesAreRejected) {
   o.num_threads = 0;
   EXPECT_THROW(o.Check(), InputError);
   KeyframeSelectionOptions k;
-  EXPECT_NO_THROW(k.Check());
-  k.threshold = 0;
+  EXPECT_NO_THROW(k.Check());  // 0, the back end's threshold
+  k.threshold = -0.5f;
   EXPECT_THROW(k.Check(), InputError);
 }
 
