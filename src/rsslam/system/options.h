@@ -298,8 +298,8 @@ struct SystemOptions {
   Backend backend = Backend::kFilter;
   window::WindowOptions window;
   void Check() const;  // throws InputError
-  // The keyframe selection with `keyframes.threshold` 0 made the back end's: LSD-SLAM's 1 for
-  // the filter; 0.25 for the window, whose points need the short baselines and overlaps of
+  // `keyframes` as the run uses it: a threshold of 0 becomes the back end's, LSD-SLAM's 1 for
+  // the filter and 0.25 for the window, whose points need the short baselines and overlaps of
   // DSO's dense keyframes (docs/window.md, "Denser keyframes").
   depth::KeyframeSelectionOptions KeyframeSelection() const;
   // The tunables (camera and timing come from the calibration).
