@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "rsslam/depth/parallel_rows.h"
+#include "rsslam/util/parallel_rows.h"
 #include "rsslam/depth/regularize.h"
 #include "rsslam/depth/row_stereo.h"
 #include "rsslam/depth/stereo.h"

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "rsslam/depth/parallel_rows.h"
+#include "rsslam/util/parallel_rows.h"
 #include "rsslam/image/gradient.h"
 #include "rsslam/util/simd.h"
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "rsslam/window/depth_correction.h"
-#include "rsslam/window/raw_rows_depth.h"
+#include "rsslam/window/raw_rows.h"
 
 namespace rsslam::system {
 namespace {
@@ -52,11 +52,14 @@ void WindowBackend::AddPoints(int host, const KeyframeSlot& kf) {
     window_->AddPoints(host, kf.kf.depth, budget);
     return;
   }
-  // The depth is the rectified image's; the rectification's velocity says where in the raw image
-  // each estimate's point was seen.
+  // The points are chosen in the rectified image, where the depth is; the rectification's
+  // velocity says where in the raw image each one was seen.
   const KeyframeRowMotion motion{FindRaw(kf.id)->velocity, options_.timing};
   const KeyframeRows rows(motion, options_.camera, options_.camera);
-  window_->AddPoints(host, window::DepthInRawRows(kf.kf.depth, rows), budget);
+  const std::vector<window::Candidate> chosen =
+      window::SelectCandidates(window::GradientImage(kf.kf.frame.image(0)), kf.kf.depth, budget,
+                               options_.window, window::kRawRowsCandidatesPerCell);
+  window_->AddPoints(host, window::InRawRows(chosen, rows, window_->frame(host).image));
 }
 
 std::vector<optim::PoseGraphEdge> WindowBackend::OnKeyframe(const KeyframeSlot& old,

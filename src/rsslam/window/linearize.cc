@@ -1,6 +1,10 @@
 #include "rsslam/window/linearize.h"
 
+#include <algorithm>
 #include <cmath>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "rsslam/window/projection.h"
 
@@ -308,19 +312,46 @@ double PointEnergy(const std::vector<WindowFrame>& frames, const std::vector<Tar
   return energy;
 }
 
-// Every point's energy (PointEnergy); with `select`, also which observations are active.
+// Adds the frames' system and the point blocks of `part` (another range of points) to `ne`.
+void Append(NormalEquations&& part, NormalEquations* ne) {
+  ne->H += part.H;
+  ne->b += part.b;
+  ne->residuals += part.residuals;
+  for (PointBlock& pb : part.points) ne->points.push_back(std::move(pb));
+}
+
+// Every point's energy (PointEnergy); with `select`, also which observations are active. The
+// points are split into WindowOptions::num_threads contiguous ranges, each summed on its own
+// and added in range order: the result depends on the thread count, never on the scheduling.
 template <typename Sums>
 double PointsEnergy(const std::vector<WindowFrame>& frames, const std::vector<WindowPoint>& points,
                     const std::vector<uint64_t>& active, const WindowGeometry& g,
                     const WindowOptions& o, NormalEquations* ne,
                     std::vector<uint64_t>* select = nullptr) {
+  constexpr int kMinPointsPerThread = 64;  // below, a thread costs more than it saves
   if (select) select->assign(points.size(), 0);
   const std::vector<TargetSide> targets = TargetSides(frames);
+  const int n = std::clamp(static_cast<int>(points.size()) / kMinPointsPerThread, 1,
+                           std::max(1, o.num_threads));
+  std::vector<NormalEquations> parts(ne ? n - 1 : 0);
+  for (NormalEquations& part : parts) part.Reset(static_cast<int>(frames.size()), ne->dims);
+  std::vector<double> energies(n, 0.0);
+  auto run = [&](int t) {
+    NormalEquations* out = ne && t > 0 ? &parts[t - 1] : ne;
+    const size_t begin = points.size() * t / n, end = points.size() * (t + 1) / n;
+    for (size_t i = begin; i < end; ++i) {
+      energies[t] += PointEnergy<Sums>(frames, targets, points[i], static_cast<int>(i),
+                                       select ? 0 : active[i], g, o, out,
+                                       select ? &(*select)[i] : nullptr);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < n; ++t) threads.emplace_back(run, t);
+  run(0);
+  for (std::thread& thread : threads) thread.join();
   double energy = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    energy += PointEnergy<Sums>(frames, targets, points[i], static_cast<int>(i),
-                                select ? 0 : active[i], g, o, ne, select ? &(*select)[i] : nullptr);
-  }
+  for (const double e : energies) energy += e;
+  for (NormalEquations& part : parts) Append(std::move(part), ne);
   return energy;
 }
 

@@ -45,6 +45,10 @@ struct WindowOptions {
   // translation; a window beyond it has diverged and starts again (docs/window.md).
   double max_edge_change_deg = 2.0;
   double max_edge_change_translation = 0.25;
+  // Threads of a solve's passes over the points and of moving a keyframe's estimates into its
+  // raw rows: the tracking waits for the new keyframe meanwhile, so the second core is free.
+  // The results depend on the count, never on the scheduling.
+  int num_threads = 2;
 
   void Check() const;  // InputError
   template <class V>
@@ -71,6 +75,7 @@ struct WindowOptions {
       Opt("max_edge_change_deg", "A solve may turn the newest edge by at most").Unit("deg").Above(0));
     v(max_edge_change_translation,
       Opt("max_edge_change_translation", "... and move it by at most this share").Above(0));
+    v(num_threads, Opt("num_threads", "Threads of a solve's point passes").Range(1, 64));
   }
 };
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace rsslam::window {
 
@@ -38,18 +40,18 @@ bool NearDepthEdge(const DepthMap& depth, int x, int y, float d, double ratio) {
 
 }  // namespace
 
-std::vector<WindowPoint> SelectPoints(const WindowFrame& host, int host_index,
-                                      const DepthMap& depth, int budget,
-                                      const WindowOptions& options) {
-  std::vector<WindowPoint> out;
-  if (budget <= 0) return out;
+std::vector<Candidate> SelectCandidates(const GradientImage& image, const DepthMap& depth,
+                                        int budget, const WindowOptions& options, int per_cell) {
+  std::vector<Candidate> out;
+  if (budget <= 0 || per_cell <= 0) return out;
   const int w = depth.width, h = depth.height;
   const int cell = std::max(4, static_cast<int>(std::sqrt(double(w) * h / budget)));
-  const int margin = kPatternRadius + 2;
+  const int margin = kCandidateMargin;
+  std::vector<std::pair<double, int>> best;  // (gradient², pixel) of the cell, strongest first
+  int cells_with_one = 0;
   for (int cy = margin; cy + cell <= h - margin; cy += cell) {
     for (int cx = margin; cx + cell <= w - margin; cx += cell) {
-      int best = -1;
-      double best_g2 = 0;
+      best.clear();
       for (int y = cy; y < cy + cell; ++y) {
         for (int x = cx; x < cx + cell; ++x) {
           const int i = depth.index(x, y);
@@ -58,25 +60,34 @@ std::vector<WindowPoint> SelectPoints(const WindowFrame& host, int host_index,
               !(depth.idepth_var[i] <= options.max_relative_variance * d * d)) {
             continue;
           }
-          const Eigen::Vector3f s = host.image.Sample(x, y);
+          const Eigen::Vector3f s = image.Sample(x, y);
           const double g2 = s[1] * s[1] + s[2] * s[2];
-          if (g2 > best_g2 && !NearDepthEdge(depth, x, y, d, options.depth_edge_ratio)) {
-            best_g2 = g2, best = i;
+          const bool places = static_cast<int>(best.size()) < per_cell || g2 > best.back().first;
+          if (g2 > 0 && places && !NearDepthEdge(depth, x, y, d, options.depth_edge_ratio)) {
+            if (static_cast<int>(best.size()) == per_cell) best.pop_back();
+            auto at = std::find_if(best.begin(), best.end(), [&](auto& b) { return g2 > b.first; });
+            best.insert(at, {g2, i});
           }
         }
       }
-      if (best < 0) continue;
-      const int x = best % w, y = best / w;
-      // Window units: lengths × scale, inverse depth ÷ scale, its variance ÷ scale².
-      WindowPoint p = MakePoint(host, host_index, x, y, depth.idepth[best] / host.scale, options);
-      const double var = depth.idepth_var[best] / (host.scale * host.scale);
-      p.prior_weight = options.depth_prior_weight / std::max(var, 1e-12);
-      out.push_back(p);
+      if (best.empty()) continue;
+      // More cells than the budget (rounding): the first ones.
+      if (++cells_with_one > budget) return out;
+      for (const auto& [g2, i] : best) {
+        out.push_back({i % w, i / w, depth.idepth[i], depth.idepth_var[i], cells_with_one - 1});
+      }
     }
   }
-  // More cells than the budget (rounding): keep the strongest gradients.
-  if (static_cast<int>(out.size()) > budget) out.resize(budget);
   return out;
+}
+
+WindowPoint PointOf(const WindowFrame& host, int host_index, const Candidate& c,
+                    const WindowOptions& options) {
+  // Window units: lengths × scale, inverse depth ÷ scale, its variance ÷ scale².
+  WindowPoint p = MakePoint(host, host_index, c.x, c.y, c.idepth / host.scale, options);
+  const double var = c.idepth_var / (host.scale * host.scale);
+  p.prior_weight = options.depth_prior_weight / std::max(var, 1e-12);
+  return p;
 }
 
 }  // namespace rsslam::window

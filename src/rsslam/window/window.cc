@@ -58,10 +58,13 @@ void Window::AddPoint(WindowPoint point) {
 }
 
 int Window::AddPoints(int host, const DepthMap& depth, int budget) {
-  const std::vector<WindowPoint> selected =
-      SelectPoints(frames_[host], host, depth, budget, options_);
-  for (const WindowPoint& p : selected) points_.push_back(p);
-  return static_cast<int>(selected.size());
+  return AddPoints(host, SelectCandidates(frames_[host].image, depth, budget, options_));
+}
+
+int Window::AddPoints(int host, const std::vector<Candidate>& candidates) {
+  RSSLAM_CHECK(host >= 0 && host < size());
+  for (const Candidate& c : candidates) points_.push_back(PointOf(frames_[host], host, c, options_));
+  return static_cast<int>(candidates.size());
 }
 
 VecF Window::Delta(const WindowFrame& f) {

@@ -19,6 +19,7 @@
 #include "rsslam/window/frame.h"
 #include "rsslam/window/linearize.h"
 #include "rsslam/window/options.h"
+#include "rsslam/window/select.h"
 
 namespace rsslam::window {
 
@@ -47,6 +48,8 @@ class Window {
   // Up to `budget` well-spread points of `depth` (the host's filter estimates, keyframe units)
   // hosted in frame `host`; returns how many were added.
   int AddPoints(int host, const DepthMap& depth, int budget);
+  // The points of candidates chosen elsewhere (at pixels of frame `host`'s image).
+  int AddPoints(int host, const std::vector<Candidate>& candidates);
   void AddPoint(WindowPoint point);
 
   OptimizeReport Optimize();

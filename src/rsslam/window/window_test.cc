@@ -263,6 +263,36 @@ TEST(Window, SelectsWellSpreadPointsWithTheirFilterDepth) {
   for (int k = 0; k < 3; ++k) EXPECT_GT(hosted[k], o.num_points / 6) << k;
 }
 
+// With several per cell: the cell's strongest gradients, strongest first, the first of each the
+// one a single pick would take, and no more cells than the budget.
+TEST(Window, SelectionOfSeveralPerCellKeepsTheStrongestFirst) {
+  const Scene& s = Views(false, 1);
+  const DepthMap d = testing::SemiDenseDepth(s.views[0].image, s.views[0].depth, 2.0f);
+  const GradientImage image(s.views[0].image);
+  const WindowOptions o = TestOptions();
+  const std::vector<Candidate> one = SelectCandidates(image, d, 300, o);
+  const std::vector<Candidate> four = SelectCandidates(image, d, 300, o, 4);
+  auto g2 = [&](const Candidate& c) {
+    const Eigen::Vector3f g = image.Sample(c.x, c.y);
+    return g[1] * g[1] + g[2] * g[2];
+  };
+  ASSERT_GT(one.size(), 150u);
+  EXPECT_LE(one.size(), 300u);
+  EXPECT_GT(four.size(), 3 * one.size());
+  size_t next = 0;  // the first of each cell in `four`
+  for (size_t i = 0; i < four.size(); ++i) {
+    if (i > 0 && four[i].cell == four[i - 1].cell) {
+      EXPECT_LE(g2(four[i]), g2(four[i - 1])) << i;
+      continue;
+    }
+    ASSERT_LT(next, one.size());
+    EXPECT_EQ(four[i].x, one[next].x) << i;
+    EXPECT_EQ(four[i].y, one[next].y) << i;
+    ++next;
+  }
+  EXPECT_EQ(next, one.size());
+}
+
 // Two surfaces meet at x = 160 (inverse depth 0.5 left, 0.25 right) where the grey level steps:
 // the step is every row's strongest gradient, and no point is taken within the pattern's reach of
 // it unless the edge rule is switched off.
@@ -279,19 +309,18 @@ TEST(Window, SelectionSkipsTheFiltersDepthEdges) {
       depth.valid[i] = 1;
     }
   }
-  WindowFrame host;
-  host.image = GradientImage(img);
+  const GradientImage image(img);
   WindowOptions o;
-  auto near_edge = [](const std::vector<WindowPoint>& points) {
+  auto near_edge = [](const std::vector<Candidate>& chosen) {
     int n = 0;
-    for (const WindowPoint& p : points) n += std::abs(p.u - 159.5) < 2.5;  // the pattern crosses
+    for (const Candidate& c : chosen) n += std::abs(c.x - 159.5) < 2.5;  // the pattern crosses
     return n;
   };
-  const std::vector<WindowPoint> points = SelectPoints(host, 0, depth, 1000, o);
-  EXPECT_GT(static_cast<int>(points.size()), 500);
-  EXPECT_EQ(near_edge(points), 0);
+  const std::vector<Candidate> chosen = SelectCandidates(image, depth, 1000, o);
+  EXPECT_GT(static_cast<int>(chosen.size()), 500);
+  EXPECT_EQ(near_edge(chosen), 0);
   o.depth_edge_ratio = 10.0;  // off
-  EXPECT_GT(near_edge(SelectPoints(host, 0, depth, 1000, o)), 10);
+  EXPECT_GT(near_edge(SelectCandidates(image, depth, 1000, o)), 10);
 }
 
 // Bilinear images I = α + βx + γy + δxy (on which bilinear sampling and the central-difference
@@ -303,7 +332,7 @@ struct SmoothWindow {
   WindowOptions options;
   WindowGeometry geometry{kCamera, RowTimeModel::From(Timing(kReadout), kCamera)};
 
-  SmoothWindow() {
+  explicit SmoothWindow(int num_points = 30) {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-1, 1);
     for (int k = 0; k < 3; ++k) {
@@ -322,7 +351,7 @@ struct SmoothWindow {
     }
     options.huber_grey = 1e9;  // quadratic
     options.outlier_energy = 1e12;
-    for (int i = 0; i < 30; ++i) {
+    for (int i = 0; i < num_points; ++i) {
       WindowPoint p = MakePoint(frames[i % 3], i % 3, 60 + (i * 37) % 200, 50 + (i * 53) % 140,
                                 0.5 + 0.1 * u(rng), options);
       p.prior_weight = 10;
@@ -410,13 +439,16 @@ TEST(Window, PatternPixelsFollowTheirOwnProjections) {
   EXPECT_GT(worst_px, 0.0);  // an approximation, not the exact projection by another name
 }
 
-// The normal equations are the residuals' Σ w J r and Σ w J Jᵀ, each in its place.
-TEST(Window, NormalEquationsCollectEveryResidual) {
-  const SmoothWindow w;
+// The normal equations are the residuals' Σ w J r and Σ w J Jᵀ, each in its place, whether the
+// points are summed in one range or in several (one per thread).
+void ExpectNormalEquationsCollectEveryResidual(int num_threads) {
+  SmoothWindow w(300);
+  w.options.num_threads = num_threads;
   const std::vector<uint64_t> active(w.points.size(), ~uint64_t{0});
   NormalEquations ne;
   ne.Reset(3);
   const double energy = PhotometricEnergy(w.frames, w.points, active, w.geometry, w.options, &ne);
+  ASSERT_EQ(ne.points.size(), w.points.size());
   Eigen::VectorXd b = Eigen::VectorXd::Zero(3 * kFrameDim);
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3 * kFrameDim, 3 * kFrameDim);
   double e = 0;
@@ -438,6 +470,7 @@ TEST(Window, NormalEquationsCollectEveryResidual) {
         b_d += q.weight * q.r * q.J_d;
       }
     }
+    ASSERT_EQ(ne.points[i].point, static_cast<int>(i));
     EXPECT_NEAR(ne.points[i].b_d, b_d, 1e-9 * (1 + std::abs(b_d))) << i;
   }
   EXPECT_NEAR(energy, e, 1e-9 * e);
@@ -452,6 +485,12 @@ TEST(Window, NormalEquationsCollectEveryResidual) {
       EXPECT_LT((blk - exp).norm(), 1e-9 * (1 + exp.norm())) << a << c;
     }
   }
+}
+
+TEST(Window, NormalEquationsCollectEveryResidual) { ExpectNormalEquationsCollectEveryResidual(1); }
+
+TEST(Window, NormalEquationsCollectEveryResidualOverThreeThreads) {
+  ExpectNormalEquationsCollectEveryResidual(3);
 }
 
 // The residuals' sums with explicit Jacobians (EvaluatePattern), every block of the frames'

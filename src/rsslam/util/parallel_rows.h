@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-namespace rsslam::depth {
+namespace rsslam {
 
 // fn(thread, y_begin, y_end) is called once per band, bands of one thread in increasing order.
 inline void ParallelRows(int height, int num_threads,
@@ -35,4 +35,4 @@ inline void ParallelRows(int height, int num_threads,
   for (std::thread& th : threads) th.join();
 }
 
-}  // namespace rsslam::depth
+}  // namespace rsslam
