@@ -41,11 +41,13 @@ const Data& GetData() {
 
 enum class Setup { kGlobal, kRollingEstimated, kRollingHeld };
 
-Window MakeWindow(Setup setup) {
+Window MakeWindow(Setup setup, int num_threads) {
   const Data& d = GetData();
   RollingShutterTiming timing;
   timing.readout_s = setup == Setup::kGlobal ? 0.0 : 0.03;
-  Window w(WindowOptions{}, d.seq.camera(), timing, setup == Setup::kRollingEstimated, false);
+  WindowOptions options;
+  options.num_threads = num_threads;
+  Window w(options, d.seq.camera(), timing, setup == Setup::kRollingEstimated, false);
   std::mt19937 rng(1);
   std::normal_distribution<double> n(0, 1);
   for (int k = 0; k < kKeyframes; ++k) {
@@ -67,8 +69,9 @@ Window MakeWindow(Setup setup) {
   return w;
 }
 
+// The argument is WindowOptions::num_threads (1: the one-core figure).
 void Optimize(benchmark::State& state, Setup setup) {
-  const Window start = MakeWindow(setup);
+  const Window start = MakeWindow(setup, static_cast<int>(state.range(0)));
   double iterations = 0, residual_passes = 0, runs = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -95,9 +98,22 @@ void BM_WindowOptimizeRollingShutter(benchmark::State& state) {
 void BM_WindowOptimizeRollingShutterVelocitiesHeld(benchmark::State& state) {
   Optimize(state, Setup::kRollingHeld);
 }
-BENCHMARK(BM_WindowOptimizeGlobalShutter)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_WindowOptimizeRollingShutter)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_WindowOptimizeRollingShutterVelocitiesHeld)->Unit(benchmark::kMillisecond);
+// Wall time: with two threads the main thread's CPU time would leave the other's out.
+BENCHMARK(BM_WindowOptimizeGlobalShutter)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WindowOptimizeRollingShutter)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WindowOptimizeRollingShutterVelocitiesHeld)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rsslam::window
