@@ -4,12 +4,8 @@ namespace rsslam::system {
 
 namespace {
 
-// The probe converges a depth, the depth filter's job: it runs the filter back end whichever the
-// run uses (with its keyframe rule unless one is given), so a window's solves, which the run
-// would discard with the probe, are not paid for.
 SystemOptions ProbeOptions(SystemOptions options) {
   options.runner.mode = RunnerMode::kSynchronous;
-  options.backend = Backend::kFilter;
   return options;
 }
 

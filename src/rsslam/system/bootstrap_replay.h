@@ -21,8 +21,7 @@ namespace rsslam::system {
 
 class BootstrapProbe {
  public:
-  // The probe runs `options` synchronously (RunnerOptions are ignored), with the filter back end
-  // (SystemOptions::backend is ignored) and without observers.
+  // The probe runs `options` synchronously (RunnerOptions are ignored) and without observers.
   explicit BootstrapProbe(const SystemOptions& options);
 
   // Feeds the next frame. Returns false once the probe has what it needs (after

@@ -41,22 +41,20 @@ struct ProbeResult {
   bool has_value = false;
 };
 
-ProbeResult RunProbe(const SystemOptions& options) {
-  const TestSequence& seq = Frames();
-  BootstrapProbe probe(options);
-  size_t k = 0;
-  while (k < seq.images.size() && probe.Feed(k, seq.t_s[k], seq.images[k])) ++k;
-  ProbeResult r;
-  r.frames = probe.frames();
-  std::optional<System::CarriedDepth> carried = probe.Result();
-  r.has_value = carried.has_value();
-  if (carried) r.carried = std::move(*carried);
-  return r;
-}
-
 // The probe over the sequence with the default options (run once, shared by the tests).
 const ProbeResult& Probe() {
-  static const ProbeResult result = RunProbe(Options());
+  static const ProbeResult result = [] {
+    const TestSequence& seq = Frames();
+    BootstrapProbe probe(Options());
+    size_t k = 0;
+    while (k < seq.images.size() && probe.Feed(k, seq.t_s[k], seq.images[k])) ++k;
+    ProbeResult r;
+    r.frames = probe.frames();
+    std::optional<System::CarriedDepth> carried = probe.Result();
+    r.has_value = carried.has_value();
+    if (carried) r.carried = std::move(*carried);
+    return r;
+  }();
   return result;
 }
 
@@ -110,20 +108,6 @@ TEST(BootstrapReplay, CarriedDepthMatchesTheFirstFramesTrueDepth) {
   EXPECT_GE(carried.coverage, Options().bootstrap.replay_min_coverage);
   EXPECT_GT(compared, 2000);
   EXPECT_LT(error, 0.05);
-}
-
-// The probe is the depth filter's: a run with the window back end carries back the same depth
-// (the window's solves, which correct each new keyframe's depth, do not run in it).
-TEST(BootstrapReplay, TheProbeIsTheSameWhicheverTheBackEnd) {
-  ASSERT_TRUE(Probe().has_value);
-  SystemOptions window = Options();
-  window.backend = Backend::kWindow;
-  const ProbeResult r = RunProbe(window);
-  ASSERT_TRUE(r.has_value);
-  EXPECT_EQ(r.frames, Probe().frames);
-  EXPECT_EQ(r.carried.from_keyframe, Probe().carried.from_keyframe);
-  EXPECT_EQ(r.carried.depth.valid, Probe().carried.depth.valid);
-  EXPECT_EQ(r.carried.depth.idepth, Probe().carried.depth.idepth);
 }
 
 TEST(BootstrapReplay, RunFromTheCarriedDepthTracksTheFirstFramesCloserToTheTruth) {
