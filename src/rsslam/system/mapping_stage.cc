@@ -42,7 +42,7 @@ int MappingStage::StartMap(int64_t index, double t_s, const ImageF& image, const
   return current_;
 }
 
-MappingStage::Outcome MappingStage::Map(MappingJob& job, const std::function<void()>& made) {
+MappingStage::Outcome MappingStage::Map(MappingJob& job) {
   KeyframeSlot& slot = *store_->Slot(current_);
   Outcome out;
   out.keyframe_id = slot.id;
@@ -60,7 +60,7 @@ MappingStage::Outcome MappingStage::Map(MappingJob& job, const std::function<voi
     job.affine = Compose(job.affine, Inverse(slot.brightness_parent));
   }
   if (job.new_keyframe) {
-    out.graph = MakeKeyframe(job, T_kf_f, made, &out.depth_changed);
+    out.graph = MakeKeyframe(job, T_kf_f);
     out.keyframe_id = current_;
     return out;
   }
@@ -94,8 +94,7 @@ void MappingStage::Refine(MappingJob& job, const SE3& T_kf_f, KeyframeSlot* slot
   out->depth_changed = true;
 }
 
-GraphJob MappingStage::MakeKeyframe(const MappingJob& tracked, const SE3& T_kf_f,
-                                    const std::function<void()>& made, bool* depth_changed) {
+GraphJob MappingStage::MakeKeyframe(const MappingJob& tracked, const SE3& T_kf_f) {
   Stopwatch watch;
   KeyframeSlot& old = *store_->Slot(current_);
   const Sim3 S_w_old = store_->PoseOf(current_);
@@ -140,24 +139,19 @@ GraphJob MappingStage::MakeKeyframe(const MappingJob& tracked, const SE3& T_kf_f
   if (!old.reference_dirty) job.finished_reference = old.reference;
   old.reference.reset();
   stats_->times.keyframe_s += watch.ElapsedSeconds();
-  KeyframeSlot& made_slot = *slot;
-  current_ = store_->Add(std::move(slot));
-  ++stats_->keyframes;
-  if (made) made();
   if (window_) {
-    // Only this stage writes the current keyframe's depth (threaded, tracking reads snapshots).
+    // Before the keyframe is in the store: the window corrects its depth.
     Stopwatch window_watch;
     RawKeyframeFrame raw;
     if (tracked.raw_rows) raw = {&tracked.raw_image, tracked.velocity};
-    const int64_t corrections = window_->depth_corrections();
-    job.window_edges = window_->OnKeyframe(old, S_w_old, made_slot, job.odometry.S_from_to, raw);
-    *depth_changed = window_->depth_corrections() > corrections;
-    if (*depth_changed) made_slot.reference_dirty = true;
+    job.window_edges = window_->OnKeyframe(old, S_w_old, *slot, job.odometry.S_from_to, raw);
     stats_->times.window_s += window_watch.ElapsedSeconds();
     stats_->window_solves = window_->solves();
     stats_->window_rejected = window_->rejected();
     stats_->window_depth_corrections = window_->depth_corrections();
   }
+  current_ = store_->Add(std::move(slot));
+  ++stats_->keyframes;
   return job;
 }
 

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -32,12 +31,9 @@ class MappingStage {
   struct Outcome {
     int keyframe_id = -1;           // the keyframe the frame is expressed in now
     std::optional<GraphJob> graph;  // a keyframe was made: its edge, the keyframe it finished
-    // The current keyframe's depth was refined, or a new one's corrected by the window.
-    bool depth_changed = false;
+    bool depth_changed = false;     // the current keyframe's depth was refined
   };
-  // `made`, when given, is called once a new keyframe is in the store, before the window back
-  // end refines it (the threaded runner publishes it then, so that tracking goes on meanwhile).
-  Outcome Map(MappingJob& job, const std::function<void()>& made = {});
+  Outcome Map(MappingJob& job);
 
   int current() const { return current_; }
   // Relocalisation (the stages are idle): the window's keyframes are not continued.
@@ -53,8 +49,7 @@ class MappingStage {
  private:
   // A keyframe from the tracked frame (its processed image, brightness against the current
   // keyframe's and, in aware mode, its raw frame for the window back end) at T_kf_f.
-  GraphJob MakeKeyframe(const MappingJob& tracked, const SE3& T_kf_f,
-                        const std::function<void()>& made, bool* depth_changed);
+  GraphJob MakeKeyframe(const MappingJob& tracked, const SE3& T_kf_f);
   void Refine(MappingJob& job, const SE3& T_kf_f, KeyframeSlot* slot, Outcome* out);
   std::shared_ptr<DepthMap> SnapshotBuffer();
 

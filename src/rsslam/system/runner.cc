@@ -153,29 +153,18 @@ class ThreadedRunner : public Runner {
   }
   void MappingLoop() {
     while (std::optional<MappingJob> job = mapping_queue_.Pop()) {
-      // A new keyframe is published as soon as it is made, before the window back end refines
-      // it, and its job then no longer holds tracking back: tracking goes on against it
-      // meanwhile. Its graph job is counted from then on, so that WaitIdle still waits for it.
-      bool mapped = false, graph_counted = false;
-      const auto made = [&] {
-        Publish();
-        AddJob(/*mapping=*/false);
-        graph_counted = true;
-        JobDone(/*mapping=*/true);
-        mapped = true;
-      };
       Guarded([&] {
-        const MappingStage::Outcome out = mapping_->Map(*job, made);
-        if (out.depth_changed) Publish();  // tracking then aligns against depth at most one update old
+        const MappingStage::Outcome out = mapping_->Map(*job);
         if (out.graph) {
-          if (!graph_counted) AddJob(/*mapping=*/false);
-          graph_counted = false;  // the graph loop's now
+          Publish();
+          AddJob(/*mapping=*/false);
           graph_queue_.Push(*out.graph);
           on_keyframe_(out.keyframe_id, job->t_s);
+        } else if (out.depth_changed) {
+          Publish();  // tracking then aligns against depth at most one update old
         }
       });
-      if (graph_counted) JobDone(/*mapping=*/false);  // Map failed after making the keyframe
-      if (!mapped) JobDone(/*mapping=*/true);
+      JobDone(/*mapping=*/true);
     }
     graph_queue_.Close();  // end of stream travels on
   }
