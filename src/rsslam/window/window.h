@@ -68,7 +68,7 @@ class Window {
 
   // The points observed in frame i (active there at the last linearisation, not hosted by it)
   // as frame i's first-row camera sees them: a global-shutter view, which is what a rectified
-  // keyframe's image and depth are (window/raw_rows_depth.h). Inverse depth in window units.
+  // keyframe's image and depth are (window/raw_rows.h). Inverse depth in window units.
   struct SeenPoint {
     Eigen::Vector2d pixel;
     double idepth;
