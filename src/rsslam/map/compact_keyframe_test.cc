@@ -119,24 +119,31 @@ TEST(CompactKeyframe, SemiDenseKeyframeTakesAFractionOfItsFullSize) {
   EXPECT_LT(5 * c.MemoryBytes(), kf.MemoryBytes());
 }
 
+// Every step, on widths whose rows do and do not start on a 64-pixel word of the state bits.
 TEST(CompactKeyframe, VisitEstimatesGivesTheValidPixelsOnTheStepGrid) {
-  const Keyframe kf = SemiDenseKeyframe(96, 64, true);
-  const CompactKeyframe c = CompactKeyframe::From(kf);
-  int visited = 0, expected = 0;
-  for (int y = 0; y < 64; y += 2)
-    for (int x = 0; x < 96; x += 2) expected += kf.depth.valid[kf.depth.index(x, y)];
-  c.VisitEstimates(2, [&](int x, int y, float idepth, float var, int validity, float grey) {
-    ++visited;
-    const int i = kf.depth.index(x, y);
-    EXPECT_EQ(x % 2 + y % 2, 0);
-    ASSERT_TRUE(kf.depth.valid[i]);
-    EXPECT_EQ(idepth, kf.depth.idepth[i]);
-    EXPECT_EQ(var, kf.depth.idepth_var[i]);
-    EXPECT_EQ(validity, kf.depth.validity[i]);
-    EXPECT_EQ(grey, kf.frame.image(0)(x, y));
-  });
-  EXPECT_EQ(visited, expected);
-  EXPECT_GT(expected, 100);
+  for (const int width : {96, 100, 128}) {
+    const Keyframe kf = SemiDenseKeyframe(width, 64, true);
+    const CompactKeyframe c = CompactKeyframe::From(kf);
+    for (const int step : {1, 2, 3, 4}) {
+      std::vector<int> expected, visited;  // pixel indices, in row-major order
+      for (int y = 0; y < 64; y += step) {
+        for (int x = 0; x < width; x += step) {
+          if (kf.depth.valid[kf.depth.index(x, y)]) expected.push_back(kf.depth.index(x, y));
+        }
+      }
+      c.VisitEstimates(step, [&](int x, int y, float idepth, float var, int validity, float grey) {
+        const int i = kf.depth.index(x, y);
+        visited.push_back(i);
+        ASSERT_TRUE(kf.depth.valid[i]);
+        EXPECT_EQ(idepth, kf.depth.idepth[i]);
+        EXPECT_EQ(var, kf.depth.idepth_var[i]);
+        EXPECT_EQ(validity, kf.depth.validity[i]);
+        EXPECT_EQ(grey, kf.frame.image(0)(x, y));
+      });
+      EXPECT_EQ(visited, expected) << width << " step " << step;
+      EXPECT_GT(expected.size(), 50u) << width << " step " << step;
+    }
+  }
 }
 
 }  // namespace
