@@ -57,9 +57,9 @@ void WindowBackend::AddPoints(int host, const KeyframeSlot& kf) {
   const KeyframeRowMotion motion{FindRaw(kf.id)->velocity, options_.timing};
   const KeyframeRows rows(motion, options_.camera, options_.camera);
   const std::vector<window::Candidate> chosen =
-      window::SelectCandidates(window::GradientImage(kf.kf.frame.image(0)), kf.kf.depth, budget,
-                               options_.window, window::kRawRowsCandidatesPerCell);
-  window_->AddPoints(host, window::InRawRows(chosen, rows, window_->frame(host).image));
+      window::SelectCandidates(kf.kf.frame.image(0), kf.kf.depth, budget, options_.window,
+                               window::kRawRowsCandidatesPerCell);
+  window_->AddPoints(host, window::InRawRows(chosen, rows, window_->frame(host).image.image()));
 }
 
 std::vector<optim::PoseGraphEdge> WindowBackend::OnKeyframe(const KeyframeSlot& old,

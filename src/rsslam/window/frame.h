@@ -36,6 +36,7 @@ class GradientImage {
  public:
   GradientImage() = default;
   explicit GradientImage(const ImageF& image) : image_(image) {}
+  const ImageF& image() const { return image_; }
   int width() const { return image_.width(); }
   int height() const { return image_.height(); }
   // Bilinear (I, gx, gy) at (x, y); the caller keeps 0 <= x < w - 1, 0 <= y < h - 1.

@@ -2,10 +2,12 @@
 
 #include <cmath>
 
+#include "rsslam/image/gradient.h"
+
 namespace rsslam::window {
 
 std::vector<Candidate> InRawRows(const std::vector<Candidate>& rectified, const KeyframeRows& rows,
-                                 const GradientImage& raw_image) {
+                                 const ImageF& raw_image) {
   const PinholeCamera& camera = rows.camera();
   const int margin = kCandidateMargin;
   std::vector<Candidate> raw;
@@ -19,8 +21,7 @@ std::vector<Candidate> InRawRows(const std::vector<Candidate>& rectified, const 
     if (u < margin || v < margin || u >= camera.width - margin || v >= camera.height - margin) {
       continue;
     }
-    const Eigen::Vector3f g = raw_image.Sample(u, v);
-    const double g2 = g[1] * g[1] + g[2] * g[2];
+    const double g2 = GradientNorm2At(raw_image, u, v);
     const bool same_cell = !raw.empty() && raw.back().cell == c.cell;
     if (same_cell && g2 <= best_g2) continue;
     if (!same_cell) raw.emplace_back();

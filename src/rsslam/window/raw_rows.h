@@ -26,6 +26,6 @@ inline constexpr int kRawRowsCandidatesPerCell = 4;
 // are left out. `rectified` comes grouped by cell, as SelectCandidates gives it. Without motion
 // the candidates stay where they are.
 std::vector<Candidate> InRawRows(const std::vector<Candidate>& rectified, const KeyframeRows& rows,
-                                 const GradientImage& raw_image);
+                                 const ImageF& raw_image);
 
 }  // namespace rsslam::window

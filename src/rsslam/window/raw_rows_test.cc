@@ -29,14 +29,14 @@ std::vector<Candidate> RectifiedCandidates() {
 }
 
 // A raw image of grey level 100 + slope · x² / 100: the gradient grows to the right.
-GradientImage RawImage(double slope) {
+ImageF RawImage(double slope) {
   ImageF image(kCamera.width, kCamera.height);
   for (int y = 0; y < image.height(); ++y) {
     for (int x = 0; x < image.width(); ++x) {
       image(x, y) = static_cast<float>(100 + slope * x * x / 100);
     }
   }
-  return GradientImage(image);
+  return image;
 }
 
 KeyframeRowMotion Motion(const Vec6& velocity) {

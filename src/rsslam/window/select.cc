@@ -5,6 +5,8 @@
 #include <utility>
 #include <vector>
 
+#include "rsslam/image/gradient.h"
+
 namespace rsslam::window {
 
 WindowPoint MakePoint(const WindowFrame& host, int host_index, int u, int v, double idepth,
@@ -40,7 +42,7 @@ bool NearDepthEdge(const DepthMap& depth, int x, int y, float d, double ratio) {
 
 }  // namespace
 
-std::vector<Candidate> SelectCandidates(const GradientImage& image, const DepthMap& depth,
+std::vector<Candidate> SelectCandidates(const ImageF& image, const DepthMap& depth,
                                         int budget, const WindowOptions& options, int per_cell) {
   std::vector<Candidate> out;
   if (budget <= 0 || per_cell <= 0) return out;
@@ -60,8 +62,7 @@ std::vector<Candidate> SelectCandidates(const GradientImage& image, const DepthM
               !(depth.idepth_var[i] <= options.max_relative_variance * d * d)) {
             continue;
           }
-          const Eigen::Vector3f s = image.Sample(x, y);
-          const double g2 = s[1] * s[1] + s[2] * s[2];
+          const double g2 = GradientNorm2At(image, x, y);
           const bool places = static_cast<int>(best.size()) < per_cell || g2 > best.back().first;
           if (g2 > 0 && places && !NearDepthEdge(depth, x, y, d, options.depth_edge_ratio)) {
             if (static_cast<int>(best.size()) == per_cell) best.pop_back();

@@ -25,7 +25,7 @@ inline constexpr int kCandidateMargin = kPatternRadius + 2;
 // The candidates of `depth` in at most `budget` cells of a grid sized to the budget: in each, the
 // `per_cell` strongest gradients of `image` among the confident estimates away from the
 // filter's depth discontinuities, strongest first.
-std::vector<Candidate> SelectCandidates(const GradientImage& image, const DepthMap& depth,
+std::vector<Candidate> SelectCandidates(const ImageF& image, const DepthMap& depth,
                                         int budget, const WindowOptions& options,
                                         int per_cell = 1);
 

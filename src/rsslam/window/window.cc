@@ -58,7 +58,7 @@ void Window::AddPoint(WindowPoint point) {
 }
 
 int Window::AddPoints(int host, const DepthMap& depth, int budget) {
-  return AddPoints(host, SelectCandidates(frames_[host].image, depth, budget, options_));
+  return AddPoints(host, SelectCandidates(frames_[host].image.image(), depth, budget, options_));
 }
 
 int Window::AddPoints(int host, const std::vector<Candidate>& candidates) {

@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "rsslam/image/gradient.h"
 #include "rsslam/testing/tracking_scene.h"
 #include "rsslam/window/linearize.h"
 #include "rsslam/window/projection.h"
@@ -268,14 +269,11 @@ TEST(Window, SelectsWellSpreadPointsWithTheirFilterDepth) {
 TEST(Window, SelectionOfSeveralPerCellKeepsTheStrongestFirst) {
   const Scene& s = Views(false, 1);
   const DepthMap d = testing::SemiDenseDepth(s.views[0].image, s.views[0].depth, 2.0f);
-  const GradientImage image(s.views[0].image);
+  const ImageF& image = s.views[0].image;
   const WindowOptions o = TestOptions();
   const std::vector<Candidate> one = SelectCandidates(image, d, 300, o);
   const std::vector<Candidate> four = SelectCandidates(image, d, 300, o, 4);
-  auto g2 = [&](const Candidate& c) {
-    const Eigen::Vector3f g = image.Sample(c.x, c.y);
-    return g[1] * g[1] + g[2] * g[2];
-  };
+  auto g2 = [&](const Candidate& c) { return GradientNorm2At(image, c.x, c.y); };
   ASSERT_GT(one.size(), 150u);
   EXPECT_LE(one.size(), 300u);
   EXPECT_GT(four.size(), 3 * one.size());
@@ -309,18 +307,17 @@ TEST(Window, SelectionSkipsTheFiltersDepthEdges) {
       depth.valid[i] = 1;
     }
   }
-  const GradientImage image(img);
   WindowOptions o;
   auto near_edge = [](const std::vector<Candidate>& chosen) {
     int n = 0;
     for (const Candidate& c : chosen) n += std::abs(c.x - 159.5) < 2.5;  // the pattern crosses
     return n;
   };
-  const std::vector<Candidate> chosen = SelectCandidates(image, depth, 1000, o);
+  const std::vector<Candidate> chosen = SelectCandidates(img, depth, 1000, o);
   EXPECT_GT(static_cast<int>(chosen.size()), 500);
   EXPECT_EQ(near_edge(chosen), 0);
   o.depth_edge_ratio = 10.0;  // off
-  EXPECT_GT(near_edge(SelectCandidates(image, depth, 1000, o)), 10);
+  EXPECT_GT(near_edge(SelectCandidates(img, depth, 1000, o)), 10);
 }
 
 // Bilinear images I = α + βx + γy + δxy (on which bilinear sampling and the central-difference
