@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
+
+#include "rsslam/util/key_index.h"
 
 namespace rsslam::app {
 namespace {
@@ -15,8 +16,8 @@ constexpr int kVoxelSampleStep = 2;
 
 struct VoxelSum {
   double x = 0, y = 0, z = 0, intensity = 0;
-  int64_t count = 0;
-  int keyframe = -1;
+  int32_t count = 0;
+  int32_t keyframe = -1;
 };
 
 uint64_t VoxelKey(const system::MapPoint& m, double inv_size) {
@@ -37,24 +38,30 @@ std::vector<PlyPoint> SparseCloud(const system::System& system) {
   if (distances.empty()) return {};
   const size_t sampled = distances.size();  // a sixteenth of the points, a quarter of those filled
   const double inv_size = 1.0 / SparseVoxelSize(std::move(distances), system.options().camera.fx);
-  std::unordered_map<uint64_t, size_t> index;  // voxel → its sum, in the order first seen
-  index.reserve(sampled * 4);
+  // In the order first seen. The fill visits about four times the sampled points and opens at
+  // most a voxel for each: capacity beyond the voxels found is never touched (not resident), and
+  // the sums are seldom copied to grow.
   std::vector<VoxelSum> sums;
-  system::MapPointFilter fill;
-  fill.pixel_step = kVoxelSampleStep;
-  system.VisitMapPoints(
-      [&](const system::MapPoint& m) {
-        if (!std::isfinite(m.x) || !std::isfinite(m.y) || !std::isfinite(m.z)) return;
-        const auto [it, added] = index.emplace(VoxelKey(m, inv_size), sums.size());
-        if (added) sums.push_back({0, 0, 0, 0, 0, m.keyframe_id});
-        VoxelSum& s = sums[it->second];
-        s.x += m.x;
-        s.y += m.y;
-        s.z += m.z;
-        s.intensity += m.intensity;
-        ++s.count;
-      },
-      fill);
+  sums.reserve(4 * sampled + 1024);
+  {
+    KeyIndex index(sampled);  // grows as needed; its slots are written, hence resident
+    system::MapPointFilter fill;
+    fill.pixel_step = kVoxelSampleStep;
+    system.VisitMapPoints(
+        [&](const system::MapPoint& m) {
+          if (!std::isfinite(m.x) || !std::isfinite(m.y) || !std::isfinite(m.z)) return;
+          bool added = false;
+          const uint32_t voxel = index.Find(VoxelKey(m, inv_size), &added);
+          if (added) sums.push_back({0, 0, 0, 0, 0, m.keyframe_id});
+          VoxelSum& s = sums[voxel];
+          s.x += m.x;
+          s.y += m.y;
+          s.z += m.z;
+          s.intensity += m.intensity;
+          ++s.count;
+        },
+        fill);
+  }  // the index is freed before the cloud is made
   std::vector<PlyPoint> cloud;
   cloud.reserve(sums.size());
   for (const VoxelSum& s : sums) {
