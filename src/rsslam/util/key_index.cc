@@ -1,6 +1,7 @@
 #include "rsslam/util/key_index.h"
 
 #include <stdexcept>
+#include <utility>
 
 namespace rsslam {
 namespace {
@@ -44,10 +45,10 @@ uint32_t KeyIndex::Find(uint64_t key, bool* added) {
 }
 
 void KeyIndex::Grow() {
-  std::vector<uint64_t> old_keys(2 * keys_.size(), kFreeKey);
-  std::vector<uint32_t> old_number(2 * keys_.size(), 0);
-  old_keys.swap(keys_);
-  old_number.swap(number_);
+  const std::vector<uint64_t> old_keys =
+      std::exchange(keys_, std::vector<uint64_t>(2 * keys_.size(), kFreeKey));
+  const std::vector<uint32_t> old_number =
+      std::exchange(number_, std::vector<uint32_t>(2 * number_.size(), 0));
   --shift_;
   for (size_t i = 0; i < old_keys.size(); ++i) {
     if (old_keys[i] == kFreeKey) continue;
