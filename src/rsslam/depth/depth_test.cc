@@ -424,6 +424,15 @@ TEST(KeyframeSelection, DistanceAndUsage) {
   EXPECT_LT(u, 0.8f);
 }
 
+TEST(KeyframeSelection, TheResidualRuleComparesWithTheKeyframesFirstCost) {
+  KeyframeSelectionOptions o;
+  EXPECT_FALSE(TrackingCostRose(100.0, 1.0, o));  // 0: no residual rule
+  o.cost_factor = 5.0f;
+  EXPECT_FALSE(TrackingCostRose(4.9, 1.0, o));
+  EXPECT_TRUE(TrackingCostRose(5.1, 1.0, o));
+  EXPECT_FALSE(TrackingCostRose(5.1, 2.0, o));  // relative to the first frame's, not absolute
+}
+
 TEST(DepthOptions, DefaultsPassAndBadValuesAreRejected) {
   DepthOptions o;
   EXPECT_NO_THROW(o.Check());
@@ -438,6 +447,9 @@ TEST(DepthOptions, DefaultsPassAndBadValuesAreRejected) {
   KeyframeSelectionOptions k;
   EXPECT_NO_THROW(k.Check());  // 0, the back end's threshold
   k.threshold = -0.5f;
+  EXPECT_THROW(k.Check(), InputError);
+  k = KeyframeSelectionOptions();
+  k.cost_factor = -1.0f;
   EXPECT_THROW(k.Check(), InputError);
 }
 

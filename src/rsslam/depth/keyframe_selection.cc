@@ -35,4 +35,9 @@ bool NeedNewKeyframe(const SE3& T_f_kf, float mean_idepth, float usage,
   return KeyframeScore(T_f_kf, mean_idepth, usage, o) > o.threshold;
 }
 
+bool TrackingCostRose(double final_cost, double first_final_cost,
+                      const KeyframeSelectionOptions& o) {
+  return o.cost_factor > 0 && final_cost > o.cost_factor * first_final_cost;
+}
+
 }  // namespace rsslam::depth

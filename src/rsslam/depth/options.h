@@ -182,6 +182,9 @@ struct KeyframeSelectionOptions {
   // New keyframe when (w_d d)² + (w_u (1−u))² exceeds this; 0: the back end's own
   // (system::KeyframeSelection).
   float threshold = 0.0f;
+  // Also a new keyframe when a frame's tracking cost passes this times that of the first frame
+  // tracked on its keyframe (DSO's residual rule); 0: the back end's (filter none, window 3).
+  float cost_factor = 0.0f;
   void Check() const;
   template <class V>
   void Visit(V& v) {
@@ -189,6 +192,10 @@ struct KeyframeSelectionOptions {
     v(usage_weight, Opt("usage_weight", "Weight of 1 - usage").Min(0));
     v(threshold,
       Opt("threshold", "New keyframe above this (0: the back end's, filter 1, window 0.25)").Min(0));
+    v(cost_factor, Opt("cost_factor", "New keyframe when the tracking cost passes this times "
+                                      "the keyframe's first (0: the back end's, filter none, "
+                                      "window 3)")
+                       .Min(0));
   }
 };
 

@@ -102,7 +102,10 @@ void SystemOptions::Check() const {
 
 depth::KeyframeSelectionOptions SystemOptions::KeyframeSelection() const {
   depth::KeyframeSelectionOptions k = keyframes;
-  if (k.threshold == 0) k.threshold = backend == Backend::kWindow ? 0.25f : 1.0f;
+  const bool window = backend == Backend::kWindow;
+  if (k.threshold == 0) k.threshold = window ? 0.25f : 1.0f;
+  // The filter stays LSD-SLAM's (no residual rule): 0 is kept, and means none.
+  if (k.cost_factor == 0 && window) k.cost_factor = 3.0f;
   return k;
 }
 

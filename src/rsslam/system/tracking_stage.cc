@@ -82,6 +82,7 @@ FrameResult TrackingStage::Started(int64_t index, double t_s, const ImageF& imag
   motion_.Restart(t_s, last_T_w_c_);
   frames_since_init_ = seeded ? options_.bootstrap.frames + 1 : 0;  // seeded: as after it
   recent_costs_.clear();
+  first_cost_keyframe_ = -1;  // a new map may number its keyframes from 0 again
   affine_ = AffineBrightness{};
   last_image_ = image;
   FrameResult r;
@@ -196,11 +197,18 @@ void TrackingStage::Decide(int64_t index, double t_s, const ImageF& image, bool 
   // The first rectified frame replaces a raw keyframe: rectified frames tracked against and
   // refining a raw keyframe would mix two image geometries.
   const bool raw_keyframe = rectifying && !view.rectified && !bootstrap;
+  // The keyframe is left when the camera moved away from it (closeness) or when it no longer
+  // explains the image as it did for the first frame tracked on it (the residual rule).
+  const double cost = tracked.tracking.final_cost;
+  if (first_cost_keyframe_ != view.id) {
+    first_cost_keyframe_ = view.id;
+    first_final_cost_ = cost;
+  }
+  const bool moved_on =
+      depth::NeedNewKeyframe(T_kf_f.Inverse(), view.mean_idepth, usage, keyframes_) ||
+      depth::TrackingCostRose(cost, first_final_cost_, keyframes_);
   job->valid = true;
-  job->new_keyframe =
-      requested_from_ < 0 &&
-      (raw_keyframe || (may_change && depth::NeedNewKeyframe(T_kf_f.Inverse(), view.mean_idepth,
-                                                             usage, keyframes_)));
+  job->new_keyframe = requested_from_ < 0 && (raw_keyframe || (may_change && moved_on));
   job->index = index;
   job->t_s = t_s;
   job->keyframe_id = view.id;
