@@ -4,7 +4,6 @@
 // alone does not.
 #include <gtest/gtest.h>
 
-#include <map>
 #include <vector>
 
 #include "rsslam/system/system.h"
