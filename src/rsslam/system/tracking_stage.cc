@@ -82,7 +82,6 @@ FrameResult TrackingStage::Started(int64_t index, double t_s, const ImageF& imag
   motion_.Restart(t_s, last_T_w_c_);
   frames_since_init_ = seeded ? options_.bootstrap.frames + 1 : 0;  // seeded: as after it
   recent_costs_.clear();
-  first_cost_keyframe_ = -1;  // a new map may number its keyframes from 0 again
   affine_ = AffineBrightness{};
   last_image_ = image;
   FrameResult r;
@@ -108,6 +107,7 @@ void TrackingStage::DetachFrameRecords() {
 
 void TrackingStage::SetView(std::shared_ptr<const KeyframeView> next) {
   if (next == nullptr || next == view_) return;
+  if (!view_ || next->id != view_->id) first_final_cost_.reset();
   if (view_ && next->id != view_->id) {
     if (requested_from_ == view_->id && next->parent == view_->id) {
       // The keyframe asked for was made: the motion model moves into its frame and units, and
@@ -123,6 +123,7 @@ void TrackingStage::SetView(std::shared_ptr<const KeyframeView> next) {
 
 void TrackingStage::ResetView() {
   view_.reset();
+  first_final_cost_.reset();
   requested_from_ = -1;
 }
 
@@ -200,13 +201,10 @@ void TrackingStage::Decide(int64_t index, double t_s, const ImageF& image, bool 
   // The keyframe is left when the camera moved away from it (closeness) or when it no longer
   // explains the image as it did for the first frame tracked on it (the residual rule).
   const double cost = tracked.tracking.final_cost;
-  if (first_cost_keyframe_ != view.id) {
-    first_cost_keyframe_ = view.id;
-    first_final_cost_ = cost;
-  }
+  if (!first_final_cost_) first_final_cost_ = cost;
   const bool moved_on =
       depth::NeedNewKeyframe(T_kf_f.Inverse(), view.mean_idepth, usage, keyframes_) ||
-      depth::TrackingCostRose(cost, first_final_cost_, keyframes_);
+      depth::TrackingCostRose(cost, *first_final_cost_, keyframes_);
   job->valid = true;
   job->new_keyframe = requested_from_ < 0 && (raw_keyframe || (may_change && moved_on));
   job->index = index;

@@ -105,10 +105,9 @@ class TrackingStage {
   MotionModel motion_;
   std::shared_ptr<const KeyframeView> view_;
   int requested_from_ = -1;  // id of the keyframe a pending new-keyframe request came from
-  // The residual rule's reference: the final cost of the first frame tracked on keyframe
-  // `first_cost_keyframe_` (−1: none yet).
-  int first_cost_keyframe_ = -1;
-  double first_final_cost_ = 0;
+  // The residual rule's reference: the final cost of the first frame tracked on the view since
+  // it was set (none until then).
+  std::optional<double> first_final_cost_;
   AffineBrightness affine_;  // the last frame's brightness against its keyframe
   int frames_since_init_ = 0;
   int consecutive_lost_ = 0;
